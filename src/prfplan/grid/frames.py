@@ -1,0 +1,78 @@
+"""Direction pairs: reflect any start/goal pair into the canonical Up/Right frame and back.
+
+In the canonical frame a path goes from local node (0, 0) to (m, n) with moves
+Up (0, +local y) and Right (1, +local x).  The frame's signs ``sx``, ``sy`` (+1 or -1)
+say whether local x / y run along or against the grid's i / j.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from prfplan.grid.lattice import Grid, Lattice
+
+PAIR_NAMES = {(1, 1): "up/right", (-1, 1): "up/left", (1, -1): "down/right", (-1, -1): "down/left"}
+
+
+@dataclass(frozen=True)
+class Frame:
+    """The sub-box of a grid between ``start`` and ``goal`` nodes, reflected to Up/Right."""
+
+    start: tuple[int, int]
+    goal: tuple[int, int]
+
+    @property
+    def sx(self) -> int:
+        return 1 if self.goal[0] >= self.start[0] else -1
+
+    @property
+    def sy(self) -> int:
+        return 1 if self.goal[1] >= self.start[1] else -1
+
+    @property
+    def m(self) -> int:
+        return abs(self.goal[0] - self.start[0])
+
+    @property
+    def n(self) -> int:
+        return abs(self.goal[1] - self.start[1])
+
+    @property
+    def pair(self) -> str:
+        """Direction pair name, e.g. ``"up/right"`` or ``"down/left"``."""
+        return PAIR_NAMES[(self.sx, self.sy)]
+
+    def to_grid(self, local) -> np.ndarray:
+        """Local nodes ``(K, 2)`` (a, b) -> grid nodes ``(K, 2)`` int (i, j)."""
+        ab = np.asarray(local, dtype=np.int64).reshape(-1, 2)
+        return np.column_stack(
+            (self.start[0] + self.sx * ab[:, 0], self.start[1] + self.sy * ab[:, 1])
+        )
+
+    def to_local(self, nodes) -> np.ndarray:
+        """Grid nodes ``(K, 2)`` (i, j) -> local nodes ``(K, 2)`` int (a, b)."""
+        ij = np.asarray(nodes, dtype=np.int64).reshape(-1, 2)
+        return np.column_stack(
+            ((ij[:, 0] - self.start[0]) * self.sx, (ij[:, 1] - self.start[1]) * self.sy)
+        )
+
+    def lattice(self, grid: Grid) -> Lattice:
+        """The canonical Up/Right lattice of this frame's sub-box of ``grid``."""
+        i0, j0 = self.start
+        i1, j1 = self.goal
+        cols = np.arange(i0, i1 + self.sx, self.sx)  # local a -> grid i
+        rows = np.arange(j0, j1 + self.sy, self.sy)  # local b -> grid j
+        fault = grid.fault[np.ix_(rows, cols)]
+        # Right edge local (a, b)-(a+1, b) is grid edge between cols a and a+1 -> min index.
+        edge_cols = np.minimum(cols[:-1], cols[1:])
+        edge_rows = np.minimum(rows[:-1], rows[1:])
+        blocked_right = grid.blocked_right[np.ix_(rows, edge_cols)]
+        blocked_up = grid.blocked_up[np.ix_(edge_rows, cols)]
+        return Lattice(self.m, self.n, fault, blocked_right, blocked_up)
+
+
+def frame_for(start: tuple[int, int], goal: tuple[int, int]) -> Frame:
+    """The frame from grid node ``start`` to grid node ``goal`` (both ``(i, j)``)."""
+    return Frame((int(start[0]), int(start[1])), (int(goal[0]), int(goal[1])))
