@@ -1,0 +1,1 @@
+"""Benchmarks: speed and quality figures, returned as dicts (no timing assertions)."""

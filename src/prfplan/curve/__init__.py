@@ -1,0 +1,26 @@
+"""Bezier curves: the paper's matrix form, stable evaluation, collision checks, BC-PRF."""
+
+from prfplan.curve.bezier import MAX_SAMPLES, WINDOW_TOL, BezierCurve, bernstein_basis
+from prfplan.curve.bezier_matrix import (
+    MATRIX_FORM_HARD_LIMIT,
+    MATRIX_FORM_MAX_DEGREE,
+    bezier_matrix,
+    bezier_matrix_paper,
+    binomial_vector,
+    evaluate_matrix_form,
+    matrix_properties,
+)
+
+__all__ = [
+    "MATRIX_FORM_HARD_LIMIT",
+    "MATRIX_FORM_MAX_DEGREE",
+    "MAX_SAMPLES",
+    "WINDOW_TOL",
+    "BezierCurve",
+    "bernstein_basis",
+    "bezier_matrix",
+    "bezier_matrix_paper",
+    "binomial_vector",
+    "evaluate_matrix_form",
+    "matrix_properties",
+]

@@ -1,0 +1,136 @@
+"""BC-PRF: the chosen lattice path's nodes as Bezier control points, verified and split.
+
+A *piece* is a Bezier curve whose control points are consecutive path nodes, except that
+its first/last control point may be the midpoint of a path edge.  A piece is accepted when
+an independent checker certifies it collision-free.  A rejected piece is split at the
+midpoint of one of its control-polygon edges: the midpoint ends one piece and starts the
+next, and both pieces are tangent to that edge there, so the joined curve stays G1.  A
+piece of one edge is the edge itself, and a corner piece shrinks onto its (free) corner
+node, so splitting ends; after ``max_depth`` levels a piece falls back to its own control
+polygon (straight segments along free lattice edges, a turn in place at the corner).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+
+from prfplan.curve.bezier import BezierCurve
+
+#: checker(points (S, 2), deviation m) -> (ok, certified minimum clearance m)
+Checker = Callable[[np.ndarray, float], tuple[bool, float]]
+
+
+@dataclass(frozen=True)
+class CurveFit:
+    """Result of fitting a (possibly split) BC-PRF curve to a control polygon.
+
+    ``pieces``: Bezier pieces in order (each ends where the next starts);
+    ``polyline_pieces``: indices of pieces that fell back to their control polygon;
+    ``ok``: every piece certified collision-free; ``min_clearance``: certified lower
+    bound (m) of the distance from the curve to the nearest obstacle.
+    """
+
+    pieces: tuple[BezierCurve, ...]
+    ok: bool
+    min_clearance: float
+    polyline_pieces: tuple[int, ...] = ()
+
+    @property
+    def splits(self) -> int:
+        return len(self.pieces) - 1
+
+
+def certification_samples(control: np.ndarray, tolerance: float) -> tuple[int, float]:
+    """Uniform-parameter sample count so that the chord error is at most ``tolerance`` (m).
+
+    Between samples ``h`` apart in t, a curve deviates from its chord by at most
+    ``h**2 / 8 * max|B''|``, and ``max|B''| <= N (N - 1) max_k |P[k+2] - 2 P[k+1] + P[k]|``
+    (the second hodograph's control points bound it).  Returns ``(samples, deviation)``.
+    """
+    degree = len(control) - 1
+    if degree < 2:
+        return 2, 0.0
+    second = np.diff(control, n=2, axis=0)
+    bound = degree * (degree - 1) * float(np.max(np.hypot(second[:, 0], second[:, 1])))
+    if bound == 0.0:
+        return 2, 0.0
+    intervals = int(np.ceil(np.sqrt(bound / (8.0 * tolerance))))
+    intervals = max(intervals, 8)
+    h = 1.0 / intervals
+    return intervals + 1, h * h / 8.0 * bound
+
+
+def certify_piece(curve: BezierCurve, checker: Checker, tolerance: float) -> tuple[bool, float]:
+    """Certify one piece: sample it finely enough and ask ``checker`` with the chord bound."""
+    samples, deviation = certification_samples(curve.control, tolerance)
+    points = curve.evaluate(np.linspace(0.0, 1.0, samples))
+    return checker(points, deviation)
+
+
+def _split_edge(control: np.ndarray) -> int:
+    """Index ``e`` of the control-polygon edge ``control[e] -> control[e+1]`` to split."""
+    edges = len(control) - 1
+    if edges == 2:  # a corner: halve its longer leg so both legs shrink onto the node
+        legs = np.hypot(*np.diff(control, axis=0).T)
+        return int(np.argmax(legs))
+    return edges // 2
+
+
+def fit_curve(
+    control: np.ndarray,
+    checker: Checker,
+    tolerance: float,
+    max_depth: int = 40,
+    split: bool = True,
+) -> CurveFit:
+    """Fit the BC-PRF curve over ``control`` (K, 2) path nodes, splitting until certified.
+
+    ``tolerance`` (m) bounds the chord error used in certification.  With
+    ``split=False`` only the single Bezier curve over all nodes is tried.
+    """
+    control = np.asarray(control, dtype=float)
+    accepted: list[BezierCurve] = []
+    fallback: list[int] = []
+    clearances: list[float] = []
+    all_ok = True
+    stack: list[tuple[np.ndarray, int]] = [(control, 0)]
+    while stack:
+        points, depth = stack.pop()
+        curve = BezierCurve(points)
+        ok, clearance = certify_piece(curve, checker, tolerance)
+        if ok or len(points) <= 2 or not split:
+            accepted.append(curve)
+            clearances.append(clearance)
+            all_ok = all_ok and ok
+            continue
+        if depth >= max_depth:
+            # Straight pieces along the (free) control polygon, turning in place at nodes.
+            for a, b in zip(points[:-1], points[1:]):
+                if np.allclose(a, b):
+                    continue
+                segment = BezierCurve(np.vstack((a, b)))
+                seg_ok, seg_clearance = certify_piece(segment, checker, tolerance)
+                fallback.append(len(accepted))
+                accepted.append(segment)
+                clearances.append(seg_clearance)
+                all_ok = all_ok and seg_ok
+            continue
+        e = _split_edge(points)
+        mid = 0.5 * (points[e] + points[e + 1])
+        left = np.vstack((points[: e + 1], mid))
+        right = np.vstack((mid, points[e + 1 :]))
+        stack.append((right, depth + 1))  # processed after left: pieces stay in order
+        stack.append((left, depth + 1))
+    return CurveFit(tuple(accepted), all_ok, float(min(clearances)), tuple(fallback))
+
+
+def sample_pieces(pieces, max_spacing: float) -> np.ndarray:
+    """Points (S, 2) along the joined pieces, at most ``max_spacing`` (m) apart."""
+    chunks = []
+    for k, piece in enumerate(pieces):
+        pts = piece.sample(max_spacing)
+        chunks.append(pts if k == 0 else pts[1:])
+    return np.vstack(chunks) if chunks else np.empty((0, 2))

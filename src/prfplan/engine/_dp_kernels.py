@@ -1,0 +1,314 @@
+"""Compiled (numba, nopython, ``cache=True``) loops behind :mod:`prfplan.engine.dp`.
+
+Array conventions are the lattice's: node arrays ``[row=j, col=i]``; ``br`` is
+``blocked_right`` (``(n+1, m)``), ``bu`` is ``blocked_up`` (``(n, m+1)``).  Moves:
+``0`` = Up (``j+1``), ``1`` = Right (``i+1``).
+
+Turn tables ``T`` have shape ``(n+1, m+1, 2)``: ``T[j, i, d]`` is the best (max or min)
+number of direction changes still to come on a feasible path from node ``(i, j)`` to the
+goal ``(m, n)``, given that the path *arrived* at ``(i, j)`` by move ``d``; ``-1`` when no
+feasible completion exists (in particular at fault nodes).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+# --------------------------------------------------------------------------- turn tables
+
+
+@njit(cache=True, nogil=True)
+def max_turn_table(fault, br, bu, out):
+    """Fill ``out`` (``(n+1, m+1, 2)`` int16/int32) with max remaining turns; backward sweep.
+
+    Branch-free inner loop (selects instead of jumps: random faults would otherwise
+    mispredict); the top row and the right column are swept apart so the interior needs no
+    boundary tests, and the Right neighbour's value is carried in a register.
+    """
+    n = fault.shape[0] - 1
+    m = fault.shape[1] - 1
+    out[n, m, 0] = -1 if fault[n, m] else 0
+    out[n, m, 1] = out[n, m, 0]
+    # top row j = n: only Right moves remain
+    for i in range(m - 1, -1, -1):
+        right = -1 if br[n, i] else np.int32(out[n, i + 1, 1])
+        r1 = right + (right >= 0)
+        fl = fault[n, i]
+        out[n, i, 0] = -1 if fl else r1
+        out[n, i, 1] = -1 if fl else right
+    for j in range(n - 1, -1, -1):
+        # right column i = m: only Up moves remain
+        up = -1 if bu[j, m] else np.int32(out[j + 1, m, 0])
+        u1 = up + (up >= 0)
+        fl = fault[j, m]
+        out[j, m, 0] = -1 if fl else up
+        out[j, m, 1] = -1 if fl else u1
+        right = np.int32(out[j, m, 1])
+        for i in range(m - 1, -1, -1):
+            up = -1 if bu[j, i] else np.int32(out[j + 1, i, 0])
+            right = -1 if br[j, i] else right
+            r1 = right + (right >= 0)  # -1 stays -1 (infeasible), else one more turn
+            u1 = up + (up >= 0)
+            a0 = max(up, r1)  # arrived by Up: Up is straight, Right turns
+            a1 = max(right, u1)  # arrived by Right
+            fl = fault[j, i]
+            a0 = -1 if fl else a0
+            a1 = -1 if fl else a1
+            out[j, i, 0] = a0
+            out[j, i, 1] = a1
+            right = a1
+
+
+@njit(cache=True, nogil=True)
+def min_turn_table(fault, br, bu, out):
+    """Like :func:`max_turn_table` with the fewest remaining turns (``-1`` = infeasible)."""
+    n = fault.shape[0] - 1
+    m = fault.shape[1] - 1
+    big = 1 << 30  # infeasible, inside the loop
+    out[n, m, 0] = -1 if fault[n, m] else 0
+    out[n, m, 1] = out[n, m, 0]
+    for j in range(n, -1, -1):
+        for i in range(m, -1, -1):
+            if j == n and i == m:
+                continue
+            up = big
+            if j < n and not bu[j, i]:
+                v = np.int32(out[j + 1, i, 0])
+                up = v if v >= 0 else big
+            right = big
+            if i < m and not br[j, i]:
+                v = np.int32(out[j, i + 1, 1])
+                right = v if v >= 0 else big
+            a0 = min(up, right + 1)
+            a1 = min(right, up + 1)
+            fl = fault[j, i]
+            out[j, i, 0] = -1 if (fl or a0 >= big) else a0
+            out[j, i, 1] = -1 if (fl or a1 >= big) else a1
+
+
+@njit(cache=True, nogil=True)
+def start_value(fault, br, bu, T, maximize):
+    """Best total turns of a path from the start (no previous move), ``-1`` if none."""
+    n = fault.shape[0] - 1
+    m = fault.shape[1] - 1
+    if fault[0, 0]:
+        return -1
+    if m == 0 and n == 0:
+        return 0
+    up = -1
+    if n > 0 and not bu[0, 0]:
+        up = T[1, 0, 0]
+    right = -1
+    if m > 0 and not br[0, 0]:
+        right = T[0, 1, 1]
+    if up < 0:
+        return right
+    if right < 0:
+        return up
+    if maximize:
+        return up if up >= right else right
+    return up if up <= right else right
+
+
+# --------------------------------------------------------------------------- paths
+
+
+@njit(cache=True, nogil=True)
+def complete_path(fault, br, bu, T, moves, q, target):
+    """Fill ``moves[q:]`` greedily (Up first when it attains the table value).
+
+    ``moves[:q]`` is a given feasible prefix whose remaining-turn value is ``target``
+    (for ``q == 0``: the start value).  The greedy choice keeps the table value, so the
+    completion is optimal and, preferring ``0``, lexicographically smallest.
+    Returns the number of turns of the whole path.
+    """
+    n = fault.shape[0] - 1
+    m = fault.shape[1] - 1
+    L = m + n
+    i = 0
+    j = 0
+    turns = 0
+    for t in range(q):
+        if t > 0 and moves[t] != moves[t - 1]:
+            turns += 1
+        if moves[t] == 0:
+            j += 1
+        else:
+            i += 1
+    d = -1
+    if q > 0:
+        d = moves[q - 1]
+    cur = target
+    for t in range(q, L):
+        moved = False
+        if j < n and not bu[j, i]:
+            v = T[j + 1, i, 0]
+            if v >= 0:
+                add = 1 if d == 1 else 0
+                if v + add == cur:
+                    moves[t] = 0
+                    j += 1
+                    cur = v
+                    turns += add
+                    d = 0
+                    moved = True
+        if not moved:
+            # the table guarantees Right attains the value here
+            v = T[j, i + 1, 1]
+            add = 1 if d == 0 else 0
+            moves[t] = 1
+            i += 1
+            cur = v
+            turns += add
+            d = 1
+    return turns
+
+
+@njit(cache=True, nogil=True)
+def expand(fault, br, bu, T, moves, q, target, child_t, child_v):
+    """Complete ``moves`` (see :func:`complete_path`) and list its Lawler children.
+
+    The children of the completed path ``p`` inside the cylinder of prefix ``p[:q]`` are
+    the cylinders ``p[:t] + flip(p[t])`` for ``t >= q`` that hold a feasible path; their
+    best total turns are exact from ``T``.  They are written to ``child_t`` / ``child_v``
+    sorted by (turns descending, lexicographic order of the cylinders) -- within one
+    parent, the cylinder at ``t`` flipping a Right to Up precedes every later cylinder,
+    one flipping an Up to Right follows every later one -- by a stable counting sort,
+    so the whole call is O(L).  Returns ``(turns of p, number of children)``.
+    """
+    n = fault.shape[0] - 1
+    m = fault.shape[1] - 1
+    L = m + n
+    total = complete_path(fault, br, bu, T, moves, q, target)
+    # values of the children, indexed by t (-1 = no feasible path in that cylinder)
+    val = np.full(L, -1, np.int64)
+    i = 0
+    j = 0
+    turns = 0  # turns of moves[:t]
+    vmax = -1
+    for t in range(L):
+        if t >= q:
+            f = 1 - moves[t]
+            r = -1
+            if f == 0:
+                if j < n and not bu[j, i]:
+                    r = T[j + 1, i, 0]
+            else:
+                if i < m and not br[j, i]:
+                    r = T[j, i + 1, 1]
+            if r >= 0:
+                add = 1 if (t > 0 and f != moves[t - 1]) else 0
+                v = turns + add + r
+                val[t] = v
+                if v > vmax:
+                    vmax = v
+        if t > 0 and moves[t] != moves[t - 1]:
+            turns += 1
+        if moves[t] == 0:
+            j += 1
+        else:
+            i += 1
+    # lexicographic order of the children: Right->Up flips by increasing t, then
+    # Up->Right flips by decreasing t
+    order = np.empty(L, np.int64)
+    k = 0
+    for t in range(q, L):
+        if moves[t] == 1 and val[t] >= 0:
+            order[k] = t
+            k += 1
+    for t in range(L - 1, q - 1, -1):
+        if moves[t] == 0 and val[t] >= 0:
+            order[k] = t
+            k += 1
+    if k == 0:
+        return total, 0
+    # stable counting sort by value descending
+    counts = np.zeros(vmax + 2, np.int64)
+    for a in range(k):
+        counts[vmax - val[order[a]] + 1] += 1
+    for b in range(1, vmax + 2):
+        counts[b] += counts[b - 1]
+    for a in range(k):
+        t = order[a]
+        slot = vmax - val[t]
+        pos = counts[slot]
+        counts[slot] += 1
+        child_t[pos] = t
+        child_v[pos] = val[t]
+    return total, k
+
+
+# --------------------------------------------------------------------------- counting
+
+
+@njit(cache=True, nogil=True)
+def count_limbs(fault, br, bu, row):
+    """Exact feasible-path counts in base-2^32 limbs, one row of nodes rolled in place.
+
+    ``row`` is ``(m+1, L)`` uint32, zeroed, with ``L`` limbs enough for ``C(m+n, n)``.
+    Sweeps rows ``j = 0..n``; before node ``(i, j)`` is updated ``row[i]`` holds the count
+    of ``(i, j-1)``.  Returns the number of limbs in use; the goal's count is ``row[m]``.
+    """
+    n = fault.shape[0] - 1
+    m = fault.shape[1] - 1
+    nl = row.shape[1]
+    used = 1
+    mask = np.uint64(0xFFFFFFFF)
+    for j in range(n + 1):
+        for i in range(m + 1):
+            if j == 0 and i == 0:
+                row[0, 0] = 0 if fault[0, 0] else 1
+                continue
+            if j > 0 and bu[j - 1, i]:
+                for k in range(used):
+                    row[i, k] = 0
+            if fault[j, i]:
+                for k in range(used):
+                    row[i, k] = 0
+                continue
+            if i > 0 and not br[j, i - 1]:
+                carry = np.uint64(0)
+                for k in range(used):
+                    s = np.uint64(row[i, k]) + np.uint64(row[i - 1, k]) + carry
+                    row[i, k] = np.uint32(s & mask)
+                    carry = s >> np.uint64(32)
+                if carry != 0:
+                    if used == nl:
+                        return -1  # capacity too small (cannot happen with a true bound)
+                    row[i, used] = np.uint32(carry)
+                    used += 1
+    return used
+
+
+@njit(cache=True, nogil=True)
+def count_log(fault, br, bu, row):
+    """Natural log of feasible-path counts (``-inf`` = 0 paths); ``row`` is ``(m+1,)`` f64."""
+    n = fault.shape[0] - 1
+    m = fault.shape[1] - 1
+    ninf = -np.inf
+    for i in range(m + 1):
+        row[i] = ninf
+    for j in range(n + 1):
+        for i in range(m + 1):
+            if j == 0 and i == 0:
+                row[0] = ninf if fault[0, 0] else 0.0
+                continue
+            a = row[i]
+            if j == 0 or bu[j - 1, i]:
+                a = ninf
+            if fault[j, i]:
+                row[i] = ninf
+                continue
+            b = ninf
+            if i > 0 and not br[j, i - 1]:
+                b = row[i - 1]
+            if a == ninf:
+                row[i] = b
+            elif b == ninf:
+                row[i] = a
+            elif a >= b:
+                row[i] = a + np.log1p(np.exp(b - a))
+            else:
+                row[i] = b + np.log1p(np.exp(a - b))
+    return row[m]

@@ -1,0 +1,120 @@
+"""Rank and unrank paths in PRF order with the combinatorial number system.
+
+PRF order is the lexicographic order of the engines ``[i_n ... i_1]`` (outer engine
+slowest), which is the lexicographic order of the move strings with ``0 < 1``.
+``rank`` is 0-based (``0 .. C(m+n, n) - 1``); the paper's / CLI ``index`` is ``rank + 1``.
+All arithmetic uses exact Python integers, so any grid size works (e.g. 60x60, where
+``C(120, 60)`` is about 1e35); nothing is enumerated.
+
+With Up positions ``u_1 < ... < u_n`` (0-based, ``u_0 = -1``) and ``L = m + n`` the rank is
+
+    rank = sum_k [ C(L - u_{k-1} - 1, n - k + 1) - C(L - u_k, n - k + 1) ]
+
+(the hockey-stick sum of ``C(L - p - 1, n - k)`` over the Right moves ``p`` before Up ``k``:
+each Right at position ``p`` skips the paths that put an Up there instead).
+"""
+
+from __future__ import annotations
+
+from math import comb
+
+import numpy as np
+
+from prfplan.engine.codes import MOVE_UP, MOVES_DTYPE, as_moves, check_engine
+from prfplan.engine.count import check_count, check_grid
+from prfplan.errors import InputError
+
+
+def check_rank(rank, m: int, n: int, name: str = "rank") -> int:
+    """``rank`` as a Python int in ``[0, C(m+n, n))``; :class:`InputError` otherwise."""
+    total = comb(m + n, n)
+    if isinstance(rank, (bool, np.bool_)) or not isinstance(rank, (int, np.integer)):
+        raise InputError(f"{name}: expected an integer in [0, {total}) for the {m}x{n} grid, "
+                         f"found {rank!r}")
+    rank = int(rank)
+    if not 0 <= rank < total:
+        raise InputError(f"{name}: expected an integer in [0, {total}) for the {m}x{n} grid "
+                         f"(0-based; index = rank + 1), found {rank}")
+    return rank
+
+
+def _rank_of_ups(ups, length: int) -> int:
+    n = len(ups)
+    rank = 0
+    prev = -1
+    for k, u in enumerate(ups, start=1):
+        r = n - k + 1
+        rank += comb(length - prev - 1, r) - comb(length - u, r)
+        prev = u
+    return rank
+
+
+def rank_of_moves(moves) -> int:
+    """0-based PRF rank of a move sequence (0/1 array, list or string ``"0110101"``)."""
+    a = as_moves(moves)
+    ups = np.flatnonzero(a == MOVE_UP).tolist()
+    return _rank_of_ups(ups, int(a.size))
+
+
+def rank_of_engine(engine, m) -> int:
+    """0-based PRF rank of engine ``[i_n ... i_1]`` of the ``m`` x ``len(engine)`` grid."""
+    e = check_engine(engine, m)
+    ups, pos = [], -1
+    for v in e:
+        pos += v
+        ups.append(pos)
+    return _rank_of_ups(ups, int(m) + len(e))
+
+
+def ups_of_rank(rank, m, n) -> list[int]:
+    """0-based Up positions ``u_1 < ... < u_n`` of the path of PRF ``rank`` (Python ints)."""
+    m, n = check_grid(m, n)
+    rank = check_rank(rank, m, n)
+    length = m + n
+    ups = []
+    z = n  # Up moves still to place
+    pos = 0
+    while z:
+        # Paths with the next Up at ``pos``: the rest (length - pos - 1 moves) has z - 1 Ups.
+        count = comb(length - pos - 1, z - 1)
+        if rank < count:
+            ups.append(pos)
+            z -= 1
+        else:
+            rank -= count
+        pos += 1
+    return ups
+
+
+def moves_of_rank(rank, m, n) -> np.ndarray:
+    """Moves ``(m + n,)`` uint8 of the path of 0-based PRF ``rank`` in the ``m`` x ``n`` grid."""
+    ups = ups_of_rank(rank, m, n)
+    moves = np.ones(int(m) + int(n), dtype=MOVES_DTYPE)
+    moves[ups] = MOVE_UP
+    return moves
+
+
+def engine_of_rank(rank, m, n) -> tuple[int, ...]:
+    """Engine ``(i_n, ..., i_1)`` of the path of 0-based PRF ``rank`` in the ``m`` x ``n`` grid."""
+    ups = ups_of_rank(rank, m, n)
+    out, prev = [], -1
+    for u in ups:
+        out.append(u - prev)
+        prev = u
+    return tuple(out)
+
+
+def index_of_rank(rank) -> int:
+    """The paper's 1-based index of a 0-based rank."""
+    return check_count(rank, "rank") + 1
+
+
+__all__ = [
+    "check_rank",
+    "rank_of_moves",
+    "rank_of_engine",
+    "ups_of_rank",
+    "moves_of_rank",
+    "engine_of_rank",
+    "index_of_rank",
+]

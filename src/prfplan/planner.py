@@ -1,0 +1,441 @@
+"""BC-PRF planning end to end: source -> grid & faults -> candidates -> verified curve.
+
+``plan(source, start, goal, **options)`` never raises for a plan that merely fails: the
+returned :class:`Plan` carries a ``status`` (``ok``, ``no_path``, ``invalid_start``,
+``invalid_goal``).  Bad arguments raise :class:`prfplan.errors.InputError`.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Iterator
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from prfplan.curve.bcprf import CurveFit, fit_curve, sample_pieces
+from prfplan.curve.bezier import BezierCurve
+from prfplan.errors import InputError, require
+from prfplan.grid.frames import Frame, frame_for
+from prfplan.grid.lattice import Grid
+
+STATUS_OK = "ok"
+STATUS_NO_PATH = "no_path"
+STATUS_INVALID_START = "invalid_start"
+STATUS_INVALID_GOAL = "invalid_goal"
+
+
+@dataclass(frozen=True)
+class Candidate:
+    """One lattice path in the canonical frame: moves (0 Up / 1 Right), vertices, 0-based rank."""
+
+    moves: np.ndarray
+    vertices: int
+    rank: int | None  # None until computed (DP candidates compute it for the chosen path)
+    engine: tuple[int, ...]
+
+
+@dataclass(frozen=True)
+class Leg:
+    """One monotone leg of a route: its direction pair, chosen engine, nodes and curve pieces."""
+
+    start: tuple[float, float]
+    goal: tuple[float, float]
+    pair: str
+    engine: tuple[int, ...]
+    vertices: int
+    nodes: np.ndarray = field(repr=False)  # (K, 2) world xy of the path's nodes
+    pieces: tuple[BezierCurve, ...] = field(repr=False, default=())
+
+
+@dataclass(frozen=True)
+class Plan:
+    """A planning result.  ``nodes`` (K, 2) and ``curve`` (S, 2) are world xy in metres."""
+
+    status: str
+    engine: tuple[int, ...] | None
+    nodes: np.ndarray = field(repr=False)
+    curve: np.ndarray = field(repr=False)
+    legs: tuple[Leg, ...] = ()
+    metrics: dict = field(default_factory=dict)
+
+    @property
+    def ok(self) -> bool:
+        return self.status == STATUS_OK
+
+    @property
+    def pieces(self) -> tuple[BezierCurve, ...]:
+        return tuple(p for leg in self.legs for p in leg.pieces)
+
+    def to_json(self) -> dict:
+        """The ``prfplan plan --json`` document."""
+        return {
+            "status": self.status,
+            "engine": list(self.engine) if self.engine is not None else None,
+            "nodes": np.asarray(self.nodes, float).tolist(),
+            "curve": np.asarray(self.curve, float).tolist(),
+            "metrics": _jsonable(self.metrics),
+        }
+
+
+def _jsonable(value):
+    if isinstance(value, dict):
+        return {k: _jsonable(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_jsonable(v) for v in value]
+    if isinstance(value, np.generic):
+        return value.item()
+    if isinstance(value, float) and not np.isfinite(value):
+        return None
+    return value
+
+
+# ---------------------------------------------------------------------------- options
+#: Grids with at most this many monotone paths are enumerated (the paper's method);
+#: larger ones are searched by dynamic programming (same answers, never all paths).
+ENUMERATION_THRESHOLD = 200_000
+#: Exact big-integer feasible-path counts are computed up to this many lattice nodes by
+#: default (above it the plan reports ``feasible_paths_log10`` only).
+EXACT_COUNT_MAX_NODES = 250_000
+
+METHODS = ("auto", "enumerate", "dp")
+
+
+@dataclass(frozen=True)
+class PlanOptions:
+    """Planner options (keyword arguments of :func:`plan`).
+
+    * ``method``: ``auto`` (enumerate small grids, DP otherwise), ``enumerate`` or ``dp``.
+    * ``max_candidates``: how many paths of the sorted vector to try as one unsplit curve
+      before splitting the best one.
+    * ``max_paths``: enumeration limit (``method="enumerate"``).
+    * ``tolerance`` (m): chord-error bound used when certifying curves (default cell/100).
+    * ``sample_spacing`` (m): spacing of the returned curve points (default cell/4).
+    * ``split``: split colliding curves at edge midpoints (True) or report failure.
+    * ``count_paths``: ``"auto"``, True or False -- compute the exact feasible-path count.
+    """
+
+    method: str = "auto"
+    max_candidates: int = 8
+    max_paths: int | None = None
+    tolerance: float | None = None
+    sample_spacing: float | None = None
+    split: bool = True
+    count_paths: bool | str = "auto"
+
+    def __post_init__(self):
+        require(self.method in METHODS, "method", f"one of {list(METHODS)}", self.method)
+        require(isinstance(self.max_candidates, int) and self.max_candidates >= 1,
+                "max_candidates", "an integer >= 1", self.max_candidates)
+        for name in ("tolerance", "sample_spacing"):
+            value = getattr(self, name)
+            require(value is None or (np.isfinite(value) and value > 0), name,
+                    "a number > 0 (m) or None", value)
+        require(self.count_paths in (True, False, "auto"), "count_paths",
+                "True, False or 'auto'", self.count_paths)
+
+
+# ---------------------------------------------------------------------------- search
+@dataclass(frozen=True)
+class SearchResult:
+    """Candidates of one lattice, best first, plus how they were found."""
+
+    method: str
+    candidates: Iterator[Candidate]
+    feasible_paths: int | None
+    feasible_paths_log10: float | None
+    seconds: float
+
+
+def _search(lattice, options: PlanOptions) -> SearchResult:
+    from prfplan.engine import check_enumeration_limit, moves_to_engine, path_count
+
+    t0 = time.perf_counter()
+    method = options.method
+    if method == "auto":
+        method = "enumerate" if path_count(lattice.m, lattice.n) <= ENUMERATION_THRESHOLD else "dp"
+    if method == "enumerate":
+        from prfplan.ranking import sorted_paths
+
+        limit = options.max_paths if options.max_paths is not None else ENUMERATION_THRESHOLD
+        check_enumeration_limit(lattice.m, lattice.n, limit)
+        vector = sorted_paths(lattice, max_paths=limit)
+        moves = vector.moves()
+        count = len(vector)
+
+        def generate() -> Iterator[Candidate]:
+            for k in range(count):
+                yield Candidate(moves[k], int(vector.vertices[k]), int(vector.ranks[k]),
+                                vector.engine(k))
+
+        seconds = time.perf_counter() - t0
+        log10 = float(np.log10(count)) if count else None
+        return SearchResult("enumerate", generate(), count, log10, seconds)
+
+    from prfplan.engine import dp
+
+    iterator = dp.iter_sorted_paths(lattice)
+    first = next(iterator, None)
+    seconds = time.perf_counter() - t0
+    nodes = (lattice.m + 1) * (lattice.n + 1)
+    exact = options.count_paths is True or (
+        options.count_paths == "auto" and nodes <= EXACT_COUNT_MAX_NODES
+    )
+    count = dp.feasible_path_count(lattice) if exact else None
+    log10 = dp.log10_feasible_path_count(lattice) if first is not None else None
+
+    def generate_dp() -> Iterator[Candidate]:
+        if first is None:
+            return
+        for entry in _chain(first, iterator):
+            yield Candidate(entry.moves, int(entry.vertices), None, moves_to_engine(entry.moves))
+
+    return SearchResult("dp", generate_dp(), count, log10, seconds)
+
+
+def _chain(first, rest):
+    yield first
+    yield from rest
+
+
+# ---------------------------------------------------------------------------- world
+@dataclass(frozen=True, eq=False)
+class PlanningWorld:
+    """What one planning call works on: the grid with its faults, an independent
+    geometric checker, the required clearance (m) and the route (points visited)."""
+
+    grid: Grid
+    clearance: object  # prfplan.curve.collision.Clearance
+    required: float
+    route: tuple[tuple[float, float], ...]
+    name: str = ""
+
+    def checker(self, points: np.ndarray, deviation: float) -> tuple[bool, float]:
+        report = self.clearance.check(points, self.required, deviation)
+        return report.ok, report.min_clearance
+
+
+def _fault_squares_grid(grid: Grid) -> Grid:
+    """The grid whose occupied cells are its fault nodes (geometry of a bare fault grid)."""
+    return Grid(grid.m, grid.n, grid.cell, grid.origin, grid.fault, grid.blocked_right,
+                grid.blocked_up, grid.fault, 0.0)
+
+
+def world_from_grid(grid: Grid, route) -> PlanningWorld:
+    """A grid source: occupied cells (or, without them, fault nodes) are the geometry."""
+    from prfplan.curve.collision import Clearance
+
+    if grid.occupied is not None:
+        return PlanningWorld(grid, Clearance([grid]), grid.clearance, route)
+    return PlanningWorld(grid, Clearance([_fault_squares_grid(grid)]), 0.0, route)
+
+
+def world_from_scenario(scenario) -> PlanningWorld:
+    """A scenario source: OB-PRF of its known obstacles at t = 0 (hidden ones are unknown)."""
+    from prfplan.curve.collision import Clearance
+    from prfplan.grid.obprf import grid_from_scenario
+
+    if scenario.map is not None:
+        raise InputError(
+            f"{scenario.source or 'scenario'}: map: expected no map (occupancy maps in scenarios "
+            f"are not supported yet), found {scenario.map}"
+        )
+    grid = grid_from_scenario(scenario)
+    known = scenario.obstacles_at(0.0, include_hidden=False)
+    return PlanningWorld(grid, Clearance(known), scenario.robot.clearance, scenario.route,
+                         scenario.name)
+
+
+def _as_point(value, name: str) -> tuple[float, float]:
+    p = np.asarray(value, dtype=float).reshape(-1)
+    if p.shape != (2,) or not np.all(np.isfinite(p)):
+        raise InputError(f"{name}: expected two finite numbers [x, y] (m), found {value!r}")
+    return float(p[0]), float(p[1])
+
+
+def resolve_world(source, start=None, goal=None) -> PlanningWorld:
+    """Turn a scenario / Grid / file path plus optional start, goal into a PlanningWorld."""
+    from prfplan.world.scenario import Scenario, load_scenario
+
+    if isinstance(source, (str, Path)):
+        source = load_scenario(source)
+    if isinstance(source, Scenario):
+        world = world_from_scenario(source)
+        if start is not None or goal is not None:
+            if start is None or goal is None:
+                raise InputError("start/goal: expected both or neither, found only one")
+            world = PlanningWorld(world.grid, world.clearance, world.required,
+                                  (_as_point(start, "start"), _as_point(goal, "goal")),
+                                  world.name)
+        return world
+    if isinstance(source, Grid):
+        if start is None or goal is None:
+            raise InputError("start/goal: expected two points [x, y] (m) for a Grid source, "
+                             f"found start={start!r}, goal={goal!r}")
+        return world_from_grid(source, (_as_point(start, "start"), _as_point(goal, "goal")))
+    raise InputError(
+        f"source: expected a Scenario, a Grid or a scenario file path, found {type(source).__name__}"
+    )
+
+
+# ---------------------------------------------------------------------------- legs
+@dataclass(frozen=True, eq=False)
+class LegResult:
+    status: str
+    leg: Leg | None
+    fit: CurveFit | None
+    search: SearchResult | None
+    candidate: Candidate | None
+    tried: int = 0
+
+
+def _control_points(world: PlanningWorld, frame: Frame, moves: np.ndarray) -> np.ndarray:
+    from prfplan.engine import moves_to_nodes
+
+    return world.grid.node_xy(frame.to_grid(moves_to_nodes(moves)))
+
+
+def plan_leg(world: PlanningWorld, start_node, goal_node, options: PlanOptions,
+             tolerance: float) -> LegResult:
+    """Plan one monotone leg between two grid nodes (OB-PRF -> V-PRF -> BC-PRF)."""
+    grid = world.grid
+    frame = frame_for(start_node, goal_node)
+    start_xy = tuple(grid.node_xy([start_node])[0])
+    goal_xy = tuple(grid.node_xy([goal_node])[0])
+    if grid.fault[start_node[1], start_node[0]]:
+        return LegResult(STATUS_INVALID_START, None, None, None, None)
+    if grid.fault[goal_node[1], goal_node[0]]:
+        return LegResult(STATUS_INVALID_GOAL, None, None, None, None)
+    if start_node == goal_node:
+        leg = Leg(start_xy, goal_xy, frame.pair, (), 0, np.array([start_xy]), ())
+        return LegResult(STATUS_OK, leg, None, None, None)
+    search = _search(frame.lattice(grid), options)
+    first: Candidate | None = None
+    chosen: tuple[Candidate, CurveFit] | None = None
+    tried = 0
+    for candidate in search.candidates:
+        tried += 1
+        control = _control_points(world, frame, candidate.moves)
+        fit = fit_curve(control, world.checker, tolerance, split=False)
+        if first is None:
+            first = candidate
+        if fit.ok:
+            chosen = (candidate, fit)
+            break
+        if tried >= options.max_candidates:
+            break
+    if first is None:
+        return LegResult(STATUS_NO_PATH, None, None, search, None, tried)
+    if chosen is None:
+        control = _control_points(world, frame, first.moves)
+        fit = fit_curve(control, world.checker, tolerance, split=options.split)
+        chosen = (first, fit)
+        if not fit.ok:
+            return LegResult(STATUS_NO_PATH, None, fit, search, first, tried)
+    candidate, fit = chosen
+    if candidate.rank is None:
+        from prfplan.engine import rank_of_moves
+
+        candidate = Candidate(candidate.moves, candidate.vertices,
+                              rank_of_moves(candidate.moves), candidate.engine)
+    nodes = _control_points(world, frame, candidate.moves)
+    leg = Leg(start_xy, goal_xy, frame.pair, candidate.engine, candidate.vertices, nodes,
+              fit.pieces)
+    return LegResult(STATUS_OK, leg, fit, search, candidate, tried)
+
+
+# ---------------------------------------------------------------------------- metrics
+def _max_abs_curvature(pieces) -> float:
+    worst = 0.0
+    for piece in pieces:
+        if piece.degree < 2:
+            continue
+        t = np.linspace(0.0, 1.0, max(256, 8 * piece.degree + 1))
+        kappa = piece.curvature(t)
+        finite = kappa[np.isfinite(kappa)]
+        if finite.size:
+            worst = max(worst, float(np.max(np.abs(finite))))
+    return worst
+
+
+def plan(source, start=None, goal=None, **options) -> Plan:
+    """Plan with PRF: ``source`` is a :class:`~prfplan.world.scenario.Scenario`, a scenario
+    YAML path or a :class:`~prfplan.grid.Grid`; ``start``/``goal`` are world points (m)
+    on grid nodes (required for a Grid, optional overrides for a scenario).
+
+    Options are the fields of :class:`PlanOptions`.  Returns a :class:`Plan` whose
+    ``status`` is ``ok`` or a failure word; ``metrics`` has the same keys as the JSON.
+    """
+    t_begin = time.perf_counter()
+    allowed = set(PlanOptions.__dataclass_fields__)
+    unknown = sorted(set(options) - allowed)
+    if unknown:
+        raise InputError(f"plan: unknown option {unknown[0]!r}; expected one of {sorted(allowed)}")
+    opts = PlanOptions(**options)
+    world = resolve_world(source, start, goal)
+    grid = world.grid
+    tolerance = opts.tolerance if opts.tolerance is not None else grid.cell / 100.0
+    spacing = opts.sample_spacing if opts.sample_spacing is not None else grid.cell / 4.0
+    names = ["start"] + [f"waypoint {k}" for k in range(1, len(world.route) - 1)] + ["goal"]
+    nodes_of_route = [grid.node_of(p, name) for p, name in zip(world.route, names, strict=True)]
+
+    legs: list[Leg] = []
+    results: list[LegResult] = []
+    status = STATUS_OK
+    for k, (a, b) in enumerate(zip(nodes_of_route[:-1], nodes_of_route[1:], strict=True)):
+        result = plan_leg(world, a, b, opts, tolerance)
+        if result.status == STATUS_INVALID_START and k > 0:
+            result = LegResult(STATUS_INVALID_GOAL, None, None, result.search, None)
+        results.append(result)
+        if result.status != STATUS_OK:
+            status = result.status
+            break
+        legs.append(result.leg)
+
+    pieces = [p for leg in legs for p in leg.pieces]
+    if status == STATUS_OK and pieces:
+        curve = sample_pieces(pieces, spacing)
+    elif status == STATUS_OK:
+        curve = np.array([world.route[0]], float)
+    else:
+        curve = np.empty((0, 2))
+    nodes = _join_nodes(legs) if status == STATUS_OK else np.empty((0, 2))
+    fits = [r.fit for r in results if r.fit is not None]
+    searches = [r.search for r in results if r.search is not None]
+    chosen = [r.candidate for r in results if r.candidate is not None]
+    metrics = {
+        "name": world.name,
+        "method": searches[0].method if len(searches) == 1 else [s.method for s in searches],
+        "direction_pair": legs[0].pair if len(legs) == 1 else [leg.pair for leg in legs],
+        "legs": len(legs),
+        "index": chosen[0].rank + 1 if len(chosen) == 1 and status == STATUS_OK else None,
+        "vertices": int(sum(leg.vertices for leg in legs)) if status == STATUS_OK else None,
+        "feasible_paths": _sum_or_none([s.feasible_paths for s in searches]),
+        "feasible_paths_log10": searches[0].feasible_paths_log10 if len(searches) == 1 else None,
+        "candidates_tried": int(sum(r.tried for r in results)),
+        "pieces": len(pieces),
+        "polyline_pieces": int(sum(len(f.polyline_pieces) for f in fits)),
+        "curve_length": float(sum(p.arc_length() for p in pieces)) if status == STATUS_OK else None,
+        "max_curvature": _max_abs_curvature(pieces) if status == STATUS_OK else None,
+        "min_clearance": float(min((f.min_clearance for f in fits), default=float("inf"))),
+        "required_clearance": world.required,
+        "collision_free": bool(status == STATUS_OK and all(f.ok for f in fits)),
+        "search_seconds": float(sum(s.seconds for s in searches)),
+    }
+    metrics["plan_seconds"] = time.perf_counter() - t_begin
+    engine = legs[0].engine if len(legs) == 1 and status == STATUS_OK else None
+    return Plan(status, engine, nodes, curve, tuple(legs), metrics)
+
+
+def _sum_or_none(values):
+    if not values or any(v is None for v in values):
+        return None
+    return int(sum(values))
+
+
+def _join_nodes(legs) -> np.ndarray:
+    chunks = []
+    for k, leg in enumerate(legs):
+        chunks.append(leg.nodes if k == 0 else leg.nodes[1:])
+    return np.vstack(chunks) if chunks else np.empty((0, 2))

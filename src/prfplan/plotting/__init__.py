@@ -1,0 +1,31 @@
+"""Stage 8: matplotlib figures of the paper (Agg-safe, pyplot-free, return ``Figure``s).
+
+Figures: :func:`bernstein_figure` (Fig. 1), :func:`grid_figure` (Figs. 6-9),
+:func:`obprf_figure` (Fig. 11), :func:`vprf_pages_figure` / :func:`vprf_bar_figure`
+(Fig. 13 a/c), :func:`plan_figure` (Fig. 14, ``prfplan plan --plot``); write them
+with :func:`save_figure` (atomic).
+"""
+
+from prfplan.plotting.figures import (
+    bernstein_basis,
+    bernstein_figure,
+    grid_figure,
+    obprf_figure,
+    occupancy_extent,
+    plan_figure,
+    vprf_bar_figure,
+    vprf_pages_figure,
+)
+from prfplan.plotting.save import save_figure
+
+__all__ = [
+    "bernstein_basis",
+    "bernstein_figure",
+    "grid_figure",
+    "obprf_figure",
+    "occupancy_extent",
+    "plan_figure",
+    "save_figure",
+    "vprf_bar_figure",
+    "vprf_pages_figure",
+]

@@ -1,0 +1,35 @@
+"""Stage 1: the world -- obstacle shapes and scenario files."""
+
+from prfplan.world.obstacles import (
+    OBSTACLE_TYPES,
+    Circle,
+    Obstacle,
+    Polygon,
+    Rectangle,
+    select_obstacles,
+)
+from prfplan.world.scenario import (
+    Camera,
+    GridSpec,
+    Mission,
+    Robot,
+    Scenario,
+    load_scenario,
+    scenario_from_dict,
+)
+
+__all__ = [
+    "OBSTACLE_TYPES",
+    "Camera",
+    "Circle",
+    "GridSpec",
+    "Mission",
+    "Obstacle",
+    "Polygon",
+    "Rectangle",
+    "Robot",
+    "Scenario",
+    "load_scenario",
+    "scenario_from_dict",
+    "select_obstacles",
+]

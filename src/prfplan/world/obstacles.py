@@ -1,0 +1,410 @@
+"""Obstacle shapes: circles, axis-aligned rectangles and simple polygons (metres, y up).
+
+Every obstacle is a frozen dataclass with
+
+* ``hidden`` -- unknown to the map until the robot's camera sees it;
+* ``appear_at`` / ``vanish_at`` -- seconds; the obstacle exists for
+  ``appear_at <= t < vanish_at`` (``None`` = since forever / for ever);
+* exact geometry queries on ``(N, 2)`` point arrays and segment arrays:
+  :meth:`distance` (0 inside), :meth:`segment_distance`, :meth:`contains` (open
+  interior), :meth:`segment_meets_interior`.
+
+Circles are exact: distances use the centre and radius analytically.  Their
+:attr:`geometry` (shapely) is a polygon *circumscribing* the disk -- conservative, for
+drawing and spatial indexing only, never for distances.  Rectangles use analytic formulas
+for points and axis-aligned segments and shapely for other segments; polygons use shapely 2
+(exact for polygons, up to floating point rounding).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from functools import cached_property
+
+import numpy as np
+import shapely
+
+from prfplan.errors import InputError
+
+#: segments of the circumscribing polygon of a circle's ``geometry`` per quarter circle
+CIRCLE_QUAD_SEGS = 32
+
+
+# ----------------------------------------------------------------------------- helpers
+def _xy(value, name: str) -> tuple[float, float]:
+    try:
+        a = np.asarray(value, dtype=float).reshape(-1)
+    except (TypeError, ValueError):
+        raise InputError(
+            f"{name}: expected two finite numbers [x, y] (m), found {value!r}"
+        ) from None
+    if a.shape != (2,) or not np.all(np.isfinite(a)):
+        raise InputError(f"{name}: expected two finite numbers [x, y] (m), found {value!r}")
+    return (float(a[0]), float(a[1]))
+
+
+def as_points(points, name: str = "points") -> np.ndarray:
+    """``points`` as a float64 ``(N, 2)`` array (a single ``(2,)`` point becomes ``(1, 2)``)."""
+    a = np.asarray(points, dtype=float)
+    if a.ndim == 1 and a.shape == (2,):
+        a = a.reshape(1, 2)
+    if a.ndim != 2 or a.shape[1] != 2:
+        raise InputError(f"{name}: expected an (N, 2) array of (x, y) rows, found shape {a.shape}")
+    return a
+
+
+def _segments(a, b) -> tuple[np.ndarray, np.ndarray]:
+    a = as_points(a, "a")
+    b = as_points(b, "b")
+    if a.shape != b.shape:
+        raise InputError(
+            f"segments: expected a and b of equal shape, found {a.shape} and {b.shape}"
+        )
+    return a, b
+
+
+def point_segment_distance(p: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Distance from points ``p`` to segments ``a``-``b`` (broadcasting over leading axes)."""
+    d = b - a
+    dd = np.sum(d * d, axis=-1)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        t = np.where(dd > 0, np.sum((p - a) * d, axis=-1) / np.where(dd > 0, dd, 1.0), 0.0)
+    t = np.clip(t, 0.0, 1.0)
+    q = a + t[..., None] * d
+    return np.hypot(p[..., 0] - q[..., 0], p[..., 1] - q[..., 1])
+
+
+def _time(value, name: str) -> float | None:
+    if value is None:
+        return None
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
+        raise InputError(f"{name}: expected a number of seconds or None, found {value!r}")
+    v = float(value)
+    if not math.isfinite(v):
+        raise InputError(f"{name}: expected a finite number of seconds, found {value!r}")
+    return v
+
+
+class _Common:
+    """Behaviour shared by all obstacle shapes (timing, visibility, shapely helpers)."""
+
+    hidden: bool
+    appear_at: float | None
+    vanish_at: float | None
+
+    def _check_common(self) -> None:
+        if not isinstance(self.hidden, (bool, np.bool_)):
+            raise InputError(f"hidden: expected true or false, found {self.hidden!r}")
+        object.__setattr__(self, "hidden", bool(self.hidden))
+        appear = _time(self.appear_at, "appear_at")
+        vanish = _time(self.vanish_at, "vanish_at")
+        if appear is not None and vanish is not None and not appear < vanish:
+            raise InputError(
+                f"vanish_at: expected a time after appear_at = {appear} s, found {vanish}"
+            )
+        object.__setattr__(self, "appear_at", appear)
+        object.__setattr__(self, "vanish_at", vanish)
+
+    def active_at(self, t: float) -> bool:
+        """True if the obstacle exists at time ``t`` (s): ``appear_at <= t < vanish_at``."""
+        if self.appear_at is not None and t < self.appear_at:
+            return False
+        return not (self.vanish_at is not None and t >= self.vanish_at)
+
+    @property
+    def is_dynamic(self) -> bool:
+        """True if the obstacle appears or vanishes at some time."""
+        return self.appear_at is not None or self.vanish_at is not None
+
+    def _common_dict(self) -> dict:
+        out: dict = {}
+        if self.hidden:
+            out["hidden"] = True
+        if self.appear_at is not None:
+            out["appear_at"] = self.appear_at
+        if self.vanish_at is not None:
+            out["vanish_at"] = self.vanish_at
+        return out
+
+    # shapely fall-backs (exact for polygonal geometry) -----------------------------
+    def _shapely_distance(self, pts: np.ndarray) -> np.ndarray:
+        if len(pts) == 0:
+            return np.zeros(0)
+        return shapely.distance(shapely.points(pts), self.geometry)
+
+    def _shapely_segment_distance(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+        if len(a) == 0:
+            return np.zeros(0)
+        lines = shapely.linestrings(np.stack([a, b], axis=1))
+        return shapely.distance(lines, self.geometry)
+
+    def _shapely_segment_meets_interior(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+        if len(a) == 0:
+            return np.zeros(0, bool)
+        out = np.zeros(len(a), bool)
+        point = np.all(a == b, axis=1)
+        if point.any():
+            out[point] = shapely.contains_xy(self.geometry, a[point, 0], a[point, 1])
+        line = ~point
+        if line.any():
+            lines = shapely.linestrings(np.stack([a[line], b[line]], axis=1))
+            # DE-9IM: the interiors intersect
+            out[line] = shapely.relate_pattern(lines, self.geometry, "T********")
+        return out
+
+
+# ----------------------------------------------------------------------------- shapes
+@dataclass(frozen=True)
+class Circle(_Common):
+    """A disk of ``radius`` (m) > 0 centred at ``center`` (m)."""
+
+    center: tuple[float, float]
+    radius: float
+    hidden: bool = False
+    appear_at: float | None = None
+    vanish_at: float | None = None
+
+    kind = "circle"
+
+    def __post_init__(self):
+        object.__setattr__(self, "center", _xy(self.center, "center"))
+        r = self.radius
+        if isinstance(r, bool) or not isinstance(r, (int, float, np.integer, np.floating)):
+            raise InputError(f"radius: expected a number > 0 (m), found {r!r}")
+        if not (math.isfinite(float(r)) and float(r) > 0):
+            raise InputError(f"radius: expected a finite number > 0 (m), found {r!r}")
+        object.__setattr__(self, "radius", float(r))
+        self._check_common()
+
+    @property
+    def bounds(self) -> tuple[float, float, float, float]:
+        """``(xmin, ymin, xmax, ymax)`` of the disk (m)."""
+        (x, y), r = self.center, self.radius
+        return (x - r, y - r, x + r, y + r)
+
+    @cached_property
+    def geometry(self) -> shapely.Polygon:
+        """A polygon circumscribing the disk (contains it) -- for drawing and indexing only."""
+        n = 4 * CIRCLE_QUAD_SEGS
+        return shapely.Point(self.center).buffer(
+            self.radius / math.cos(math.pi / n) * (1 + 1e-12), quad_segs=CIRCLE_QUAD_SEGS
+        )
+
+    def center_distance(self, points) -> np.ndarray:
+        """Distance (m) from each point to the centre."""
+        p = as_points(points)
+        return np.hypot(p[:, 0] - self.center[0], p[:, 1] - self.center[1])
+
+    def distance(self, points) -> np.ndarray:
+        """Exact distance (m) from each point to the disk; 0 inside."""
+        return np.maximum(self.center_distance(points) - self.radius, 0.0)
+
+    def contains(self, points) -> np.ndarray:
+        """True where a point lies in the open disk."""
+        return self.center_distance(points) < self.radius
+
+    def _segment_center_distance(self, a, b) -> np.ndarray:
+        a, b = _segments(a, b)
+        return point_segment_distance(np.asarray(self.center), a, b)
+
+    def segment_distance(self, a, b) -> np.ndarray:
+        """Exact distance (m) from each segment ``a[k]``-``b[k]`` to the disk; 0 if they meet."""
+        return np.maximum(self._segment_center_distance(a, b) - self.radius, 0.0)
+
+    def segment_meets_interior(self, a, b) -> np.ndarray:
+        """True where segment ``a[k]``-``b[k]`` enters the open disk."""
+        return self._segment_center_distance(a, b) < self.radius
+
+    def to_dict(self) -> dict:
+        return {"type": "circle", "center": list(self.center), "radius": self.radius,
+                **self._common_dict()}
+
+
+@dataclass(frozen=True)
+class Rectangle(_Common):
+    """An axis-aligned rectangle ``min`` = (xmin, ymin) to ``max`` = (xmax, ymax) (m)."""
+
+    min: tuple[float, float]
+    max: tuple[float, float]
+    hidden: bool = False
+    appear_at: float | None = None
+    vanish_at: float | None = None
+
+    kind = "rectangle"
+
+    def __post_init__(self):
+        lo = _xy(self.min, "min")
+        hi = _xy(self.max, "max")
+        if not (lo[0] < hi[0] and lo[1] < hi[1]):
+            raise InputError(f"max: expected both coordinates greater than min = {list(lo)}, "
+                             f"found {list(hi)}")
+        object.__setattr__(self, "min", lo)
+        object.__setattr__(self, "max", hi)
+        self._check_common()
+
+    @property
+    def bounds(self) -> tuple[float, float, float, float]:
+        return (self.min[0], self.min[1], self.max[0], self.max[1])
+
+    @cached_property
+    def geometry(self) -> shapely.Polygon:
+        g = shapely.box(*self.bounds)
+        shapely.prepare(g)
+        return g
+
+    def distance(self, points) -> np.ndarray:
+        """Exact distance (m) from each point to the rectangle; 0 inside or on it."""
+        p = as_points(points)
+        dx = np.maximum(np.maximum(self.min[0] - p[:, 0], p[:, 0] - self.max[0]), 0.0)
+        dy = np.maximum(np.maximum(self.min[1] - p[:, 1], p[:, 1] - self.max[1]), 0.0)
+        return np.hypot(dx, dy)
+
+    def contains(self, points) -> np.ndarray:
+        """True where a point lies in the open rectangle."""
+        p = as_points(points)
+        return ((p[:, 0] > self.min[0]) & (p[:, 0] < self.max[0])
+                & (p[:, 1] > self.min[1]) & (p[:, 1] < self.max[1]))
+
+    def segment_distance(self, a, b) -> np.ndarray:
+        """Exact distance (m) from each segment to the rectangle (analytic if axis-aligned)."""
+        a, b = _segments(a, b)
+        axis = (a[:, 0] == b[:, 0]) | (a[:, 1] == b[:, 1])
+        out = np.empty(len(a))
+        if axis.any():
+            lo = np.minimum(a[axis], b[axis])
+            hi = np.maximum(a[axis], b[axis])
+            dx = np.maximum(np.maximum(self.min[0] - hi[:, 0], lo[:, 0] - self.max[0]), 0.0)
+            dy = np.maximum(np.maximum(self.min[1] - hi[:, 1], lo[:, 1] - self.max[1]), 0.0)
+            out[axis] = np.hypot(dx, dy)
+        if not axis.all():
+            out[~axis] = self._shapely_segment_distance(a[~axis], b[~axis])
+        return out
+
+    def segment_meets_interior(self, a, b) -> np.ndarray:
+        """True where a segment enters the open rectangle."""
+        a, b = _segments(a, b)
+        axis = (a[:, 0] == b[:, 0]) | (a[:, 1] == b[:, 1])
+        out = np.empty(len(a), bool)
+        if axis.any():
+            lo = np.minimum(a[axis], b[axis])
+            hi = np.maximum(a[axis], b[axis])
+            # a degenerate (zero-width) axis needs the coordinate strictly inside; a proper
+            # extent [lo, hi] needs to overlap the open interval (min, max).
+            ok = np.ones(len(lo), bool)
+            for k in (0, 1):
+                ok &= (lo[:, k] < self.max[k]) & (hi[:, k] > self.min[k])
+            out[axis] = ok
+        if not axis.all():
+            out[~axis] = self._shapely_segment_meets_interior(a[~axis], b[~axis])
+        return out
+
+    def to_dict(self) -> dict:
+        return {"type": "rectangle", "min": list(self.min), "max": list(self.max),
+                **self._common_dict()}
+
+
+@dataclass(frozen=True)
+class Polygon(_Common):
+    """A simple polygon with vertices ``points`` ((x, y) m, >= 3, either orientation)."""
+
+    points: tuple[tuple[float, float], ...] = field()
+    hidden: bool = False
+    appear_at: float | None = None
+    vanish_at: float | None = None
+
+    kind = "polygon"
+
+    def __post_init__(self):
+        try:
+            pts = np.asarray(self.points, dtype=float)
+        except (TypeError, ValueError):
+            raise InputError(
+                f"points: expected a list of >= 3 points [x, y] (m), found {self.points!r}"
+            ) from None
+        if pts.ndim != 2 or pts.shape[1] != 2 or not np.all(np.isfinite(pts)):
+            raise InputError(
+                f"points: expected a list of >= 3 finite points [x, y] (m), found {self.points!r}"
+            )
+        if len(pts) >= 2 and np.array_equal(pts[0], pts[-1]):
+            pts = pts[:-1]  # an explicitly closed ring
+        if len(pts) < 3:
+            raise InputError(f"points: expected >= 3 distinct vertices, found {len(pts)}")
+        geom = shapely.Polygon(pts)
+        if not geom.is_valid or not geom.area > 0:
+            reason = shapely.is_valid_reason(geom)
+            raise InputError(
+                f"points: expected a simple polygon with non-zero area, found {reason} "
+                f"(area {geom.area:g})"
+            )
+        object.__setattr__(self, "points", tuple((float(x), float(y)) for x, y in pts))
+        self._check_common()
+
+    @property
+    def bounds(self) -> tuple[float, float, float, float]:
+        return tuple(float(v) for v in self.geometry.bounds)
+
+    @cached_property
+    def geometry(self) -> shapely.Polygon:
+        g = shapely.Polygon(self.points)
+        shapely.prepare(g)
+        return g
+
+    @cached_property
+    def _edges(self) -> tuple[np.ndarray, np.ndarray]:
+        a = np.asarray(self.points, float)
+        return a, np.roll(a, -1, axis=0)
+
+    def distance(self, points) -> np.ndarray:
+        """Exact distance (m) from each point to the polygon; 0 inside or on it.
+
+        Outside, the distance to the nearest edge (numpy, like GEOS); inside via shapely.
+        """
+        p = as_points(points)
+        out = np.empty(len(p))
+        if len(p) == 0:
+            return out
+        ea, eb = self._edges
+        step = max(1, (1 << 20) // len(ea))
+        for s in range(0, len(p), step):
+            q = p[s:s + step, None, :]
+            out[s:s + step] = point_segment_distance(q, ea[None], eb[None]).min(axis=1)
+        out[self.contains(p)] = 0.0
+        return out
+
+    def contains(self, points) -> np.ndarray:
+        """True where a point lies in the open polygon (not on its boundary)."""
+        p = as_points(points)
+        if len(p) == 0:
+            return np.zeros(0, bool)
+        return shapely.contains_xy(self.geometry, p[:, 0], p[:, 1])
+
+    def segment_distance(self, a, b) -> np.ndarray:
+        a, b = _segments(a, b)
+        return self._shapely_segment_distance(a, b)
+
+    def segment_meets_interior(self, a, b) -> np.ndarray:
+        a, b = _segments(a, b)
+        return self._shapely_segment_meets_interior(a, b)
+
+    def to_dict(self) -> dict:
+        return {"type": "polygon", "points": [list(p) for p in self.points],
+                **self._common_dict()}
+
+
+Obstacle = Circle | Rectangle | Polygon
+OBSTACLE_TYPES: dict[str, type] = {"circle": Circle, "rectangle": Rectangle, "polygon": Polygon}
+
+
+def select_obstacles(obstacles, at_time: float | None = 0.0, include_hidden: bool = False) -> list:
+    """The obstacles active at ``at_time`` (``None``: ignore timing), hidden ones optional."""
+    out = []
+    for ob in obstacles:
+        if not isinstance(ob, (Circle, Rectangle, Polygon)):
+            raise InputError(f"obstacles: expected Circle, Rectangle or Polygon, found {ob!r}")
+        if ob.hidden and not include_hidden:
+            continue
+        if at_time is not None and not ob.active_at(at_time):
+            continue
+        out.append(ob)
+    return out

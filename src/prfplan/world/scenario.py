@@ -1,0 +1,679 @@
+"""Scenario files (SPEC section 3): load, validate, and represent them as frozen dataclasses.
+
+Every key of the format is understood and every other key is an error.  Errors are one
+line, raised as :class:`prfplan.errors.ConfigError`::
+
+    FILE: KEY: expected EXPECTED, found FOUND
+
+where ``KEY`` is the dotted path of the offending key (``obstacles[2].radius``,
+``robot.camera.fov_deg``) or ``line L, column C`` for malformed YAML.
+
+A start, goal or waypoint *inside* an obstacle is not a load error (the planner reports
+``invalid_start`` / ``invalid_goal``); one that is not on a grid node is.
+"""
+
+from __future__ import annotations
+
+import difflib
+import math
+import re
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import yaml
+
+from prfplan.errors import ConfigError, InputError
+from prfplan.world.obstacles import OBSTACLE_TYPES, Circle, Polygon, Rectangle, select_obstacles
+
+#: how far (m) a start, goal or waypoint may sit from its grid node, and how far
+#: ``size / cell`` may be from an integer
+NODE_TOLERANCE = 1e-9
+
+Point = tuple[float, float]
+
+
+# ============================================================================ dataclasses
+def _finite(value, name: str, *, minimum: float | None = None, open_min: bool = True,
+            maximum: float | None = None) -> float:
+    """A float from ``value`` checked against the bounds, or :class:`InputError`."""
+    if isinstance(value, (bool, np.bool_)) or not isinstance(
+        value, (int, float, np.integer, np.floating)
+    ):
+        raise InputError(f"{name}: expected a number, found {value!r}")
+    v = float(value)
+    bad = not math.isfinite(v)
+    if minimum is not None:
+        bad |= v <= minimum if open_min else v < minimum
+    if maximum is not None:
+        bad |= v > maximum
+    if bad:
+        rel = "" if minimum is None else (f" > {minimum:g}" if open_min else f" >= {minimum:g}")
+        top = "" if maximum is None else f" <= {maximum:g}"
+        raise InputError(f"{name}: expected a finite number{rel}{top}, found {value!r}")
+    return v
+
+
+def _pair(value, name: str) -> Point:
+    try:
+        x, y = value
+    except (TypeError, ValueError):
+        raise InputError(
+            f"{name}: expected two finite numbers [x, y] (m), found {value!r}"
+        ) from None
+    return (_finite(x, name), _finite(y, name))
+
+
+@dataclass(frozen=True)
+class GridSpec:
+    """The grid box: node (0, 0) at ``origin`` (m), extent ``size`` (m), spacing ``cell`` (m).
+
+    ``size`` must be a whole number of cells in each direction: ``m = size[0] / cell`` and
+    ``n = size[1] / cell``.  Node ``(i, j)`` is at ``origin + (i * cell, j * cell)``.
+    """
+
+    origin: Point
+    size: Point
+    cell: float = 1.0
+
+    def __post_init__(self):
+        object.__setattr__(self, "origin", _pair(self.origin, "origin"))
+        size = _pair(self.size, "size")
+        if not (size[0] > 0 and size[1] > 0):
+            raise InputError(f"size: expected two numbers > 0 (m), found {list(size)}")
+        object.__setattr__(self, "size", size)
+        cell = _finite(self.cell, "cell", minimum=0.0)
+        object.__setattr__(self, "cell", cell)
+        for axis, s in zip("xy", size, strict=True):
+            k = s / cell
+            if abs(k - round(k)) > NODE_TOLERANCE or round(k) < 1:
+                raise InputError(
+                    f"size: expected size {axis} a whole number (>= 1) of cells of {cell:g} m, "
+                    f"found {s:g} / {cell:g} = {k:.12g}"
+                )
+
+    @classmethod
+    def from_segments(cls, m: int, n: int, cell: float = 1.0, origin=(0.0, 0.0)) -> GridSpec:
+        """The spec of an ``m`` x ``n``-segment grid."""
+        return cls(origin, (m * float(cell), n * float(cell)), cell)
+
+    @property
+    def m(self) -> int:
+        """Number of x-segments (columns of nodes minus one)."""
+        return int(round(self.size[0] / self.cell))
+
+    @property
+    def n(self) -> int:
+        """Number of y-segments (rows of nodes minus one)."""
+        return int(round(self.size[1] / self.cell))
+
+    @property
+    def shape(self) -> tuple[int, int]:
+        """Node-array shape ``(n + 1, m + 1)`` (rows = y, cols = x)."""
+        return (self.n + 1, self.m + 1)
+
+    def node_xy(self, i: int, j: int) -> Point:
+        """World position (m) of node ``(i, j)``."""
+        return (self.origin[0] + i * self.cell, self.origin[1] + j * self.cell)
+
+    def node_of(self, point, name: str = "point") -> tuple[int, int]:
+        """The node ``(i, j)`` at ``point`` (within 1e-9 m); :class:`InputError` otherwise."""
+        x, y = _pair(point, name)
+        ij = []
+        for v, o, top in ((x, self.origin[0], self.m), (y, self.origin[1], self.n)):
+            k = round((v - o) / self.cell)
+            if abs(o + k * self.cell - v) > NODE_TOLERANCE or not 0 <= k <= top:
+                raise InputError(f"{name}: expected a point that lies on a node (within 1e-9) "
+                                 f"of the grid, {self.node_rule()}, found {[x, y]}")
+            ij.append(int(k))
+        return (ij[0], ij[1])
+
+    def node_rule(self) -> str:
+        """Human description of where nodes are (for error messages)."""
+        (x0, y0), c = self.origin, self.cell
+        return (f"x = {x0:g} + i*{c:g} in [{x0:g}, {x0 + self.size[0]:g}], "
+                f"y = {y0:g} + j*{c:g} in [{y0:g}, {y0 + self.size[1]:g}]")
+
+
+@dataclass(frozen=True)
+class Camera:
+    """Forward camera: field of view ``fov_deg`` in (0, 360] degrees and ``range`` > 0 m."""
+
+    fov_deg: float = 60.0
+    range: float = 2.0
+
+    def __post_init__(self):
+        object.__setattr__(self, "fov_deg",
+                           _finite(self.fov_deg, "fov_deg", minimum=0.0, maximum=360.0))
+        object.__setattr__(self, "range", _finite(self.range, "range", minimum=0.0))
+
+    @property
+    def fov(self) -> float:
+        """Field of view in radians."""
+        return math.radians(self.fov_deg)
+
+
+@dataclass(frozen=True)
+class Robot:
+    """A differential-drive robot.  Lengths in m, wheel speed rad/s, acceleration rad/s^2."""
+
+    radius: float = 0.15
+    margin: float = 0.05
+    track: float = 0.30
+    wheel_radius: float = 0.05
+    max_wheel_speed: float = 10.0
+    max_wheel_accel: float = 20.0
+    camera: Camera = field(default_factory=Camera)
+
+    def __post_init__(self):
+        for name in ("radius", "margin"):
+            object.__setattr__(self, name, _finite(getattr(self, name), name, minimum=0.0,
+                                                   open_min=False))
+        for name in ("track", "wheel_radius", "max_wheel_speed", "max_wheel_accel"):
+            object.__setattr__(self, name, _finite(getattr(self, name), name, minimum=0.0))
+        if not isinstance(self.camera, Camera):
+            raise InputError(f"camera: expected a Camera, found {self.camera!r}")
+
+    @classmethod
+    def point(cls) -> Robot:
+        """A point robot (radius 0, margin 0) with the default drive."""
+        return cls(radius=0.0, margin=0.0)
+
+    @property
+    def clearance(self) -> float:
+        """Required clearance from obstacles: ``radius + margin`` (m)."""
+        return self.radius + self.margin
+
+    @property
+    def max_speed(self) -> float:
+        """Top forward speed (m/s): ``wheel_radius * max_wheel_speed``."""
+        return self.wheel_radius * self.max_wheel_speed
+
+    @property
+    def max_accel(self) -> float:
+        """Top forward acceleration (m/s^2): ``wheel_radius * max_wheel_accel``."""
+        return self.wheel_radius * self.max_wheel_accel
+
+
+@dataclass(frozen=True)
+class Mission:
+    """Waypoints (>= 2, on grid nodes) visited in order; the whole tour ``repeat`` times."""
+
+    waypoints: tuple[Point, ...]
+    repeat: int = 1
+
+    def __post_init__(self):
+        try:
+            wps = tuple(_pair(p, f"waypoints[{k}]") for k, p in enumerate(self.waypoints))
+        except TypeError:
+            raise InputError(f"waypoints: expected a list of points, found {self.waypoints!r}") \
+                from None
+        if len(wps) < 2:
+            raise InputError(f"waypoints: expected at least 2 points, found {len(wps)}")
+        for k in range(1, len(wps)):
+            if wps[k] == wps[k - 1]:
+                raise InputError(f"waypoints[{k}]: expected a point different from the previous "
+                                 f"waypoint, found {list(wps[k])}")
+        object.__setattr__(self, "waypoints", wps)
+        if isinstance(self.repeat, bool) or not isinstance(self.repeat, int) or self.repeat < 1:
+            raise InputError(f"repeat: expected an integer >= 1, found {self.repeat!r}")
+
+    @property
+    def visits(self) -> tuple[Point, ...]:
+        """Every point visited, in order: the waypoints ``repeat`` times back to back.
+
+        ``[A, B]`` x 3 is ``A B A B A B`` (a shuttle); a closed tour ``[A, B, C, A]`` x 2 is
+        ``A B C A B C A`` (a repeated point where one tour meets the next is merged).
+        """
+        out: list[Point] = []
+        for _ in range(self.repeat):
+            for p in self.waypoints:
+                if not out or out[-1] != p:
+                    out.append(p)
+        return tuple(out)
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """A planning / simulation scenario (SPEC section 3).
+
+    Exactly one route is given: ``start`` and ``goal``, or a ``mission``.  ``map`` is an
+    optional occupancy map path (absolute, resolved against the scenario file), ``source``
+    the scenario file itself (``None`` when built in Python).
+    """
+
+    name: str
+    grid: GridSpec
+    start: Point | None = None
+    goal: Point | None = None
+    robot: Robot = field(default_factory=Robot)
+    obstacles: tuple = ()
+    mission: Mission | None = None
+    map: Path | None = None
+    source: Path | None = None
+
+    def __post_init__(self):
+        if not isinstance(self.grid, GridSpec):
+            raise InputError(f"grid: expected a GridSpec, found {self.grid!r}")
+        if not isinstance(self.robot, Robot):
+            raise InputError(f"robot: expected a Robot, found {self.robot!r}")
+        obstacles = tuple(self.obstacles)
+        select_obstacles(obstacles, at_time=None, include_hidden=True)  # type check
+        object.__setattr__(self, "obstacles", obstacles)
+        has_pair = self.start is not None or self.goal is not None
+        if has_pair and self.mission is not None:
+            raise InputError("mission: expected either start/goal or a mission, found both")
+        if self.mission is None:
+            for name in ("start", "goal"):
+                if getattr(self, name) is None:
+                    raise InputError(f"{name}: expected a point [x, y] (or a mission instead), "
+                                     f"found nothing")
+                p = _pair(getattr(self, name), name)
+                self.grid.node_of(p, name)
+                object.__setattr__(self, name, p)
+        else:
+            if not isinstance(self.mission, Mission):
+                raise InputError(f"mission: expected a Mission, found {self.mission!r}")
+            for k, p in enumerate(self.mission.waypoints):
+                self.grid.node_of(p, f"mission.waypoints[{k}]")
+        if self.map is not None:
+            object.__setattr__(self, "map", Path(self.map))
+        if self.source is not None:
+            object.__setattr__(self, "source", Path(self.source))
+
+    @property
+    def grid_m(self) -> int:
+        return self.grid.m
+
+    @property
+    def grid_n(self) -> int:
+        return self.grid.n
+
+    @property
+    def clearance(self) -> float:
+        """The robot's required clearance ``radius + margin`` (m)."""
+        return self.robot.clearance
+
+    @property
+    def start_node(self) -> tuple[int, int] | None:
+        return None if self.start is None else self.grid.node_of(self.start, "start")
+
+    @property
+    def goal_node(self) -> tuple[int, int] | None:
+        return None if self.goal is None else self.grid.node_of(self.goal, "goal")
+
+    @property
+    def route(self) -> tuple[Point, ...]:
+        """Points visited in order: ``(start, goal)`` or the mission's :attr:`Mission.visits`."""
+        if self.mission is not None:
+            return self.mission.visits
+        return (self.start, self.goal)
+
+    def obstacles_at(self, t: float = 0.0, include_hidden: bool = False) -> list:
+        """Obstacles active at time ``t`` (s); hidden ones only if ``include_hidden``."""
+        return select_obstacles(self.obstacles, at_time=t, include_hidden=include_hidden)
+
+
+# ============================================================================ YAML loading
+class _Duplicate(Exception):
+    def __init__(self, key, line, first):
+        self.key, self.line, self.first = key, line, first
+
+
+class _Loader(yaml.SafeLoader):
+    """Safe loader that rejects duplicate keys and reads ``1e-3`` as a float (YAML 1.2)."""
+
+    def construct_mapping(self, node, deep=False):
+        if isinstance(node, yaml.MappingNode):
+            seen: dict = {}
+            for key_node, _ in node.value:
+                if key_node.tag == "tag:yaml.org,2002:merge":
+                    continue
+                key = self.construct_object(key_node, deep=deep)
+                try:
+                    if key in seen:
+                        raise _Duplicate(key, key_node.start_mark.line + 1, seen[key])
+                    seen[key] = key_node.start_mark.line + 1
+                except TypeError:  # unhashable key: let yaml complain
+                    pass
+        return super().construct_mapping(node, deep=deep)
+
+
+_Loader.yaml_implicit_resolvers = {
+    k: list(v) for k, v in yaml.SafeLoader.yaml_implicit_resolvers.items()
+}
+_Loader.add_implicit_resolver(
+    "tag:yaml.org,2002:float",
+    re.compile(r"^[-+]?(?:[0-9][0-9_]*)(?:\.[0-9_]*)?[eE][-+]?[0-9]+$"),
+    list("-+0123456789"),
+)
+_Loader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _Loader.construct_mapping)
+
+_MISSING = object()
+
+
+def describe(value) -> str:
+    """A short description of a found value for error messages."""
+    if value is _MISSING:
+        return "nothing (key missing)"
+    if value is None:
+        return "null"
+    if isinstance(value, bool):
+        return f"{str(value).lower()} (a boolean)"
+    if isinstance(value, str):
+        return f"{value!r} (a string)"
+    if isinstance(value, float):
+        if math.isnan(value):
+            return "nan"
+        if math.isinf(value):
+            return "inf" if value > 0 else "-inf"
+        return repr(value)
+    if isinstance(value, int):
+        return repr(value)
+    if isinstance(value, dict):
+        keys = ", ".join(str(k) for k in value)
+        return f"a mapping with keys {{{keys}}}" if value else "an empty mapping"
+    if isinstance(value, list):
+        text = yaml.safe_dump(value, default_flow_style=True, width=10_000).strip()
+        return f"{text} (a list of {len(value)})"
+    return repr(value)
+
+
+class _Checker:
+    """Validates the plain YAML data, raising :class:`ConfigError` on the first problem."""
+
+    def __init__(self, file: str | None, base_dir: Path):
+        self.file = file
+        self.base_dir = base_dir
+
+    def fail(self, key: str | None, expected: str, found) -> None:
+        raise ConfigError(self.file, key, expected, describe(found))
+
+    # ----------------------------------------------------------------- primitives
+    def mapping(self, data, key: str, allowed: tuple[str, ...], required: tuple[str, ...] = ()):
+        if not isinstance(data, dict):
+            self.fail(key, f"a mapping with keys {', '.join(allowed)}", data)
+        for k in data:
+            if not isinstance(k, str) or k not in allowed:
+                sub = f"{key}.{k}" if key else str(k)
+                close = difflib.get_close_matches(str(k), allowed, n=1)
+                hint = f" (did you mean {close[0]!r}?)" if close else ""
+                raise ConfigError(self.file, sub, f"one of the keys {', '.join(allowed)}{hint}",
+                                  f"unknown key {k!r}")
+        for k in required:
+            if k not in data:
+                self.fail(f"{key}.{k}" if key else k, self._expect_required(key, k), _MISSING)
+        return data
+
+    @staticmethod
+    def _expect_required(parent: str, key: str) -> str:
+        what = {
+            "size": "a required [size_x, size_y] (m)",
+            "cell": "a required cell size > 0 (m)",
+            "grid": "a required grid: {origin, size, cell}",
+            "type": "a required obstacle type (circle, rectangle or polygon)",
+            "center": "a required center [x, y] (m)",
+            "radius": "a required radius > 0 (m)",
+            "min": "a required min corner [x, y] (m)",
+            "max": "a required max corner [x, y] (m)",
+            "points": "a required list of >= 3 vertices [[x, y], ...] (m)",
+            "waypoints": "a required list of >= 2 waypoints [[x, y], ...] (m)",
+        }
+        return what.get(key, f"a required key {key!r}")
+
+    def number(self, value, key: str, *, minimum: float | None = None, open_min: bool = True,
+               maximum: float | None = None, unit: str = "") -> float:
+        rel = ""
+        if minimum is not None:
+            rel = f" > {minimum:g}" if open_min else f" >= {minimum:g}"
+        if maximum is not None:
+            rel += f" and <= {maximum:g}" if rel else f" <= {maximum:g}"
+        expected = f"a finite number{rel}{f' ({unit})' if unit else ''}"
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            self.fail(key, expected, value)
+        v = float(value)
+        if not math.isfinite(v):
+            self.fail(key, expected, value)
+        if minimum is not None and (v <= minimum if open_min else v < minimum):
+            self.fail(key, expected, value)
+        if maximum is not None and v > maximum:
+            self.fail(key, expected, value)
+        return v
+
+    def point(self, value, key: str, what: str = "[x, y] (m)") -> Point:
+        expected = f"a point {what} of two finite numbers"
+        if not isinstance(value, list) or len(value) != 2:
+            self.fail(key, expected, value)
+        for v in value:
+            if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
+                self.fail(key, expected, value)
+        return (float(value[0]), float(value[1]))
+
+    def boolean(self, value, key: str) -> bool:
+        if not isinstance(value, bool):
+            self.fail(key, "true or false", value)
+        return value
+
+    def time(self, value, key: str) -> float | None:
+        if value is None:
+            return None
+        return self.number(value, key, minimum=0.0, open_min=False, unit="s")
+
+    # ----------------------------------------------------------------- sections
+    def grid(self, data) -> GridSpec:
+        self.mapping(data, "grid", ("origin", "size", "cell"), ("size", "cell"))
+        origin = self.point(data.get("origin", [0.0, 0.0]), "grid.origin")
+        size_raw = data["size"]
+        expected = "[size_x, size_y]: two finite numbers > 0 (m)"
+        if not isinstance(size_raw, list) or len(size_raw) != 2:
+            self.fail("grid.size", expected, size_raw)
+        size = tuple(self.number(v, "grid.size", minimum=0.0, unit="m") for v in size_raw)
+        cell = self.number(data["cell"], "grid.cell", minimum=0.0, unit="m")
+        for axis, s in zip("xy", size, strict=True):
+            k = s / cell
+            if abs(k - round(k)) > NODE_TOLERANCE or round(k) < 1:
+                raise ConfigError(
+                    self.file, "grid.size",
+                    f"size {axis} a whole number (>= 1) of cells of {cell:g} m (within 1e-9)",
+                    f"{s:g} / {cell:g} = {k:.12g} cells",
+                )
+        return GridSpec(origin, size, cell)
+
+    def node(self, value, key: str, grid: GridSpec) -> Point:
+        p = self.point(value, key)
+        try:
+            grid.node_of(p, key)
+        except InputError:
+            raise ConfigError(self.file, key, f"a point that lies on a node (within 1e-9) of "
+                                              f"the grid, {grid.node_rule()}",
+                              describe(value)) from None
+        return p
+
+    def robot(self, data) -> Robot:
+        if data is None:
+            return Robot()
+        keys = ("radius", "margin", "track", "wheel_radius", "max_wheel_speed",
+                "max_wheel_accel", "camera")
+        self.mapping(data, "robot", keys)
+        units = {"radius": "m", "margin": "m", "track": "m", "wheel_radius": "m",
+                 "max_wheel_speed": "rad/s", "max_wheel_accel": "rad/s^2"}
+        kwargs = {}
+        for k, unit in units.items():
+            if k in data:
+                zero_ok = k in ("radius", "margin")
+                kwargs[k] = self.number(data[k], f"robot.{k}", minimum=0.0,
+                                        open_min=not zero_ok, unit=unit)
+        if "camera" in data and data["camera"] is not None:
+            cam = self.mapping(data["camera"], "robot.camera", ("fov_deg", "range"))
+            ck = {}
+            if "fov_deg" in cam:
+                ck["fov_deg"] = self.number(cam["fov_deg"], "robot.camera.fov_deg", minimum=0.0,
+                                            maximum=360.0, unit="degrees")
+            if "range" in cam:
+                ck["range"] = self.number(cam["range"], "robot.camera.range", minimum=0.0,
+                                          unit="m")
+            kwargs["camera"] = Camera(**ck)
+        return Robot(**kwargs)
+
+    def obstacle(self, data, key: str):
+        common = ("type", "hidden", "appear_at", "vanish_at")
+        shape_keys = {"circle": ("center", "radius"), "rectangle": ("min", "max"),
+                      "polygon": ("points",)}
+        if not isinstance(data, dict):
+            self.fail(key, "a mapping {type: circle|rectangle|polygon, ...}", data)
+        if "type" not in data:
+            self.fail(f"{key}.type", self._expect_required(key, "type"), _MISSING)
+        kind = data["type"]
+        if not isinstance(kind, str) or kind not in OBSTACLE_TYPES:
+            self.fail(f"{key}.type", "one of circle, rectangle, polygon", kind)
+        own = shape_keys[kind]
+        self.mapping(data, key, common + own, own)
+        kw: dict = {
+            "hidden": self.boolean(data.get("hidden", False), f"{key}.hidden"),
+            "appear_at": self.time(data.get("appear_at"), f"{key}.appear_at"),
+            "vanish_at": self.time(data.get("vanish_at"), f"{key}.vanish_at"),
+        }
+        if kw["appear_at"] is not None and kw["vanish_at"] is not None \
+                and not kw["appear_at"] < kw["vanish_at"]:
+            self.fail(f"{key}.vanish_at", f"a time after appear_at = {kw['appear_at']:g} s",
+                      data["vanish_at"])
+        if kind == "circle":
+            center = self.point(data["center"], f"{key}.center")
+            radius = self.number(data["radius"], f"{key}.radius", minimum=0.0, unit="m")
+            return Circle(center, radius, **kw)
+        if kind == "rectangle":
+            lo = self.point(data["min"], f"{key}.min")
+            hi = self.point(data["max"], f"{key}.max")
+            if not (lo[0] < hi[0] and lo[1] < hi[1]):
+                self.fail(f"{key}.max", f"a corner above and right of min = {list(lo)} "
+                                        f"(both coordinates greater)", data["max"])
+            return Rectangle(lo, hi, **kw)
+        pts_raw = data["points"]
+        if not isinstance(pts_raw, list) or len(pts_raw) < 3:
+            self.fail(f"{key}.points", "a list of >= 3 vertices [[x, y], ...] (m)", pts_raw)
+        pts = tuple(self.point(p, f"{key}.points[{k}]") for k, p in enumerate(pts_raw))
+        try:
+            return Polygon(pts, **kw)
+        except InputError as exc:
+            msg = str(exc).split("found ", 1)[-1]
+            raise ConfigError(self.file, f"{key}.points",
+                              "a simple (non-self-intersecting) polygon with non-zero area",
+                              msg) from None
+
+    def mission(self, data, grid: GridSpec) -> Mission:
+        self.mapping(data, "mission", ("waypoints", "repeat"), ("waypoints",))
+        raw = data["waypoints"]
+        if not isinstance(raw, list) or len(raw) < 2:
+            self.fail("mission.waypoints", "a list of >= 2 waypoints [[x, y], ...] (m)", raw)
+        wps = [self.node(p, f"mission.waypoints[{k}]", grid) for k, p in enumerate(raw)]
+        for k in range(1, len(wps)):
+            if wps[k] == wps[k - 1]:
+                self.fail(f"mission.waypoints[{k}]", "a waypoint different from the previous one",
+                          raw[k])
+        repeat = data.get("repeat", 1)
+        if isinstance(repeat, bool) or not isinstance(repeat, int) or repeat < 1:
+            self.fail("mission.repeat", "an integer >= 1", repeat)
+        return Mission(tuple(wps), repeat)
+
+    def map_path(self, value) -> Path:
+        if not isinstance(value, str) or not value.strip():
+            self.fail("map", "a path to an occupancy map (ROS map_server YAML, MovingAI .map "
+                             "or an image), relative to the scenario file", value)
+        path = Path(value).expanduser()
+        if not path.is_absolute():
+            path = self.base_dir / path
+        path = path.resolve()
+        if not path.is_file():
+            raise ConfigError(self.file, "map", "an existing map file (relative to the scenario "
+                                                "file)", f"{value!r} (no file at {path})")
+        return path
+
+    # ----------------------------------------------------------------- whole file
+    def scenario(self, data, source: Path | None) -> Scenario:
+        top = ("name", "grid", "start", "goal", "robot", "obstacles", "mission", "map")
+        if data is None:
+            self.fail("top level", "a mapping of scenario keys (" + ", ".join(top) + ")",
+                      "an empty document")
+        if not isinstance(data, dict):
+            self.fail("top level", "a mapping of scenario keys (" + ", ".join(top) + ")", data)
+        self.mapping(data, "", top, ("grid",))
+        name = data.get("name")
+        if name is None:
+            name = source.stem if source is not None else "scenario"
+        elif not isinstance(name, str):
+            self.fail("name", "a string", name)
+        grid = self.grid(data["grid"])
+        has_start, has_goal, has_mission = ("start" in data, "goal" in data, "mission" in data)
+        if has_mission and (has_start or has_goal):
+            self.fail("mission", "either start/goal or a mission, not both",
+                      "mission together with " + ("start" if has_start else "goal"))
+        start = goal = mission = None
+        if has_mission:
+            mission = self.mission(data["mission"], grid)
+        else:
+            if not (has_start or has_goal):
+                self.fail("start", "a route: start and goal points [x, y], or a mission", _MISSING)
+            for k in ("start", "goal"):
+                if k not in data:
+                    other = "goal" if k == "start" else "start"
+                    self.fail(k, f"a point [x, y] (m) on a grid node (since {other} is given)",
+                              _MISSING)
+            start = self.node(data["start"], "start", grid)
+            goal = self.node(data["goal"], "goal", grid)
+        robot = self.robot(data.get("robot"))
+        raw_obs = data.get("obstacles")
+        if raw_obs is None:
+            raw_obs = []
+        if not isinstance(raw_obs, list):
+            self.fail("obstacles", "a list of obstacles [{type: circle|rectangle|polygon, ...}]",
+                      raw_obs)
+        obstacles = tuple(self.obstacle(o, f"obstacles[{k}]") for k, o in enumerate(raw_obs))
+        map_path = self.map_path(data["map"]) if data.get("map") is not None else None
+        return Scenario(name=name, grid=grid, start=start, goal=goal, robot=robot,
+                        obstacles=obstacles, mission=mission, map=map_path, source=source)
+
+
+def scenario_from_dict(data, file: str | Path | None = None,
+                       base_dir: str | Path | None = None) -> Scenario:
+    """Validate plain data (as parsed from YAML) into a :class:`Scenario`.
+
+    ``file`` names the source in error messages and is recorded as ``Scenario.source``;
+    relative ``map`` paths are resolved against ``base_dir`` (default: the directory of
+    ``file``, else the current directory).
+    """
+    source = Path(file) if file is not None else None
+    if base_dir is None:
+        base_dir = source.parent if source is not None else Path.cwd()
+    checker = _Checker(str(file) if file is not None else None, Path(base_dir))
+    return checker.scenario(data, source)
+
+
+def load_scenario(path: str | Path) -> Scenario:
+    """Load and validate the scenario YAML file at ``path``."""
+    path = Path(path)
+    file = str(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise ConfigError(file, None, "an existing scenario file", "no such file") from None
+    except IsADirectoryError:
+        raise ConfigError(file, None, "a scenario file", "a directory") from None
+    except UnicodeDecodeError as exc:
+        raise ConfigError(file, None, "a UTF-8 text file", f"undecodable bytes ({exc.reason} "
+                                                           f"at byte {exc.start})") from None
+    except OSError as exc:
+        raise ConfigError(file, None, "a readable scenario file", exc.strerror or str(exc)) \
+            from None
+    try:
+        data = yaml.load(text, Loader=_Loader)  # noqa: S506 - a SafeLoader subclass
+    except _Duplicate as dup:
+        raise ConfigError(file, f"line {dup.line}", "unique keys in each mapping",
+                          f"duplicate key {dup.key!r} (first at line {dup.first})") from None
+    except yaml.MarkedYAMLError as exc:
+        mark = exc.problem_mark or exc.context_mark
+        where = f"line {mark.line + 1}, column {mark.column + 1}" if mark else None
+        problem = exc.problem or exc.context or "unparsable text"
+        raise ConfigError(file, where, "valid YAML", problem) from None
+    except yaml.YAMLError as exc:
+        raise ConfigError(file, None, "valid YAML", str(exc).replace("\n", " ")) from None
+    return scenario_from_dict(data, file=path, base_dir=path.parent)
