@@ -154,7 +154,8 @@ def _search(lattice, options: PlanOptions) -> SearchResult:
     t0 = time.perf_counter()
     method = options.method
     if method == "auto":
-        method = "enumerate" if path_count(lattice.m, lattice.n) <= ENUMERATION_THRESHOLD else "dp"
+        small = path_count(lattice.m, lattice.n) <= ENUMERATION_THRESHOLD
+        method = "enumerate" if small else "dp"
     if method == "enumerate":
         from prfplan.ranking import sorted_paths
 
@@ -275,7 +276,8 @@ def resolve_world(source, start=None, goal=None) -> PlanningWorld:
                              f"found start={start!r}, goal={goal!r}")
         return world_from_grid(source, (_as_point(start, "start"), _as_point(goal, "goal")))
     raise InputError(
-        f"source: expected a Scenario, a Grid or a scenario file path, found {type(source).__name__}"
+        "source: expected a Scenario, a Grid or a scenario file path, "
+        f"found {type(source).__name__}"
     )
 
 

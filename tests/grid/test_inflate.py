@@ -105,8 +105,7 @@ def test_axis_edges_between_free_nodes_never_clip(occ, cell, ratio):
     if clearance == 0:
         assert not shapely.crosses(lines, union).any()
     # including the edges at fault nodes: exactly the edges touching a fault node
-    r_all, u_all = blocked_edges_from_clearance(occ, cell, clearance,
-                                                include_fault_endpoints=True)
+    r_all, u_all = blocked_edges_from_clearance(occ, cell, clearance, include_fault_endpoints=True)
     assert (r_all == (fault[:, :-1] | fault[:, 1:])).all()
     assert (u_all == (fault[:-1, :] | fault[1:, :])).all()
 
@@ -188,6 +187,7 @@ def test_grid_from_occupancy_map_non_square_non_unit():
     assert g.node_of((-1.0, 3.5)) == (0, 3)
     g0 = omap.to_grid()
     assert (g0.fault == (occ | unk)).all() and g0.clearance == 0.0
-    omap2 = OccupancyMap(occupied=occ, resolution=0.5, origin=(-1.0, 2.0), unknown=unk,
-                         unknown_is_blocked=False)
+    omap2 = OccupancyMap(
+        occupied=occ, resolution=0.5, origin=(-1.0, 2.0), unknown=unk, unknown_is_blocked=False
+    )
     assert (omap2.to_grid().fault == occ).all()

@@ -46,11 +46,24 @@ def write_pgm(path: Path, rows, maxval: int = 255, magic: str = "P5") -> Path:
     return path
 
 
-def write_yaml(path: Path, image="m.pgm", resolution=0.5, origin="[1.0, 2.0, 0.0]", negate=0,
-               occupied_thresh=0.65, free_thresh=0.196, mode=None, drop=()) -> Path:
+def write_yaml(
+    path: Path,
+    image="m.pgm",
+    resolution=0.5,
+    origin="[1.0, 2.0, 0.0]",
+    negate=0,
+    occupied_thresh=0.65,
+    free_thresh=0.196,
+    mode=None,
+    drop=(),
+) -> Path:
     keys = {
-        "image": image, "resolution": resolution, "origin": origin, "negate": negate,
-        "occupied_thresh": occupied_thresh, "free_thresh": free_thresh,
+        "image": image,
+        "resolution": resolution,
+        "origin": origin,
+        "negate": negate,
+        "occupied_thresh": occupied_thresh,
+        "free_thresh": free_thresh,
     }
     if mode is not None:
         keys["mode"] = mode
@@ -69,9 +82,7 @@ def one_line_naming(exc: pytest.ExceptionInfo, file: Path) -> str:
 # ------------------------------------------------------------------------------ ROS maps
 def test_ros_orientation_and_origin(tmp_path):
     # 4 wide x 3 tall image; occupied pixel at the image's TOP-LEFT, unknown at BOTTOM-RIGHT.
-    img = [[0, 254, 254, 254],
-           [254, 254, 254, 254],
-           [254, 254, 254, 205]]
+    img = [[0, 254, 254, 254], [254, 254, 254, 254], [254, 254, 254, 205]]
     write_pgm(tmp_path / "m.pgm", img)
     y = write_yaml(tmp_path / "m.yaml", resolution=0.5, origin="[1.0, 2.0, 0.0]")
     m = load_ros_map(y)
@@ -116,16 +127,18 @@ def test_ros_trinary_thresholds_and_negate(tmp_path):
     # other thresholds (nav2 depot style)
     row = [63, 64, 191, 192]  # p = 0.7529, 0.749, 0.2509, 0.2470
     write_pgm(tmp_path / "t.pgm", [row])
-    m = load_ros_map(write_yaml(tmp_path / "t.yaml", image="t.pgm", occupied_thresh=0.75,
-                                free_thresh=0.25))
+    m = load_ros_map(
+        write_yaml(tmp_path / "t.yaml", image="t.pgm", occupied_thresh=0.75, free_thresh=0.25)
+    )
     assert m.occupied[0].tolist() == [True, False, False, False]
     assert m.free[0].tolist() == [False, False, False, True]
 
 
 def test_ros_scale_and_raw_modes(tmp_path):
     write_pgm(tmp_path / "m.pgm", [[0, 128, 255]])
-    m = load_ros_map(write_yaml(tmp_path / "m.yaml", mode="scale", occupied_thresh=0.9,
-                                free_thresh=0.1))
+    m = load_ros_map(
+        write_yaml(tmp_path / "m.yaml", mode="scale", occupied_thresh=0.9, free_thresh=0.1)
+    )
     p_mid = (255 - 128) / 255
     assert m.occupied[0].tolist() == [True, False, False]
     assert not m.unknown.any()
@@ -155,7 +168,8 @@ def test_ros_ascii_pgm_16bit_and_png(tmp_path):
         assert m.unknown.tolist() == [[False, False, True], [False, False, False]]
     # RGB is averaged over channels like map_server: (255 + 0 + 0) / 3 = 85 -> p = 0.667
     Image.fromarray(np.array([[[255, 0, 0], [255, 255, 0]]], np.uint8), "RGB").save(
-        tmp_path / "red.png")
+        tmp_path / "red.png"
+    )
     red = load_ros_map(write_yaml(tmp_path / "red.yaml", image="red.png"))
     assert red.occupied.tolist() == [[True, False]] and red.unknown.tolist() == [[False, True]]
     # trinary averages alpha in (map_server quirk): white, alpha 0 -> (765 + 0)/4 -> unknown
@@ -294,10 +308,12 @@ def test_movingai_orientation(tmp_path):
     assert m.kind == "movingai" and m.shape == (3, 5)
     assert m.resolution == 1.0 and m.origin == (0.0, 0.0)
     # file's first row is the top: '@' at file (x=0, y=0) -> node (0, 2)
-    expected = np.array([[0, 0, 0, 1, 1],   # bottom = last file row "...OW"
-                         [0, 1, 0, 0, 0],   # ".T..G"
-                         [1, 0, 0, 0, 0]],  # top = "@...."
-                        bool)
+    bottom, middle, top = (
+        [0, 0, 0, 1, 1],
+        [0, 1, 0, 0, 0],
+        [1, 0, 0, 0, 0],
+    )  # "...OW" ".T..G" "@...."
+    expected = np.array([bottom, middle, top], bool)
     assert (m.occupied == expected).all()
     assert not m.unknown.any()
     assert load_map(p).occupied.tolist() == m.occupied.tolist()
@@ -329,9 +345,7 @@ def test_movingai_map_errors(tmp_path):
 
 
 SCEN_TEXT = (
-    "version 1\n"
-    "0\ttiny.map\t5\t3\t1\t0\t4\t1\t4.41421356\n"
-    "1\ttiny.map\t5\t3\t2\t2\t2\t2\t0\n"
+    "version 1\n0\ttiny.map\t5\t3\t1\t0\t4\t1\t4.41421356\n1\ttiny.map\t5\t3\t2\t2\t2\t2\t0\n"
 )
 
 
@@ -340,8 +354,16 @@ def test_movingai_scen_conversion(tmp_path):
     s = tmp_path / "tiny.scen"
     s.write_text(SCEN_TEXT)
     entries = load_movingai_scen(s, map=tmp_path / "tiny.map")
-    assert entries[0] == ScenEntry(bucket=0, map_name="tiny.map", width=5, height=3,
-                                   start=(1, 2), goal=(4, 1), optimal_length=4.41421356, line=2)
+    assert entries[0] == ScenEntry(
+        bucket=0,
+        map_name="tiny.map",
+        width=5,
+        height=3,
+        start=(1, 2),
+        goal=(4, 1),
+        optimal_length=4.41421356,
+        line=2,
+    )
     assert entries[0].start_movingai == (1, 0) and entries[0].goal_movingai == (4, 1)
     assert entries[1].start == entries[1].goal == (2, 0)  # start == goal allowed
     m = load_movingai_map(tmp_path / "tiny.map")
@@ -423,13 +445,12 @@ def test_shared_movingai(name, scen, W, H, passable, rows, buckets):
     if W * H <= 32 * 32:  # recompute a few optimal lengths on our (flipped) frame
         free = ~m.occupied
         for e in entries[:: max(1, len(entries) // 6)]:
-            assert octile_length(free, e.start, e.goal) == pytest.approx(
-                e.optimal_length, abs=1e-3)
+            assert octile_length(free, e.start, e.goal) == pytest.approx(e.optimal_length, abs=1e-3)
 
 
 def test_shared_t_cells_are_blocked():
     text = shared("movingai/random-32-32-20.map").read_text().splitlines()[4:]
-    (y, x), = [(r, c) for r, row in enumerate(text) for c, ch in enumerate(row) if ch == "T"]
+    ((y, x),) = [(r, c) for r, row in enumerate(text) for c, ch in enumerate(row) if ch == "T"]
     m = load_movingai_map(shared("movingai/random-32-32-20.map"))
     assert m.occupied[31 - y, x]
 

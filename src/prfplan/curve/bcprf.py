@@ -108,7 +108,7 @@ def fit_curve(
             continue
         if depth >= max_depth:
             # Straight pieces along the (free) control polygon, turning in place at nodes.
-            for a, b in zip(points[:-1], points[1:]):
+            for a, b in zip(points[:-1], points[1:], strict=True):
                 if np.allclose(a, b):
                     continue
                 segment = BezierCurve(np.vstack((a, b)))

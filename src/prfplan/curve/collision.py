@@ -200,8 +200,9 @@ class Clearance:
             which = self._circ_idx[arg]
         if self._tree is not None:
             geoms = self._geoms(a, b)
-            (src, dst), dist = self._tree.query_nearest(geoms, return_distance=True,
-                                                        all_matches=False)
+            with np.errstate(all="ignore"):  # GEOS flags subnormal products
+                (src, dst), dist = self._tree.query_nearest(geoms, return_distance=True,
+                                                            all_matches=False)
             better = dist < best[src]
             best[src[better]] = dist[better]
             which[src[better]] = self._poly_idx[dst[better]]
@@ -217,7 +218,9 @@ class Clearance:
             geoms = self._geoms(a, b)
             src, dst = self._tree.query(geoms, predicate="intersects")
             if len(src):
-                inside = shapely.relate_pattern(geoms[src], self._poly_geoms[dst], "T********")
+                with np.errstate(all="ignore"):
+                    inside = shapely.relate_pattern(geoms[src], self._poly_geoms[dst],
+                                                    "T********")
                 hit[src[inside]] = True
         return hit
 

@@ -1,4 +1,6 @@
-# Fig. 11 / Fig. 14: a [4x3] environment with two obstacles (OB-PRF, then BC-PRF).
+# Fig. 11 / Fig. 14 (Case 1): a [4x3] environment with two obstacles.  OB-PRF marks the
+# nodes they occupy (after growing them by the robot radius + margin) as fault nodes and
+# removes every path through them; V-PRF ranks the rest; BC-PRF draws the best one.
 name: two-obstacles
 grid:
   origin: [0.0, 0.0]
@@ -10,5 +12,5 @@ robot:
   radius: 0.15
   margin: 0.05
 obstacles:
-  - {type: circle, center: [1.0, 2.0], radius: 0.3}
-  - {type: rectangle, min: [2.75, 0.7], max: [3.25, 1.3]}
+  - {type: circle, center: [2.0, 1.9], radius: 0.35}
+  - {type: rectangle, min: [0.75, 0.6], max: [1.3, 1.25]}

@@ -67,7 +67,9 @@ _BIG = 1 << 40
 def _occupancy(occupied) -> np.ndarray:
     occ = np.asarray(occupied)
     if occ.ndim != 2 or occ.shape[0] < 1 or occ.shape[1] < 1:
-        raise InputError(f"occupied: expected a non-empty 2-D array [y, x], found shape {occ.shape}")
+        raise InputError(
+            f"occupied: expected a non-empty 2-D array [y, x], found shape {occ.shape}"
+        )
     return np.ascontiguousarray(occ, dtype=bool)
 
 
@@ -214,8 +216,9 @@ def _square_distance2_cells(occ: np.ndarray) -> np.ndarray:
 
 
 # ---------------------------------------------------------------------------------- API
-def inflate(occupied, cell: float = 1.0, clearance: float = 0.0, *,
-            method: str = "auto") -> np.ndarray:
+def inflate(
+    occupied, cell: float = 1.0, clearance: float = 0.0, *, method: str = "auto"
+) -> np.ndarray:
     """Fault nodes ``[y, x]`` (bool) of an occupancy array grown by ``clearance`` metres.
 
     ``occupied[y, x]``: True where the cell (the square of side ``cell`` centred on node
@@ -251,9 +254,15 @@ def square_distance(occupied, cell: float = 1.0) -> np.ndarray:
     return np.sqrt(_square_distance2_cells(occ)) * cell_f
 
 
-def blocked_edges_from_clearance(occupied, cell: float = 1.0, clearance: float = 0.0,
-                                 fault=None, *, include_fault_endpoints: bool = False,
-                                 method: str = "auto") -> tuple[np.ndarray, np.ndarray]:
+def blocked_edges_from_clearance(
+    occupied,
+    cell: float = 1.0,
+    clearance: float = 0.0,
+    fault=None,
+    *,
+    include_fault_endpoints: bool = False,
+    method: str = "auto",
+) -> tuple[np.ndarray, np.ndarray]:
     """``(blocked_right (H, W-1), blocked_up (H-1, W))`` for the axis-aligned grid edges.
 
     An edge is *in collision* iff its segment comes closer than ``clearance`` to a blocked
@@ -297,5 +306,14 @@ def grid_from_occupancy_map(omap, clearance: float = 0.0, *, method: str = "auto
     fault = inflate(blocked, cell, clearance, method=method)
     right, up = _edges(fault, fault)  # exact faults: all False (endpoint lemma)
     h, w = blocked.shape
-    return Grid(m=w - 1, n=h - 1, cell=cell, origin=tuple(omap.origin), fault=fault,
-                blocked_right=right, blocked_up=up, occupied=blocked, clearance=float(clearance))
+    return Grid(
+        m=w - 1,
+        n=h - 1,
+        cell=cell,
+        origin=tuple(omap.origin),
+        fault=fault,
+        blocked_right=right,
+        blocked_up=up,
+        occupied=blocked,
+        clearance=float(clearance),
+    )

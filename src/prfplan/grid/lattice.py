@@ -21,6 +21,13 @@ from prfplan.errors import InputError, require
 NODE_TOLERANCE = 1e-9  # m: how far a start/goal may sit from its node
 
 
+def _segments(value, name: str) -> int:
+    """Validate a segment count (integer >= 0)."""
+    ok = isinstance(value, (int, np.integer)) and not isinstance(value, bool) and value >= 0
+    require(ok, name, "an integer >= 0", value)
+    return int(value)
+
+
 def _frozen_bool(array, name: str, shape: tuple[int, int]) -> np.ndarray:
     a = np.asarray(array)
     if a.shape != shape:
@@ -45,22 +52,21 @@ class Lattice:
     blocked_up: np.ndarray = field(repr=False)
 
     def __post_init__(self):
-        require(isinstance(self.m, (int, np.integer)) and self.m >= 0, "m", "an integer >= 0", self.m)
-        require(isinstance(self.n, (int, np.integer)) and self.n >= 0, "n", "an integer >= 0", self.n)
-        m, n = int(self.m), int(self.n)
+        m, n = _segments(self.m, "m"), _segments(self.n, "n")
         object.__setattr__(self, "m", m)
         object.__setattr__(self, "n", n)
         object.__setattr__(self, "fault", _frozen_bool(self.fault, "fault", (n + 1, m + 1)))
         object.__setattr__(
             self, "blocked_right", _frozen_bool(self.blocked_right, "blocked_right", (n + 1, m))
         )
-        object.__setattr__(self, "blocked_up", _frozen_bool(self.blocked_up, "blocked_up", (n, m + 1)))
+        object.__setattr__(
+            self, "blocked_up", _frozen_bool(self.blocked_up, "blocked_up", (n, m + 1))
+        )
 
     @classmethod
     def free(cls, m: int, n: int) -> Lattice:
         """An obstacle-free ``m`` x ``n`` lattice."""
-        require(isinstance(m, (int, np.integer)) and m >= 0, "m", "an integer >= 0", m)
-        require(isinstance(n, (int, np.integer)) and n >= 0, "n", "an integer >= 0", n)
+        m, n = _segments(m, "m"), _segments(n, "n")
         return cls(
             m,
             n,
@@ -110,9 +116,7 @@ class Grid:
     clearance: float = 0.0
 
     def __post_init__(self):
-        require(isinstance(self.m, (int, np.integer)) and self.m >= 0, "m", "an integer >= 0", self.m)
-        require(isinstance(self.n, (int, np.integer)) and self.n >= 0, "n", "an integer >= 0", self.n)
-        m, n = int(self.m), int(self.n)
+        m, n = _segments(self.m, "m"), _segments(self.n, "n")
         object.__setattr__(self, "m", m)
         object.__setattr__(self, "n", n)
         cell = float(self.cell)
@@ -136,7 +140,8 @@ class Grid:
             value = np.zeros(shape, bool) if value is None else value
             object.__setattr__(self, name, _frozen_bool(value, name, shape))
         if self.occupied is not None:
-            object.__setattr__(self, "occupied", _frozen_bool(self.occupied, "occupied", (n + 1, m + 1)))
+            occupied = _frozen_bool(self.occupied, "occupied", (n + 1, m + 1))
+            object.__setattr__(self, "occupied", occupied)
 
     # ------------------------------------------------------------------ builders
     @classmethod
@@ -165,7 +170,7 @@ class Grid:
         return np.asarray(self.origin) + ij * self.cell
 
     def node_of(self, point, name: str = "point") -> tuple[int, int]:
-        """The node ``(i, j)`` at world ``point`` (m); raises unless it lies on a node of the grid."""
+        """The node ``(i, j)`` at world ``point`` (m); raises unless it lies on a grid node."""
         p = np.asarray(point, dtype=float).reshape(-1)
         if p.shape != (2,) or not np.all(np.isfinite(p)):
             raise InputError(f"{name}: expected two finite numbers [x, y] (m), found {point!r}")
@@ -191,9 +196,8 @@ class Grid:
         for node in faults:
             i, j = (int(v) for v in node)
             if not (0 <= i <= self.m and 0 <= j <= self.n):
-                raise InputError(
-                    f"fault node: expected 0 <= i <= {self.m} and 0 <= j <= {self.n}, found ({i}, {j})"
-                )
+                raise InputError(f"fault node: expected 0 <= i <= {self.m} and "
+                                 f"0 <= j <= {self.n}, found ({i}, {j})")
             fault[j, i] = True
         return Grid(self.m, self.n, self.cell, self.origin, fault, self.blocked_right,
                     self.blocked_up, self.occupied, self.clearance)

@@ -110,8 +110,9 @@ class OccupancyMap:
     def __post_init__(self):
         occ = np.asarray(self.occupied)
         if occ.ndim != 2 or occ.shape[0] < 1 or occ.shape[1] < 1:
-            raise ConfigError(self.source, "occupied", "a non-empty 2-D array [y, x]",
-                              f"shape {occ.shape}")
+            raise ConfigError(
+                self.source, "occupied", "a non-empty 2-D array [y, x]", f"shape {occ.shape}"
+            )
         object.__setattr__(self, "occupied", _frozen(occ, bool))
         unk = np.zeros(occ.shape, bool) if self.unknown is None else np.asarray(self.unknown)
         if unk.shape != occ.shape:
@@ -120,13 +121,13 @@ class OccupancyMap:
         if self.values is not None:
             val = np.asarray(self.values)
             if val.shape != occ.shape:
-                raise ConfigError(self.source, "values", f"shape {occ.shape}",
-                                  f"shape {val.shape}")
+                raise ConfigError(self.source, "values", f"shape {occ.shape}", f"shape {val.shape}")
             object.__setattr__(self, "values", _frozen(val, np.int8))
         res = float(self.resolution)
         if not (math.isfinite(res) and res > 0):
-            raise ConfigError(self.source, "resolution", "a finite number > 0 (m/cell)",
-                              self.resolution)
+            raise ConfigError(
+                self.source, "resolution", "a finite number > 0 (m/cell)", self.resolution
+            )
         object.__setattr__(self, "resolution", res)
         origin = tuple(float(v) for v in np.asarray(self.origin, dtype=float).reshape(-1))
         if len(origin) != 2 or not all(math.isfinite(v) for v in origin):
@@ -240,7 +241,9 @@ def _check_size(file: str, key: str, width: int, height: int, max_cells: int) ->
         raise ConfigError(file, key, "width and height >= 1", f"{width} x {height}")
     if width * height > max_cells:
         raise MapSizeError(
-            file, key, f"at most {max_cells} cells (max_cells)",
+            file,
+            key,
+            f"at most {max_cells} cells (max_cells)",
             f"{width} x {height} = {width * height} cells",
         )
 
@@ -272,15 +275,17 @@ def _parse_pgm(path: Path, data: bytes, max_cells: int) -> tuple[np.ndarray, int
     file = str(path)
     magic = data[:2]
     if magic not in (b"P5", b"P2"):
-        raise ConfigError(file, "magic number", "a PGM header 'P5' (binary) or 'P2' (ASCII)",
-                          repr(magic))
+        raise ConfigError(
+            file, "magic number", "a PGM header 'P5' (binary) or 'P2' (ASCII)", repr(magic)
+        )
     pos = 2
     header = []
     for name in ("width", "height", "maxval"):
         m = _PGM_TOKEN.match(data, pos)
         if m is None:
-            raise ConfigError(file, f"PGM header {name}", "an integer",
-                              "end of file (truncated header)")
+            raise ConfigError(
+                file, f"PGM header {name}", "an integer", "end of file (truncated header)"
+            )
         token = m.group(1)
         if not token.isdigit():
             raise ConfigError(file, f"PGM header {name}", "an integer", repr(token[:20]))
@@ -292,28 +297,41 @@ def _parse_pgm(path: Path, data: bytes, max_cells: int) -> tuple[np.ndarray, int
     _check_size(file, "PGM header width x height", width, height, max_cells)
     count = width * height
     if magic == b"P5":
-        if pos >= len(data) or data[pos:pos + 1] not in b" \t\r\n":
-            raise ConfigError(file, "PGM header", "one whitespace byte before the pixels",
-                              "end of file" if pos >= len(data) else repr(data[pos:pos + 1]))
+        if pos >= len(data) or data[pos : pos + 1] not in b" \t\r\n":
+            raise ConfigError(
+                file,
+                "PGM header",
+                "one whitespace byte before the pixels",
+                "end of file" if pos >= len(data) else repr(data[pos : pos + 1]),
+            )
         pos += 1
         dtype = np.dtype(np.uint8) if maxval < 256 else np.dtype(">u2")
         need = count * dtype.itemsize
         have = len(data) - pos
         if have < need:
-            raise ConfigError(file, "PGM pixels", f"{need} bytes for {width} x {height} pixels",
-                              f"{have} bytes (truncated file)")
+            raise ConfigError(
+                file,
+                "PGM pixels",
+                f"{need} bytes for {width} x {height} pixels",
+                f"{have} bytes (truncated file)",
+            )
         pixels = np.frombuffer(data, dtype=dtype, count=count, offset=pos)
     else:
         body = re.sub(rb"#[^\n\r]*", b" ", data[pos:])
         tokens = body.split()
         if len(tokens) < count:
-            raise ConfigError(file, "PGM pixels", f"{count} values for {width} x {height} pixels",
-                              f"{len(tokens)} values (truncated file)")
+            raise ConfigError(
+                file,
+                "PGM pixels",
+                f"{count} values for {width} x {height} pixels",
+                f"{len(tokens)} values (truncated file)",
+            )
         try:
             pixels = np.array([int(t) for t in tokens[:count]], dtype=np.int64)
         except ValueError:
-            raise ConfigError(file, "PGM pixels", "decimal integers", "a non-integer value") \
-                from None
+            raise ConfigError(
+                file, "PGM pixels", "decimal integers", "a non-integer value"
+            ) from None
     if int(pixels.max()) > maxval:
         raise ConfigError(file, "PGM pixels", f"values <= maxval {maxval}", int(pixels.max()))
     return pixels.reshape(height, width), maxval
@@ -350,8 +368,9 @@ def _load_image(path: Path, max_cells: int) -> tuple[np.ndarray, np.ndarray | No
     except ConfigError:
         raise
     except (UnidentifiedImageError, OSError, ValueError, SyntaxError) as exc:
-        raise ConfigError(file, "image", "an image Pillow can decode (PNG, PGM, JPEG, ...)",
-                          _one_line(exc)) from None
+        raise ConfigError(
+            file, "image", "an image Pillow can decode (PNG, PGM, JPEG, ...)", _one_line(exc)
+        ) from None
     if mode in ("I;16", "I;16B", "I;16L", "I"):
         return arr.astype(np.int64)[:, :, None], None, 65535
     if mode == "F":
@@ -363,8 +382,9 @@ def _load_image(path: Path, max_cells: int) -> tuple[np.ndarray, np.ndarray | No
     return arr, None, 255
 
 
-def _shade(colour: np.ndarray, alpha: np.ndarray | None, maxval: int,
-           with_alpha: bool) -> np.ndarray:
+def _shade(
+    colour: np.ndarray, alpha: np.ndarray | None, maxval: int, with_alpha: bool
+) -> np.ndarray:
     """map_server's channel average on the 0..255 scale, float64 [H, W]."""
     if colour.shape[2] == 1 and (alpha is None or not with_alpha):
         v = colour[:, :, 0].astype(np.float64)
@@ -387,8 +407,9 @@ def _number(file: str, key: str, value, expected: str = "a number") -> float:
     return float(value)
 
 
-def load_ros_map(yaml_path, unknown_is_blocked: bool = True, *,
-                 max_cells: int = MAX_CELLS) -> OccupancyMap:
+def load_ros_map(
+    yaml_path, unknown_is_blocked: bool = True, *, max_cells: int = MAX_CELLS
+) -> OccupancyMap:
     """Load a ROS map_server map (YAML + PGM/PNG image) with map_server's semantics.
 
     Required keys: ``image`` (relative to the YAML's folder), ``resolution`` (m/px),
@@ -422,8 +443,9 @@ def load_ros_map(yaml_path, unknown_is_blocked: bool = True, *,
     origin = doc["origin"]
     if not isinstance(origin, (list, tuple)) or len(origin) not in (2, 3):
         raise ConfigError(file, "origin", "a list [x, y, yaw] of finite numbers", origin)
-    ox, oy, *rest = (_number(file, "origin", v, "a list [x, y, yaw] of finite numbers")
-                     for v in origin)
+    ox, oy, *rest = (
+        _number(file, "origin", v, "a list [x, y, yaw] of finite numbers") for v in origin
+    )
     yaw = rest[0] if rest else 0.0
     if not all(math.isfinite(v) for v in (ox, oy, yaw)):
         raise ConfigError(file, "origin", "a list [x, y, yaw] of finite numbers", origin)
@@ -448,8 +470,9 @@ def load_ros_map(yaml_path, unknown_is_blocked: bool = True, *,
     if not ipath.is_absolute():
         ipath = ypath.parent / ipath
     if not ipath.is_file():
-        raise ConfigError(file, "image", "an existing image file (relative to the YAML)",
-                          str(ipath))
+        raise ConfigError(
+            file, "image", "an existing image file (relative to the YAML)", str(ipath)
+        )
     colour, alpha, maxval = _load_image(ipath, max_cells)
     v = _shade(colour, alpha, maxval, with_alpha=(mode == "trinary"))
 
@@ -513,9 +536,12 @@ def load_movingai_map(path, *, max_cells: int = MAX_CELLS) -> OccupancyMap:
         elif key in ("type", "height", "width") and len(parts) == 2 and key not in header:
             header[key] = parts[1]
         else:
-            raise ConfigError(file, f"line {n}",
-                              "a header line 'type octile', 'height H', 'width W' or 'map'",
-                              line)
+            raise ConfigError(
+                file,
+                f"line {n}",
+                "a header line 'type octile', 'height H', 'width W' or 'map'",
+                line,
+            )
     for key in ("type", "height", "width", "map"):
         if key not in header:
             raise ConfigError(file, key, f"a '{key}' header line before the rows", "missing")
@@ -541,17 +567,28 @@ def load_movingai_map(path, *, max_cells: int = MAX_CELLS) -> OccupancyMap:
     for r, row in enumerate(rows):
         row = row.rstrip("\r")
         if len(row) != width:
-            raise ConfigError(file, f"line {n + r + 1}", f"{width} characters (width)",
-                              f"{len(row)} characters")
+            raise ConfigError(
+                file, f"line {n + r + 1}", f"{width} characters (width)", f"{len(row)} characters"
+            )
         codes = np.frombuffer(row.encode("latin-1", "replace"), np.uint8)
         kinds = table[codes]
         if not kinds.all():
             col = int(np.argmin(kinds))
-            raise ConfigError(file, f"line {n + r + 1} column {col + 1}",
-                              f"one of {' '.join(allowed)}", repr(row[col]))
+            raise ConfigError(
+                file,
+                f"line {n + r + 1} column {col + 1}",
+                f"one of {' '.join(allowed)}",
+                repr(row[col]),
+            )
         occupied[height - 1 - r] = kinds == 2
-    return OccupancyMap(occupied=occupied, resolution=1.0, origin=(0.0, 0.0),
-                        unknown=np.zeros_like(occupied), source=file, kind="movingai")
+    return OccupancyMap(
+        occupied=occupied,
+        resolution=1.0,
+        origin=(0.0, 0.0),
+        unknown=np.zeros_like(occupied),
+        source=file,
+        kind="movingai",
+    )
 
 
 def load_movingai_scen(path, map=None) -> list[ScenEntry]:
@@ -583,40 +620,70 @@ def load_movingai_scen(path, map=None) -> list[ScenEntry]:
         if len(fields) != 9:
             fields = line.split()  # some tools write spaces; map names have none
         if len(fields) != 9:
-            raise ConfigError(file, f"line {lineno}", "9 tab-separated fields",
-                              f"{len(line.split(chr(9)))} fields")
+            raise ConfigError(
+                file,
+                f"line {lineno}",
+                "9 tab-separated fields",
+                f"{len(line.split(chr(9)))} fields",
+            )
         try:
-            bucket, width, height, sx, sy, gx, gy = (
-                int(fields[i]) for i in (0, 2, 3, 4, 5, 6, 7))
+            bucket, width, height, sx, sy, gx, gy = (int(fields[i]) for i in (0, 2, 3, 4, 5, 6, 7))
             optimal = float(fields[8])
         except ValueError:
-            raise ConfigError(file, f"line {lineno}",
-                              "integers bucket width height sx sy gx gy and a number length",
-                              line.strip()) from None
+            raise ConfigError(
+                file,
+                f"line {lineno}",
+                "integers bucket width height sx sy gx gy and a number length",
+                line.strip(),
+            ) from None
         if not math.isfinite(optimal) or optimal < 0:
-            raise ConfigError(file, f"line {lineno}: optimal_length", "a finite number >= 0",
-                              fields[8])
+            raise ConfigError(
+                file, f"line {lineno}: optimal_length", "a finite number >= 0", fields[8]
+            )
         if width < 1 or height < 1:
-            raise ConfigError(file, f"line {lineno}: width x height", "positive integers",
-                              f"{width} x {height}")
+            raise ConfigError(
+                file, f"line {lineno}: width x height", "positive integers", f"{width} x {height}"
+            )
         if map is not None and (width, height) != (map.width, map.height):
-            raise ConfigError(file, f"line {lineno}: width x height",
-                              f"the map's {map.width} x {map.height}", f"{width} x {height}")
+            raise ConfigError(
+                file,
+                f"line {lineno}: width x height",
+                f"the map's {map.width} x {map.height}",
+                f"{width} x {height}",
+            )
         for name, x, y in (("start", sx, sy), ("goal", gx, gy)):
             if not (0 <= x < width and 0 <= y < height):
-                raise ConfigError(file, f"line {lineno}: {name}",
-                                  f"0 <= x < {width} and 0 <= y < {height}", f"({x}, {y})")
-        entries.append(ScenEntry(
-            bucket=bucket, map_name=fields[1], width=width, height=height,
-            start=(sx, height - 1 - sy), goal=(gx, height - 1 - gy),
-            optimal_length=optimal, line=lineno,
-        ))
+                raise ConfigError(
+                    file,
+                    f"line {lineno}: {name}",
+                    f"0 <= x < {width} and 0 <= y < {height}",
+                    f"({x}, {y})",
+                )
+        entries.append(
+            ScenEntry(
+                bucket=bucket,
+                map_name=fields[1],
+                width=width,
+                height=height,
+                start=(sx, height - 1 - sy),
+                goal=(gx, height - 1 - gy),
+                optimal_length=optimal,
+                line=lineno,
+            )
+        )
     return entries
 
 
 # ---------------------------------------------------------------------------------- images
-def load_image_map(path, resolution: float = 1.0, origin=(0.0, 0.0), threshold: float = 0.5,
-                   *, negate: bool = False, max_cells: int = MAX_CELLS) -> OccupancyMap:
+def load_image_map(
+    path,
+    resolution: float = 1.0,
+    origin=(0.0, 0.0),
+    threshold: float = 0.5,
+    *,
+    negate: bool = False,
+    max_cells: int = MAX_CELLS,
+) -> OccupancyMap:
     """A plain image as a map: **dark = occupied**.
 
     A pixel is occupied iff ``(255 - v) / 255 > threshold`` (``v`` = mean of its colour
@@ -636,8 +703,14 @@ def load_image_map(path, resolution: float = 1.0, origin=(0.0, 0.0), threshold: 
     v = _shade(colour, alpha, maxval, with_alpha=False)
     darkness = v / 255.0 if negate else (255.0 - v) / 255.0
     occupied = (darkness > threshold)[::-1]
-    return OccupancyMap(occupied=occupied, resolution=resolution, origin=origin,
-                        unknown=np.zeros_like(occupied), source=file, kind="image")
+    return OccupancyMap(
+        occupied=occupied,
+        resolution=resolution,
+        origin=origin,
+        unknown=np.zeros_like(occupied),
+        source=file,
+        kind="image",
+    )
 
 
 # ------------------------------------------------------------------------------- dispatch
@@ -659,7 +732,10 @@ def load_map(path, **options) -> OccupancyMap:
     p = Path(path)
     loader = MAP_LOADERS.get(p.suffix.lower())
     if loader is None:
-        raise ConfigError(str(p), None,
-                          "a map file ending in " + ", ".join(sorted(MAP_LOADERS)),
-                          repr(p.suffix) if p.suffix else "no extension")
+        raise ConfigError(
+            str(p),
+            None,
+            "a map file ending in " + ", ".join(sorted(MAP_LOADERS)),
+            repr(p.suffix) if p.suffix else "no extension",
+        )
     return loader(p, **options)

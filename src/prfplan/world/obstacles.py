@@ -131,13 +131,15 @@ class _Common:
     def _shapely_distance(self, pts: np.ndarray) -> np.ndarray:
         if len(pts) == 0:
             return np.zeros(0)
-        return shapely.distance(shapely.points(pts), self.geometry)
+        with np.errstate(all="ignore"):  # GEOS may flag subnormal coordinates
+            return shapely.distance(shapely.points(pts), self.geometry)
 
     def _shapely_segment_distance(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
         if len(a) == 0:
             return np.zeros(0)
         lines = shapely.linestrings(np.stack([a, b], axis=1))
-        return shapely.distance(lines, self.geometry)
+        with np.errstate(all="ignore"):
+            return shapely.distance(lines, self.geometry)
 
     def _shapely_segment_meets_interior(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
         if len(a) == 0:
@@ -150,7 +152,8 @@ class _Common:
         if line.any():
             lines = shapely.linestrings(np.stack([a[line], b[line]], axis=1))
             # DE-9IM: the interiors intersect
-            out[line] = shapely.relate_pattern(lines, self.geometry, "T********")
+            with np.errstate(all="ignore"):
+                out[line] = shapely.relate_pattern(lines, self.geometry, "T********")
         return out
 
 

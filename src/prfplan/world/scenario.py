@@ -123,7 +123,7 @@ class GridSpec:
         for v, o, top in ((x, self.origin[0], self.m), (y, self.origin[1], self.n)):
             k = round((v - o) / self.cell)
             if abs(o + k * self.cell - v) > NODE_TOLERANCE or not 0 <= k <= top:
-                raise InputError(f"{name}: expected a point that lies on a node (within 1e-9) "
+                raise InputError(f"{name}: expected a point that must lie on a node (within 1e-9) "
                                  f"of the grid, {self.node_rule()}, found {[x, y]}")
             ij.append(int(k))
         return (ij[0], ij[1])
@@ -484,7 +484,7 @@ class _Checker:
         try:
             grid.node_of(p, key)
         except InputError:
-            raise ConfigError(self.file, key, f"a point that lies on a node (within 1e-9) of "
+            raise ConfigError(self.file, key, f"a point that must lie on a node (within 1e-9) of "
                                               f"the grid, {grid.node_rule()}",
                               describe(value)) from None
         return p

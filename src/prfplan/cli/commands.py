@@ -1,0 +1,272 @@
+"""The ``prfplan`` subcommands: each a small spec (name, help, arguments, handler).
+
+Handlers import the library lazily so ``prfplan --help`` stays fast; they print results
+to stdout, progress and notes to stderr, and write output files whole or not at all.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+
+from prfplan.cli.main import EXIT_FAILED, EXIT_OK, fault_node, non_negative_int
+
+
+@dataclass(frozen=True)
+class Command:
+    name: str
+    help: str
+    add_arguments: Callable[[argparse.ArgumentParser], None]
+    run: Callable[[argparse.Namespace], int]
+
+
+def _note(text: str) -> None:
+    print(text, file=sys.stderr)
+
+
+def _wrote(path: Path, existed: bool) -> None:
+    _note(f"wrote {path}" + (" (replaced the existing file)" if existed else ""))
+
+
+def _write_json(path_text: str, document) -> None:
+    from prfplan.io import atomic_write_json
+
+    if path_text == "-":
+        json.dump(document, sys.stdout, indent=2)
+        sys.stdout.write("\n")
+        return
+    path = Path(path_text)
+    existed = path.exists()
+    atomic_write_json(path, document)
+    _wrote(path, existed)
+
+
+def _save_figure(fig, path_text: str) -> None:
+    from prfplan.plotting import save_figure
+
+    path = Path(path_text)
+    existed = path.exists()
+    save_figure(fig, path)
+    _wrote(path, existed)
+
+
+# ---------------------------------------------------------------------- paths / vprf
+def _lattice_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("m", type=non_negative_int, metavar="M", help="x-axis segments")
+    p.add_argument("n", type=non_negative_int, metavar="N", help="y-axis segments")
+    p.add_argument("--fault", type=fault_node, action="append", default=[], metavar="I,J",
+                   help="fault node (i, j); repeat for several")
+    p.add_argument("--json", action="store_true", help="print JSON instead of text")
+    p.add_argument("--limit", type=non_negative_int, default=None, metavar="L",
+                   help="refuse to enumerate more than L paths (default 10,000,000)")
+
+
+def _lattice(args):
+    from prfplan.grid import Lattice
+
+    return Lattice.with_faults(args.m, args.n, args.fault)
+
+
+def _limit(args) -> int:
+    from prfplan.engine import DEFAULT_MAX_PATHS
+
+    return DEFAULT_MAX_PATHS if args.limit is None else args.limit
+
+
+def run_paths(args) -> int:
+    from prfplan.engine import check_enumeration_limit
+    from prfplan.ranking import iter_path_records
+
+    lattice = _lattice(args)
+    check_enumeration_limit(lattice.m, lattice.n, _limit(args))
+    out = sys.stdout
+    records = iter_path_records(lattice)
+    if args.json:
+        out.write("[")
+        for k, record in enumerate(records):
+            out.write((",\n " if k else "\n ") + json.dumps(record))
+        out.write("\n]\n")
+        return EXIT_OK
+    width = lattice.m + lattice.n
+    out.write(f"{'index':>7}  {'moves':<{max(width, 5)}}  {'engine':<{3 * lattice.n + 2}}"
+              f"  vertices  feasible\n")
+    for r in records:
+        engine = "[" + " ".join(str(v) for v in r["engine"]) + "]"
+        out.write(f"{r['index']:>7}  {r['moves']:<{max(width, 5)}}  {engine:<{3 * lattice.n + 2}}"
+                  f"  {r['vertices']:>8}  {'yes' if r['feasible'] else 'X':>8}\n")
+    return EXIT_OK
+
+
+def run_vprf(args) -> int:
+    from prfplan.ranking import format_pages, vprf_json
+
+    lattice = _lattice(args)
+    document = vprf_json(lattice, max_paths=_limit(args))
+    if args.json:
+        json.dump(document, sys.stdout)
+        sys.stdout.write("\n")
+        return EXIT_OK
+    print(f"V-PRF matrix of the [{args.m}x{args.n}] grid (rows i2, columns i1, pages by the "
+          "outer engines; X = infeasible)")
+    print(format_pages(document["pages"]))
+    print()
+    print(f"sorted optimum-paths vector ({len(document['sorted'])} feasible paths, most "
+          "vertices first, ties by index):")
+    print(f"{'rank':>6}  {'index':>7}  {'vertices':>8}  engine")
+    for k, entry in enumerate(document["sorted"], start=1):
+        engine = "[" + " ".join(str(v) for v in entry["engine"]) + "]"
+        print(f"{k:>6}  {entry['index']:>7}  {entry['vertices']:>8}  {engine}")
+    return EXIT_OK
+
+
+# ---------------------------------------------------------------------- bezier-matrix
+def _bezier_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("order", type=non_negative_int, metavar="N", help="curve order (degree)")
+    p.add_argument("--json", action="store_true", help='print {"N": N, "matrix": [[...]]}')
+
+
+def run_bezier_matrix(args) -> int:
+    from prfplan.curve.bezier_matrix import bezier_matrix, bezier_matrix_paper
+
+    matrix = bezier_matrix_paper(args.order)
+    if matrix != bezier_matrix(args.order):  # pragma: no cover - proven equal in the tests
+        raise AssertionError("paper construction differs from the closed form")
+    if args.json:
+        json.dump({"N": args.order, "matrix": matrix}, sys.stdout)
+        sys.stdout.write("\n")
+        return EXIT_OK
+    width = max(len(str(v)) for row in matrix for v in row)
+    print(f"M_{args.order}: B(t) = [1 t ... t^{args.order}] * M * P  (paper's construction, "
+          "exact integers)")
+    for row in matrix:
+        print(" ".join(str(v).rjust(width) for v in row))
+    return EXIT_OK
+
+
+# ---------------------------------------------------------------------- plan
+def _plan_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("scenario", metavar="SCENARIO.yaml", help="scenario file (see SPEC §3)")
+    p.add_argument("--json", metavar="OUT", default=None, help="write the plan JSON ('-': stdout)")
+    p.add_argument("--plot", metavar="OUT.png", default=None, help="write a picture of the plan")
+    p.add_argument("--method", choices=["auto", "enumerate", "dp"], default="auto",
+                   help="candidate search: enumeration (paper), dynamic programming, or auto")
+    p.add_argument("--max-candidates", type=int, default=8, metavar="K",
+                   help="sorted paths tried as one curve before splitting (default 8)")
+
+
+def _describe_failure(plan) -> str:
+    detail = {
+        "invalid_start": "the start lies in an obstacle (grown by the robot radius + margin)",
+        "invalid_goal": "the goal lies in an obstacle (grown by the robot radius + margin)",
+        "no_path": "no feasible monotone path joins start and goal",
+    }.get(plan.status, "planning failed")
+    return f"plan failed: status {plan.status}: {detail}"
+
+
+def plan_figure_for(plan, scenario_or_grid):
+    """The picture of ``plan`` over its scenario (used by ``plan --plot`` and the demo)."""
+    from prfplan.plotting import plan_figure
+
+    grid = getattr(scenario_or_grid, "grid", scenario_or_grid)
+    obstacles = scenario_or_grid.obstacles_at(0.0, include_hidden=True) \
+        if hasattr(scenario_or_grid, "obstacles_at") else ()
+    clearance = plan.metrics.get("required_clearance") or None
+    origin = grid.origin
+    title = plan.metrics.get("name") or "BC-PRF plan"
+    return plan_figure(
+        grid.m, grid.n, grid.cell, origin, obstacles=obstacles, inflated=clearance,
+        nodes=plan.nodes if len(plan.nodes) else None,
+        curve=plan.curve if len(plan.curve) > 1 else None,
+        pieces=[p.evaluate(_unit(p)) for p in plan.pieces] or None,
+        title=f"{title}: {plan.status}", metrics=_figure_metrics(plan),
+        occupied=getattr(grid, "occupied", None),
+        start=getattr(scenario_or_grid, "start", None),
+        goal=getattr(scenario_or_grid, "goal", None),
+    )
+
+
+def _unit(piece):
+    import numpy as np
+
+    return np.linspace(0.0, 1.0, max(64, 4 * piece.degree + 1))
+
+
+def _figure_metrics(plan) -> dict:
+    keys = ("engine", "vertices", "feasible_paths", "pieces", "curve_length", "max_curvature",
+            "min_clearance", "plan_seconds")
+    shown = {"engine": list(plan.engine) if plan.engine else None}
+    shown.update({k: plan.metrics.get(k) for k in keys[1:]})
+    return shown
+
+
+def run_plan(args) -> int:
+    from prfplan.planner import plan
+    from prfplan.world.scenario import load_scenario
+
+    scenario = load_scenario(args.scenario)
+    result = plan(scenario, method=args.method, max_candidates=args.max_candidates)
+    if args.json:
+        _write_json(args.json, result.to_json())
+    if args.plot:
+        _save_figure(plan_figure_for(result, scenario), args.plot)
+    if not result.ok:
+        _note(f"prfplan: {_describe_failure(result)}")
+        return EXIT_FAILED
+    if not args.json or args.json != "-":
+        m = result.metrics
+        engine = "[" + " ".join(str(v) for v in result.engine) + "]" if result.engine else "-"
+        print(f"{scenario.name or args.scenario}: ok  engine {engine}  vertices {m['vertices']}  "
+              f"feasible paths {m['feasible_paths']}  pieces {m['pieces']}  "
+              f"length {m['curve_length']:.3f} m  min clearance {_fmt(m['min_clearance'])}  "
+              f"({m['plan_seconds'] * 1e3:.1f} ms)")
+    return EXIT_OK
+
+
+def _fmt(value) -> str:
+    return "inf" if value is None or value == float("inf") else f"{value:.3f} m"
+
+
+# ---------------------------------------------------------------------- demo
+def _demo_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--out", default="demo-output", metavar="DIR",
+                   help="directory for the figures (created if missing; default demo-output)")
+
+
+def run_demo(args) -> int:
+    from prfplan.demo import run_demo as demo
+
+    demo(Path(args.out), log=_note)
+    return EXIT_OK
+
+
+# ---------------------------------------------------------------------- bench
+def _bench_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("suite", choices=["core"], help="which benchmark suite")
+    p.add_argument("--json", metavar="OUT", default=None, help="also write the figures as JSON")
+    p.add_argument("--quick", action="store_true", help="fewer repeats (for smoke tests)")
+
+
+def run_bench(args) -> int:
+    from prfplan.bench.core import run_core
+
+    figures = run_core(quick=args.quick, log=_note)
+    if args.json:
+        _write_json(args.json, figures)
+    return EXIT_OK
+
+
+COMMANDS = (
+    Command("paths", "every path of an M x N grid in PRF order (index, moves, engine, vertices, "
+            "feasible)", _lattice_arguments, run_paths),
+    Command("vprf", "the V-PRF matrix and the sorted optimum-paths vector of an M x N grid",
+            _lattice_arguments, run_vprf),
+    Command("bezier-matrix", "the N-order Bezier matrix M_N (exact integers)", _bezier_arguments,
+            run_bezier_matrix),
+    Command("plan", "plan one scenario with BC-PRF", _plan_arguments, run_plan),
+    Command("demo", "regenerate the paper's figures into a directory", _demo_arguments, run_demo),
+    Command("bench", "speed and quality benchmarks", _bench_arguments, run_bench),
+)
