@@ -101,7 +101,12 @@ def test_spec_tuple_and_grid_merging():
 
 # ------------------------------------------------------------------ brute force (hypothesis)
 def _brute(grid: Grid, obstacles, c: float):
-    """Per node / edge: (distance, meets interior) with shapely and analytic circles."""
+    """Per node / edge: (distance, meets interior, ambiguous) with shapely.
+
+    Circles use shapely's point-to-segment distance from the centre minus the radius (never
+    a polygonised disk).  ``ambiguous`` marks ties within 1e-9 that rounding may decide
+    either way.
+    """
     j, i = np.mgrid[0:grid.n + 1, 0:grid.m + 1]
     xy = np.stack((grid.origin[0] + i * grid.cell, grid.origin[1] + j * grid.cell), axis=-1)
     pts = shapely.points(xy)
@@ -111,10 +116,12 @@ def _brute(grid: Grid, obstacles, c: float):
     for geoms in (pts, right, up):
         dist = np.full(geoms.shape, np.inf)
         inner = np.zeros(geoms.shape, bool)
+        tie = np.zeros(geoms.shape, bool)
         for ob in obstacles:
             if isinstance(ob, Circle):
                 d = shapely.distance(shapely.Point(ob.center), geoms) - ob.radius
                 inner |= d < 0
+                tie |= np.abs(d) < 1e-9
                 d = np.maximum(d, 0)
             else:
                 geom = shapely.Polygon(ob.points) if isinstance(ob, Polygon) else \
@@ -122,12 +129,10 @@ def _brute(grid: Grid, obstacles, c: float):
                 d = shapely.distance(geoms, geom)
                 inner |= shapely.relate_pattern(geoms, geom, "T********")
             dist = np.minimum(dist, d)
-        out.append((dist, inner))
+        if c > 0:
+            tie = np.abs(dist - c) < 1e-9
+        out.append((dist, inner, tie))
     return out
-
-
-def _near_tie(obstacles, geoms_dist, c):
-    return np.abs(geoms_dist - c) < 1e-9
 
 
 @st.composite
@@ -159,10 +164,10 @@ def test_faults_and_blocked_edges_match_brute_force(m, n, cell, ox, oy, obstacle
     g = grid_from_obstacles((m, n, cell, (ox, oy)), obstacles, c)
     with np.errstate(all="ignore"):
         brute = _brute(g, obstacles, c)
-    for mask, (dist, inner) in zip((g.fault, g.blocked_right, g.blocked_up), brute,
-                                   strict=True):
+    for mask, (dist, inner, tie) in zip((g.fault, g.blocked_right, g.blocked_up), brute,
+                                        strict=True):
         want = dist < c if c > 0 else inner
-        sure = ~_near_tie(obstacles, dist, c) if c > 0 else np.ones_like(want)
+        sure = ~tie
         # free => distance >= clearance; fault/blocked => distance < clearance
         np.testing.assert_array_equal(mask[sure], want[sure])
 

@@ -111,6 +111,7 @@ def test_rectangle_and_polygon_segment_distances_match_shapely(cx, cy, w, h, pts
                                        atol=1e-12)
             np.testing.assert_allclose(ob.distance(a), shapely.distance(shapely.points(a), geom),
                                        atol=1e-12)
-            np.testing.assert_array_equal(ob.contains(a), shapely.contains_xy(geom, a[:, 0], a[:, 1]))
+            inside = shapely.contains_xy(geom, a[:, 0], a[:, 1])
+            np.testing.assert_array_equal(ob.contains(a), inside)
             want = shapely.relate_pattern(lines, geom, "T********")
             np.testing.assert_array_equal(ob.segment_meets_interior(a, b), want)

@@ -208,6 +208,8 @@ class Kanayama(Controller):
                  kth: float = 16.0, k0: float = 3.0, **options):
         super().__init__(reference, drive, dt, **options)
         self.kx, self.ky, self.kth, self.k0 = float(kx), float(ky), float(kth), float(k0)
+        # |kx e_x| <= sqrt(2 (a_max / 2) |e_x|): the position loop can always brake in time
+        self._fb_limit = math.sqrt(self.drive.a_max)
 
     def _goal_reached(self, x, y, th, t):
         if t < self.reference.total_time:
@@ -217,14 +219,22 @@ class Kanayama(Controller):
                 and abs(_wrap(gth - th)) <= self.heading_tol)
 
     def _raw(self, x, y, th, t):
-        xr, yr, thr, vr, wr = self.reference.at(t)
+        ref = self.reference
+        xr, yr, thr, _, _ = ref.at(t)
+        # feedforward = mean reference velocity over the coming step (the command is held
+        # for dt, so the value at mid-step is exact for constant acceleration)
+        _, _, _, vr, wr = ref.at(t + 0.5 * self.dt)
         c, s = math.cos(th), math.sin(th)
         dx, dy = xr - x, yr - y
         ex = c * dx + s * dy
         ey = -s * dx + c * dy
-        se = math.sin(_wrap(thr - th))
+        se = math.sin(thr - th)
         ce = math.cos(thr - th)
-        v = vr * ce + self.kx * ex
+        fx = self.kx * ex
+        lim = self._fb_limit * math.sqrt(abs(ex))  # braking envelope of the x loop
+        if abs(fx) > lim:
+            fx = math.copysign(lim, ex)
+        v = vr * ce + fx
         w = wr + vr * (self.ky * ey + self.kth * se) + self.k0 * se
         return v, w
 
@@ -236,8 +246,8 @@ class PurePursuit(Controller):
     0.6 m) along the path from the robot's projection; past the end of a leg the target
     runs on along the leg's end tangent.  Curvature ``kappa = 2 y_t / (x_t^2 + y_t^2)``
     (target in the robot frame), speed ``max(v_profile(s), creep)`` (``creep`` 0.03 m/s),
-    ``omega = kappa v``.  At a corner of the profile (a turn in place) the robot stops
-    within ``goal_tol`` of the corner and turns in place on the braking curve
+    ``omega = kappa v``.  At a corner of the profile (a turn in place) and at the goal the
+    robot stops within ``stop_tol`` (0.003 m) of the point, or on passing it, and turns in place on the braking curve
     ``omega = sign(e) min(omega_max, sqrt(2 * 0.8 alpha_max |e|), k_turn |e|)``
     (``k_turn`` 8 1/s) until the heading error is within ``heading_tol``.
     """
@@ -246,8 +256,9 @@ class PurePursuit(Controller):
 
     def __init__(self, reference, drive=None, dt=0.02, *, l_min: float = 0.06,
                  l_gain: float = 0.5, l_max: float = 0.6, creep: float = 0.03,
-                 k_turn: float = 8.0, **options):
+                 k_turn: float = 8.0, stop_tol: float = 0.003, **options):
         super().__init__(reference, drive, dt, **options)
+        self.stop_tol = float(stop_tol)
         self.l_min, self.l_gain, self.l_max = float(l_min), float(l_gain), float(l_max)
         self.creep, self.k_turn = float(creep), float(k_turn)
         ref = reference
@@ -314,7 +325,8 @@ class PurePursuit(Controller):
         # the leg end: stop there (goal or corner)
         hx, hy = math.cos(ref._H[b]), math.sin(ref._H[b])
         to_end = (X[b] - x) * hx + (Y[b] - y) * hy
-        if math.hypot(X[b] - x, Y[b] - y) <= self.goal_tol or to_end <= 0.0:
+        near_end = S[b] - s_proj <= self.goal_tol + 1e-9
+        if near_end and (math.hypot(X[b] - x, Y[b] - y) <= self.stop_tol or to_end <= 0.0):
             if self._leg + 1 < len(self._legs):
                 self._leg += 1
                 self._piece = self._legs[self._leg][0]
@@ -322,9 +334,15 @@ class PurePursuit(Controller):
                 return 0.0, 0.0
             self._finished = True
             return 0.0, 0.0
-        # speed from the profile at s_proj (u = v^2 linear in s on a piece)
-        u0, u1 = V[best] ** 2, V[best + 1] ** 2
-        v = math.sqrt(max(u0 + best_f * (u1 - u0), 0.0))
+        # speed from the profile (u = v^2 linear in s on a piece) half a step ahead: the
+        # command is held for dt, so this is the mean speed over the step
+        sm = s_proj + 0.5 * self._v * self.dt
+        k = best
+        while k < b - 1 and S[k + 1] < sm:
+            k += 1
+        f = min(max((sm - S[k]) / (S[k + 1] - S[k]), 0.0), 1.0)
+        u0, u1 = V[k] ** 2, V[k + 1] ** 2
+        v = math.sqrt(max(u0 + f * (u1 - u0), 0.0))
         v = max(v, self.creep)
         # look-ahead target
         L = min(max(self.l_min + self.l_gain * abs(self._v), self.l_min), self.l_max)
@@ -371,15 +389,22 @@ def cross_track_error(xy, path) -> np.ndarray:
     """Distance (m) from each point of ``xy`` (T, 2) to the polyline ``path`` (P, 2)."""
     q = np.asarray(xy, dtype=np.float64).reshape(-1, 2)
     p = np.asarray(path, dtype=np.float64).reshape(-1, 2)
+    if len(p) > 1:
+        p = p[np.concatenate([[True], np.any(np.diff(p, axis=0) != 0.0, axis=1)])]
     if len(p) == 1:
-        return np.hypot(*(q - p[0]).T)
+        return np.hypot(q[:, 0] - p[0, 0], q[:, 1] - p[0, 1])
+    try:
+        import shapely
+    except ImportError:  # pragma: no cover - shapely is a dependency
+        return _cross_track_numpy(q, p)
+    return np.asarray(shapely.distance(shapely.points(q), shapely.LineString(p)),
+                      dtype=np.float64)
+
+
+def _cross_track_numpy(q: np.ndarray, p: np.ndarray) -> np.ndarray:
     a = p[:-1]
     d = np.diff(p, axis=0)
     L2 = np.einsum("ij,ij->i", d, d)
-    keep = L2 > 0
-    if not np.any(keep):
-        return np.hypot(*(q - p[0]).T)
-    a, d, L2 = a[keep], d[keep], L2[keep]
     out = np.empty(len(q))
     chunk = max(1, 2_000_000 // len(a))
     for i in range(0, len(q), chunk):

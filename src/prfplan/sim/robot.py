@@ -140,7 +140,9 @@ class DiffDrive:
         """Scale ``(v, omega)`` by one factor in (0, 1] so that both wheels are within
         ``max_wheel_speed``; the curvature ``omega / v`` (and the turn direction) is kept.
         Scalars take a fast path; arrays are handled elementwise."""
-        if np.ndim(v) == 0 and np.ndim(omega) == 0:
+        if isinstance(v, float) and isinstance(omega, float) or (
+            np.ndim(v) == 0 and np.ndim(omega) == 0
+        ):
             v = float(v)
             omega = float(omega)
             half = 0.5 * self.track * abs(omega)

@@ -1,0 +1,75 @@
+"""``prfplan bench core``: the core speed targets of SPEC section 4, measured in one run.
+
+Each figure is measured here and now, and set beside a baseline measured in the same run
+(naive itertools enumeration, the float64 matrix form, a numpy DP); nothing is asserted.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+TARGETS = {
+    "enumeration_rate": 20e6,  # paths/s, engines + moves, streamed
+    "bezier_seconds": 0.020,  # N = 2000, 10 000 samples
+    "bezier_rel_error": 1e-12,
+    "dp_best_path_ms": 5.0,  # 1000 x 1000, 20 % faults
+    "dp_count_seconds": 2.0,
+}
+
+
+def run_core(quick: bool = False, log: Callable[[str], None] = print) -> dict:
+    """Run the enumeration, Bezier and DP benchmarks; log a table; return all figures."""
+    from prfplan.bench.bezier import bench_bezier
+    from prfplan.bench.dp import bench_dp
+    from prfplan.bench.enumeration import bench_enumeration
+
+    log("enumeration (16x16, streamed chunks) ...")
+    enum = bench_enumeration(16, 16, repeats=1 if quick else 3,
+                             paths=2_000_000 if quick else 20_000_000)
+    log("Bezier evaluation (N = 2000, 10 000 samples, mpmath reference) ...")
+    bez = bench_bezier(repeats=3 if quick else 15,
+                       matrix_degrees=(5, 20, 40) if quick else (5, 10, 15, 20, 25, 30, 40))
+    log("dynamic programming (1000 x 1000, 20 % faults) ...")
+    dp = bench_dp(size=300 if quick else 1000, repeats=5 if quick else 21,
+                  baseline_repeats=1 if quick else 3)
+    rows = [
+        ("enumeration, paths/s", enum["paths_per_second"], f">= {TARGETS['enumeration_rate']:.0e}",
+         enum["paths_per_second"] >= TARGETS["enumeration_rate"],
+         f"{enum['speedup']:.0f}x naive itertools"),
+        ("Bezier N=2000, 10k samples, s", bez["stable"]["median_seconds"],
+         f"<= {TARGETS['bezier_seconds']}", bez["stable"]["median_seconds"]
+         <= TARGETS["bezier_seconds"], ""),
+        ("Bezier max relative error", bez["stable"]["max_rel_error"],
+         f"<= {TARGETS['bezier_rel_error']:.0e}",
+         bez["stable"]["max_rel_error"] <= TARGETS["bezier_rel_error"], "vs mpmath, 50 digits"),
+        (f"DP best path {dp['size']}^2, ms", dp["best_path_ms_median"],
+         f"<= {TARGETS['dp_best_path_ms']}", dp["best_path_ms_median"]
+         <= TARGETS["dp_best_path_ms"], f"{dp['best_path_speedup']:.0f}x numpy DP"),
+        (f"DP exact count {dp['size']}^2, s", dp["count_s"], f"<= {TARGETS['dp_count_seconds']}",
+         dp["count_s"] <= TARGETS["dp_count_seconds"],
+         f"{dp['count_decimal_digits']} digits"),
+    ]
+    for row in bez["matrix_form"]:
+        rows.append((f"matrix form N={row['N']} max abs error", row["max_abs_error"], "-", None,
+                     f"stable: {row['stable_max_abs_error']:.1e}"))
+    _log_table(rows, log, quick)
+    return {"quick": quick, "enumeration": enum, "bezier": bez, "dp": dp,
+            "targets": TARGETS,
+            "met": {name: ok for name, _v, _t, ok, _b in rows if ok is not None}}
+
+
+def _log_table(rows, log, quick: bool) -> None:
+    from io import StringIO
+
+    from rich.console import Console
+    from rich.table import Table
+
+    table = Table(title="prfplan bench core" + (" (quick)" if quick else ""))
+    for col in ("measure", "value", "target", "met", "baseline / note"):
+        table.add_column(col)
+    for name, value, target, ok, note in rows:
+        met = "-" if ok is None else ("yes" if ok else "NO")
+        table.add_row(name, f"{value:.4g}", target, met, note)
+    buffer = StringIO()
+    Console(file=buffer, width=110, color_system=None).print(table)
+    log(buffer.getvalue().rstrip())

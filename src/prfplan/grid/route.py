@@ -1,0 +1,317 @@
+"""Anywhere: plan between any two nodes by splitting a grid route into monotone legs.
+
+PRF plans *monotone* lattice paths (one direction pair per problem).  When no monotone
+path joins ``start`` and ``goal`` -- a wall across their box -- the planner:
+
+1. finds a 4-connected route over free nodes and open edges with
+   :func:`scipy.sparse.csgraph.breadth_first_order` (:func:`find_route`);
+2. cuts it greedily into maximal pieces monotone in both axes (:func:`split_monotone`);
+   each piece lies inside its own start/goal box, so each piece *is* a feasible monotone
+   path of that box, i.e. every leg is a solvable PRF problem in its own direction pair;
+3. merges consecutive pieces greedily while the merged start/goal pair still has a
+   monotone path somewhere in the grid (not just along the route), to use few legs
+   (:func:`plan_legs`).
+
+Why a 4-connected BFS (Manhattan-shortest) route.  A 4-connected route of ``L`` steps
+from ``start`` to ``goal`` satisfies ``L = |di| + |dj| + 2 B`` where ``B`` is the number
+of steps taken *against* the overall direction, so a Manhattan-shortest route minimises
+the total back-tracking -- the only thing that ever forces a new leg -- and in any
+obstacle-free rectangle it is already monotone.  It uses only free nodes and open edges by
+construction, so no conversion is needed (an 8-connected path would have to be turned
+into 4-connected steps around corners that may be blocked, and approximates a Euclidean
+geodesic, which is no more monotone).  The greedy merge then removes the cuts that the
+particular shortest route made needlessly (ties between equally short routes are broken
+by the BFS order, not by leg count).
+
+Why scipy.sparse.csgraph: it is already a dependency, and unlike image-based cost-map
+searches (``skimage.graph.MCP``, ``pyastar2d``), which only weight *cells*, a sparse graph
+represents blocked *edges* (``blocked_right`` / ``blocked_up``) exactly.  The CSR matrix
+is filled by one compiled pass (no COO sort); on 1000 x 1000 nodes building it takes a few
+ms and the BFS about 20 ms.
+
+Monotone feasibility (:func:`monotone_path_exists` and the merge) is a compiled
+reachability sweep over the start's quadrant; it stops as soon as a row has no reachable
+node, so its cost is the size of the reachable region, not of the box.
+
+Conventions (``docs/ARCHITECTURE.md``): node ``(i, j)``, arrays ``[row=j, col=i]``,
+``blocked_right[j, i]`` = edge ``(i, j)-(i+1, j)``, ``blocked_up[j, i]`` = edge
+``(i, j)-(i, j+1)``; edges are undirected.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+from scipy.sparse import csr_matrix
+from scipy.sparse.csgraph import breadth_first_order
+
+from prfplan.errors import InputError
+from prfplan.grid.lattice import Grid
+
+__all__ = ["monotone_path_exists", "find_route", "split_monotone", "plan_legs"]
+
+Node = tuple[int, int]
+
+_QUADRANTS = ((1, 1), (-1, 1), (1, -1), (-1, -1))
+
+
+# --------------------------------------------------------------------------- checks
+
+
+def _check_grid(grid) -> Grid:
+    if not isinstance(grid, Grid):
+        raise InputError(f"grid: expected a prfplan.grid.Grid, found {type(grid).__name__}")
+    return grid
+
+
+def _check_node(grid: Grid, node, name: str) -> Node:
+    try:
+        a = np.asarray(node)
+        ok = a.shape == (2,) and np.issubdtype(a.dtype, np.integer)
+    except (TypeError, ValueError):
+        ok = False
+    if not ok:
+        raise InputError(f"{name}: expected an integer node (i, j), found {node!r}")
+    i, j = int(a[0]), int(a[1])
+    if not (0 <= i <= grid.m and 0 <= j <= grid.n):
+        raise InputError(
+            f"{name}: expected 0 <= i <= {grid.m} and 0 <= j <= {grid.n}, found ({i}, {j})"
+        )
+    return i, j
+
+
+# --------------------------------------------------------------------------- kernel
+
+
+@njit(cache=True, nogil=True)
+def _reach_quadrant(fault, br, bu, i0, j0, sx, sy, na, nb):  # pragma: no cover - compiled
+    """Monotone reachability from grid node ``(i0, j0)`` with steps ``+sx`` in i, ``+sy`` in j.
+
+    Returns ``R[b, a]`` (bool, ``(nb+1, na+1)``): local node ``(a, b)`` = grid node
+    ``(i0 + sx a, j0 + sy b)`` is reachable by a monotone path over free nodes and open
+    edges.  Row ``b`` can only be entered from row ``b-1`` at columns >= the first
+    reachable column of row ``b-1``; beyond the last reachable column of row ``b-1`` only
+    moves along the row remain, so the scan of a row stops at its first unreachable node
+    there, and the sweep stops at the first row with no reachable node.
+    """
+    reach = np.zeros((nb + 1, na + 1), np.bool_)
+    if fault[j0, i0]:
+        return reach
+    lo_prev = 0
+    hi_prev = -1
+    for b in range(nb + 1):
+        j = j0 + sy * b
+        ej = j - 1 if sy > 0 else j  # blocked_up row of the edge (row b-1) -> (row b)
+        lo = -1
+        hi = -1
+        for a in range(lo_prev, na + 1):
+            i = i0 + sx * a
+            ok = False
+            if b == 0 and a == 0:
+                ok = True
+            elif not fault[j, i]:
+                ei = i - 1 if sx > 0 else i  # blocked_right col of the edge (col a-1) -> (col a)
+                if a > 0 and reach[b, a - 1] and not br[j, ei]:
+                    ok = True
+                elif b > 0 and reach[b - 1, a] and not bu[ej, i]:
+                    ok = True
+            if ok:
+                reach[b, a] = True
+                if lo < 0:
+                    lo = a
+                hi = a
+            elif a >= hi_prev:
+                break
+        if lo < 0:
+            break
+        lo_prev = lo
+        hi_prev = hi
+    return reach
+
+
+def _reach(grid: Grid, start: Node, sx: int, sy: int, na: int, nb: int) -> np.ndarray:
+    return _reach_quadrant(
+        grid.fault, grid.blocked_right, grid.blocked_up,
+        start[0], start[1], sx, sy, na, nb,
+    )
+
+
+# --------------------------------------------------------------------------- API
+
+
+def monotone_path_exists(grid: Grid, start, goal) -> bool:
+    """Whether a monotone path (one direction pair) joins grid nodes ``start`` and ``goal``.
+
+    Same answer as ``prfplan.engine.dp.best_path(frame_for(start, goal).lattice(grid)) is
+    not None``, by a compiled forward reachability sweep that stops once a row of the box
+    is unreachable.  ``False`` when ``start`` or ``goal`` is a fault node.
+    """
+    grid = _check_grid(grid)
+    s = _check_node(grid, start, "start")
+    g = _check_node(grid, goal, "goal")
+    if grid.fault[s[1], s[0]] or grid.fault[g[1], g[0]]:
+        return False
+    sx = 1 if g[0] >= s[0] else -1
+    sy = 1 if g[1] >= s[1] else -1
+    na, nb = abs(g[0] - s[0]), abs(g[1] - s[1])
+    return bool(_reach(grid, s, sx, sy, na, nb)[nb, na])
+
+
+@njit(cache=True, nogil=True)
+def _csr_arrays(fault, br, bu, indptr, indices):  # pragma: no cover - compiled
+    """Fill CSR ``indptr`` / ``indices`` of the 4-connected free-node graph; returns nnz.
+
+    Node id ``j*W + i``; each row lists its open neighbours in increasing id order
+    (down ``-W``, left ``-1``, right ``+1``, up ``+W``), as CSR requires.
+    """
+    H, W = fault.shape
+    k = 0
+    indptr[0] = 0
+    for j in range(H):
+        for i in range(W):
+            v = j * W + i
+            if not fault[j, i]:
+                if j > 0 and not bu[j - 1, i] and not fault[j - 1, i]:
+                    indices[k] = v - W
+                    k += 1
+                if i > 0 and not br[j, i - 1] and not fault[j, i - 1]:
+                    indices[k] = v - 1
+                    k += 1
+                if i < W - 1 and not br[j, i] and not fault[j, i + 1]:
+                    indices[k] = v + 1
+                    k += 1
+                if j < H - 1 and not bu[j, i] and not fault[j + 1, i]:
+                    indices[k] = v + W
+                    k += 1
+            indptr[v + 1] = k
+    return k
+
+
+def _csr_graph(grid: Grid) -> csr_matrix:
+    """The undirected 4-connected graph of free nodes and open edges, node id ``j*(m+1)+i``,
+    as a symmetric CSR matrix of unit weights (built by one compiled pass, no COO sort)."""
+    N = (grid.m + 1) * (grid.n + 1)
+    itype = np.int32 if 4 * N < 2**31 else np.int64
+    indptr = np.empty(N + 1, itype)
+    indices = np.empty(4 * N, itype)
+    nnz = int(_csr_arrays(grid.fault, grid.blocked_right, grid.blocked_up, indptr, indices))
+    data = np.ones(nnz, np.float64)
+    return csr_matrix((data, indices[:nnz], indptr), shape=(N, N))
+
+
+def find_route(grid: Grid, start, goal) -> np.ndarray | None:
+    """A Manhattan-shortest 4-connected route from ``start`` to ``goal``.
+
+    Returns ``(K, 2)`` int64 nodes ``(i, j)``, ``K = length + 1``, consecutive nodes one
+    unit step apart, every node free and every traversed edge open (fault nodes and
+    ``blocked_right`` / ``blocked_up`` respected).  ``None`` when ``goal`` cannot be reached
+    (also when ``start`` or ``goal`` is a fault node).  Breadth-first search of
+    :func:`scipy.sparse.csgraph.breadth_first_order` on the grid graph.
+    """
+    grid = _check_grid(grid)
+    s = _check_node(grid, start, "start")
+    g = _check_node(grid, goal, "goal")
+    if grid.fault[s[1], s[0]] or grid.fault[g[1], g[0]]:
+        return None
+    if s == g:
+        return np.array([s], np.int64)
+    W = grid.m + 1
+    sid, gid = s[1] * W + s[0], g[1] * W + g[0]
+    _order, pred = breadth_first_order(
+        _csr_graph(grid), sid, directed=True, return_predecessors=True
+    )
+    if pred[gid] < 0:
+        return None
+    ids = [gid]
+    v = gid
+    while v != sid:
+        v = int(pred[v])
+        ids.append(v)
+    ids = np.asarray(ids[::-1], np.int64)
+    return np.column_stack((ids % W, ids // W))
+
+
+def split_monotone(route) -> list[tuple[Node, Node]]:
+    """Cut ``route`` (``(K, 2)`` nodes) greedily into maximal pieces monotone in both axes.
+
+    A piece is extended while the signs of its i-steps and of its j-steps never flip (a
+    zero step keeps either sign); it is cut at the node where a step would flip one.  Each
+    piece lies inside the box of its ``(start, goal)``, so the box always holds a monotone
+    path.  Returns the pieces as ``[(start_node, goal_node), ...]``, chained (piece ``k``'s
+    goal is piece ``k+1``'s start); one ``(node, node)`` piece for a single-node route.
+    """
+    r = np.asarray(route)
+    if r.ndim != 2 or r.shape[1] != 2 or r.shape[0] < 1 or not np.issubdtype(r.dtype, np.integer):
+        raise InputError(f"route: expected a (K, 2) integer array of nodes, K >= 1, found {r!r}")
+    r = r.astype(np.int64)
+    nodes = [(int(a), int(b)) for a, b in r.tolist()]
+    if len(nodes) == 1:
+        return [(nodes[0], nodes[0])]
+    steps = np.sign(np.diff(r, axis=0)).tolist()
+    pieces: list[tuple[Node, Node]] = []
+    first = 0
+    sx = sy = 0
+    for k, (di, dj) in enumerate(steps):
+        if (di and sx and di != sx) or (dj and sy and dj != sy):
+            pieces.append((nodes[first], nodes[k]))
+            first = k
+            sx = sy = 0
+        sx = sx or di
+        sy = sy or dj
+    pieces.append((nodes[first], nodes[-1]))
+    return pieces
+
+
+def _merge(grid: Grid, points: list[Node]) -> list[tuple[Node, Node]]:
+    """Greedy farthest-jump merge of the chained cut points ``points[0..P]``.
+
+    From the current point, one reachability sweep per quadrant (bounded by the farthest
+    later point in that quadrant) tells which later points a monotone path reaches; the
+    leg goes to the farthest such point.  The next route point is always reached (its
+    piece is a monotone path), so the result chains and never has more legs than pieces.
+    """
+    pts = np.asarray(points, np.int64)
+    legs: list[tuple[Node, Node]] = []
+    cur = 0
+    last = len(points) - 1
+    while cur < last:
+        c = points[cur]
+        rest = pts[cur + 1:]
+        d = rest - pts[cur]
+        best = cur + 1
+        for sx, sy in _QUADRANTS:
+            inq = (d[:, 0] * sx >= 0) & (d[:, 1] * sy >= 0)
+            idx = np.flatnonzero(inq)
+            if idx.size == 0 or idx[-1] + cur + 1 <= best:
+                continue
+            a = d[idx, 0] * sx
+            b = d[idx, 1] * sy
+            R = _reach(grid, c, sx, sy, int(a.max()), int(b.max()))
+            ok = idx[R[b, a]]
+            if ok.size:
+                best = max(best, int(ok[-1]) + cur + 1)
+        legs.append((c, points[best]))
+        cur = best
+    return legs
+
+
+def plan_legs(grid: Grid, start, goal) -> list[tuple[Node, Node]] | None:
+    """Monotone legs ``[(start, a1), (a1, a2), ..., (a_k, goal)]`` joining ``start`` to ``goal``.
+
+    ``[(start, goal)]`` when one monotone path joins them; otherwise the :func:`find_route`
+    route is cut by :func:`split_monotone` and consecutive pieces are merged greedily
+    (farthest jump) while the merged pair still has a monotone path in the grid.  Every
+    leg has a feasible monotone path in ``frame_for(a, b).lattice(grid)``.  ``None`` when
+    no route exists at all (disconnected, or ``start`` / ``goal`` a fault node).
+    """
+    grid = _check_grid(grid)
+    s = _check_node(grid, start, "start")
+    g = _check_node(grid, goal, "goal")
+    if monotone_path_exists(grid, s, g):
+        return [(s, g)]
+    route = find_route(grid, s, g)
+    if route is None:
+        return None
+    pieces = split_monotone(route)
+    points = [pieces[0][0]] + [p[1] for p in pieces]
+    return _merge(grid, points)

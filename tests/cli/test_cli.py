@@ -1,0 +1,144 @@
+"""The command line: outputs of every subcommand and one-line errors for bad input."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from prfplan.cli.main import main
+
+EXAMPLES = Path(__file__).resolve().parents[2] / "src" / "prfplan" / "examples"
+
+
+def run(capsys, *argv):
+    code = main(list(argv))
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+def test_paths_json_table_ii(capsys):
+    code, out, _ = run(capsys, "paths", "3", "2", "--json")
+    assert code == 0
+    records = json.loads(out)
+    assert [r["moves"] for r in records] == [
+        "00111", "01011", "01101", "01110", "10011", "10101", "10110", "11001", "11010", "11100"]
+    assert [r["vertices"] for r in records] == [1, 3, 3, 2, 2, 4, 3, 2, 3, 1]
+    assert records[5] == {"index": 6, "moves": "10101", "engine": [2, 2], "vertices": 4,
+                          "feasible": True}
+
+
+def test_paths_text_marks_infeasible(capsys):
+    code, out, _ = run(capsys, "paths", "3", "2", "--fault", "1,1")
+    assert code == 0
+    lines = out.strip().splitlines()
+    assert len(lines) == 11
+    assert lines[6].split()[-1] == "X"  # path 6 (10101) visits (1, 1)
+
+
+def test_vprf_json_pages_and_sorted(capsys):
+    code, out, _ = run(capsys, "vprf", "4", "3", "--json")
+    doc = json.loads(out)
+    assert code == 0 and set(doc) == {"m", "n", "pages", "sorted"}
+    assert doc["pages"][0] == [[1, 3, 3, 3, 2], [3, 5, 5, 4], [3, 5, 4], [3, 4], [2]]
+    assert doc["pages"][4] == [[1]]
+    assert doc["sorted"][0] == {"index": 21, "engine": [2, 2, 2], "vertices": 6}
+    assert len(doc["sorted"]) == 35
+
+
+def test_vprf_json_null_for_infeasible(capsys):
+    _, out, _ = run(capsys, "vprf", "4", "3", "--json", "--fault", "0,1")
+    doc = json.loads(out)
+    assert doc["pages"][0][0][0] is None  # engine [1 1 1] goes up through (0, 1)
+    assert all(e["index"] != 1 for e in doc["sorted"])
+
+
+def test_bezier_matrix_json(capsys):
+    code, out, _ = run(capsys, "bezier-matrix", "2", "--json")
+    assert code == 0
+    assert json.loads(out) == {"N": 2, "matrix": [[1, 0, 0], [-2, 2, 0], [1, -2, 1]]}
+
+
+def test_plan_writes_json_and_plot(tmp_path, capsys):
+    out_json, out_png = tmp_path / "plan.json", tmp_path / "plan.png"
+    code, out, err = run(capsys, "plan", str(EXAMPLES / "two_obstacles.yaml"),
+                         "--json", str(out_json), "--plot", str(out_png))
+    assert code == 0
+    doc = json.loads(out_json.read_text())
+    assert doc["status"] == "ok"
+    assert doc["curve"][0] == [0.0, 0.0] and doc["curve"][-1] == [4.0, 3.0]
+    assert out_png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert "wrote" in err
+
+
+def write(tmp_path: Path, text: str) -> Path:
+    path = tmp_path / "bad.yaml"
+    path.write_text(text)
+    return path
+
+
+GOOD = """grid: {origin: [0, 0], size: [4, 3], cell: 1}
+start: [0, 0]
+goal: [4, 3]
+"""
+
+
+@pytest.mark.parametrize("text,needle", [
+    ("grid: {origin: [0, 0], size: [4, 3]\nstart: [0, 0]\n", "line"),
+    (GOOD + "colour: red\n", "colour"),
+    (GOOD.replace("size: [4, 3]", "size: [-4, 3]"), "grid.size"),
+    (GOOD.replace("start: [0, 0]", "start: [0.5, 0]"), "start"),
+    (GOOD.replace("goal: [4, 3]", "goal: [9, 3]"), "goal"),
+    (GOOD + "robot: {track: -1}\n", "robot.track"),
+])
+def test_bad_scenarios_give_one_line_and_no_output(tmp_path, capsys, text, needle):
+    path = write(tmp_path, text)
+    out_json = tmp_path / "out.json"
+    code, out, err = run(capsys, "plan", str(path), "--json", str(out_json))
+    assert code == 2
+    assert err.count("\n") == 1 and err.startswith("prfplan: error: ")
+    assert str(path) in err and needle in err
+    assert not out_json.exists()
+
+
+def test_start_inside_obstacle_exits_nonzero_with_status(tmp_path, capsys):
+    path = write(tmp_path, GOOD + "obstacles:\n  - {type: circle, center: [0, 0], radius: 0.5}\n")
+    out_json = tmp_path / "out.json"
+    code, _, err = run(capsys, "plan", str(path), "--json", str(out_json))
+    assert code == 1
+    problems = [line for line in err.splitlines() if line.startswith("prfplan:")]
+    assert len(problems) == 1 and "invalid_start" in problems[0]
+    assert json.loads(out_json.read_text())["status"] == "invalid_start"
+
+
+def test_too_large_to_enumerate(capsys):
+    code, out, err = run(capsys, "paths", "40", "40")
+    assert code == 2 and out == ""
+    assert "C(80, 40)" in err and "--limit" in err and err.count("\n") == 1
+
+
+def test_negative_arguments(capsys):
+    with pytest.raises(SystemExit) as info:
+        main(["bezier-matrix", "-3"])
+    assert info.value.code == 2
+    err = capsys.readouterr().err
+    assert "expected an integer >= 0" in err or "error" in err
+    with pytest.raises(SystemExit):
+        main(["paths", "3", "x"])
+
+
+def test_missing_scenario_file(capsys, tmp_path):
+    code, _, err = run(capsys, "plan", str(tmp_path / "nope.yaml"))
+    assert code == 2 and "nope.yaml" in err and err.count("\n") == 1
+
+
+def test_console_script_has_no_traceback(tmp_path):
+    path = write(tmp_path, "grid: [1, 2\n")
+    proc = subprocess.run([sys.executable, "-m", "prfplan.cli.main", "plan", str(path)],
+                          capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 2
+    assert "Traceback" not in proc.stderr
+    assert proc.stderr.count("\n") == 1
