@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Iterator
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
@@ -19,6 +19,7 @@ from prfplan.curve.bezier import BezierCurve
 from prfplan.errors import InputError, require
 from prfplan.grid.frames import Frame, frame_for
 from prfplan.grid.lattice import Grid
+from prfplan.objectives import get_objective
 
 STATUS_OK = "ok"
 STATUS_NO_PATH = "no_path"
@@ -114,6 +115,8 @@ class PlanOptions:
     * ``sample_spacing`` (m): spacing of the returned curve points (default cell/4).
     * ``split``: split colliding curves at edge midpoints (True) or report failure.
     * ``count_paths``: ``"auto"``, True or False -- compute the exact feasible-path count.
+    * ``objective``: a name in :data:`prfplan.objectives.OBJECTIVES` (default ``vertices``,
+      the paper's criterion).
     """
 
     method: str = "auto"
@@ -123,6 +126,7 @@ class PlanOptions:
     sample_spacing: float | None = None
     split: bool = True
     count_paths: bool | str = "auto"
+    objective: str = "vertices"
 
     def __post_init__(self):
         require(self.method in METHODS, "method", f"one of {list(METHODS)}", self.method)
@@ -134,6 +138,7 @@ class PlanOptions:
                     "a number > 0 (m) or None", value)
         require(self.count_paths in (True, False, "auto"), "count_paths",
                 "True, False or 'auto'", self.count_paths)
+        get_objective(self.objective)
 
 
 # ---------------------------------------------------------------------------- search
@@ -207,10 +212,12 @@ class PlanningWorld:
     geometric checker, the required clearance (m) and the route (points visited)."""
 
     grid: Grid
-    clearance: object  # prfplan.curve.collision.Clearance
+    clearance: object  # a checker with .check(points, required, deviation) and .distance(points)
     required: float
     route: tuple[tuple[float, float], ...]
     name: str = ""
+    robot: object = None  # prfplan.world.scenario.Robot (a point robot when None)
+    occupancy_only: bool = False  # the geometry is exactly grid.occupied's blocked squares
 
     def checker(self, points: np.ndarray, deviation: float) -> tuple[bool, float]:
         report = self.clearance.check(points, self.required, deviation)
@@ -223,13 +230,41 @@ def _fault_squares_grid(grid: Grid) -> Grid:
                 grid.blocked_up, grid.fault, 0.0)
 
 
-def world_from_grid(grid: Grid, route) -> PlanningWorld:
-    """A grid source: occupied cells (or, without them, fault nodes) are the geometry."""
+def world_from_grid(grid: Grid, route, robot=None, name: str = "") -> PlanningWorld:
+    """A grid source: occupied cells (or, without them, fault nodes) are the geometry.
+
+    ``robot`` (a :class:`~prfplan.world.scenario.Robot`) grows the occupied cells by its
+    radius + margin when the grid was not grown already (``grid.clearance == 0``).
+    """
     from prfplan.curve.collision import Clearance
 
-    if grid.occupied is not None:
-        return PlanningWorld(grid, Clearance([grid]), grid.clearance, route)
-    return PlanningWorld(grid, Clearance([_fault_squares_grid(grid)]), 0.0, route)
+    if grid.occupied is None:
+        bare = _fault_squares_grid(grid)
+        return PlanningWorld(bare, Clearance([bare]), 0.0, route, name, robot, True)
+    required = grid.clearance
+    if robot is not None and robot.clearance > 0 and grid.clearance == 0:
+        grid = _grown(grid, robot.clearance)
+        required = robot.clearance
+    return PlanningWorld(grid, _occupancy_checker(grid), required, route, name, robot, True)
+
+
+def _grown(grid: Grid, clearance: float) -> Grid:
+    """``grid`` with its occupied squares grown by ``clearance`` (m) into fault nodes."""
+    from prfplan.grid.inflate import inflate
+
+    fault = grid.fault | inflate(grid.occupied, grid.cell, clearance)
+    return Grid(grid.m, grid.n, grid.cell, grid.origin, fault, grid.blocked_right,
+                grid.blocked_up, grid.occupied, clearance)
+
+
+def _occupancy_checker(grid: Grid):
+    from prfplan.curve.collision import Clearance
+
+    try:
+        from prfplan.curve.occupancy import OccupancyClearance
+    except ImportError:  # pragma: no cover - the fast checker ships with prfplan
+        return Clearance([grid])
+    return OccupancyClearance(grid)
 
 
 def world_from_scenario(scenario) -> PlanningWorld:
@@ -245,7 +280,20 @@ def world_from_scenario(scenario) -> PlanningWorld:
     grid = grid_from_scenario(scenario)
     known = scenario.obstacles_at(0.0, include_hidden=False)
     return PlanningWorld(grid, Clearance(known), scenario.robot.clearance, scenario.route,
-                         scenario.name)
+                         scenario.name, scenario.robot, False)
+
+
+MAP_SUFFIXES = (".map", ".png", ".pgm", ".jpg", ".jpeg")
+
+
+def _is_ros_map_yaml(path: Path) -> bool:
+    import yaml
+
+    try:
+        data = yaml.safe_load(path.read_text())
+    except (OSError, yaml.YAMLError, UnicodeDecodeError):
+        return False  # let the scenario loader report the problem precisely
+    return isinstance(data, dict) and "image" in data and "resolution" in data
 
 
 def _as_point(value, name: str) -> tuple[float, float]:
@@ -255,28 +303,39 @@ def _as_point(value, name: str) -> tuple[float, float]:
     return float(p[0]), float(p[1])
 
 
-def resolve_world(source, start=None, goal=None) -> PlanningWorld:
-    """Turn a scenario / Grid / file path plus optional start, goal into a PlanningWorld."""
+def resolve_world(source, start=None, goal=None, robot=None) -> PlanningWorld:
+    """Turn a scenario / Grid / map or scenario path plus start, goal into a PlanningWorld.
+
+    A map file (ROS map_server YAML, MovingAI ``.map``, image) plans for ``robot`` (a point
+    robot when None) between ``start`` and ``goal`` (world points on cell centres, m).
+    """
     from prfplan.world.scenario import Scenario, load_scenario
 
     if isinstance(source, (str, Path)):
-        source = load_scenario(source)
+        path = Path(source)
+        if path.suffix.lower() in MAP_SUFFIXES or (
+            path.suffix.lower() in (".yaml", ".yml") and _is_ros_map_yaml(path)
+        ):
+            from prfplan.world.maps import load_map
+
+            source = load_map(path).to_grid()
+        else:
+            source = load_scenario(path)
     if isinstance(source, Scenario):
         world = world_from_scenario(source)
         if start is not None or goal is not None:
             if start is None or goal is None:
                 raise InputError("start/goal: expected both or neither, found only one")
-            world = PlanningWorld(world.grid, world.clearance, world.required,
-                                  (_as_point(start, "start"), _as_point(goal, "goal")),
-                                  world.name)
+            world = replace(world, route=(_as_point(start, "start"), _as_point(goal, "goal")))
         return world
     if isinstance(source, Grid):
         if start is None or goal is None:
-            raise InputError("start/goal: expected two points [x, y] (m) for a Grid source, "
-                             f"found start={start!r}, goal={goal!r}")
-        return world_from_grid(source, (_as_point(start, "start"), _as_point(goal, "goal")))
+            raise InputError("start/goal: expected two points [x, y] (m) for a Grid or map "
+                             f"source, found start={start!r}, goal={goal!r}")
+        route = (_as_point(start, "start"), _as_point(goal, "goal"))
+        return world_from_grid(source, route, robot)
     raise InputError(
-        "source: expected a Scenario, a Grid or a scenario file path, "
+        "source: expected a Scenario, a Grid, or a scenario or map file path, "
         f"found {type(source).__name__}"
     )
 
@@ -312,9 +371,13 @@ def plan_leg(world: PlanningWorld, start_node, goal_node, options: PlanOptions,
     if start_node == goal_node:
         leg = Leg(start_xy, goal_xy, frame.pair, (), 0, np.array([start_xy]), ())
         return LegResult(STATUS_OK, leg, None, None, None)
-    search = _search(frame.lattice(grid), options)
+    objective = get_objective(options.objective)
+    lattice = frame.lattice(grid)
+    if objective.restrict is not None:
+        lattice = objective.restrict(world, frame, lattice)
+    search = _search(lattice, options)
     first: Candidate | None = None
-    chosen: tuple[Candidate, CurveFit] | None = None
+    certified: list[tuple[Candidate, CurveFit]] = []
     tried = 0
     for candidate in search.candidates:
         tried += 1
@@ -323,13 +386,20 @@ def plan_leg(world: PlanningWorld, start_node, goal_node, options: PlanOptions,
         if first is None:
             first = candidate
         if fit.ok:
-            chosen = (candidate, fit)
-            break
+            certified.append((candidate, fit))
+            if objective.score is None:
+                break
         if tried >= options.max_candidates:
             break
     if first is None:
         return LegResult(STATUS_NO_PATH, None, None, search, None, tried)
-    if chosen is None:
+    if certified:
+        if objective.score is None:
+            chosen = certified[0]
+        else:
+            scores = [objective.score(fit.pieces, world) for _c, fit in certified]
+            chosen = certified[int(np.argmin(scores))]  # argmin keeps the earliest on ties
+    else:
         control = _control_points(world, frame, first.moves)
         fit = fit_curve(control, world.checker, tolerance, split=options.split)
         chosen = (first, fit)
@@ -370,12 +440,13 @@ def plan(source, start=None, goal=None, **options) -> Plan:
     ``status`` is ``ok`` or a failure word; ``metrics`` has the same keys as the JSON.
     """
     t_begin = time.perf_counter()
-    allowed = set(PlanOptions.__dataclass_fields__)
+    allowed = set(PlanOptions.__dataclass_fields__) | {"robot"}
     unknown = sorted(set(options) - allowed)
     if unknown:
         raise InputError(f"plan: unknown option {unknown[0]!r}; expected one of {sorted(allowed)}")
+    robot = options.pop("robot", None)
     opts = PlanOptions(**options)
-    world = resolve_world(source, start, goal)
+    world = resolve_world(source, start, goal, robot)
     grid = world.grid
     tolerance = opts.tolerance if opts.tolerance is not None else grid.cell / 100.0
     spacing = opts.sample_spacing if opts.sample_spacing is not None else grid.cell / 4.0

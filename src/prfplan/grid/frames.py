@@ -58,12 +58,20 @@ class Frame:
             ((ij[:, 0] - self.start[0]) * self.sx, (ij[:, 1] - self.start[1]) * self.sy)
         )
 
+    def _axes(self) -> tuple[np.ndarray, np.ndarray]:
+        """Grid columns of local a = 0..m and grid rows of local b = 0..n."""
+        cols = np.arange(self.start[0], self.goal[0] + self.sx, self.sx)
+        rows = np.arange(self.start[1], self.goal[1] + self.sy, self.sy)
+        return cols, rows
+
+    def local_field(self, field: np.ndarray) -> np.ndarray:
+        """A node array ``[j, i]`` of the grid -> its sub-box in local ``[b, a]`` order."""
+        cols, rows = self._axes()
+        return np.asarray(field)[np.ix_(rows, cols)]
+
     def lattice(self, grid: Grid) -> Lattice:
         """The canonical Up/Right lattice of this frame's sub-box of ``grid``."""
-        i0, j0 = self.start
-        i1, j1 = self.goal
-        cols = np.arange(i0, i1 + self.sx, self.sx)  # local a -> grid i
-        rows = np.arange(j0, j1 + self.sy, self.sy)  # local b -> grid j
+        cols, rows = self._axes()
         fault = grid.fault[np.ix_(rows, cols)]
         # Right edge local (a, b)-(a+1, b) is grid edge between cols a and a+1 -> min index.
         edge_cols = np.minimum(cols[:-1], cols[1:])
