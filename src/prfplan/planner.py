@@ -115,6 +115,7 @@ class PlanOptions:
     * ``sample_spacing`` (m): spacing of the returned curve points (default cell/4).
     * ``split``: split colliding curves at edge midpoints (True) or report failure.
     * ``count_paths``: ``"auto"``, True or False -- compute the exact feasible-path count.
+    * ``route``: when no monotone path exists, plan several monotone legs along a route.
     * ``objective``: a name in :data:`prfplan.objectives.OBJECTIVES` (default ``vertices``,
       the paper's criterion).
     """
@@ -127,6 +128,7 @@ class PlanOptions:
     split: bool = True
     count_paths: bool | str = "auto"
     objective: str = "vertices"
+    route: bool = True
 
     def __post_init__(self):
         require(self.method in METHODS, "method", f"one of {list(METHODS)}", self.method)
@@ -342,13 +344,16 @@ def resolve_world(source, start=None, goal=None, robot=None) -> PlanningWorld:
 
 # ---------------------------------------------------------------------------- legs
 @dataclass(frozen=True, eq=False)
-class LegResult:
+class PairResult:
+    """How one pair of consecutive route points was planned (one or several legs)."""
+
     status: str
-    leg: Leg | None
-    fit: CurveFit | None
-    search: SearchResult | None
-    candidate: Candidate | None
+    legs: tuple[Leg, ...] = ()
+    fits: tuple[CurveFit, ...] = ()
+    searches: tuple[SearchResult, ...] = ()
+    candidates: tuple[Candidate, ...] = ()
     tried: int = 0
+    extra_seconds: float = 0.0  # searches that found nothing (the direct box of a route)
 
 
 def _control_points(world: PlanningWorld, frame: Frame, moves: np.ndarray) -> np.ndarray:
@@ -357,34 +362,33 @@ def _control_points(world: PlanningWorld, frame: Frame, moves: np.ndarray) -> np
     return world.grid.node_xy(frame.to_grid(moves_to_nodes(moves)))
 
 
-def plan_leg(world: PlanningWorld, start_node, goal_node, options: PlanOptions,
-             tolerance: float) -> LegResult:
-    """Plan one monotone leg between two grid nodes (OB-PRF -> V-PRF -> BC-PRF)."""
-    grid = world.grid
-    frame = frame_for(start_node, goal_node)
-    start_xy = tuple(grid.node_xy([start_node])[0])
-    goal_xy = tuple(grid.node_xy([goal_node])[0])
-    if grid.fault[start_node[1], start_node[0]]:
-        return LegResult(STATUS_INVALID_START, None, None, None, None)
-    if grid.fault[goal_node[1], goal_node[0]]:
-        return LegResult(STATUS_INVALID_GOAL, None, None, None, None)
-    if start_node == goal_node:
-        leg = Leg(start_xy, goal_xy, frame.pair, (), 0, np.array([start_xy]), ())
-        return LegResult(STATUS_OK, leg, None, None, None)
+def _with_rank(candidate: Candidate) -> Candidate:
+    if candidate.rank is not None:
+        return candidate
+    from prfplan.engine import rank_of_moves
+
+    return replace(candidate, rank=rank_of_moves(candidate.moves))
+
+
+def _leg_search(world: PlanningWorld, frame: Frame, options: PlanOptions) -> SearchResult:
     objective = get_objective(options.objective)
-    lattice = frame.lattice(grid)
+    lattice = frame.lattice(world.grid)
     if objective.restrict is not None:
         lattice = objective.restrict(world, frame, lattice)
-    search = _search(lattice, options)
+    return _search(lattice, options)
+
+
+def _choose(world, frame, search, options, tolerance):
+    """First certified candidate (or best-scored one), else the best candidate split."""
+    objective = get_objective(options.objective)
     first: Candidate | None = None
     certified: list[tuple[Candidate, CurveFit]] = []
     tried = 0
     for candidate in search.candidates:
         tried += 1
-        control = _control_points(world, frame, candidate.moves)
-        fit = fit_curve(control, world.checker, tolerance, split=False)
-        if first is None:
-            first = candidate
+        fit = fit_curve(_control_points(world, frame, candidate.moves), world.checker,
+                        tolerance, split=False)
+        first = first or candidate
         if fit.ok:
             certified.append((candidate, fit))
             if objective.score is None:
@@ -392,29 +396,86 @@ def plan_leg(world: PlanningWorld, start_node, goal_node, options: PlanOptions,
         if tried >= options.max_candidates:
             break
     if first is None:
-        return LegResult(STATUS_NO_PATH, None, None, search, None, tried)
+        return None, None, tried
     if certified:
         if objective.score is None:
-            chosen = certified[0]
-        else:
-            scores = [objective.score(fit.pieces, world) for _c, fit in certified]
-            chosen = certified[int(np.argmin(scores))]  # argmin keeps the earliest on ties
-    else:
-        control = _control_points(world, frame, first.moves)
-        fit = fit_curve(control, world.checker, tolerance, split=options.split)
-        chosen = (first, fit)
-        if not fit.ok:
-            return LegResult(STATUS_NO_PATH, None, fit, search, first, tried)
-    candidate, fit = chosen
-    if candidate.rank is None:
-        from prfplan.engine import rank_of_moves
+            return (*certified[0], tried)
+        scores = [objective.score(fit.pieces, world) for _c, fit in certified]
+        return (*certified[int(np.argmin(scores))], tried)  # argmin keeps the earliest tie
+    fit = fit_curve(_control_points(world, frame, first.moves), world.checker, tolerance,
+                    split=options.split)
+    return first, fit, tried
 
-        candidate = Candidate(candidate.moves, candidate.vertices,
-                              rank_of_moves(candidate.moves), candidate.engine)
-    nodes = _control_points(world, frame, candidate.moves)
-    leg = Leg(start_xy, goal_xy, frame.pair, candidate.engine, candidate.vertices, nodes,
-              fit.pieces)
-    return LegResult(STATUS_OK, leg, fit, search, candidate, tried)
+
+def plan_pair(world: PlanningWorld, start_node, goal_node, options: PlanOptions,
+              tolerance: float) -> PairResult:
+    """Plan between two grid nodes: one monotone leg (OB-PRF -> V-PRF -> BC-PRF) or, when
+    no monotone path exists, several legs along a route, joined with G1 continuity."""
+    grid = world.grid
+    frame = frame_for(start_node, goal_node)
+    start_xy = tuple(grid.node_xy([start_node])[0])
+    goal_xy = tuple(grid.node_xy([goal_node])[0])
+    if grid.fault[start_node[1], start_node[0]]:
+        return PairResult(STATUS_INVALID_START)
+    if grid.fault[goal_node[1], goal_node[0]]:
+        return PairResult(STATUS_INVALID_GOAL)
+    if start_node == goal_node:
+        leg = Leg(start_xy, goal_xy, frame.pair, (), 0, np.array([start_xy]), ())
+        return PairResult(STATUS_OK, (leg,))
+    search = _leg_search(world, frame, options)
+    candidate, fit, tried = _choose(world, frame, search, options, tolerance)
+    if candidate is not None:
+        if not fit.ok:
+            return PairResult(STATUS_NO_PATH, (), (fit,), (search,), (candidate,), tried)
+        candidate = _with_rank(candidate)
+        nodes = _control_points(world, frame, candidate.moves)
+        leg = Leg(start_xy, goal_xy, frame.pair, candidate.engine, candidate.vertices, nodes,
+                  fit.pieces)
+        return PairResult(STATUS_OK, (leg,), (fit,), (search,), (candidate,), tried)
+    if not options.route:
+        return PairResult(STATUS_NO_PATH, (), (), (search,), (), tried)
+    return _plan_route(world, start_node, goal_node, options, tolerance, search, tried)
+
+
+def _plan_route(world, start_node, goal_node, options, tolerance, direct, tried) -> PairResult:
+    """Several monotone legs along a shortest route (``prfplan.grid.route``)."""
+    from prfplan.grid.route import plan_legs
+
+    grid = world.grid
+    t_route = time.perf_counter()
+    pairs = plan_legs(grid, start_node, goal_node)
+    routing = time.perf_counter() - t_route
+    if pairs is None:
+        return PairResult(STATUS_NO_PATH, (), (), (direct,), (), tried)
+    searches, chosen, frames, controls = [], [], [], []
+    for a, b in pairs:
+        frame = frame_for(a, b)
+        search = _leg_search(world, frame, options)
+        candidate = next(search.candidates, None)
+        if candidate is None:  # pragma: no cover - plan_legs guarantees a monotone path
+            return PairResult(STATUS_NO_PATH, (), (), tuple(searches), (), tried)
+        searches.append(search)
+        chosen.append(_with_rank(candidate))
+        frames.append(frame)
+        controls.append(_control_points(world, frame, candidate.moves))
+    # Pieces join at the midpoint of each later leg's first edge: both neighbours are
+    # tangent to that edge there, so the whole curve is G1 (SPEC section 1, BC-PRF).
+    joins = [0.5 * (c[0] + c[1]) for c in controls[1:]]
+    legs, fits = [], []
+    for k, control in enumerate(controls):
+        points = control if k == 0 else np.vstack((joins[k - 1], control[1:]))
+        if k + 1 < len(controls):
+            points = np.vstack((points, controls[k + 1][0], joins[k]))
+        fit = fit_curve(points, world.checker, tolerance, split=options.split)
+        if not fit.ok:
+            return PairResult(STATUS_NO_PATH, (), (fit,), tuple(searches), tuple(chosen), tried)
+        fits.append(fit)
+        a, b = pairs[k]
+        legs.append(Leg(tuple(grid.node_xy([a])[0]), tuple(grid.node_xy([b])[0]),
+                        frames[k].pair, chosen[k].engine, chosen[k].vertices, control,
+                        fit.pieces))
+    return PairResult(STATUS_OK, tuple(legs), tuple(fits), tuple(searches), tuple(chosen),
+                      tried + len(pairs), direct.seconds + routing)
 
 
 # ---------------------------------------------------------------------------- metrics
@@ -454,17 +515,17 @@ def plan(source, start=None, goal=None, **options) -> Plan:
     nodes_of_route = [grid.node_of(p, name) for p, name in zip(world.route, names, strict=True)]
 
     legs: list[Leg] = []
-    results: list[LegResult] = []
+    results: list[PairResult] = []
     status = STATUS_OK
     for k, (a, b) in enumerate(zip(nodes_of_route[:-1], nodes_of_route[1:], strict=True)):
-        result = plan_leg(world, a, b, opts, tolerance)
+        result = plan_pair(world, a, b, opts, tolerance)
         if result.status == STATUS_INVALID_START and k > 0:
-            result = LegResult(STATUS_INVALID_GOAL, None, None, result.search, None)
+            result = replace(result, status=STATUS_INVALID_GOAL)
         results.append(result)
         if result.status != STATUS_OK:
             status = result.status
             break
-        legs.append(result.leg)
+        legs.extend(result.legs)
 
     pieces = [p for leg in legs for p in leg.pieces]
     if status == STATUS_OK and pieces:
@@ -474,27 +535,31 @@ def plan(source, start=None, goal=None, **options) -> Plan:
     else:
         curve = np.empty((0, 2))
     nodes = _join_nodes(legs) if status == STATUS_OK else np.empty((0, 2))
-    fits = [r.fit for r in results if r.fit is not None]
-    searches = [r.search for r in results if r.search is not None]
-    chosen = [r.candidate for r in results if r.candidate is not None]
+    fits = [f for r in results for f in r.fits]
+    searches = [s for r in results for s in r.searches]
+    chosen = [c for r in results for c in r.candidates]
+    ok = status == STATUS_OK
+    methods = sorted({s.method for s in searches})
     metrics = {
         "name": world.name,
-        "method": searches[0].method if len(searches) == 1 else [s.method for s in searches],
-        "direction_pair": legs[0].pair if len(legs) == 1 else [leg.pair for leg in legs],
+        "method": methods[0] if len(methods) == 1 else methods,
         "legs": len(legs),
-        "index": chosen[0].rank + 1 if len(chosen) == 1 and status == STATUS_OK else None,
-        "vertices": int(sum(leg.vertices for leg in legs)) if status == STATUS_OK else None,
-        "feasible_paths": _sum_or_none([s.feasible_paths for s in searches]),
+        "direction_pair": legs[0].pair if len(legs) == 1 else [leg.pair for leg in legs],
+        "engines": [list(leg.engine) for leg in legs],
+        "index": chosen[0].rank + 1 if len(chosen) == 1 and ok else None,
+        "vertices": int(sum(leg.vertices for leg in legs)) if ok else None,
+        "feasible_paths": _sum_or_none([s.feasible_paths for s in searches]) if ok else 0,
         "feasible_paths_log10": searches[0].feasible_paths_log10 if len(searches) == 1 else None,
         "candidates_tried": int(sum(r.tried for r in results)),
         "pieces": len(pieces),
         "polyline_pieces": int(sum(len(f.polyline_pieces) for f in fits)),
-        "curve_length": float(sum(p.arc_length() for p in pieces)) if status == STATUS_OK else None,
-        "max_curvature": _max_abs_curvature(pieces) if status == STATUS_OK else None,
+        "curve_length": float(sum(p.arc_length() for p in pieces)) if ok else None,
+        "max_curvature": _max_abs_curvature(pieces) if ok else None,
         "min_clearance": float(min((f.min_clearance for f in fits), default=float("inf"))),
         "required_clearance": world.required,
-        "collision_free": bool(status == STATUS_OK and all(f.ok for f in fits)),
-        "search_seconds": float(sum(s.seconds for s in searches)),
+        "collision_free": bool(ok and all(f.ok for f in fits)),
+        "search_seconds": float(sum(s.seconds for s in searches)
+                                + sum(r.extra_seconds for r in results)),
     }
     metrics["plan_seconds"] = time.perf_counter() - t_begin
     engine = legs[0].engine if len(legs) == 1 and status == STATUS_OK else None

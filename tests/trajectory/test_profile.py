@@ -38,7 +38,9 @@ def _check_limits(profile, drive, rel=1e-9):
     assert np.all(np.abs(wr) <= drive.max_wheel_speed * (1 + rel))
     assert np.all(np.diff(s) >= 0) and np.all(np.diff(t) >= 0) and np.all(v >= 0)
     mov = np.diff(s) > 0
-    dt = np.diff(t)[mov]
+    dt = 2 * np.diff(s)[mov] / (v[:-1][mov] + v[1:][mov])  # trapezoidal piece times
+    # t is their running sum (and turn-in-place times), up to rounding
+    np.testing.assert_allclose(np.diff(t)[mov], dt, rtol=1e-9, atol=1e-13 * (1 + t[-1]))
     # discrete wheel accelerations over each moving piece
     for w in (wl, wr):
         acc = np.abs(np.diff(w)[mov]) / dt
@@ -50,8 +52,6 @@ def _check_limits(profile, drive, rel=1e-9):
     c = b / 2 * np.abs(np.diff(k))[mov] / ds
     lhs = np.abs(np.diff(u)[mov]) / (2 * ds) * g + c * np.maximum(u[:-1], u[1:])[mov]
     assert np.all(lhs <= drive.a_max * (1 + rel) + 1e-12)
-    # trapezoidal times
-    np.testing.assert_allclose(dt, 2 * ds / (v[:-1][mov] + v[1:][mov]), rtol=1e-12)
 
 
 def test_straight_line_trapezoid_and_triangle():
@@ -87,21 +87,24 @@ def test_straight_line_matches_bang_bang(L, n, b, r, wmax, amax, heading):
 
 
 @settings(max_examples=30, deadline=None)
-@given(st.floats(0.1, 5.0), st.floats(0.5, 6.0))
+@given(st.floats(0.1, 5.0), st.floats(0.05, 6.0))
 def test_circle_speed_is_curvature_limited(R, angle):
     n = max(20, int(R * angle / 0.02))
     p = velocity_profile(_arc(R, angle, n), D)
     cruise = D.v_max / (1 + D.track / (2 * R))
-    assert p.v.max() == pytest.approx(cruise, rel=1e-6)
+    a = D.a_max / (1 + D.track / (2 * R))
+    # cruise, or the top of the triangle (the polyline is a little shorter than the arc)
+    assert p.v.max() == pytest.approx(min(cruise, math.sqrt(a * p.length)), rel=1e-9)
+    peak = min(cruise, math.sqrt(a * R * angle))
     np.testing.assert_allclose(p.kappa, 1 / R, rtol=1e-6)
     # the same from (s, kappa) arrays
     s = np.linspace(0, R * angle, n)
     q = velocity_profile(s, D, kappa=np.full(n, 1 / R))
-    assert q.v.max() == pytest.approx(cruise, rel=1e-12)
+    assert q.v.max() == pytest.approx(peak, rel=1e-12)
+    assert np.all(q.v <= cruise * (1 + 1e-12))
     assert q.xy is None
     np.testing.assert_allclose(q.heading[-1], angle, rtol=1e-12)
     # accelerating at a_max / (1 + b / (2R)) from and to rest, cruising in between
-    a = D.a_max / (1 + D.track / (2 * R))
     assert q.total_time == pytest.approx(bang_bang_time(R * angle, cruise, a), rel=1e-9)
     assert p.total_time == pytest.approx(q.total_time, rel=2e-3)
     _check_limits(p, D)

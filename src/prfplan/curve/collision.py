@@ -249,7 +249,8 @@ class Clearance:
             t = 0.0 if dd == 0 else float(np.clip((c - a) @ d / dd, 0.0, 1.0))
             return a + t * d
         geom = shapely.points(a) if np.array_equal(a, b) else shapely.linestrings([a, b])
-        line = shapely.shortest_line(geom, ob.geometry)
+        with np.errstate(all="ignore"):
+            line = shapely.shortest_line(geom, ob.geometry)
         return np.asarray(shapely.get_coordinates(line)[0], float)
 
     def check(self, points, required=0.0, deviation=0.0) -> CollisionReport:

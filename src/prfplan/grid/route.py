@@ -21,13 +21,16 @@ construction, so no conversion is needed (an 8-connected path would have to be t
 into 4-connected steps around corners that may be blocked, and approximates a Euclidean
 geodesic, which is no more monotone).  The greedy merge then removes the cuts that the
 particular shortest route made needlessly (ties between equally short routes are broken
-by the BFS order, not by leg count).
+by the BFS order, not by leg count).  The result is not always the fewest legs possible:
+the shortest route can commit to a side of an obstacle that costs an extra leg (measured:
+~2% of connected random 4..13-node grids with 30% faults use one leg more than an exact
+minimum-leg search).
 
 Why scipy.sparse.csgraph: it is already a dependency, and unlike image-based cost-map
 searches (``skimage.graph.MCP``, ``pyastar2d``), which only weight *cells*, a sparse graph
 represents blocked *edges* (``blocked_right`` / ``blocked_up``) exactly.  The CSR matrix
-is filled by one compiled pass (no COO sort); on 1000 x 1000 nodes building it takes a few
-ms and the BFS about 20 ms.
+is filled by one compiled pass (no COO sort); on 1000 x 1000 nodes building it takes about
+10 ms and the BFS about 15-20 ms.
 
 Monotone feasibility (:func:`monotone_path_exists` and the merge) is a compiled
 reachability sweep over the start's quadrant; it stops as soon as a row has no reachable

@@ -465,16 +465,18 @@ def track(points, drive=None, controller: str = "kanayama", dt: float = 0.02,
           hold: float = 0.0, **controller_options) -> TrackLog:
     """Drive the robot along ``points`` (N, 2) with a registered controller.
 
-    The profile is :func:`velocity_profile` of the points (unless given).  The robot starts
-    at rest at ``start`` (a :class:`Pose` or ``(x, y, theta)``; default the path start with
-    the path heading).  The loop ends ``hold`` s after the robot has come to rest at the
+    The profile is :func:`velocity_profile` of the points (unless given; with
+    ``start_heading`` from ``start``, so a robot facing elsewhere first turns in place).
+    The robot starts at rest at ``start`` (a :class:`Pose` or ``(x, y, theta)``; default
+    the path start with the path heading).  The loop ends ``hold`` s after the robot has come to rest at the
     goal, or at ``t_max`` (default ``2 total_time + 10`` s).  Each step applies the command
     for ``dt`` with the exact arc of :func:`prfplan.sim.robot.unicycle_step`.
     """
     wall0 = time.perf_counter()
     if profile is None:
         d = DiffDrive() if drive is None else DiffDrive.from_robot(drive)
-        profile = velocity_profile(points, d)
+        heading = None if start is None else _state(start)[2]
+        profile = velocity_profile(points, d, start_heading=heading)
     else:
         d = profile.drive if drive is None else DiffDrive.from_robot(drive)
     if not (isinstance(dt, (int, float)) and math.isfinite(dt) and dt > 0):

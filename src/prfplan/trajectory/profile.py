@@ -34,11 +34,14 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from prfplan.errors import InputError
-from prfplan.sim.robot import DiffDrive
+
+if TYPE_CHECKING:  # imported lazily: prfplan.sim imports this module
+    from prfplan.sim.robot import DiffDrive
 
 __all__ = [
     "DEFAULT_CORNER_ANGLE",
@@ -63,6 +66,8 @@ def _frozen(a) -> np.ndarray:
 
 
 def _drive(drive) -> DiffDrive:
+    from prfplan.sim.robot import DiffDrive
+
     return DiffDrive() if drive is None else DiffDrive.from_robot(drive)
 
 
@@ -157,6 +162,7 @@ def path_geometry(points, corner_angle: float = DEFAULT_CORNER_ANGLE) -> PathGeo
     s = np.concatenate([[0.0], np.cumsum(ds)])
     seg = np.arctan2(d[:, 1], d[:, 0])
     turn = _wrap(np.diff(seg))  # (n-2,) turn at interior samples
+    turn[np.abs(turn) < 1e-10] = 0.0  # rounding noise of collinear samples
     seg_u = np.concatenate([[seg[0]], seg[0] + np.cumsum(turn)])  # unwrapped segment headings
     corner = np.zeros(n, dtype=bool)
     corner[1:-1] = np.abs(turn) > corner_angle
@@ -345,7 +351,7 @@ def velocity_profile(
             elif up > max(a, b_) + tol:
                 marks = [(sigma, up)]
             for sig, uu in marks:
-                if 0.0 < sig < L:
+                if 1e-7 * L < sig < L * (1.0 - 1e-7):
                     f = sig / L
                     add(sl[i] + sig, uu, kl[i] + f * (kl[i + 1] - kl[i]),
                         hout[i] + f * (hin[i + 1] - hout[i]), i + f)

@@ -380,7 +380,8 @@ class Polygon(_Common):
         p = as_points(points)
         if len(p) == 0:
             return np.zeros(0, bool)
-        return shapely.contains_xy(self.geometry, p[:, 0], p[:, 1])
+        with np.errstate(all="ignore"):
+            return shapely.contains_xy(self.geometry, p[:, 0], p[:, 1])
 
     def segment_distance(self, a, b) -> np.ndarray:
         a, b = _segments(a, b)

@@ -1,0 +1,674 @@
+"""Exact, fast collision checks of polylines against the blocked squares of a big occupancy grid.
+
+:class:`OccupancyClearance` has the same :meth:`~OccupancyClearance.check` interface and
+semantics as :class:`prfplan.curve.collision.Clearance` (and returns the same
+:class:`~prfplan.curve.collision.CollisionReport`), but never builds geometry: it reads
+the occupancy array directly, so a 2000 x 2000 map with 20 % random blocked cells is
+ready in milliseconds instead of millions of shapely rectangles.
+
+Geometry (ARCHITECTURE conventions)
+    ``occupied[j, i]`` (rows = y, row 0 lowest) marks node ``(i, j)`` at
+    ``origin + (i * cell, j * cell)`` as blocked; the blocked region ``U`` is the union of
+    the closed squares ``[x_i - cell/2, x_i + cell/2] x [y_j - cell/2, y_j + cell/2]``
+    (bounds computed as ``origin + (i -/+ 0.5) * cell``, bit-identical to
+    :func:`prfplan.curve.collision.obstacles_from_occupancy`).
+
+Distances and the horizon
+    Every reported distance is ``min(true distance to U, horizon)``: exact (up to
+    floating-point rounding, ~1e-15 relative) whenever the true distance is below
+    ``horizon`` and clamped to exactly ``horizon`` otherwise -- so it is always a lower
+    bound, i.e. conservative.  ``horizon`` defaults to ``5 * cell``.  :meth:`check` never
+    uses less than ``required + max(deviation) + cell``, so its verdicts (``ok``,
+    ``violations``, ``first_violation_index``) are always exact whatever horizon was
+    chosen.  A map without any blocked cell (and ``outside_blocked=False``) reports
+    ``inf`` everywhere, like ``Clearance`` without obstacles.
+
+Collision rule
+    A segment is in collision iff ``distance - deviation < required``; when
+    ``required == 0`` also iff it meets the *interior of the union* ``U``.  Touching a
+    square (an edge or a corner) is not interior, so a segment squeezing through the
+    common corner of two diagonal blocked cells is free; but the seam between two
+    adjacent blocked cells is interior (a wall is not hollow).  ``Clearance`` tests the
+    interiors of its merged rectangles instead, which differs only on such seams that
+    its merging leaves between two rectangles (e.g. inside an L-shaped block).
+
+Outside the map
+    By default everything outside the grid is free (distances are still measured to the
+    squares at the map's rim).  With ``outside_blocked=True`` the closed complement of
+    the open map rectangle ``R = (x_0 - cell/2, x_m + cell/2) x (y_0 - cell/2, y_n + cell/2)``
+    is blocked too: a segment reaching ``R``'s boundary has distance 0, one with an end
+    strictly outside meets the interior, and the rim of ``R`` along a blocked border
+    cell is a seam (interior) while along a free border cell it is only touching.
+
+Method (numba, ``cache=True``)
+    Each segment is cut into chunks spanning at most two cells along its major axis
+    (only the part within ``horizon`` of the map is searched).  Around each chunk's
+    bounding box the cells are visited ring by ring (ring ``k`` lies at least
+    ``(k - 1) * cell`` away), stopping as soon as that bound reaches the best distance
+    found or the horizon; a summed-area table of the occupancy skips empty strips of a
+    ring in O(1), so free areas and large horizons stay cheap.  Segment-to-square
+    distances are exact: 0 if the segment meets the closed square (separating-axis
+    test: the two axes and the segment's normal, with orientation signs of the
+    corners), otherwise the least of the end-point-to-square and corner-to-segment
+    distances.  The interior test checks the open interiors of every blocked cell, of
+    every pair of adjacent blocked cells and of every 2 x 2 block of blocked cells near
+    the segment -- their union is exactly the interior of ``U``.
+
+Cost (``python -m prfplan.curve.occupancy``, 2-core machine): construction (copying the
+occupancy and its summed-area table) ~2.5 ms for 1000 x 1000 and ~10 ms for 2000 x 2000;
+``check`` of 10 000 segments of 0.01-0.05 cells, horizon 5 cells, 20 % random blocked,
+~1 ms after JIT.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba
+import numpy as np
+
+from prfplan.curve.collision import CollisionReport
+from prfplan.errors import InputError
+from prfplan.grid.lattice import Grid
+from prfplan.world.obstacles import as_points
+
+__all__ = ["DEFAULT_HORIZON_CELLS", "OccupancyClearance"]
+
+#: Default ``horizon`` in cells.
+DEFAULT_HORIZON_CELLS = 5.0
+
+_TOL = 1e-6  # (fraction of a cell) slack for ring lower bounds and the interior pass
+
+
+# --------------------------------------------------------------------------- kernels
+
+
+@numba.njit(cache=True, nogil=True)
+def _summed_area(occ):  # pragma: no cover - compiled
+    rows, cols = occ.shape
+    sat = np.zeros((rows + 1, cols + 1), np.int32)
+    for j in range(rows):
+        run = 0
+        for i in range(cols):
+            if occ[j, i]:
+                run += 1
+            sat[j + 1, i + 1] = sat[j, i + 1] + run
+    return sat
+
+
+@numba.njit(cache=True, nogil=True)
+def _point_seg(px, py, ax, ay, ex, ey):  # pragma: no cover - compiled
+    dd = ex * ex + ey * ey
+    if dd == 0.0:
+        return math.hypot(px - ax, py - ay)
+    t = ((px - ax) * ex + (py - ay) * ey) / dd
+    if t < 0.0:
+        t = 0.0
+    elif t > 1.0:
+        t = 1.0
+    return math.hypot(px - (ax + t * ex), py - (ay + t * ey))
+
+
+@numba.njit(cache=True, nogil=True)
+def _point_box(px, py, x0, y0, x1, y1):  # pragma: no cover - compiled
+    dx = max(x0 - px, 0.0, px - x1)
+    dy = max(y0 - py, 0.0, py - y1)
+    return math.hypot(dx, dy)
+
+
+@numba.njit(cache=True, nogil=True)
+def _meets_closed(ax, ay, bx, by, x0, y0, x1, y1):  # pragma: no cover - compiled
+    """Separating-axis test: does the closed segment meet the closed box?"""
+    if max(ax, bx) < x0 or min(ax, bx) > x1 or max(ay, by) < y0 or min(ay, by) > y1:
+        return False
+    ex = bx - ax
+    ey = by - ay
+    if ex == 0.0 and ey == 0.0:
+        return True
+    o1 = ex * (y0 - ay) - ey * (x0 - ax)
+    o2 = ex * (y0 - ay) - ey * (x1 - ax)
+    o3 = ex * (y1 - ay) - ey * (x0 - ax)
+    o4 = ex * (y1 - ay) - ey * (x1 - ax)
+    if o1 > 0.0 and o2 > 0.0 and o3 > 0.0 and o4 > 0.0:
+        return False
+    if o1 < 0.0 and o2 < 0.0 and o3 < 0.0 and o4 < 0.0:
+        return False
+    return True
+
+
+@numba.njit(cache=True, nogil=True)
+def _meets_open(ax, ay, bx, by, x0, y0, x1, y1):  # pragma: no cover - compiled
+    """Separating-axis test: does the closed segment meet the open box?"""
+    if max(ax, bx) <= x0 or min(ax, bx) >= x1 or max(ay, by) <= y0 or min(ay, by) >= y1:
+        return False
+    ex = bx - ax
+    ey = by - ay
+    if ex == 0.0 and ey == 0.0:
+        return True
+    o1 = ex * (y0 - ay) - ey * (x0 - ax)
+    o2 = ex * (y0 - ay) - ey * (x1 - ax)
+    o3 = ex * (y1 - ay) - ey * (x0 - ax)
+    o4 = ex * (y1 - ay) - ey * (x1 - ax)
+    if o1 >= 0.0 and o2 >= 0.0 and o3 >= 0.0 and o4 >= 0.0:
+        return False
+    if o1 <= 0.0 and o2 <= 0.0 and o3 <= 0.0 and o4 <= 0.0:
+        return False
+    return True
+
+
+@numba.njit(cache=True, nogil=True)
+def _seg_box(ax, ay, bx, by, x0, y0, x1, y1):  # pragma: no cover - compiled
+    """Exact distance between the closed segment and the closed box."""
+    if _meets_closed(ax, ay, bx, by, x0, y0, x1, y1):
+        return 0.0
+    ex = bx - ax
+    ey = by - ay
+    d = min(_point_box(ax, ay, x0, y0, x1, y1), _point_box(bx, by, x0, y0, x1, y1))
+    d = min(d, _point_seg(x0, y0, ax, ay, ex, ey))
+    d = min(d, _point_seg(x1, y0, ax, ay, ex, ey))
+    d = min(d, _point_seg(x0, y1, ax, ay, ex, ey))
+    d = min(d, _point_seg(x1, y1, ax, ay, ex, ey))
+    return d
+
+
+@numba.njit(cache=True, nogil=True)
+def _strip(ax, ay, bx, by, occ, sat, ox, oy, c, i0, i1, j0, j1, best, bcell):  # pragma: no cover
+    rows, cols = occ.shape
+    i0 = max(i0, 0)
+    j0 = max(j0, 0)
+    i1 = min(i1, cols - 1)
+    j1 = min(j1, rows - 1)
+    if i0 > i1 or j0 > j1:
+        return best, bcell
+    if sat[j1 + 1, i1 + 1] - sat[j0, i1 + 1] - sat[j1 + 1, i0] + sat[j0, i0] == 0:
+        return best, bcell
+    for j in range(j0, j1 + 1):
+        y0 = oy + (j - 0.5) * c
+        y1 = oy + (j + 0.5) * c
+        for i in range(i0, i1 + 1):
+            if occ[j, i]:
+                d = _seg_box(ax, ay, bx, by, ox + (i - 0.5) * c, y0, ox + (i + 0.5) * c, y1)
+                if d < best:
+                    best = d
+                    bcell = j * cols + i
+                    if best == 0.0:
+                        return best, bcell
+    return best, bcell
+
+
+@numba.njit(cache=True, nogil=True)
+def _blocked(occ, i, j, outside):  # pragma: no cover - compiled
+    rows, cols = occ.shape
+    if i < 0 or j < 0 or i >= cols or j >= rows:
+        return outside
+    return occ[j, i]
+
+
+@numba.njit(cache=True, nogil=True)
+def _interior_near(ax, ay, bx, by, occ, ox, oy, c, i0, i1, j0, j1, outside):  # pragma: no cover
+    """Does the segment meet the interior of U through cells in [i0..i1] x [j0..j1]?"""
+    rows, cols = occ.shape
+    i0 = max(i0, 0)
+    j0 = max(j0, 0)
+    i1 = min(i1, cols - 1)
+    j1 = min(j1, rows - 1)
+    for j in range(j0, j1 + 1):
+        for i in range(i0, i1 + 1):
+            if not occ[j, i]:
+                continue
+            x0 = ox + (i - 0.5) * c
+            y0 = oy + (j - 0.5) * c
+            x1 = ox + (i + 0.5) * c
+            y1 = oy + (j + 0.5) * c
+            # every open rectangle below that the segment meets makes it touch the closed
+            # square of one of its cells that is tested too: skip untouched cells
+            if not _meets_closed(ax, ay, bx, by, x0, y0, x1, y1):
+                continue
+            if _meets_open(ax, ay, bx, by, x0, y0, x1, y1):
+                return True
+            for s in (-1, 1):
+                # pair with the horizontal / vertical neighbour (the seam between them)
+                if _blocked(occ, i + s, j, outside):
+                    lo = min(i, i + s)
+                    if _meets_open(ax, ay, bx, by, ox + (lo - 0.5) * c, oy + (j - 0.5) * c,
+                                   ox + (lo + 1.5) * c, oy + (j + 0.5) * c):
+                        return True
+                if _blocked(occ, i, j + s, outside):
+                    lo = min(j, j + s)
+                    if _meets_open(ax, ay, bx, by, ox + (i - 0.5) * c, oy + (lo - 0.5) * c,
+                                   ox + (i + 0.5) * c, oy + (lo + 1.5) * c):
+                        return True
+            for si in (-1, 1):
+                for sj in (-1, 1):
+                    # 2 x 2 block (its centre vertex)
+                    if (_blocked(occ, i + si, j, outside) and _blocked(occ, i, j + sj, outside)
+                            and _blocked(occ, i + si, j + sj, outside)):
+                        li = min(i, i + si)
+                        lj = min(j, j + sj)
+                        if _meets_open(ax, ay, bx, by, ox + (li - 0.5) * c,
+                                       oy + (lj - 0.5) * c, ox + (li + 1.5) * c,
+                                       oy + (lj + 1.5) * c):
+                            return True
+    return False
+
+
+@numba.njit(cache=True, nogil=True)
+def _cell_index(v, lo, hi):  # pragma: no cover - compiled
+    """floor(v + 0.5) clamped to [lo, hi] (safe for huge v)."""
+    v = v + 0.5
+    if v < lo:
+        return lo
+    if v > hi:
+        return hi
+    return int(math.floor(v))
+
+
+@numba.njit(cache=True, nogil=True)
+def _clip(p, e, q0, q1, t0, t1):  # pragma: no cover - compiled
+    """Liang-Barsky: restrict [t0, t1] to p + t e in [q0, q1] (empty: t0 > t1)."""
+    if e == 0.0:
+        if p < q0 or p > q1:
+            return 1.0, 0.0
+        return t0, t1
+    ta = (q0 - p) / e
+    tb = (q1 - p) / e
+    if ta > tb:
+        ta, tb = tb, ta
+    return max(t0, ta), min(t1, tb)
+
+
+@numba.njit(cache=True, nogil=True)
+def _query(ax, ay, bx, by, occ, sat, ox, oy, c, h, outside, want_inside):  # pragma: no cover
+    """(distance clamped to h, nearest cell flat index or -1, meets interior) of a segment."""
+    rows, cols = occ.shape
+    best = h
+    bcell = -1
+    rx0 = ox - 0.5 * c
+    ry0 = oy - 0.5 * c
+    rx1 = ox + (cols - 0.5) * c
+    ry1 = oy + (rows - 0.5) * c
+    if outside:
+        ma = min(ax - rx0, rx1 - ax, ay - ry0, ry1 - ay)
+        mb = min(bx - rx0, rx1 - bx, by - ry0, ry1 - by)
+        if ma < 0.0 or mb < 0.0:
+            return 0.0, -1, True
+        if min(ma, mb) < best:
+            best = min(ma, mb)
+    ex = bx - ax
+    ey = by - ay
+    # clip the parameter range to the map grown by h + c: the rest is farther than h
+    marg = h + c
+    t0 = 0.0
+    t1 = 1.0
+    t0, t1 = _clip(ax, ex, rx0 - marg, rx1 + marg, t0, t1)
+    t0, t1 = _clip(ay, ey, ry0 - marg, ry1 + marg, t0, t1)
+    if t0 > t1:
+        return best, bcell, False
+    span = max(abs(ex), abs(ey)) * (t1 - t0)
+    nch = max(1, int(math.ceil(span / (2.0 * c))))
+    tol = _TOL * c
+    kmax = int(math.ceil(h / c)) + 3
+    ilo_cap = -kmax - 2
+    jlo_cap = -kmax - 2
+    ihi_cap = cols + kmax + 2
+    jhi_cap = rows + kmax + 2
+    for q in range(nch):
+        ta = t0 + (t1 - t0) * q / nch
+        tb = t0 + (t1 - t0) * (q + 1) / nch
+        pax = ax if ta == 0.0 else ax + ta * ex
+        pay = ay if ta == 0.0 else ay + ta * ey
+        pbx = bx if tb == 1.0 else ax + tb * ex
+        pby = by if tb == 1.0 else ay + tb * ey
+        ci0 = _cell_index((min(pax, pbx) - ox) / c, ilo_cap, ihi_cap)
+        ci1 = _cell_index((max(pax, pbx) - ox) / c, ilo_cap, ihi_cap)
+        cj0 = _cell_index((min(pay, pby) - oy) / c, jlo_cap, jhi_cap)
+        cj1 = _cell_index((max(pay, pby) - oy) / c, jlo_cap, jhi_cap)
+        k = 0
+        while best > 0.0:
+            if (k - 1) * c - tol >= best:
+                break
+            ilo = ci0 - k
+            ihi = ci1 + k
+            jlo = cj0 - k
+            jhi = cj1 + k
+            if k == 0:
+                best, bcell = _strip(ax, ay, bx, by, occ, sat, ox, oy, c, ilo, ihi, jlo, jhi,
+                                     best, bcell)
+            else:
+                if ilo < 0 and jlo < 0 and ihi >= cols and jhi >= rows:
+                    break
+                best, bcell = _strip(ax, ay, bx, by, occ, sat, ox, oy, c, ilo, ihi, jlo, jlo,
+                                     best, bcell)
+                best, bcell = _strip(ax, ay, bx, by, occ, sat, ox, oy, c, ilo, ihi, jhi, jhi,
+                                     best, bcell)
+                best, bcell = _strip(ax, ay, bx, by, occ, sat, ox, oy, c, ilo, ilo, jlo + 1,
+                                     jhi - 1, best, bcell)
+                best, bcell = _strip(ax, ay, bx, by, occ, sat, ox, oy, c, ihi, ihi, jlo + 1,
+                                     jhi - 1, best, bcell)
+            k += 1
+        if best == 0.0 and not want_inside:
+            break
+    inside = False
+    if want_inside and best <= tol:
+        for q in range(nch):
+            ta = t0 + (t1 - t0) * q / nch
+            tb = t0 + (t1 - t0) * (q + 1) / nch
+            pax = ax if ta == 0.0 else ax + ta * ex
+            pay = ay if ta == 0.0 else ay + ta * ey
+            pbx = bx if tb == 1.0 else ax + tb * ex
+            pby = by if tb == 1.0 else ay + tb * ey
+            ci0 = _cell_index((min(pax, pbx) - ox) / c, ilo_cap, ihi_cap)
+            ci1 = _cell_index((max(pax, pbx) - ox) / c, ilo_cap, ihi_cap)
+            cj0 = _cell_index((min(pay, pby) - oy) / c, jlo_cap, jhi_cap)
+            cj1 = _cell_index((max(pay, pby) - oy) / c, jlo_cap, jhi_cap)
+            if _interior_near(ax, ay, bx, by, occ, ox, oy, c, ci0 - 2, ci1 + 2, cj0 - 2,
+                              cj1 + 2, outside):
+                inside = True
+                break
+    return best, bcell, inside
+
+
+@numba.njit(cache=True, nogil=True)
+def _query_all(a, b, occ, sat, ox, oy, c, h, outside, want_inside):  # pragma: no cover
+    k = a.shape[0]
+    dist = np.empty(k)
+    cell = np.empty(k, np.int64)
+    inside = np.zeros(k, np.bool_)
+    for s in range(k):
+        d, ci, ins = _query(a[s, 0], a[s, 1], b[s, 0], b[s, 1], occ, sat, ox, oy, c, h,
+                            outside, want_inside)
+        dist[s] = d
+        cell[s] = ci
+        inside[s] = ins
+    return dist, cell, inside
+
+
+@numba.njit(cache=True, nogil=True)
+def _closest_on_segment(ax, ay, bx, by, x0, y0, x1, y1):  # pragma: no cover - compiled
+    """A point of the segment closest to the closed box."""
+    ex = bx - ax
+    ey = by - ay
+    if _meets_closed(ax, ay, bx, by, x0, y0, x1, y1):
+        t0 = 0.0
+        t1 = 1.0
+        if ex != 0.0:
+            ta = (x0 - ax) / ex
+            tb = (x1 - ax) / ex
+            t0 = max(t0, min(ta, tb))
+            t1 = min(t1, max(ta, tb))
+        if ey != 0.0:
+            ta = (y0 - ay) / ey
+            tb = (y1 - ay) / ey
+            t0 = max(t0, min(ta, tb))
+        t = min(max(t0, 0.0), 1.0)
+        return ax + t * ex, ay + t * ey
+    best = _point_box(ax, ay, x0, y0, x1, y1)
+    px, py = ax, ay
+    d = _point_box(bx, by, x0, y0, x1, y1)
+    if d < best:
+        best, px, py = d, bx, by
+    dd = ex * ex + ey * ey
+    if dd > 0.0:
+        for cx, cy in ((x0, y0), (x1, y0), (x0, y1), (x1, y1)):
+            t = min(max(((cx - ax) * ex + (cy - ay) * ey) / dd, 0.0), 1.0)
+            qx = ax + t * ex
+            qy = ay + t * ey
+            d = math.hypot(cx - qx, cy - qy)
+            if d < best:
+                best, px, py = d, qx, qy
+    return px, py
+
+
+# --------------------------------------------------------------------------- API
+
+
+def _nonneg(value, name: str) -> float:
+    v = getattr(value, "clearance", value)
+    try:
+        v = float(v)
+    except (TypeError, ValueError):
+        raise InputError(f"{name}: expected a number >= 0 (m), found {value!r}") from None
+    if not (np.isfinite(v) and v >= 0):
+        raise InputError(f"{name}: expected a finite number >= 0 (m), found {value!r}")
+    return v
+
+
+class OccupancyClearance:
+    """Exact polyline clearance against the blocked squares of an occupancy grid.
+
+    ``grid_or_occupied`` is a :class:`~prfplan.grid.lattice.Grid` (its ``occupied``
+    array, ``cell`` and ``origin`` are used; a grid without ``occupied`` has no blocked
+    cells, as in ``Clearance``) or a 2-D boolean array ``occupied[y, x]`` together with
+    ``cell`` (m, default 1) and ``origin`` (m, default (0, 0)).  ``horizon`` (m, default
+    ``5 * cell``) caps the distance search; ``outside_blocked`` makes everything
+    outside the map blocked.  See the module docstring for the exact semantics.
+    """
+
+    def __init__(self, grid_or_occupied, *, cell: float | None = None, origin=None,
+                 horizon: float | None = None, outside_blocked: bool = False):
+        if isinstance(grid_or_occupied, Grid):
+            g = grid_or_occupied
+            if cell is not None and float(cell) != g.cell:
+                raise InputError(f"cell: expected None or the grid's cell {g.cell}, found {cell!r}")
+            if origin is not None and tuple(np.asarray(origin, float).reshape(-1)) != g.origin:
+                raise InputError(f"origin: expected None or the grid's origin {list(g.origin)}, "
+                                 f"found {origin!r}")
+            cell, origin = g.cell, g.origin
+            occ = g.occupied if g.occupied is not None else np.zeros(g.shape, bool)
+        else:
+            occ = np.asarray(grid_or_occupied)
+            if occ.ndim != 2 or occ.shape[0] < 1 or occ.shape[1] < 1:
+                raise InputError("grid_or_occupied: expected a Grid or a 2-D array [y, x], "
+                                 f"found {type(grid_or_occupied).__name__} of shape {occ.shape}")
+            cell = 1.0 if cell is None else cell
+            origin = (0.0, 0.0) if origin is None else origin
+        try:
+            c = float(cell)
+        except (TypeError, ValueError):
+            raise InputError(f"cell: expected a finite number > 0 (m), found {cell!r}") from None
+        if not (np.isfinite(c) and c > 0):
+            raise InputError(f"cell: expected a finite number > 0 (m), found {cell!r}")
+        o = np.asarray(origin, dtype=float).reshape(-1)
+        if o.shape != (2,) or not np.all(np.isfinite(o)):
+            raise InputError(f"origin: expected two finite numbers (m), found {origin!r}")
+        if horizon is None:
+            h = DEFAULT_HORIZON_CELLS * c
+        else:
+            try:
+                h = float(horizon)
+            except (TypeError, ValueError):
+                raise InputError(f"horizon: expected a finite number > 0 (m), found "
+                                 f"{horizon!r}") from None
+            if not (np.isfinite(h) and h > 0):
+                raise InputError(f"horizon: expected a finite number > 0 (m), found {horizon!r}")
+        self.cell: float = c
+        self.origin: tuple[float, float] = (float(o[0]), float(o[1]))
+        self.horizon: float = h
+        self.outside_blocked: bool = bool(outside_blocked)
+        if occ.dtype == np.bool_ and occ.flags.c_contiguous and not occ.flags.writeable:
+            self.occupied: np.ndarray = occ  # e.g. a Grid's frozen array: no copy
+        else:
+            self.occupied = np.array(occ, dtype=np.bool_, order="C", copy=True)
+            self.occupied.setflags(write=False)
+        self._sat = _summed_area(self.occupied)
+        self.blocked_count: int = int(self._sat[-1, -1])
+
+    @property
+    def shape(self) -> tuple[int, int]:
+        """Occupancy shape ``(rows = y, cols = x)``."""
+        return self.occupied.shape
+
+    @property
+    def empty(self) -> bool:
+        """True when nothing is blocked (no blocked cell and ``outside_blocked=False``)."""
+        return self.blocked_count == 0 and not self.outside_blocked
+
+    # ----------------------------------------------------------------- internals
+    @staticmethod
+    def _ends(points) -> tuple[np.ndarray, np.ndarray]:
+        pts = as_points(points)
+        if len(pts) == 0:
+            raise InputError("points: expected at least one point, found an empty array")
+        if not np.all(np.isfinite(pts)):
+            raise InputError("points: expected finite coordinates, found nan or inf")
+        if len(pts) == 1:
+            return pts, pts
+        return np.ascontiguousarray(pts[:-1]), np.ascontiguousarray(pts[1:])
+
+    def _horizon(self, horizon) -> float:
+        if horizon is None:
+            return self.horizon
+        h = _nonneg(horizon, "horizon")
+        if h <= 0:
+            raise InputError(f"horizon: expected a finite number > 0 (m), found {horizon!r}")
+        return h
+
+    def _run(self, a, b, h: float, want_inside: bool):
+        dist, cell, inside = _query_all(a, b, self.occupied, self._sat, self.origin[0],
+                                        self.origin[1], self.cell, float(h),
+                                        self.outside_blocked, want_inside)
+        if self.empty:
+            dist[:] = np.inf
+        return dist, cell, inside
+
+    # ----------------------------------------------------------------- queries
+    def segment_distances(self, points, horizon=None) -> tuple[np.ndarray, np.ndarray]:
+        """Per segment: distance (m) to the blocked region, clamped to ``horizon``.
+
+        Returns ``(distance (K,), cell (K,) int)``, ``K = max(S - 1, 1)``; ``cell`` is the
+        flat index ``j * cols + i`` of the nearest blocked cell, ``-1`` where the nearest
+        blocked thing is the outside region or nothing lies within the horizon.
+        """
+        a, b = self._ends(points)
+        dist, cell, _ = self._run(a, b, self._horizon(horizon), False)
+        return dist, cell
+
+    def meets_interior(self, points) -> np.ndarray:
+        """Per segment: True where it meets the interior of the blocked region."""
+        a, b = self._ends(points)
+        return self._run(a, b, self.cell, True)[2]
+
+    def distance(self, points, horizon=None) -> np.ndarray:
+        """Distance (m) from each point ``(N, 2)`` to the blocked region, clamped to
+        ``horizon`` (default: the constructor's); ``inf`` on an empty map."""
+        pts = as_points(points)
+        if not np.all(np.isfinite(pts)):
+            raise InputError("points: expected finite coordinates, found nan or inf")
+        pts = np.ascontiguousarray(pts)
+        return self._run(pts, pts, self._horizon(horizon), False)[0]
+
+    def cell_of(self, flat: int) -> tuple[int, int]:
+        """Node ``(i, j)`` of a flat cell index as returned in ``worst_obstacle``."""
+        j, i = np.unravel_index(int(flat), self.shape)
+        return int(i), int(j)
+
+    def _worst_point(self, a, b, cell: int, dist: float) -> np.ndarray:
+        if cell >= 0:
+            i, j = self.cell_of(cell)
+            (ox, oy), c = self.origin, self.cell
+            p = _closest_on_segment(a[0], a[1], b[0], b[1], ox + (i - 0.5) * c,
+                                    oy + (j - 0.5) * c, ox + (i + 0.5) * c, oy + (j + 0.5) * c)
+            return np.array(p, float)
+        # the outside region: the end point nearest to (or beyond) the map's rim
+        rows, cols = self.shape
+        (ox, oy), c = self.origin, self.cell
+        lo = np.array([ox - 0.5 * c, oy - 0.5 * c])
+        hi = np.array([ox + (cols - 0.5) * c, oy + (rows - 0.5) * c])
+        margins = [float(np.min(np.concatenate([p - lo, hi - p]))) for p in (a, b)]
+        return np.array(a if margins[0] <= margins[1] else b, float)
+
+    def check(self, points, required=0.0, deviation=0.0) -> CollisionReport:
+        """Check the polyline ``points`` ``(S, 2)`` for required clearance ``required`` (m).
+
+        Same interface and semantics as :meth:`prfplan.curve.collision.Clearance.check`:
+        ``deviation`` (m, scalar or one per segment) is subtracted from each segment's
+        distance; a segment is in collision iff ``distance - deviation < required`` (and,
+        for ``required == 0``, iff it meets the interior of the blocked region).
+        Distances are exact below the horizon ``max(horizon, required + max(deviation) +
+        cell)`` and clamped to it beyond.  ``worst_obstacle`` is the flat index
+        ``j * cols + i`` of the nearest blocked cell (:meth:`cell_of`), ``None`` when that
+        is the outside region or nothing lies within the horizon; ``worst_point`` is then
+        ``nan`` in the latter case.
+        """
+        req = _nonneg(required, "required")
+        a, b = self._ends(points)
+        dev = np.asarray(deviation, dtype=float)
+        if dev.ndim == 0:
+            dev_k = np.full(len(a), float(dev))
+        elif dev.shape == (len(a),):
+            dev_k = dev
+        else:
+            raise InputError(f"deviation: expected a number or one per segment ({len(a)},), "
+                             f"found shape {dev.shape}")
+        if not (np.all(np.isfinite(dev_k)) and np.all(dev_k >= 0)):
+            raise InputError("deviation: expected finite numbers >= 0 (m), found "
+                             f"{deviation!r}")
+        dev_max = float(dev_k.max()) if len(dev_k) else 0.0
+        h = max(self.horizon, req + dev_max + self.cell)
+        dist, cell, inside = self._run(a, b, h, req == 0)
+        cert = dist - dev_k
+        viol = cert < req
+        if req == 0:
+            viol |= inside
+        first = int(np.flatnonzero(viol)[0]) if viol.any() else None
+        if self.empty:
+            worst_point = np.full(2, np.nan)
+            worst, min_cl, min_d = None, float("inf"), float("inf")
+        else:
+            k = int(np.argmin(cert))
+            min_cl, min_d = float(cert[k]), float(dist.min())
+            if dist[k] >= h:
+                worst, worst_point = None, np.full(2, np.nan)
+            else:
+                worst = int(cell[k]) if cell[k] >= 0 else None
+                worst_point = self._worst_point(a[k], b[k], int(cell[k]), float(dist[k]))
+        return CollisionReport(
+            ok=first is None,
+            min_clearance=min_cl,
+            worst_point=worst_point,
+            first_violation_index=first,
+            min_distance=min_d,
+            worst_obstacle=worst,
+            required=req,
+            deviation=dev_max,
+            distances=dist,
+            violations=viol,
+        )
+
+
+# --------------------------------------------------------------------------- timing
+
+
+def _bench(size: int = 1000, segments: int = 10_000, density: float = 0.2,
+           horizon_cells: float = 5.0, repeat: int = 20, seed: int = 0) -> dict:
+    """Median construction / check times (s) on a random map (``python -m`` entry point)."""
+    import time
+
+    rng = np.random.default_rng(seed)
+    occ = rng.random((size, size)) < density
+    cell, origin = 0.05, (-3.0, 2.0)
+    OccupancyClearance(occ[:4, :4], cell=cell, origin=origin).check([[0, 0], [1, 1]])  # JIT
+    build = []
+    for _ in range(max(3, repeat // 4)):
+        t = time.perf_counter()
+        oc = OccupancyClearance(occ, cell=cell, origin=origin, horizon=horizon_cells * cell)
+        build.append(time.perf_counter() - t)
+    start = origin + rng.random(2) * (size - 1) * cell * 0.5
+    steps = rng.uniform(0.01, 0.05, segments + 1)[:, None] * cell
+    ang = np.cumsum(rng.normal(0, 0.05, segments + 1))
+    pts = start + np.cumsum(steps * np.stack([np.cos(ang), np.sin(ang)], axis=1), axis=0)
+    times = {}
+    for req in (0.0, 2 * cell):
+        ts = []
+        for _ in range(repeat):
+            t = time.perf_counter()
+            oc.check(pts, required=req, deviation=0.001 * cell)
+            ts.append(time.perf_counter() - t)
+        times[req] = float(np.median(ts))
+    return {"size": size, "segments": segments, "build_s": float(np.median(build)),
+            "check_required0_s": times[0.0], "check_required2cells_s": times[2 * cell]}
+
+
+if __name__ == "__main__":  # pragma: no cover
+    for n in (1000, 2000):
+        print(_bench(size=n))
