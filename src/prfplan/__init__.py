@@ -12,6 +12,15 @@ See ``docs/ARCHITECTURE.md`` for the conventions and the stage packages.
 from prfplan.errors import ConfigError, InputError, LimitError, PrfError
 from prfplan.grid import Frame, Grid, Lattice
 from prfplan.planner import Leg, Plan, PlanOptions, plan
+from prfplan.world import (
+    Circle,
+    Polygon,
+    Rectangle,
+    Robot,
+    Scenario,
+    load_map,
+    load_scenario,
+)
 
 __all__ = [
     "plan",
@@ -25,6 +34,13 @@ __all__ = [
     "InputError",
     "ConfigError",
     "LimitError",
+    "Scenario",
+    "Robot",
+    "Circle",
+    "Rectangle",
+    "Polygon",
+    "load_scenario",
+    "load_map",
 ]
 
 __version__ = "0.1.0"

@@ -4,17 +4,18 @@ Every objective starts from the paper's sorted optimum-paths vector (most vertic
 ties by PRF index) and either *restricts* the lattice before the search or *re-ranks* the
 first candidates of the vector by a score computed on their certified Bezier curves.
 
-======== =====================================================================  ==========================
-name     optimises                                                               ties broken by
-======== =====================================================================  ==========================
-vertices most vertices (turns) -- the paper's V-PRF criterion (default)          PRF index ascending
-clearance largest minimum node clearance (m) along the path (bottleneck DP over   vertices, then PRF index
-         a distance field), then the vertex criterion on the nodes that keep it
-length   shortest certified single Bezier curve among the first ``candidates``   sorted-vector position
-         paths of the vector
-time     minimum traversal time (s) of the certified single curve under the      sorted-vector position
-         robot's wheel speed/acceleration limits (curvature-limited speed)
-======== =====================================================================  ==========================
+========= ================================================================ ==================
+name      optimises                                                        ties broken by
+========= ================================================================ ==================
+vertices  most vertices (turns): the paper's V-PRF criterion (default)      PRF index, ascending
+clearance largest minimum node clearance (m) along the path (bottleneck     vertices, then
+          DP over a distance field), then the vertex criterion on the       PRF index
+          nodes that keep it
+length    shortest certified single Bezier curve among the first            sorted-vector
+          ``max_candidates`` paths of the vector                           position
+time      minimum traversal time (s) of the certified single curve under    sorted-vector
+          the robot's wheel speed / acceleration limits                     position
+========= ================================================================ ==================
 """
 
 from __future__ import annotations

@@ -274,15 +274,44 @@ def world_from_scenario(scenario) -> PlanningWorld:
     from prfplan.curve.collision import Clearance
     from prfplan.grid.obprf import grid_from_scenario
 
-    if scenario.map is not None:
-        raise InputError(
-            f"{scenario.source or 'scenario'}: map: expected no map (occupancy maps in scenarios "
-            f"are not supported yet), found {scenario.map}"
-        )
-    grid = grid_from_scenario(scenario)
     known = scenario.obstacles_at(0.0, include_hidden=False)
+    if scenario.map is not None:
+        return world_from_map_scenario(scenario, known)
+    grid = grid_from_scenario(scenario)
     return PlanningWorld(grid, Clearance(known), scenario.robot.clearance, scenario.route,
                          scenario.name, scenario.robot, False)
+
+
+def world_from_map_scenario(scenario, known) -> PlanningWorld:
+    """A scenario on an occupancy map: the map's blocked cells grown by the robot's
+    radius + margin, plus the scenario's known obstacles (OB-PRF) on the same grid."""
+    from prfplan.curve.collision import Clearance
+    from prfplan.grid.obprf import grid_from_obstacles
+    from prfplan.world.maps import load_map
+
+    omap = scenario.occupancy if scenario.occupancy is not None else load_map(scenario.map)
+    clearance = scenario.robot.clearance
+    grid = _grown(omap.to_grid(), clearance) if clearance > 0 else omap.to_grid()
+    checker = _occupancy_checker(grid)
+    if known:
+        grid = grid_from_obstacles(grid, known, clearance)
+        checker = _CombinedChecker((checker, Clearance(known)))
+    return PlanningWorld(grid, checker, clearance, scenario.route, scenario.name,
+                         scenario.robot, not known)
+
+
+class _CombinedChecker:
+    """Several checkers as one: a point is as clear as its clearance to the nearest of all."""
+
+    def __init__(self, checkers):
+        self.checkers = tuple(checkers)
+
+    def check(self, points, required=0.0, deviation=0.0):
+        reports = [c.check(points, required, deviation) for c in self.checkers]
+        return min(reports, key=lambda r: (r.ok, r.min_clearance))
+
+    def distance(self, points):
+        return np.minimum.reduce([np.asarray(c.distance(points)) for c in self.checkers])
 
 
 MAP_SUFFIXES = (".map", ".png", ".pgm", ".jpg", ".jpeg")

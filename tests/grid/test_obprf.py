@@ -29,7 +29,7 @@ def test_shapes_and_conventions():
     g = grid_from_obstacles(SPEC, [], 0.2)
     assert (g.m, g.n, g.cell, g.origin, g.clearance) == (5, 3, 0.5, (-2.0, 1.5), 0.2)
     assert g.fault.shape == (4, 6) and g.blocked_right.shape == (4, 5)
-    assert g.blocked_up.shape == (3, 6) and g.is_free if hasattr(g, "is_free") else True
+    assert g.blocked_up.shape == (3, 6)
     assert not g.fault.any()
 
 

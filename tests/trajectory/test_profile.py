@@ -21,6 +21,8 @@ from prfplan.trajectory import (
 )
 
 D = DiffDrive()  # v_max 0.5 m/s, a_max 1 m/s^2, track 0.3 m
+# Analytic times hold to ~1e-7: a speed peak closer than 1e-6 (1 + s) m to a sample is
+# not inserted (its arc length would lose the digits that keep accelerations exact).
 
 
 def _arc(R, angle, n):
@@ -80,7 +82,7 @@ def test_straight_line_matches_bang_bang(L, n, b, r, wmax, amax, heading):
     p = velocity_profile(pts, d)
     vmax, a = r * wmax, r * amax
     expect = (L / vmax + vmax / a) if L >= vmax**2 / a else 2 * math.sqrt(L / a)
-    assert p.total_time == pytest.approx(expect, rel=1e-9)
+    assert p.total_time == pytest.approx(expect, rel=1e-7)
     assert bang_bang_time(L, vmax, a) == pytest.approx(expect, rel=1e-12)
     assert p.length == pytest.approx(L, rel=1e-12)
     _check_limits(p, d)
@@ -94,7 +96,7 @@ def test_circle_speed_is_curvature_limited(R, angle):
     cruise = D.v_max / (1 + D.track / (2 * R))
     a = D.a_max / (1 + D.track / (2 * R))
     # cruise, or the top of the triangle (the polyline is a little shorter than the arc)
-    assert p.v.max() == pytest.approx(min(cruise, math.sqrt(a * p.length)), rel=1e-9)
+    assert p.v.max() == pytest.approx(min(cruise, math.sqrt(a * p.length)), rel=1e-6)
     peak = min(cruise, math.sqrt(a * R * angle))
     np.testing.assert_allclose(p.kappa, 1 / R, rtol=1e-6)
     # the same from (s, kappa) arrays
@@ -105,7 +107,7 @@ def test_circle_speed_is_curvature_limited(R, angle):
     assert q.xy is None
     np.testing.assert_allclose(q.heading[-1], angle, rtol=1e-12)
     # accelerating at a_max / (1 + b / (2R)) from and to rest, cruising in between
-    assert q.total_time == pytest.approx(bang_bang_time(R * angle, cruise, a), rel=1e-9)
+    assert q.total_time == pytest.approx(bang_bang_time(R * angle, cruise, a), rel=1e-7)
     assert p.total_time == pytest.approx(q.total_time, rel=2e-3)
     _check_limits(p, D)
     _check_limits(q, D)

@@ -83,21 +83,39 @@ def test_defaults_documented(tmp_path):
     assert r.max_speed == pytest.approx(0.5)
 
 
-def test_mission_map_and_non_zero_origin(tmp_path):
+def test_mission_on_a_map_takes_the_grid_from_the_map(tmp_path):
     (tmp_path / "maps").mkdir()
-    (tmp_path / "maps" / "depot.yaml").write_text("image: depot.pgm\n")
+    # 6 x 4 pixels, all free (254), resolution 0.5 m, lower-left corner at (-2.25, 1.25)
+    pixels = bytes([254] * 24)
+    (tmp_path / "maps" / "depot.pgm").write_bytes(b"P5\n6 4\n255\n" + pixels)
+    (tmp_path / "maps" / "depot.yaml").write_text(
+        "image: depot.pgm\nresolution: 0.5\norigin: [-2.25, 1.25, 0.0]\nnegate: 0\n"
+        "occupied_thresh: 0.65\nfree_thresh: 0.196\n")
     s = load_scenario(write(tmp_path, """\
-        grid: {origin: [-2, 1.5], size: [2.5, 1.5], cell: 0.5}
         mission: {waypoints: [[-2, 1.5], [0.5, 3.0], [-1, 2]], repeat: 2}
         map: maps/depot.yaml
         robot: {radius: 0, margin: 0, camera: {range: 5.0}}
         """))
     assert (s.grid_m, s.grid_n) == (5, 3)
+    assert s.grid.origin == (-2.0, 1.5) and s.grid.cell == 0.5
     assert s.mission == Mission(((-2.0, 1.5), (0.5, 3.0), (-1.0, 2.0)), 2)
     assert len(s.route) == 6 and s.start is None
     assert s.map == (tmp_path / "maps" / "depot.yaml").resolve()
+    assert s.occupancy is not None and s.occupancy.shape == (4, 6)
     assert s.robot.clearance == 0 and s.robot.camera.range == 5.0
     assert s.robot.camera.fov_deg == 60.0
+
+
+def test_map_and_grid_together_is_an_error(tmp_path):
+    (tmp_path / "m.map").write_text("type octile\nheight 2\nwidth 3\nmap\n...\n...\n")
+    path = write(tmp_path, """\
+        grid: {size: [2, 1], cell: 1}
+        map: m.map
+        start: [0, 0]
+        goal: [2, 1]
+        """)
+    with pytest.raises(ConfigError, match="grid: expected no grid section when a map"):
+        load_scenario(path)
 
 
 def test_yaml_1_2_floats_and_from_dict():
@@ -121,7 +139,7 @@ BAD = [
     (MINIMAL + "robot: {wheel_radus: 1}\n", "robot.wheel_radus", "did you mean 'wheel_radius'",
      "unknown key"),
     (MINIMAL + "robot: {camera: {fov: 1}}\n", "robot.camera.fov", "fov_deg, range", "'fov'"),
-    ("start: [0, 0]\ngoal: [1, 1]\n", "grid", "a required grid", "nothing (key missing)"),
+    ("start: [0, 0]\ngoal: [1, 1]\n", "grid", "a grid section", "nothing (key missing)"),
     ("grid: {size: [4, 3]}\nstart: [0, 0]\ngoal: [4, 3]\n", "grid.cell", "cell size > 0",
      "nothing"),
     ("grid: {size: [4, 3], cell: 0}\nstart: [0, 0]\ngoal: [4, 3]\n", "grid.cell", "> 0", "0"),

@@ -271,7 +271,7 @@ def _prepare_pathfinding(occ, diagonal, **_):
     return _PathfindingSolver(occ, diagonal)
 
 
-# ------------------------------------------------------------------------------ python-motion-planning
+# ------------------------------------------------------------ python-motion-planning
 class _PMPSolver:
     def __init__(self, occ: np.ndarray, diagonal: bool, algorithm: str):
         import python_motion_planning as pmp

@@ -441,8 +441,13 @@ class _Progress:
         self.done = 0
         self._rich = None
         if progress is None and enabled:
-            from rich.progress import (BarColumn, MofNCompleteColumn, Progress, TextColumn,
-                                       TimeElapsedColumn)
+            from rich.progress import (
+                BarColumn,
+                MofNCompleteColumn,
+                Progress,
+                TextColumn,
+                TimeElapsedColumn,
+            )
 
             self._rich = Progress(TextColumn("{task.description:<40}"), BarColumn(),
                                   MofNCompleteColumn(), TimeElapsedColumn(), transient=False)
@@ -622,7 +627,8 @@ def _summarize(records: list[dict]) -> list[dict]:
         free = [r["collision_free"] for r in solved if r["collision_free"] is not None]
         t_med = statistics.median(times) if times else None
         speed = None
-        if planner in ("prfplan-dp", "prfplan") and astar_times.get(case) and t_med:
+        if (planner in ("prfplan-dp", "prfplan") and rs[0]["kind"] == "random"
+                and astar_times.get(case) and t_med):
             speed = astar_times[case] / t_med
         out.append({
             "case": case, "kind": rs[0]["kind"], "planner": planner, "queries": len(ran),
@@ -649,6 +655,9 @@ def _atomic_write(path: Path, data: bytes) -> None:
     try:
         with os.fdopen(fd, "wb") as f:
             f.write(data)
+        umask = os.umask(0)
+        os.umask(umask)
+        os.chmod(tmp, 0o666 & ~umask)
         os.replace(tmp, path)
     except BaseException:
         if os.path.exists(tmp):

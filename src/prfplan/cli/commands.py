@@ -167,26 +167,49 @@ def _describe_failure(plan) -> str:
     return f"plan failed: status {plan.status}: {detail}"
 
 
-def plan_figure_for(plan, scenario_or_grid):
-    """The picture of ``plan`` over its scenario (used by ``plan --plot`` and the demo)."""
+def plan_figure_for(plan, source):
+    """The picture of ``plan`` over its scenario or grid (``plan --plot`` and the demo)."""
     from prfplan.plotting import plan_figure
 
-    grid = getattr(scenario_or_grid, "grid", scenario_or_grid)
-    obstacles = scenario_or_grid.obstacles_at(0.0, include_hidden=True) \
-        if hasattr(scenario_or_grid, "obstacles_at") else ()
+    grid = getattr(source, "grid", source)
+    obstacles = source.obstacles_at(0.0, include_hidden=True) \
+        if hasattr(source, "obstacles_at") else ()
+    occupied = None
+    if getattr(source, "occupancy", None) is not None:
+        occupied = source.occupancy.blocked
+    elif getattr(source, "occupied", None) is not None:
+        occupied = source.occupied
+    elif getattr(source, "fault", None) is not None and source.fault.any():
+        occupied = source.fault
     clearance = plan.metrics.get("required_clearance") or None
-    origin = grid.origin
     title = plan.metrics.get("name") or "BC-PRF plan"
     return plan_figure(
-        grid.m, grid.n, grid.cell, origin, obstacles=obstacles, inflated=clearance,
+        grid.m, grid.n, grid.cell, grid.origin, obstacles=obstacles, inflated=clearance,
         nodes=plan.nodes if len(plan.nodes) else None,
         curve=plan.curve if len(plan.curve) > 1 else None,
         pieces=[p.evaluate(_unit(p)) for p in plan.pieces] or None,
-        title=f"{title}: {plan.status}", metrics=_figure_metrics(plan),
-        occupied=getattr(grid, "occupied", None),
-        start=getattr(scenario_or_grid, "start", None),
-        goal=getattr(scenario_or_grid, "goal", None),
+        title=f"{title}: {plan.status}", metrics=_figure_metrics(plan), occupied=occupied,
+        start=getattr(source, "start", None) or (plan.curve[0] if len(plan.curve) else None),
+        goal=getattr(source, "goal", None) or (plan.curve[-1] if len(plan.curve) else None),
     )
+
+
+def short_engine(engine, limit: int = 8) -> str:
+    """``[i_n ... i_1]`` for display, abbreviated beyond ``limit`` values."""
+    if not engine:
+        return "-"
+    values = [str(v) for v in engine]
+    if len(values) <= limit:
+        return "[" + " ".join(values) + "]"
+    return "[" + " ".join(values[:limit // 2]) + f" ... {values[-1]}] (n={len(values)})"
+
+
+def short_count(count) -> str:
+    """An exact count, or its order of magnitude beyond 12 digits."""
+    if count is None:
+        return "-"
+    text = str(count)
+    return text if len(text) <= 12 else f"{text[0]}.{text[1:4]}e+{len(text) - 1}"
 
 
 def _unit(piece):
@@ -196,10 +219,12 @@ def _unit(piece):
 
 
 def _figure_metrics(plan) -> dict:
-    keys = ("engine", "vertices", "feasible_paths", "pieces", "curve_length", "max_curvature",
-            "min_clearance", "plan_seconds")
-    shown = {"engine": list(plan.engine) if plan.engine else None}
-    shown.update({k: plan.metrics.get(k) for k in keys[1:]})
+    m = plan.metrics
+    shown = {"engine": short_engine(plan.engine) if plan.engine else None,
+             "legs": m.get("legs"), "vertices": m.get("vertices"),
+             "feasible_paths": short_count(m.get("feasible_paths"))}
+    for key in ("pieces", "curve_length", "max_curvature", "min_clearance", "plan_seconds"):
+        shown[key] = m.get(key)
     return shown
 
 
@@ -218,9 +243,9 @@ def run_plan(args) -> int:
         return EXIT_FAILED
     if not args.json or args.json != "-":
         m = result.metrics
-        engine = "[" + " ".join(str(v) for v in result.engine) + "]" if result.engine else "-"
-        print(f"{scenario.name or args.scenario}: ok  engine {engine}  vertices {m['vertices']}  "
-              f"feasible paths {m['feasible_paths']}  pieces {m['pieces']}  "
+        print(f"{scenario.name or args.scenario}: ok  engine {short_engine(result.engine)}  "
+              f"legs {m['legs']}  vertices {m['vertices']}  "
+              f"feasible paths {short_count(m['feasible_paths'])}  pieces {m['pieces']}  "
               f"length {m['curve_length']:.3f} m  min clearance {_fmt(m['min_clearance'])}  "
               f"({m['plan_seconds'] * 1e3:.1f} ms)")
     return EXIT_OK

@@ -54,10 +54,13 @@ Method (numba, ``cache=True``)
     every pair of adjacent blocked cells and of every 2 x 2 block of blocked cells near
     the segment -- their union is exactly the interior of ``U``.
 
-Cost (``python -m prfplan.curve.occupancy``, 2-core machine): construction (copying the
-occupancy and its summed-area table) ~2.5 ms for 1000 x 1000 and ~10 ms for 2000 x 2000;
-``check`` of 10 000 segments of 0.01-0.05 cells, horizon 5 cells, 20 % random blocked,
-~1 ms after JIT.
+Cost (``python -m prfplan.curve.occupancy``, 2-core machine, one thread, after JIT):
+construction (copy of the occupancy + its summed-area table) ~0.6 ms for 1000 x 1000 and
+~3.5 ms for 2000 x 2000 (no copy when given a Grid's frozen array); ``check`` of 10 000
+segments of 0.01-0.05 cells, horizon 5 cells, 20 % random blocked: ~2.8 ms (either
+``required == 0`` or > 0).  An EDT prefilter (``scipy.ndimage.distance_transform_edt``)
+was not used: it alone costs ~120 ms on 1000 x 1000, and the ring search already stops
+after one ring on such maps.
 """
 
 from __future__ import annotations
@@ -361,8 +364,11 @@ def _query(ax, ay, bx, by, occ, sat, ox, oy, c, h, outside, want_inside):  # pra
             ci1 = _cell_index((max(pax, pbx) - ox) / c, ilo_cap, ihi_cap)
             cj0 = _cell_index((min(pay, pby) - oy) / c, jlo_cap, jhi_cap)
             cj1 = _cell_index((max(pay, pby) - oy) / c, jlo_cap, jhi_cap)
-            if _interior_near(ax, ay, bx, by, occ, ox, oy, c, ci0 - 2, ci1 + 2, cj0 - 2,
-                              cj1 + 2, outside):
+            # the chunk's own cells first (the common case: inside a blocked cell), then
+            # everything whose square can touch it
+            if _interior_near(ax, ay, bx, by, occ, ox, oy, c, ci0, ci1, cj0, cj1, outside) or \
+                    _interior_near(ax, ay, bx, by, occ, ox, oy, c, ci0 - 2, ci1 + 2, cj0 - 2,
+                                   cj1 + 2, outside):
                 inside = True
                 break
     return best, bcell, inside

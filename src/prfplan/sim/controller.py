@@ -79,10 +79,26 @@ class Reference:
 
     def at(self, t: float):
         """``(x, y, theta, v, omega)`` at time ``t`` (floats)."""
+        return self.at_s(t)[:5]
+
+    def speed_at_s(self, s: float) -> float:
+        """The profile's speed (m/s) at arc length ``s`` (0 at corners, ends clamped)."""
+        S = self._S
+        k = bisect.bisect_right(S, s) - 1
+        if k < 0:
+            return self._V[0]
+        if k >= len(S) - 1:
+            return self._V[-1]
+        u0, u1 = self._V[k] ** 2, self._V[k + 1] ** 2
+        f = (s - S[k]) / (S[k + 1] - S[k])
+        return math.sqrt(max(u0 + f * (u1 - u0), 0.0))
+
+    def at_s(self, t: float):
+        """``(x, y, theta, v, omega, s)`` at time ``t``: :meth:`at` plus the arc length."""
         T = self._T
         n = len(T)
         if n == 1:
-            return self._X[0], self._Y[0], self._H[0], 0.0, 0.0
+            return self._X[0], self._Y[0], self._H[0], 0.0, 0.0, self._S[0]
         k = bisect.bisect_right(T, t) - 1
         if k < 0:
             k = 0
@@ -106,15 +122,15 @@ class Reference:
             th = self._H[k] + f * (self._H[k + 1] - self._H[k])
             kap = self._K[k] + f * (self._K[k + 1] - self._K[k])
             v = V0 + a * tau
-            return x, y, th, v, kap * v
+            return x, y, th, v, kap * v, S0 + f * (S1 - S0)
         d = self.drive
         q, w = _bang_bang_state(
             (self._H[k + 1] - self._H[k]) * self._wheel, d.max_wheel_speed, d.max_wheel_accel, tau
         )
-        return self._X[k], self._Y[k], self._H[k] + q / self._wheel, 0.0, w / self._wheel
+        return self._X[k], self._Y[k], self._H[k] + q / self._wheel, 0.0, w / self._wheel, S0
 
     def sample(self, t) -> np.ndarray:
-        """Vectorised :meth:`at`: array ``(len(t), 5)`` of ``(x, y, theta, v, omega)``."""
+        """:meth:`at` over an array of times: ``(len(t), 5)`` of ``(x, y, theta, v, omega)``."""
         return np.array([self.at(float(ti)) for ti in np.ravel(t)], dtype=np.float64)
 
 
@@ -198,8 +214,12 @@ class Kanayama(Controller):
     Defaults ``kx = 10 1/s``, ``ky = 64 1/m^2``, ``kth = 16 1/m`` (Kanayama's values; the
     lateral loop is critically damped, ``kth = 2 sqrt(ky)``, natural frequency ``8 v_r``
     rad/s) and ``k0 = 3 1/s`` (heading feedback that also acts at ``v_r = 0``, i.e. in
-    turns in place and at the goal).  Goal: reference finished, position within
-    ``goal_tol`` and heading within ``heading_tol``.
+    turns in place and at the goal).  ``|kx e_x|`` is kept below ``sqrt(a_max |e_x|)`` (the
+    position loop can always brake in time), and ``v`` never exceeds
+    ``max(v_r, V(s_robot))``, the profile's speed at the robot's own arc length, so a robot
+    lagging after a saturated stretch brakes on the profile's curve instead of late.
+    Goal: reference finished, position within ``goal_tol``, heading within
+    ``heading_tol``.
     """
 
     name = "kanayama"
@@ -220,7 +240,7 @@ class Kanayama(Controller):
 
     def _raw(self, x, y, th, t):
         ref = self.reference
-        xr, yr, thr, _, _ = ref.at(t)
+        xr, yr, thr, _, _, sr = ref.at_s(t)
         # feedforward = mean reference velocity over the coming step (the command is held
         # for dt, so the value at mid-step is exact for constant acceleration)
         _, _, _, vr, wr = ref.at(t + 0.5 * self.dt)
@@ -235,6 +255,12 @@ class Kanayama(Controller):
         if abs(fx) > lim:
             fx = math.copysign(lim, ex)
         v = vr * ce + fx
+        # braking envelope: never faster than the profile allows at the robot's own arc
+        # length (mid-step), unless the reference itself is faster.  A robot that lags
+        # after a saturated stretch thus brakes on the profile's curve, not late.
+        env = ref.speed_at_s(sr - ex + 0.5 * self._prev[0] * self.dt)
+        if v > env and v > vr:
+            v = max(env, vr)
         w = wr + vr * (self.ky * ey + self.kth * se) + self.k0 * se
         return v, w
 
@@ -247,7 +273,8 @@ class PurePursuit(Controller):
     runs on along the leg's end tangent.  Curvature ``kappa = 2 y_t / (x_t^2 + y_t^2)``
     (target in the robot frame), speed ``max(v_profile(s), creep)`` (``creep`` 0.03 m/s),
     ``omega = kappa v``.  At a corner of the profile (a turn in place) and at the goal the
-    robot stops within ``stop_tol`` (0.003 m) of the point, or on passing it, and turns in place on the braking curve
+    robot stops within ``stop_tol`` (0.003 m) of the point, or on passing it; at a corner
+    it then turns in place on the braking curve
     ``omega = sign(e) min(omega_max, sqrt(2 * 0.8 alpha_max |e|), k_turn |e|)``
     (``k_turn`` 8 1/s) until the heading error is within ``heading_tol``.
     """
@@ -468,9 +495,10 @@ def track(points, drive=None, controller: str = "kanayama", dt: float = 0.02,
     The profile is :func:`velocity_profile` of the points (unless given; with
     ``start_heading`` from ``start``, so a robot facing elsewhere first turns in place).
     The robot starts at rest at ``start`` (a :class:`Pose` or ``(x, y, theta)``; default
-    the path start with the path heading).  The loop ends ``hold`` s after the robot has come to rest at the
-    goal, or at ``t_max`` (default ``2 total_time + 10`` s).  Each step applies the command
-    for ``dt`` with the exact arc of :func:`prfplan.sim.robot.unicycle_step`.
+    the path start with the path heading).  The loop ends ``hold`` s after the robot has
+    come to rest at the goal, or at ``t_max`` (default ``2 total_time + 10`` s).  Each step
+    applies the command for ``dt`` with the exact arc of
+    :func:`prfplan.sim.robot.unicycle_step`.
     """
     wall0 = time.perf_counter()
     if profile is None:

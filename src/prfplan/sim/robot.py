@@ -154,7 +154,8 @@ class DiffDrive:
         v = np.asarray(v, dtype=np.float64)
         omega = np.asarray(omega, dtype=np.float64)
         peak = (np.abs(v) + 0.5 * self.track * np.abs(omega)) / self.wheel_radius
-        k = np.where(peak > self.max_wheel_speed, self.max_wheel_speed / np.maximum(peak, 1e-300), 1.0)
+        limit = self.max_wheel_speed
+        k = np.where(peak > limit, limit / np.maximum(peak, 1e-300), 1.0)
         return v * k, omega * k
 
     def accel_limit(self, v, omega, v_prev, omega_prev, dt):

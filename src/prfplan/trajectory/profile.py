@@ -179,6 +179,7 @@ def path_geometry(points, corner_angle: float = DEFAULT_CORNER_ANGLE) -> PathGeo
     if n > 2:
         h_in[1:-1] = np.where(corner[1:-1], seg_u[:-1], seg_u[:-1] + 0.5 * turn)
         h_out[1:-1] = np.where(corner[1:-1], seg_u[1:], h_in[1:-1])
+    corner.setflags(write=False)
     return PathGeometry(_frozen(p), _frozen(s), _frozen(kappa), _frozen(h_in), _frozen(h_out),
                         corner)
 
@@ -242,21 +243,29 @@ def velocity_profile(
     ``drive``: a :class:`DiffDrive` or anything :meth:`DiffDrive.from_robot` accepts
     (default robot when ``None``).  ``v_start``/``v_end`` (m/s) are clamped to the caps
     at the ends.  ``start_heading`` (rad): initial heading; when it differs from the
-    path's, the profile starts with a turn in place.
+    path's, the profile starts at rest with a turn in place.  ``corner_angle`` (rad): a
+    sample turning the polyline by more than this is a corner (stop, turn in place).
     """
     d = _drive(drive)
     for name, val in (("v_start", v_start), ("v_end", v_end)):
-        if not (math.isfinite(float(val)) and float(val) >= 0.0):
+        ok = isinstance(val, (int, float, np.integer, np.floating)) and not isinstance(val, bool)
+        if not (ok and math.isfinite(float(val)) and float(val) >= 0.0):
             raise InputError(f"{name}: expected a finite speed >= 0, found {val!r}")
-    arr = np.asarray(path, dtype=np.float64) if kappa is not None else None
+    if not (0.0 < float(corner_angle) <= math.pi):
+        raise InputError(f"corner_angle: expected an angle in (0, pi], found {corner_angle!r}")
+    if kappa is None and turns is not None:
+        raise InputError("turns: expected only together with (s, kappa), found points")
     if kappa is None:
         geo = path_geometry(path, corner_angle)
         s, k = geo.s, geo.kappa
         h_in, h_out = geo.heading_in.copy(), geo.heading_out.copy()
         pts = geo.points
     else:
-        s = arr
-        k = np.asarray(kappa, dtype=np.float64)
+        try:
+            s = np.asarray(path, dtype=np.float64)
+            k = np.asarray(kappa, dtype=np.float64)
+        except (TypeError, ValueError) as exc:
+            raise InputError(f"s, kappa: expected arrays of floats, found {path!r}") from exc
         if s.ndim != 1 or k.shape != s.shape or len(s) < 1:
             raise InputError(
                 f"s, kappa: expected two 1-D arrays of equal length, found {s.shape}, {k.shape}"
@@ -350,8 +359,11 @@ def velocity_profile(
                 marks = [(s1, cp), (s2, cp)]
             elif up > max(a, b_) + tol:
                 marks = [(sigma, up)]
+            # skip points within 1e-6 (1 + s) of a sample: their arc length would lose
+            # too many digits to keep the piece accelerations exact (and they gain nothing)
+            edge = 1e-6 * (1.0 + abs(sl[i + 1]))
             for sig, uu in marks:
-                if 1e-7 * L < sig < L * (1.0 - 1e-7):
+                if edge < sig < L - edge:
                     f = sig / L
                     add(sl[i] + sig, uu, kl[i] + f * (kl[i + 1] - kl[i]),
                         hout[i] + f * (hin[i + 1] - hout[i]), i + f)

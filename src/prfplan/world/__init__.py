@@ -1,5 +1,15 @@
 """Stage 1: the world -- obstacle shapes and scenario files."""
 
+from prfplan.world.maps import (
+    MAP_LOADERS,
+    OccupancyMap,
+    ScenEntry,
+    load_image_map,
+    load_map,
+    load_movingai_map,
+    load_movingai_scen,
+    load_ros_map,
+)
 from prfplan.world.obstacles import (
     OBSTACLE_TYPES,
     Circle,
@@ -19,6 +29,14 @@ from prfplan.world.scenario import (
 )
 
 __all__ = [
+    "MAP_LOADERS",
+    "OccupancyMap",
+    "ScenEntry",
+    "load_image_map",
+    "load_map",
+    "load_movingai_map",
+    "load_movingai_scen",
+    "load_ros_map",
     "OBSTACLE_TYPES",
     "Camera",
     "Circle",

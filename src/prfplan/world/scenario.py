@@ -251,6 +251,7 @@ class Scenario:
     mission: Mission | None = None
     map: Path | None = None
     source: Path | None = None
+    occupancy: object = field(default=None, repr=False, compare=False)  # loaded OccupancyMap
 
     def __post_init__(self):
         if not isinstance(self.grid, GridSpec):
@@ -588,6 +589,11 @@ class _Checker:
                                                 "file)", f"{value!r} (no file at {path})")
         return path
 
+    def occupancy(self, path: Path):
+        from prfplan.world.maps import load_map
+
+        return load_map(path)
+
     # ----------------------------------------------------------------- whole file
     def scenario(self, data, source: Path | None) -> Scenario:
         top = ("name", "grid", "start", "goal", "robot", "obstacles", "mission", "map")
@@ -596,13 +602,27 @@ class _Checker:
                       "an empty document")
         if not isinstance(data, dict):
             self.fail("top level", "a mapping of scenario keys (" + ", ".join(top) + ")", data)
-        self.mapping(data, "", top, ("grid",))
+        self.mapping(data, "", top)
         name = data.get("name")
         if name is None:
             name = source.stem if source is not None else "scenario"
         elif not isinstance(name, str):
             self.fail("name", "a string", name)
-        grid = self.grid(data["grid"])
+        occupancy = map_path = None
+        if data.get("map") is not None:
+            map_path = self.map_path(data["map"])
+            occupancy = self.occupancy(map_path)
+            if "grid" in data:
+                self.fail("grid", "no grid section when a map is given (the map's origin and "
+                                  "resolution define the grid)", data["grid"])
+            height, width = occupancy.shape
+            res = occupancy.resolution
+            grid = GridSpec(origin=tuple(occupancy.origin),
+                            size=((width - 1) * res, (height - 1) * res), cell=res)
+        elif "grid" not in data:
+            self.fail("grid", "a grid section {origin, size, cell} (or a map)", _MISSING)
+        else:
+            grid = self.grid(data["grid"])
         has_start, has_goal, has_mission = ("start" in data, "goal" in data, "mission" in data)
         if has_mission and (has_start or has_goal):
             self.fail("mission", "either start/goal or a mission, not both",
@@ -628,9 +648,9 @@ class _Checker:
             self.fail("obstacles", "a list of obstacles [{type: circle|rectangle|polygon, ...}]",
                       raw_obs)
         obstacles = tuple(self.obstacle(o, f"obstacles[{k}]") for k, o in enumerate(raw_obs))
-        map_path = self.map_path(data["map"]) if data.get("map") is not None else None
         return Scenario(name=name, grid=grid, start=start, goal=goal, robot=robot,
-                        obstacles=obstacles, mission=mission, map=map_path, source=source)
+                        obstacles=obstacles, mission=mission, map=map_path, source=source,
+                        occupancy=occupancy)
 
 
 def scenario_from_dict(data, file: str | Path | None = None,

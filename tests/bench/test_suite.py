@@ -1,0 +1,128 @@
+"""Smoke test of the benchmark suite: a 20x20 random case and one MovingAI .scen row.
+
+Peers whose packages are not installed are skipped (the suite records them as skipped);
+no timing is asserted.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+
+import numpy as np
+import pytest
+
+from prfplan.bench.peers import PEERS, available_peers
+from prfplan.bench.suite import (
+    RECORD_KEYS,
+    SUMMARY_KEYS,
+    movingai_cases,
+    random_case,
+    random_occupancy,
+    recheck,
+    run_suite,
+)
+
+FAST = ["prfplan", "prfplan-dp", "pyastar2d", "pathfinding"]
+
+# 6 x 5 map (top row first).  The scen row goes from (x=0, y=4) (bottom-left) to
+# (x=5, y=0) (top-right); octile optimum = 4 diagonals + 1 straight move (the blocked
+# cells leave an optimal route free).
+MAP = """type octile
+height 5
+width 6
+map
+@@....
+......
+......
+...@..
+......
+"""
+SCEN = f"version 1\n0\ttiny.map\t6\t5\t0\t4\t5\t0\t{4 * math.sqrt(2) + 1:.8f}\n"
+
+
+@pytest.fixture()
+def tiny_maps(tmp_path):
+    root = tmp_path / "maps"
+    (root / "movingai").mkdir(parents=True)
+    (root / "movingai" / "tiny.map").write_text(MAP)
+    (root / "movingai" / "tiny-even-1.scen").write_text(SCEN)
+    return root
+
+
+def test_random_occupancy_is_seeded_with_free_corners_and_monotone_path():
+    from prfplan.engine import dp
+    from prfplan.grid.frames import frame_for
+    from prfplan.grid.lattice import Grid
+
+    a = random_occupancy(20, 0.3, seed=3)
+    b = random_occupancy(20, 0.3, seed=3)
+    assert a.shape == (20, 20) and np.array_equal(a, b)
+    assert not a[0, 0] and not a[-1, -1]
+    lat = frame_for((0, 0), (19, 19)).lattice(Grid.from_occupancy(a))
+    assert dp.max_vertices(lat) is not None
+
+
+def test_recheck_flags_a_segment_through_a_blocked_square():
+    occ = np.zeros((5, 5), bool)
+    occ[2, 2] = True
+    hit = recheck(occ, np.array([[0.0, 2.0], [4.0, 2.0]]))
+    assert hit["collision_free"] is False
+    ok = recheck(occ, np.array([[0.0, 0.0], [4.0, 0.0], [4.0, 4.0]]))
+    assert ok["collision_free"] is True
+    assert ok["min_distance"] == pytest.approx(1.5)  # square (2,2) spans [1.5, 2.5]^2
+
+
+def test_suite_smoke(tmp_path, tiny_maps):
+    planners = available_peers(FAST)
+    assert "prfplan" in planners and "prfplan-dp" in planners
+    cases = [random_case(20, 0.2, seed=1)] + movingai_cases(tiny_maps, scen_sample=1)
+    assert len(cases) == 2 and cases[1].queries[0]["start"] == (0, 0)
+    assert cases[1].queries[0]["goal"] == (5, 4)  # y flipped: row 0 is the lowest row
+    calls = []
+    doc = run_suite(cases=cases, repeats=2, out_dir=tmp_path / "out", planners=FAST,
+                    progress=lambda done, total, label: calls.append((done, total, label)))
+    out = tmp_path / "out"
+    for name in ("results.json", "results.csv", "results.png"):
+        assert (out / name).is_file() and (out / name).stat().st_size > 0
+    assert calls and calls[-1][0] == calls[-1][1]  # progress reached the total
+
+    loaded = json.loads((out / "results.json").read_text())
+    assert loaded["record_keys"] == list(RECORD_KEYS)
+    records = loaded["records"]
+    assert {r["case"] for r in records} == {"random-20-20", "movingai-tiny"}
+    for r in records:
+        assert set(r) == set(RECORD_KEYS)
+        if r["status"] == "skipped":
+            assert r["planner"] not in planners  # only missing peers are skipped here
+            continue
+        assert r["planner"] in planners
+        assert r["repeats"] >= 1 and 0 < r["time_median_s"] < 60
+        assert r["time_min_s"] <= r["time_median_s"]
+        assert r["connected"] is True and r["monotone_exists"] is True
+        assert r["status"] == "ok" and r["success"] is True, r
+        assert r["collision_free"] is True and r["endpoints_ok"] is True
+        assert r["path_length"] >= math.dist(r["start"], r["goal"]) - 1e-9
+        assert r["optimal_length"] > 0 and r["length_ratio"] > 0.7
+        if r["planner"] == "prfplan":
+            assert r["curve_length"] > 0 and r["max_curvature"] >= 0
+            assert r["plan_seconds"] > 0 and r["search_seconds"] >= 0
+            assert r["length_ratio"] <= 1.5
+    scen = [r for r in records if r["case"] == "movingai-tiny" and r["status"] == "ok"]
+    assert scen and all(r["scen_line"] == 2 for r in scen)
+    assert all(r["reference_length"] == pytest.approx(r["optimal_length"], abs=1e-6)
+               for r in scen)
+
+    summary = loaded["summary"]
+    assert summary and all(set(SUMMARY_KEYS) <= set(s) for s in summary)
+    dp_row = next(s for s in summary
+                  if s["case"] == "random-20-20" and s["planner"] == "prfplan-dp")
+    assert dp_row["success_rate"] == 1.0
+    if "pyastar2d" in planners:
+        assert dp_row["speedup_vs_pyastar2d"] > 0
+
+    with open(out / "results.csv", newline="") as f:
+        rows = list(csv.DictReader(f))
+    assert rows and list(rows[0]) == list(RECORD_KEYS) and len(rows) == len(records)
+    assert doc["meta"]["versions"]["prfplan"] == PEERS["prfplan"].version
