@@ -14,7 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
-from prfplan.curve.bcprf import CurveFit, fit_curve, sample_pieces
+from prfplan.curve.bcprf import CurveFit, fit_curve, join_samples
 from prfplan.curve.bezier import BezierCurve
 from prfplan.errors import InputError, require
 from prfplan.grid.frames import Frame, frame_for
@@ -109,7 +109,8 @@ class PlanOptions:
 
     * ``method``: ``auto`` (enumerate small grids, DP otherwise), ``enumerate`` or ``dp``.
     * ``max_candidates``: how many paths of the sorted vector to try as one unsplit curve
-      before splitting the best one.
+      before splitting the best one (``None``: 8 on enumerated grids, 2 on DP grids, where
+      one high-degree curve rarely clears a dense map and each try costs a full check).
     * ``max_paths``: enumeration limit (``method="enumerate"``).
     * ``tolerance`` (m): chord-error bound used when certifying curves (default cell/100).
     * ``sample_spacing`` (m): spacing of the returned curve points (default cell/4).
@@ -121,7 +122,7 @@ class PlanOptions:
     """
 
     method: str = "auto"
-    max_candidates: int = 8
+    max_candidates: int | None = None
     max_paths: int | None = None
     tolerance: float | None = None
     sample_spacing: float | None = None
@@ -132,8 +133,9 @@ class PlanOptions:
 
     def __post_init__(self):
         require(self.method in METHODS, "method", f"one of {list(METHODS)}", self.method)
-        require(isinstance(self.max_candidates, int) and self.max_candidates >= 1,
-                "max_candidates", "an integer >= 1", self.max_candidates)
+        require(self.max_candidates is None
+                or (isinstance(self.max_candidates, int) and self.max_candidates >= 1),
+                "max_candidates", "an integer >= 1 or None", self.max_candidates)
         for name in ("tolerance", "sample_spacing"):
             value = getattr(self, name)
             require(value is None or (np.isfinite(value) and value > 0), name,
@@ -407,7 +409,7 @@ def _leg_search(world: PlanningWorld, frame: Frame, options: PlanOptions) -> Sea
     return _search(lattice, options)
 
 
-def _choose(world, frame, search, options, tolerance):
+def _choose(world, frame, search, options, tolerance, spacing):
     """First certified candidate (or best-scored one), else the best candidate split."""
     objective = get_objective(options.objective)
     first: Candidate | None = None
@@ -416,13 +418,13 @@ def _choose(world, frame, search, options, tolerance):
     for candidate in search.candidates:
         tried += 1
         fit = fit_curve(_control_points(world, frame, candidate.moves), world.checker,
-                        tolerance, split=False)
+                        tolerance, split=False, max_spacing=spacing)
         first = first or candidate
         if fit.ok:
             certified.append((candidate, fit))
             if objective.score is None:
                 break
-        if tried >= options.max_candidates:
+        if tried >= _max_candidates(options, search):
             break
     if first is None:
         return None, None, tried
@@ -432,12 +434,18 @@ def _choose(world, frame, search, options, tolerance):
         scores = [objective.score(fit.pieces, world) for _c, fit in certified]
         return (*certified[int(np.argmin(scores))], tried)  # argmin keeps the earliest tie
     fit = fit_curve(_control_points(world, frame, first.moves), world.checker, tolerance,
-                    split=options.split)
+                    split=options.split, max_spacing=spacing)
     return first, fit, tried
 
 
+def _max_candidates(options: PlanOptions, search: SearchResult) -> int:
+    if options.max_candidates is not None:
+        return options.max_candidates
+    return 8 if search.method == "enumerate" else 2
+
+
 def plan_pair(world: PlanningWorld, start_node, goal_node, options: PlanOptions,
-              tolerance: float) -> PairResult:
+              tolerance: float, spacing: float) -> PairResult:
     """Plan between two grid nodes: one monotone leg (OB-PRF -> V-PRF -> BC-PRF) or, when
     no monotone path exists, several legs along a route, joined with G1 continuity."""
     grid = world.grid
@@ -452,7 +460,7 @@ def plan_pair(world: PlanningWorld, start_node, goal_node, options: PlanOptions,
         leg = Leg(start_xy, goal_xy, frame.pair, (), 0, np.array([start_xy]), ())
         return PairResult(STATUS_OK, (leg,))
     search = _leg_search(world, frame, options)
-    candidate, fit, tried = _choose(world, frame, search, options, tolerance)
+    candidate, fit, tried = _choose(world, frame, search, options, tolerance, spacing)
     if candidate is not None:
         if not fit.ok:
             return PairResult(STATUS_NO_PATH, (), (fit,), (search,), (candidate,), tried)
@@ -463,10 +471,12 @@ def plan_pair(world: PlanningWorld, start_node, goal_node, options: PlanOptions,
         return PairResult(STATUS_OK, (leg,), (fit,), (search,), (candidate,), tried)
     if not options.route:
         return PairResult(STATUS_NO_PATH, (), (), (search,), (), tried)
-    return _plan_route(world, start_node, goal_node, options, tolerance, search, tried)
+    return _plan_route(world, start_node, goal_node, options, tolerance, spacing, search,
+                       tried)
 
 
-def _plan_route(world, start_node, goal_node, options, tolerance, direct, tried) -> PairResult:
+def _plan_route(world, start_node, goal_node, options, tolerance, spacing, direct,
+                tried) -> PairResult:
     """Several monotone legs along a shortest route (``prfplan.grid.route``)."""
     from prfplan.grid.route import plan_legs
 
@@ -495,7 +505,8 @@ def _plan_route(world, start_node, goal_node, options, tolerance, direct, tried)
         points = control if k == 0 else np.vstack((joins[k - 1], control[1:]))
         if k + 1 < len(controls):
             points = np.vstack((points, controls[k + 1][0], joins[k]))
-        fit = fit_curve(points, world.checker, tolerance, split=options.split)
+        fit = fit_curve(points, world.checker, tolerance, split=options.split,
+                        max_spacing=spacing)
         if not fit.ok:
             return PairResult(STATUS_NO_PATH, (), (fit,), tuple(searches), tuple(chosen), tried)
         fits.append(fit)
@@ -547,7 +558,7 @@ def plan(source, start=None, goal=None, **options) -> Plan:
     results: list[PairResult] = []
     status = STATUS_OK
     for k, (a, b) in enumerate(zip(nodes_of_route[:-1], nodes_of_route[1:], strict=True)):
-        result = plan_pair(world, a, b, opts, tolerance)
+        result = plan_pair(world, a, b, opts, tolerance, spacing)
         if result.status == STATUS_INVALID_START and k > 0:
             result = replace(result, status=STATUS_INVALID_GOAL)
         results.append(result)
@@ -557,14 +568,14 @@ def plan(source, start=None, goal=None, **options) -> Plan:
         legs.extend(result.legs)
 
     pieces = [p for leg in legs for p in leg.pieces]
+    fits = [f for r in results for f in r.fits]
     if status == STATUS_OK and pieces:
-        curve = sample_pieces(pieces, spacing)
+        curve = join_samples([pts for f in fits for pts in f.samples])
     elif status == STATUS_OK:
         curve = np.array([world.route[0]], float)
     else:
         curve = np.empty((0, 2))
     nodes = _join_nodes(legs) if status == STATUS_OK else np.empty((0, 2))
-    fits = [f for r in results for f in r.fits]
     searches = [s for r in results for s in r.searches]
     chosen = [c for r in results for c in r.candidates]
     ok = status == STATUS_OK

@@ -319,3 +319,22 @@ def test_benchmark_stable_evaluation(benchmark):
     t = np.linspace(0, 1, 10_000)
     out = benchmark(c.evaluate, t)
     assert out.shape == (10_000, 2)
+
+
+def test_arc_length_exact_across_a_cusp_near_a_dyadic_panel_edge():
+    # Collinear control points doubling back: |B'| has kinks at the speed's zeros. Exact
+    # length from the polynomial antiderivative between the roots.
+    from numpy.polynomial import polynomial as poly
+
+    P = np.array([[0.0, 35.5], [0.0, -40.125], [0.0, 1.0], [0.0, 0.0]])
+    d = 3.0 * np.diff(P[:, 1])
+    coeffs = np.array([d[0], -2 * d[0] + 2 * d[1], d[0] - 2 * d[1] + d[2]])
+    roots = sorted(r.real for r in np.roots(coeffs[::-1]) if abs(r.imag) < 1e-14 and 0 < r < 1)
+    edges = [0.0, *roots, 1.0]
+    anti = poly.polyint(coeffs)
+    exact = sum(abs(poly.polyval(b, anti) - poly.polyval(a, anti))
+                for a, b in zip(edges[:-1], edges[1:], strict=True))
+    curve = BezierCurve(P)
+    assert curve.arc_length() == pytest.approx(exact, rel=1e-12)
+    left, right = curve.split(0.7009493888564354)
+    assert left.arc_length() + right.arc_length() == pytest.approx(exact, rel=1e-12)

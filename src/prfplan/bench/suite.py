@@ -693,7 +693,7 @@ def _plot_bytes(records: list[dict], summary: list[dict]) -> bytes:
     planners = list(dict.fromkeys(r["planner"] for r in records))
     # 1: random monotone grids, time vs size per planner (median over densities' medians)
     rnd = [s for s in summary if s["kind"] == "random" and s["time_median_s"]
-           and not s["case"].endswith("-any")]
+           and s["solved"] and not s["case"].endswith("-any")]  # solved runs only
     for p in planners:
         by_size: dict[int, list[float]] = {}
         for s in rnd:

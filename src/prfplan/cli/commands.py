@@ -154,8 +154,11 @@ def _plan_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--plot", metavar="OUT.png", default=None, help="write a picture of the plan")
     p.add_argument("--method", choices=["auto", "enumerate", "dp"], default="auto",
                    help="candidate search: enumeration (paper), dynamic programming, or auto")
-    p.add_argument("--max-candidates", type=int, default=8, metavar="K",
-                   help="sorted paths tried as one curve before splitting (default 8)")
+    p.add_argument("--max-candidates", type=int, default=None, metavar="K",
+                   help="sorted paths tried as one curve before splitting (default 8 when "
+                   "enumerating, 2 with DP)")
+    p.add_argument("--objective", default="vertices", metavar="NAME",
+                   help="vertices (paper, default), clearance, length or time")
 
 
 def _describe_failure(plan) -> str:
@@ -233,7 +236,8 @@ def run_plan(args) -> int:
     from prfplan.world.scenario import load_scenario
 
     scenario = load_scenario(args.scenario)
-    result = plan(scenario, method=args.method, max_candidates=args.max_candidates)
+    result = plan(scenario, method=args.method, max_candidates=args.max_candidates,
+                  objective=args.objective)
     if args.json:
         _write_json(args.json, result.to_json())
     if args.plot:

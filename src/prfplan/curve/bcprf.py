@@ -37,37 +37,50 @@ class CurveFit:
     ok: bool
     min_clearance: float
     polyline_pieces: tuple[int, ...] = ()
+    samples: tuple[np.ndarray, ...] = ()  # per piece: the certified points (S_i, 2)
 
     @property
     def splits(self) -> int:
         return len(self.pieces) - 1
 
 
-def certification_samples(control: np.ndarray, tolerance: float) -> tuple[int, float]:
-    """Uniform-parameter sample count so that the chord error is at most ``tolerance`` (m).
+def certification_samples(control: np.ndarray, tolerance: float,
+                           max_spacing: float = np.inf) -> tuple[int, float]:
+    """Uniform-parameter sample count for certification and output; ``(samples, deviation)``.
 
     Between samples ``h`` apart in t, a curve deviates from its chord by at most
     ``h**2 / 8 * max|B''|``, and ``max|B''| <= N (N - 1) max_k |P[k+2] - 2 P[k+1] + P[k]|``
-    (the second hodograph's control points bound it).  Returns ``(samples, deviation)``.
+    (the second hodograph's control points bound it): enough samples keep that deviation
+    within ``tolerance`` (m).  Consecutive samples are also at most ``max_spacing`` (m)
+    apart, since ``|B'| <= N max_k |P[k+1] - P[k]|``.
     """
     degree = len(control) - 1
-    if degree < 2:
-        return 2, 0.0
-    second = np.diff(control, n=2, axis=0)
-    bound = degree * (degree - 1) * float(np.max(np.hypot(second[:, 0], second[:, 1])))
-    if bound == 0.0:
-        return 2, 0.0
-    intervals = int(np.ceil(np.sqrt(bound / (8.0 * tolerance))))
-    intervals = max(intervals, 8)
+    if degree < 1:
+        return 1, 0.0
+    first = np.diff(control, axis=0)
+    speed = degree * float(np.max(np.hypot(first[:, 0], first[:, 1])))
+    intervals = 1 if not np.isfinite(max_spacing) else int(np.ceil(speed / max_spacing))
+    bound = 0.0
+    if degree >= 2:
+        second = np.diff(control, n=2, axis=0)
+        bound = degree * (degree - 1) * float(np.max(np.hypot(second[:, 0], second[:, 1])))
+        if bound > 0.0:
+            intervals = max(intervals, 8, int(np.ceil(np.sqrt(bound / (8.0 * tolerance)))))
+    intervals = max(intervals, 1)
     h = 1.0 / intervals
     return intervals + 1, h * h / 8.0 * bound
 
 
-def certify_piece(curve: BezierCurve, checker: Checker, tolerance: float) -> tuple[bool, float]:
-    """Certify one piece: sample it finely enough and ask ``checker`` with the chord bound."""
-    samples, deviation = certification_samples(curve.control, tolerance)
+def certify_piece(curve: BezierCurve, checker: Checker, tolerance: float,
+                  max_spacing: float = np.inf) -> tuple[bool, float, np.ndarray]:
+    """Certify one piece: sample it finely enough and ask ``checker`` with the chord bound.
+
+    Returns ``(ok, certified clearance (m), the sample points (S, 2))``.
+    """
+    samples, deviation = certification_samples(curve.control, tolerance, max_spacing)
     points = curve.evaluate(np.linspace(0.0, 1.0, samples))
-    return checker(points, deviation)
+    ok, clearance = checker(points, deviation)
+    return ok, clearance, points
 
 
 def _split_edge(control: np.ndarray) -> int:
@@ -85,25 +98,29 @@ def fit_curve(
     tolerance: float,
     max_depth: int = 40,
     split: bool = True,
+    max_spacing: float = np.inf,
 ) -> CurveFit:
     """Fit the BC-PRF curve over ``control`` (K, 2) path nodes, splitting until certified.
 
-    ``tolerance`` (m) bounds the chord error used in certification.  With
-    ``split=False`` only the single Bezier curve over all nodes is tried.
+    ``tolerance`` (m) bounds the chord error used in certification; the certified sample
+    points, kept in :attr:`CurveFit.samples`, are at most ``max_spacing`` (m) apart.
+    With ``split=False`` only the single Bezier curve over all nodes is tried.
     """
     control = np.asarray(control, dtype=float)
     accepted: list[BezierCurve] = []
     fallback: list[int] = []
     clearances: list[float] = []
+    sampled: list[np.ndarray] = []
     all_ok = True
     stack: list[tuple[np.ndarray, int]] = [(control, 0)]
     while stack:
         points, depth = stack.pop()
         curve = BezierCurve(points)
-        ok, clearance = certify_piece(curve, checker, tolerance)
+        ok, clearance, samples = certify_piece(curve, checker, tolerance, max_spacing)
         if ok or len(points) <= 2 or not split:
             accepted.append(curve)
             clearances.append(clearance)
+            sampled.append(samples)
             all_ok = all_ok and ok
             continue
         if depth >= max_depth:
@@ -112,10 +129,12 @@ def fit_curve(
                 if np.allclose(a, b):
                     continue
                 segment = BezierCurve(np.vstack((a, b)))
-                seg_ok, seg_clearance = certify_piece(segment, checker, tolerance)
+                seg_ok, seg_clearance, seg_samples = certify_piece(segment, checker, tolerance,
+                                                                   max_spacing)
                 fallback.append(len(accepted))
                 accepted.append(segment)
                 clearances.append(seg_clearance)
+                sampled.append(seg_samples)
                 all_ok = all_ok and seg_ok
             continue
         e = _split_edge(points)
@@ -124,13 +143,16 @@ def fit_curve(
         right = np.vstack((mid, points[e + 1 :]))
         stack.append((right, depth + 1))  # processed after left: pieces stay in order
         stack.append((left, depth + 1))
-    return CurveFit(tuple(accepted), all_ok, float(min(clearances)), tuple(fallback))
+    return CurveFit(tuple(accepted), all_ok, float(min(clearances)), tuple(fallback),
+                    tuple(sampled))
+
+
+def join_samples(chunks) -> np.ndarray:
+    """Concatenate per-piece point arrays (S_i, 2), dropping each repeated join point."""
+    parts = [c if k == 0 else c[1:] for k, c in enumerate(chunks)]
+    return np.vstack(parts) if parts else np.empty((0, 2))
 
 
 def sample_pieces(pieces, max_spacing: float) -> np.ndarray:
     """Points (S, 2) along the joined pieces, at most ``max_spacing`` (m) apart."""
-    chunks = []
-    for k, piece in enumerate(pieces):
-        pts = piece.sample(max_spacing)
-        chunks.append(pts if k == 0 else pts[1:])
-    return np.vstack(chunks) if chunks else np.empty((0, 2))
+    return join_samples([piece.sample(max_spacing) for piece in pieces])

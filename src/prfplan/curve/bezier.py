@@ -186,6 +186,64 @@ _LEG_PROJ = (
 _LEG_INT = _LEG_PROJ @ np.stack([np.polynomial.legendre.legint(e, lbnd=-1.0) for e in np.eye(16)])
 
 
+def _gl_panels(hod: BezierCurve, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """16-point Gauss-Legendre integral of the speed on each panel ``[a_k, b_k]``."""
+    h = b - a
+    nodes = np.clip((a[:, None] + h[:, None] * _GL_X[None, :]).reshape(-1), 0.0, 1.0)
+    v = hod.evaluate(nodes)
+    sp = np.hypot(v[:, 0], v[:, 1]).reshape(a.size, _GL_X.size)
+    return h * (sp @ _GL_W)
+
+
+def _speed_cusps(hod: BezierCurve, samples: int) -> list[float]:
+    """Parameters where the speed (nearly) vanishes: kinks of |B'| (cusps, doubling back)."""
+    from scipy.optimize import minimize_scalar
+
+    t = np.linspace(0.0, 1.0, samples)
+    v = hod.evaluate(t)
+    sp = np.hypot(v[:, 0], v[:, 1])
+    top = float(sp.max())
+    if top == 0.0:
+        return []
+    interior = np.flatnonzero((sp[1:-1] <= sp[:-2]) & (sp[1:-1] <= sp[2:])) + 1
+    cusps = []
+    for k in interior[sp[interior] < 0.05 * top]:
+        res = minimize_scalar(lambda x: float(np.hypot(*hod.evaluate(np.array([x]))[0])),
+                              bounds=(t[k - 1], t[k + 1]), method="bounded",
+                              options={"xatol": 1e-15})
+        if res.fun < 1e-7 * top:
+            cusps.append(float(res.x))
+    return cusps
+
+
+def _adaptive_arc_length(hod: BezierCurve, degree: int, rtol: float) -> float:
+    """Arc length by locally adaptive Gauss-Legendre.
+
+    Panels start at the speed's cusps (where |B'| has a kink, e.g. collinear control
+    points doubling back: a dyadic panel edge can sit just beside such a kink at every
+    level, and the estimates then agree while all being wrong), and a panel is accepted
+    when its rule agrees with the sum over its halves; only the others are refined."""
+    n = max(4, math.ceil((degree + 1) / 8))
+    edges = np.unique(np.concatenate((np.linspace(0.0, 1.0, n + 1),
+                                      _speed_cusps(hod, 32 * n + 1))))
+    a, b = edges[:-1], edges[1:]
+    whole = _gl_panels(hod, a, b)
+    accepted = 0.0
+    for _level in range(60):
+        mid = 0.5 * (a + b)
+        left, right = _gl_panels(hod, a, mid), _gl_panels(hod, mid, b)
+        halves = left + right
+        scale = max(accepted + float(halves.sum()), 1e-300)
+        done = np.abs(halves - whole) <= rtol * scale * np.maximum(b - a, 1e-3) + 1e-300
+        accepted += float(halves[done].sum())
+        if done.all() or a.size > _MAX_ARC_PANELS:
+            return accepted + float(halves[~done].sum())
+        keep = ~done
+        a, b = np.concatenate((a[keep], mid[keep])), np.concatenate((mid[keep], b[keep]))
+        whole = np.concatenate((left[keep], right[keep]))
+    return accepted + float(whole.sum())  # pragma: no cover - 60 levels always suffice
+
+
 @dataclass(frozen=True, eq=False)
 class _ArcTable:
     """Cumulative arc length on uniform panels, with a Legendre interpolant per panel."""
@@ -372,9 +430,9 @@ class BezierCurve:
     def arc_length(self, samples: int | None = None, *, rtol: float = 1e-12) -> float:
         """Length of the curve in metres.
 
-        ``samples=None`` (default): composite 16-point Gauss-Legendre on the speed with
-        uniform panels doubled until two estimates agree to ``rtol`` (at most
-        2^14 panels).  ``samples=S``: a fixed rule with ``ceil(S/16)`` panels.
+        ``samples=None`` (default): 16-point Gauss-Legendre on the speed, panels refined
+        locally until each agrees with its two halves to ``rtol`` (relative to the
+        length).  ``samples=S``: a fixed rule with ``ceil(S/16)`` panels.
         Degree 0/1 curves are exact.
         """
         if self.degree <= 1:
@@ -389,7 +447,7 @@ class BezierCurve:
             table = self._arc_table(rtol, panels=math.ceil(int(samples) / _GL_X.size))
         else:
             require(rtol > 0, "rtol", "a positive tolerance", rtol)
-            table = self._arc_table(rtol)
+            return _adaptive_arc_length(self.derivative(1), self.degree, rtol)
         return table.length
 
     # ------------------------------------------------------------------ split / sample

@@ -32,6 +32,8 @@ from functools import cached_property
 import numpy as np
 
 from prfplan.engine import _dp_kernels as _k
+from prfplan.engine.codes import moves_to_engine, moves_to_nodes
+from prfplan.engine.rank import rank_of_moves
 from prfplan.errors import InputError
 from prfplan.grid.lattice import Lattice
 
@@ -81,53 +83,10 @@ def _frozen(a: np.ndarray) -> np.ndarray:
     return a
 
 
-def prf_rank(moves) -> int:
-    """0-based PRF rank of a move string (combinatorial number system, exact ``int``).
-
-    The rank is the number of strings with the same numbers of Ups and Rights that come
-    lexicographically before it (``0 < 1``): for every position ``t`` holding a Right,
-    the strings that agree before ``t`` and hold an Up there, i.e.
-    ``C(positions after t, Ups remaining - 1)``.  The binomials are walked along the
-    path's staircase with one exact small-integer multiply/divide per move, so the cost
-    is ``L`` big-integer steps instead of ``L`` calls of ``math.comb``.
-    """
-    a = _moves_array(moves).tolist()
-    L = len(a)
-    u = L - sum(a)  # number of Ups
-    if u == 0:
-        return 0
-    rank = 0
-    r, uu = L, u  # positions remaining (including t), Ups remaining
-    b = math.comb(r - 1, uu - 1)  # strings with an Up at t, given the prefix
-    for t in range(L):
-        if uu == 0:
-            break
-        if a[t] == 1:
-            rank += b
-            if r > 1:
-                b = b * (r - uu) // (r - 1)  # C(r-2, uu-1)
-        else:
-            if r > 1:
-                b = b * (uu - 1) // (r - 1)  # C(r-2, uu-2)
-            uu -= 1
-        r -= 1
-    return rank
-
-
-def engine_of(moves) -> tuple[int, ...]:
-    """PRF engine ``(i_n, ..., i_1)`` of a move string: ``i_k - 1`` Rights precede each Up."""
-    a = _moves_array(moves)
-    ups = np.flatnonzero(a == 0)
-    return tuple(np.diff(ups, prepend=-1).tolist())
-
-
-def path_nodes(moves) -> np.ndarray:
-    """Nodes ``(i, j)`` visited by a move string from ``(0, 0)``: ``(L+1, 2)`` int64."""
-    a = _moves_array(moves).astype(np.int64)
-    out = np.zeros((a.size + 1, 2), np.int64)
-    out[1:, 0] = np.cumsum(a)
-    out[1:, 1] = np.cumsum(1 - a)
-    return out
+# The engine's own conversions (one implementation for the whole package).
+prf_rank = rank_of_moves
+engine_of = moves_to_engine
+path_nodes = moves_to_nodes
 
 
 def _vertices(moves: np.ndarray) -> int:

@@ -39,13 +39,34 @@ def check_rank(rank, m: int, n: int, name: str = "rank") -> int:
 
 
 def _rank_of_ups(ups, length: int) -> int:
-    n = len(ups)
+    """Rank of the string of ``length`` moves with Ups at sorted positions ``ups``.
+
+    For every Right at position ``t``, count the strings that agree before ``t`` and hold
+    an Up there: ``C(positions after t, Ups remaining - 1)``.  The binomial is walked along
+    the path with one exact multiply/divide by small integers per move, so the cost is
+    ``length`` big-integer steps, not ``length`` calls of ``math.comb``.
+    """
+    ups_left = len(ups)
+    if ups_left == 0:
+        return 0
+    is_up = [False] * length
+    for u in ups:
+        is_up[u] = True
     rank = 0
-    prev = -1
-    for k, u in enumerate(ups, start=1):
-        r = n - k + 1
-        rank += comb(length - prev - 1, r) - comb(length - u, r)
-        prev = u
+    remaining = length  # positions from t on (t included)
+    b = comb(remaining - 1, ups_left - 1)  # strings with an Up at t, given the prefix
+    for t in range(length):
+        if ups_left == 0:
+            break
+        if is_up[t]:
+            if remaining > 1:
+                b = b * (ups_left - 1) // (remaining - 1)  # C(remaining-2, ups_left-2)
+            ups_left -= 1
+        else:
+            rank += b
+            if remaining > 1:
+                b = b * (remaining - ups_left) // (remaining - 1)  # C(remaining-2, ups_left-1)
+        remaining -= 1
     return rank
 
 
