@@ -14,7 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
-from prfplan.curve.bcprf import CurveFit, fit_curve, join_samples
+from prfplan.curve.bcprf import CurveFit, fit_curve, join_samples, piece_metrics
 from prfplan.curve.bezier import BezierCurve
 from prfplan.errors import InputError, require
 from prfplan.grid.frames import Frame, frame_for
@@ -101,6 +101,9 @@ ENUMERATION_THRESHOLD = 200_000
 EXACT_COUNT_MAX_NODES = 250_000
 
 METHODS = ("auto", "enumerate", "dp")
+#: A rejected curve longer than twice this many edges is cut straight into pieces of about
+#: this many edges before halving (see :func:`prfplan.curve.bcprf.fit_curve`).
+CHUNK_EDGES = 32
 
 
 @dataclass(frozen=True)
@@ -112,7 +115,9 @@ class PlanOptions:
       before splitting the best one (``None``: 8 on enumerated grids, 2 on DP grids, where
       one high-degree curve rarely clears a dense map and each try costs a full check).
     * ``max_paths``: enumeration limit (``method="enumerate"``).
-    * ``tolerance`` (m): chord-error bound used when certifying curves (default cell/100).
+    * ``tolerance`` (m): chord-error bound used when certifying curves: the curve between
+      two checked samples may stray this far from their chord, and that much clearance is
+      given away (default ``min(cell / 20, 0.01 m)``).
     * ``sample_spacing`` (m): spacing of the returned curve points (default cell/4).
     * ``split``: split colliding curves at edge midpoints (True) or report failure.
     * ``count_paths``: ``"auto"``, True or False -- compute the exact feasible-path count.
@@ -193,7 +198,9 @@ def _search(lattice, options: PlanOptions) -> SearchResult:
         options.count_paths == "auto" and nodes <= EXACT_COUNT_MAX_NODES
     )
     count = dp.feasible_path_count(lattice) if exact else None
-    log10 = dp.log10_feasible_path_count(lattice) if first is not None else None
+    log10 = None
+    if first is not None and (exact or options.count_paths is True):
+        log10 = dp.log10_feasible_path_count(lattice)
 
     def generate_dp() -> Iterator[Candidate]:
         if first is None:
@@ -434,7 +441,7 @@ def _choose(world, frame, search, options, tolerance, spacing):
         scores = [objective.score(fit.pieces, world) for _c, fit in certified]
         return (*certified[int(np.argmin(scores))], tried)  # argmin keeps the earliest tie
     fit = fit_curve(_control_points(world, frame, first.moves), world.checker, tolerance,
-                    split=options.split, max_spacing=spacing)
+                    split=options.split, max_spacing=spacing, chunk_edges=CHUNK_EDGES)
     return first, fit, tried
 
 
@@ -506,7 +513,7 @@ def _plan_route(world, start_node, goal_node, options, tolerance, spacing, direc
         if k + 1 < len(controls):
             points = np.vstack((points, controls[k + 1][0], joins[k]))
         fit = fit_curve(points, world.checker, tolerance, split=options.split,
-                        max_spacing=spacing)
+                        max_spacing=spacing, chunk_edges=CHUNK_EDGES)
         if not fit.ok:
             return PairResult(STATUS_NO_PATH, (), (fit,), tuple(searches), tuple(chosen), tried)
         fits.append(fit)
@@ -519,19 +526,6 @@ def _plan_route(world, start_node, goal_node, options, tolerance, spacing, direc
 
 
 # ---------------------------------------------------------------------------- metrics
-def _max_abs_curvature(pieces) -> float:
-    worst = 0.0
-    for piece in pieces:
-        if piece.degree < 2:
-            continue
-        t = np.linspace(0.0, 1.0, max(256, 8 * piece.degree + 1))
-        kappa = piece.curvature(t)
-        finite = kappa[np.isfinite(kappa)]
-        if finite.size:
-            worst = max(worst, float(np.max(np.abs(finite))))
-    return worst
-
-
 def plan(source, start=None, goal=None, **options) -> Plan:
     """Plan with PRF: ``source`` is a :class:`~prfplan.world.scenario.Scenario`, a scenario
     YAML path or a :class:`~prfplan.grid.Grid`; ``start``/``goal`` are world points (m)
@@ -549,7 +543,7 @@ def plan(source, start=None, goal=None, **options) -> Plan:
     opts = PlanOptions(**options)
     world = resolve_world(source, start, goal, robot)
     grid = world.grid
-    tolerance = opts.tolerance if opts.tolerance is not None else grid.cell / 100.0
+    tolerance = opts.tolerance if opts.tolerance is not None else min(grid.cell / 20.0, 0.01)
     spacing = opts.sample_spacing if opts.sample_spacing is not None else grid.cell / 4.0
     names = ["start"] + [f"waypoint {k}" for k in range(1, len(world.route) - 1)] + ["goal"]
     nodes_of_route = [grid.node_of(p, name) for p, name in zip(world.route, names, strict=True)]
@@ -579,6 +573,7 @@ def plan(source, start=None, goal=None, **options) -> Plan:
     searches = [s for r in results for s in r.searches]
     chosen = [c for r in results for c in r.candidates]
     ok = status == STATUS_OK
+    shape = [piece_metrics(p) for p in pieces] if ok else []
     methods = sorted({s.method for s in searches})
     metrics = {
         "name": world.name,
@@ -593,8 +588,8 @@ def plan(source, start=None, goal=None, **options) -> Plan:
         "candidates_tried": int(sum(r.tried for r in results)),
         "pieces": len(pieces),
         "polyline_pieces": int(sum(len(f.polyline_pieces) for f in fits)),
-        "curve_length": float(sum(p.arc_length() for p in pieces)) if ok else None,
-        "max_curvature": _max_abs_curvature(pieces) if ok else None,
+        "curve_length": float(sum(length for length, _k in shape)) if ok else None,
+        "max_curvature": float(max((k for _l, k in shape), default=0.0)) if ok else None,
         "min_clearance": float(min((f.min_clearance for f in fits), default=float("inf"))),
         "required_clearance": world.required,
         "collision_free": bool(ok and all(f.ok for f in fits)),

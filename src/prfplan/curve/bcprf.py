@@ -99,12 +99,16 @@ def fit_curve(
     max_depth: int = 40,
     split: bool = True,
     max_spacing: float = np.inf,
+    chunk_edges: int | None = None,
 ) -> CurveFit:
     """Fit the BC-PRF curve over ``control`` (K, 2) path nodes, splitting until certified.
 
     ``tolerance`` (m) bounds the chord error used in certification; the certified sample
     points, kept in :attr:`CurveFit.samples`, are at most ``max_spacing`` (m) apart.
-    With ``split=False`` only the single Bezier curve over all nodes is tried.
+    With ``split=False`` only the single Bezier curve over all nodes is tried.  With
+    ``chunk_edges``, a rejected curve of more than ``2 * chunk_edges`` edges is cut at
+    edge midpoints straight into pieces of about ``chunk_edges`` edges (skipping halving
+    levels that would almost surely fail on a dense map); halving goes on from there.
     """
     control = np.asarray(control, dtype=float)
     accepted: list[BezierCurve] = []
@@ -137,6 +141,10 @@ def fit_curve(
                 sampled.append(seg_samples)
                 all_ok = all_ok and seg_ok
             continue
+        if chunk_edges is not None and depth == 0 and len(points) - 1 > 2 * chunk_edges:
+            for chunk in reversed(_chunks(points, chunk_edges)):
+                stack.append((chunk, 1))
+            continue
         e = _split_edge(points)
         mid = 0.5 * (points[e] + points[e + 1])
         left = np.vstack((points[: e + 1], mid))
@@ -145,6 +153,45 @@ def fit_curve(
         stack.append((left, depth + 1))
     return CurveFit(tuple(accepted), all_ok, float(min(clearances)), tuple(fallback),
                     tuple(sampled))
+
+
+def _chunks(points: np.ndarray, edges: int) -> list[np.ndarray]:
+    """Cut a control polygon at edge midpoints into pieces of about ``edges`` edges."""
+    total = len(points) - 1
+    count = int(np.ceil(total / edges))
+    cuts = np.round(np.linspace(0, total, count + 1))[1:-1].astype(int)  # edges to halve
+    pieces, first, nxt = [], points[0], 1
+    for k in cuts:  # halve edge k: points[k] -> points[k + 1]
+        mid = 0.5 * (points[k] + points[k + 1])
+        pieces.append(np.vstack((first, points[nxt : k + 1], mid)))
+        first, nxt = mid, k + 1
+    pieces.append(np.vstack((first, points[nxt:])))
+    return pieces
+
+
+def piece_metrics(piece: BezierCurve) -> tuple[float, float]:
+    """``(arc length m, max |curvature| 1/m)`` of one piece from one pass over its nodes.
+
+    Length: 16-point Gauss-Legendre on ``max(4, (N + 1) // 2)`` panels (exact to rounding
+    for the cusp-free pieces of monotone control polygons, whose speed never vanishes);
+    curvature: the maximum over the same (about 8 N) nodes.
+    """
+    if piece.degree <= 1:
+        return float(np.hypot(*(piece.control[-1] - piece.control[0]))), 0.0
+    panels = max(4, (piece.degree + 1) // 2)
+    from prfplan.curve.bezier import _GL_W, _GL_X
+
+    edges = np.linspace(0.0, 1.0, panels + 1)
+    nodes = (edges[:-1, None] + (1.0 / panels) * _GL_X[None, :]).reshape(-1)
+    d1 = piece.derivative(1).evaluate(nodes)
+    d2 = piece.derivative(2).evaluate(nodes)
+    speed = np.hypot(d1[:, 0], d1[:, 1])
+    length = float((speed.reshape(panels, -1) @ _GL_W).sum() / panels)
+    cross = d1[:, 0] * d2[:, 1] - d1[:, 1] * d2[:, 0]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        kappa = np.abs(cross) / speed**3
+    kappa = kappa[np.isfinite(kappa)]
+    return length, float(kappa.max()) if kappa.size else 0.0
 
 
 def join_samples(chunks) -> np.ndarray:

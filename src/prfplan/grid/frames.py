@@ -58,27 +58,38 @@ class Frame:
             ((ij[:, 0] - self.start[0]) * self.sx, (ij[:, 1] - self.start[1]) * self.sy)
         )
 
-    def _axes(self) -> tuple[np.ndarray, np.ndarray]:
-        """Grid columns of local a = 0..m and grid rows of local b = 0..n."""
-        cols = np.arange(self.start[0], self.goal[0] + self.sx, self.sx)
-        rows = np.arange(self.start[1], self.goal[1] + self.sy, self.sy)
-        return cols, rows
+    def _axes(self) -> tuple[slice, slice]:
+        """Slices of grid columns (local a = 0..m) and rows (local b = 0..n), as views."""
+        return _axis(self.start[0], self.goal[0]), _axis(self.start[1], self.goal[1])
 
     def local_field(self, field: np.ndarray) -> np.ndarray:
         """A node array ``[j, i]`` of the grid -> its sub-box in local ``[b, a]`` order."""
         cols, rows = self._axes()
-        return np.asarray(field)[np.ix_(rows, cols)]
+        return np.asarray(field)[rows, cols]
 
     def lattice(self, grid: Grid) -> Lattice:
         """The canonical Up/Right lattice of this frame's sub-box of ``grid``."""
         cols, rows = self._axes()
-        fault = grid.fault[np.ix_(rows, cols)]
-        # Right edge local (a, b)-(a+1, b) is grid edge between cols a and a+1 -> min index.
-        edge_cols = np.minimum(cols[:-1], cols[1:])
-        edge_rows = np.minimum(rows[:-1], rows[1:])
-        blocked_right = grid.blocked_right[np.ix_(rows, edge_cols)]
-        blocked_up = grid.blocked_up[np.ix_(edge_rows, cols)]
-        return Lattice(self.m, self.n, fault, blocked_right, blocked_up)
+        # Local right edge (a, b)-(a+1, b) is the grid edge between columns a and a+1,
+        # stored at the smaller column: the same slice shortened by one at its far end.
+        edge_cols = _edge_axis(self.start[0], self.goal[0])
+        edge_rows = _edge_axis(self.start[1], self.goal[1])
+        return Lattice(self.m, self.n, grid.fault[rows, cols],
+                       grid.blocked_right[rows, edge_cols], grid.blocked_up[edge_rows, cols])
+
+
+def _axis(a: int, b: int) -> slice:
+    """Indices a, a +- 1, ..., b as a slice (step -1 when b < a)."""
+    if b >= a:
+        return slice(a, b + 1)
+    return slice(a, b - 1 if b > 0 else None, -1)
+
+
+def _edge_axis(a: int, b: int) -> slice:
+    """Edge indices min(k, k+1) along a..b: a..b-1 forwards, a-1..b backwards."""
+    if b >= a:
+        return slice(a, b)
+    return slice(a - 1, b - 1 if b > 0 else None, -1)
 
 
 def frame_for(start: tuple[int, int], goal: tuple[int, int]) -> Frame:

@@ -1,0 +1,497 @@
+"""Bug2 baseline (Lumelsky & Stepanov 1990), sensor based, in the same simulator as PRF.
+
+The paper (Khalil & Kazem 2009) compares PRF with the Bug algorithm; this module drives
+the same differential-drive robot (:class:`~prfplan.sim.robot.DiffDrive`: wheel speed and
+acceleration limits, exact arc step) at the same control rate through the same true world
+(:class:`~prfplan.sim.world.DynamicWorld`) with Bug2 instead of a planned curve.
+
+Algorithm (one leg per pair of consecutive route points; ``m-line`` = the segment from the
+leg's start to its goal):
+
+* **motion to goal** -- track the m-line (heading feedback on the cross-track error),
+  braking to rest at the goal.  A ring of ``rays`` range rays (``DynamicWorld.raycast``,
+  range = the scenario camera's range) is cast every step; when a sensed point lies in
+  the capsule of half-width ``w = radius + margin + lateral_buffer`` around the next
+  ``lookahead`` metres towards the goal, the robot *hits*: the hit point ``H`` (the robot
+  position) and its distance to the goal are recorded.  ``lookahead`` covers the braking
+  distance at top speed plus ``buffer``.
+* **boundary following** -- keep the obstacle on the ``side`` of the robot (``"left"``:
+  left hand on the wall, the robot turns right at the hit; ``"right"``: the mirror) at
+  ``d_follow = radius + margin + buffer`` from its boundary.  Law (from the ring): with the
+  nearest sensed point at range ``d`` and bearing ``phi`` the wanted heading is the
+  tangent ``phi -/+ pi/2`` turned towards the obstacle by
+  ``clip(k_dist (d - d_follow), +-max_correction)``; ``omega = k_heading * error``,
+  ``v = follow_speed * v_max * max(cos(error), 0)``, further capped by the free distance
+  ahead (``k_front * (gap - clearance)``).  Concave corners work because the nearest point
+  switches to the wall ahead, convex corners because it stays on the vertex.
+* **leave** -- when the robot crosses the m-line (cross-track sign change) at a point
+  closer to the goal than ``H`` by ``leave_eps`` and the capsule towards the goal (longer
+  and wider than the hit capsule: hysteresis) is free, it resumes motion to goal.
+* **failure** -- back within ``loop_radius`` of ``H`` after having been more than
+  ``2 loop_radius`` away and having driven ``4 loop_radius`` since the hit: the goal is
+  unreachable, status ``no_path`` (event ``no_path`` with ``reason="loop"``).  After
+  ``t_max`` s: ``timeout``.  If the obstacle being followed disappears from the sensor
+  (vanished, out of range), the robot returns to motion to goal.
+
+Every step is checked independently against the true geometry: ``DynamicWorld.distance``
+of the robot centre below the robot radius is a ``collision`` (status ``collision``, the
+run stops).  The commands pass the drive's output stage like the PRF controllers:
+:meth:`DiffDrive.saturate` (wheel speeds) then :meth:`DiffDrive.accel_limit` (wheel
+accelerations), so the wheel limits hold at every logged step.
+
+The result has the field names of the contract's ``SimResult`` (docs/SIMULATION.md):
+:class:`Bug2Result` -- ``status``, ``trajectory`` (``t, x, y, theta, v, omega, wl, wr``
+per control step), ``events`` (``SimEvent(t, kind, data)``; Bug2 adds kinds ``hit`` and
+``leave``), ``plans`` (empty), ``detections``, ``metrics`` and ``scenario``.  It uses
+``prfplan.sim.simulate.SimResult`` / ``SimEvent`` when that module defines them.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field, fields, replace
+
+import numpy as np
+
+from prfplan.errors import InputError
+from prfplan.sim.robot import DiffDrive, _scalar_step
+
+__all__ = ["BUG2_DEFAULTS", "Bug2Params", "Bug2Result", "simulate_bug2"]
+
+_TWO_PI = 2.0 * math.pi
+
+
+def _wrap(a: float) -> float:
+    return (a + math.pi) % _TWO_PI - math.pi
+
+
+@dataclass(frozen=True)
+class Bug2Params:
+    """Tuning of :func:`simulate_bug2` (lengths m, angles rad, gains as documented).
+
+    ``rays`` -- rays in the sensor ring (evenly spaced over 360 degrees).
+    ``sensor_range`` -- ray range (m); ``None`` = the scenario camera's range.
+    ``buffer`` -- ``d_follow = radius + margin + buffer``, and extra look-ahead at the hit.
+    ``lateral_buffer`` -- half-width of the hit capsule beyond ``radius + margin``.
+    ``follow_speed`` -- boundary-following speed as a fraction of the top speed.
+    ``k_dist`` (rad/m), ``max_correction`` (rad) -- distance feedback of the wall follower.
+    ``k_heading`` (1/s) -- heading feedback of both modes.
+    ``k_line`` (1/m) -- cross-track feedback on the m-line.
+    ``k_front`` (1/s) -- speed cap per metre of free space ahead while following.
+    ``brake`` -- fraction of the top deceleration used to stop at the goal.
+    ``goal_tol`` (m) -- remaining distance along the m-line at which the robot stops.
+    ``leave_eps`` (m) -- how much closer to the goal than ``H`` a leave point must be.
+    ``free_extra`` (m), ``free_widen`` (m) -- the leave capsule is longer / wider than
+    the hit capsule by these.
+    ``loop_radius`` (m) -- "back at the hit point" radius; ``None`` = the gap between
+    the hit look-ahead and ``d_follow`` plus ``buffer``.
+    """
+
+    rays: int = 120
+    sensor_range: float | None = None
+    buffer: float = 0.10
+    lateral_buffer: float = 0.03
+    follow_speed: float = 0.6
+    k_dist: float = 5.0
+    max_correction: float = 1.0
+    k_heading: float = 6.0
+    k_line: float = 3.0
+    k_front: float = 2.0
+    brake: float = 0.8
+    goal_tol: float = 0.01
+    leave_eps: float = 0.05
+    free_extra: float = 0.20
+    free_widen: float = 0.02
+    loop_radius: float | None = None
+
+    def __post_init__(self):
+        if isinstance(self.rays, bool) or not isinstance(self.rays, int) or self.rays < 8:
+            raise InputError(f"rays: expected an integer >= 8, found {self.rays!r}")
+        for f in fields(self):
+            if f.name == "rays":
+                continue
+            value = getattr(self, f.name)
+            if value is None and f.name in ("sensor_range", "loop_radius"):
+                continue
+            if isinstance(value, bool) or not isinstance(value, (int, float)) or not (
+                math.isfinite(float(value)) and float(value) > 0.0
+            ):
+                raise InputError(f"{f.name}: expected a positive finite number, found {value!r}")
+            object.__setattr__(self, f.name, float(value))
+        if self.follow_speed > 1.0:
+            raise InputError(f"follow_speed: expected a fraction in (0, 1], "
+                             f"found {self.follow_speed!r}")
+        if self.brake > 1.0:
+            raise InputError(f"brake: expected a fraction in (0, 1], found {self.brake!r}")
+
+
+#: the default parameters, as a dict (for reports)
+BUG2_DEFAULTS = {f.name: getattr(Bug2Params(), f.name) for f in fields(Bug2Params)}
+
+
+# ------------------------------------------------------------------ result types
+try:  # the closed-loop simulator's types, when they exist
+    from prfplan.sim.simulate import SimEvent as _SimEvent  # type: ignore[attr-defined]
+except Exception:  # pragma: no cover - depends on the state of the package
+    _SimEvent = None
+
+
+@dataclass(frozen=True)
+class _Bug2Event:
+    """``SimEvent``-compatible event: time (s), kind, data."""
+
+    t: float
+    kind: str
+    data: dict = field(default_factory=dict)
+
+
+SimEvent = _SimEvent if _SimEvent is not None else _Bug2Event
+
+
+@dataclass(frozen=True)
+class Bug2Result:
+    """Result of :func:`simulate_bug2`, with the field names of the contract's ``SimResult``.
+
+    ``status``: ``reached`` | ``collision`` | ``timeout`` | ``no_path``.
+    ``trajectory``: dict of equal-length read-only float arrays
+    ``t, x, y, theta, v, omega, wl, wr`` (every control step).
+    ``events``: tuple of ``SimEvent(t, kind, data)``; kinds ``hit``, ``leave``,
+    ``waypoint``, ``appeared``, ``vanished``, ``detected``, ``collision``, ``reached``,
+    ``no_path``, ``timeout``.  ``plans``: ``()`` (Bug2 plans nothing).  ``detections``:
+    ``(t, obstacle index, x, y)`` of the first ray hit of each obstacle.  ``metrics``:
+    ``time`` (s), ``distance`` (m driven), ``min_clearance`` (m, smallest distance from
+    the robot circle to the true geometry; negative = overlap), ``collisions``,
+    ``hits``, ``leaves``, ``straight_distance`` (m, sum of the m-line lengths),
+    ``wall_seconds``, ``real_time_factor``, ``algorithm`` ("bug2"), ``side``.
+    """
+
+    status: str
+    trajectory: dict
+    events: tuple
+    plans: tuple = ()
+    detections: tuple = ()
+    metrics: dict = field(default_factory=dict)
+    scenario: object = None
+
+    def to_json(self) -> dict:
+        """The SPEC section 3 result document (plain JSON types)."""
+        traj = {k: [float(v) for v in self.trajectory[k]]
+                for k in ("t", "x", "y", "theta", "v", "omega")}
+        events = []
+        for e in self.events:
+            d = {"t": float(e.t), "kind": e.kind}
+            d.update({k: _plain(v) for k, v in e.data.items()})
+            events.append(d)
+        return {"status": self.status, "trajectory": traj, "events": events,
+                "metrics": {k: _plain(v) for k, v in self.metrics.items()}}
+
+
+def _plain(v):
+    if isinstance(v, (np.floating, float)):
+        v = float(v)
+        return v if math.isfinite(v) else None
+    if isinstance(v, (np.integer,)):
+        return int(v)
+    if isinstance(v, (tuple, list, np.ndarray)):
+        return [_plain(u) for u in v]
+    return v
+
+
+# ------------------------------------------------------------------ world
+def _world_for(scenario):
+    """The true world of a scenario (its obstacles plus the occupancy map, if any)."""
+    from prfplan.sim import world as world_mod
+
+    DynamicWorld = world_mod.DynamicWorld
+    for name in ("from_scenario", "for_scenario"):
+        make = getattr(DynamicWorld, name, None) or getattr(world_mod, name, None)
+        if callable(make):
+            return make(scenario)
+    make = getattr(world_mod, "world_from_scenario", None)
+    if callable(make):
+        return make(scenario)
+    grid = None
+    if getattr(scenario, "occupancy", None) is not None:  # pragma: no cover - map scenarios
+        from prfplan.grid import grid_from_occupancy_map
+
+        grid = grid_from_occupancy_map(scenario.occupancy)
+    return DynamicWorld(scenario.obstacles, grid=grid)
+
+
+# ------------------------------------------------------------------ geometry helpers
+def _capsule_blocked(px, py, hx, hy, ux, uy, length, width, end_width):
+    """Is any sensed point ``(hx, hy)`` ahead of ``(px, py)`` (along ``u``) within
+    ``width`` of the segment ``p -> p + length u``, or within ``end_width`` of its end?"""
+    if hx.size == 0:
+        return False
+    dx = hx - px
+    dy = hy - py
+    along = dx * ux + dy * uy
+    lat = np.abs(dx * uy - dy * ux)
+    ahead = along > 0.0
+    side = ahead & (along <= length) & (lat < width)
+    cap = ahead & (along > length) & (np.hypot(along - length, lat) < end_width)
+    return bool(np.any(side | cap))
+
+
+# ------------------------------------------------------------------ simulation
+def simulate_bug2(scenario, *, dt: float = 0.02, t_max: float | None = None,
+                  side: str = "left", params: Bug2Params | None = None,
+                  world=None) -> Bug2Result:
+    """Drive ``scenario``'s robot along its route with Bug2 (see the module docstring).
+
+    ``dt`` control step (s, the PRF simulator's rate); ``t_max`` time limit (s; default
+    ``30 + 4 * perimeter(grid box) / follow speed`` per leg); ``side`` ``"left"`` (keep the
+    obstacle on the robot's left) or ``"right"``; ``params`` tuning (:class:`Bug2Params`);
+    ``world`` the true world (default: built from the scenario).  The robot starts at rest
+    at the first route point facing the first m-line.  Returns a :class:`Bug2Result`.
+    """
+    wall0 = time.perf_counter()
+    if side not in ("left", "right"):
+        raise InputError(f"side: expected 'left' or 'right', found {side!r}")
+    if isinstance(dt, bool) or not isinstance(dt, (int, float)) or not (
+        math.isfinite(dt) and dt > 0
+    ):
+        raise InputError(f"dt: expected a positive finite time step, found {dt!r}")
+    dt = float(dt)
+    p = Bug2Params() if params is None else params
+    if not isinstance(p, Bug2Params):
+        raise InputError(f"params: expected Bug2Params, found {params!r}")
+    robot = scenario.robot
+    drive = DiffDrive.from_robot(robot)
+    if world is None:
+        world = _world_for(scenario)
+    route = [tuple(map(float, q)) for q in scenario.route]
+    legs = len(route) - 1
+
+    radius = float(robot.radius)
+    clear = float(robot.clearance)
+    v_max = drive.v_max
+    a_brake = p.brake * drive.a_max
+    v_follow = p.follow_speed * v_max
+    d_follow = clear + p.buffer
+    width = clear + p.lateral_buffer
+    if width >= d_follow:  # the wall being followed must not look like a wall ahead
+        width = 0.5 * (clear + d_follow)
+    brake_dist = v_max * v_max / (2.0 * drive.a_max)
+    hit_len = max(brake_dist + p.buffer + d_follow - width, 0.0)
+    free_len = hit_len + p.free_extra
+    free_width = min(width + p.free_widen, 0.5 * (width + d_follow))
+    # the hit happens ~ brake_dist + buffer farther out than the followed offset curve
+    loop_r = brake_dist + 2.0 * p.buffer if p.loop_radius is None else p.loop_radius
+    loop_r = max(loop_r, 2.0 * v_max * dt)
+    sensor_range = float(robot.camera.range) if p.sensor_range is None else p.sensor_range
+    sensor_range = max(sensor_range, d_follow + hit_len + width + 0.05)
+    ring = np.linspace(0.0, _TWO_PI, p.rays, endpoint=False)
+    sgn = 1.0 if side == "left" else -1.0  # left: obstacle on the left, tangent = phi - pi/2
+
+    if t_max is None:
+        gx, gy = scenario.grid.size
+        t_max = legs * (30.0 + 4.0 * 2.0 * (gx + gy) / v_follow)
+    if isinstance(t_max, bool) or not isinstance(t_max, (int, float)) or not (
+        math.isfinite(t_max) and t_max > 0
+    ):
+        raise InputError(f"t_max: expected a positive finite time (s), found {t_max!r}")
+    n_max = int(math.ceil(t_max / dt))
+
+    # ---- state
+    leg = 0
+    sx, sy = route[0]
+    gx_, gy_ = route[1]
+    th = math.atan2(gy_ - sy, gx_ - sx)
+    x, y = sx, sy
+    v_prev = w_prev = 0.0
+    events: list = []
+    detections: list = []
+    seen: set[int] = set()
+    rows: list[tuple] = []
+    mode = "line"
+    latched = False
+    hit = None  # (hx, hy, d_goal, travelled at hit)
+    max_away = 0.0
+    travelled = 0.0
+    e_prev = 0.0
+    hits = leaves = 0
+    straight = sum(math.dist(route[k], route[k + 1]) for k in range(legs))
+    status = "timeout"
+    min_gap = math.inf
+    collisions = 0
+
+    def leg_frame(k):
+        ax, ay = route[k]
+        bx, by = route[k + 1]
+        length = math.hypot(bx - ax, by - ay)
+        return ax, ay, bx, by, length, (bx - ax) / length, (by - ay) / length
+
+    ax, ay, bx, by, leg_len, ux, uy = leg_frame(leg)
+    t = 0.0
+    for i in range(n_max + 1):
+        t = i * dt
+        if i > 0:
+            for ev in world.events_between(t - dt, t):
+                events.append(SimEvent(float(ev.t), ev.kind, {"obstacle": int(ev.obstacle)}))
+        # ---- independent collision check against the true geometry
+        gap = float(np.asarray(world.distance(np.array([[x, y]]), t)).reshape(-1)[0]) - radius
+        min_gap = min(min_gap, gap)
+        if gap < 0.0 or (radius == 0.0 and gap <= 0.0):
+            collisions += 1
+            status = "collision"
+            events.append(SimEvent(t, "collision", {"x": x, "y": y, "clearance": gap}))
+            rows.append((t, x, y, th, v_prev, w_prev))
+            break
+        if i == n_max:
+            events.append(SimEvent(t, "timeout", {"x": x, "y": y}))
+            rows.append((t, x, y, th, v_prev, w_prev))
+            break
+
+        # ---- sense
+        angles = th + ring
+        ranges, index = world.raycast(np.array([x, y]), angles, sensor_range, t)
+        ranges = np.asarray(ranges, dtype=float)
+        index = np.asarray(index)
+        ok = (index != -1) & np.isfinite(ranges) & (ranges <= sensor_range)
+        hr = ranges[ok]
+        ha = angles[ok]
+        hx = x + hr * np.cos(ha)
+        hy = y + hr * np.sin(ha)
+        for k in np.flatnonzero(ok & (index >= 0)):
+            o = int(index[k])
+            if o not in seen:
+                seen.add(o)
+                px_, py_ = x + ranges[k] * math.cos(angles[k]), y + ranges[k] * math.sin(angles[k])
+                detections.append((t, o, px_, py_))
+                events.append(SimEvent(t, "detected", {"obstacle": o, "x": px_, "y": py_}))
+
+        # ---- m-line geometry
+        rx, ry = x - ax, y - ay
+        s_along = rx * ux + ry * uy
+        e_cross = -rx * uy + ry * ux  # > 0: left of the m-line
+        s_rem = leg_len - s_along
+        d_goal = math.hypot(bx - x, by - y)
+
+        if mode == "line" and not latched and s_rem > p.goal_tol:
+            end = min(hit_len, s_rem)
+            end_w = width if hit_len < s_rem else clear
+            if _capsule_blocked(x, y, hx, hy, ux, uy, end, width, end_w):
+                mode = "follow"
+                hits += 1
+                hit = (x, y, d_goal, travelled)
+                max_away = 0.0
+                events.append(SimEvent(t, "hit", {"x": x, "y": y, "goal_distance": d_goal,
+                                                  "leg": leg}))
+        elif mode == "follow":
+            hxp, hyp, hit_goal, hit_trav = hit
+            away = math.hypot(x - hxp, y - hyp)
+            max_away = max(max_away, away)
+            crossed = (e_prev * e_cross <= 0.0) and -1e-9 <= s_along <= leg_len + 1e-9
+            if crossed and d_goal < hit_goal - p.leave_eps:
+                if d_goal > 1e-12:
+                    gux, guy = (bx - x) / d_goal, (by - y) / d_goal
+                else:
+                    gux, guy = ux, uy
+                end = min(free_len, d_goal)
+                end_w = free_width if free_len < d_goal else clear
+                if not _capsule_blocked(x, y, hx, hy, gux, guy, end, free_width, end_w):
+                    mode = "line"
+                    leaves += 1
+                    events.append(SimEvent(t, "leave", {"x": x, "y": y, "goal_distance": d_goal,
+                                                        "leg": leg}))
+            if mode == "follow" and (
+                away < loop_r and max_away > 2.0 * loop_r
+                and travelled - hit_trav > 4.0 * loop_r
+            ):
+                status = "no_path"
+                events.append(SimEvent(t, "no_path", {"reason": "loop", "x": x, "y": y,
+                                                      "hit": [hxp, hyp], "leg": leg}))
+                rows.append((t, x, y, th, v_prev, w_prev))
+                break
+            if mode == "follow" and hr.size == 0:
+                mode = "line"  # nothing left to follow (vanished / out of range)
+                events.append(SimEvent(t, "leave", {"x": x, "y": y, "goal_distance": d_goal,
+                                                    "leg": leg, "reason": "lost"}))
+        e_prev = e_cross
+
+        # ---- command
+        if latched or (mode == "line" and s_rem <= p.goal_tol):
+            latched = True
+            v_cmd = w_cmd = 0.0
+        elif mode == "line":
+            psi = math.atan2(uy, ux) - math.atan(p.k_line * e_cross)
+            err = _wrap(psi - th)
+            v_cmd = min(v_max, math.sqrt(2.0 * a_brake * max(s_rem - p.goal_tol, 0.0)))
+            v_cmd *= max(math.cos(err), 0.0) ** 2
+            w_cmd = p.k_heading * err
+        else:
+            k = int(np.argmin(hr))
+            d = float(hr[k])
+            phi = float(ha[k])
+            corr = max(-p.max_correction, min(p.max_correction, p.k_dist * (d - d_follow)))
+            psi = phi - sgn * (0.5 * math.pi - corr)
+            err = _wrap(psi - th)
+            v_cmd = v_follow * max(math.cos(err), 0.0) ** 2
+            # free distance straight ahead (points in the robot's forward corridor)
+            dx = hx - x
+            dy = hy - y
+            c, s = math.cos(th), math.sin(th)
+            along = dx * c + dy * s
+            lat = np.abs(-dx * s + dy * c)
+            front = along[(along > 0.0) & (lat < width)]
+            if front.size:
+                v_cmd = min(v_cmd, max(0.0, p.k_front * (float(front.min()) - clear)))
+            w_cmd = p.k_heading * err
+        v, w = drive.saturate(v_cmd, w_cmd)
+        v, w = drive.accel_limit(v, w, v_prev, w_prev, dt)
+        rows.append((t, x, y, th, v, w))
+
+        if latched and abs(v) < 1e-9 and abs(w) < 1e-9:
+            events.append(SimEvent(t, "waypoint" if leg < legs - 1 else "reached",
+                                   {"x": x, "y": y, "leg": leg, "goal": [bx, by],
+                                    "error": d_goal}))
+            if leg == legs - 1:
+                status = "reached"
+                break
+            leg += 1
+            ax, ay, bx, by, leg_len, ux, uy = leg_frame(leg)
+            ax, ay = x, y  # the new m-line starts where the robot stands
+            leg_len = math.hypot(bx - ax, by - ay)
+            ux, uy = (bx - ax) / leg_len, (by - ay) / leg_len
+            latched = False
+            mode = "line"
+            e_prev = 0.0
+            v, w = 0.0, 0.0
+        x_new, y_new, th = _scalar_step(x, y, th, v, w, dt)
+        travelled += math.hypot(x_new - x, y_new - y)
+        x, y = x_new, y_new
+        v_prev, w_prev = v, w
+
+    arr = np.array(rows, dtype=np.float64).reshape(-1, 6)
+    T, X, Y, TH, V, W = (arr[:, k].copy() for k in range(6))
+    wl, wr = drive.body_to_wheels(V, W)
+    traj = {"t": T, "x": X, "y": Y, "theta": TH, "v": V, "omega": W,
+            "wl": np.asarray(wl, dtype=np.float64), "wr": np.asarray(wr, dtype=np.float64)}
+    for a in traj.values():
+        a.setflags(write=False)
+    dist = float(np.sum(np.hypot(np.diff(X), np.diff(Y)))) if len(X) > 1 else 0.0
+    wall = time.perf_counter() - wall0
+    sim_time = float(T[-1]) if len(T) else 0.0
+    metrics = {
+        "time": sim_time,
+        "distance": dist,
+        "min_clearance": float(min_gap),
+        "collisions": collisions,
+        "hits": hits,
+        "leaves": leaves,
+        "straight_distance": straight,
+        "wall_seconds": wall,
+        "real_time_factor": sim_time / wall if wall > 0 else math.inf,
+        "algorithm": "bug2",
+        "side": side,
+    }
+    return Bug2Result(status=status, trajectory=traj, events=tuple(events), plans=(),
+                      detections=tuple(detections), metrics=metrics, scenario=scenario)
+
+
+def with_params(**changes) -> Bug2Params:
+    """Default :class:`Bug2Params` with some fields changed (convenience)."""
+    return replace(Bug2Params(), **changes)

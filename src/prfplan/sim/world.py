@@ -1,0 +1,332 @@
+"""The true, dynamic world of a simulation: obstacles in time, exact distances and raycasts.
+
+:class:`DynamicWorld` holds the scenario's obstacles (:class:`~prfplan.world.obstacles.Circle`,
+``Rectangle``, ``Polygon`` with ``hidden``, ``appear_at``, ``vanish_at`` in seconds) and,
+optionally, the blocked squares of an occupancy :class:`~prfplan.grid.Grid` (static and
+always present; a blocked cell is the square of side ``cell`` centred on its node).
+
+* :meth:`DynamicWorld.active` -- indices of the obstacles present at ``t``
+  (``appear_at <= t < vanish_at``; a missing bound means "always").
+* :meth:`DynamicWorld.events_between` -- appear / vanish instants in ``(t0, t1]``.
+* :meth:`DynamicWorld.distance` -- exact distance (m) from points to the nearest active
+  obstacle or blocked square (``inf`` when there is none).  This is the *independent*
+  collision check of a driven trace: it uses the true geometry (circles analytically,
+  rectangles analytically, polygons by their edges), never the planner's grid.
+* :meth:`DynamicWorld.raycast` -- exact first hits of rays: analytic ray-circle and
+  ray-segment intersections, vectorised in numpy over all rays x all edges (obstacles and
+  blocked squares far from the origin are culled by their bounding boxes first).
+
+A ray hits an obstacle at its first boundary point at distance ``r >= 0``; a ray whose
+origin lies inside an obstacle hits it at ``r = 0``.  A ray that hits nothing within
+``max_range`` reports ``range = max_range`` and ``hit = -1``; ``hit = -2`` marks a blocked
+square of the occupancy map.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from prfplan.errors import InputError
+from prfplan.world.obstacles import Circle, Polygon, Rectangle, as_points
+
+__all__ = ["HIT_MAP", "HIT_NONE", "DynamicWorld", "WorldEvent"]
+
+#: ``hit_index`` of a ray that hits nothing within range
+HIT_NONE = -1
+#: ``hit_index`` of a ray that hits a blocked square of the occupancy map
+HIT_MAP = -2
+
+_CHUNK = 1 << 19  # max point x shape pairs evaluated at once in distance()
+
+
+@dataclass(frozen=True)
+class WorldEvent:
+    """An obstacle ``obstacle`` (index) ``appeared`` or ``vanished`` at time ``t`` (s)."""
+
+    t: float
+    kind: str
+    obstacle: int
+
+
+def _rect_edges(lo, hi) -> np.ndarray:
+    x0, y0 = lo
+    x1, y1 = hi
+    return np.array([[x0, y0, x1, y0], [x1, y0, x1, y1], [x1, y1, x0, y1], [x0, y1, x0, y0]],
+                    float)
+
+
+class DynamicWorld:
+    """The true world (see the module doc).  ``obstacles``: a sequence of obstacle shapes
+    (their indices are the obstacle indices used everywhere); ``grid``: an optional
+    :class:`~prfplan.grid.Grid` whose ``occupied`` squares are static obstacles."""
+
+    def __init__(self, obstacles=(), grid=None):
+        obs = tuple(obstacles)
+        for ob in obs:
+            if not isinstance(ob, (Circle, Rectangle, Polygon)):
+                raise InputError(f"obstacles: expected Circle, Rectangle or Polygon, found {ob!r}")
+        self.obstacles = obs
+        self.grid = grid
+        squares: tuple = ()
+        if grid is not None:
+            from prfplan.curve.collision import obstacles_from_occupancy
+            from prfplan.grid.lattice import Grid
+
+            if not isinstance(grid, Grid):
+                raise InputError(f"grid: expected a prfplan Grid or None, found {grid!r}")
+            squares = obstacles_from_occupancy(grid)
+        self.squares: tuple[Rectangle, ...] = squares
+        J = len(obs)
+        self._appear = np.array([-np.inf if o.appear_at is None else o.appear_at for o in obs])
+        self._vanish = np.array([np.inf if o.vanish_at is None else o.vanish_at for o in obs])
+        self._dynamic = bool(np.any(np.isfinite(self._appear)) or np.any(np.isfinite(self._vanish)))
+        # slots: obstacles 0..J-1, then the blocked squares J..J+Q-1
+        shapes = list(obs) + list(squares)
+        S = len(shapes)
+        self._n_slots = S
+        self._slot_hit = np.concatenate([np.arange(J), np.full(len(squares), HIT_MAP)]).astype(
+            np.int64)
+        self._bbox = np.array([s.bounds for s in shapes], float).reshape(S, 4)
+        self._is_circle = np.array([isinstance(s, Circle) for s in shapes], bool)
+        self._circ_slots = np.flatnonzero(self._is_circle)
+        self._circ_c = np.array([shapes[k].center for k in self._circ_slots], float).reshape(-1, 2)
+        self._circ_r = np.array([shapes[k].radius for k in self._circ_slots], float)
+        edges, owner = [], []
+        for k, s in enumerate(shapes):
+            if isinstance(s, Rectangle):
+                e = _rect_edges(s.min, s.max)
+            elif isinstance(s, Polygon):
+                p = np.asarray(s.points, float)
+                e = np.hstack([p, np.roll(p, -1, axis=0)])
+            else:
+                continue
+            edges.append(e)
+            owner.append(np.full(len(e), k, np.int64))
+        self._edges = np.vstack(edges) if edges else np.zeros((0, 4))
+        self._edge_slot = np.concatenate(owner) if owner else np.zeros(0, np.int64)
+        # rectangles (obstacles + squares) for the analytic distance
+        self._rect_slots = np.array([k for k, s in enumerate(shapes) if isinstance(s, Rectangle)],
+                                    np.int64)
+        self._rect_lo = self._bbox[self._rect_slots, :2] if len(self._rect_slots) else \
+            np.zeros((0, 2))
+        self._rect_hi = self._bbox[self._rect_slots, 2:] if len(self._rect_slots) else \
+            np.zeros((0, 2))
+        self._poly_slots = np.array([k for k, s in enumerate(shapes) if isinstance(s, Polygon)],
+                                    np.int64)
+        self._shapes = shapes
+
+    # ------------------------------------------------------------------ construction
+    @classmethod
+    def from_scenario(cls, scenario) -> DynamicWorld:
+        """The true world of a :class:`~prfplan.world.scenario.Scenario`: all its obstacles
+        (hidden and timed ones included) and the blocked squares of its map, if any."""
+        grid = None
+        if getattr(scenario, "map", None) is not None:
+            omap = scenario.occupancy
+            if omap is None:
+                from prfplan.world.maps import load_map
+
+                omap = load_map(scenario.map)
+            grid = omap.to_grid()
+        return cls(scenario.obstacles, grid)
+
+    def __len__(self) -> int:
+        return len(self.obstacles)
+
+    @property
+    def is_dynamic(self) -> bool:
+        """True if some obstacle appears or vanishes at some time."""
+        return self._dynamic
+
+    # ------------------------------------------------------------------ time
+    def active_mask(self, t: float) -> np.ndarray:
+        """``(J,)`` bool: obstacle present at time ``t`` (s)."""
+        t = float(t)
+        return (self._appear <= t) & (t < self._vanish)
+
+    def active(self, t: float) -> tuple[int, ...]:
+        """Indices of the obstacles present at time ``t`` (s)."""
+        return tuple(int(k) for k in np.flatnonzero(self.active_mask(t)))
+
+    def events_between(self, t0: float, t1: float) -> list[WorldEvent]:
+        """Appear / vanish events with ``t0 < t <= t1``, in time order (ties: appear first,
+        then by index)."""
+        t0, t1 = float(t0), float(t1)
+        out = []
+        for kind, times in (("appeared", self._appear), ("vanished", self._vanish)):
+            for k in np.flatnonzero((times > t0) & (times <= t1)):
+                out.append(WorldEvent(float(times[k]), kind, int(k)))
+        out.sort(key=lambda e: (e.t, e.kind != "appeared", e.obstacle))
+        return out
+
+    def _slot_active(self, t: float) -> np.ndarray:
+        mask = np.ones(self._n_slots, bool)
+        mask[: len(self.obstacles)] = self.active_mask(t)
+        return mask
+
+    # ------------------------------------------------------------------ distance
+    def distance(self, points, t: float, *, which: bool = False):
+        """Exact distance (m) from each point ``(N, 2)`` to the nearest active obstacle or
+        blocked square at time ``t`` (``inf`` when none).  With ``which=True`` also returns
+        the nearest one's index (``-1`` none, ``-2`` a blocked square)."""
+        pts = as_points(points)
+        n = len(pts)
+        best = np.full(n, np.inf)
+        arg = np.full(n, -1, np.int64)
+        act = self._slot_active(t)
+
+        if n == 0:
+            return (best, arg) if which else best
+        cs = self._circ_slots[act[self._circ_slots]]
+        if len(cs):
+            sel = act[self._circ_slots]
+            c, r = self._circ_c[sel], self._circ_r[sel]
+            step = max(1, _CHUNK // len(cs))
+            for s in range(0, n, step):
+                p = pts[s:s + step]
+                d = np.maximum(np.hypot(p[:, None, 0] - c[None, :, 0],
+                                        p[:, None, 1] - c[None, :, 1]) - r, 0.0)
+                b, a = best[s:s + step], arg[s:s + step]
+                k = np.argmin(d, axis=1)
+                dk = d[np.arange(len(d)), k]
+                better = dk < b
+                best[s:s + step] = np.where(better, dk, b)
+                arg[s:s + step] = np.where(better, self._slot_hit[cs[k]], a)
+        if len(self._rect_slots):
+            sel = act[self._rect_slots]
+            rs = self._rect_slots[sel]
+            if len(rs):
+                lo, hi = self._rect_lo[sel], self._rect_hi[sel]
+                step = max(1, _CHUNK // len(rs))
+                for s in range(0, n, step):
+                    p = pts[s:s + step]
+                    dx = np.maximum(np.maximum(lo[None, :, 0] - p[:, None, 0],
+                                               p[:, None, 0] - hi[None, :, 0]), 0.0)
+                    dy = np.maximum(np.maximum(lo[None, :, 1] - p[:, None, 1],
+                                               p[:, None, 1] - hi[None, :, 1]), 0.0)
+                    d = np.hypot(dx, dy)
+                    b, a = best[s:s + step], arg[s:s + step]
+                    k = np.argmin(d, axis=1)
+                    dk = d[np.arange(len(d)), k]
+                    better = dk < b
+                    best[s:s + step] = np.where(better, dk, b)
+                    arg[s:s + step] = np.where(better, self._slot_hit[rs[k]], a)
+        for k in self._poly_slots:
+            if act[k]:
+                d = self._shapes[k].distance(pts)
+                better = d < best
+                best = np.where(better, d, best)
+                arg = np.where(better, self._slot_hit[k], arg)
+        return (best, arg) if which else best
+
+    # ------------------------------------------------------------------ rays
+    def _slot_ranges(self, origin, angles, max_range: float, slot_mask: np.ndarray):
+        """First-hit distance of every ray with every selected slot near the origin.
+
+        Returns ``(slots (S',), D (K, S'))``; ``D = inf`` where the ray misses the slot
+        within ``max_range``, ``0`` where the origin lies inside it."""
+        ox, oy = float(origin[0]), float(origin[1])
+        R = float(max_range)
+        bb = self._bbox
+        near = slot_mask & (bb[:, 0] <= ox + R) & (bb[:, 2] >= ox - R) & \
+            (bb[:, 1] <= oy + R) & (bb[:, 3] >= oy - R)
+        slots = np.flatnonzero(near)
+        K = len(angles)
+        D = np.full((K, len(slots)), np.inf)
+        if len(slots) == 0:
+            return slots, D
+        dx, dy = np.cos(angles), np.sin(angles)
+        col = np.full(self._n_slots, -1, np.int64)
+        col[slots] = np.arange(len(slots))
+        circ = slots[self._is_circle[slots]]
+        if len(circ):
+            ci = np.searchsorted(self._circ_slots, circ)
+            cx, cy, cr = self._circ_c[ci, 0], self._circ_c[ci, 1], self._circ_r[ci]
+            fx, fy = ox - cx, oy - cy
+            cc = fx * fx + fy * fy - cr * cr  # < 0: origin inside
+            b = dx[:, None] * fx[None] + dy[:, None] * fy[None]
+            disc = b * b - cc[None]
+            with np.errstate(invalid="ignore"):
+                r = -b - np.sqrt(disc)
+            r = np.where((disc >= 0.0) & (r >= 0.0), r, np.inf)
+            r = np.where(cc[None] <= 0.0, 0.0, r)
+            D[:, col[circ]] = np.where(r <= R, r, np.inf)
+        poly = slots[~self._is_circle[slots]]
+        if len(poly):
+            emask = near[self._edge_slot] & ~self._is_circle[self._edge_slot]
+            idx = np.flatnonzero(emask)
+            E = self._edges[idx]
+            eslot = self._edge_slot[idx]
+            ax, ay = E[:, 0] - ox, E[:, 1] - oy
+            ex, ey = E[:, 2] - E[:, 0], E[:, 3] - E[:, 1]
+            denom = dx[:, None] * ey[None] - dy[:, None] * ex[None]  # d x e
+            wxe = ax * ey - ay * ex  # w x e
+            wxd = ax[None] * dy[:, None] - ay[None] * dx[:, None]  # w x d
+            with np.errstate(divide="ignore", invalid="ignore"):
+                r = wxe[None] / denom
+                s = wxd / denom
+            ok = (denom != 0.0) & (r >= 0.0) & (s >= 0.0) & (s <= 1.0) & (r <= R)
+            r = np.where(ok, r, np.inf)
+            # edges of one slot are contiguous: reduce per slot
+            starts = np.flatnonzero(np.concatenate([[True], eslot[1:] != eslot[:-1]]))
+            per = np.minimum.reduceat(r, starts, axis=1)
+            pslots = eslot[starts]
+            # origin inside a rectangle / polygon -> 0
+            inside = np.zeros(len(pslots), bool)
+            lo, hi = self._bbox[pslots, :2], self._bbox[pslots, 2:]
+            inb = (lo[:, 0] < ox) & (ox < hi[:, 0]) & (lo[:, 1] < oy) & (oy < hi[:, 1])
+            for q in np.flatnonzero(inb):
+                shape = self._shapes[pslots[q]]
+                inside[q] = True if isinstance(shape, Rectangle) else \
+                    bool(shape.contains(np.array([[ox, oy]]))[0])
+            per[:, inside] = 0.0
+            D[:, col[pslots]] = per
+        return slots, D
+
+    def raycast(self, origin, angles, max_range: float, t: float):
+        """Exact first hits of rays from ``origin`` (2,) at world ``angles`` (K,) rad against
+        the geometry active at ``t``.  Returns ``(ranges (K,), hit_index (K,) int)``:
+        ``ranges`` in m (``max_range`` where nothing is hit), ``hit_index`` the obstacle
+        index, ``-1`` nothing, ``-2`` a blocked square of the occupancy map."""
+        o = np.asarray(origin, float).reshape(-1)
+        if o.shape != (2,) or not np.all(np.isfinite(o)):
+            raise InputError(f"origin: expected two finite numbers [x, y] (m), found {origin!r}")
+        ang = np.asarray(angles, float).reshape(-1)
+        R = float(max_range)
+        if not (np.isfinite(R) and R > 0):
+            raise InputError(f"max_range: expected a finite number > 0 (m), found {max_range!r}")
+        slots, D = self._slot_ranges(o, ang, R, self._slot_active(t))
+        return self._first(slots, D, R)
+
+    def _first(self, slots, D, R):
+        K = D.shape[0]
+        if D.shape[1] == 0:
+            return np.full(K, R), np.full(K, HIT_NONE, np.int64)
+        k = np.argmin(D, axis=1)
+        r = D[np.arange(K), k]
+        hit = np.where(np.isfinite(r), self._slot_hit[slots[k]], HIT_NONE)
+        return np.where(np.isfinite(r), r, R), hit.astype(np.int64)
+
+    def raycast_all(self, origin, angles, max_range: float, t: float):
+        """Like :meth:`raycast`, plus the obstacles *not* active at ``t`` whose region some
+        ray reaches before its first hit: ``(ranges, hit_index, seen_through)`` where
+        ``seen_through`` is a sorted int array of inactive obstacle indices."""
+        o = np.asarray(origin, float).reshape(-1)
+        ang = np.asarray(angles, float).reshape(-1)
+        R = float(max_range)
+        act = self._slot_active(t)
+        J = len(self.obstacles)
+        if J == 0 or act[:J].all():
+            slots, D = self._slot_ranges(o, ang, R, act)
+            r, h = self._first(slots, D, R)
+            return r, h, np.zeros(0, np.int64)
+        slots, D = self._slot_ranges(o, ang, R, np.ones(self._n_slots, bool))
+        is_act = act[slots]
+        r, h = self._first(slots[is_act], D[:, is_act], R)
+        inact = slots[~is_act]
+        Di = D[:, ~is_act]
+        seen = inact[np.any(Di < r[:, None], axis=0)] if len(inact) else inact
+        return r, h, np.sort(seen).astype(np.int64)
+
