@@ -44,6 +44,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from prfplan.errors import InputError
+
 __all__ = ["Peer", "PEERS", "available_peers", "peer_versions"]
 
 Points = np.ndarray  # (K, 2) float (x, y) in cell units
@@ -110,7 +112,7 @@ class Peer:
             raise RuntimeError(f"peer {self.name!r} is not available: {self.reason}")
         occ = np.ascontiguousarray(np.asarray(occupied, dtype=bool))
         if occ.ndim != 2:
-            raise ValueError(f"occupied: expected a 2-D array [y, x], found shape {occ.shape}")
+            raise InputError(f"occupied: expected a 2-D array [y, x], found shape {occ.shape}")
         diag = self.diagonal_default if diagonal is None else bool(diagonal)
         return self.prepare_fn(occ, diag, **options)
 

@@ -60,6 +60,8 @@ from pathlib import Path
 import numpy as np
 
 from prfplan.bench.peers import PEERS, peer_versions
+from prfplan.errors import InputError
+from prfplan.io import atomic_write_bytes
 
 __all__ = [
     "Case",
@@ -134,7 +136,7 @@ def random_occupancy(size: int, density: float, seed: int = 0, monotone: bool = 
     ``monotone``: a monotone path from (0, 0) to the far corner is guaranteed (cells of one
     seeded random monotone path cleared if the random cells leave none)."""
     if size < 2:
-        raise ValueError(f"size: expected an integer >= 2, found {size}")
+        raise InputError(f"size: expected an integer >= 2, found {size}")
     if monotone:
         from prfplan.bench.dp import random_lattice
 
@@ -651,18 +653,7 @@ def _summarize(records: list[dict]) -> list[dict]:
 # ------------------------------------------------------------------------------ output
 def _atomic_write(path: Path, data: bytes) -> None:
     path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", dir=path.parent)
-    try:
-        with os.fdopen(fd, "wb") as f:
-            f.write(data)
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(tmp, 0o666 & ~umask)
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
+    atomic_write_bytes(path, data)
 
 
 def _csv_bytes(records: list[dict]) -> bytes:
@@ -775,7 +766,7 @@ def run_suite(cases: Iterable[Case] | None = None, repeats: int = 5, out_dir="be
     wanted = list(PEERS) if planners is None else list(planners)
     unknown = [p for p in wanted if p not in PEERS]
     if unknown:
-        raise ValueError(f"planners: unknown {unknown}; expected names from {list(PEERS)}")
+        raise InputError(f"planners: unknown {unknown}; expected names from {list(PEERS)}")
     runnable = [p for p in wanted if PEERS[p].available]
     missing = {p: PEERS[p].reason for p in wanted if not PEERS[p].available}
 

@@ -274,17 +274,58 @@ def run_demo(args) -> int:
 
 # ---------------------------------------------------------------------- bench
 def _bench_arguments(p: argparse.ArgumentParser) -> None:
-    p.add_argument("suite", choices=["core"], help="which benchmark suite")
-    p.add_argument("--json", metavar="OUT", default=None, help="also write the figures as JSON")
-    p.add_argument("--quick", action="store_true", help="fewer repeats (for smoke tests)")
+    p.add_argument("suite", choices=["core", "suite"],
+                   help="core: SPEC section 4 speed targets; suite: prfplan vs A*, Theta*, "
+                   "RRT* on random grids and the shared maps (needs the [bench] extra)")
+    p.add_argument("--json", metavar="OUT", default=None, help="core: write the figures as JSON")
+    p.add_argument("--quick", action="store_true", help="fewer cases and repeats")
+    p.add_argument("--out", default="bench-output", metavar="DIR",
+                   help="suite: directory for results.json/.csv/.png (default bench-output)")
+    p.add_argument("--sizes", default="100,300,1000,2000", metavar="LIST",
+                   help="suite: random grid sizes (default 100,300,1000,2000)")
+    p.add_argument("--densities", default="0.1,0.2,0.3", metavar="LIST",
+                   help="suite: obstacle densities (default 0.1,0.2,0.3)")
+    p.add_argument("--maps", default=None, metavar="DIR",
+                   help="suite: map folder (default ../shared/maps if present)")
+    p.add_argument("--scen-sample", type=int, default=50, metavar="K",
+                   help="suite: .scen rows per MovingAI map (default 50)")
+    p.add_argument("--planners", default=None, metavar="LIST",
+                   help="suite: planners to run (default: every installed peer)")
+    p.add_argument("--repeats", type=int, default=5, metavar="R", help="suite: repeats (median)")
+    p.add_argument("--seed", type=int, default=0, help="suite: random-grid seed")
+
+
+def _number_list(text: str, name: str, kind):
+    from prfplan.errors import InputError
+
+    try:
+        return tuple(kind(v) for v in text.split(",") if v.strip())
+    except ValueError:
+        raise InputError(f"{name}: expected a comma-separated list of numbers, found {text!r}") \
+            from None
 
 
 def run_bench(args) -> int:
-    from prfplan.bench.core import run_core
+    if args.suite == "core":
+        from prfplan.bench.core import run_core
 
-    figures = run_core(quick=args.quick, log=_note)
-    if args.json:
-        _write_json(args.json, figures)
+        figures = run_core(quick=args.quick, log=_note)
+        if args.json:
+            _write_json(args.json, figures)
+        return EXIT_OK
+    from prfplan.bench.suite import default_cases, quick_cases, run_suite
+
+    if args.quick:
+        cases = quick_cases(args.maps)
+    else:
+        cases = default_cases(_number_list(args.sizes, "--sizes", int),
+                              _number_list(args.densities, "--densities", float), args.seed,
+                              args.maps, args.scen_sample)
+    planners = None if args.planners is None else [p for p in args.planners.split(",") if p]
+    doc = run_suite(cases, repeats=args.repeats, out_dir=args.out, planners=planners,
+                    quick=args.quick, maps_dir=args.maps)
+    _note(f"wrote {args.out}/results.json, results.csv, results.png "
+          f"({len(doc.get('records', []))} records)")
     return EXIT_OK
 
 

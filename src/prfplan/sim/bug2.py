@@ -200,23 +200,10 @@ def _plain(v):
 
 # ------------------------------------------------------------------ world
 def _world_for(scenario):
-    """The true world of a scenario (its obstacles plus the occupancy map, if any)."""
-    from prfplan.sim import world as world_mod
+    """The true world of a scenario (all obstacles plus the occupancy map, if any)."""
+    from prfplan.sim.world import DynamicWorld
 
-    DynamicWorld = world_mod.DynamicWorld
-    for name in ("from_scenario", "for_scenario"):
-        make = getattr(DynamicWorld, name, None) or getattr(world_mod, name, None)
-        if callable(make):
-            return make(scenario)
-    make = getattr(world_mod, "world_from_scenario", None)
-    if callable(make):
-        return make(scenario)
-    grid = None
-    if getattr(scenario, "occupancy", None) is not None:  # pragma: no cover - map scenarios
-        from prfplan.grid import grid_from_occupancy_map
-
-        grid = grid_from_occupancy_map(scenario.occupancy)
-    return DynamicWorld(scenario.obstacles, grid=grid)
+    return DynamicWorld.from_scenario(scenario)
 
 
 # ------------------------------------------------------------------ geometry helpers
