@@ -326,6 +326,13 @@ class _CombinedChecker:
 MAP_SUFFIXES = (".map", ".png", ".pgm", ".jpg", ".jpeg")
 
 
+def is_map_path(path) -> bool:
+    """True for a map file (MovingAI ``.map``, an image, or a ROS map_server YAML)."""
+    path = Path(path)
+    suffix = path.suffix.lower()
+    return suffix in MAP_SUFFIXES or (suffix in (".yaml", ".yml") and _is_ros_map_yaml(path))
+
+
 def _is_ros_map_yaml(path: Path) -> bool:
     import yaml
 
@@ -353,9 +360,7 @@ def resolve_world(source, start=None, goal=None, robot=None) -> PlanningWorld:
 
     if isinstance(source, (str, Path)):
         path = Path(source)
-        if path.suffix.lower() in MAP_SUFFIXES or (
-            path.suffix.lower() in (".yaml", ".yml") and _is_ros_map_yaml(path)
-        ):
+        if is_map_path(path):
             from prfplan.world.maps import load_map
 
             source = load_map(path).to_grid()

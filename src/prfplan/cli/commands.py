@@ -13,7 +13,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
-from prfplan.cli.main import EXIT_FAILED, EXIT_OK, fault_node, non_negative_int
+from prfplan.cli.main import EXIT_FAILED, EXIT_OK, fault_node, non_negative_int, point
 
 
 @dataclass(frozen=True)
@@ -149,7 +149,15 @@ def run_bezier_matrix(args) -> int:
 
 # ---------------------------------------------------------------------- plan
 def _plan_arguments(p: argparse.ArgumentParser) -> None:
-    p.add_argument("scenario", metavar="SCENARIO.yaml", help="scenario file (see SPEC §3)")
+    p.add_argument("scenario", metavar="SCENARIO.yaml",
+                   help="scenario file (SPEC section 3), or a map (ROS map_server YAML, "
+                   "MovingAI .map, image) with --start and --goal")
+    p.add_argument("--start", type=point, default=None, metavar="X,Y",
+                   help="start (m); overrides the scenario's, required for a map")
+    p.add_argument("--goal", type=point, default=None, metavar="X,Y",
+                   help="goal (m); overrides the scenario's, required for a map")
+    p.add_argument("--radius", type=float, default=None, metavar="M",
+                   help="robot radius + margin (m) for a map (default: a point robot)")
     p.add_argument("--json", metavar="OUT", default=None, help="write the plan JSON ('-': stdout)")
     p.add_argument("--plot", metavar="OUT.png", default=None, help="write a picture of the plan")
     p.add_argument("--method", choices=["auto", "enumerate", "dp"], default="auto",
@@ -232,22 +240,42 @@ def _figure_metrics(plan) -> dict:
 
 
 def run_plan(args) -> int:
-    from prfplan.planner import plan
-    from prfplan.world.scenario import load_scenario
+    from prfplan.planner import is_map_path, plan
+    from prfplan.world.scenario import Robot, load_scenario
 
-    scenario = load_scenario(args.scenario)
-    result = plan(scenario, method=args.method, max_candidates=args.max_candidates,
-                  objective=args.objective)
+    options = dict(method=args.method, max_candidates=args.max_candidates,
+                   objective=args.objective)
+    if is_map_path(args.scenario):
+        from prfplan.world.maps import load_map
+
+        if args.start is None or args.goal is None:
+            from prfplan.errors import InputError
+
+            raise InputError(f"{args.scenario}: --start/--goal: expected both for a map "
+                             "(world x,y in metres on cell centres), found "
+                             f"start={args.start}, goal={args.goal}")
+        source = load_map(args.scenario).to_grid()
+        robot = None if args.radius is None else Robot(radius=args.radius, margin=0.0)
+        start, goal = source.snap(args.start, "--start"), source.snap(args.goal, "--goal")
+        for flag, given, snapped in (("start", args.start, start), ("goal", args.goal, goal)):
+            if tuple(given) != snapped:
+                _note(f"{flag} {list(given)} snapped to its cell centre {list(snapped)}")
+        result = plan(source, start, goal, robot=robot, **options)
+        name = args.scenario
+    else:
+        source = load_scenario(args.scenario)
+        result = plan(source, args.start, args.goal, **options)
+        name = source.name or args.scenario
     if args.json:
         _write_json(args.json, result.to_json())
     if args.plot:
-        _save_figure(plan_figure_for(result, scenario), args.plot)
+        _save_figure(plan_figure_for(result, source), args.plot)
     if not result.ok:
         _note(f"prfplan: {_describe_failure(result)}")
         return EXIT_FAILED
     if not args.json or args.json != "-":
         m = result.metrics
-        print(f"{scenario.name or args.scenario}: ok  engine {short_engine(result.engine)}  "
+        print(f"{name}: ok  engine {short_engine(result.engine)}  "
               f"legs {m['legs']}  vertices {m['vertices']}  "
               f"feasible paths {short_count(m['feasible_paths'])}  pieces {m['pieces']}  "
               f"length {m['curve_length']:.3f} m  min clearance {_fmt(m['min_clearance'])}  "

@@ -34,6 +34,18 @@ def fault_node(text: str) -> tuple[int, int]:
         ) from None
 
 
+def point(text: str) -> tuple[float, float]:
+    """Parse ``X,Y`` (metres) into a point."""
+    parts = text.split(",")
+    try:
+        if len(parts) != 2:
+            raise ValueError
+        return float(parts[0]), float(parts[1])
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected X,Y (two numbers, m), found {text!r}") \
+            from None
+
+
 def non_negative_int(text: str) -> int:
     try:
         value = int(text)

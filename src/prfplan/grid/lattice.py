@@ -190,6 +190,21 @@ class Grid:
             )
         return i, j
 
+    def snap(self, point, name: str = "point") -> tuple[float, float]:
+        """World position (m) of the node whose cell contains ``point`` (m); raises when the
+        point lies outside every cell (more than half a cell beyond the outer nodes)."""
+        p = np.asarray(point, dtype=float).reshape(-1)
+        if p.shape != (2,) or not np.all(np.isfinite(p)):
+            raise InputError(f"{name}: expected two finite numbers [x, y] (m), found {point!r}")
+        ij = np.floor((p - np.asarray(self.origin)) / self.cell + 0.5)
+        if not (0 <= ij[0] <= self.m and 0 <= ij[1] <= self.n):
+            lo = np.asarray(self.origin) - self.cell / 2
+            hi = lo + self.cell * np.array([self.m + 1, self.n + 1])
+            raise InputError(f"{name}: expected a point inside the map x in [{lo[0]:g}, "
+                             f"{hi[0]:g}], y in [{lo[1]:g}, {hi[1]:g}] (m), found {p.tolist()}")
+        x, y = self.node_xy([ij])[0]
+        return float(x), float(y)
+
     def with_faults(self, faults) -> Grid:
         """A copy with the extra fault nodes ``(i, j)`` in ``faults``."""
         fault = self.fault.copy()

@@ -725,8 +725,9 @@ class _Scene:
         self.r = r = w.radius if w.radius > 0 else 0.015 * span
         self.cone = None
         if w.cam_range > 0 and w.fov_deg > 0:
+            # under the obstacles (they stay crisp), above the lattice and occupancy map
             self.cone = Wedge((0, 0), w.cam_range, 0, w.fov_deg, facecolor=to_rgba(C_CAMERA,
-                              0.28), edgecolor=to_rgba("#b08900", 0.7), lw=0.8, zorder=3)
+                              0.3), edgecolor=to_rgba("#b08900", 0.7), lw=0.8, zorder=1.5)
             self.cone.set_gid("camera")
             ax.add_patch(self.cone)
         self.clear = None
@@ -771,6 +772,17 @@ class _Scene:
                    bbox_to_anchor=(0.5, 0.0))
         self._plan_shown = None
         self._digits = 2
+        # blitting: the lattice, occupancy map, axes, title and legend are drawn once
+        # into a cached background; every other artist of the map is redrawn per frame
+        static = {"grid_lines", "grid_nodes", "occupancy"}
+        self.dynamic = sorted(
+            (a for a in (*ax.patches, *ax.lines, *ax.texts, *ax.collections)
+             if a.get_gid() not in static),
+            key=lambda a: a.get_zorder())
+        for a in self.dynamic:
+            a.set_animated(True)
+        fig.canvas.draw()
+        self.background = fig.canvas.copy_from_bbox(fig.bbox)
 
     def _obstacle_style(self, i: int, ob, t: float):
         if not _active(ob, t):
@@ -840,8 +852,12 @@ class _Scene:
         end = f"  {self.status}" if t >= self.t1 - 1e-12 else ""
         self.clock.set_text(f"t = {t - self.t0:.{self._digits}f} s   v = {v:4.2f} m/s   "
                             f"replans {reps}{end}")
-        self.fig.canvas.draw()
-        buf = np.asarray(self.fig.canvas.buffer_rgba())
+        canvas = self.fig.canvas
+        canvas.restore_region(self.background)
+        for a in self.dynamic:
+            if a.get_visible():
+                self.fig.draw_artist(a)
+        buf = np.asarray(canvas.buffer_rgba())
         rgb = np.array(buf[..., :3])  # copy: the canvas buffer is reused
         return _fit(rgb, self.size)
 

@@ -25,8 +25,11 @@ leg's start to its goal):
   ahead (``k_front * (gap - clearance)``).  Concave corners work because the nearest point
   switches to the wall ahead, convex corners because it stays on the vertex.
 * **leave** -- when the robot crosses the m-line (cross-track sign change) at a point
-  closer to the goal than ``H`` by ``leave_eps`` and the capsule towards the goal (longer
-  and wider than the hit capsule: hysteresis) is free, it resumes motion to goal.
+  closer to the goal than ``H`` by ``leave_eps`` and the obstacle being followed is clear
+  of the capsule towards the goal (longer and wider than the hit capsule: hysteresis), it
+  resumes motion to goal; another obstacle ahead then simply gives the next hit point.
+  The follower sticks to one obstacle (ray hit index) unless another one is nearer by
+  ``switch_margin``, and never heads into a short capsule that is not free.
 * **failure** -- back within ``loop_radius`` of ``H`` after having been more than
   ``2 loop_radius`` away and having driven ``4 loop_radius`` since the hit: the goal is
   unreachable, status ``no_path`` (event ``no_path`` with ``reason="loop"``).  After
@@ -60,6 +63,8 @@ from prfplan.sim.robot import DiffDrive, _scalar_step
 __all__ = ["BUG2_DEFAULTS", "Bug2Params", "Bug2Result", "simulate_bug2"]
 
 _TWO_PI = 2.0 * math.pi
+_SAFETY_STEP = math.radians(5.0)
+_SAFETY_STEPS = 72
 
 
 def _wrap(a: float) -> float:
@@ -84,6 +89,11 @@ class Bug2Params:
     ``leave_eps`` (m) -- how much closer to the goal than ``H`` a leave point must be.
     ``free_extra`` (m), ``free_widen`` (m) -- the leave capsule is longer / wider than
     the hit capsule by these.
+    ``switch_margin`` (m) -- another obstacle must be closer than the followed one by
+    this much before the follower switches to it.
+    ``safety_lookahead`` (m) -- the follower's wanted heading is turned away from the
+    followed side (5 degree steps) until the capsule of this length and half-width
+    ``radius + margin + lateral_buffer`` in that direction is free.
     ``loop_radius`` (m) -- "back at the hit point" radius; ``None`` = the gap between
     the hit look-ahead and ``d_follow`` plus ``buffer``.
     """
@@ -104,6 +114,8 @@ class Bug2Params:
     free_extra: float = 0.20
     free_widen: float = 0.02
     loop_radius: float | None = None
+    switch_margin: float = 0.05
+    safety_lookahead: float = 0.15
 
     def __post_init__(self):
         if isinstance(self.rays, bool) or not isinstance(self.rays, int) or self.rays < 8:
@@ -207,11 +219,9 @@ def _world_for(scenario):
 
 
 # ------------------------------------------------------------------ geometry helpers
-def _capsule_blocked(px, py, hx, hy, ux, uy, length, width, end_width):
-    """Is any sensed point ``(hx, hy)`` ahead of ``(px, py)`` (along ``u``) within
-    ``width`` of the segment ``p -> p + length u``, or within ``end_width`` of its end?"""
-    if hx.size == 0:
-        return False
+def _capsule_hits(px, py, hx, hy, ux, uy, length, width, end_width):
+    """Mask of the sensed points ``(hx, hy)`` ahead of ``(px, py)`` (along ``u``) within
+    ``width`` of the segment ``p -> p + length u`` or within ``end_width`` of its end."""
     dx = hx - px
     dy = hy - py
     along = dx * ux + dy * uy
@@ -219,7 +229,14 @@ def _capsule_blocked(px, py, hx, hy, ux, uy, length, width, end_width):
     ahead = along > 0.0
     side = ahead & (along <= length) & (lat < width)
     cap = ahead & (along > length) & (np.hypot(along - length, lat) < end_width)
-    return bool(np.any(side | cap))
+    return side | cap
+
+
+def _capsule_blocked(px, py, hx, hy, ux, uy, length, width, end_width) -> bool:
+    """Is any sensed point in the capsule of :func:`_capsule_hits`?"""
+    if hx.size == 0:
+        return False
+    return bool(np.any(_capsule_hits(px, py, hx, hy, ux, uy, length, width, end_width)))
 
 
 # ------------------------------------------------------------------ simulation
@@ -296,6 +313,7 @@ def simulate_bug2(scenario, *, dt: float = 0.02, t_max: float | None = None,
     mode = "line"
     latched = False
     hit = None  # (hx, hy, d_goal, travelled at hit)
+    follow_id = None  # obstacle index being followed (-2: the occupancy map)
     max_away = 0.0
     travelled = 0.0
     e_prev = 0.0
@@ -333,13 +351,14 @@ def simulate_bug2(scenario, *, dt: float = 0.02, t_max: float | None = None,
             break
 
         # ---- sense
-        angles = th + ring
+        angles = ring
         ranges, index = world.raycast(np.array([x, y]), angles, sensor_range, t)
         ranges = np.asarray(ranges, dtype=float)
         index = np.asarray(index)
         ok = (index != -1) & np.isfinite(ranges) & (ranges <= sensor_range)
         hr = ranges[ok]
         ha = angles[ok]
+        hidx = index[ok]
         hx = x + hr * np.cos(ha)
         hy = y + hr * np.sin(ha)
         for k in np.flatnonzero(ok & (index >= 0)):
@@ -360,10 +379,14 @@ def simulate_bug2(scenario, *, dt: float = 0.02, t_max: float | None = None,
         if mode == "line" and not latched and s_rem > p.goal_tol:
             end = min(hit_len, s_rem)
             end_w = width if hit_len < s_rem else clear
-            if _capsule_blocked(x, y, hx, hy, ux, uy, end, width, end_w):
+            blocking = _capsule_hits(x, y, hx, hy, ux, uy, end, width, end_w)
+            if blocking.any():
                 mode = "follow"
                 hits += 1
                 hit = (x, y, d_goal, travelled)
+                # follow the obstacle that blocks the way (nearest blocking ray)
+                kb = np.flatnonzero(blocking)
+                follow_id = int(hidx[kb[np.argmin(hr[kb])]])
                 max_away = 0.0
                 events.append(SimEvent(t, "hit", {"x": x, "y": y, "goal_distance": d_goal,
                                                   "leg": leg}))
@@ -379,7 +402,11 @@ def simulate_bug2(scenario, *, dt: float = 0.02, t_max: float | None = None,
                     gux, guy = ux, uy
                 end = min(free_len, d_goal)
                 end_w = free_width if free_len < d_goal else clear
-                if not _capsule_blocked(x, y, hx, hy, gux, guy, end, free_width, end_w):
+                # the obstacle being followed must be clear of the (longer, wider) leave
+                # capsule; any other obstacle ahead simply makes the next hit point
+                mine = hidx == follow_id
+                if not _capsule_blocked(x, y, hx[mine], hy[mine], gux, guy, end, free_width,
+                                        end_w):
                     mode = "line"
                     leaves += 1
                     events.append(SimEvent(t, "leave", {"x": x, "y": y, "goal_distance": d_goal,
@@ -410,17 +437,32 @@ def simulate_bug2(scenario, *, dt: float = 0.02, t_max: float | None = None,
             v_cmd *= max(math.cos(err), 0.0) ** 2
             w_cmd = p.k_heading * err
         else:
+            # nearest sensed point, sticking to the obstacle being followed unless another
+            # one is closer by more than ``switch_margin`` (no chatter in pinches)
             k = int(np.argmin(hr))
+            if follow_id is not None and hidx[k] != follow_id:
+                mine = np.flatnonzero(hidx == follow_id)
+                if mine.size:
+                    k1 = int(mine[np.argmin(hr[mine])])
+                    if hr[k1] <= hr[k] + p.switch_margin:
+                        k = k1
+            follow_id = int(hidx[k])
             d = float(hr[k])
             phi = float(ha[k])
             corr = max(-p.max_correction, min(p.max_correction, p.k_dist * (d - d_follow)))
             psi = phi - sgn * (0.5 * math.pi - corr)
+            # safety: turn away from the followed side until the short capsule is free
+            for _ in range(_SAFETY_STEPS):
+                if not _capsule_blocked(x, y, hx, hy, math.cos(psi), math.sin(psi),
+                                        p.safety_lookahead, width, width):
+                    break
+                psi -= sgn * _SAFETY_STEP
             err = _wrap(psi - th)
             v_cmd = v_follow * max(math.cos(err), 0.0) ** 2
             # free distance straight ahead (points in the robot's forward corridor)
+            c, s = math.cos(th), math.sin(th)
             dx = hx - x
             dy = hy - y
-            c, s = math.cos(th), math.sin(th)
             along = dx * c + dy * s
             lat = np.abs(-dx * s + dy * c)
             front = along[(along > 0.0) & (lat < width)]
