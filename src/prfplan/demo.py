@@ -36,7 +36,6 @@ def _engine_path(engine, m: int) -> np.ndarray:
 
 def run_demo(out: Path, log: Callable[[str], None] = print) -> dict:
     """Write the demo figures into ``out`` (created if missing); return the summary."""
-    from prfplan.cli.commands import plan_figure_for
     from prfplan.engine import engine_to_moves, moves_to_str, node_vectors, path_count
     from prfplan.grid import Lattice, frame_for
     from prfplan.grid.obprf import grid_from_scenario
@@ -45,6 +44,7 @@ def run_demo(out: Path, log: Callable[[str], None] = print) -> dict:
         bernstein_figure,
         grid_figure,
         obprf_figure,
+        plan_view,
         save_figure,
         vprf_bar_figure,
         vprf_pages_figure,
@@ -110,7 +110,7 @@ def run_demo(out: Path, log: Callable[[str], None] = print) -> dict:
 
     # Fig. 14: BC-PRF, the robot's curve.
     result = plan(scenario)
-    save(plan_figure_for(result, scenario), "fig14_bcprf.png", "Fig. 14 BC-PRF curve")
+    save(plan_view(result, scenario), "fig14_bcprf.png", "Fig. 14 BC-PRF curve")
 
     summary = {
         "grid": [m, n],

@@ -17,6 +17,7 @@ from prfplan.plotting.figures import (
     vprf_bar_figure,
     vprf_pages_figure,
 )
+from prfplan.plotting.planview import plan_view, short_count, short_engine
 from prfplan.plotting.save import save_figure
 from prfplan.plotting.sim import (
     ANIMATION_WRITERS,
@@ -36,6 +37,9 @@ __all__ = [
     "obprf_figure",
     "occupancy_extent",
     "plan_figure",
+    "plan_view",
+    "short_count",
+    "short_engine",
     "save_figure",
     "simulation_figure",
     "vprf_bar_figure",

@@ -634,8 +634,13 @@ class _Progress:
         if progress is None and sys.stderr is not None and sys.stderr.isatty():
             try:
                 from rich.console import Console
-                from rich.progress import (BarColumn, MofNCompleteColumn, Progress,
-                                           TextColumn, TimeRemainingColumn)
+                from rich.progress import (
+                    BarColumn,
+                    MofNCompleteColumn,
+                    Progress,
+                    TextColumn,
+                    TimeRemainingColumn,
+                )
             except ImportError:  # pragma: no cover - rich is a dependency
                 return
             self.rich = Progress(TextColumn("animation"), BarColumn(), MofNCompleteColumn(),
@@ -663,7 +668,7 @@ def _even_figure(width_m: float, height_m: float, dpi: int):
     ratio = float(np.clip(ratio, 1 / 3, 3.0))
     aw = 5.6 if ratio <= 1.0 else max(5.6 / ratio, 2.6)
     ah = aw * ratio
-    left, right, bottom, top = 0.6, 0.2, 0.85, 0.45
+    left, right, bottom, top = 0.6, 0.2, 0.85, 0.6
     w_px = 16 * int(math.ceil((left + aw + right) * dpi / 16))
     h_px = 16 * int(math.ceil((bottom + ah + top) * dpi / 16))
     fw, fh = (w_px + 0.25) / dpi, (h_px + 0.25) / dpi  # int() of the float size = w_px
@@ -753,9 +758,11 @@ class _Scene:
         ax.set_ylabel("y [m]", fontsize=st.FONT_SMALL)
         if title is None:
             title = f"Simulation{f' - {w.name}' if w.name else ''}"
-        ax.set_title(title, fontsize=st.FONT, loc="left")
-        self.clock = ax.text(1.0, 1.01, "", transform=ax.transAxes, ha="right", va="bottom",
-                             fontsize=st.FONT_SMALL, family="monospace")
+        ax.set_title(title, fontsize=st.FONT, loc="left", pad=17)
+        self.clock = ax.annotate("", (0.0, 1.0), xycoords="axes fraction", xytext=(0, 4),
+                                 textcoords="offset points", ha="left", va="bottom",
+                                 fontsize=st.FONT_SMALL, family="monospace",
+                                 annotation_clip=False)
         self.clock.set_gid("clock")
         handles = [Patch(facecolor=st.C_OBST, edgecolor=st.C_OBST_EDGE, label="known"),
                    Patch(**{**_UNKNOWN, "label": "unknown"}),

@@ -89,8 +89,9 @@ class Bug2Params:
     ``leave_eps`` (m) -- how much closer to the goal than ``H`` a leave point must be.
     ``free_extra`` (m), ``free_widen`` (m) -- the leave capsule is longer / wider than
     the hit capsule by these.
-    ``switch_margin`` (m) -- another obstacle must be closer than the followed one by
-    this much before the follower switches to it.
+    ``switch_margin`` (m) -- the follower switches to another obstacle only when that one
+    is nearer than the followed one by this much and nearer than
+    ``(radius + margin + lateral_buffer + d_follow) / 2``.
     ``safety_lookahead`` (m) -- the follower's wanted heading is turned away from the
     followed side (5 degree steps) until the capsule of this length and half-width
     ``radius + margin + lateral_buffer`` in that direction is free.
@@ -281,6 +282,7 @@ def simulate_bug2(scenario, *, dt: float = 0.02, t_max: float | None = None,
     brake_dist = v_max * v_max / (2.0 * drive.a_max)
     hit_len = max(brake_dist + p.buffer + d_follow - width, 0.0)
     free_len = hit_len + p.free_extra
+    switch_at = 0.5 * (width + d_follow)
     free_width = min(width + p.free_widen, 0.5 * (width + d_follow))
     # the hit happens ~ brake_dist + buffer farther out than the followed offset curve
     loop_r = brake_dist + 2.0 * p.buffer if p.loop_radius is None else p.loop_radius
@@ -437,14 +439,15 @@ def simulate_bug2(scenario, *, dt: float = 0.02, t_max: float | None = None,
             v_cmd *= max(math.cos(err), 0.0) ** 2
             w_cmd = p.k_heading * err
         else:
-            # nearest sensed point, sticking to the obstacle being followed unless another
-            # one is closer by more than ``switch_margin`` (no chatter in pinches)
+            # nearest sensed point of the obstacle being followed; switch to another one
+            # only when it comes closer than ``switch_at`` (inside the following distance)
+            # and nearer than the followed one by ``switch_margin`` (no chatter in pinches)
             k = int(np.argmin(hr))
             if follow_id is not None and hidx[k] != follow_id:
                 mine = np.flatnonzero(hidx == follow_id)
                 if mine.size:
                     k1 = int(mine[np.argmin(hr[mine])])
-                    if hr[k1] <= hr[k] + p.switch_margin:
+                    if not (hr[k] < switch_at and hr[k] < hr[k1] - p.switch_margin):
                         k = k1
             follow_id = int(hidx[k])
             d = float(hr[k])

@@ -1,0 +1,69 @@
+"""Pictures of planning results: :func:`plan_view` draws a :class:`~prfplan.planner.Plan`
+over the scenario, grid or map it was planned on (``prfplan plan --plot``, the demo)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from prfplan.plotting.figures import plan_figure
+
+
+def plan_view(plan, source):
+    """The picture of ``plan`` over ``source`` (a Scenario, a Grid or a grid-like map)."""
+
+    grid = getattr(source, "grid", source)
+    obstacles = source.obstacles_at(0.0, include_hidden=True) \
+        if hasattr(source, "obstacles_at") else ()
+    occupied = None
+    if getattr(source, "occupancy", None) is not None:
+        occupied = source.occupancy.blocked
+    elif getattr(source, "occupied", None) is not None:
+        occupied = source.occupied
+    elif getattr(source, "fault", None) is not None and source.fault.any():
+        occupied = source.fault
+    clearance = plan.metrics.get("required_clearance") or None
+    title = plan.metrics.get("name") or "BC-PRF plan"
+    return plan_figure(
+        grid.m, grid.n, grid.cell, grid.origin, obstacles=obstacles, inflated=clearance,
+        nodes=plan.nodes if len(plan.nodes) else None,
+        curve=plan.curve if len(plan.curve) > 1 else None,
+        pieces=[p.evaluate(_unit(p)) for p in plan.pieces] or None,
+        title=f"{title}: {plan.status}", metrics=_figure_metrics(plan), occupied=occupied,
+        start=getattr(source, "start", None) or (plan.curve[0] if len(plan.curve) else None),
+        goal=getattr(source, "goal", None) or (plan.curve[-1] if len(plan.curve) else None),
+    )
+
+
+def short_engine(engine, limit: int = 8) -> str:
+    """``[i_n ... i_1]`` for display, abbreviated beyond ``limit`` values."""
+    if not engine:
+        return "-"
+    values = [str(v) for v in engine]
+    if len(values) <= limit:
+        return "[" + " ".join(values) + "]"
+    return "[" + " ".join(values[:limit // 2]) + f" ... {values[-1]}] (n={len(values)})"
+
+
+def short_count(count) -> str:
+    """An exact count, or its order of magnitude beyond 12 digits."""
+    if count is None:
+        return "-"
+    text = str(count)
+    return text if len(text) <= 12 else f"{text[0]}.{text[1:4]}e+{len(text) - 1}"
+
+
+def _unit(piece):
+
+    return np.linspace(0.0, 1.0, max(64, 4 * piece.degree + 1))
+
+
+def _figure_metrics(plan) -> dict:
+    m = plan.metrics
+    shown = {"engine": short_engine(plan.engine) if plan.engine else None,
+             "legs": m.get("legs"), "vertices": m.get("vertices"),
+             "feasible_paths": short_count(m.get("feasible_paths"))}
+    for key in ("pieces", "curve_length", "max_curvature", "min_clearance", "plan_seconds"):
+        shown[key] = m.get(key)
+    return shown
+
+
