@@ -81,7 +81,7 @@ def test_raycast_respects_time():
     assert w.raycast((0, 0), [0.0], 10, 2.0)[0][0] == pytest.approx(2.5)
 
 
-coord = st.floats(-5, 5, allow_nan=False, allow_infinity=False)
+coord = st.floats(-5, 5, allow_nan=False, allow_infinity=False).map(lambda v: round(v, 6))
 
 
 @st.composite

@@ -78,6 +78,21 @@ def _nonneg(value, name: str) -> float:
     return v
 
 
+def segment_deviations(deviation, segments: int) -> np.ndarray:
+    """A deviation bound (m, scalar or one per segment) as ``(segments,)`` float64."""
+    dev = np.asarray(deviation, dtype=float)
+    if dev.ndim == 0:
+        dev_k = np.full(segments, float(dev))
+    elif dev.shape == (segments,):
+        dev_k = dev
+    else:
+        raise InputError(f"deviation: expected a number or one per segment ({segments},), "
+                         f"found shape {dev.shape}")
+    if not (np.all(np.isfinite(dev_k)) and np.all(dev_k >= 0)):
+        raise InputError(f"deviation: expected finite numbers >= 0 (m), found {deviation!r}")
+    return dev_k
+
+
 def obstacles_from_occupancy(grid: Grid) -> tuple[Rectangle, ...]:
     """The blocked cells of ``grid.occupied`` as rectangles (m).
 
@@ -263,17 +278,7 @@ class Clearance:
         """
         req = _nonneg(required, "required")
         a, b = self._ends(points)
-        dev = np.asarray(deviation, dtype=float)
-        if dev.ndim == 0:
-            dev_k = np.full(len(a), float(dev))
-        elif dev.shape == (len(a),):
-            dev_k = dev
-        else:
-            raise InputError(f"deviation: expected a number or one per segment ({len(a)},), "
-                             f"found shape {dev.shape}")
-        if not (np.all(np.isfinite(dev_k)) and np.all(dev_k >= 0)):
-            raise InputError("deviation: expected finite numbers >= 0 (m), found "
-                             f"{deviation!r}")
+        dev_k = segment_deviations(deviation, len(a))
         dist, which = self.segment_distances(points)
         cert = dist - dev_k
         viol = cert < req

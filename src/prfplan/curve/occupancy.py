@@ -70,7 +70,7 @@ import math
 import numba
 import numpy as np
 
-from prfplan.curve.collision import CollisionReport
+from prfplan.curve.collision import CollisionReport, segment_deviations
 from prfplan.errors import InputError
 from prfplan.grid.lattice import Grid
 from prfplan.world.obstacles import as_points
@@ -598,17 +598,7 @@ class OccupancyClearance:
         """
         req = _nonneg(required, "required")
         a, b = self._ends(points)
-        dev = np.asarray(deviation, dtype=float)
-        if dev.ndim == 0:
-            dev_k = np.full(len(a), float(dev))
-        elif dev.shape == (len(a),):
-            dev_k = dev
-        else:
-            raise InputError(f"deviation: expected a number or one per segment ({len(a)},), "
-                             f"found shape {dev.shape}")
-        if not (np.all(np.isfinite(dev_k)) and np.all(dev_k >= 0)):
-            raise InputError("deviation: expected finite numbers >= 0 (m), found "
-                             f"{deviation!r}")
+        dev_k = segment_deviations(deviation, len(a))
         dev_max = float(dev_k.max()) if len(dev_k) else 0.0
         h = max(self.horizon, req + dev_max + self.cell)
         dist, cell, inside = self._run(a, b, h, req == 0)

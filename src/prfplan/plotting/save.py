@@ -3,13 +3,13 @@
 from __future__ import annotations
 
 import os
-import tempfile
 from pathlib import Path
 
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
 from prfplan.errors import InputError
+from prfplan.io import atomic_writer
 from prfplan.plotting.style import DPI
 
 
@@ -27,21 +27,8 @@ def save_figure(fig: Figure, path, dpi: int = DPI, **savefig_kwargs) -> Path:
     fmt = savefig_kwargs.pop("format", None) or (target.suffix[1:].lower() or "png")
     if fig.canvas is None or type(fig.canvas).__name__ == "FigureCanvasBase":
         FigureCanvasAgg(fig)
-    directory = target.parent if str(target.parent) else Path(".")
-    fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=directory)
-    try:
-        with os.fdopen(fd, "wb") as fh:
-            fig.savefig(fh, format=fmt, dpi=dpi, **savefig_kwargs)
-            fh.flush()
-            os.fsync(fh.fileno())
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(tmp, 0o666 & ~umask)  # mkstemp creates 0600; give a normal file mode
-        os.replace(tmp, target)
-    except BaseException:
-        try:
-            os.unlink(tmp)
-        except FileNotFoundError:
-            pass
-        raise
+    if not (target.parent if str(target.parent) else Path(".")).is_dir():
+        raise FileNotFoundError(f"{target}: the directory {target.parent} does not exist")
+    with atomic_writer(target) as fh:
+        fig.savefig(fh, format=fmt, dpi=dpi, **savefig_kwargs)
     return target

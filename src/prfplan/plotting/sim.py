@@ -710,7 +710,7 @@ class _Scene:
         for ob in w.obstacles:
             arts = [a for a in st.draw_obstacles(ax, [ob]) if hasattr(a, "set_facecolor")]
             self.obstacle_artists.append(arts)
-        self._ob_state: list = [None] * len(w.obstacles)
+        self._ob_state: list = ["unset"] * len(w.obstacles)
 
         (self.old_plans,) = ax.plot([], [], "--", color="#8d99a6", lw=1.2, alpha=0.8,
                                     zorder=3.5)

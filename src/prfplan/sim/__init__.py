@@ -10,9 +10,23 @@ from prfplan.sim.controller import (
     make_controller,
     track,
 )
+from prfplan.sim.world import HIT_MAP, HIT_NONE, DynamicWorld, WorldEvent
+from prfplan.sim.camera import Camera, Knowledge, Observation, observe
+from prfplan.sim.simulate import SimEvent, SimResult, simulate
 
 __all__ = [
     "CONTROLLERS",
+    "HIT_MAP",
+    "HIT_NONE",
+    "Camera",
+    "DynamicWorld",
+    "Knowledge",
+    "Observation",
+    "SimEvent",
+    "SimResult",
+    "WorldEvent",
+    "observe",
+    "simulate",
     "DEFAULT_ROBOT",
     "Controller",
     "DiffDrive",

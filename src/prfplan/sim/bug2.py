@@ -42,27 +42,37 @@ run stops).  The commands pass the drive's output stage like the PRF controllers
 :meth:`DiffDrive.saturate` (wheel speeds) then :meth:`DiffDrive.accel_limit` (wheel
 accelerations), so the wheel limits hold at every logged step.
 
-The result has the field names of the contract's ``SimResult`` (docs/SIMULATION.md):
-:class:`Bug2Result` -- ``status``, ``trajectory`` (``t, x, y, theta, v, omega, wl, wr``
-per control step), ``events`` (``SimEvent(t, kind, data)``; Bug2 adds kinds ``hit`` and
-``leave``), ``plans`` (empty), ``detections``, ``metrics`` and ``scenario``.  It uses
-``prfplan.sim.simulate.SimResult`` / ``SimEvent`` when that module defines them.
+The result is the PRF simulator's :class:`~prfplan.sim.simulate.SimResult`: ``status``
+(``reached`` | ``collision`` | ``timeout`` | ``no_path``), ``trajectory`` (``t, x, y,
+theta, v, omega, wl, wr``: the state at ``t`` and the command applied from ``t``, every
+control step), ``events`` (:class:`~prfplan.sim.simulate.SimEvent`; Bug2 adds the kinds
+``hit`` and ``leave``, see :data:`BUG2_EVENT_KINDS`), ``plans`` (``()``: Bug2 plans
+nothing), ``detections`` (``(t, obstacle, x, y)``: first ray hit of each obstacle),
+``metrics`` and ``scenario``.  Metrics: ``time`` (s), ``distance`` (m driven),
+``min_clearance`` (m, smallest gap between the robot circle and the true geometry),
+``collisions``, ``detections``, ``plans`` (0), ``waypoints``, ``max_wheel_speed``
+(rad/s), ``hits``, ``leaves``, ``straight_distance`` (m, the m-lines' total length),
+``wall_seconds``, ``real_time_factor``, ``algorithm`` (``"bug2"``) and ``side``.
 """
 
 from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass, field, fields, replace
+from dataclasses import dataclass, fields, replace
 
 import numpy as np
 
 from prfplan.errors import InputError
 from prfplan.sim.robot import DiffDrive, _scalar_step
+from prfplan.sim.simulate import SimEvent, SimResult
 
-__all__ = ["BUG2_DEFAULTS", "Bug2Params", "Bug2Result", "simulate_bug2"]
+__all__ = ["BUG2_DEFAULTS", "BUG2_EVENT_KINDS", "Bug2Params", "simulate_bug2", "with_params"]
 
 _TWO_PI = 2.0 * math.pi
+#: event kinds of a Bug2 run
+BUG2_EVENT_KINDS = ("detected", "appeared", "vanished", "hit", "leave", "waypoint",
+                    "collision", "reached", "no_path", "timeout")
 _SAFETY_STEP = math.radians(5.0)
 _SAFETY_STEPS = 72
 
@@ -143,74 +153,6 @@ class Bug2Params:
 BUG2_DEFAULTS = {f.name: getattr(Bug2Params(), f.name) for f in fields(Bug2Params)}
 
 
-# ------------------------------------------------------------------ result types
-try:  # the closed-loop simulator's types, when they exist
-    from prfplan.sim.simulate import SimEvent as _SimEvent  # type: ignore[attr-defined]
-except Exception:  # pragma: no cover - depends on the state of the package
-    _SimEvent = None
-
-
-@dataclass(frozen=True)
-class _Bug2Event:
-    """``SimEvent``-compatible event: time (s), kind, data."""
-
-    t: float
-    kind: str
-    data: dict = field(default_factory=dict)
-
-
-SimEvent = _SimEvent if _SimEvent is not None else _Bug2Event
-
-
-@dataclass(frozen=True)
-class Bug2Result:
-    """Result of :func:`simulate_bug2`, with the field names of the contract's ``SimResult``.
-
-    ``status``: ``reached`` | ``collision`` | ``timeout`` | ``no_path``.
-    ``trajectory``: dict of equal-length read-only float arrays
-    ``t, x, y, theta, v, omega, wl, wr`` (every control step).
-    ``events``: tuple of ``SimEvent(t, kind, data)``; kinds ``hit``, ``leave``,
-    ``waypoint``, ``appeared``, ``vanished``, ``detected``, ``collision``, ``reached``,
-    ``no_path``, ``timeout``.  ``plans``: ``()`` (Bug2 plans nothing).  ``detections``:
-    ``(t, obstacle index, x, y)`` of the first ray hit of each obstacle.  ``metrics``:
-    ``time`` (s), ``distance`` (m driven), ``min_clearance`` (m, smallest distance from
-    the robot circle to the true geometry; negative = overlap), ``collisions``,
-    ``hits``, ``leaves``, ``straight_distance`` (m, sum of the m-line lengths),
-    ``wall_seconds``, ``real_time_factor``, ``algorithm`` ("bug2"), ``side``.
-    """
-
-    status: str
-    trajectory: dict
-    events: tuple
-    plans: tuple = ()
-    detections: tuple = ()
-    metrics: dict = field(default_factory=dict)
-    scenario: object = None
-
-    def to_json(self) -> dict:
-        """The SPEC section 3 result document (plain JSON types)."""
-        traj = {k: [float(v) for v in self.trajectory[k]]
-                for k in ("t", "x", "y", "theta", "v", "omega")}
-        events = []
-        for e in self.events:
-            d = {"t": float(e.t), "kind": e.kind}
-            d.update({k: _plain(v) for k, v in e.data.items()})
-            events.append(d)
-        return {"status": self.status, "trajectory": traj, "events": events,
-                "metrics": {k: _plain(v) for k, v in self.metrics.items()}}
-
-
-def _plain(v):
-    if isinstance(v, (np.floating, float)):
-        v = float(v)
-        return v if math.isfinite(v) else None
-    if isinstance(v, (np.integer,)):
-        return int(v)
-    if isinstance(v, (tuple, list, np.ndarray)):
-        return [_plain(u) for u in v]
-    return v
-
-
 # ------------------------------------------------------------------ world
 def _world_for(scenario):
     """The true world of a scenario (all obstacles plus the occupancy map, if any)."""
@@ -243,14 +185,15 @@ def _capsule_blocked(px, py, hx, hy, ux, uy, length, width, end_width) -> bool:
 # ------------------------------------------------------------------ simulation
 def simulate_bug2(scenario, *, dt: float = 0.02, t_max: float | None = None,
                   side: str = "left", params: Bug2Params | None = None,
-                  world=None) -> Bug2Result:
+                  world=None) -> SimResult:
     """Drive ``scenario``'s robot along its route with Bug2 (see the module docstring).
 
     ``dt`` control step (s, the PRF simulator's rate); ``t_max`` time limit (s; default
     ``30 + 4 * perimeter(grid box) / follow speed`` per leg); ``side`` ``"left"`` (keep the
     obstacle on the robot's left) or ``"right"``; ``params`` tuning (:class:`Bug2Params`);
     ``world`` the true world (default: built from the scenario).  The robot starts at rest
-    at the first route point facing the first m-line.  Returns a :class:`Bug2Result`.
+    at the first route point facing the first m-line.  Returns a
+    :class:`~prfplan.sim.simulate.SimResult`.
     """
     wall0 = time.perf_counter()
     if side not in ("left", "right"):
@@ -339,16 +282,18 @@ def simulate_bug2(scenario, *, dt: float = 0.02, t_max: float | None = None,
             for ev in world.events_between(t - dt, t):
                 events.append(SimEvent(float(ev.t), ev.kind, {"obstacle": int(ev.obstacle)}))
         # ---- independent collision check against the true geometry
-        gap = float(np.asarray(world.distance(np.array([[x, y]]), t)).reshape(-1)[0]) - radius
+        dist, which = world.distance(np.array([[x, y]]), t, which=True)
+        gap = float(dist[0]) - radius
         min_gap = min(min_gap, gap)
-        if gap < 0.0 or (radius == 0.0 and gap <= 0.0):
+        if gap < 0.0:
             collisions += 1
             status = "collision"
-            events.append(SimEvent(t, "collision", {"x": x, "y": y, "clearance": gap}))
+            events.append(SimEvent(t, "collision", {"obstacle": int(which[0]), "x": x, "y": y,
+                                                    "clearance": gap}))
             rows.append((t, x, y, th, v_prev, w_prev))
             break
         if i == n_max:
-            events.append(SimEvent(t, "timeout", {"x": x, "y": y}))
+            events.append(SimEvent(t, "timeout", {"t_max": float(t_max), "x": x, "y": y}))
             rows.append((t, x, y, th, v_prev, w_prev))
             break
 
@@ -367,7 +312,8 @@ def simulate_bug2(scenario, *, dt: float = 0.02, t_max: float | None = None,
             o = int(index[k])
             if o not in seen:
                 seen.add(o)
-                px_, py_ = x + ranges[k] * math.cos(angles[k]), y + ranges[k] * math.sin(angles[k])
+                px_ = float(x + ranges[k] * math.cos(angles[k]))
+                py_ = float(y + ranges[k] * math.sin(angles[k]))
                 detections.append((t, o, px_, py_))
                 events.append(SimEvent(t, "detected", {"obstacle": o, "x": px_, "y": py_}))
 
@@ -507,21 +453,26 @@ def simulate_bug2(scenario, *, dt: float = 0.02, t_max: float | None = None,
     dist = float(np.sum(np.hypot(np.diff(X), np.diff(Y)))) if len(X) > 1 else 0.0
     wall = time.perf_counter() - wall0
     sim_time = float(T[-1]) if len(T) else 0.0
+    wheels = np.concatenate([np.abs(traj["wl"]), np.abs(traj["wr"])])
     metrics = {
         "time": sim_time,
         "distance": dist,
         "min_clearance": float(min_gap),
         "collisions": collisions,
+        "detections": len(detections),
+        "plans": 0,
+        "waypoints": int(sum(e.kind == "waypoint" for e in events)),
+        "max_wheel_speed": float(wheels.max()) if len(wheels) else 0.0,
         "hits": hits,
         "leaves": leaves,
         "straight_distance": straight,
         "wall_seconds": wall,
-        "real_time_factor": sim_time / wall if wall > 0 else math.inf,
+        "real_time_factor": sim_time / max(wall, 1e-12),
         "algorithm": "bug2",
         "side": side,
     }
-    return Bug2Result(status=status, trajectory=traj, events=tuple(events), plans=(),
-                      detections=tuple(detections), metrics=metrics, scenario=scenario)
+    return SimResult(status=status, trajectory=traj, events=tuple(events), plans=(),
+                     detections=tuple(detections), metrics=metrics, scenario=scenario)
 
 
 def with_params(**changes) -> Bug2Params:

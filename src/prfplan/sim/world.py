@@ -264,7 +264,7 @@ class DynamicWorld:
             denom = dx[:, None] * ey[None] - dy[:, None] * ex[None]  # d x e
             wxe = ax * ey - ay * ex  # w x e
             wxd = ax[None] * dy[:, None] - ay[None] * dx[:, None]  # w x d
-            with np.errstate(divide="ignore", invalid="ignore"):
+            with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
                 r = wxe[None] / denom
                 s = wxd / denom
             ok = (denom != 0.0) & (r >= 0.0) & (s >= 0.0) & (s <= 1.0) & (r <= R)

@@ -1,0 +1,174 @@
+"""Bug2 baseline (prfplan.sim.bug2): free space, a circle, a wall, an enclosed goal."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+import shapely
+
+from prfplan.errors import InputError
+from prfplan.sim.bug2 import Bug2Params, simulate_bug2
+from prfplan.sim.robot import DiffDrive
+from prfplan.sim.simulate import SimResult
+from prfplan.world.obstacles import Circle, Rectangle
+from prfplan.world.scenario import GridSpec, Mission, Scenario
+
+KEYS = ("t", "x", "y", "theta", "v", "omega", "wl", "wr")
+
+
+def _scenario(obstacles, goal=(4.0, 0.0), **kw):
+    return Scenario(name="bug2", grid=GridSpec((0.0, -1.0), (4.0, 2.0), 1.0), start=(0.0, 0.0),
+                    goal=goal, obstacles=tuple(obstacles), **kw)
+
+
+def _true_geometry(obstacles):
+    """Exact-enough shapely geometry, built here independently of the world module."""
+    parts = []
+    for o in obstacles:
+        if isinstance(o, Circle):
+            parts.append(shapely.Point(o.center).buffer(o.radius, quad_segs=256))
+        else:
+            parts.append(shapely.box(*o.min, *o.max))
+    return shapely.union_all(parts)
+
+
+def _check_trace(result, scenario):
+    """Logged arrays consistent; wheel limits hold; the driven trace never collides."""
+    tr = result.trajectory
+    n = len(tr["t"])
+    assert n > 1 and all(len(tr[k]) == n for k in KEYS)
+    assert np.allclose(np.diff(tr["t"]), 0.02)
+    drive = DiffDrive.from_robot(scenario.robot)
+    assert np.max(np.abs(tr["wl"])) <= drive.max_wheel_speed * (1 + 1e-9)
+    assert np.max(np.abs(tr["wr"])) <= drive.max_wheel_speed * (1 + 1e-9)
+    acc = drive.max_wheel_accel * 0.02 * (1 + 1e-9)
+    assert np.max(np.abs(np.diff(tr["wl"]))) <= acc
+    assert np.max(np.abs(np.diff(tr["wr"]))) <= acc
+    assert abs(tr["v"][0]) <= drive.a_max * 0.02 + 1e-12  # starts from rest
+    if scenario.obstacles:
+        geom = _true_geometry(scenario.obstacles)
+        trace = shapely.LineString(np.column_stack([tr["x"], tr["y"]]))
+        gap = trace.distance(geom) - scenario.robot.radius
+        assert gap > 0.0
+        assert result.metrics["min_clearance"] == pytest.approx(gap, abs=0.01)
+    assert result.metrics["collisions"] == 0
+    assert result.metrics["max_wheel_speed"] <= drive.max_wheel_speed * (1 + 1e-9)
+
+
+def test_free_space_straight_line():
+    sc = _scenario([])
+    r = simulate_bug2(sc)
+    assert isinstance(r, SimResult)
+    assert r.status == "reached" and r.plans == ()
+    _check_trace(r, sc)
+    tr = r.trajectory
+    assert np.max(np.abs(tr["y"])) < 1e-9  # on the m-line
+    assert math.hypot(tr["x"][-1] - 4.0, tr["y"][-1]) < 0.02
+    v_max, a_max = sc.robot.max_speed, sc.robot.max_accel
+    ideal = 4.0 / v_max + v_max / a_max  # trapezoid: cruise + the two acceleration phases
+    assert ideal - 0.05 <= r.metrics["time"] <= ideal + 0.5
+    assert r.metrics["distance"] == pytest.approx(4.0, abs=0.02)
+    assert [e.kind for e in r.events] == ["reached"]
+
+
+@pytest.mark.parametrize("side", ["left", "right"])
+def test_circle_on_the_m_line(side):
+    sc = _scenario([Circle((2.0, 0.0), 0.5)])
+    r = simulate_bug2(sc, side=side)
+    assert r.status == "reached"
+    _check_trace(r, sc)
+    kinds = [e.kind for e in r.events]
+    assert kinds.count("hit") == 1 and kinds.count("leave") == 1 and kinds[-1] == "reached"
+    assert r.metrics["distance"] > 4.0 + 0.5
+    y = r.trajectory["y"]
+    # left hand on the wall: the robot turns right (goes below the circle); right: above
+    if side == "left":
+        assert y.min() < -0.7 and y.max() < 0.3
+    else:
+        assert y.max() > 0.7 and y.min() > -0.3
+    hit = next(e for e in r.events if e.kind == "hit")
+    leave = next(e for e in r.events if e.kind == "leave")
+    assert leave.data["goal_distance"] < hit.data["goal_distance"]
+    assert abs(leave.data["y"]) < 0.02  # leaves on the m-line
+    assert r.detections and r.detections[0][1] == 0
+
+
+def test_rectangle_wall():
+    sc = _scenario([Rectangle((2.0, -0.8), (2.3, 0.8))])
+    r = simulate_bug2(sc)
+    assert r.status == "reached"
+    _check_trace(r, sc)
+    assert r.metrics["distance"] > 4.0 + 2 * 0.8
+    assert r.metrics["time"] > r.metrics["distance"] / sc.robot.max_speed
+
+
+def test_enclosed_goal_is_no_path():
+    walls = [Rectangle((2.5, -1.0), (3.5, -0.9)), Rectangle((2.5, 0.9), (3.5, 1.0)),
+             Rectangle((2.5, -1.0), (2.6, 1.0)), Rectangle((3.4, -1.0), (3.5, 1.0))]
+    sc = _scenario(walls, goal=(3.0, 0.0))
+    r = simulate_bug2(sc, t_max=60.0)
+    assert r.status == "no_path"
+    _check_trace(r, sc)
+    ev = r.events[-1]
+    assert ev.kind == "no_path" and ev.data["reason"] == "loop"
+    assert r.metrics["time"] < 60.0
+    # it went all the way round the box (perimeter of the walls ~ 6 m)
+    assert r.metrics["distance"] > 6.0
+    assert r.metrics["leaves"] == 0
+
+
+def test_timeout():
+    sc = _scenario([])
+    r = simulate_bug2(sc, t_max=2.0)
+    assert r.status == "timeout" and r.events[-1].kind == "timeout"
+    assert r.trajectory["t"][-1] == pytest.approx(2.0)
+
+
+def test_two_obstacles_example_and_mission():
+    from prfplan.demo import example_path
+    from prfplan.world.scenario import load_scenario
+
+    sc = load_scenario(example_path("two_obstacles"))
+    for side in ("left", "right"):
+        r = simulate_bug2(sc, side=side)
+        assert r.status == "reached", side
+        _check_trace(r, sc)
+    ms = Scenario(name="shuttle", grid=GridSpec((0.0, -1.0), (4.0, 2.0), 1.0),
+                  mission=Mission(((0.0, 0.0), (4.0, 0.0)), repeat=2),
+                  obstacles=(Circle((2.0, 0.0), 0.4),))
+    r = simulate_bug2(ms)
+    assert r.status == "reached"
+    _check_trace(r, ms)
+    assert [e.kind for e in r.events if e.kind in ("waypoint", "reached")] == \
+        ["waypoint", "waypoint", "reached"]
+    # A B A B: ends at B, went round the circle three times
+    assert math.hypot(r.trajectory["x"][-1] - 4.0, r.trajectory["y"][-1]) < 0.02
+    assert r.metrics["hits"] == 3 and r.metrics["straight_distance"] == pytest.approx(12.0)
+
+
+def test_collision_is_detected_independently():
+    # an obstacle appears on top of the robot's path at t = 1 s: the run stops there
+    sc = _scenario([Rectangle((0.4, -0.5), (0.8, 0.5), appear_at=1.0)])
+    r = simulate_bug2(sc)
+    assert r.status == "collision"
+    assert r.metrics["collisions"] == 1 and r.metrics["min_clearance"] < 0
+    assert r.events[-1].kind == "collision" and r.events[-1].data["obstacle"] == 0
+    assert any(e.kind == "appeared" for e in r.events)
+
+
+def test_bad_arguments():
+    sc = _scenario([])
+    with pytest.raises(InputError):
+        simulate_bug2(sc, side="up")
+    with pytest.raises(InputError):
+        simulate_bug2(sc, dt=0.0)
+    with pytest.raises(InputError):
+        simulate_bug2(sc, t_max=-1.0)
+    with pytest.raises(InputError):
+        Bug2Params(rays=3)
+    with pytest.raises(InputError):
+        Bug2Params(follow_speed=2.0)
+    with pytest.raises(InputError):
+        simulate_bug2(sc, params=Bug2Params(buffer=-0.1))

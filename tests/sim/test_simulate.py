@@ -1,0 +1,157 @@
+"""Closed-loop simulation: reached without collisions (independent check of the driven
+trace), replanning only when a detected obstacle blocks the path, missions, JSON."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+import pytest
+import shapely
+
+from prfplan.demo import example_path
+from prfplan.sim import simulate
+from prfplan.world.obstacles import Circle
+from prfplan.world.scenario import GridSpec, Mission, Robot, Scenario, load_scenario
+
+ROBOT = Robot()
+
+
+def scenario(obstacles=(), m=4, n=3, mission=None):
+    grid = GridSpec((0.0, 0.0), (float(m), float(n)), 1.0)
+    if mission is not None:
+        return Scenario("t", grid, robot=ROBOT, obstacles=tuple(obstacles), mission=mission)
+    return Scenario("t", grid, (0.0, 0.0), (float(m), float(n)), ROBOT, tuple(obstacles))
+
+
+def independent_collisions(result) -> int:
+    """Rows where the robot's circle overlaps a true obstacle active at that time (shapely;
+    a circle's shapely geometry circumscribes the disk, so this check is conservative)."""
+    tr = result.trajectory
+    pts = shapely.points(np.column_stack([tr["x"], tr["y"]]))
+    r = result.scenario.robot.radius
+    bad = np.zeros(len(tr["t"]), bool)
+    for ob in result.scenario.obstacles:
+        active = np.array([ob.active_at(t) for t in tr["t"]])
+        bad |= active & (shapely.distance(pts, ob.geometry) < r)
+    return int(bad.sum())
+
+
+def check_log(result):
+    tr = result.trajectory
+    lengths = {len(v) for v in tr.values()}
+    assert len(lengths) == 1
+    assert set(tr) == {"t", "x", "y", "theta", "v", "omega", "wl", "wr"}
+    dt = np.diff(tr["t"])
+    assert np.all(dt > 0) and np.all(dt <= 0.1 + 1e-12)
+    d = result.scenario.robot
+    assert np.max(np.abs(tr["wl"])) <= d.max_wheel_speed * (1 + 1e-9)
+    assert np.max(np.abs(tr["wr"])) <= d.max_wheel_speed * (1 + 1e-9)
+    step = d.max_wheel_accel * dt[0] * (1 + 1e-9) + 1e-9
+    assert np.max(np.abs(np.diff(tr["wl"]))) <= step
+    assert np.max(np.abs(np.diff(tr["wr"]))) <= step
+
+
+def kinds(result):
+    return [e.kind for e in result.events]
+
+
+@pytest.mark.parametrize("name", ["free_4x3", "two_obstacles"])
+def test_paper_cases_reached_without_collision(name):
+    result = simulate(load_scenario(example_path(name)))
+    assert result.status == "reached"
+    assert result.metrics["collisions"] == 0 and independent_collisions(result) == 0
+    assert result.metrics["replans"] == 0
+    check_log(result)
+    goal = np.array(result.scenario.goal)
+    assert np.hypot(result.trajectory["x"][-1] - goal[0], result.trajectory["y"][-1] - goal[1]) \
+        < 0.03
+    assert result.metrics["cross_track_max"] < 0.05
+    assert result.metrics["distance"] == pytest.approx(
+        np.sum(np.hypot(*np.diff(result.xy, axis=0).T)))
+    assert kinds(result)[-2:] == ["waypoint", "reached"]
+
+
+def test_hidden_obstacle_on_path_triggers_replan():
+    result = simulate(scenario([Circle((2.0, 1.5), 0.25, hidden=True)]))
+    assert result.status == "reached"
+    assert result.metrics["replans"] >= 1
+    assert independent_collisions(result) == 0 and result.metrics["min_clearance"] > 0
+    k = kinds(result)
+    assert k.index("detected") < k.index("replan")
+    replan = result.events_of("replan")[0]
+    assert replan.data["reason"] == "blocked" and replan.data["obstacles"] == [0]
+    assert len(result.plans) == 1 + result.metrics["replans"]
+    # the robot stopped before replanning
+    row = int(np.searchsorted(result.trajectory["t"], replan.t))
+    assert result.trajectory["v"][row - 1] == 0.0 and result.trajectory["omega"][row - 1] == 0.0
+    check_log(result)
+
+
+def test_hidden_obstacle_off_path_seen_but_no_replan():
+    result = simulate(scenario([Circle((2.8, 1.0), 0.2, hidden=True)]))
+    assert result.status == "reached"
+    assert [e.data["obstacle"] for e in result.events_of("detected")] == [0]
+    assert result.metrics["replans"] == 0 and len(result.plans) == 1
+    assert independent_collisions(result) == 0
+
+
+def test_obstacle_appearing_ahead_is_detected_and_avoided():
+    result = simulate(scenario([Circle((3.0, 2.2), 0.25, appear_at=2.0)]))
+    assert result.status == "reached"
+    k = kinds(result)
+    assert k.index("appeared") < k.index("detected") < k.index("replan")
+    assert result.events_of("appeared")[0].t == pytest.approx(2.0)
+    assert independent_collisions(result) == 0
+    check_log(result)
+
+
+def test_mission_repeat_keeps_knowledge():
+    mission = Mission(((0.0, 0.0), (4.0, 3.0)), repeat=2)
+    result = simulate(scenario([Circle((2.0, 1.5), 0.25, hidden=True)], mission=mission))
+    assert result.status == "reached"
+    wps = result.events_of("waypoint")
+    assert [e.data["index"] for e in wps] == [1, 2, 3]
+    assert [(e.data["x"], e.data["y"]) for e in wps] == [(4.0, 3.0), (0.0, 0.0), (4.0, 3.0)]
+    assert all(a.t < b.t for a, b in zip(wps, wps[1:], strict=False))
+    replans = result.events_of("replan")
+    assert len(replans) >= 1 and all(e.t < wps[0].t for e in replans)  # first traversal only
+    assert len(result.events_of("detected")) == 1  # known from then on
+    assert independent_collisions(result) == 0
+    check_log(result)
+
+
+def test_without_camera_a_hidden_obstacle_is_hit():
+    result = simulate(scenario([Circle((2.0, 1.5), 0.25, hidden=True)]), camera=False)
+    assert result.status == "collision"
+    assert result.metrics["collisions"] == 1 and result.metrics["min_clearance"] < 0
+    event = result.events_of("collision")[0]
+    assert event.data["obstacle"] == 0
+    # the trace ends at the first overlapping row, found independently too
+    assert independent_collisions(result) >= 1
+    tr = result.trajectory
+    d = math.hypot(tr["x"][-2] - 2.0, tr["y"][-2] - 1.5)
+    assert d >= 0.25 + ROBOT.radius - 1e-9
+
+
+def test_timeout_and_no_path():
+    result = simulate(scenario(), t_max=2.0)
+    assert result.status == "timeout" and result.trajectory["t"][-1] <= 2.0 + 1e-9
+    blocked = simulate(scenario([Circle((4.0, 3.0), 0.5)]))
+    assert blocked.status == "no_path" and kinds(blocked) == ["no_path"]
+
+
+def test_json_document_keys():
+    result = simulate(scenario([Circle((2.0, 1.5), 0.25, hidden=True)]))
+    doc = result.to_json()
+    assert set(doc) == {"status", "trajectory", "events", "metrics"}
+    assert set(doc["trajectory"]) == {"t", "x", "y", "theta", "v", "omega"}
+    assert doc["status"] == "reached"
+    assert all({"t", "kind"} <= set(e) for e in doc["events"])
+    for key in ("time", "distance", "min_clearance", "replans", "cross_track_mean",
+                "cross_track_max", "collisions", "wall_seconds", "real_time_factor"):
+        assert key in doc["metrics"]
+    text = json.dumps(doc, allow_nan=False)
+    assert json.loads(text)["metrics"]["replans"] == result.metrics["replans"]
+    assert len(doc["trajectory"]["t"]) == len(result.trajectory["t"])
