@@ -124,6 +124,31 @@ def test_summary_duck_typed_scenario_with_occupancy_and_no_trajectory():
     fig.canvas.draw()
 
 
+def test_gif_of_an_empty_trajectory_is_one_frame(tmp_path):
+    sc = SimpleNamespace(name="empty", grid=GridSpec((0.0, 0.0), (2.0, 2.0), 1.0),
+                         obstacles=(Circle((1.0, 1.0), 0.3),), robot=Robot(), occupancy=None,
+                         route=((0.0, 0.0), (2.0, 2.0)))
+    res = SimpleNamespace(status="no_path", trajectory=dict(t=[], x=[], y=[], theta=[], v=[]),
+                          events=(), plans=(), detections=(), metrics={}, scenario=sc)
+    out = write_animation(res, tmp_path / "empty.gif", progress=False)
+    with Image.open(out) as im:
+        assert im.n_frames == 1
+        assert np.asarray(im.convert("RGB")).std() > 10
+
+
+def test_rich_progress_bar_on_a_terminal(monkeypatch, tmp_path):
+    import io
+
+    class Tty(io.StringIO):
+        def isatty(self):
+            return True
+
+    fake = Tty()
+    monkeypatch.setattr("sys.stderr", fake)
+    write_animation(make_result(duration=0.5), tmp_path / "bar.gif", fps=10, dpi=40)
+    assert (tmp_path / "bar.gif").exists()
+
+
 def test_summary_rejects_ragged_trajectory():
     res = make_result()
     res.trajectory["x"] = res.trajectory["x"][:-1]
@@ -154,13 +179,21 @@ def test_scene_obstacle_states():
     assert not arts[3][0].get_visible()                     # appears at 0.5 s
     assert arts[2][0].get_hatch() == "///"                  # hidden, not yet seen
     assert arts[0][0].get_hatch() is None                   # known from the start
+    scene.render(0.6)
+    assert arts[3][0].get_edgecolor()[:3] == pytest.approx((0.902, 0.494, 0.133), abs=0.01)
     scene.render(1.1)
     assert arts[3][0].get_visible() and arts[3][0].get_hatch() == "///"  # not yet seen
+    assert arts[3][0].get_edgecolor()[:3] != pytest.approx((0.902, 0.494, 0.133), abs=0.01)
     assert arts[2][0].get_hatch() is None                   # detected at 1.0 s
     scene.render(1.3)
     assert arts[3][0].get_hatch() is None                   # detected at 1.2 s
+    scene.render(1.6)
+    assert arts[3][0].get_visible() and arts[3][0].get_facecolor()[3] == 0  # ghost outline
+    assert arts[3][0].get_linestyle() == "--"
     scene.render(2.0)
-    assert not arts[3][0].get_visible()                     # vanished at 1.5 s (+0.6 ghost)
+    assert arts[3][0].get_visible()                         # ghost for 0.6 s after 1.5 s
+    scene.render(2.2)
+    assert not arts[3][0].get_visible()
     assert arts[4][0].get_visible() and arts[4][0].get_hatch() == "///"  # never seen
     assert scene.body.center == pytest.approx((4.0, 3.0))
     np.testing.assert_allclose(scene.cone.center, (4.0, 3.0))

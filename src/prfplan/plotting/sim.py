@@ -102,6 +102,7 @@ def _traj(result) -> dict:
                          f"{ {k: len(v) for k, v in out.items()} }")
     if n > 1 and np.any(np.diff(out["t"]) < 0):
         raise InputError("result.trajectory.t: expected non-decreasing times")
+    out["theta_u"] = np.unwrap(out["theta"]) if n else out["theta"]
     return out
 
 
@@ -270,8 +271,22 @@ def _interp_pose(tr: dict, t: float) -> tuple[float, float, float]:
         return (math.nan, math.nan, 0.0)
     x = float(np.interp(t, tr["t"], tr["x"]))
     y = float(np.interp(t, tr["t"], tr["y"]))
-    th = float(np.interp(t, tr["t"], np.unwrap(tr["theta"])))
+    th = float(np.interp(t, tr["t"], tr["theta_u"]))
     return (x, y, th)
+
+
+def _collision_points(events, tr: dict) -> np.ndarray:
+    """``(C, 3)`` rows ``(t, x, y)`` of collision events (event x/y, else the pose)."""
+    rows = []
+    for t, kind, data in events:
+        if kind != "collision":
+            continue
+        x, y = data.get("x"), data.get("y")
+        if not (isinstance(x, Real) and isinstance(y, Real)):
+            x, y, _ = _interp_pose(tr, t)
+        if math.isfinite(x) and math.isfinite(y):
+            rows.append((t, float(x), float(y)))
+    return np.asarray(rows, dtype=np.float64).reshape(-1, 3)
 
 
 def _fmt(v, unit: str = "", digits: int = 3) -> str:
@@ -473,11 +488,10 @@ def simulation_figure(result, title: str | None = None) -> Figure:
                         ms=14, ls="none", zorder=7.6, label=f"replan ({len(rp)})")
         rm.set_gid("replans")
         handles.append(rm)
-    col_t = [t for t, kind, _ in events if kind == "collision"]
-    if col_t and len(xy):
-        cp = np.array([_interp_pose(tr, t)[:2] for t in col_t])
-        (cm,) = ax.plot(cp[:, 0], cp[:, 1], "X", color="#d62728", mec="white", ms=13,
-                        ls="none", zorder=7.7, label="collision")
+    cp = _collision_points(events, tr)
+    if len(cp):
+        (cm,) = ax.plot(cp[:, 1], cp[:, 2], "X", color="#d62728", mec="white", ms=13,
+                        ls="none", zorder=9.5, label="collision")
         cm.set_gid("collisions")
         handles.append(cm)
 
@@ -724,6 +738,10 @@ class _Scene:
         (self.det_marks,) = ax.plot([], [], "x", color=C_DETECT, ms=8, mew=2.2, ls="none",
                                     zorder=7.5)
         self.det_marks.set_gid("detections")
+        self.collisions = _collision_points(events, self.tr)
+        (self.col_marks,) = ax.plot([], [], "X", color="#d62728", mec="white", ms=12,
+                                    ls="none", zorder=9.5)
+        self.col_marks.set_gid("collisions")
         _draw_route(ax, w)
 
         span = max(limits[1] - limits[0], limits[3] - limits[2])
@@ -843,6 +861,8 @@ class _Scene:
         self.trace.set_data(np.append(tr["x"][:n], x), np.append(tr["y"][:n], y))
         d = self.det[self.det[:, 0] <= t] if len(self.det) else self.det
         self.det_marks.set_data(d[:, 2], d[:, 3])
+        c = self.collisions[self.collisions[:, 0] <= t]
+        self.col_marks.set_data(c[:, 1], c[:, 2])
         self.body.set_center((x, y))
         if self.clear is not None:
             self.clear.set_center((x, y))
@@ -898,7 +918,9 @@ def write_animation(result, path, fps: float = 20, speedup: float = 1.0, dpi: in
     missing directory raises :class:`FileNotFoundError`).  ``progress(done, total)`` is
     called after each frame; ``None`` shows a rich progress bar when stderr is a terminal,
     ``False`` shows nothing.  ``dpi`` sets pixels per inch (100: about 640 px wide; frame
-    sizes are rounded up to multiples of 16 px).  Returns the path written.
+    sizes are rounded up to multiples of 16 px).  MP4 frames are streamed to ffmpeg; GIF
+    frames are kept in memory until the end (one byte per pixel: about 0.35 MB per
+    640 px frame, so ~200 MB at the :data:`MAX_FRAMES` cap).  Returns the path written.
     """
     target = Path(os.fspath(path))
     suffix = target.suffix.lower()
@@ -917,7 +939,8 @@ def write_animation(result, path, fps: float = 20, speedup: float = 1.0, dpi: in
     scene = _Scene(result, int(dpi), title)
     times = animation_frame_times(scene.t1 - scene.t0, fps, speedup, max_frames)
     step = float(times[1] - times[0]) if len(times) > 1 else 1.0
-    scene._digits = max(1, min(4, int(math.ceil(-math.log10(step) + 1e-9))))
+    # clock decimals: enough that consecutive frames never show the same time
+    scene._digits = max(1, min(4, int(math.ceil(-math.log10(step / 2.0)))))
 
     directory = target.parent if str(target.parent) else Path(".")
     fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=f".tmp{suffix}",

@@ -9,8 +9,9 @@ Algorithm (one leg per pair of consecutive route points; ``m-line`` = the segmen
 leg's start to its goal):
 
 * **motion to goal** -- track the m-line (heading feedback on the cross-track error),
-  braking to rest at the goal.  A ring of ``rays`` range rays (``DynamicWorld.raycast``,
-  range = the scenario camera's range) is cast every step; when a sensed point lies in
+  braking to rest at the goal.  A 360 degree ring of ``rays`` range rays
+  (``DynamicWorld.raycast`` at fixed world bearings; range = the scenario camera's range,
+  at least what the hit look-ahead needs) is cast every step; when a sensed point lies in
   the capsule of half-width ``w = radius + margin + lateral_buffer`` around the next
   ``lookahead`` metres towards the goal, the robot *hits*: the hit point ``H`` (the robot
   position) and its distance to the goal are recorded.  ``lookahead`` covers the braking

@@ -379,7 +379,10 @@ class _Run:
         self.ctrl = make_controller(self.controller, ref, self.drive, self.dt,
                                     **self.controller_options)
 
-    def plan_from(self, pose, t, reason, **data) -> bool:
+    def plan_from(self, pose, t, reason, prev=(0.0, 0.0), **data) -> bool:
+        """Plan from ``pose`` to the current leg's goal and set out on it; ``prev`` is the
+        command applied in the previous step (the new controller's acceleration limit
+        starts from it)."""
         goal = self.route[self.leg]
         path = self.planner.from_pose(self.knowledge.known, pose, goal)
         if path is None:
@@ -391,6 +394,8 @@ class _Run:
             self.event(t, "replan", reason=reason, x=pose[0], y=pose[1], theta=pose[2],
                        node=list(path.node), plan=len(self.plans), **data)
         self.start_path(path, t)
+        if self.ctrl is not None:
+            self.ctrl._prev = (float(prev[0]), float(prev[1]))
         return True
 
     def default_t_max(self, first: _Path) -> float:
@@ -471,15 +476,15 @@ class _Run:
             finished = False
             for _ in range(4):  # at most a few hand-overs (leg done -> next leg) per step
                 if mode == "brake":
-                    v, w = drive.accel_limit(0.0, 0.0, prev[0], prev[1], dt)
-                    if v == 0.0 and w == 0.0:
-                        mode = "track"
-                        if not self.plan_from((x, y, th), t, "blocked", **pending):
-                            status, finished = "no_path", True
-                            break
-                        pending = {}
-                        continue
-                    break
+                    if prev != (0.0, 0.0):  # brake within the wheel limits, then replan
+                        v, w = drive.accel_limit(0.0, 0.0, prev[0], prev[1], dt)
+                        break
+                    mode = "track"
+                    if not self.plan_from((x, y, th), t, "blocked", prev, **pending):
+                        status, finished = "no_path", True
+                        break
+                    pending = {}
+                    continue
                 if self.ctrl is None:  # degenerate path: already at the leg's goal
                     done, reached = True, True
                 else:
@@ -496,11 +501,11 @@ class _Run:
                         status, finished = "reached", True
                         break
                     self.leg += 1
-                    if not self.plan_from((x, y, th), t, "leg"):
+                    if not self.plan_from((x, y, th), t, "leg", prev):
                         status, finished = "no_path", True
                         break
                 else:  # the controller gave up (settled off the path): replan from here
-                    if not self.plan_from((x, y, th), t, "tracking"):
+                    if not self.plan_from((x, y, th), t, "tracking", prev):
                         status, finished = "no_path", True
                         break
             rt.append(t)

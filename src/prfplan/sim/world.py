@@ -269,6 +269,17 @@ class DynamicWorld:
                 s = wxd / denom
             ok = (denom != 0.0) & (r >= 0.0) & (s >= 0.0) & (s <= 1.0) & (r <= R)
             r = np.where(ok, r, np.inf)
+            # a ray running along an edge (collinear) first meets its nearer end, or the
+            # origin itself when the origin lies on the edge
+            col_ = (denom == 0.0) & (wxd == 0.0)
+            if col_.any():
+                kk, ee = np.nonzero(col_)
+                ta = ax[ee] * dx[kk] + ay[ee] * dy[kk]
+                tb = (ax[ee] + ex[ee]) * dx[kk] + (ay[ee] + ey[ee]) * dy[kk]
+                lo_, hi_ = np.minimum(ta, tb), np.maximum(ta, tb)
+                rc = np.where(lo_ <= 0.0, np.where(hi_ >= 0.0, 0.0, np.inf), lo_)
+                rc = np.where(rc <= R, rc, np.inf)
+                r[kk, ee] = np.minimum(r[kk, ee], rc)
             # edges of one slot are contiguous: reduce per slot
             starts = np.flatnonzero(np.concatenate([[True], eslot[1:] != eslot[:-1]]))
             per = np.minimum.reduceat(r, starts, axis=1)
