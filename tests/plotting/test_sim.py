@@ -149,6 +149,22 @@ def test_rich_progress_bar_on_a_terminal(monkeypatch, tmp_path):
     assert (tmp_path / "bar.gif").exists()
 
 
+def test_collision_markers():
+    res = make_result()
+    res.status = "collision"
+    res.events = res.events + (SimpleNamespace(t=1.0, kind="collision",
+                                               data={"obstacle": 1, "x": 2.0, "y": 0.7}),
+                               SimpleNamespace(t=2.0, kind="collision", data={}))
+    (cm,) = by_gid(simulation_figure(res), "collisions")
+    np.testing.assert_allclose(cm.get_xdata(), [2.0, 4.0])
+    np.testing.assert_allclose(cm.get_ydata(), [0.7, 3.0])
+    scene = psim._Scene(res, dpi=40, title=None)
+    scene.render(0.5)
+    assert len(scene.col_marks.get_xdata()) == 0
+    scene.render(1.5)
+    np.testing.assert_allclose(scene.col_marks.get_xdata(), [2.0])
+
+
 def test_summary_rejects_ragged_trajectory():
     res = make_result()
     res.trajectory["x"] = res.trajectory["x"][:-1]
@@ -270,9 +286,10 @@ def test_mp4_frames_and_size(tmp_path):
 
 # ------------------------------------------------------------------------- failures
 def test_missing_directory_leaves_no_file(tmp_path):
-    target = tmp_path / "nope" / "run.gif"
-    with pytest.raises(FileNotFoundError):
-        write_animation(make_result(duration=0.5), target, fps=10, progress=False)
+    for name in ("run.gif", "run.mp4"):
+        target = tmp_path / "nope" / name
+        with pytest.raises(InputError, match="existing directory"):
+            write_animation(make_result(duration=0.5), target, fps=10, progress=False)
     assert not target.exists() and not (tmp_path / "nope").exists()
 
 

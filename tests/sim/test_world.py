@@ -109,7 +109,8 @@ def polygonal_world(draw):
 @given(polygonal_world(), coord, coord, st.floats(0.5, 12))
 def test_raycast_matches_shapely_brute_force(shapes, ox, oy, max_range):
     w = DynamicWorld(shapes)
-    angles = np.linspace(-math.pi, math.pi, 37)
+    # an irrational offset keeps rays off exact vertex grazes (float ties of 1e-17 m)
+    angles = np.linspace(-math.pi, math.pi, 37) + 0.0123456789
     ranges, hits = w.raycast((ox, oy), angles, max_range, 0.0)
     o = shapely.Point(ox, oy)
     for a, r, h in zip(angles, ranges, hits, strict=True):

@@ -14,6 +14,9 @@ TARGETS = {
     "bezier_rel_error": 1e-12,
     "dp_best_path_ms": 5.0,  # 1000 x 1000, 20 % faults
     "dp_count_seconds": 2.0,
+    "plan_1000_ms": 50.0,  # whole plan from an occupancy array, issue 3
+    "plan_2000_ms": 200.0,
+    "plan_2000_peak_mb": 300.0,
 }
 
 
@@ -22,6 +25,7 @@ def run_core(quick: bool = False, log: Callable[[str], None] = print) -> dict:
     from prfplan.bench.bezier import bench_bezier
     from prfplan.bench.dp import bench_dp
     from prfplan.bench.enumeration import bench_enumeration
+    from prfplan.bench.plan import bench_whole_plan
 
     log("enumeration (16x16, streamed chunks) ...")
     enum = bench_enumeration(16, 16, repeats=1 if quick else 3,
@@ -32,6 +36,9 @@ def run_core(quick: bool = False, log: Callable[[str], None] = print) -> dict:
     log("dynamic programming (1000 x 1000, 20 % faults) ...")
     dp = bench_dp(size=300 if quick else 1000, repeats=5 if quick else 21,
                   baseline_repeats=1 if quick else 3)
+    log("whole plan from an occupancy array (1000^2 and 2000^2, 20 % blocked) ...")
+    sizes = (300, 600) if quick else (1000, 2000)
+    plans = [bench_whole_plan(size, repeats=3 if quick else 7, clearance=0.02) for size in sizes]
     rows = [
         ("enumeration, paths/s", enum["paths_per_second"], f">= {TARGETS['enumeration_rate']:.0e}",
          enum["paths_per_second"] >= TARGETS["enumeration_rate"],
@@ -49,11 +56,23 @@ def run_core(quick: bool = False, log: Callable[[str], None] = print) -> dict:
          dp["count_s"] <= TARGETS["dp_count_seconds"],
          f"{dp['count_decimal_digits']} digits"),
     ]
+    small, large = plans
+    rows += [
+        (f"whole plan {small['size']}^2, ms", small["median_ms"],
+         f"<= {TARGETS['plan_1000_ms']}", small["median_ms"] <= TARGETS["plan_1000_ms"],
+         f"DP {small['search_ms']:.1f} ms, {small['pieces']} pieces"),
+        (f"whole plan {large['size']}^2, ms", large["median_ms"],
+         f"<= {TARGETS['plan_2000_ms']}", large["median_ms"] <= TARGETS["plan_2000_ms"],
+         f"DP {large['search_ms']:.1f} ms, {large['pieces']} pieces"),
+        (f"whole plan {large['size']}^2 peak traced MB", large["peak_traced_mb"],
+         f"<= {TARGETS['plan_2000_peak_mb']}",
+         large["peak_traced_mb"] <= TARGETS["plan_2000_peak_mb"], "tracemalloc"),
+    ]
     for row in bez["matrix_form"]:
         rows.append((f"matrix form N={row['N']} max abs error", row["max_abs_error"], "-", None,
                      f"stable: {row['stable_max_abs_error']:.1e}"))
     _log_table(rows, log, quick)
-    return {"quick": quick, "enumeration": enum, "bezier": bez, "dp": dp,
+    return {"quick": quick, "enumeration": enum, "bezier": bez, "dp": dp, "plan": plans,
             "targets": TARGETS,
             "met": {name: ok for name, _v, _t, ok, _b in rows if ok is not None}}
 

@@ -105,6 +105,55 @@ def _eval_kernel(P, ts, tol, out):  # pragma: no cover - compiled
             out[s, c] = acc[c] / sw
 
 
+@numba.njit(cache=True, nogil=True, parallel=True)
+def _eval_kernel_2d_parallel(P, ts, tol, out):  # pragma: no cover - compiled
+    """:func:`_eval_kernel` for planar curves, samples spread over the cores."""
+    N = P.shape[0] - 1
+    for s in numba.prange(ts.shape[0]):
+        t = ts[s]
+        if N == 0 or t == 0.0:
+            out[s, 0] = P[0, 0]
+            out[s, 1] = P[0, 1]
+            continue
+        if t == 1.0:
+            out[s, 0] = P[N, 0]
+            out[s, 1] = P[N, 1]
+            continue
+        u = 1.0 - t
+        q = t / u
+        qi = u / t
+        m = min(int((N + 1) * t), N)
+        ax = P[m, 0]
+        ay = P[m, 1]
+        sw = 1.0
+        w = 1.0
+        k = m
+        while k < N:
+            w *= (N - k) / (k + 1.0) * q
+            k += 1
+            sw += w
+            ax += w * P[k, 0]
+            ay += w * P[k, 1]
+            if w < tol:
+                break
+        w = 1.0
+        k = m
+        while k > 0:
+            w *= k / (N - k + 1.0) * qi
+            k -= 1
+            sw += w
+            ax += w * P[k, 0]
+            ay += w * P[k, 1]
+            if w < tol:
+                break
+        out[s, 0] = ax / sw
+        out[s, 1] = ay / sw
+
+
+#: Sample count from which planar evaluation runs on all cores.
+PARALLEL_SAMPLES = 4096
+
+
 @numba.njit(cache=True, nogil=True)
 def _casteljau_kernel(P, t, left, right):  # pragma: no cover - compiled
     N = P.shape[0] - 1
@@ -361,7 +410,9 @@ class BezierCurve:
         """
         ts = _check_t(t)
         out = np.empty((ts.size, 2))
-        if ts.size:
+        if ts.size >= PARALLEL_SAMPLES and self.control.shape[1] == 2:
+            _eval_kernel_2d_parallel(self.control, ts, WINDOW_TOL, out)
+        elif ts.size:
             _eval_kernel(self.control, ts, WINDOW_TOL, out)
         return out
 

@@ -861,8 +861,8 @@ class _Scene:
         self.trace.set_data(np.append(tr["x"][:n], x), np.append(tr["y"][:n], y))
         d = self.det[self.det[:, 0] <= t] if len(self.det) else self.det
         self.det_marks.set_data(d[:, 2], d[:, 3])
-        c = self.collisions[self.collisions[:, 0] <= t]
-        self.col_marks.set_data(c[:, 1], c[:, 2])
+        hit = self.collisions[self.collisions[:, 0] <= t]
+        self.col_marks.set_data(hit[:, 1], hit[:, 2])
         self.body.set_center((x, y))
         if self.clear is not None:
             self.clear.set_center((x, y))
@@ -914,8 +914,9 @@ def write_animation(result, path, fps: float = 20, speedup: float = 1.0, dpi: in
     robot footprint with its heading arrow and the camera's field-of-view wedge.  The
     writer comes from :data:`ANIMATION_WRITERS` by suffix (unknown suffix:
     :class:`InputError`).  The file is written to a temporary file in the same directory
-    and moved into place with :func:`os.replace`; on any error nothing is left behind (a
-    missing directory raises :class:`FileNotFoundError`).  ``progress(done, total)`` is
+    and moved into place with :func:`os.replace`; on any error nothing is left behind and
+    an existing file is untouched (a missing directory raises :class:`InputError` before
+    any rendering, as :func:`prfplan.io.atomic_writer` does).  ``progress(done, total)`` is
     called after each frame; ``None`` shows a rich progress bar when stderr is a terminal,
     ``False`` shows nothing.  ``dpi`` sets pixels per inch (100: about 640 px wide; frame
     sizes are rounded up to multiples of 16 px).  MP4 frames are streamed to ffmpeg; GIF
@@ -936,13 +937,16 @@ def write_animation(result, path, fps: float = 20, speedup: float = 1.0, dpi: in
     if progress is not None and progress is not False and not callable(progress):
         raise InputError(f"progress: expected a callable(done, total), None or False, "
                          f"found {progress!r}")
+    directory = target.parent if str(target.parent) else Path(".")
+    if not directory.is_dir():  # same rule and message as prfplan.io.atomic_writer
+        raise InputError(f"{target}: expected an existing directory {directory}, found none")
     scene = _Scene(result, int(dpi), title)
     times = animation_frame_times(scene.t1 - scene.t0, fps, speedup, max_frames)
     step = float(times[1] - times[0]) if len(times) > 1 else 1.0
     # clock decimals: enough that consecutive frames never show the same time
     scene._digits = max(1, min(4, int(math.ceil(-math.log10(step / 2.0)))))
 
-    directory = target.parent if str(target.parent) else Path(".")
+    # not prfplan.io.atomic_writer: ffmpeg writes (and seeks in) a file given by path
     fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=f".tmp{suffix}",
                                dir=directory)
     writer = writer_cls(fps)

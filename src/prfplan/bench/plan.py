@@ -1,0 +1,58 @@
+"""Whole-plan benchmark: an occupancy array in, a verified curve out.
+
+Measures :func:`prfplan.plan` on a seeded random occupancy grid with a monotone path
+(inflation by the robot's radius + margin, DP search, BC-PRF curve, certification), the
+median of repeats after one warm-up, and the peak of traced memory (tracemalloc follows
+numpy's allocations) during one call.  Returns figures; prints nothing.
+"""
+
+from __future__ import annotations
+
+import statistics
+import time
+import tracemalloc
+
+import numpy as np
+
+
+def _occupancy(size: int, density: float, seed: int) -> np.ndarray:
+    from prfplan.bench.dp import random_lattice
+
+    return random_lattice(size, density, seed).fault.copy()
+
+
+def bench_whole_plan(size: int = 1000, density: float = 0.2, seed: int = 0, repeats: int = 7,
+                     cell: float = 0.05, clearance: float = 0.0) -> dict:
+    """Time ``plan(Grid.from_occupancy(occ), start, goal)`` on a ``size`` x ``size`` grid."""
+    import prfplan
+
+    occupied = _occupancy(size, density, seed)
+    grid = prfplan.Grid.from_occupancy(occupied, cell=cell)
+    robot = prfplan.Robot(radius=clearance, margin=0.0) if clearance > 0 else None
+    start, goal = (0.0, 0.0), (grid.m * cell, grid.n * cell)
+    result = prfplan.plan(grid, start, goal, robot=robot)  # warm-up (JIT caches)
+    times = []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        result = prfplan.plan(grid, start, goal, robot=robot)
+        times.append(time.perf_counter() - t0)
+    tracemalloc.start()
+    prfplan.plan(grid, start, goal, robot=robot)
+    _current, peak = tracemalloc.get_traced_memory()
+    tracemalloc.stop()
+    m = result.metrics
+    return {
+        "size": size,
+        "density": density,
+        "clearance_m": clearance,
+        "status": result.status,
+        "median_ms": statistics.median(times) * 1e3,
+        "min_ms": min(times) * 1e3,
+        "search_ms": m["search_seconds"] * 1e3,
+        "pieces": m["pieces"],
+        "collision_free": m["collision_free"],
+        "peak_traced_mb": peak / 2**20,
+    }
+
+
+__all__ = ["bench_whole_plan"]
