@@ -57,20 +57,36 @@ def kinds(result):
     return [e.kind for e in result.events]
 
 
-@pytest.mark.parametrize("name", ["free_4x3", "two_obstacles"])
+EXAMPLES = sorted(p.stem for p in example_path("free_4x3").parent.glob("*.yaml")
+                  if p.stem != "spec_example")
+
+
+@pytest.mark.parametrize("name", EXAMPLES)
 def test_paper_cases_reached_without_collision(name):
     result = simulate(load_scenario(example_path(name)))
     assert result.status == "reached"
     assert result.metrics["collisions"] == 0 and independent_collisions(result) == 0
-    assert result.metrics["replans"] == 0
+    if not any(ob.hidden or ob.is_dynamic for ob in result.scenario.obstacles):
+        assert result.metrics["replans"] == 0
     check_log(result)
-    goal = np.array(result.scenario.goal)
+    goal = np.array(result.scenario.route[-1])
     assert np.hypot(result.trajectory["x"][-1] - goal[0], result.trajectory["y"][-1] - goal[1]) \
         < 0.03
     assert result.metrics["cross_track_max"] < 0.05
     assert result.metrics["distance"] == pytest.approx(
         np.sum(np.hypot(*np.diff(result.xy, axis=0).T)))
     assert kinds(result)[-2:] == ["waypoint", "reached"]
+    assert len(result.events_of("waypoint")) == len(result.scenario.route) - 1
+
+
+def test_spec_example_obstacle_appearing_on_the_robot_is_a_collision():
+    # SPEC section 3's example: the rectangle [1, 1]-[2, 2] appears at t = 5 s right where
+    # the robot is -- nothing can avoid it, and the independent check reports it.
+    result = simulate(load_scenario(example_path("spec_example")))
+    assert result.status == "collision"
+    event = result.events_of("collision")[0]
+    assert event.data["obstacle"] == 4 and event.t == pytest.approx(5.0)
+    assert independent_collisions(result) >= 1
 
 
 def test_hidden_obstacle_on_path_triggers_replan():

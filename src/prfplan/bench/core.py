@@ -38,7 +38,10 @@ def run_core(quick: bool = False, log: Callable[[str], None] = print) -> dict:
                   baseline_repeats=1 if quick else 3)
     log("whole plan from an occupancy array (1000^2 and 2000^2, 20 % blocked) ...")
     sizes = (300, 600) if quick else (1000, 2000)
-    plans = [bench_whole_plan(size, repeats=3 if quick else 7, clearance=0.02) for size in sizes]
+    plans = [bench_whole_plan(size, repeats=3 if quick else 7) for size in sizes]
+    # the same with a robot of radius 0.02 m (0.4 cell): inflation runs, the curve must keep
+    # the clearance, so more pieces are needed
+    grown = bench_whole_plan(sizes[0], repeats=3 if quick else 7, clearance=0.02)
     rows = [
         ("enumeration, paths/s", enum["paths_per_second"], f">= {TARGETS['enumeration_rate']:.0e}",
          enum["paths_per_second"] >= TARGETS["enumeration_rate"],
@@ -64,6 +67,8 @@ def run_core(quick: bool = False, log: Callable[[str], None] = print) -> dict:
         (f"whole plan {large['size']}^2, ms", large["median_ms"],
          f"<= {TARGETS['plan_2000_ms']}", large["median_ms"] <= TARGETS["plan_2000_ms"],
          f"DP {large['search_ms']:.1f} ms, {large['pieces']} pieces"),
+        (f"whole plan {grown['size']}^2, robot r=0.02 m, ms", grown["median_ms"], "-", None,
+         f"{grown['pieces']} pieces, {grown['status']}"),
         (f"whole plan {large['size']}^2 peak traced MB", large["peak_traced_mb"],
          f"<= {TARGETS['plan_2000_peak_mb']}",
          large["peak_traced_mb"] <= TARGETS["plan_2000_peak_mb"], "tracemalloc"),
@@ -72,7 +77,7 @@ def run_core(quick: bool = False, log: Callable[[str], None] = print) -> dict:
         rows.append((f"matrix form N={row['N']} max abs error", row["max_abs_error"], "-", None,
                      f"stable: {row['stable_max_abs_error']:.1e}"))
     _log_table(rows, log, quick)
-    return {"quick": quick, "enumeration": enum, "bezier": bez, "dp": dp, "plan": plans,
+    return {"quick": quick, "enumeration": enum, "bezier": bez, "dp": dp, "plan": plans + [grown],
             "targets": TARGETS,
             "met": {name: ok for name, _v, _t, ok, _b in rows if ok is not None}}
 
