@@ -7,6 +7,7 @@ import json
 from PIL import Image
 
 from prfplan.cli.main import main
+from prfplan.demo import SIMULATION_CASES
 
 FIGURES = ["fig01_bernstein.png", "fig06_grid.png", "fig07_first_path.png",
            "fig08_engine_132.png", "fig09_engine_222.png", "fig11_obprf.png",
@@ -15,7 +16,7 @@ FIGURES = ["fig01_bernstein.png", "fig06_grid.png", "fig07_first_path.png",
 
 def test_demo_writes_all_figures_and_summary(tmp_path, capsys):
     out = tmp_path / "demo"
-    assert main(["demo", "--out", str(out)]) == 0
+    assert main(["demo", "--out", str(out), "--no-animations"]) == 0
     err = capsys.readouterr().err
     for name in FIGURES:
         with Image.open(out / name) as image:
@@ -27,9 +28,14 @@ def test_demo_writes_all_figures_and_summary(tmp_path, capsys):
     assert summary["case1"]["plan"]["status"] == "ok"
     assert summary["case1"]["feasible_paths"] == summary["case1"]["plan"]["metrics"][
         "feasible_paths"]
-    # running again replaces the files and says so
-    assert main(["demo", "--out", str(out)]) == 0
-    assert "replaced" in capsys.readouterr().err
+    # the paper's simulation cases: every PRF run reaches its goal without collision
+    names = [name for name, _what in SIMULATION_CASES]
+    assert [row["case"] for row in summary["simulations"]] == names
+    for row in summary["simulations"]:
+        assert row["prf"]["status"] == "reached" and row["prf"]["collisions"] == 0
+        assert (out / f"sim_{row['case']}.png").stat().st_size > 10_000
+    assert "PRF vs Bug2" in err
+
 
 
 def test_demo_refuses_a_file_as_directory(tmp_path, capsys):

@@ -2,12 +2,13 @@
 
 Every figure is computed, not drawn by hand: Fig. 1 (cubic Bernstein polynomials),
 Figs. 6-9 (the [4x3] grid, the first path X1/Y1, engines [1 3 2] and [2 2 2]), Fig. 11
-(OB-PRF on the two-obstacle case), Fig. 13 (V-PRF pages and bar), Fig. 14 (BC-PRF).
+(OB-PRF on the two-obstacle case), Fig. 13 (V-PRF pages and bar), Fig. 14 (BC-PRF), and
+the simulation cases of Figs. 15-20 plus a hidden-obstacle case and a store/production
+mission: each driven by the simulated robot (summary PNG + GIF) and compared with Bug2.
 """
 
 from __future__ import annotations
 
-import json
 from collections.abc import Callable
 from importlib import resources
 from pathlib import Path
@@ -17,6 +18,18 @@ import numpy as np
 from prfplan.errors import InputError
 
 EXAMPLES = resources.files("prfplan") / "examples"
+
+#: (example, what it shows) -- the paper's simulation results, section V.
+SIMULATION_CASES = (
+    ("fig15_open_space", "Fig. 15: open space"),
+    ("fig16_building", "Fig. 16: a building with two obstacles, many passages"),
+    ("fig17_dense_passage", "Fig. 17: dense obstacles, one passage wide enough"),
+    ("fig18_cluster", "Fig. 18: obstacles too close to pass, treated as a cluster"),
+    ("fig19_cluster_wall", "Fig. 19: a cluster forming a wall"),
+    ("fig20_circles", "Fig. 20: circular obstacles (no polygon vertices)"),
+    ("hidden_obstacle", "an obstacle unknown to the map, found by the camera"),
+    ("mission_store", "store <-> production cell, twice, with hidden and timed obstacles"),
+)
 
 
 def example_path(name: str) -> Path:
@@ -34,8 +47,10 @@ def _engine_path(engine, m: int) -> np.ndarray:
     return moves_to_nodes(engine_to_moves(engine, m)).astype(float)
 
 
-def run_demo(out: Path, log: Callable[[str], None] = print) -> dict:
-    """Write the demo figures into ``out`` (created if missing); return the summary."""
+def run_demo(out: Path, log: Callable[[str], None] = print, animations: bool = True) -> dict:
+    """Write the demo figures into ``out`` (created if missing); return the summary.
+
+    ``animations=False`` skips the GIFs (the summary pictures are always written)."""
     from prfplan.engine import engine_to_moves, moves_to_str, node_vectors, path_count
     from prfplan.grid import Lattice, frame_for
     from prfplan.grid.obprf import grid_from_scenario
@@ -112,7 +127,10 @@ def run_demo(out: Path, log: Callable[[str], None] = print) -> dict:
     result = plan(scenario)
     save(plan_view(result, scenario), "fig14_bcprf.png", "Fig. 14 BC-PRF curve")
 
+    simulations = run_simulation_cases(out, save, log, animations)
+
     summary = {
+        "simulations": simulations,
         "grid": [m, n],
         "paths": path_count(m, n),
         "first_path": {"X1": x1.tolist(), "Y1": y1.tolist()},
@@ -135,4 +153,41 @@ def run_demo(out: Path, log: Callable[[str], None] = print) -> dict:
     return summary
 
 
-__all__ = ["run_demo", "example_path", "json"]
+def run_simulation_cases(out: Path, save, log, animations: bool) -> list[dict]:
+    """Drive every simulation case with PRF and with Bug2; write pictures; log a table."""
+    from prfplan.plotting import simulation_figure, write_animation
+    from prfplan.sim import simulate
+    from prfplan.sim.bug2 import simulate_bug2
+    from prfplan.world.scenario import load_scenario
+
+    rows = []
+    for name, what in SIMULATION_CASES:
+        scenario = load_scenario(example_path(name))
+        prf = simulate(scenario)
+        bug = simulate_bug2(scenario)
+        save(simulation_figure(prf, title=f"{what} ({prf.status})"), f"sim_{name}.png",
+             f"{what}: PRF")
+        if animations:
+            path = out / f"sim_{name}.gif"
+            existed = path.exists()
+            write_animation(prf, path, fps=10, speedup=2.0, progress=False)
+            log(f"  {path}{'  (replaced)' if existed else ''}  - {what}: animation")
+        rows.append({
+            "case": name, "what": what,
+            "prf": {k: prf.metrics.get(k) for k in ("time", "distance", "replans",
+                                                     "min_clearance", "collisions")}
+            | {"status": prf.status},
+            "bug2": {k: bug.metrics.get(k) for k in ("time", "distance", "min_clearance",
+                                                      "collisions")} | {"status": bug.status},
+        })
+    log("")
+    log("PRF vs Bug2 on the paper's cases (time s / length m / status):")
+    log(f"  {'case':<22} {'PRF':>26}   {'Bug2':>26}")
+    for row in rows:
+        p, b = row["prf"], row["bug2"]
+        log(f"  {row['case']:<22} {p['time']:>7.2f} {p['distance']:>7.2f} {p['status']:>10}"
+            f"   {b['time']:>7.2f} {b['distance']:>7.2f} {b['status']:>10}")
+    return rows
+
+
+__all__ = ["run_demo", "example_path", "run_simulation_cases", "SIMULATION_CASES"]

@@ -142,3 +142,40 @@ def test_console_script_has_no_traceback(tmp_path):
     assert proc.returncode == 2
     assert "Traceback" not in proc.stderr
     assert proc.stderr.count("\n") == 1
+
+
+def test_simulate_writes_json_plot_and_gif(tmp_path, capsys):
+    out = {k: tmp_path / f"sim.{k}" for k in ("json", "png", "gif")}
+    code, stdout, err = run(capsys, "simulate", str(EXAMPLES / "hidden_obstacle.yaml"),
+                            "--json", str(out["json"]), "--plot", str(out["png"]),
+                            "--gif", str(out["gif"]), "--fps", "5", "--speedup", "4")
+    assert code == 0 and "reached" in stdout
+    doc = json.loads(out["json"].read_text())
+    assert set(doc) == {"status", "trajectory", "events", "metrics"}
+    assert set(doc["trajectory"]) == {"t", "x", "y", "theta", "v", "omega"}
+    assert doc["status"] == "reached" and doc["metrics"]["replans"] >= 1
+    kinds = [e["kind"] for e in doc["events"]]
+    assert "detected" in kinds and "replan" in kinds
+    from PIL import Image
+
+    with Image.open(out["gif"]) as gif:
+        assert gif.n_frames > 10
+    assert out["png"].stat().st_size > 10_000
+
+
+def test_simulate_bad_output_dir_writes_nothing(tmp_path, capsys):
+    code, _, err = run(capsys, "simulate", str(EXAMPLES / "free_4x3.yaml"),
+                       "--gif", str(tmp_path / "missing" / "a.gif"))
+    assert code == 2 and "--gif" in err and err.count("\n") == 1
+
+
+@pytest.mark.parametrize("text,key", [
+    (GOOD + "robot: {track: -0.3}\n", "robot.track"),
+    (GOOD + "robot: {camera: {fov_deg: 400}}\n", "robot.camera.fov_deg"),
+    (GOOD + "obstacles:\n  - {type: circle, center: [2, 2], radius: 0.2, appear_at: 9, "
+     "vanish_at: 3}\n", "obstacles[0]"),
+])
+def test_simulate_bad_values_one_line(tmp_path, capsys, text, key):
+    path = write(tmp_path, text)
+    code, _, err = run(capsys, "simulate", str(path))
+    assert code == 2 and key in err and err.count("\n") == 1

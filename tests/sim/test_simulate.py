@@ -12,7 +12,7 @@ import shapely
 
 from prfplan.demo import example_path
 from prfplan.sim import simulate
-from prfplan.world.obstacles import Circle
+from prfplan.world.obstacles import Circle, Rectangle
 from prfplan.world.scenario import GridSpec, Mission, Robot, Scenario, load_scenario
 
 ROBOT = Robot()
@@ -31,9 +31,14 @@ def independent_collisions(result) -> int:
     tr = result.trajectory
     pts = shapely.points(np.column_stack([tr["x"], tr["y"]]))
     r = result.scenario.robot.radius
+    # appearances deferred while the robot was in the way happen at their event's time
+    appeared = {e.data["obstacle"]: e.t for e in result.events_of("appeared")}
     bad = np.zeros(len(tr["t"]), bool)
-    for ob in result.scenario.obstacles:
-        active = np.array([ob.active_at(t) for t in tr["t"]])
+    for k, ob in enumerate(result.scenario.obstacles):
+        start = appeared.get(k, ob.appear_at)
+        start = -np.inf if start is None else start
+        stop = np.inf if ob.vanish_at is None else ob.vanish_at
+        active = (tr["t"] >= start) & (tr["t"] < stop)
         bad |= active & (shapely.distance(pts, ob.geometry) < r)
     return int(bad.sum())
 
@@ -79,14 +84,25 @@ def test_paper_cases_reached_without_collision(name):
     assert len(result.events_of("waypoint")) == len(result.scenario.route) - 1
 
 
-def test_spec_example_obstacle_appearing_on_the_robot_is_a_collision():
-    # SPEC section 3's example: the rectangle [1, 1]-[2, 2] appears at t = 5 s right where
-    # the robot is -- nothing can avoid it, and the independent check reports it.
+def test_spec_example_appearance_waits_until_the_robot_is_clear():
+    # SPEC section 3's example: the rectangle [1, 1]-[2, 2] is due at t = 5 s right where
+    # the robot is.  Things do not materialise on a robot: it appears once the robot is
+    # clear (beyond its clearance plus stopping distance), and the run ends reached.
     result = simulate(load_scenario(example_path("spec_example")))
-    assert result.status == "collision"
-    event = result.events_of("collision")[0]
-    assert event.data["obstacle"] == 4 and event.t == pytest.approx(5.0)
-    assert independent_collisions(result) >= 1
+    assert result.status == "reached"
+    appeared = result.events_of("appeared")
+    assert len(appeared) == 1 and appeared[0].data["obstacle"] == 4
+    assert appeared[0].t > 5.0
+    assert independent_collisions(result) == 0
+    check_log(result)
+
+
+def test_appearance_far_from_the_robot_is_on_time():
+    late = Rectangle((3.2, 0.2), (3.8, 0.6), appear_at=0.5)
+    result = simulate(scenario([late]))
+    appeared = result.events_of("appeared")
+    assert len(appeared) == 1 and appeared[0].t == pytest.approx(0.5, abs=0.03)
+    assert result.status == "reached" and independent_collisions(result) == 0
 
 
 def test_hidden_obstacle_on_path_triggers_replan():

@@ -229,16 +229,109 @@ def _fmt(value) -> str:
     return "inf" if value is None or value == float("inf") else f"{value:.3f} m"
 
 
+# ---------------------------------------------------------------------- simulate
+def _simulate_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("scenario", metavar="SCENARIO.yaml", help="scenario file (SPEC section 3)")
+    p.add_argument("--json", metavar="OUT", default=None,
+                   help="write the simulation JSON ('-': stdout)")
+    p.add_argument("--plot", metavar="OUT.png", default=None,
+                   help="write the summary picture (map, plans, driven trace, detections)")
+    group = p.add_mutually_exclusive_group()
+    group.add_argument("--gif", metavar="OUT.gif", default=None, help="write an animated GIF")
+    group.add_argument("--mp4", metavar="OUT.mp4", default=None, help="write an MP4 video")
+    p.add_argument("--fps", type=float, default=20.0, help="animation frames per second")
+    p.add_argument("--speedup", type=float, default=1.0,
+                   help="simulated seconds per animation second (default 1)")
+    p.add_argument("--dt", type=float, default=0.02, help="control period (s, default 0.02)")
+    p.add_argument("--controller", default="kanayama", metavar="NAME",
+                   help="tracking controller: kanayama (default) or pure_pursuit")
+    p.add_argument("--no-camera", action="store_true",
+                   help="drive blind: hidden obstacles stay unknown")
+    p.add_argument("--bug2", action="store_true",
+                   help="drive the Bug2 baseline (sensor-based) instead of PRF")
+
+
+def _progress_bar(description: str):
+    """A rich progress callback ``(done, total)`` on a terminal, else None."""
+    if not sys.stderr.isatty():
+        return None, None
+    from rich.progress import BarColumn, Progress, TextColumn, TimeRemainingColumn
+
+    bar = Progress(TextColumn(description), BarColumn(), TextColumn("{task.percentage:>3.0f}%"),
+                   TimeRemainingColumn(), transient=True)
+    task = bar.add_task(description, total=1.0)
+
+    def update(done, total):
+        bar.update(task, completed=float(done) / max(float(total), 1e-12))
+
+    return bar, update
+
+
+def run_simulate(args) -> int:
+    from prfplan.world.scenario import load_scenario
+
+    scenario = load_scenario(args.scenario)
+    for flag, path in (("--gif", args.gif), ("--mp4", args.mp4), ("--plot", args.plot),
+                       ("--json", args.json)):
+        if path and path != "-" and not Path(path).resolve().parent.is_dir():
+            from prfplan.errors import InputError
+
+            raise InputError(f"{flag}: expected a path in an existing directory, found {path}")
+    bar, update = _progress_bar("simulating")
+    if args.bug2:
+        from prfplan.sim.bug2 import simulate_bug2
+
+        result = simulate_bug2(scenario, dt=args.dt)
+    else:
+        from prfplan.sim import simulate
+
+        if bar is not None:
+            bar.start()
+        try:
+            result = simulate(scenario, dt=args.dt, controller=args.controller,
+                              camera=not args.no_camera, progress=update)
+        finally:
+            if bar is not None:
+                bar.stop()
+    if args.json:
+        _write_json(args.json, result.to_json())
+    if args.plot:
+        from prfplan.plotting import simulation_figure
+
+        _save_figure(simulation_figure(result), args.plot)
+    movie = args.gif or args.mp4
+    if movie:
+        from prfplan.plotting import write_animation
+
+        path = Path(movie)
+        existed = path.exists()
+        write_animation(result, path, fps=args.fps, speedup=args.speedup)
+        _wrote(path, existed)
+    m = result.metrics
+    line = (f"{scenario.name}: {result.status}  time {m['time']:.2f} s  distance "
+            f"{m['distance']:.2f} m  replans {m.get('replans', 0)}  min clearance "
+            f"{_fmt(m['min_clearance'])}  collisions {m['collisions']}  "
+            f"({m['real_time_factor']:.0f}x real time)")
+    if result.status != "reached":
+        _note(f"prfplan: simulation ended: {line}")
+        return EXIT_FAILED
+    if args.json != "-":
+        print(line)
+    return EXIT_OK
+
+
 # ---------------------------------------------------------------------- demo
 def _demo_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--out", default="demo-output", metavar="DIR",
                    help="directory for the figures (created if missing; default demo-output)")
+    p.add_argument("--no-animations", action="store_true",
+                   help="skip the GIF animations of the simulation cases (faster)")
 
 
 def run_demo(args) -> int:
     from prfplan.demo import run_demo as demo
 
-    demo(Path(args.out), log=_note)
+    demo(Path(args.out), log=_note, animations=not args.no_animations)
     return EXIT_OK
 
 
@@ -307,6 +400,8 @@ COMMANDS = (
     Command("bezier-matrix", "the N-order Bezier matrix M_N (exact integers)", _bezier_arguments,
             run_bezier_matrix),
     Command("plan", "plan one scenario with BC-PRF", _plan_arguments, run_plan),
+    Command("simulate", "drive the robot through a scenario (camera, dynamic obstacles, "
+            "replanning)", _simulate_arguments, run_simulate),
     Command("demo", "regenerate the paper's figures into a directory", _demo_arguments, run_demo),
     Command("bench", "speed and quality benchmarks", _bench_arguments, run_bench),
 )

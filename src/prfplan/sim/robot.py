@@ -180,7 +180,7 @@ class DiffDrive:
             return v, omega
         lo, hi = 0.0, math.inf
         for d, p in ((dl, pl), (dr, pr)):
-            if d == 0.0:
+            if abs(d) < 1e-12:  # (near) zero request: the factor cannot move this wheel
                 if abs(p) > dw:
                     lo, hi = 1.0, 0.0  # infeasible
                 continue
@@ -191,7 +191,7 @@ class DiffDrive:
             s = wmax / abs(d)
             lo = max(lo, a, -s)
             hi = min(hi, b, s)
-        if lo <= hi:
+        if lo <= hi and math.isfinite(lo):
             lam = min(max(1.0, lo), hi)
             return v * lam, omega * lam
         gap = max(abs(dl - pl), abs(dr - pr))

@@ -443,6 +443,13 @@ class _Run:
         cam_every = self.cam_every
         for i in range(n_max):
             t = i * dt
+            if world.is_dynamic:
+                # Nothing appears on top of the robot or closer than it can stop after the
+                # next camera frame: such an appearance waits until the robot is clear.
+                speed = abs(prev[0])
+                reach = (clearance + speed * (cam_every + 1) * dt
+                         + speed * speed / (2.0 * drive.a_max))
+                world.defer_appearances(t - dt, t, (x, y), reach)
             # ---------------------------------------------------------- sensing
             if i % cam_every == 0:
                 for ev in world.events_between(t_cam_prev, t) if i else ():

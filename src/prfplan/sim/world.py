@@ -150,6 +150,20 @@ class DynamicWorld:
         """Indices of the obstacles present at time ``t`` (s)."""
         return tuple(int(k) for k in np.flatnonzero(self.active_mask(t)))
 
+    def defer_appearances(self, t0: float, t1: float, center, radius: float) -> list[int]:
+        """Postpone, to half a window after ``t1``, each obstacle due to appear in
+        ``(t0, t1]`` that would appear within ``radius`` (m) of ``center``: things do not
+        materialise on top of the robot; they appear once it has moved clear.  Returns the
+        deferred indices."""
+        due = np.flatnonzero((self._appear > t0) & (self._appear <= t1))
+        deferred = []
+        point = np.asarray(center, float).reshape(1, 2)
+        for k in due.tolist():
+            if float(self.obstacles[k].distance(point)[0]) < radius:
+                self._appear[k] = t1 + 0.5 * (t1 - t0)
+                deferred.append(k)
+        return deferred
+
     def events_between(self, t0: float, t1: float) -> list[WorldEvent]:
         """Appear / vanish events with ``t0 < t <= t1``, in time order (ties: appear first,
         then by index)."""
