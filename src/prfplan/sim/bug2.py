@@ -126,7 +126,7 @@ class Bug2Params:
     free_extra: float = 0.20
     free_widen: float = 0.02
     loop_radius: float | None = None
-    switch_margin: float = 0.05
+    side_window: float = math.radians(60.0)
     safety_lookahead: float = 0.15
 
     def __post_init__(self):
@@ -226,7 +226,6 @@ def simulate_bug2(scenario, *, dt: float = 0.02, t_max: float | None = None,
     brake_dist = v_max * v_max / (2.0 * drive.a_max)
     hit_len = max(brake_dist + p.buffer + d_follow - width, 0.0)
     free_len = hit_len + p.free_extra
-    switch_at = 0.5 * (width + d_follow)
     free_width = min(width + p.free_widen, 0.5 * (width + d_follow))
     # the hit happens ~ brake_dist + buffer farther out than the followed offset curve
     loop_r = brake_dist + 2.0 * p.buffer if p.loop_radius is None else p.loop_radius
@@ -259,7 +258,8 @@ def simulate_bug2(scenario, *, dt: float = 0.02, t_max: float | None = None,
     mode = "line"
     latched = False
     hit = None  # (hx, hy, d_goal, travelled at hit)
-    follow_id = None  # obstacle index being followed (-2: the occupancy map)
+    follow_id = None  # obstacle index of the wall point (-2: the occupancy map)
+    cluster: set[int] = set()  # obstacles that formed the followed wall since the hit
     max_away = 0.0
     travelled = 0.0
     e_prev = 0.0
@@ -336,6 +336,7 @@ def simulate_bug2(scenario, *, dt: float = 0.02, t_max: float | None = None,
                 # follow the obstacle that blocks the way (nearest blocking ray)
                 kb = np.flatnonzero(blocking)
                 follow_id = int(hidx[kb[np.argmin(hr[kb])]])
+                cluster = {follow_id}
                 max_away = 0.0
                 events.append(SimEvent(t, "hit", {"x": x, "y": y, "goal_distance": d_goal,
                                                   "leg": leg}))
@@ -353,7 +354,7 @@ def simulate_bug2(scenario, *, dt: float = 0.02, t_max: float | None = None,
                 end_w = free_width if free_len < d_goal else clear
                 # the obstacle being followed must be clear of the (longer, wider) leave
                 # capsule; any other obstacle ahead simply makes the next hit point
-                mine = hidx == follow_id
+                mine = np.isin(hidx, list(cluster))
                 if not _capsule_blocked(x, y, hx[mine], hy[mine], gux, guy, end, free_width,
                                         end_w):
                     mode = "line"
@@ -386,17 +387,17 @@ def simulate_bug2(scenario, *, dt: float = 0.02, t_max: float | None = None,
             v_cmd *= max(math.cos(err), 0.0) ** 2
             w_cmd = p.k_heading * err
         else:
-            # nearest sensed point of the obstacle being followed; switch to another one
-            # only when it comes closer than ``switch_at`` (inside the following distance)
-            # and nearer than the followed one by ``switch_margin`` (no chatter in pinches)
-            k = int(np.argmin(hr))
-            if follow_id is not None and hidx[k] != follow_id:
-                mine = np.flatnonzero(hidx == follow_id)
-                if mine.size:
-                    k1 = int(mine[np.argmin(hr[mine])])
-                    if not (hr[k] < switch_at and hr[k] < hr[k1] - p.switch_margin):
-                        k = k1
+            # the wall: the nearest sensed point on the followed side, of any obstacle (a
+            # cluster whose gaps the robot cannot pass is one obstacle in configuration
+            # space, and Bug2 follows the boundary of that union); points on the other
+            # side (beyond ``side_window`` ahead) are another wall, not the one followed
+            rel = sgn * ((ha - th + math.pi) % _TWO_PI - math.pi)
+            cand = np.flatnonzero(rel >= -p.side_window)
+            if cand.size == 0:
+                cand = np.arange(hr.size)
+            k = int(cand[np.argmin(hr[cand])])
             follow_id = int(hidx[k])
+            cluster.add(follow_id)
             d = float(hr[k])
             phi = float(ha[k])
             corr = max(-p.max_correction, min(p.max_correction, p.k_dist * (d - d_follow)))
@@ -409,15 +410,17 @@ def simulate_bug2(scenario, *, dt: float = 0.02, t_max: float | None = None,
                 psi -= sgn * _SAFETY_STEP
             err = _wrap(psi - th)
             v_cmd = v_follow * max(math.cos(err), 0.0) ** 2
-            # free distance straight ahead (points in the robot's forward corridor)
+            # free travel straight ahead of the disc of radius ``radius + margin``: a point
+            # at lateral offset ``lat < clear`` is met after ``along - sqrt(clear^2 - lat^2)``
             c, s = math.cos(th), math.sin(th)
             dx = hx - x
             dy = hy - y
             along = dx * c + dy * s
             lat = np.abs(-dx * s + dy * c)
-            front = along[(along > 0.0) & (lat < width)]
-            if front.size:
-                v_cmd = min(v_cmd, max(0.0, p.k_front * (float(front.min()) - clear)))
+            inside = (along > 0.0) & (lat < clear)
+            if inside.any():
+                free = float(np.min(along[inside] - np.sqrt(clear * clear - lat[inside] ** 2)))
+                v_cmd = min(v_cmd, max(0.0, p.k_front * free))
             w_cmd = p.k_heading * err
         v, w = drive.saturate(v_cmd, w_cmd)
         v, w = drive.accel_limit(v, w, v_prev, w_prev, dt)

@@ -1,0 +1,86 @@
+"""The objective registry: what each objective optimises, on cases where it matters."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import prfplan
+from prfplan.curve import Clearance
+from prfplan.errors import InputError
+from prfplan.objectives import OBJECTIVES, get_objective
+from prfplan.world import Circle, Rectangle
+from prfplan.world.scenario import GridSpec, Robot, Scenario
+
+
+def scenario(obstacles, m=8, n=6, cell=0.5):
+    return Scenario("t", GridSpec.from_segments(m, n, cell), (0.0, 0.0), (m * cell, n * cell),
+                    Robot(radius=0.1, margin=0.0), tuple(obstacles))
+
+
+def node_clearance_min(result, obstacles) -> float:
+    return float(Clearance(obstacles).distance(result.nodes).min())
+
+
+OBSTACLES = [Circle((1.5, 1.5), 0.3), Rectangle((2.6, 0.3), (3.0, 1.2)),
+             Circle((1.0, 2.4), 0.25)]
+
+
+def test_registry_and_unknown_name():
+    assert set(OBJECTIVES) == {"vertices", "clearance", "length", "time"}
+    with pytest.raises(InputError, match="objective: expected one of"):
+        get_objective("fastest")
+    with pytest.raises(InputError, match="objective"):
+        prfplan.plan(scenario(OBSTACLES), objective="fastest")
+
+
+def test_vertices_is_the_paper_default():
+    a = prfplan.plan(scenario(OBSTACLES))
+    b = prfplan.plan(scenario(OBSTACLES), objective="vertices")
+    assert a.engine == b.engine and a.metrics["index"] == b.metrics["index"]
+
+
+def test_clearance_objective_maximises_the_bottleneck():
+    sc = scenario(OBSTACLES)
+    base = prfplan.plan(sc)
+    safe = prfplan.plan(sc, objective="clearance")
+    assert safe.status == "ok"
+    assert node_clearance_min(safe, OBSTACLES) >= node_clearance_min(base, OBSTACLES) - 1e-12
+    # brute force over every feasible path: none keeps a larger minimum node clearance
+    from prfplan.engine import moves_to_nodes
+    from prfplan.grid import frame_for
+    from prfplan.grid.obprf import grid_from_scenario
+    from prfplan.ranking import sorted_paths
+
+    grid = grid_from_scenario(sc)
+    frame = frame_for(sc.start_node, sc.goal_node)
+    vector = sorted_paths(frame.lattice(grid))
+    checker = Clearance(OBSTACLES)
+    best = max(float(checker.distance(grid.node_xy(frame.to_grid(moves_to_nodes(mv)))).min())
+               for mv in vector.moves())
+    assert node_clearance_min(safe, OBSTACLES) == pytest.approx(best)
+
+
+@pytest.mark.parametrize("name", ["length", "time"])
+def test_rerank_objectives_pick_the_best_certified_candidate(name):
+    sc = scenario(OBSTACLES)
+    default = prfplan.plan(sc, max_candidates=8)
+    chosen = prfplan.plan(sc, objective=name, max_candidates=8)
+    assert chosen.status == "ok" and chosen.metrics["collision_free"]
+    if name == "length":
+        assert chosen.metrics["curve_length"] <= default.metrics["curve_length"] + 1e-9
+    else:
+        from prfplan.sim.robot import DiffDrive
+        from prfplan.trajectory.profile import traversal_time
+
+        drive = DiffDrive.from_robot(sc.robot)
+        assert traversal_time(chosen.curve, drive) <= traversal_time(default.curve, drive) + 1e-6
+
+
+def test_objectives_on_a_grid_source():
+    occ = np.zeros((12, 16), bool)
+    occ[3:6, 4:7] = True
+    grid = prfplan.Grid.from_occupancy(occ, cell=0.25)
+    for name in OBJECTIVES:
+        result = prfplan.plan(grid, (0.0, 0.0), (3.75, 2.75), objective=name)
+        assert result.status == "ok" and result.metrics["collision_free"], name
