@@ -17,6 +17,7 @@ TARGETS = {
     "plan_1000_ms": 50.0,  # whole plan from an occupancy array, issue 3
     "plan_2000_ms": 200.0,
     "plan_2000_peak_mb": 300.0,
+    "sim_real_time_factor": 100.0,  # camera on, 20 x 20 m world, 50 obstacles, issue 4
 }
 
 
@@ -26,6 +27,7 @@ def run_core(quick: bool = False, log: Callable[[str], None] = print) -> dict:
     from prfplan.bench.dp import bench_dp
     from prfplan.bench.enumeration import bench_enumeration
     from prfplan.bench.plan import bench_whole_plan
+    from prfplan.bench.sim import bench_sim
 
     log("enumeration (16x16, streamed chunks) ...")
     enum = bench_enumeration(16, 16, repeats=1 if quick else 3,
@@ -42,6 +44,9 @@ def run_core(quick: bool = False, log: Callable[[str], None] = print) -> dict:
     # the same with a robot of radius 0.02 m (0.4 cell): inflation runs, the curve must keep
     # the clearance, so more pieces are needed
     grown = bench_whole_plan(sizes[0], repeats=3 if quick else 7, clearance=0.02)
+    log("simulation (20 x 20 m, 50 obstacles, camera on / off) ...")
+    sim = bench_sim(repeats=1 if quick else 3)
+    on, off = sim["camera_on"], sim["camera_off"]
     rows = [
         ("enumeration, paths/s", enum["paths_per_second"], f">= {TARGETS['enumeration_rate']:.0e}",
          enum["paths_per_second"] >= TARGETS["enumeration_rate"],
@@ -73,11 +78,16 @@ def run_core(quick: bool = False, log: Callable[[str], None] = print) -> dict:
          f"<= {TARGETS['plan_2000_peak_mb']}",
          large["peak_traced_mb"] <= TARGETS["plan_2000_peak_mb"], "tracemalloc"),
     ]
+    rows.append(("simulation real-time factor, camera on", on["real_time_factor"],
+                 f">= {TARGETS['sim_real_time_factor']:.0f}",
+                 on["real_time_factor"] >= TARGETS["sim_real_time_factor"],
+                 f"{on['status']}, {on['replans']} replans; camera off "
+                 f"{off['real_time_factor']:.0f}x"))
     for row in bez["matrix_form"]:
         rows.append((f"matrix form N={row['N']} max abs error", row["max_abs_error"], "-", None,
                      f"stable: {row['stable_max_abs_error']:.1e}"))
     _log_table(rows, log, quick)
-    return {"quick": quick, "enumeration": enum, "bezier": bez, "dp": dp, "plan": plans + [grown],
+    return {"quick": quick, "enumeration": enum, "bezier": bez, "dp": dp, "plan": plans + [grown], "sim": sim,
             "targets": TARGETS,
             "met": {name: ok for name, _v, _t, ok, _b in rows if ok is not None}}
 

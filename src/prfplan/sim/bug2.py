@@ -396,6 +396,13 @@ def simulate_bug2(scenario, *, dt: float = 0.02, t_max: float | None = None,
             if cand.size == 0:
                 cand = np.arange(hr.size)
             k = int(cand[np.argmin(hr[cand])])
+            if follow_id is not None and hidx[k] != follow_id and abs(rel[k]) >= 0.5 * math.pi:
+                # another obstacle nearer but behind: the wall does not continue onto it
+                # (it is the one just passed or left), keep the obstacle being followed;
+                # one nearer *ahead* is where the wall goes on (a concave junction)
+                mine = cand[hidx[cand] == follow_id]
+                if mine.size:
+                    k = int(mine[np.argmin(hr[mine])])
             follow_id = int(hidx[k])
             cluster.add(follow_id)
             d = float(hr[k])
