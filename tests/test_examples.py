@@ -28,3 +28,17 @@ def test_example_scenarios_plan(path):
     result = prfplan.plan(scenario)
     assert result.status == "ok", (path.name, result.status)
     assert result.metrics["collision_free"]
+
+
+def test_readme_python_blocks_run(monkeypatch):
+    import re
+
+    root = EXAMPLES.parents[2]
+    readme = (root / "README.md").read_text()
+    blocks = re.findall(r"```python\n(.*?)```", readme, flags=re.S)
+    assert blocks, "README has no python example"
+    monkeypatch.chdir(root)
+    for code in blocks:
+        namespace: dict = {}
+        exec(compile(code, "README.md", "exec"), namespace)  # noqa: S102 - our own docs
+        assert namespace["result"].status == "ok"

@@ -387,22 +387,22 @@ def simulate_bug2(scenario, *, dt: float = 0.02, t_max: float | None = None,
             v_cmd *= max(math.cos(err), 0.0) ** 2
             w_cmd = p.k_heading * err
         else:
-            # the wall: the nearest sensed point on the followed side, of any obstacle (a
-            # cluster whose gaps the robot cannot pass is one obstacle in configuration
-            # space, and Bug2 follows the boundary of that union); points on the other
-            # side (beyond ``side_window`` ahead) are another wall, not the one followed
-            rel = sgn * ((ha - th + math.pi) % _TWO_PI - math.pi)
-            cand = np.flatnonzero(rel >= -p.side_window)
-            if cand.size == 0:
-                cand = np.arange(hr.size)
-            k = int(cand[np.argmin(hr[cand])])
-            if follow_id is not None and hidx[k] != follow_id and abs(rel[k]) >= 0.5 * math.pi:
-                # another obstacle nearer but behind: the wall does not continue onto it
-                # (it is the one just passed or left), keep the obstacle being followed;
-                # one nearer *ahead* is where the wall goes on (a concave junction)
-                mine = cand[hidx[cand] == follow_id]
+            # the wall: the nearest sensed point of the obstacle being followed.  The wall
+            # goes on onto another obstacle (a concave junction of a cluster whose gaps the
+            # robot cannot pass: one obstacle in configuration space, and Bug2 follows the
+            # boundary of that union) when a point of it is nearer and lies ahead along the
+            # current wall's tangent on the followed side, within [-side_window, pi/2).
+            # Nearer points beside or behind (the obstacle just left, the opposite wall
+            # of a passage) are not the wall being followed.
+            k = int(np.argmin(hr))
+            if follow_id is not None and hidx[k] != follow_id:
+                mine = np.flatnonzero(hidx == follow_id)
                 if mine.size:
-                    k = int(mine[np.argmin(hr[mine])])
+                    k1 = int(mine[np.argmin(hr[mine])])
+                    tangent = float(ha[k1]) - sgn * 0.5 * math.pi
+                    rel = sgn * _wrap(float(ha[k]) - tangent)
+                    if not (hr[k] < hr[k1] and -p.side_window <= rel < 0.5 * math.pi):
+                        k = k1
             follow_id = int(hidx[k])
             cluster.add(follow_id)
             d = float(hr[k])
