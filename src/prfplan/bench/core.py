@@ -87,8 +87,8 @@ def run_core(quick: bool = False, log: Callable[[str], None] = print) -> dict:
         rows.append((f"matrix form N={row['N']} max abs error", row["max_abs_error"], "-", None,
                      f"stable: {row['stable_max_abs_error']:.1e}"))
     _log_table(rows, log, quick)
-    return {"quick": quick, "enumeration": enum, "bezier": bez, "dp": dp, "plan": plans + [grown], "sim": sim,
-            "targets": TARGETS,
+    return {"quick": quick, "enumeration": enum, "bezier": bez, "dp": dp,
+            "plan": plans + [grown], "sim": sim, "targets": TARGETS,
             "met": {name: ok for name, _v, _t, ok, _b in rows if ok is not None}}
 
 
