@@ -231,8 +231,10 @@ class PlanningWorld:
     occupancy_only: bool = False  # the geometry is exactly grid.occupied's blocked squares
 
     def checker(self, points: np.ndarray, deviation: float) -> tuple[bool, float]:
-        report = self.clearance.check(points, self.required, deviation)
-        return report.ok, report.min_clearance
+        return self.clearance.verdict(points, self.required, deviation)
+
+    def collides_at(self, points: np.ndarray) -> bool:
+        return self.clearance.collides_at(points, self.required)
 
 
 def _fault_squares_grid(grid: Grid) -> Grid:
@@ -318,6 +320,13 @@ class _CombinedChecker:
     def check(self, points, required=0.0, deviation=0.0):
         reports = [c.check(points, required, deviation) for c in self.checkers]
         return min(reports, key=lambda r: (r.ok, r.min_clearance))
+
+    def verdict(self, points, required, deviation):
+        verdicts = [c.verdict(points, required, deviation) for c in self.checkers]
+        return min(verdicts, key=lambda v: (v[0], v[1]))
+
+    def collides_at(self, points, required):
+        return any(c.collides_at(points, required) for c in self.checkers)
 
     def distance(self, points):
         return np.minimum.reduce([np.asarray(c.distance(points)) for c in self.checkers])
@@ -430,7 +439,8 @@ def _choose(world, frame, search, options, tolerance, spacing):
     for candidate in search.candidates:
         tried += 1
         fit = fit_curve(_control_points(world, frame, candidate.moves), world.checker,
-                        tolerance, split=False, max_spacing=spacing)
+                        tolerance, split=False, max_spacing=spacing,
+                        reject=world.collides_at)
         first = first or candidate
         if fit.ok:
             certified.append((candidate, fit))
@@ -446,7 +456,8 @@ def _choose(world, frame, search, options, tolerance, spacing):
         scores = [objective.score(fit.pieces, world) for _c, fit in certified]
         return (*certified[int(np.argmin(scores))], tried)  # argmin keeps the earliest tie
     fit = fit_curve(_control_points(world, frame, first.moves), world.checker, tolerance,
-                    split=options.split, max_spacing=spacing, chunk_edges=CHUNK_EDGES)
+                    split=options.split, max_spacing=spacing, chunk_edges=CHUNK_EDGES,
+                    reject=world.collides_at)
     return first, fit, tried
 
 
@@ -518,7 +529,8 @@ def _plan_route(world, start_node, goal_node, options, tolerance, spacing, direc
         if k + 1 < len(controls):
             points = np.vstack((points, controls[k + 1][0], joins[k]))
         fit = fit_curve(points, world.checker, tolerance, split=options.split,
-                        max_spacing=spacing, chunk_edges=CHUNK_EDGES)
+                        max_spacing=spacing, chunk_edges=CHUNK_EDGES,
+                        reject=world.collides_at)
         if not fit.ok:
             return PairResult(STATUS_NO_PATH, (), (fit,), tuple(searches), tuple(chosen), tried)
         fits.append(fit)

@@ -99,3 +99,39 @@ def test_piece_metrics_match_adaptive_arc_length(moves):
     t = np.linspace(0, 1, 2001)
     sampled = np.nanmax(np.abs(curve.curvature(t))) if curve.degree >= 2 else 0.0
     assert kappa >= 0.98 * sampled - 1e-9
+
+
+def test_early_rejection_is_only_a_shortcut():
+    control = staircase([0, 1] * 10 + [1, 1, 0, 0])
+    obstacles = [Circle((2.6, 3.4), 0.3), Rectangle((4.25, 5.2), (4.8, 5.8)),
+                 Circle((6.5, 7.5), 0.2)]
+    clearance = Clearance(obstacles)
+    check = checker_for(obstacles, 0.05)
+    plain = fit_curve(control, check, 0.01, max_spacing=0.25)
+    fast = fit_curve(control, check, 0.01, max_spacing=0.25,
+                     reject=lambda pts: clearance.collides_at(pts, 0.05))
+    assert fast.ok and plain.ok
+    assert len(fast.pieces) == len(plain.pieces)
+    for a, b in zip(fast.pieces, plain.pieces, strict=True):
+        np.testing.assert_array_equal(a.control, b.control)
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.lists(st.tuples(st.floats(-1, 5), st.floats(-1, 5)), min_size=1, max_size=30),
+       st.sampled_from([0.0, 0.1, 0.3]))
+def test_collides_at_means_some_point_collides(points, required):
+    from prfplan.curve import OccupancyClearance
+    from prfplan.grid import Grid
+
+    pts = np.array(points, float)
+    occ = np.zeros((5, 6), bool)
+    occ[1:3, 2] = True
+    occ[4, 4] = True
+    grid = Grid.from_occupancy(occ, cell=1.0)
+    for checker in (Clearance([grid]), OccupancyClearance(grid)):
+        flagged = checker.collides_at(pts, required)
+        report = checker.check(np.vstack([pts, pts[-1:]]) if len(pts) == 1 else pts, required)
+        if flagged:  # a flagged point lies on the polyline, so the polyline collides too
+            assert not report.ok
+        if required > 0:
+            assert flagged == bool(np.any(checker.distance(pts) < required))

@@ -71,14 +71,25 @@ def certification_samples(control: np.ndarray, tolerance: float,
     return intervals + 1, h * h / 8.0 * bound
 
 
+#: reject(points (S, 2)) -> True if a point of the curve itself is in collision
+Rejecter = Callable[[np.ndarray], bool]
+
+
 def certify_piece(curve: BezierCurve, checker: Checker, tolerance: float,
-                  max_spacing: float = np.inf) -> tuple[bool, float, np.ndarray]:
+                  max_spacing: float = np.inf,
+                  reject: Rejecter | None = None) -> tuple[bool, float, np.ndarray]:
     """Certify one piece: sample it finely enough and ask ``checker`` with the chord bound.
 
-    Returns ``(ok, certified clearance (m), the sample points (S, 2))``.
+    With ``reject``, a few points on the curve are tested first: one of them in collision
+    proves the piece collides, and the fine certification is skipped.  Returns ``(ok,
+    certified clearance (m) or -inf when rejected early, the sample points (S, 2))``.
     """
     samples, deviation = certification_samples(curve.control, tolerance, max_spacing)
-    points = curve.evaluate(np.linspace(0.0, 1.0, samples))
+    if reject is not None and samples > 64:
+        coarse = curve.evaluate_unchecked(np.linspace(0.0, 1.0, min(samples, 32 + curve.degree)))
+        if reject(coarse):
+            return False, -np.inf, coarse
+    points = curve.evaluate_unchecked(np.linspace(0.0, 1.0, samples))
     ok, clearance = checker(points, deviation)
     return ok, clearance, points
 
@@ -100,6 +111,7 @@ def fit_curve(
     split: bool = True,
     max_spacing: float = np.inf,
     chunk_edges: int | None = None,
+    reject: Rejecter | None = None,
 ) -> CurveFit:
     """Fit the BC-PRF curve over ``control`` (K, 2) path nodes, splitting until certified.
 
@@ -109,6 +121,7 @@ def fit_curve(
     ``chunk_edges``, a rejected curve of more than ``2 * chunk_edges`` edges is cut at
     edge midpoints straight into pieces of about ``chunk_edges`` edges (skipping halving
     levels that would almost surely fail on a dense map); halving goes on from there.
+    ``reject`` (see :func:`certify_piece`) rejects colliding pieces cheaply.
     """
     control = np.asarray(control, dtype=float)
     accepted: list[BezierCurve] = []
@@ -120,7 +133,7 @@ def fit_curve(
     while stack:
         points, depth = stack.pop()
         curve = BezierCurve(points)
-        ok, clearance, samples = certify_piece(curve, checker, tolerance, max_spacing)
+        ok, clearance, samples = certify_piece(curve, checker, tolerance, max_spacing, reject)
         if ok or len(points) <= 2 or not split:
             accepted.append(curve)
             clearances.append(clearance)
@@ -170,7 +183,7 @@ def _chunks(points: np.ndarray, edges: int) -> list[np.ndarray]:
 
 
 def piece_metrics(piece: BezierCurve) -> tuple[float, float]:
-    """``(arc length m, max |curvature| 1/m)`` of one piece from one pass over its nodes.
+    """``(arc length m, max |curvature| 1/m)`` of one piece from one compiled pass.
 
     Length: 16-point Gauss-Legendre on ``max(4, (N + 1) // 2)`` panels (exact to rounding
     for the cusp-free pieces of monotone control polygons, whose speed never vanishes);
@@ -178,20 +191,17 @@ def piece_metrics(piece: BezierCurve) -> tuple[float, float]:
     """
     if piece.degree <= 1:
         return float(np.hypot(*(piece.control[-1] - piece.control[0]))), 0.0
-    panels = max(4, (piece.degree + 1) // 2)
-    from prfplan.curve.bezier import _GL_W, _GL_X
+    from prfplan.curve.bezier import _GL_W, _GL_X, WINDOW_TOL, _speed_curvature_kernel
 
+    N = piece.degree
+    panels = max(4, (N + 1) // 2)
     edges = np.linspace(0.0, 1.0, panels + 1)
     nodes = (edges[:-1, None] + (1.0 / panels) * _GL_X[None, :]).reshape(-1)
-    d1 = piece.derivative(1).evaluate(nodes)
-    d2 = piece.derivative(2).evaluate(nodes)
-    speed = np.hypot(d1[:, 0], d1[:, 1])
-    length = float((speed.reshape(panels, -1) @ _GL_W).sum() / panels)
-    cross = d1[:, 0] * d2[:, 1] - d1[:, 1] * d2[:, 0]
-    with np.errstate(divide="ignore", invalid="ignore"):
-        kappa = np.abs(cross) / speed**3
-    kappa = kappa[np.isfinite(kappa)]
-    return length, float(kappa.max()) if kappa.size else 0.0
+    weights = np.tile(_GL_W / panels, panels)
+    d1 = N * np.diff(piece.control, axis=0)
+    d2 = (N - 1) * np.diff(d1, axis=0)
+    length, kappa = _speed_curvature_kernel(d1, d2, nodes, weights, WINDOW_TOL)
+    return float(length), float(kappa)
 
 
 def join_samples(chunks) -> np.ndarray:

@@ -150,6 +150,29 @@ def _eval_kernel_2d_parallel(P, ts, tol, out):  # pragma: no cover - compiled
         out[s, 1] = ay / sw
 
 
+@numba.njit(cache=True, nogil=True)
+def _speed_curvature_kernel(D1, D2, nodes, weights, tol):  # pragma: no cover - compiled
+    """Gauss-Legendre sum of the speed over equal panels and max |curvature| at ``nodes``.
+
+    ``D1``/``D2``: control points of the first/second hodograph; ``weights``: GL weights
+    per node (already scaled by the panel width)."""
+    S = nodes.shape[0]
+    v1 = np.empty((S, 2))
+    v2 = np.empty((S, 2))
+    _eval_kernel(D1, nodes, tol, v1)
+    _eval_kernel(D2, nodes, tol, v2)
+    length = 0.0
+    kmax = 0.0
+    for s in range(S):
+        sp = math.hypot(v1[s, 0], v1[s, 1])
+        length += weights[s] * sp
+        if sp > 0.0:
+            k = abs(v1[s, 0] * v2[s, 1] - v1[s, 1] * v2[s, 0]) / (sp * sp * sp)
+            if k > kmax:
+                kmax = k
+    return length, kmax
+
+
 #: Sample count from which planar evaluation runs on all cores.
 PARALLEL_SAMPLES = 4096
 
@@ -408,7 +431,10 @@ class BezierCurve:
 
         ``t = 0`` and ``t = 1`` give the first and last control points exactly.
         """
-        ts = _check_t(t)
+        return self.evaluate_unchecked(_check_t(t))
+
+    def evaluate_unchecked(self, ts: np.ndarray) -> np.ndarray:
+        """:meth:`evaluate` for a trusted float64 array of ``t`` in [0, 1] (no checks)."""
         out = np.empty((ts.size, 2))
         if ts.size >= PARALLEL_SAMPLES and self.control.shape[1] == 2:
             _eval_kernel_2d_parallel(self.control, ts, WINDOW_TOL, out)

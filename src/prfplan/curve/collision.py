@@ -268,6 +268,20 @@ class Clearance:
             line = shapely.shortest_line(geom, ob.geometry)
         return np.asarray(shapely.get_coordinates(line)[0], float)
 
+    def collides_at(self, points: np.ndarray, required: float) -> bool:
+        """True if some point itself is in collision (closer than ``required`` m, or for
+        ``required == 0`` inside an obstacle): a proof of collision for any curve through
+        these points."""
+        if required > 0:
+            return bool(np.any(self.distance(points) < required))
+        return any(bool(np.any(ob.contains(points))) for ob in self.obstacles)
+
+    def verdict(self, points: np.ndarray, required: float, deviation: float) -> tuple[bool, float]:
+        """``(ok, certified clearance m)`` of :meth:`check` (same interface as the
+        occupancy checker's fast path)."""
+        report = self.check(points, required, deviation)
+        return report.ok, report.min_clearance
+
     def check(self, points, required=0.0, deviation=0.0) -> CollisionReport:
         """Check the polyline ``points`` ``(S, 2)`` for required clearance ``required`` (m).
 

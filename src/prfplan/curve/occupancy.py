@@ -583,6 +583,31 @@ class OccupancyClearance:
         margins = [float(np.min(np.concatenate([p - lo, hi - p]))) for p in (a, b)]
         return np.array(a if margins[0] <= margins[1] else b, float)
 
+    def collides_at(self, points: np.ndarray, required: float) -> bool:
+        """True if some point itself is in collision (closer than ``required`` m, or for
+        ``required == 0`` in the interior of the blocked region): a proof of collision for
+        any curve through these points.  Trusted input, as :meth:`verdict`."""
+        pts = np.ascontiguousarray(points)
+        dist, _cell, inside = self._run(pts, pts, max(self.horizon, required + self.cell),
+                                        required == 0)
+        if required > 0:
+            return bool(np.any(dist < required))
+        return bool(np.any(inside))
+
+    def verdict(self, points: np.ndarray, required: float, deviation: float) -> tuple[bool, float]:
+        """``(ok, certified clearance m)`` of :meth:`check`, without validation or report.
+
+        For trusted callers (the planner's inner loop): ``points`` (S >= 2, 2) finite
+        float64, ``required`` and ``deviation`` finite numbers >= 0 (m).
+        """
+        a = np.ascontiguousarray(points[:-1])
+        b = np.ascontiguousarray(points[1:])
+        h = max(self.horizon, required + deviation + self.cell)
+        dist, _cell, inside = self._run(a, b, h, required == 0)
+        clearance = float(dist.min()) - deviation
+        ok = clearance >= required and not (required == 0 and bool(inside.any()))
+        return ok, clearance
+
     def check(self, points, required=0.0, deviation=0.0) -> CollisionReport:
         """Check the polyline ``points`` ``(S, 2)`` for required clearance ``required`` (m).
 

@@ -126,7 +126,7 @@ class Bug2Params:
     free_extra: float = 0.20
     free_widen: float = 0.02
     loop_radius: float | None = None
-    side_window: float = math.radians(60.0)
+    side_window: float = 0.5 * math.pi
     safety_lookahead: float = 0.15
 
     def __post_init__(self):
@@ -181,6 +181,15 @@ def _capsule_blocked(px, py, hx, hy, ux, uy, length, width, end_width) -> bool:
     if hx.size == 0:
         return False
     return bool(np.any(_capsule_hits(px, py, hx, hy, ux, uy, length, width, end_width)))
+
+
+def _gap(hx, hy, a, b) -> float:
+    """Smallest distance between the sensed points ``a`` (indices) and ``b`` (mask)."""
+    bx = hx[b]
+    if bx.size == 0 or a.size == 0:
+        return math.inf
+    d2 = (hx[a][:, None] - bx[None, :]) ** 2 + (hy[a][:, None] - hy[b][None, :]) ** 2
+    return float(math.sqrt(float(d2.min())))
 
 
 # ------------------------------------------------------------------ simulation
@@ -388,12 +397,13 @@ def simulate_bug2(scenario, *, dt: float = 0.02, t_max: float | None = None,
             w_cmd = p.k_heading * err
         else:
             # the wall: the nearest sensed point of the obstacle being followed.  The wall
-            # goes on onto another obstacle (a concave junction of a cluster whose gaps the
-            # robot cannot pass: one obstacle in configuration space, and Bug2 follows the
-            # boundary of that union) when a point of it is nearer and lies ahead along the
-            # current wall's tangent on the followed side, within [-side_window, pi/2).
-            # Nearer points beside or behind (the obstacle just left, the opposite wall
-            # of a passage) are not the wall being followed.
+            # goes on onto another obstacle -- a concave junction of a cluster whose gaps
+            # the follower does not pass: one obstacle at the following offset, and Bug2
+            # follows the boundary of that union -- when a point of it is nearer, lies
+            # ahead along the current wall's tangent (within [-side_window, pi/2) of it)
+            # and the two obstacles are joined at the offset (sensed gap < 2 d_follow).
+            # Other nearer points (the obstacle just left, the opposite wall of a
+            # passage the robot fits through) are not the wall being followed.
             k = int(np.argmin(hr))
             if follow_id is not None and hidx[k] != follow_id:
                 mine = np.flatnonzero(hidx == follow_id)
@@ -401,7 +411,8 @@ def simulate_bug2(scenario, *, dt: float = 0.02, t_max: float | None = None,
                     k1 = int(mine[np.argmin(hr[mine])])
                     tangent = float(ha[k1]) - sgn * 0.5 * math.pi
                     rel = sgn * _wrap(float(ha[k]) - tangent)
-                    if not (hr[k] < hr[k1] and -p.side_window <= rel < 0.5 * math.pi):
+                    if not (hr[k] < hr[k1] and -p.side_window <= rel < 0.5 * math.pi
+                            and _gap(hx, hy, mine, hidx == hidx[k]) < 2.0 * d_follow):
                         k = k1
             follow_id = int(hidx[k])
             cluster.add(follow_id)
