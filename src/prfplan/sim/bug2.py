@@ -220,6 +220,7 @@ def simulate_bug2(scenario, *, dt: float = 0.02, t_max: float | None = None,
     drive = DiffDrive.from_robot(robot)
     if world is None:
         world = _world_for(scenario)
+    dynamic = bool(getattr(world, "is_dynamic", False))
     route = [tuple(map(float, q)) for q in scenario.route]
     legs = len(route) - 1
 
@@ -289,6 +290,13 @@ def simulate_bug2(scenario, *, dt: float = 0.02, t_max: float | None = None,
     for i in range(n_max + 1):
         t = i * dt
         if i > 0:
+            if dynamic:
+                # the simulator's rule (as for PRF): nothing appears on top of the robot or
+                # closer than it can stop after the next sensing; such an appearance waits
+                # until the robot is clear of it
+                speed = abs(v_prev)
+                world.defer_appearances(t - dt, t, (x, y), clear + 2.0 * speed * dt
+                                        + speed * speed / (2.0 * drive.a_max))
             for ev in world.events_between(t - dt, t):
                 events.append(SimEvent(float(ev.t), ev.kind, {"obstacle": int(ev.obstacle)}))
         # ---- independent collision check against the true geometry
