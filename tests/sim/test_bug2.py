@@ -1,4 +1,4 @@
-"""Bug2 baseline (prfplan.sim.bug2): free space, a circle, a wall, an enclosed goal."""
+"""Bug2 baseline (prfplan.sim.bug2): free space, a circle, a wall, an enclosed goal, clusters."""
 
 from __future__ import annotations
 
@@ -12,6 +12,7 @@ from prfplan.errors import InputError
 from prfplan.sim.bug2 import Bug2Params, simulate_bug2
 from prfplan.sim.robot import DiffDrive
 from prfplan.sim.simulate import SimResult
+from prfplan.sim.world import DynamicWorld
 from prfplan.world.obstacles import Circle, Rectangle
 from prfplan.world.scenario import GridSpec, Mission, Scenario
 
@@ -148,14 +149,39 @@ def test_two_obstacles_example_and_mission():
     assert r.metrics["hits"] == 3 and r.metrics["straight_distance"] == pytest.approx(12.0)
 
 
+class _BlindWorld(DynamicWorld):
+    """The true world with a sensor that sees nothing: Bug2 drives straight into things."""
+
+    def raycast(self, origin, angles, max_range, t):
+        n = len(np.asarray(angles).reshape(-1))
+        return np.full(n, float(max_range)), np.full(n, -1, np.int64)
+
+
 def test_collision_is_detected_independently():
-    # an obstacle appears on top of the robot's path at t = 1 s: the run stops there
-    sc = _scenario([Rectangle((0.4, -0.5), (0.8, 0.5), appear_at=1.0)])
-    r = simulate_bug2(sc)
+    # the sensor misses the wall on the m-line: the independent check stops the run there
+    sc = _scenario([Rectangle((2.0, -0.5), (2.4, 0.5))])
+    r = simulate_bug2(sc, world=_BlindWorld.from_scenario(sc))
     assert r.status == "collision"
     assert r.metrics["collisions"] == 1 and r.metrics["min_clearance"] < 0
     assert r.events[-1].kind == "collision" and r.events[-1].data["obstacle"] == 0
-    assert any(e.kind == "appeared" for e in r.events)
+    assert 2.0 - sc.robot.radius < r.trajectory["x"][-1] < 2.0 - sc.robot.radius + 0.02
+    assert r.metrics["hits"] == 0
+
+
+def test_appearance_on_top_of_the_robot_waits():
+    # an obstacle due at t = 1 s where the robot is (the simulator's rule, as for PRF):
+    # it appears only once the robot is clear of it, so the run does not collide
+    sc = _scenario([Rectangle((0.4, -0.5), (0.8, 0.5), appear_at=1.0)])
+    r = simulate_bug2(sc)
+    assert r.status == "reached"
+    _check_trace(r, _scenario([]))  # wheel limits, logs (the box is not there throughout)
+    assert r.metrics["collisions"] == 0 and r.metrics["min_clearance"] > 0.0
+    appeared = [e for e in r.events if e.kind == "appeared"]
+    assert len(appeared) == 1 and appeared[0].t > 1.0
+    tr = r.trajectory
+    after = tr["t"] >= appeared[0].t
+    trace = shapely.LineString(np.column_stack([tr["x"][after], tr["y"][after]]))
+    assert trace.distance(_true_geometry(sc.obstacles)) > sc.robot.clearance
 
 
 def test_bad_arguments():
@@ -172,3 +198,29 @@ def test_bad_arguments():
         Bug2Params(follow_speed=2.0)
     with pytest.raises(InputError):
         simulate_bug2(sc, params=Bug2Params(buffer=-0.1))
+
+
+@pytest.mark.parametrize("name", ["fig18_cluster", "fig19_cluster_wall"])
+def test_clusters_are_followed_round(name):
+    # fig18: a cluster of circles and a box with gaps narrower than the robot (and a dead-end
+    # pocket); fig19: a wall of boxes with gaps narrower than the robot, ended by a circle.
+    # Bug2 follows the cluster as one obstacle (through the concave junctions between its
+    # members, without stalling at the gaps) and leaves it on the m-line beyond.
+    from prfplan.demo import example_path
+    from prfplan.world.scenario import load_scenario
+
+    sc = load_scenario(example_path(name))
+    r = simulate_bug2(sc)
+    assert r.status == "reached", (r.status, r.metrics["time"], r.metrics["distance"])
+    _check_trace(r, sc)
+    assert r.metrics["hits"] == 1 and r.metrics["leaves"] == 1
+    assert r.metrics["time"] < 60.0
+    gx, gy = sc.goal
+    assert math.hypot(r.trajectory["x"][-1] - gx, r.trajectory["y"][-1] - gy) < 0.02
+    # it went round the cluster: the leave point is beyond the whole cluster on the m-line
+    leave = next(e for e in r.events if e.kind == "leave")
+    hit = next(e for e in r.events if e.kind == "hit")
+    assert leave.data["goal_distance"] < hit.data["goal_distance"] - 1.0
+    if name == "fig19_cluster_wall":
+        # round the end of the wall (the circle at x = 4.7 + 0.3), not through a gap
+        assert r.trajectory["x"].max() > 5.0 + sc.robot.radius

@@ -22,20 +22,37 @@ leg's start to its goal):
   nearest sensed point at range ``d`` and bearing ``phi`` the wanted heading is the
   tangent ``phi -/+ pi/2`` turned towards the obstacle by
   ``clip(k_dist (d - d_follow), +-max_correction)``; ``omega = k_heading * error``,
-  ``v = follow_speed * v_max * max(cos(error), 0)``, further capped by the free distance
-  ahead (``k_front * (gap - clearance)``).  Concave corners work because the nearest point
-  switches to the wall ahead, convex corners because it stays on the vertex.
+  ``v = follow_speed * v_max * max(cos(error), 0)^2``, further capped by the free travel
+  ahead of the disc of radius ``radius + margin`` (``k_front * free``; a sensed point at
+  lateral offset ``l`` is met after ``along - sqrt((radius + margin)^2 - l^2)``).  Concave
+  corners work because the nearest point switches to the wall ahead, convex corners
+  because it stays on the vertex.
+* **clusters** -- obstacles whose gaps the follower does not pass are one obstacle at the
+  following offset, and Bug2 follows the boundary of that union: the wall point is the
+  nearest sensed point of the obstacle being followed (at the hit: the one that blocks the
+  way), and the wall goes on onto another obstacle when a point of that one is nearer,
+  lies ahead along the current wall's tangent (within ``[-side_window, pi/2)`` of it) and
+  the two are joined (smallest gap between their sensed points ``< 2 d_follow``).  So the
+  follower passes the concave junctions of a cluster (a row of boxes with gaps narrower
+  than the robot, circles packed together) without stalling, and does not switch to the
+  obstacle it just left or to the opposite wall of a passage it fits through.
 * **leave** -- when the robot crosses the m-line (cross-track sign change) at a point
   closer to the goal than ``H`` by ``leave_eps`` and the obstacle being followed is clear
   of the capsule towards the goal (longer and wider than the hit capsule: hysteresis), it
   resumes motion to goal; another obstacle ahead then simply gives the next hit point.
-  The follower sticks to one obstacle (ray hit index) unless another one is nearer by
-  ``switch_margin``, and never heads into a short capsule that is not free.
+  ("The obstacle being followed" is the cluster: every obstacle that was the wall since
+  the hit.)  The follower never heads into a short capsule that is not free.
 * **failure** -- back within ``loop_radius`` of ``H`` after having been more than
   ``2 loop_radius`` away and having driven ``4 loop_radius`` since the hit: the goal is
   unreachable, status ``no_path`` (event ``no_path`` with ``reason="loop"``).  After
   ``t_max`` s: ``timeout``.  If the obstacle being followed disappears from the sensor
-  (vanished, out of range), the robot returns to motion to goal.
+  (vanished, out of range), the robot returns to motion to goal.  The scenario's grid is
+  only the planning box: Bug2 senses and drives outside it as well.
+
+Timed obstacles follow the simulator's rule (as for PRF): nothing appears on top of the
+robot or closer than it can stop after the next sensing (``radius + margin + 2 v dt +
+v^2 / (2 a_max)``); such an appearance waits until the robot is clear of it
+(:meth:`DynamicWorld.defer_appearances`).
 
 Every step is checked independently against the true geometry: ``DynamicWorld.distance``
 of the robot centre below the robot radius is a ``collision`` (status ``collision``, the
@@ -100,9 +117,9 @@ class Bug2Params:
     ``leave_eps`` (m) -- how much closer to the goal than ``H`` a leave point must be.
     ``free_extra`` (m), ``free_widen`` (m) -- the leave capsule is longer / wider than
     the hit capsule by these.
-    ``switch_margin`` (m) -- the follower switches to another obstacle only when that one
-    is nearer than the followed one by this much and nearer than
-    ``(radius + margin + lateral_buffer + d_follow) / 2``.
+    ``side_window`` (rad) -- the wall goes on onto another (nearer, joined) obstacle only
+    when its nearest point lies within ``[-side_window, pi/2)`` of the current wall's
+    tangent, towards the followed side (see the module doc: clusters).
     ``safety_lookahead`` (m) -- the follower's wanted heading is turned away from the
     followed side (5 degree steps) until the capsule of this length and half-width
     ``radius + margin + lateral_buffer`` in that direction is free.
