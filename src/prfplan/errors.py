@@ -44,3 +44,16 @@ def require(condition: bool, name: str, expected: str, found: object) -> None:
     """Raise :class:`InputError` naming argument ``name`` unless ``condition`` holds."""
     if not condition:
         raise InputError(f"{name}: expected {expected}, found {_show(found)}")
+
+
+def non_negative_metres(value, name: str) -> float:
+    """``value`` (a number, or anything with a ``.clearance`` such as a ``Robot``) as a
+    finite float >= 0 (m); :class:`InputError` naming ``name`` otherwise."""
+    v = getattr(value, "clearance", value)
+    try:
+        v = float(v)
+    except (TypeError, ValueError):
+        raise InputError(f"{name}: expected a number >= 0 (m), found {_show(value)}") from None
+    if not (v == v and abs(v) != float("inf") and v >= 0):
+        raise InputError(f"{name}: expected a finite number >= 0 (m), found {_show(value)}")
+    return v

@@ -22,7 +22,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import shapely
 
-from prfplan.errors import InputError
+from prfplan.errors import InputError, non_negative_metres
 from prfplan.grid.lattice import Grid
 from prfplan.world.obstacles import (
     Circle,
@@ -67,15 +67,7 @@ class CollisionReport:
         return self.ok
 
 
-def _nonneg(value, name: str) -> float:
-    v = getattr(value, "clearance", value)
-    try:
-        v = float(v)
-    except (TypeError, ValueError):
-        raise InputError(f"{name}: expected a number >= 0 (m), found {value!r}") from None
-    if not (np.isfinite(v) and v >= 0):
-        raise InputError(f"{name}: expected a finite number >= 0 (m), found {value!r}")
-    return v
+_nonneg = non_negative_metres
 
 
 def segment_deviations(deviation, segments: int) -> np.ndarray:

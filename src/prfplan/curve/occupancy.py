@@ -71,7 +71,7 @@ import numba
 import numpy as np
 
 from prfplan.curve.collision import CollisionReport, segment_deviations
-from prfplan.errors import InputError
+from prfplan.errors import InputError, non_negative_metres
 from prfplan.grid.lattice import Grid
 from prfplan.world.obstacles import as_points
 
@@ -428,15 +428,7 @@ def _closest_on_segment(ax, ay, bx, by, x0, y0, x1, y1):  # pragma: no cover - c
 # --------------------------------------------------------------------------- API
 
 
-def _nonneg(value, name: str) -> float:
-    v = getattr(value, "clearance", value)
-    try:
-        v = float(v)
-    except (TypeError, ValueError):
-        raise InputError(f"{name}: expected a number >= 0 (m), found {value!r}") from None
-    if not (np.isfinite(v) and v >= 0):
-        raise InputError(f"{name}: expected a finite number >= 0 (m), found {value!r}")
-    return v
+_nonneg = non_negative_metres
 
 
 class OccupancyClearance:

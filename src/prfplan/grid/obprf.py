@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from prfplan.errors import InputError
+from prfplan.errors import InputError, non_negative_metres
 from prfplan.grid.lattice import Grid
 from prfplan.world.obstacles import select_obstacles
 from prfplan.world.scenario import GridSpec, Scenario
@@ -42,14 +42,7 @@ def _geometry(spec) -> tuple[int, int, float, tuple[float, float], Grid | None]:
 
 
 def _clearance(clearance) -> float:
-    value = getattr(clearance, "clearance", clearance)
-    try:
-        c = float(value)
-    except (TypeError, ValueError):
-        raise InputError(f"clearance: expected a number >= 0 (m), found {clearance!r}") from None
-    if not (np.isfinite(c) and c >= 0):
-        raise InputError(f"clearance: expected a finite number >= 0 (m), found {clearance!r}")
-    return c
+    return non_negative_metres(clearance, "clearance")
 
 
 def _window(coords: np.ndarray, lo: float, hi: float, pad: float) -> tuple[int, int]:
