@@ -427,10 +427,13 @@ def simulation_figure(result, title: str | None = None) -> Figure:
 
     # planned curves
     alt = ["#4fa3e0", "#9467bd", "#e377c2", "#17becf", "#8c564b", "#bcbd22"]
+    replan_times = [t for t, kind, _ in events if kind == "replan"]
     for k, (t, c) in enumerate(plans):
         first = k == 0
         colour = st.C_CURVE if first else alt[(k - 1) % len(alt)]
-        label = f"plan at {t:.3g} s" if first else f"replan at {t:.3g} s"
+        # later plans are replans (an obstacle blocked the way) or the next mission leg
+        is_replan = any(abs(t - rt) <= 1e-6 for rt in replan_times)
+        label = f"replan at {t:.3g} s" if is_replan else f"plan at {t:.3g} s"
         # thin, above the (thicker) driven trace so both stay visible
         (ln,) = ax.plot(c[:, 0], c[:, 1], ls="-" if first else (0, (4, 2.5)), color=colour,
                         lw=1.3, alpha=0.95, zorder=5.5, label=label,
@@ -479,9 +482,7 @@ def simulation_figure(result, title: str | None = None) -> Figure:
                         zorder=7.5, label=f"detection ({len(det)})")
         dm.set_gid("detections")
         handles.append(dm)
-    rep_t = [t for t, kind, _ in events if kind == "replan"]
-    if not rep_t and len(plans) > 1:
-        rep_t = [t for t, _ in plans[1:]]
+    rep_t = replan_times
     if rep_t and len(xy):
         rp = np.array([_interp_pose(tr, t)[:2] for t in rep_t])
         (rm,) = ax.plot(rp[:, 0], rp[:, 1], "*", color=C_REPLAN, mec="#7a3d00", mew=0.8,
@@ -875,7 +876,7 @@ class _Scene:
             self.cone.set_theta1(math.degrees(th) - half)
             self.cone.set_theta2(math.degrees(th) + half)
         v = float(np.interp(t, tr["t"], tr["v"])) if len(tr["t"]) else 0.0
-        reps = int(np.count_nonzero(self.replan_t <= t)) if len(self.replan_t) else max(k, 0)
+        reps = int(np.count_nonzero(self.replan_t <= t))
         end = f"  {self.status}" if t >= self.t1 - 1e-12 else ""
         self.clock.set_text(f"t = {t - self.t0:.{self._digits}f} s   v = {v:4.2f} m/s   "
                             f"replans {reps}{end}")
