@@ -128,9 +128,11 @@ def run_demo(out: Path, log: Callable[[str], None] = print, animations: bool = T
     save(plan_view(result, scenario), "fig14_bcprf.png", "Fig. 14 BC-PRF curve")
 
     simulations = run_simulation_cases(out, save, log, animations)
+    curves = compare_curve_types(log)
 
     summary = {
         "simulations": simulations,
+        "bezier_vs_bspline": curves,
         "grid": [m, n],
         "paths": path_count(m, n),
         "first_path": {"X1": x1.tolist(), "Y1": y1.tolist()},
@@ -190,4 +192,35 @@ def run_simulation_cases(out: Path, save, log, animations: bool) -> list[dict]:
     return rows
 
 
-__all__ = ["run_demo", "example_path", "run_simulation_cases", "SIMULATION_CASES"]
+def compare_curve_types(log) -> list[dict]:
+    """The paper's future work: BC-PRF (one Bezier curve, split where needed) against a
+    cubic B-spline over the same nodes -- length, max |curvature|, traversal time."""
+    from prfplan.planner import plan
+    from prfplan.sim.robot import DiffDrive
+    from prfplan.trajectory.profile import traversal_time
+    from prfplan.world.scenario import load_scenario
+
+    rows = []
+    for name, _what in SIMULATION_CASES[:6]:
+        scenario = load_scenario(example_path(name))
+        drive = DiffDrive.from_robot(scenario.robot)
+        row = {"case": name}
+        for kind in ("bezier", "bspline"):
+            result = plan(scenario, curve=kind)
+            m = result.metrics
+            row[kind] = {"status": result.status, "curve": m["curve"],
+                         "length": m["curve_length"], "max_curvature": m["max_curvature"],
+                         "pieces": m["pieces"], "time": traversal_time(result.curve, drive)}
+        rows.append(row)
+    log("")
+    log("Bezier (BC-PRF) vs cubic B-spline over the same nodes (length m / max curvature "
+        "1/m / traversal time s):")
+    for row in rows:
+        b, s = row["bezier"], row["bspline"]
+        log(f"  {row['case']:<22} {b['length']:6.2f} {b['max_curvature']:6.2f} {b['time']:6.2f}"
+            f"   {s['length']:6.2f} {s['max_curvature']:6.2f} {s['time']:6.2f}")
+    return rows
+
+
+__all__ = ["SIMULATION_CASES", "compare_curve_types", "example_path", "run_demo",
+           "run_simulation_cases"]

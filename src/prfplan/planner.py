@@ -101,6 +101,7 @@ ENUMERATION_THRESHOLD = 200_000
 EXACT_COUNT_MAX_NODES = 250_000
 
 METHODS = ("auto", "enumerate", "dp")
+CURVE_TYPES = ("bezier", "bspline")
 #: A rejected curve longer than twice this many edges is cut straight into pieces of about
 #: this many edges before halving (see :func:`prfplan.curve.bcprf.fit_curve`).
 CHUNK_EDGES = 32
@@ -122,6 +123,8 @@ class PlanOptions:
     * ``split``: split colliding curves at edge midpoints (True) or report failure.
     * ``count_paths``: ``"auto"``, True or False -- compute the exact feasible-path count.
     * ``route``: when no monotone path exists, plan several monotone legs along a route.
+    * ``curve``: ``bezier`` (BC-PRF, the paper) or ``bspline`` (uniform cubic B-spline
+      over the same nodes; where a span would collide, the leg falls back to BC-PRF).
     * ``objective``: a name in :data:`prfplan.objectives.OBJECTIVES` (default ``vertices``,
       the paper's criterion).
     """
@@ -135,6 +138,7 @@ class PlanOptions:
     count_paths: bool | str = "auto"
     objective: str = "vertices"
     route: bool = True
+    curve: str = "bezier"
 
     def __post_init__(self):
         require(self.method in METHODS, "method", f"one of {list(METHODS)}", self.method)
@@ -148,6 +152,7 @@ class PlanOptions:
         require(self.count_paths in (True, False, "auto"), "count_paths",
                 "True, False or 'auto'", self.count_paths)
         get_objective(self.objective)
+        require(self.curve in CURVE_TYPES, "curve", f"one of {sorted(CURVE_TYPES)}", self.curve)
 
 
 # ---------------------------------------------------------------------------- search
@@ -430,6 +435,19 @@ def _leg_search(world: PlanningWorld, frame: Frame, options: PlanOptions) -> Sea
     return _search(lattice, options)
 
 
+def _fit(world, control, options, tolerance, spacing, split: bool) -> CurveFit:
+    """The curve over ``control``: a B-spline when asked and certified, else BC-PRF."""
+    if options.curve == "bspline":
+        from prfplan.curve.bspline import fit_bspline
+
+        fit = fit_bspline(control, world.checker, tolerance, spacing, world.collides_at)
+        if fit.ok or not split:
+            return fit
+    return fit_curve(control, world.checker, tolerance, split=split and options.split,
+                     max_spacing=spacing, chunk_edges=CHUNK_EDGES if split else None,
+                     reject=world.collides_at)
+
+
 def _choose(world, frame, search, options, tolerance, spacing):
     """First certified candidate (or best-scored one), else the best candidate split."""
     objective = get_objective(options.objective)
@@ -438,9 +456,8 @@ def _choose(world, frame, search, options, tolerance, spacing):
     tried = 0
     for candidate in search.candidates:
         tried += 1
-        fit = fit_curve(_control_points(world, frame, candidate.moves), world.checker,
-                        tolerance, split=False, max_spacing=spacing,
-                        reject=world.collides_at)
+        fit = _fit(world, _control_points(world, frame, candidate.moves), options, tolerance,
+                   spacing, split=False)
         first = first or candidate
         if fit.ok:
             certified.append((candidate, fit))
@@ -455,9 +472,8 @@ def _choose(world, frame, search, options, tolerance, spacing):
             return (*certified[0], tried)
         scores = [objective.score(fit.pieces, world) for _c, fit in certified]
         return (*certified[int(np.argmin(scores))], tried)  # argmin keeps the earliest tie
-    fit = fit_curve(_control_points(world, frame, first.moves), world.checker, tolerance,
-                    split=options.split, max_spacing=spacing, chunk_edges=CHUNK_EDGES,
-                    reject=world.collides_at)
+    fit = _fit(world, _control_points(world, frame, first.moves), options, tolerance, spacing,
+               split=True)
     return first, fit, tried
 
 
@@ -528,9 +544,7 @@ def _plan_route(world, start_node, goal_node, options, tolerance, spacing, direc
         points = control if k == 0 else np.vstack((joins[k - 1], control[1:]))
         if k + 1 < len(controls):
             points = np.vstack((points, controls[k + 1][0], joins[k]))
-        fit = fit_curve(points, world.checker, tolerance, split=options.split,
-                        max_spacing=spacing, chunk_edges=CHUNK_EDGES,
-                        reject=world.collides_at)
+        fit = _fit(world, points, options, tolerance, spacing, split=True)
         if not fit.ok:
             return PairResult(STATUS_NO_PATH, (), (fit,), tuple(searches), tuple(chosen), tried)
         fits.append(fit)
@@ -605,6 +619,7 @@ def plan(source, start=None, goal=None, **options) -> Plan:
         "candidates_tried": int(sum(r.tried for r in results)),
         "pieces": len(pieces),
         "polyline_pieces": int(sum(len(f.polyline_pieces) for f in fits)),
+        "curve": _one_or_list([f.kind for f in fits]),
         "curve_length": float(sum(length for length, _k in shape)) if ok else None,
         "max_curvature": float(max((k for _l, k in shape), default=0.0)) if ok else None,
         "min_clearance": float(min((f.min_clearance for f in fits), default=float("inf"))),
@@ -616,6 +631,13 @@ def plan(source, start=None, goal=None, **options) -> Plan:
     metrics["plan_seconds"] = time.perf_counter() - t_begin
     engine = legs[0].engine if len(legs) == 1 and status == STATUS_OK else None
     return Plan(status, engine, nodes, curve, tuple(legs), metrics)
+
+
+def _one_or_list(values):
+    unique = sorted(set(values))
+    if not unique:
+        return None
+    return unique[0] if len(unique) == 1 else list(values)
 
 
 def _sum_or_none(values):

@@ -38,6 +38,7 @@ class CurveFit:
     min_clearance: float
     polyline_pieces: tuple[int, ...] = ()
     samples: tuple[np.ndarray, ...] = ()  # per piece: the certified points (S_i, 2)
+    kind: str = "bezier"  # the curve type that produced the pieces
 
     @property
     def splits(self) -> int:
