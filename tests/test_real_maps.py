@@ -117,3 +117,30 @@ def test_nan_origin_and_mismatched_scen(tmp_path, capsys):
     (tmp_path / "a.scen").write_text("version 1\n0\ta.map\t3\t2\t0\t0\t1\t1\t1.4\n")
     with pytest.raises(prfplan.ConfigError, match="a.scen"):
         load_movingai_scen(tmp_path / "a.scen", load_movingai_map(tmp_path / "a.map"))
+
+
+def test_scenario_on_a_map_with_extra_obstacles_plans_and_drives(tmp_path):
+    from prfplan.sim import simulate
+
+    pixels = np.full((20, 30), 254, np.uint8)  # 30 x 20 cells of 0.1 m, all free ...
+    pixels[5:15, 12] = 0  # ... but a wall in image column 12 (world x = 1.2 m)
+    (tmp_path / "room.pgm").write_bytes(b"P5\n30 20\n255\n" + pixels.tobytes())
+    (tmp_path / "room.yaml").write_text("image: room.pgm\nresolution: 0.1\n"
+                                        "origin: [0.0, 0.0, 0.0]\nnegate: 0\n"
+                                        "occupied_thresh: 0.65\nfree_thresh: 0.196\n")
+    (tmp_path / "s.yaml").write_text(
+        "name: room\nmap: room.yaml\nstart: [0.25, 0.95]\ngoal: [2.75, 0.95]\n"
+        "robot: {radius: 0.1, margin: 0.02}\n"
+        "obstacles:\n  - {type: circle, center: [2.0, 0.5], radius: 0.15}\n")
+    scenario = prfplan.load_scenario(tmp_path / "s.yaml")
+    assert scenario.grid.cell == 0.1 and scenario.grid.origin == (0.05, 0.05)
+    result = prfplan.plan(scenario)
+    assert result.status == "ok" and result.metrics["collision_free"]
+    assert result.metrics["min_clearance"] >= 0.12 - 1e-9
+    wall = Clearance([scenario.occupancy.to_grid()])
+    circle = Clearance([prfplan.Circle((2.0, 0.5), 0.15)])
+    dense = np.vstack([p.evaluate(np.linspace(0, 1, 400)) for p in result.pieces])
+    assert wall.check(dense).min_distance >= 0.12 - 1e-6
+    assert circle.check(dense).min_distance >= 0.12 - 1e-6
+    run = simulate(scenario)
+    assert run.status == "reached" and run.metrics["collisions"] == 0
