@@ -7,6 +7,7 @@ returned :class:`Plan` carries a ``status`` (``ok``, ``no_path``, ``invalid_star
 
 from __future__ import annotations
 
+import itertools
 import time
 from collections.abc import Iterator
 from dataclasses import dataclass, field, replace
@@ -514,6 +515,36 @@ def plan_pair(world: PlanningWorld, start_node, goal_node, options: PlanOptions,
                        tried)
 
 
+def _world_move(frame: Frame, move: int) -> tuple[str, int]:
+    """A local move (0 Up / 1 Right) as ``(axis, sign)`` in the grid."""
+    return ("y", frame.sy) if move == 0 else ("x", frame.sx)
+
+
+def _junction_friendly(candidates, frame: Frame, following: Frame | None, arrive,
+                       limit: int) -> Candidate | None:
+    """The leg's path among the first ``limit`` of its sorted vector that turns no U at its
+    junctions: it must not start straight back along the move that ended the previous leg,
+    and should end along an axis the next leg keeps (a reversal inside the joining curve
+    piece would be a cusp).  Falls back to the best path that meets the first rule, then to
+    the best path."""
+    flips = set()
+    if following is not None:
+        if following.sx != frame.sx:
+            flips.add("x")
+        if following.sy != frame.sy:
+            flips.add("y")
+    first = usable = None
+    for candidate in itertools.islice(candidates, limit):
+        first = first or candidate
+        axis, sign = _world_move(frame, int(candidate.moves[0]))
+        if arrive is not None and axis == arrive[0] and sign == -arrive[1]:
+            continue
+        usable = usable or candidate
+        if _world_move(frame, int(candidate.moves[-1]))[0] not in flips:
+            return candidate
+    return usable or first
+
+
 def _plan_route(world, start_node, goal_node, options, tolerance, spacing, direct,
                 tried) -> PairResult:
     """Several monotone legs along a shortest route (``prfplan.grid.route``)."""
@@ -526,12 +557,16 @@ def _plan_route(world, start_node, goal_node, options, tolerance, spacing, direc
     if pairs is None:
         return PairResult(STATUS_NO_PATH, (), (), (direct,), (), tried)
     searches, chosen, frames, controls = [], [], [], []
-    for a, b in pairs:
-        frame = frame_for(a, b)
+    all_frames = [frame_for(a, b) for a, b in pairs]
+    arrive = None  # (axis, sign) of the move that ends the previous leg
+    for k, frame in enumerate(all_frames):
         search = _leg_search(world, frame, options)
-        candidate = next(search.candidates, None)
+        following = all_frames[k + 1] if k + 1 < len(all_frames) else None
+        candidate = _junction_friendly(search.candidates, frame, following, arrive,
+                                       _max_candidates(options, search))
         if candidate is None:  # pragma: no cover - plan_legs guarantees a monotone path
             return PairResult(STATUS_NO_PATH, (), (), tuple(searches), (), tried)
+        arrive = _world_move(frame, int(candidate.moves[-1]))
         searches.append(search)
         chosen.append(_with_rank(candidate))
         frames.append(frame)
