@@ -27,7 +27,7 @@ OBSTACLES = [Circle((1.5, 1.5), 0.3), Rectangle((2.6, 0.3), (3.0, 1.2)),
 
 
 def test_registry_and_unknown_name():
-    assert set(OBJECTIVES) == {"vertices", "clearance", "length", "time"}
+    assert set(OBJECTIVES) == {"vertices", "clearance", "length", "time", "genetic"}
     with pytest.raises(InputError, match="objective: expected one of"):
         get_objective("fastest")
     with pytest.raises(InputError, match="objective"):
@@ -84,3 +84,12 @@ def test_objectives_on_a_grid_source():
     for name in OBJECTIVES:
         result = prfplan.plan(grid, (0.0, 0.0), (3.75, 2.75), objective=name)
         assert result.status == "ok" and result.metrics["collision_free"], name
+
+
+def test_genetic_objective_is_never_longer_than_the_length_objective():
+    for sc in (scenario(OBSTACLES), scenario([Rectangle((1.2, 0.8), (2.2, 1.6))], m=7, n=5)):
+        by_length = prfplan.plan(sc, objective="length", max_candidates=8)
+        by_ga = prfplan.plan(sc, objective="genetic")
+        assert by_ga.status == "ok" and by_ga.metrics["collision_free"]
+        if by_length.metrics["pieces"] == 1 and by_ga.metrics["pieces"] == 1:
+            assert by_ga.metrics["curve_length"] <= by_length.metrics["curve_length"] + 1e-9

@@ -15,11 +15,15 @@ length    shortest certified single Bezier curve among the first            sort
           ``max_candidates`` paths of the vector                           position
 time      minimum traversal time (s) of the certified single curve under    sorted-vector
           the robot's wheel speed / acceleration limits                     position
+genetic   shortest certified single Bezier curve over the WHOLE feasible   then the sorted
+          set, searched by a genetic algorithm over PRF engines (the        vector as usual
+          paper's future work); the GA's best is tried first
 ========= ================================================================ ==================
 """
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 from dataclasses import dataclass
 
@@ -34,13 +38,16 @@ class Objective:
 
     ``restrict(world, frame, lattice) -> lattice`` may remove nodes before the search;
     ``score(curve_pieces, world) -> float`` (lower is better), when given, re-ranks the
-    certified single-curve candidates among the first ``candidates`` of the vector.
+    certified single-curve candidates among the first ``candidates`` of the vector;
+    ``propose(world, frame, lattice) -> moves | None`` offers one path to try before the
+    sorted vector.
     """
 
     name: str
     summary: str
     restrict: Callable | None = None
     score: Callable | None = None
+    propose: Callable | None = None
 
 
 def node_clearance(world) -> np.ndarray:
@@ -82,6 +89,36 @@ def _traversal_time(pieces, world) -> float:
     return float(traversal_time(points, DiffDrive.from_robot(world.robot)))
 
 
+def _genetic_proposal(world, frame, lattice):
+    """The GA's shortest certified single Bezier curve over the leg's lattice (or None)."""
+    from prfplan.curve.bcprf import certify_piece
+    from prfplan.curve.bezier import BezierCurve
+    from prfplan.engine import moves_to_nodes
+    from prfplan.genetic import GeneticOptions, evolve
+
+    tolerance = min(world.grid.cell / 20.0, 0.01)
+
+    def fitness(moves):
+        control = world.grid.node_xy(frame.to_grid(moves_to_nodes(moves)))
+        curve = BezierCurve(control)
+        ok, _clearance, _points = certify_piece(curve, world.checker, tolerance,
+                                                reject=world.collides_at)
+        return curve.arc_length(rtol=1e-9) if ok else math.inf
+
+    # seeded with the head of the sorted vector, so the GA never does worse than the
+    # `length` objective over those candidates
+    from itertools import islice
+
+    from prfplan.engine import dp
+
+    seeds = [entry.engine for entry in islice(dp.iter_sorted_paths(lattice), 8)]
+    if not seeds:
+        return None
+    result = evolve(lattice, fitness, GeneticOptions(population=30, generations=40,
+                                                     patience=10, seed=0), initial=seeds)
+    return result.best_moves if result.ok else None
+
+
 OBJECTIVES: dict[str, Objective] = {
     "vertices": Objective("vertices", "most vertices, ties by PRF index (the paper)"),
     "clearance": Objective("clearance", "largest minimum clearance, then most vertices",
@@ -90,6 +127,8 @@ OBJECTIVES: dict[str, Objective] = {
                         score=_curve_length),
     "time": Objective("time", "minimum traversal time among the candidates",
                       score=_traversal_time),
+    "genetic": Objective("genetic", "shortest certified single curve found by a genetic "
+                         "algorithm over engines", propose=_genetic_proposal),
 }
 
 

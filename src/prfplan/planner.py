@@ -455,7 +455,17 @@ def _choose(world, frame, search, options, tolerance, spacing):
     first: Candidate | None = None
     certified: list[tuple[Candidate, CurveFit]] = []
     tried = 0
-    for candidate in search.candidates:
+    candidates = search.candidates
+    if objective.propose is not None:
+        proposed = objective.propose(world, frame, frame.lattice(world.grid))
+        if proposed is not None:
+            from prfplan.engine import moves_to_engine
+            from prfplan.ranking import vertex_count
+
+            first_choice = Candidate(np.asarray(proposed, np.uint8), vertex_count(proposed),
+                                     None, moves_to_engine(proposed))
+            candidates = itertools.chain([first_choice], candidates)
+    for candidate in candidates:
         tried += 1
         fit = _fit(world, _control_points(world, frame, candidate.moves), options, tolerance,
                    spacing, split=False)

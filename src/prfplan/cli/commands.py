@@ -166,7 +166,7 @@ def _plan_arguments(p: argparse.ArgumentParser) -> None:
                    help="sorted paths tried as one curve before splitting (default 8 when "
                    "enumerating, 2 with DP)")
     p.add_argument("--objective", default="vertices", metavar="NAME",
-                   help="vertices (paper, default), clearance, length or time")
+                   help="vertices (paper, default), clearance, length, time or genetic")
     p.add_argument("--curve", default="bezier", choices=["bezier", "bspline"],
                    help="bezier (BC-PRF, the paper, default) or bspline (cubic B-spline)")
 
