@@ -221,3 +221,37 @@ def test_junction_friendly_choice_avoids_u_turns():
     starts_left, starts_up = cand([1, 0]), cand([0, 1])  # in the up/left frame: 1 = left
     arrive = ("x", +1)
     assert _junction_friendly(iter([starts_left, starts_up]), nxt, None, arrive, 8) is starts_up
+
+
+@pytest.mark.parametrize("route", [((0.0, 0.0), (6.0, 4.0)), ((6.0, 0.0), (0.0, 4.0)),
+                                   ((0.0, 4.0), (6.0, 0.0)), ((6.0, 4.0), (0.0, 0.0))])
+def test_multinomial_moves_in_every_direction_pair(route):
+    start, goal = route
+    obstacles = [Circle((3.0, 2.0), 0.45), Rectangle((1.4, 0.6), (2.1, 1.3))]
+    sc = scenario(obstacles, size=(6, 4), start=start, goal=goal,
+                  robot=Robot(radius=0.1, margin=0.0))
+    binomial = plan(sc)
+    diagonal = plan(sc, moves="multinomial")
+    assert diagonal.status == "ok" and diagonal.metrics["method"] == "dp-multinomial"
+    assert diagonal.metrics["diagonals"] > 0
+    np.testing.assert_allclose(diagonal.curve[0], start)
+    np.testing.assert_allclose(diagonal.curve[-1], goal)
+    assert true_distance(dense_curve(diagonal), obstacles) >= 0.1 - 1e-9
+    # diagonal moves give a shorter lattice path (more diagonals first) than Up/Right
+    def polyline(nodes):
+        return float(np.hypot(*np.diff(nodes, axis=0).T).sum())
+    assert polyline(diagonal.nodes) < polyline(binomial.nodes)
+
+
+@settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(st.lists(obstacle_strategy, max_size=4), st.sampled_from([0.0, 0.15]))
+def test_every_multinomial_curve_is_clear(obstacles, clearance):
+    sc = scenario(obstacles, size=(6, 4), robot=Robot(radius=clearance, margin=0.0))
+    result = plan(sc, moves="multinomial")
+    if result.status != "ok":
+        return
+    assert result.metrics["collision_free"]
+    if obstacles:
+        assert true_distance(dense_curve(result), obstacles) >= clearance - 1e-9
+        # the lattice path itself is clear too: its straight edges, diagonals included
+        assert true_distance(result.nodes, obstacles) >= clearance - 1e-9

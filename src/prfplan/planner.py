@@ -103,6 +103,7 @@ EXACT_COUNT_MAX_NODES = 250_000
 
 METHODS = ("auto", "enumerate", "dp")
 CURVE_TYPES = ("bezier", "bspline")
+MOVE_SETS = ("binomial", "multinomial")
 #: A rejected curve longer than twice this many edges is cut straight into pieces of about
 #: this many edges before halving (see :func:`prfplan.curve.bcprf.fit_curve`).
 CHUNK_EDGES = 32
@@ -124,6 +125,9 @@ class PlanOptions:
     * ``split``: split colliding curves at edge midpoints (True) or report failure.
     * ``count_paths``: ``"auto"``, True or False -- compute the exact feasible-path count.
     * ``route``: when no monotone path exists, plan several monotone legs along a route.
+    * ``moves``: ``binomial`` (Up/Right, the paper) or ``multinomial`` (Up/Right and a
+      diagonal, the paper's future work: shortest polyline first -- most diagonals -- then
+      most vertices, then lexicographic; see :mod:`prfplan.engine.multinomial`).
     * ``curve``: ``bezier`` (BC-PRF, the paper) or ``bspline`` (uniform cubic B-spline
       over the same nodes; where a span would collide, the leg falls back to BC-PRF).
     * ``objective``: a name in :data:`prfplan.objectives.OBJECTIVES` (default ``vertices``,
@@ -140,6 +144,7 @@ class PlanOptions:
     objective: str = "vertices"
     route: bool = True
     curve: str = "bezier"
+    moves: str = "binomial"
 
     def __post_init__(self):
         require(self.method in METHODS, "method", f"one of {list(METHODS)}", self.method)
@@ -154,6 +159,7 @@ class PlanOptions:
                 "True, False or 'auto'", self.count_paths)
         get_objective(self.objective)
         require(self.curve in CURVE_TYPES, "curve", f"one of {sorted(CURVE_TYPES)}", self.curve)
+        require(self.moves in MOVE_SETS, "moves", f"one of {list(MOVE_SETS)}", self.moves)
 
 
 # ---------------------------------------------------------------------------- search
@@ -334,6 +340,14 @@ class _CombinedChecker:
     def collides_at(self, points, required):
         return any(c.collides_at(points, required) for c in self.checkers)
 
+    def segment_distances(self, points):
+        results = [c.segment_distances(points) for c in self.checkers]
+        return np.minimum.reduce([np.asarray(r[0]) for r in results]), None
+
+    def meets_interior(self, points):
+        return np.logical_or.reduce([np.asarray(c.meets_interior(points))
+                                     for c in self.checkers])
+
     def distance(self, points):
         return np.minimum.reduce([np.asarray(c.distance(points)) for c in self.checkers])
 
@@ -415,9 +429,12 @@ class PairResult:
 
 
 def _control_points(world: PlanningWorld, frame: Frame, moves: np.ndarray) -> np.ndarray:
-    from prfplan.engine import moves_to_nodes
+    if moves.size and int(moves.max()) == 2:  # a diagonal: multinomial moves
+        from prfplan.engine.multinomial import multinomial_moves_to_nodes as to_nodes
+    else:
+        from prfplan.engine import moves_to_nodes as to_nodes
 
-    return world.grid.node_xy(frame.to_grid(moves_to_nodes(moves)))
+    return world.grid.node_xy(frame.to_grid(to_nodes(moves)))
 
 
 def _with_rank(candidate: Candidate) -> Candidate:
@@ -433,7 +450,47 @@ def _leg_search(world: PlanningWorld, frame: Frame, options: PlanOptions) -> Sea
     lattice = frame.lattice(world.grid)
     if objective.restrict is not None:
         lattice = objective.restrict(world, frame, lattice)
+    if options.moves == "multinomial":
+        return _multinomial_search(world, frame, lattice, options)
     return _search(lattice, options)
+
+
+def local_blocked_diagonals(world: PlanningWorld, frame: Frame, lattice) -> np.ndarray:
+    """``(n, m)`` bool: local diagonal ``(a, b) -> (a+1, b+1)`` of ``frame`` blocked -- an
+    end node is a fault, or the segment comes closer than the required clearance to the
+    geometry (for a point robot: enters an obstacle's interior), by the world's checker."""
+    m, n = frame.m, frame.n
+    if m == 0 or n == 0:
+        return np.zeros((n, m), bool)
+    bb, aa = np.mgrid[0:n, 0:m]
+    low = np.column_stack((aa.ravel(), bb.ravel()))
+    p = world.grid.node_xy(frame.to_grid(low))
+    q = world.grid.node_xy(frame.to_grid(low + 1))
+    points = np.empty((2 * len(p), 2))
+    points[0::2], points[1::2] = p, q
+    distance = np.asarray(world.clearance.segment_distances(points)[0])[0::2]
+    blocked = distance < world.required
+    if world.required == 0:
+        blocked |= np.asarray(world.clearance.meets_interior(points))[0::2]
+    blocked = blocked.reshape(n, m)
+    return blocked | lattice.fault[:-1, :-1] | lattice.fault[1:, 1:]
+
+
+def _multinomial_search(world, frame, lattice, options) -> SearchResult:
+    """The single best Up/Right/Diagonal path (exact DP; no sorted vector)."""
+    from prfplan.engine.multinomial import best_multinomial_path, feasible_multinomial_count
+
+    t0 = time.perf_counter()
+    diagonals = local_blocked_diagonals(world, frame, lattice)
+    best = best_multinomial_path(lattice, diagonals, with_rank=True)
+    seconds = time.perf_counter() - t0
+    nodes = (lattice.m + 1) * (lattice.n + 1)
+    exact = options.count_paths is True or (
+        options.count_paths == "auto" and nodes <= EXACT_COUNT_MAX_NODES)
+    count = feasible_multinomial_count(lattice, diagonals) if exact else None
+    chosen = [] if best is None else [Candidate(best.moves, best.vertices, best.rank, ())]
+    log10 = float(np.log10(count)) if count else None
+    return SearchResult("dp-multinomial", iter(chosen), count, log10, seconds)
 
 
 def _fit(world, control, options, tolerance, spacing, split: bool) -> CurveFit:
@@ -526,7 +583,9 @@ def plan_pair(world: PlanningWorld, start_node, goal_node, options: PlanOptions,
 
 
 def _world_move(frame: Frame, move: int) -> tuple[str, int]:
-    """A local move (0 Up / 1 Right) as ``(axis, sign)`` in the grid."""
+    """A local move (0 Up / 1 Right / 2 Diagonal) as ``(axis, sign)`` in the grid."""
+    if move == 2:
+        return ("xy", frame.sx * 2 + frame.sy)
     return ("y", frame.sy) if move == 0 else ("x", frame.sx)
 
 
@@ -659,6 +718,7 @@ def plan(source, start=None, goal=None, **options) -> Plan:
         "engines": [list(leg.engine) for leg in legs],
         "index": chosen[0].rank + 1 if len(chosen) == 1 and ok else None,
         "vertices": int(sum(leg.vertices for leg in legs)) if ok else None,
+        "diagonals": int(sum(int(np.count_nonzero(c.moves == 2)) for c in chosen)),
         "feasible_paths": _sum_or_none([s.feasible_paths for s in searches]) if ok else 0,
         "feasible_paths_log10": searches[0].feasible_paths_log10 if len(searches) == 1 else None,
         "candidates_tried": int(sum(r.tried for r in results)),

@@ -167,6 +167,8 @@ def _plan_arguments(p: argparse.ArgumentParser) -> None:
                    "enumerating, 2 with DP)")
     p.add_argument("--objective", default="vertices", metavar="NAME",
                    help="vertices (paper, default), clearance, length, time or genetic")
+    p.add_argument("--moves", default="binomial", choices=["binomial", "multinomial"],
+                   help="binomial: Up/Right (the paper, default); multinomial: also diagonal")
     p.add_argument("--curve", default="bezier", choices=["bezier", "bspline"],
                    help="bezier (BC-PRF, the paper, default) or bspline (cubic B-spline)")
 
@@ -186,7 +188,7 @@ def run_plan(args) -> int:
     from prfplan.world.scenario import Robot, load_scenario
 
     options = dict(method=args.method, max_candidates=args.max_candidates,
-                   objective=args.objective, curve=args.curve)
+                   objective=args.objective, curve=args.curve, moves=args.moves)
     if is_map_path(args.scenario):
         from prfplan.world.maps import load_map
 
