@@ -132,7 +132,7 @@ def run_demo(out: Path, log: Callable[[str], None] = print, animations: bool = T
 
     summary = {
         "simulations": simulations,
-        "bezier_vs_bspline": curves,
+        "future_work": curves,
         "grid": [m, n],
         "paths": path_count(m, n),
         "first_path": {"X1": x1.tolist(), "Y1": y1.tolist()},
@@ -192,9 +192,17 @@ def run_simulation_cases(out: Path, save, log, animations: bool) -> list[dict]:
     return rows
 
 
+#: The paper's future work, compared with BC-PRF: (label, plan options).
+VARIANTS = (
+    ("BC-PRF", {}),
+    ("B-spline", {"curve": "bspline"}),
+    ("diagonal moves", {"moves": "multinomial"}),
+)
+
+
 def compare_curve_types(log) -> list[dict]:
-    """The paper's future work: BC-PRF (one Bezier curve, split where needed) against a
-    cubic B-spline over the same nodes -- length, max |curvature|, traversal time."""
+    """The paper's future work against BC-PRF on Figs. 15-20: a cubic B-spline over the same
+    nodes, and multinomial (diagonal) moves -- length, max |curvature|, traversal time."""
     from prfplan.planner import plan
     from prfplan.sim.robot import DiffDrive
     from prfplan.trajectory.profile import traversal_time
@@ -205,20 +213,20 @@ def compare_curve_types(log) -> list[dict]:
         scenario = load_scenario(example_path(name))
         drive = DiffDrive.from_robot(scenario.robot)
         row = {"case": name}
-        for kind in ("bezier", "bspline"):
-            result = plan(scenario, curve=kind)
+        for label, options in VARIANTS:
+            result = plan(scenario, **options)
             m = result.metrics
-            row[kind] = {"status": result.status, "curve": m["curve"],
-                         "length": m["curve_length"], "max_curvature": m["max_curvature"],
-                         "pieces": m["pieces"], "time": traversal_time(result.curve, drive)}
+            row[label] = {"status": result.status, "curve": m["curve"],
+                          "length": m["curve_length"], "max_curvature": m["max_curvature"],
+                          "pieces": m["pieces"], "time": traversal_time(result.curve, drive)}
         rows.append(row)
     log("")
-    log("Bezier (BC-PRF) vs cubic B-spline over the same nodes (length m / max curvature "
-        "1/m / traversal time s):")
+    log("The paper's future work vs BC-PRF (length m / max curvature 1/m / traversal time s):")
+    log(f"  {'case':<22}" + "".join(f"{label:>24}" for label, _ in VARIANTS))
     for row in rows:
-        b, s = row["bezier"], row["bspline"]
-        log(f"  {row['case']:<22} {b['length']:6.2f} {b['max_curvature']:6.2f} {b['time']:6.2f}"
-            f"   {s['length']:6.2f} {s['max_curvature']:6.2f} {s['time']:6.2f}")
+        cells = "".join(f"   {row[label]['length']:6.2f} {row[label]['max_curvature']:6.2f} "
+                        f"{row[label]['time']:6.2f}" for label, _ in VARIANTS)
+        log(f"  {row['case']:<22}{cells}")
     return rows
 
 
