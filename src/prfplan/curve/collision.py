@@ -70,6 +70,19 @@ class CollisionReport:
 _nonneg = non_negative_metres
 
 
+def segment_ends(points) -> tuple[np.ndarray, np.ndarray]:
+    """Validated polyline ``(S, 2)`` -> segment start and end points, each ``(S - 1, 2)``
+    contiguous (one point gives one degenerate segment)."""
+    pts = as_points(points)
+    if len(pts) == 0:
+        raise InputError("points: expected at least one point, found an empty array")
+    if not np.all(np.isfinite(pts)):
+        raise InputError("points: expected finite coordinates, found nan or inf")
+    if len(pts) == 1:
+        return pts, pts
+    return np.ascontiguousarray(pts[:-1]), np.ascontiguousarray(pts[1:])
+
+
 def segment_deviations(deviation, segments: int) -> np.ndarray:
     """A deviation bound (m, scalar or one per segment) as ``(segments,)`` float64."""
     dev = np.asarray(deviation, dtype=float)
@@ -160,16 +173,6 @@ class Clearance:
         return len(self.obstacles)
 
     # ----------------------------------------------------------------- internals
-    @staticmethod
-    def _ends(points) -> tuple[np.ndarray, np.ndarray]:
-        pts = as_points(points)
-        if len(pts) == 0:
-            raise InputError("points: expected at least one point, found an empty array")
-        if not np.all(np.isfinite(pts)):
-            raise InputError("points: expected finite coordinates, found nan or inf")
-        if len(pts) == 1:
-            return pts, pts
-        return pts[:-1], pts[1:]
 
     @staticmethod
     def _geoms(a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -197,7 +200,7 @@ class Clearance:
         Returns ``(distance (K,), obstacle (K,) int)``, ``K = max(S - 1, 1)``; without
         obstacles the distances are ``inf`` and the indices ``-1``.
         """
-        a, b = self._ends(points)
+        a, b = segment_ends(points)
         best = np.full(len(a), np.inf)
         which = np.full(len(a), -1, dtype=np.int64)
         if len(self._circ_r):
@@ -217,7 +220,7 @@ class Clearance:
 
     def meets_interior(self, points) -> np.ndarray:
         """Per segment: True where it meets the open interior of some obstacle."""
-        a, b = self._ends(points)
+        a, b = segment_ends(points)
         hit = np.zeros(len(a), bool)
         if len(self._circ_r):
             hit |= np.any(self._circle_center_distance(a, b) < self._circ_r, axis=1)
@@ -283,7 +286,7 @@ class Clearance:
         an obstacle's interior).
         """
         req = _nonneg(required, "required")
-        a, b = self._ends(points)
+        a, b = segment_ends(points)
         dev_k = segment_deviations(deviation, len(a))
         dist, which = self.segment_distances(points)
         cert = dist - dev_k

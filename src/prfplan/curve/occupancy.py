@@ -70,7 +70,7 @@ import math
 import numba
 import numpy as np
 
-from prfplan.curve.collision import CollisionReport, segment_deviations
+from prfplan.curve.collision import CollisionReport, segment_deviations, segment_ends
 from prfplan.errors import InputError, non_negative_metres
 from prfplan.grid.lattice import Grid
 from prfplan.world.obstacles import as_points
@@ -502,16 +502,6 @@ class OccupancyClearance:
         return self.blocked_count == 0 and not self.outside_blocked
 
     # ----------------------------------------------------------------- internals
-    @staticmethod
-    def _ends(points) -> tuple[np.ndarray, np.ndarray]:
-        pts = as_points(points)
-        if len(pts) == 0:
-            raise InputError("points: expected at least one point, found an empty array")
-        if not np.all(np.isfinite(pts)):
-            raise InputError("points: expected finite coordinates, found nan or inf")
-        if len(pts) == 1:
-            return pts, pts
-        return np.ascontiguousarray(pts[:-1]), np.ascontiguousarray(pts[1:])
 
     def _horizon(self, horizon) -> float:
         if horizon is None:
@@ -537,13 +527,13 @@ class OccupancyClearance:
         flat index ``j * cols + i`` of the nearest blocked cell, ``-1`` where the nearest
         blocked thing is the outside region or nothing lies within the horizon.
         """
-        a, b = self._ends(points)
+        a, b = segment_ends(points)
         dist, cell, _ = self._run(a, b, self._horizon(horizon), False)
         return dist, cell
 
     def meets_interior(self, points) -> np.ndarray:
         """Per segment: True where it meets the interior of the blocked region."""
-        a, b = self._ends(points)
+        a, b = segment_ends(points)
         return self._run(a, b, self.cell, True)[2]
 
     def distance(self, points, horizon=None) -> np.ndarray:
@@ -614,7 +604,7 @@ class OccupancyClearance:
         ``nan`` in the latter case.
         """
         req = _nonneg(required, "required")
-        a, b = self._ends(points)
+        a, b = segment_ends(points)
         dev_k = segment_deviations(deviation, len(a))
         dev_max = float(dev_k.max()) if len(dev_k) else 0.0
         h = max(self.horizon, req + dev_max + self.cell)
