@@ -179,3 +179,23 @@ def test_simulate_bad_values_one_line(tmp_path, capsys, text, key):
     path = write(tmp_path, text)
     code, _, err = run(capsys, "simulate", str(path))
     assert code == 2 and key in err and err.count("\n") == 1
+
+
+def test_plan_on_a_map_with_unknown_cells(tmp_path, capsys):
+    import numpy as np
+
+    pixels = np.full((4, 6), 254, np.uint8)
+    pixels[1:3, 2:4] = 205  # unknown (trinary): blocked by default
+    (tmp_path / "m.pgm").write_bytes(b"P5\n6 4\n255\n" + pixels.tobytes())
+    (tmp_path / "m.yaml").write_text("image: m.pgm\nresolution: 1.0\norigin: [0, 0, 0]\n"
+                                     "negate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.196\n")
+    argv = ["plan", str(tmp_path / "m.yaml"), "--start", "0.5,1.5", "--goal", "5.5,2.5",
+            "--json", str(tmp_path / "p.json")]
+    code, _, _ = run(capsys, *argv)
+    assert code == 0
+    blocked = json.loads((tmp_path / "p.json").read_text())["nodes"]
+    code, _, _ = run(capsys, *argv, "--unknown-free")
+    assert code == 0
+    free = json.loads((tmp_path / "p.json").read_text())["nodes"]
+    assert not any(2 < x < 4 and 1 < y < 3 for x, y in blocked)  # around the unknown block
+    assert len(free) <= len(blocked)

@@ -158,6 +158,8 @@ def _plan_arguments(p: argparse.ArgumentParser) -> None:
                    help="goal (m); overrides the scenario's, required for a map")
     p.add_argument("--radius", type=float, default=None, metavar="M",
                    help="robot radius + margin (m) for a map (default: a point robot)")
+    p.add_argument("--unknown-free", action="store_true",
+                   help="ROS maps: treat unknown cells as free (default: blocked)")
     p.add_argument("--json", metavar="OUT", default=None, help="write the plan JSON ('-': stdout)")
     p.add_argument("--plot", metavar="OUT.png", default=None, help="write a picture of the plan")
     p.add_argument("--method", choices=["auto", "enumerate", "dp"], default="auto",
@@ -177,7 +179,7 @@ def _describe_failure(plan) -> str:
     detail = {
         "invalid_start": "the start lies in an obstacle (grown by the robot radius + margin)",
         "invalid_goal": "the goal lies in an obstacle (grown by the robot radius + margin)",
-        "no_path": "no feasible monotone path joins start and goal",
+        "no_path": "no collision-free route joins start and goal",
     }.get(plan.status, "planning failed")
     return f"plan failed: status {plan.status}: {detail}"
 
@@ -198,7 +200,9 @@ def run_plan(args) -> int:
             raise InputError(f"{args.scenario}: --start/--goal: expected both for a map "
                              "(world x,y in metres on cell centres), found "
                              f"start={args.start}, goal={args.goal}")
-        source = load_map(args.scenario).to_grid()
+        ros = Path(args.scenario).suffix.lower() in (".yaml", ".yml")
+        options_map = {"unknown_is_blocked": False} if args.unknown_free and ros else {}
+        source = load_map(args.scenario, **options_map).to_grid()
         robot = None if args.radius is None else Robot(radius=args.radius, margin=0.0)
         start, goal = source.snap(args.start, "--start"), source.snap(args.goal, "--goal")
         for flag, given, snapped in (("start", args.start, start), ("goal", args.goal, goal)):
