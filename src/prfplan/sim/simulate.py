@@ -454,6 +454,10 @@ class _Run:
             if i % cam_every == 0:
                 for ev in world.events_between(t_cam_prev, t) if i else ():
                     self.event(ev.t, ev.kind, obstacle=ev.obstacle)
+                if mode == "track" and self.ctrl is not None:
+                    # follow the robot along its path every frame, so that "the rest of the
+                    # path" below never includes what it has already driven
+                    self.prog = _progress(self.path, self.prog, x, y)
                 if self.cam is not None:
                     obs = observe(self.cam, (x, y, th), world, t)
                     self.knowledge, detected, forgotten = self.knowledge.update(obs)
@@ -467,7 +471,6 @@ class _Run:
                             self.event(t, "detected", obstacle=k, x=hx, y=hy)
                             new.append(k)
                         if mode == "track" and self.ctrl is not None:
-                            self.prog = _progress(self.path, self.prog, x, y)
                             shapes = [world.obstacles[k] for k in new]
                             if _remaining_blocked(self.path, self.prog, (x, y), shapes,
                                                   clearance):
