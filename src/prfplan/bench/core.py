@@ -17,6 +17,7 @@ TARGETS = {
     "plan_1000_ms": 50.0,  # whole plan from an occupancy array, issue 3
     "plan_2000_ms": 200.0,
     "plan_2000_peak_mb": 300.0,
+    "plan_geometry_1000_ms": 100.0,  # SPEC section 4: obstacles given as geometry
     "sim_real_time_factor": 100.0,  # camera on, 20 x 20 m world, 50 obstacles, issue 4
 }
 
@@ -26,7 +27,7 @@ def run_core(quick: bool = False, log: Callable[[str], None] = print) -> dict:
     from prfplan.bench.bezier import bench_bezier
     from prfplan.bench.dp import bench_dp
     from prfplan.bench.enumeration import bench_enumeration
-    from prfplan.bench.plan import bench_whole_plan
+    from prfplan.bench.plan import bench_geometry_plan, bench_whole_plan
     from prfplan.bench.sim import bench_sim
 
     log("enumeration (16x16, streamed chunks) ...")
@@ -44,6 +45,7 @@ def run_core(quick: bool = False, log: Callable[[str], None] = print) -> dict:
     # the same with a robot of radius 0.02 m (0.4 cell): inflation runs, the curve must keep
     # the clearance, so more pieces are needed
     grown = bench_whole_plan(sizes[0], repeats=3 if quick else 7, clearance=0.02)
+    geometry = bench_geometry_plan(sizes[0], repeats=3 if quick else 5)
     log("simulation (20 x 20 m, 50 obstacles, camera on / off) ...")
     sim = bench_sim(repeats=1 if quick else 3)
     on, off = sim["camera_on"], sim["camera_off"]
@@ -74,6 +76,10 @@ def run_core(quick: bool = False, log: Callable[[str], None] = print) -> dict:
          f"DP {large['search_ms']:.1f} ms, {large['pieces']} pieces"),
         (f"whole plan {grown['size']}^2, robot r=0.02 m, ms", grown["median_ms"], "-", None,
          f"{grown['pieces']} pieces, {grown['status']}"),
+        (f"whole plan {geometry['size']}^2, 50 shapes as geometry, ms", geometry["median_ms"],
+         f"<= {TARGETS['plan_geometry_1000_ms']:.0f}",
+         geometry["median_ms"] <= TARGETS["plan_geometry_1000_ms"],
+         f"{geometry['pieces']} pieces, {geometry['status']}"),
         (f"whole plan {large['size']}^2 peak traced MB", large["peak_traced_mb"],
          f"<= {TARGETS['plan_2000_peak_mb']}",
          large["peak_traced_mb"] <= TARGETS["plan_2000_peak_mb"], "tracemalloc"),
@@ -88,7 +94,7 @@ def run_core(quick: bool = False, log: Callable[[str], None] = print) -> dict:
                      f"stable: {row['stable_max_abs_error']:.1e}"))
     _log_table(rows, log, quick)
     return {"quick": quick, "enumeration": enum, "bezier": bez, "dp": dp,
-            "plan": plans + [grown], "sim": sim, "targets": TARGETS,
+            "plan": plans + [grown], "geometry_plan": geometry, "sim": sim, "targets": TARGETS,
             "met": {name: ok for name, _v, _t, ok, _b in rows if ok is not None}}
 
 

@@ -56,3 +56,34 @@ def bench_whole_plan(size: int = 1000, density: float = 0.2, seed: int = 0, repe
 
 
 __all__ = ["bench_whole_plan"]
+
+
+def bench_geometry_plan(size: int = 1000, obstacles: int = 50, seed: int = 0,
+                        repeats: int = 5, cell: float = 0.05) -> dict:
+    """Time ``plan(scenario)`` with ``obstacles`` seeded circles and rectangles given as
+    geometry on a ``size`` x ``size`` node grid (OB-PRF, DP, BC-PRF, certification)."""
+    import prfplan
+    from prfplan.world import Circle, Rectangle
+    from prfplan.world.scenario import GridSpec, Robot, Scenario
+
+    rng = np.random.default_rng(seed)
+    extent = (size - 1) * cell
+    shapes = []
+    for k in range(obstacles):
+        x, y = rng.uniform(0.05 * extent, 0.95 * extent, 2)
+        if k % 2:
+            shapes.append(Circle((x, y), rng.uniform(0.3, 1.2)))
+        else:
+            shapes.append(Rectangle((x, y), (x + rng.uniform(0.5, 2.0),
+                                             y + rng.uniform(0.5, 2.0))))
+    scenario = Scenario("bench-geometry", GridSpec.from_segments(size - 1, size - 1, cell),
+                        (0.0, 0.0), (extent, extent), Robot(), tuple(shapes))
+    result = prfplan.plan(scenario)  # warm-up
+    times = []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        result = prfplan.plan(scenario)
+        times.append(time.perf_counter() - t0)
+    return {"size": size, "obstacles": obstacles, "status": result.status,
+            "median_ms": statistics.median(times) * 1e3, "pieces": result.metrics["pieces"],
+            "collision_free": result.metrics["collision_free"]}

@@ -272,10 +272,33 @@ class Clearance:
         return any(bool(np.any(ob.contains(points))) for ob in self.obstacles)
 
     def verdict(self, points: np.ndarray, required: float, deviation: float) -> tuple[bool, float]:
-        """``(ok, certified clearance m)`` of :meth:`check` (same interface as the
-        occupancy checker's fast path)."""
-        report = self.check(points, required, deviation)
-        return report.ok, report.min_clearance
+        """``(ok, certified clearance m)`` of :meth:`check` for a scalar ``deviation``,
+        trusted input (the planner's inner loop).
+
+        The minimum over segments of the distance is the distance of the whole polyline,
+        so one nearest-obstacle query on a single line replaces one per segment.
+        """
+        pts = np.asarray(points, dtype=float)
+        if len(pts) < 2:
+            report = self.check(pts, required, deviation)
+            return report.ok, report.min_clearance
+        dist = np.inf
+        if len(self._circ_r):
+            a, b = pts[:-1], pts[1:]
+            dist = float(np.min(self._circle_center_distance(a, b) - self._circ_r))
+        if self._tree is not None:
+            line = shapely.linestrings(pts)
+            with np.errstate(all="ignore"):
+                _idx, d = self._tree.query_nearest(line, return_distance=True,
+                                                   all_matches=False)
+            if len(d):
+                dist = min(dist, float(np.min(d)))
+        dist = max(dist, 0.0) if np.isfinite(dist) else dist
+        clearance = dist - deviation
+        ok = clearance >= required
+        if ok and required == 0 and dist == 0.0:  # touching: collision only if inside
+            ok = not bool(np.any(self.meets_interior(pts)))
+        return ok, clearance
 
     def check(self, points, required=0.0, deviation=0.0) -> CollisionReport:
         """Check the polyline ``points`` ``(S, 2)`` for required clearance ``required`` (m).
