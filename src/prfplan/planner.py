@@ -513,7 +513,7 @@ def _choose(world, frame, search, options, tolerance, spacing):
     certified: list[tuple[Candidate, CurveFit]] = []
     tried = 0
     candidates = search.candidates
-    if objective.propose is not None:
+    if objective.propose is not None and options.moves == "binomial":  # engines are binomial
         proposed = objective.propose(world, frame, frame.lattice(world.grid))
         if proposed is not None:
             from prfplan.engine import moves_to_engine
