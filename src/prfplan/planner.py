@@ -719,6 +719,8 @@ def plan(source, start=None, goal=None, **options) -> Plan:
         "index": chosen[0].rank + 1 if len(chosen) == 1 and ok else None,
         "vertices": int(sum(leg.vertices for leg in legs)) if ok else None,
         "diagonals": int(sum(int(np.count_nonzero(c.moves == 2)) for c in chosen)),
+        "moves": ["".join(map(str, c.moves.tolist())) for c in chosen]
+        if opts.moves == "multinomial" else None,
         "feasible_paths": _sum_or_none([s.feasible_paths for s in searches]) if ok else 0,
         "feasible_paths_log10": searches[0].feasible_paths_log10 if len(searches) == 1 else None,
         "candidates_tried": int(sum(r.tried for r in results)),
@@ -735,6 +737,8 @@ def plan(source, start=None, goal=None, **options) -> Plan:
     }
     metrics["plan_seconds"] = time.perf_counter() - t_begin
     engine = legs[0].engine if len(legs) == 1 and status == STATUS_OK else None
+    if engine == () and len(legs[0].nodes) > 1:  # diagonal moves have no PRF engine
+        engine = None
     return Plan(status, engine, nodes, curve, tuple(legs), metrics)
 
 
