@@ -14,7 +14,14 @@ from prfplan.engine.dp import best_path
 from prfplan.errors import InputError
 from prfplan.grid.frames import frame_for
 from prfplan.grid.lattice import Grid
-from prfplan.grid.route import find_route, monotone_path_exists, plan_legs, split_monotone
+from prfplan.grid.route import (
+    _merge,
+    find_route,
+    min_monotone_legs,
+    monotone_path_exists,
+    plan_legs,
+    split_monotone,
+)
 
 # --------------------------------------------------------------------------- helpers
 
@@ -69,6 +76,46 @@ def assert_valid_legs(grid: Grid, legs, start, goal):
         assert bp is not None, f"leg {a}->{b} has no feasible monotone path"
         nodes = fr.to_grid(bp.nodes)
         assert not grid.fault[nodes[:, 1], nodes[:, 0]].any()
+
+
+PAIRS = ((1, 1), (-1, 1), (1, -1), (-1, -1))
+
+
+def min_legs_oracle(grid: Grid, start, goal) -> int | None:
+    """Exact fewest monotone legs by 0-1 BFS over states (node, direction pair), pure Python.
+
+    Moving one step along the current pair's x or y sign costs 0, switching the pair at a
+    node costs 1 (a new leg); the first leg costs 1.  ``start == goal`` counts as one leg.
+    """
+    if grid.fault[start[1], start[0]] or grid.fault[goal[1], goal[0]]:
+        return None
+    if start == goal:
+        return 1
+    best: dict = {}
+    q: deque = deque()
+    for d in range(4):
+        best[(start, d)] = 1
+        q.append((start, d))
+    while q:
+        u, d = q.popleft()
+        c = best[(u, d)]
+        sx, sy = PAIRS[d]
+        for w in neighbours(grid, *u):
+            if (w[0] - u[0], w[1] - u[1]) in ((sx, 0), (0, sy)) and best.get((w, d), c + 1) > c:
+                best[(w, d)] = c
+                q.appendleft((w, d))
+        for e in range(4):
+            if best.get((u, e), c + 2) > c + 1:
+                best[(u, e)] = c + 1
+                q.append((u, e))
+    found = [best[(goal, d)] for d in range(4) if (goal, d) in best]
+    return min(found) if found else None
+
+
+def route_legs(grid: Grid, start, goal):
+    """The route-based legs alone (shortest route, monotone split, greedy merge)."""
+    pieces = split_monotone(find_route(grid, start, goal))
+    return _merge(grid, [pieces[0][0]] + [b for _a, b in pieces])
 
 
 def wall_grid(m=14, n=10, wall_j=5, gap_i=13):
@@ -207,6 +254,46 @@ def test_same_node_and_single_row():
     assert plan_legs(g.with_faults([(3, 0)]), (5, 0), (0, 0)) is None
 
 
+def test_shortest_route_on_the_wrong_side_gets_the_minimum():
+    # S . #      Two equally short routes (7 steps) pass the fault (1, 1): the BFS route
+    # # . #      goes left of it (down to (0, 0), then right: 3 legs); the right side is
+    # . . .      down/right to column 2, then down/left (2 legs).
+    # . # .
+    # . G .
+    g = Grid(2, 4).with_faults([(1, 1), (0, 3), (2, 3), (2, 4)])
+    s, t = (0, 4), (1, 0)
+    assert not monotone_path_exists(g, s, t)
+    assert len(route_legs(g, s, t)) == 3  # the greedy route split alone is suboptimal
+    assert min_legs_oracle(g, s, t) == 2
+    for legs in (plan_legs(g, s, t), min_monotone_legs(g, s, t)):
+        assert_valid_legs(g, legs, s, t)
+        assert len(legs) == 2
+        assert legs[0][1] in {(2, 2), (2, 1), (2, 0)}  # right of the fault (1, 1)
+
+
+def test_min_monotone_legs_basics():
+    g = wall_grid()
+    s, t = (2, 0), (5, 10)
+    legs = min_monotone_legs(g, s, t)
+    assert_valid_legs(g, legs, s, t)
+    assert len(legs) == 2 and legs[0][1][0] == 13  # through the gap column
+    assert min_monotone_legs(Grid(3, 2), (1, 1), (1, 1)) == [((1, 1), (1, 1))]
+    assert min_monotone_legs(Grid(3, 2), (0, 2), (3, 0)) == [((0, 2), (3, 0))]
+    assert min_monotone_legs(g.with_faults([(13, 5)]), s, t) is None
+    assert min_monotone_legs(g, (13, 5), (13, 5)) == [((13, 5), (13, 5))]
+    assert min_monotone_legs(g, (0, 5), t) is None  # fault start
+    # S-shaped corridor: 3 legs, same as the route split there
+    fault = np.zeros((11, 13), bool)
+    fault[3, :12] = True
+    fault[7, 1:] = True
+    g2 = Grid(12, 10, fault=fault)
+    legs2 = min_monotone_legs(g2, (6, 0), (6, 10))
+    assert_valid_legs(g2, legs2, (6, 0), (6, 10))
+    assert len(legs2) == 3 == min_legs_oracle(g2, (6, 0), (6, 10))
+    with pytest.raises(InputError):
+        min_monotone_legs(g, (0, 0), (15, 0))
+
+
 def test_split_monotone_cuts_at_sign_flips_only():
     route = np.array([[0, 0], [1, 0], [1, 1], [2, 1], [2, 0], [1, 0], [1, -1]]) + [0, 1]
     pieces = split_monotone(route)
@@ -274,6 +361,45 @@ def test_plan_legs_none_iff_disconnected_and_legs_feasible(problem):
     assert (len(legs) == 1) == monotone_path_exists(g, s, t)
 
 
+@st.composite
+def small_grid_12(draw):
+    """Up to 12 x 12 nodes, faults and blocked edges."""
+    m = draw(st.integers(0, 11))
+    n = draw(st.integers(0, 11))
+    seed = draw(st.integers(0, 2**32 - 1))
+    p_fault = draw(st.sampled_from([0.0, 0.15, 0.25, 0.3, 0.4]))
+    p_edge = draw(st.sampled_from([0.0, 0.1, 0.25]))
+    rng = np.random.default_rng(seed)
+    fault = rng.random((n + 1, m + 1)) < p_fault
+    br = rng.random((n + 1, m)) < p_edge
+    bu = rng.random((n, m + 1)) < p_edge
+    s = (draw(st.integers(0, m)), draw(st.integers(0, n)))
+    t = (draw(st.integers(0, m)), draw(st.integers(0, n)))
+    return Grid(m, n, fault=fault, blocked_right=br, blocked_up=bu), s, t
+
+
+@settings(max_examples=400, deadline=None)
+@given(small_grid_12())
+def test_plan_legs_uses_the_fewest_legs(problem):
+    g, s, t = problem
+    exact = min_legs_oracle(g, s, t)
+    legs = plan_legs(g, s, t)
+    fewest = min_monotone_legs(g, s, t)
+    assert (legs is None) == (fewest is None) == (exact is None) == (bfs_distance(g, s, t) is None)
+    if exact is None:
+        return
+    for found in (legs, fewest):
+        assert_valid_legs(g, found, s, t)  # chain start -> goal, best_path feasible
+        assert all(monotone_path_exists(g, a, b) for a, b in found)
+        assert len(found) == exact
+    # the route-based legs are kept whenever they already achieve the minimum
+    if not monotone_path_exists(g, s, t):
+        route = route_legs(g, s, t)
+        assert len(route) >= exact
+        if len(route) == exact:
+            assert legs == route
+
+
 @settings(max_examples=200, deadline=None)
 @given(
     st.lists(st.sampled_from([(1, 0), (-1, 0), (0, 1), (0, -1)]), min_size=0, max_size=30),
@@ -326,10 +452,15 @@ def test_timing_1000x1000_random(capsys):
         t1 = time.perf_counter()
         legs = plan_legs(g, s, t)
         t2 = time.perf_counter()
+        fewest = min_monotone_legs(g, s, t)
+        t3 = time.perf_counter()
         with capsys.disabled():
             print(
                 f"\n1000x1000 {name}: find_route {1e3 * (t1 - t0):.1f} ms "
                 f"({None if route is None else len(route)} nodes), plan_legs "
-                f"{1e3 * (t2 - t1):.1f} ms ({None if legs is None else len(legs)} legs)"
+                f"{1e3 * (t2 - t1):.1f} ms ({None if legs is None else len(legs)} legs), "
+                f"min_monotone_legs {1e3 * (t3 - t2):.1f} ms"
             )
-        assert (route is None) == (legs is None)
+        assert (route is None) == (legs is None) == (fewest is None)
+        if legs is not None:
+            assert len(legs) == len(fewest)

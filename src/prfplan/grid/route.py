@@ -20,11 +20,22 @@ obstacle-free rectangle it is already monotone.  It uses only free nodes and ope
 construction, so no conversion is needed (an 8-connected path would have to be turned
 into 4-connected steps around corners that may be blocked, and approximates a Euclidean
 geodesic, which is no more monotone).  The greedy merge then removes the cuts that the
-particular shortest route made needlessly (ties between equally short routes are broken
-by the BFS order, not by leg count).  The result is not always the fewest legs possible:
-the shortest route can commit to a side of an obstacle that costs an extra leg (measured:
-~2% of connected random 4..13-node grids with 30% faults use one leg more than an exact
-minimum-leg search).
+particular shortest route made needlessly.  The result is not always the fewest legs: the
+shortest route can commit to a side of an obstacle that costs an extra leg (~2% of
+connected random 4..13-node grids with 30% faults; on 1000 x 1000 grids with 20-30% random
+faults it is usually far off, e.g. 49 route legs where 2 suffice).  :func:`plan_legs`
+therefore checks the route's leg count against the exact minimum and falls back to it.
+
+Exact minimum (:func:`min_monotone_legs`).  Monotone reachability from a *set* of nodes
+in one direction pair is one compiled DP sweep (a node is reached when it is in the set,
+or free and reached from its predecessor along the pair's x or y step over an open edge).
+Layer 0 is ``{start}``; layer ``k + 1`` is the union of the four sweeps of layer ``k``, so
+layer ``k`` holds exactly the nodes reachable by at most ``k`` monotone legs, and the
+minimum leg count ``L`` is the first layer holding ``goal`` (stored as one ``level`` array:
+the first layer of each node).  The legs are rebuilt backwards: a backward sweep from the
+current target in each reversed pair gives the nodes from which it is monotone-reachable;
+among those in layer ``L - 1`` the junction minimising BFS distance from ``start`` plus
+Manhattan distance to the target is taken, and the search recurses on it with ``L - 1``.
 
 Why scipy.sparse.csgraph: it is already a dependency, and unlike image-based cost-map
 searches (``skimage.graph.MCP``, ``pyastar2d``), which only weight *cells*, a sparse graph
@@ -51,7 +62,13 @@ from scipy.sparse.csgraph import breadth_first_order
 from prfplan.errors import InputError
 from prfplan.grid.lattice import Grid
 
-__all__ = ["monotone_path_exists", "find_route", "split_monotone", "plan_legs"]
+__all__ = [
+    "monotone_path_exists",
+    "find_route",
+    "split_monotone",
+    "plan_legs",
+    "min_monotone_legs",
+]
 
 Node = tuple[int, int]
 
@@ -202,6 +219,29 @@ def _csr_graph(grid: Grid) -> csr_matrix:
     return csr_matrix((data, indices[:nnz], indptr), shape=(N, N))
 
 
+def _bfs(grid: Grid, s: Node) -> tuple[np.ndarray, np.ndarray]:
+    """BFS ``(order, predecessors)`` from free node ``s`` over :func:`_csr_graph`."""
+    sid = s[1] * (grid.m + 1) + s[0]
+    return breadth_first_order(_csr_graph(grid), sid, directed=True, return_predecessors=True)
+
+
+def _route_from_pred(grid: Grid, pred: np.ndarray, s: Node, g: Node) -> np.ndarray | None:
+    """The BFS-tree route ``s -> g`` as ``(K, 2)`` nodes, ``None`` when ``g`` is unreached."""
+    if s == g:
+        return np.array([s], np.int64)
+    W = grid.m + 1
+    sid, gid = s[1] * W + s[0], g[1] * W + g[0]
+    if pred[gid] < 0:
+        return None
+    ids = [gid]
+    v = gid
+    while v != sid:
+        v = int(pred[v])
+        ids.append(v)
+    ids = np.asarray(ids[::-1], np.int64)
+    return np.column_stack((ids % W, ids // W))
+
+
 def find_route(grid: Grid, start, goal) -> np.ndarray | None:
     """A Manhattan-shortest 4-connected route from ``start`` to ``goal``.
 
@@ -218,20 +258,8 @@ def find_route(grid: Grid, start, goal) -> np.ndarray | None:
         return None
     if s == g:
         return np.array([s], np.int64)
-    W = grid.m + 1
-    sid, gid = s[1] * W + s[0], g[1] * W + g[0]
-    _order, pred = breadth_first_order(
-        _csr_graph(grid), sid, directed=True, return_predecessors=True
-    )
-    if pred[gid] < 0:
-        return None
-    ids = [gid]
-    v = gid
-    while v != sid:
-        v = int(pred[v])
-        ids.append(v)
-    ids = np.asarray(ids[::-1], np.int64)
-    return np.column_stack((ids % W, ids // W))
+    _order, pred = _bfs(grid, s)
+    return _route_from_pred(grid, pred, s, g)
 
 
 def split_monotone(route) -> list[tuple[Node, Node]]:
@@ -298,23 +326,239 @@ def _merge(grid: Grid, points: list[Node]) -> list[tuple[Node, Node]]:
     return legs
 
 
+# --------------------------------------------------------------------------- fewest legs
+
+_UNSET = np.iinfo(np.int32).max
+
+
+@njit(cache=True, nogil=True)
+def _leg_levels(fault, br, bu, si, sj, gi, gj, kmax):  # pragma: no cover - compiled
+    """First monotone-leg layer of every node: ``level[j, i]`` (int32, ``_UNSET`` if none).
+
+    Layer 0 is ``{(si, sj)}``; layer ``k + 1`` is the union over the four direction pairs of
+    the nodes monotone-reachable from layer ``k`` (one row-by-row sweep per pair, keeping
+    only the previous row's reach).  Stops after the first layer holding ``(gi, gj)``, when
+    a layer adds nothing, or after layer ``kmax``.
+
+    Only the frontier (``level == k``) need be swept from, and nothing need be propagated
+    through an older node (``level < k``): whatever a monotone path reaches after passing
+    an older node is already in layer ``k`` (reachable from layer ``k - 1`` in that pair).
+    Each row is scanned only from the first column holding a frontier node or reached in
+    the previous row; past the last such column only moves along the row remain, so the
+    scan stops at its first unreached node there.  Rows with neither are skipped.
+    """
+    H, W = fault.shape
+    level = np.full((H, W), _UNSET, np.int32)
+    if fault[sj, si]:
+        return level
+    level[sj, si] = 0
+    # frontier columns per row: [flo, fhi] (empty when flo > fhi)
+    flo = np.full(H, W, np.int64)
+    fhi = np.full(H, -1, np.int64)
+    flo[sj] = si
+    fhi[sj] = si
+    nlo = np.full(H, W, np.int64)
+    nhi = np.full(H, -1, np.int64)
+    prev = np.zeros(W, np.bool_)
+    cur = np.zeros(W, np.bool_)
+    k = 0
+    while level[gj, gi] > k and k < kmax:
+        nlo[:] = W
+        nhi[:] = -1
+        for q in range(4):
+            sx = 1 if q % 2 == 0 else -1
+            sy = 1 if q < 2 else -1
+            last = -1  # last row (sweep order) holding a frontier node
+            first = H
+            for jj in range(H):
+                j = jj if sy > 0 else H - 1 - jj
+                if flo[j] <= fhi[j]:
+                    if first == H:
+                        first = jj
+                    last = jj
+            plo = W  # reached local columns of the previous row: [plo, phi]
+            phi = -1
+            for jj in range(first, H):
+                j = jj if sy > 0 else H - 1 - jj
+                if flo[j] <= fhi[j]:  # frontier columns in local order
+                    a0 = flo[j] if sx > 0 else W - 1 - fhi[j]
+                    a1 = fhi[j] if sx > 0 else W - 1 - flo[j]
+                else:
+                    a0 = W
+                    a1 = -1
+                lo = min(a0, plo)
+                hi = max(a1, phi)
+                if lo > hi:
+                    if jj > last:
+                        break
+                    plo = W
+                    phi = -1
+                    continue
+                ej = j - 1 if sy > 0 else j  # blocked_up row of the edge from the prev row
+                lrow = level[j]
+                frow = fault[j]
+                brow = br[j]
+                urow = bu[max(ej, 0)] if H > 1 else frow  # only read when H > 1
+                dx = 1 if sx > 0 else 0  # br column of the edge into column i: i - dx
+                run = False
+                rlo = W
+                rhi = -1
+                mlo = W
+                mhi = -1
+                for ii in range(lo, W):
+                    i = ii if sx > 0 else W - 1 - ii
+                    lv = lrow[i]
+                    r = False
+                    if lv == k:
+                        r = True
+                    elif lv > k and not frow[i]:
+                        if run and not brow[i - dx]:
+                            r = True
+                        elif plo <= ii <= phi and prev[i] and not urow[i]:
+                            r = True
+                        if r and lv == _UNSET:
+                            lrow[i] = k + 1
+                            mlo = min(mlo, i)
+                            mhi = max(mhi, i)
+                    cur[i] = r
+                    run = r
+                    if r:
+                        if rlo == W:
+                            rlo = ii
+                        rhi = ii
+                    elif ii >= hi:
+                        break
+                nlo[j] = min(nlo[j], mlo)
+                nhi[j] = max(nhi[j], mhi)
+                prev, cur = cur, prev
+                plo = rlo
+                phi = rhi
+                if rlo > rhi and jj > last:
+                    break
+        k += 1
+        added = False
+        for j in range(H):
+            flo[j] = nlo[j]
+            fhi[j] = nhi[j]
+            added = added or nlo[j] <= nhi[j]
+        if not added:
+            break
+    return level
+
+
+@njit(cache=True, nogil=True)
+def _best_junction(fault, br, bu, level, dist, ti, tj, k):  # pragma: no cover - compiled
+    """The node ``(i, j, sx, sy)`` of layer ``<= k`` from which ``(ti, tj)`` is monotone-
+    reachable in pair ``(sx, sy)``, minimising ``dist[node] + |node - target|_1``.
+
+    For each pair a backward sweep from the target with steps ``(-sx, -sy)`` (edges are
+    undirected) over the whole quadrant gives the candidates.  ``i = -1`` when none.
+    """
+    H, W = fault.shape
+    best = np.iinfo(np.int64).max
+    bi = bj = -1
+    bsx = bsy = 0
+    for q in range(4):
+        sx = 1 if q % 2 == 0 else -1
+        sy = 1 if q < 2 else -1
+        na = ti if sx > 0 else W - 1 - ti
+        nb = tj if sy > 0 else H - 1 - tj
+        R = _reach_quadrant(fault, br, bu, ti, tj, -sx, -sy, na, nb)
+        for b in range(nb + 1):
+            j = tj - sy * b
+            for a in range(na + 1):
+                if R[b, a]:
+                    i = ti - sx * a
+                    if level[j, i] <= k:
+                        c = dist[j * W + i] + a + b
+                        if c < best:
+                            best = c
+                            bi, bj, bsx, bsy = i, j, sx, sy
+    return bi, bj, bsx, bsy
+
+
+@njit(cache=True, nogil=True)
+def _bfs_dist(order, pred, N):  # pragma: no cover - compiled
+    """BFS hop distances from the root ``order[0]`` (``-1`` where unreached)."""
+    dist = np.full(N, -1, np.int64)
+    dist[order[0]] = 0
+    for t in range(1, order.shape[0]):
+        v = order[t]
+        dist[v] = dist[pred[v]] + 1
+    return dist
+
+
+def _min_legs(grid: Grid, s: Node, g: Node, order, pred, kmax: int):
+    """Fewest monotone legs ``s -> g`` (``s != g``, connected), or ``None`` when more than
+    ``kmax`` legs are needed.  ``order`` / ``pred``: :func:`_bfs` from ``s``."""
+    level = _leg_levels(grid.fault, grid.blocked_right, grid.blocked_up,
+                        s[0], s[1], g[0], g[1], kmax)
+    L = int(level[g[1], g[0]])
+    if L > kmax:
+        return None
+    N = (grid.m + 1) * (grid.n + 1)
+    dist = _bfs_dist(order, pred.astype(np.int64), N)
+    legs: list[tuple[Node, Node]] = []
+    t = g
+    for k in range(L - 1, -1, -1):
+        i, j, _sx, _sy = _best_junction(grid.fault, grid.blocked_right, grid.blocked_up,
+                                        level, dist, t[0], t[1], k)
+        if i < 0:  # pragma: no cover - the layers guarantee a junction
+            raise AssertionError(f"no junction of layer {k} for {t}")
+        legs.append(((int(i), int(j)), t))
+        t = (int(i), int(j))
+    legs.reverse()
+    return legs
+
+
+def min_monotone_legs(grid: Grid, start, goal) -> list[tuple[Node, Node]] | None:
+    """The fewest monotone legs ``[(start, a1), ..., (a_k, goal)]`` joining the two nodes.
+
+    Exact: monotone-leg layers from ``start`` (module docstring), rebuilt backwards choosing
+    each junction by BFS distance from ``start`` plus Manhattan distance onward.  Every leg
+    has a feasible monotone path in ``frame_for(a, b).lattice(grid)``.  ``[(start, start)]``
+    when ``start == goal`` (a free node); ``None`` when no route exists (disconnected, or
+    ``start`` / ``goal`` a fault node).
+    """
+    grid = _check_grid(grid)
+    s = _check_node(grid, start, "start")
+    g = _check_node(grid, goal, "goal")
+    if grid.fault[s[1], s[0]] or grid.fault[g[1], g[0]]:
+        return None
+    if s == g:
+        return [(s, g)]
+    order, pred = _bfs(grid, s)
+    if pred[g[1] * (grid.m + 1) + g[0]] < 0:
+        return None
+    return _min_legs(grid, s, g, order, pred, np.iinfo(np.int32).max - 1)
+
+
 def plan_legs(grid: Grid, start, goal) -> list[tuple[Node, Node]] | None:
-    """Monotone legs ``[(start, a1), (a1, a2), ..., (a_k, goal)]`` joining ``start`` to ``goal``.
+    """Fewest monotone legs ``[(start, a1), (a1, a2), ..., (a_k, goal)]`` joining the nodes.
 
     ``[(start, goal)]`` when one monotone path joins them; otherwise the :func:`find_route`
     route is cut by :func:`split_monotone` and consecutive pieces are merged greedily
-    (farthest jump) while the merged pair still has a monotone path in the grid.  Every
-    leg has a feasible monotone path in ``frame_for(a, b).lattice(grid)``.  ``None`` when
-    no route exists at all (disconnected, or ``start`` / ``goal`` a fault node).
+    (farthest jump) while the merged pair still has a monotone path in the grid.  Those
+    route legs are kept when no decomposition has fewer legs (always when there are two);
+    otherwise the result is :func:`min_monotone_legs`'s.  So the leg count is always the
+    minimum.  Every leg has a feasible monotone path in ``frame_for(a, b).lattice(grid)``.
+    ``None`` when no route exists at all (disconnected, or ``start`` / ``goal`` a fault node).
     """
     grid = _check_grid(grid)
     s = _check_node(grid, start, "start")
     g = _check_node(grid, goal, "goal")
     if monotone_path_exists(grid, s, g):
         return [(s, g)]
-    route = find_route(grid, s, g)
+    if grid.fault[s[1], s[0]] or grid.fault[g[1], g[0]]:
+        return None
+    order, pred = _bfs(grid, s)
+    route = _route_from_pred(grid, pred, s, g)
     if route is None:
         return None
     pieces = split_monotone(route)
     points = [pieces[0][0]] + [p[1] for p in pieces]
-    return _merge(grid, points)
+    legs = _merge(grid, points)
+    if len(legs) <= 2:  # not monotone, so at least two legs: already the minimum
+        return legs
+    fewer = _min_legs(grid, s, g, order, pred, len(legs) - 1)
+    return legs if fewer is None else fewer
