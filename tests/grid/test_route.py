@@ -15,6 +15,8 @@ from prfplan.errors import InputError
 from prfplan.grid.frames import frame_for
 from prfplan.grid.lattice import Grid
 from prfplan.grid.route import (
+    DETOUR_LIMIT,
+    _legs_length,
     _merge,
     find_route,
     min_monotone_legs,
@@ -391,13 +393,17 @@ def test_plan_legs_uses_the_fewest_legs(problem):
     for found in (legs, fewest):
         assert_valid_legs(g, found, s, t)  # chain start -> goal, best_path feasible
         assert all(monotone_path_exists(g, a, b) for a, b in found)
-        assert len(found) == exact
-    # the route-based legs are kept whenever they already achieve the minimum
+    assert len(fewest) == exact
     if not monotone_path_exists(g, s, t):
         route = route_legs(g, s, t)
         assert len(route) >= exact
-        if len(route) == exact:
+        if len(route) == exact:  # the route-based legs are kept when already minimal
             assert legs == route
+        elif len(legs) != exact:  # more legs only to avoid a long detour
+            assert legs == route
+            assert _legs_length(fewest) > DETOUR_LIMIT * _legs_length(route)
+    else:
+        assert len(legs) == exact == 1
 
 
 @settings(max_examples=200, deadline=None)

@@ -539,9 +539,9 @@ def plan_legs(grid: Grid, start, goal) -> list[tuple[Node, Node]] | None:
     ``[(start, goal)]`` when one monotone path joins them; otherwise the :func:`find_route`
     route is cut by :func:`split_monotone` and consecutive pieces are merged greedily
     (farthest jump) while the merged pair still has a monotone path in the grid.  Those
-    route legs are kept when no decomposition has fewer legs (always when there are two);
-    otherwise the result is :func:`min_monotone_legs`'s.  So the leg count is always the
-    minimum.  Every leg has a feasible monotone path in ``frame_for(a, b).lattice(grid)``.
+    route legs are kept when no decomposition has fewer legs (always when there are two),
+    or when the fewest legs (:func:`min_monotone_legs`) would lengthen the lattice path by
+    more than :data:`DETOUR_LIMIT`; otherwise the fewest legs are returned.  Every leg has a feasible monotone path in ``frame_for(a, b).lattice(grid)``.
     ``None`` when no route exists at all (disconnected, or ``start`` / ``goal`` a fault node).
     """
     grid = _check_grid(grid)
@@ -561,4 +561,16 @@ def plan_legs(grid: Grid, start, goal) -> list[tuple[Node, Node]] | None:
     if len(legs) <= 2:  # not monotone, so at least two legs: already the minimum
         return legs
     fewer = _min_legs(grid, s, g, order, pred, len(legs) - 1)
-    return legs if fewer is None else fewer
+    if fewer is None or _legs_length(fewer) > DETOUR_LIMIT * _legs_length(legs):
+        return legs  # fewer legs, but only by a long detour: keep the near-shortest route
+    return fewer
+
+
+#: Fewer legs are taken only while their lattice length stays within this factor of the
+#: shortest route's (a turn is cheaper than a long way round).
+DETOUR_LIMIT = 1.10
+
+
+def _legs_length(legs) -> int:
+    """Lattice length of monotone legs: each leg's paths are Manhattan-long."""
+    return sum(abs(b[0] - a[0]) + abs(b[1] - a[1]) for a, b in legs)
