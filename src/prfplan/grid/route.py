@@ -541,7 +541,8 @@ def plan_legs(grid: Grid, start, goal) -> list[tuple[Node, Node]] | None:
     (farthest jump) while the merged pair still has a monotone path in the grid.  Those
     route legs are kept when no decomposition has fewer legs (always when there are two),
     or when the fewest legs (:func:`min_monotone_legs`) would lengthen the lattice path by
-    more than :data:`DETOUR_LIMIT`; otherwise the fewest legs are returned.  Every leg has a feasible monotone path in ``frame_for(a, b).lattice(grid)``.
+    more than :data:`DETOUR_LIMIT`; otherwise the fewest legs are returned.  Every leg has
+    a feasible monotone path in ``frame_for(a, b).lattice(grid)``.
     ``None`` when no route exists at all (disconnected, or ``start`` / ``goal`` a fault node).
     """
     grid = _check_grid(grid)
