@@ -534,7 +534,7 @@ def min_monotone_legs(grid: Grid, start, goal) -> list[tuple[Node, Node]] | None
 
 
 def plan_legs(grid: Grid, start, goal) -> list[tuple[Node, Node]] | None:
-    """Fewest monotone legs ``[(start, a1), (a1, a2), ..., (a_k, goal)]`` joining the nodes.
+    """Monotone legs ``[(start, a1), ..., (a_k, goal)]``: the fewest short of a long detour.
 
     ``[(start, goal)]`` when one monotone path joins them; otherwise the :func:`find_route`
     route is cut by :func:`split_monotone` and consecutive pieces are merged greedily
