@@ -70,6 +70,41 @@ class CollisionReport:
 _nonneg = non_negative_metres
 
 
+def build_report(dist: np.ndarray, dev_k: np.ndarray, required: float, inside, locate
+                 ) -> CollisionReport:
+    """The :class:`CollisionReport` of exact per-segment distances ``dist`` (m).
+
+    A segment is in collision iff ``dist - dev_k < required`` or (``inside``, given for
+    ``required == 0``) it meets an obstacle's interior.  ``locate(k) -> (obstacle index or
+    None, closest point (2,))`` names what segment ``k`` is nearest to; ``None`` when there
+    is nothing to be near (no obstacles: clearances are ``inf``).
+    """
+    cert = dist - dev_k
+    viol = cert < required
+    if inside is not None:
+        viol |= inside
+    first = int(np.flatnonzero(viol)[0]) if viol.any() else None
+    if locate is None:
+        worst, worst_point = None, np.full(2, np.nan)
+        min_cl = min_d = float("inf")
+    else:
+        k = int(np.argmin(cert))
+        worst, worst_point = locate(k)
+        min_cl, min_d = float(cert[k]), float(dist.min())
+    return CollisionReport(
+        ok=first is None,
+        min_clearance=min_cl,
+        worst_point=worst_point,
+        first_violation_index=first,
+        min_distance=min_d,
+        worst_obstacle=worst,
+        required=required,
+        deviation=float(dev_k.max()) if len(dev_k) else 0.0,
+        distances=dist,
+        violations=viol,
+    )
+
+
 def segment_ends(points) -> tuple[np.ndarray, np.ndarray]:
     """Validated polyline ``(S, 2)`` -> segment start and end points, each ``(S - 1, 2)``
     contiguous (one point gives one degenerate segment)."""
@@ -312,31 +347,12 @@ class Clearance:
         a, b = segment_ends(points)
         dev_k = segment_deviations(deviation, len(a))
         dist, which = self.segment_distances(points)
-        cert = dist - dev_k
-        viol = cert < req
-        if req == 0:
-            viol |= self.meets_interior(points)
-        first = int(np.flatnonzero(viol)[0]) if viol.any() else None
-        if len(self.obstacles) == 0:
-            worst_point = np.full(2, np.nan)
-            worst, min_cl, min_d = None, float("inf"), float("inf")
-        else:
-            k = int(np.argmin(cert))
-            worst = int(which[k])
-            worst_point = self._closest_point(a[k], b[k], worst)
-            min_cl, min_d = float(cert[k]), float(dist.min())
-        return CollisionReport(
-            ok=first is None,
-            min_clearance=min_cl,
-            worst_point=worst_point,
-            first_violation_index=first,
-            min_distance=min_d,
-            worst_obstacle=worst,
-            required=req,
-            deviation=float(dev_k.max()) if len(dev_k) else 0.0,
-            distances=dist,
-            violations=viol,
-        )
+        inside = self.meets_interior(points) if req == 0 else None
+
+        def locate(k: int):
+            return int(which[k]), self._closest_point(a[k], b[k], int(which[k]))
+
+        return build_report(dist, dev_k, req, inside, locate if len(self.obstacles) else None)
 
 
 def check_polyline(points, obstacles, required=0.0, deviation=0.0) -> CollisionReport:

@@ -70,7 +70,12 @@ import math
 import numba
 import numpy as np
 
-from prfplan.curve.collision import CollisionReport, segment_deviations, segment_ends
+from prfplan.curve.collision import (
+    CollisionReport,
+    build_report,
+    segment_deviations,
+    segment_ends,
+)
 from prfplan.errors import InputError, non_negative_metres
 from prfplan.grid.lattice import Grid
 from prfplan.world.obstacles import as_points
@@ -609,34 +614,15 @@ class OccupancyClearance:
         dev_max = float(dev_k.max()) if len(dev_k) else 0.0
         h = max(self.horizon, req + dev_max + self.cell)
         dist, cell, inside = self._run(a, b, h, req == 0)
-        cert = dist - dev_k
-        viol = cert < req
-        if req == 0:
-            viol |= inside
-        first = int(np.flatnonzero(viol)[0]) if viol.any() else None
-        if self.empty:
-            worst_point = np.full(2, np.nan)
-            worst, min_cl, min_d = None, float("inf"), float("inf")
-        else:
-            k = int(np.argmin(cert))
-            min_cl, min_d = float(cert[k]), float(dist.min())
-            if dist[k] >= h:
-                worst, worst_point = None, np.full(2, np.nan)
-            else:
-                worst = int(cell[k]) if cell[k] >= 0 else None
-                worst_point = self._worst_point(a[k], b[k], int(cell[k]), float(dist[k]))
-        return CollisionReport(
-            ok=first is None,
-            min_clearance=min_cl,
-            worst_point=worst_point,
-            first_violation_index=first,
-            min_distance=min_d,
-            worst_obstacle=worst,
-            required=req,
-            deviation=dev_max,
-            distances=dist,
-            violations=viol,
-        )
+
+        def locate(k: int):
+            if dist[k] >= h:  # nothing within the horizon
+                return None, np.full(2, np.nan)
+            worst = int(cell[k]) if cell[k] >= 0 else None
+            return worst, self._worst_point(a[k], b[k], int(cell[k]), float(dist[k]))
+
+        return build_report(dist, dev_k, req, inside if req == 0 else None,
+                            None if self.empty else locate)
 
 
 # --------------------------------------------------------------------------- timing
