@@ -327,12 +327,14 @@ def test_bad_arguments_raise_input_error():
 
 
 @st.composite
-def small_problem(draw):
-    m = draw(st.integers(0, 7))
-    n = draw(st.integers(0, 6))
+def small_problem(draw, max_m=7, max_n=6, p_faults=(0.0, 0.15, 0.3, 0.45),
+                  p_edges=(0.0, 0.1, 0.3)):
+    """A random grid (faults and blocked edges) with a start and a goal node."""
+    m = draw(st.integers(0, max_m))
+    n = draw(st.integers(0, max_n))
     seed = draw(st.integers(0, 2**32 - 1))
-    p_fault = draw(st.sampled_from([0.0, 0.15, 0.3, 0.45]))
-    p_edge = draw(st.sampled_from([0.0, 0.1, 0.3]))
+    p_fault = draw(st.sampled_from(p_faults))
+    p_edge = draw(st.sampled_from(p_edges))
     rng = np.random.default_rng(seed)
     fault = rng.random((n + 1, m + 1)) < p_fault
     br = rng.random((n + 1, m)) < p_edge
@@ -363,21 +365,10 @@ def test_plan_legs_none_iff_disconnected_and_legs_feasible(problem):
     assert (len(legs) == 1) == monotone_path_exists(g, s, t)
 
 
-@st.composite
-def small_grid_12(draw):
+def small_grid_12():
     """Up to 12 x 12 nodes, faults and blocked edges."""
-    m = draw(st.integers(0, 11))
-    n = draw(st.integers(0, 11))
-    seed = draw(st.integers(0, 2**32 - 1))
-    p_fault = draw(st.sampled_from([0.0, 0.15, 0.25, 0.3, 0.4]))
-    p_edge = draw(st.sampled_from([0.0, 0.1, 0.25]))
-    rng = np.random.default_rng(seed)
-    fault = rng.random((n + 1, m + 1)) < p_fault
-    br = rng.random((n + 1, m)) < p_edge
-    bu = rng.random((n, m + 1)) < p_edge
-    s = (draw(st.integers(0, m)), draw(st.integers(0, n)))
-    t = (draw(st.integers(0, m)), draw(st.integers(0, n)))
-    return Grid(m, n, fault=fault, blocked_right=br, blocked_up=bu), s, t
+    return small_problem(max_m=11, max_n=11, p_faults=(0.0, 0.15, 0.25, 0.3, 0.4),
+                         p_edges=(0.0, 0.1, 0.25))
 
 
 @settings(max_examples=400, deadline=None)
