@@ -175,7 +175,12 @@ class SearchResult:
 
 
 def _search(lattice, options: PlanOptions) -> SearchResult:
-    from prfplan.engine import check_enumeration_limit, moves_to_engine, path_count
+    from prfplan.engine import (
+        check_enumeration_limit,
+        engine_to_moves,
+        moves_to_engine,
+        path_count,
+    )
 
     t0 = time.perf_counter()
     method = options.method
@@ -188,13 +193,13 @@ def _search(lattice, options: PlanOptions) -> SearchResult:
         limit = options.max_paths if options.max_paths is not None else ENUMERATION_THRESHOLD
         check_enumeration_limit(lattice.m, lattice.n, limit)
         vector = sorted_paths(lattice, max_paths=limit)
-        moves = vector.moves()
         count = len(vector)
 
-        def generate() -> Iterator[Candidate]:
+        def generate() -> Iterator[Candidate]:  # moves built only for the paths tried
             for k in range(count):
-                yield Candidate(moves[k], int(vector.vertices[k]), int(vector.ranks[k]),
-                                vector.engine(k))
+                engine = vector.engine(k)
+                yield Candidate(engine_to_moves(engine, lattice.m), int(vector.vertices[k]),
+                                int(vector.ranks[k]), engine)
 
         seconds = time.perf_counter() - t0
         log10 = float(np.log10(count)) if count else None
