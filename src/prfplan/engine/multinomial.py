@@ -77,6 +77,7 @@ import numba
 import numpy as np
 
 from prfplan.engine.count import check_count, check_grid
+from prfplan.engine.enumerate import _check_chunk_size, _check_range
 from prfplan.errors import InputError, LimitError
 from prfplan.grid.lattice import Lattice
 
@@ -419,14 +420,6 @@ class MultinomialChunk:
         return self.moves[r, : int(self.lengths[r])]
 
 
-def _check_chunk_size(chunk_size) -> int:
-    if isinstance(chunk_size, (bool, np.bool_)) or not isinstance(chunk_size, (int, np.integer)):
-        raise InputError(f"chunk_size: expected an integer >= 1, found {chunk_size!r}")
-    if int(chunk_size) < 1:
-        raise InputError(f"chunk_size: expected an integer >= 1, found {chunk_size}")
-    return int(chunk_size)
-
-
 def iter_multinomial_chunks(m, n, chunk_size=DEFAULT_CHUNK_SIZE, start=0, stop=None
                             ) -> Iterator[MultinomialChunk]:
     """Yield the paths of ranks ``start <= rank < stop`` to ``(m, n)`` in multinomial PRF order.
@@ -438,15 +431,7 @@ def iter_multinomial_chunks(m, n, chunk_size=DEFAULT_CHUNK_SIZE, start=0, stop=N
     """
     m, n = check_grid(m, n)
     chunk_size = _check_chunk_size(chunk_size)
-    total = _delannoy(m, n)
-    start = check_count(start, "start")
-    stop = total if stop is None else check_count(stop, "stop")
-    if start > total:
-        raise InputError(f"start: expected a rank in [0, {total}] for the {m}x{n} grid, "
-                         f"found {start}")
-    if not start <= stop <= total:
-        raise InputError(f"stop: expected a rank in [start={start}, {total}] for the {m}x{n} "
-                         f"grid, found {stop}")
+    start, stop = _check_range(start, stop, _delannoy(m, n), m, n)
     return _iter_chunks(m, n, chunk_size, start, stop)
 
 
