@@ -139,18 +139,9 @@ def test_agrees_with_dense_sampling(data):
         assert not check_polyline(pts, obs, r.min_distance * (1 + 1e-9) + 1e-12).ok
 
 
-def test_speed_5000_points_50_obstacles():
+def test_5000_points_50_obstacles_match_shapely(mixed_obstacles):
     rng = np.random.default_rng(2)
-    obs = []
-    for k in range(50):
-        x, y = rng.uniform(0, 10, 2)
-        if k % 3 == 0:
-            obs.append(Circle((x, y), rng.uniform(0.1, 0.5)))
-        elif k % 3 == 1:
-            obs.append(Rectangle((x, y), (x + 0.5, y + 0.3)))
-        else:
-            ang = np.sort(rng.uniform(0, 2 * np.pi, 6))
-            obs.append(Polygon(np.column_stack((x + 0.4 * np.cos(ang), y + 0.4 * np.sin(ang)))))
+    obs = mixed_obstacles(rng)
     s = np.linspace(0, 10, 5000)
     pts = np.column_stack((s, 5 + 3 * np.sin(s)))
     r = check_polyline(pts, obs, 0.2, 0.01)  # speed: see the benchmarks, not asserted here

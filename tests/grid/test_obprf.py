@@ -170,18 +170,9 @@ def test_faults_and_blocked_edges_match_brute_force(m, n, cell, ox, oy, obstacle
         np.testing.assert_array_equal(mask[sure], want[sure])
 
 
-def test_200x200_with_50_obstacles_matches_brute_force_on_a_sample():
+def test_200x200_with_50_obstacles_matches_brute_force_on_a_sample(mixed_obstacles):
     rng = np.random.default_rng(1)
-    obs = []
-    for k in range(50):
-        x, y = rng.uniform(0, 10, 2)
-        if k % 3 == 0:
-            obs.append(Circle((x, y), rng.uniform(0.1, 0.5)))
-        elif k % 3 == 1:
-            obs.append(Rectangle((x, y), (x + rng.uniform(0.1, 0.8), y + rng.uniform(0.1, 0.8))))
-        else:
-            ang = np.sort(rng.uniform(0, 2 * np.pi, 6))
-            obs.append(Polygon(np.column_stack((x + 0.4 * np.cos(ang), y + 0.4 * np.sin(ang)))))
+    obs = mixed_obstacles(rng)
     g = grid_from_obstacles((200, 200, 0.05, (0, 0)), obs, 0.2)  # speed: see the benchmarks
     assert g.fault.any()
     pick = rng.integers(0, 201, (400, 2))
