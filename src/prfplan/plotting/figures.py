@@ -20,8 +20,8 @@ from matplotlib.lines import Line2D
 from matplotlib.patches import Patch, Rectangle
 from matplotlib.ticker import MaxNLocator
 from scipy.special import comb
-from scipy.stats import binom
 
+from prfplan.curve.bezier import bernstein_basis as curve_bernstein_basis
 from prfplan.errors import InputError
 from prfplan.plotting import style as st
 
@@ -51,9 +51,7 @@ def bernstein_basis(N: int, t) -> np.ndarray:
     """
     if not isinstance(N, Integral) or N < 0:
         raise InputError(f"N: expected an integer >= 0, found {N!r}")
-    t = np.asarray(t, dtype=np.float64)
-    k = np.arange(N + 1)[:, None]
-    return binom.pmf(k, int(N), t[None, :])
+    return curve_bernstein_basis(int(N), np.asarray(t, dtype=np.float64)).T
 
 
 def _bernstein_label(k: int, N: int) -> str:
