@@ -70,7 +70,7 @@ def test_rerank_objectives_pick_the_best_certified_candidate(name):
     if name == "length":
         assert chosen.metrics["curve_length"] <= default.metrics["curve_length"] + 1e-9
     else:
-        from prfplan.sim.robot import DiffDrive
+        from prfplan.robot.model import DiffDrive
         from prfplan.trajectory.profile import traversal_time
 
         drive = DiffDrive.from_robot(sc.robot)

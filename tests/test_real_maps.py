@@ -10,6 +10,7 @@ import pytest
 import prfplan
 from prfplan.cli.main import main
 from prfplan.curve import Clearance
+from prfplan.grid.inflate import grid_from_occupancy_map
 from prfplan.world.maps import load_movingai_map, load_movingai_scen, load_ros_map
 
 MAPS = Path(__file__).resolve().parents[1] / ".." / "shared" / "maps"
@@ -36,7 +37,7 @@ def independent_clearance(grid, result) -> float:
 def test_scen_pairs_are_solved_collision_free_and_short(name, scen):
     omap = load_movingai_map(MAPS / "movingai" / f"{name}.map")
     entries = load_movingai_scen(MAPS / "movingai" / f"{scen}.scen", omap)
-    grid = omap.to_grid()
+    grid = grid_from_occupancy_map(omap)
     picks = entries[:: max(1, len(entries) // 6)][:6]
     ratios = []
     for entry in picks:
@@ -56,7 +57,7 @@ def test_scen_pairs_are_solved_collision_free_and_short(name, scen):
 @needs_maps
 def test_ros_depot_plans_with_robot_clearance():
     omap = load_ros_map(MAPS / "ros" / "nav2_depot" / "depot.yaml")
-    grid = omap.to_grid()
+    grid = grid_from_occupancy_map(omap)
     robot = prfplan.Robot(radius=0.2, margin=0.05)
     start, goal = grid.snap((2.0, 2.0)), grid.snap((20.0, 10.0))
     result = prfplan.plan(grid, start, goal, robot=robot)
@@ -74,7 +75,7 @@ def test_asymmetric_ros_map_orientation_and_plan(tmp_path):
     (tmp_path / "m.yaml").write_text("image: m.pgm\nresolution: 1.0\norigin: [10.0, -5.0, 0]\n"
                                      "negate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.196\n")
     omap = load_ros_map(tmp_path / "m.yaml")
-    grid = omap.to_grid()
+    grid = grid_from_occupancy_map(omap)
     assert grid.origin == (10.5, -4.5)
     assert grid.occupied[1:4, 2].all() and not grid.occupied[0, 2]
     result = prfplan.plan(tmp_path / "m.yaml", (10.5, -1.5), (14.5, -1.5))
@@ -137,7 +138,7 @@ def test_scenario_on_a_map_with_extra_obstacles_plans_and_drives(tmp_path):
     result = prfplan.plan(scenario)
     assert result.status == "ok" and result.metrics["collision_free"]
     assert result.metrics["min_clearance"] >= 0.12 - 1e-9
-    wall = Clearance([scenario.occupancy.to_grid()])
+    wall = Clearance([grid_from_occupancy_map(scenario.occupancy)])
     circle = Clearance([prfplan.Circle((2.0, 0.5), 0.15)])
     dense = np.vstack([p.evaluate(np.linspace(0, 1, 400)) for p in result.pieces])
     assert wall.check(dense).min_distance >= 0.12 - 1e-6

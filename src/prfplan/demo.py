@@ -204,7 +204,7 @@ def compare_curve_types(log) -> list[dict]:
     """The paper's future work against BC-PRF on Figs. 15-20: a cubic B-spline over the same
     nodes, and multinomial (diagonal) moves -- length, max |curvature|, traversal time."""
     from prfplan.planner import plan
-    from prfplan.sim.robot import DiffDrive
+    from prfplan.robot.model import DiffDrive
     from prfplan.trajectory.profile import traversal_time
     from prfplan.world.scenario import load_scenario
 

@@ -4,11 +4,14 @@ from __future__ import annotations
 
 import contextlib
 import json
+import math
 import os
 import tempfile
 from collections.abc import Iterator
 from pathlib import Path
-from typing import BinaryIO
+from typing import Any, BinaryIO
+
+import numpy as np
 
 from prfplan.errors import InputError
 
@@ -53,3 +56,20 @@ def atomic_write_text(path: str | os.PathLike, text: str) -> Path:
 def atomic_write_json(path: str | os.PathLike, obj, indent: int | None = 2) -> Path:
     """Serialise ``obj`` to JSON first (so a serialisation error writes nothing), then write it."""
     return atomic_write_text(path, json.dumps(obj, indent=indent) + "\n")
+
+
+def to_jsonable(value: Any) -> Any:
+    """``value`` with numpy arrays and scalars turned into Python lists and numbers, tuples
+    into lists, dict keys into strings and non-finite floats into ``None`` (JSON has no
+    NaN or infinity)."""
+    if isinstance(value, dict):
+        return {str(k): to_jsonable(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [to_jsonable(v) for v in value]
+    if isinstance(value, np.ndarray):
+        return to_jsonable(value.tolist())
+    if isinstance(value, np.generic):
+        value = value.item()
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    return value

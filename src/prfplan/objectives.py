@@ -82,7 +82,7 @@ def _curve_length(pieces, world) -> float:
 
 def _traversal_time(pieces, world) -> float:
     from prfplan.curve.bcprf import sample_pieces
-    from prfplan.sim.robot import DiffDrive
+    from prfplan.robot.model import DiffDrive
     from prfplan.trajectory.profile import traversal_time
 
     points = sample_pieces(pieces, world.grid.cell / 8.0)

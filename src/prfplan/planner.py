@@ -19,8 +19,11 @@ from prfplan.curve.bcprf import CurveFit, fit_curve, join_samples, piece_metrics
 from prfplan.curve.bezier import BezierCurve
 from prfplan.errors import InputError, require
 from prfplan.grid.frames import Frame, frame_for
+from prfplan.grid.inflate import grid_from_occupancy_map
 from prfplan.grid.lattice import Grid
+from prfplan.io import to_jsonable
 from prfplan.objectives import get_objective
+from prfplan.world.maps import is_map_path
 
 STATUS_OK = "ok"
 STATUS_NO_PATH = "no_path"
@@ -77,20 +80,8 @@ class Plan:
             "engine": list(self.engine) if self.engine is not None else None,
             "nodes": np.asarray(self.nodes, float).tolist(),
             "curve": np.asarray(self.curve, float).tolist(),
-            "metrics": _jsonable(self.metrics),
+            "metrics": to_jsonable(self.metrics),
         }
-
-
-def _jsonable(value):
-    if isinstance(value, dict):
-        return {k: _jsonable(v) for k, v in value.items()}
-    if isinstance(value, (list, tuple)):
-        return [_jsonable(v) for v in value]
-    if isinstance(value, np.generic):
-        return value.item()
-    if isinstance(value, float) and not np.isfinite(value):
-        return None
-    return value
 
 
 # ---------------------------------------------------------------------------- options
@@ -319,7 +310,8 @@ def world_from_map_scenario(scenario, known) -> PlanningWorld:
 
     omap = scenario.occupancy if scenario.occupancy is not None else load_map(scenario.map)
     clearance = scenario.robot.clearance
-    grid = _grown(omap.to_grid(), clearance) if clearance > 0 else omap.to_grid()
+    grid = grid_from_occupancy_map(omap)
+    grid = _grown(grid, clearance) if clearance > 0 else grid
     checker = _occupancy_checker(grid)
     if known:
         grid = grid_from_obstacles(grid, known, clearance)
@@ -357,26 +349,6 @@ class _CombinedChecker:
         return np.minimum.reduce([np.asarray(c.distance(points)) for c in self.checkers])
 
 
-MAP_SUFFIXES = (".map", ".png", ".pgm", ".jpg", ".jpeg")
-
-
-def is_map_path(path) -> bool:
-    """True for a map file (MovingAI ``.map``, an image, or a ROS map_server YAML)."""
-    path = Path(path)
-    suffix = path.suffix.lower()
-    return suffix in MAP_SUFFIXES or (suffix in (".yaml", ".yml") and _is_ros_map_yaml(path))
-
-
-def _is_ros_map_yaml(path: Path) -> bool:
-    import yaml
-
-    try:
-        data = yaml.safe_load(path.read_text())
-    except (OSError, yaml.YAMLError, UnicodeDecodeError):
-        return False  # let the scenario loader report the problem precisely
-    return isinstance(data, dict) and "image" in data and "resolution" in data
-
-
 def _as_point(value, name: str) -> tuple[float, float]:
     p = np.asarray(value, dtype=float).reshape(-1)
     if p.shape != (2,) or not np.all(np.isfinite(p)):
@@ -397,7 +369,7 @@ def resolve_world(source, start=None, goal=None, robot=None) -> PlanningWorld:
         if is_map_path(path):
             from prfplan.world.maps import load_map
 
-            source = load_map(path).to_grid()
+            source = grid_from_occupancy_map(load_map(path))
         else:
             source = load_scenario(path)
     if isinstance(source, Scenario):

@@ -185,9 +185,9 @@ def test_grid_from_occupancy_map_non_square_non_unit():
     assert g.fault[3, 1] and g.fault[2, 0] and not g.fault[2, 1]  # 0.25 side, 0.354 diagonal
     assert not g.blocked_right.any() and not g.blocked_up.any()
     assert g.node_of((-1.0, 3.5)) == (0, 3)
-    g0 = omap.to_grid()
+    g0 = grid_from_occupancy_map(omap)
     assert (g0.fault == (occ | unk)).all() and g0.clearance == 0.0
     omap2 = OccupancyMap(
         occupied=occ, resolution=0.5, origin=(-1.0, 2.0), unknown=unk, unknown_is_blocked=False
     )
-    assert (omap2.to_grid().fault == occ).all()
+    assert (grid_from_occupancy_map(omap2).fault == occ).all()

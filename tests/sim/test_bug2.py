@@ -9,8 +9,8 @@ import pytest
 import shapely
 
 from prfplan.errors import InputError
+from prfplan.robot.model import DiffDrive
 from prfplan.sim.bug2 import Bug2Params, simulate_bug2
-from prfplan.sim.robot import DiffDrive
 from prfplan.sim.simulate import SimResult
 from prfplan.sim.world import DynamicWorld
 from prfplan.world.obstacles import Circle, Rectangle

@@ -7,8 +7,8 @@ import pytest
 import shapely
 
 from prfplan.demo import SIMULATION_CASES, example_path
+from prfplan.robot.model import DiffDrive
 from prfplan.sim import simulate
-from prfplan.sim.robot import DiffDrive
 from prfplan.trajectory.profile import velocity_profile
 from prfplan.world import load_scenario
 

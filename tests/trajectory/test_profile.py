@@ -10,7 +10,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from prfplan.errors import InputError
-from prfplan.sim.robot import DiffDrive
+from prfplan.robot.model import DiffDrive
 from prfplan.trajectory import (
     bang_bang_time,
     path_geometry,

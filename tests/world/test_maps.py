@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 
 from prfplan.errors import ConfigError, LimitError
+from prfplan.grid.inflate import grid_from_occupancy_map
 from prfplan.world.maps import (
     MAP_LOADERS,
     MapSizeError,
@@ -99,14 +100,14 @@ def test_ros_orientation_and_origin(tmp_path):
     assert m.cell_xy([(0, 2)]).tolist() == [[1.25, 3.25]]
     assert m.cell_of((1.4, 3.4)) == (0, 2)
     assert m.cell_of((1.0, 2.0)) == (0, 0)
-    grid = m.to_grid()
+    grid = grid_from_occupancy_map(m)
     assert (grid.m, grid.n, grid.cell, grid.origin) == (3, 2, 0.5, (1.25, 2.25))
     assert grid.node_of((1.25, 3.25)) == (0, 2)
     assert grid.fault[2, 0] and grid.fault[0, 3]  # unknown is blocked by default
     assert grid.fault.sum() == 2
     assert grid.occupied[2, 0] and grid.clearance == 0.0
     m2 = load_ros_map(y, unknown_is_blocked=False)
-    assert m2.to_grid().fault.sum() == 1
+    assert grid_from_occupancy_map(m2).fault.sum() == 1
     assert m2.values.tolist() == [[0, 0, 0, -1], [0, 0, 0, 0], [100, 0, 0, 0]]
 
 
@@ -196,7 +197,7 @@ def test_shared_ros_maps(name, occupied, free, unknown, shape, origin):
     assert f["occupied"] * 100 == pytest.approx(occupied, abs=0.05)
     assert f["free"] * 100 == pytest.approx(free, abs=0.05)
     assert f["unknown"] * 100 == pytest.approx(unknown, abs=0.05)
-    grid = m.to_grid(clearance=0.1)
+    grid = grid_from_occupancy_map(m, 0.1)
     assert grid.shape == shape and grid.clearance == 0.1
     assert grid.fault.sum() >= m.blocked.sum()
     assert (grid.occupied == m.blocked).all()

@@ -60,7 +60,8 @@ import numpy as np
 
 from prfplan.bench.peers import PEERS, peer_versions
 from prfplan.errors import InputError
-from prfplan.io import atomic_write_bytes
+from prfplan.grid.inflate import grid_from_occupancy_map
+from prfplan.io import atomic_write_bytes, to_jsonable
 
 __all__ = [
     "Case",
@@ -203,7 +204,7 @@ def movingai_cases(maps_dir=None, scen_sample: int | None = 50, names=None) -> l
             for e in (entries[k] for k in _sample_rows(len(entries), scen_sample))
         ]
         cases.append(Case(f"movingai-{stem}", "movingai", np.array(omap.blocked), queries,
-                          diagonal=True, grid=omap.to_grid(),
+                          diagonal=True, grid=grid_from_occupancy_map(omap),
                           info={"map": map_path.name, "scen": scen.name,
                                 "scen_rows": len(entries), "resolution": 1.0}))
     return cases
@@ -246,7 +247,7 @@ def ros_cases(maps_dir=None, pairs: int = 5, seed: int = 0, names=None) -> list[
             (sj, si), (gj, gi) = cells[a], cells[b]
             queries.append({"start": (int(si), int(sj)), "goal": (int(gi), int(gj))})
         cases.append(Case(f"ros-{folder.name}", "ros", occ, queries, diagonal=True,
-                          grid=omap.to_grid(),
+                          grid=grid_from_occupancy_map(omap),
                           info={"map": f"{folder.name}/{yamls[0].name}",
                                 "resolution": omap.resolution,
                                 "unknown_fraction": float(omap.unknown.mean())}))
@@ -412,18 +413,6 @@ def _median_times(fn, repeats: int, time_cap: float):
         if spent >= time_cap:
             break
     return out, statistics.median(times), min(times), len(times)
-
-
-def _clean(value):
-    if isinstance(value, dict):
-        return {k: _clean(v) for k, v in value.items()}
-    if isinstance(value, (list, tuple)):
-        return [_clean(v) for v in value]
-    if isinstance(value, np.generic):
-        value = value.item()
-    if isinstance(value, float) and not math.isfinite(value):
-        return None
-    return value
 
 
 def _monotone_exists(grid, start, goal) -> bool:
@@ -819,7 +808,7 @@ def run_suite(cases: Iterable[Case] | None = None, repeats: int = 5, out_dir="be
         "records": records,
         "summary": summary,
     }
-    doc = _clean(doc)
+    doc = to_jsonable(doc)
     out = Path(out_dir)
     _atomic_write(out / "results.json", json.dumps(doc, indent=1).encode())
     _atomic_write(out / "results.csv", _csv_bytes(doc["records"]))

@@ -13,7 +13,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
-from prfplan.cli.main import EXIT_FAILED, EXIT_OK, fault_node, non_negative_int, point
+from prfplan.cli.args import EXIT_FAILED, EXIT_OK, fault_node, non_negative_int, point
 
 
 @dataclass(frozen=True)
@@ -192,6 +192,7 @@ def run_plan(args) -> int:
     options = dict(method=args.method, max_candidates=args.max_candidates,
                    objective=args.objective, curve=args.curve, moves=args.moves)
     if is_map_path(args.scenario):
+        from prfplan.grid.inflate import grid_from_occupancy_map
         from prfplan.world.maps import load_map
 
         if args.start is None or args.goal is None:
@@ -202,7 +203,7 @@ def run_plan(args) -> int:
                              f"start={args.start}, goal={args.goal}")
         ros = Path(args.scenario).suffix.lower() in (".yaml", ".yml")
         options_map = {"unknown_is_blocked": False} if args.unknown_free and ros else {}
-        source = load_map(args.scenario, **options_map).to_grid()
+        source = grid_from_occupancy_map(load_map(args.scenario, **options_map))
         robot = None if args.radius is None else Robot(radius=args.radius, margin=0.0)
         start, goal = source.snap(args.start, "--start"), source.snap(args.goal, "--goal")
         for flag, given, snapped in (("start", args.start, start), ("goal", args.goal, goal)):

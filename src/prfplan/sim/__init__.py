@@ -1,6 +1,6 @@
 """Simulation of the differential-drive robot: model, tracking controllers, closed loop."""
 
-from prfplan.sim.robot import DEFAULT_ROBOT, DiffDrive, Pose, step, unicycle_step  # noqa: I001
+from prfplan.robot import DEFAULT_ROBOT, DiffDrive, Pose, step, unicycle_step  # noqa: I001
 from prfplan.sim.controller import (
     CONTROLLERS,
     Controller,

@@ -1,7 +1,7 @@
 """Bug2 baseline (Lumelsky & Stepanov 1990), sensor based, in the same simulator as PRF.
 
 The paper (Khalil & Kazem 2009) compares PRF with the Bug algorithm; this module drives
-the same differential-drive robot (:class:`~prfplan.sim.robot.DiffDrive`: wheel speed and
+the same differential-drive robot (:class:`~prfplan.robot.model.DiffDrive`: wheel speed and
 acceleration limits, exact arc step) at the same control rate through the same true world
 (:class:`~prfplan.sim.world.DynamicWorld`) with Bug2 instead of a planned curve.
 
@@ -82,7 +82,7 @@ from dataclasses import dataclass, fields, replace
 import numpy as np
 
 from prfplan.errors import InputError
-from prfplan.sim.robot import DiffDrive, _scalar_step
+from prfplan.robot.model import DiffDrive, _scalar_step
 from prfplan.sim.simulate import SimEvent, SimResult
 
 __all__ = ["BUG2_DEFAULTS", "BUG2_EVENT_KINDS", "Bug2Params", "simulate_bug2", "with_params"]

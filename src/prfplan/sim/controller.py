@@ -10,7 +10,7 @@ controller *latches*: it commands zero, ramps the wheels to rest and then stays 
 
 Registry :data:`CONTROLLERS`: ``"kanayama"`` (feedforward + Kanayama feedback) and
 ``"pure_pursuit"`` (adaptive look-ahead, speed from the profile).  :func:`track` runs the
-closed loop with the exact arc step of :mod:`prfplan.sim.robot`.
+closed loop with the exact arc step of :mod:`prfplan.robot.model`.
 """
 
 from __future__ import annotations
@@ -24,7 +24,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from prfplan.errors import InputError
-from prfplan.sim.robot import DiffDrive, Pose, _scalar_step
+from prfplan.robot.model import DiffDrive, Pose, _scalar_step
 from prfplan.trajectory.profile import Profile, _bang_bang_state, velocity_profile
 
 __all__ = [
@@ -498,7 +498,7 @@ def track(points, drive=None, controller: str = "kanayama", dt: float = 0.02,
     the path start with the path heading).  The loop ends ``hold`` s after the robot has
     come to rest at the goal, or at ``t_max`` (default ``2 total_time + 10`` s).  Each step
     applies the command for ``dt`` with the exact arc of
-    :func:`prfplan.sim.robot.unicycle_step`.
+    :func:`prfplan.robot.model.unicycle_step`.
     """
     wall0 = time.perf_counter()
     if profile is None:

@@ -57,9 +57,10 @@ from pathlib import Path
 import numpy as np
 
 from prfplan.errors import InputError
+from prfplan.io import to_jsonable
+from prfplan.robot.model import DiffDrive, _scalar_step
 from prfplan.sim.camera import Camera, Knowledge, observe
 from prfplan.sim.controller import Reference, cross_track_error, make_controller
-from prfplan.sim.robot import DiffDrive, _scalar_step
 from prfplan.sim.world import DynamicWorld
 from prfplan.trajectory.profile import velocity_profile
 
@@ -86,21 +87,7 @@ class SimEvent:
     data: dict = field(default_factory=dict)
 
     def to_json(self) -> dict:
-        return {"t": float(self.t), "kind": self.kind, **_jsonable(self.data)}
-
-
-def _jsonable(value):
-    if isinstance(value, dict):
-        return {str(k): _jsonable(v) for k, v in value.items()}
-    if isinstance(value, (list, tuple)):
-        return [_jsonable(v) for v in value]
-    if isinstance(value, np.ndarray):
-        return _jsonable(value.tolist())
-    if isinstance(value, np.generic):
-        value = value.item()
-    if isinstance(value, float) and not math.isfinite(value):
-        return None
-    return value
+        return {"t": float(self.t), "kind": self.kind, **to_jsonable(self.data)}
 
 
 @dataclass(frozen=True, eq=False)
@@ -142,7 +129,7 @@ class SimResult:
             "trajectory": {k: np.asarray(self.trajectory[k], float).tolist()
                            for k in ("t", "x", "y", "theta", "v", "omega")},
             "events": [e.to_json() for e in self.events],
-            "metrics": _jsonable(self.metrics),
+            "metrics": to_jsonable(self.metrics),
         }
 
 

@@ -29,6 +29,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from prfplan.errors import InputError
+from prfplan.grid.inflate import grid_from_occupancy_map
 from prfplan.world.obstacles import Circle, Polygon, Rectangle, as_points
 
 __all__ = ["HIT_MAP", "HIT_NONE", "DynamicWorld", "WorldEvent"]
@@ -129,7 +130,7 @@ class DynamicWorld:
                 from prfplan.world.maps import load_map
 
                 omap = load_map(scenario.map)
-            grid = omap.to_grid()
+            grid = grid_from_occupancy_map(omap)
         return cls(scenario.obstacles, grid)
 
     def __len__(self) -> int:

@@ -34,14 +34,11 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
 
 import numpy as np
 
 from prfplan.errors import InputError
-
-if TYPE_CHECKING:  # imported lazily: prfplan.sim imports this module
-    from prfplan.sim.robot import DiffDrive
+from prfplan.robot.model import DiffDrive
 
 __all__ = [
     "DEFAULT_CORNER_ANGLE",
@@ -66,8 +63,6 @@ def _frozen(a) -> np.ndarray:
 
 
 def _drive(drive) -> DiffDrive:
-    from prfplan.sim.robot import DiffDrive
-
     return DiffDrive() if drive is None else DiffDrive.from_robot(drive)
 
 

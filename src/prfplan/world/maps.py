@@ -1,7 +1,7 @@
 """Real map formats: ROS map_server (YAML + PGM/PNG), MovingAI ``.map``/``.scen``, images.
 
-Every loader returns an :class:`OccupancyMap`; :meth:`OccupancyMap.to_grid` turns it into a
-:class:`prfplan.grid.Grid` (obstacles grown by a clearance, see :mod:`prfplan.grid.inflate`).
+Every loader returns an :class:`OccupancyMap`; :func:`prfplan.grid.grid_from_occupancy_map`
+turns it into a :class:`prfplan.grid.Grid` (obstacles grown by a clearance).
 
 Conventions (the ones of ``docs/ARCHITECTURE.md``):
 
@@ -51,6 +51,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
+import yaml
 
 from prfplan.errors import ConfigError, LimitError
 
@@ -190,16 +191,6 @@ class OccupancyMap:
         occ = float(np.count_nonzero(self.occupied)) / total
         unk = float(np.count_nonzero(self.unknown & ~self.occupied)) / total
         return {"occupied": occ, "free": 1.0 - occ - unk, "unknown": unk}
-
-    def to_grid(self, clearance: float = 0.0):
-        """A :class:`prfplan.grid.Grid` whose nodes are the cell centres.
-
-        ``fault`` = :attr:`blocked` grown by ``clearance`` (m, robot radius + margin),
-        ``occupied`` = :attr:`blocked` (the raw squares), ``clearance`` recorded.
-        """
-        from prfplan.grid.inflate import grid_from_occupancy_map  # grid sits below world
-
-        return grid_from_occupancy_map(self, clearance)
 
 
 @dataclass(frozen=True)
@@ -419,8 +410,6 @@ def load_ros_map(
     decides whether unknown cells are blocked for planning.  Returns an
     :class:`OccupancyMap` with ``origin`` = YAML origin + resolution / 2 (cell centre).
     """
-    import yaml
-
     ypath = Path(yaml_path)
     file = str(ypath)
     text = _read_text(ypath)
@@ -739,3 +728,21 @@ def load_map(path, **options) -> OccupancyMap:
             repr(p.suffix) if p.suffix else "no extension",
         )
     return loader(p, **options)
+
+
+MAP_SUFFIXES = (".map", ".png", ".pgm", ".jpg", ".jpeg")
+
+
+def is_map_path(path) -> bool:
+    """True for a map file (MovingAI ``.map``, an image, or a ROS map_server YAML)."""
+    path = Path(path)
+    suffix = path.suffix.lower()
+    return suffix in MAP_SUFFIXES or (suffix in (".yaml", ".yml") and _is_ros_map_yaml(path))
+
+
+def _is_ros_map_yaml(path: Path) -> bool:
+    try:
+        data = yaml.safe_load(path.read_text())
+    except (OSError, yaml.YAMLError, UnicodeDecodeError):
+        return False  # let the scenario loader report the problem precisely
+    return isinstance(data, dict) and "image" in data and "resolution" in data

@@ -11,7 +11,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from prfplan.errors import InputError
-from prfplan.sim.robot import DEFAULT_ROBOT, DiffDrive, Pose, step, unicycle_step
+from prfplan.robot.model import DEFAULT_ROBOT, DiffDrive, Pose, step, unicycle_step
 
 D = DiffDrive()
 speeds = st.floats(-30.0, 30.0, allow_nan=False)

@@ -1,0 +1,53 @@
+"""Shared pieces of the command line: exit codes, the one-line-error parser, value parsers.
+
+Both :mod:`prfplan.cli.main` (which builds the parser) and :mod:`prfplan.cli.commands`
+(which adds each command's arguments) use these, so neither imports the other's internals.
+"""
+
+from __future__ import annotations
+
+import argparse
+
+EXIT_OK, EXIT_FAILED, EXIT_USAGE = 0, 1, 2
+
+
+class OneLineParser(argparse.ArgumentParser):
+    """argparse that reports errors in one line with our prefix and exit code 2."""
+
+    def error(self, message: str):  # pragma: no cover - exercised through the CLI tests
+        self.exit(EXIT_USAGE, f"prfplan: error: {message} (see '{self.prog} --help')\n")
+
+
+def fault_node(text: str) -> tuple[int, int]:
+    """Parse ``I,J`` into a node ``(i, j)``."""
+    parts = text.split(",")
+    if len(parts) != 2:
+        raise argparse.ArgumentTypeError(f"--fault: expected I,J (two integers), found {text!r}")
+    try:
+        return int(parts[0]), int(parts[1])
+    except ValueError:
+        raise argparse.ArgumentTypeError(
+            f"--fault: expected I,J (two integers), found {text!r}"
+        ) from None
+
+
+def point(text: str) -> tuple[float, float]:
+    """Parse ``X,Y`` (metres) into a point."""
+    parts = text.split(",")
+    try:
+        if len(parts) != 2:
+            raise ValueError
+        return float(parts[0]), float(parts[1])
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected X,Y (two numbers, m), found {text!r}") \
+            from None
+
+
+def non_negative_int(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected an integer >= 0, found {text!r}") from None
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"expected an integer >= 0, found {value}")
+    return value
