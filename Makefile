@@ -1,12 +1,15 @@
 # prfplan — the two commands of the README:
 #   make demo   set up .venv, install, regenerate the paper's figures into demo-output/
-#   make test   set up .venv with the test extras, lint with ruff, run the whole test suite
+#   make test   set up .venv with the test extras; ruff, mypy, import-linter, then the whole
+#               test suite with coverage (floor in COVERAGE_FLOOR)
 PYTHON ?= python3
 VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
 
-.PHONY: demo test lint bench clean
+COVERAGE_FLOOR ?= 88
+
+.PHONY: demo test lint typecheck bench clean
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -19,9 +22,13 @@ demo: $(STAMP)
 
 lint: $(STAMP)
 	$(BIN)/ruff check src tests
+	$(BIN)/lint-imports --no-cache
 
-test: $(STAMP) lint
-	$(BIN)/python -m pytest -q
+typecheck: $(STAMP)
+	$(BIN)/mypy
+
+test: $(STAMP) lint typecheck
+	$(BIN)/python -m pytest -q --cov --cov-report= --cov-fail-under=$(COVERAGE_FLOOR)
 
 bench: $(STAMP)
 	$(BIN)/prfplan bench core

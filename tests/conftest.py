@@ -2,10 +2,21 @@
 
 from __future__ import annotations
 
+import os
+
 import numpy as np
 import pytest
+from hypothesis import settings
 
 from prfplan.world.obstacles import Circle, Polygon, Rectangle
+
+# No deadline: a property test's run time depends on the machine's load, not on the code
+# (one failed on the default 200 ms once).  Under CI the examples are derandomised, so a
+# run is reproducible from the commit alone.
+settings.register_profile("prfplan", deadline=None)
+settings.register_profile("ci", parent=settings.get_profile("prfplan"), derandomize=True,
+                          print_blob=True)
+settings.load_profile("ci" if os.environ.get("CI") else "prfplan")
 
 
 def _mixed_obstacles(rng: np.random.Generator, count: int = 50, extent: float = 10.0):
