@@ -19,12 +19,27 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass, fields
+from typing import Any, TypeVar
 
 import numpy as np
 
 from prfplan.errors import InputError
 
-__all__ = ["DEFAULT_ROBOT", "DiffDrive", "Pose", "step", "unicycle_step"]
+__all__ = [
+    "DEFAULT_ROBOT",
+    "DiffDrive",
+    "Pose",
+    "arc_step",
+    "as_drive",
+    "positive_finite",
+    "step",
+    "unicycle_step",
+    "wrap_angle",
+]
+
+_TWO_PI = 2.0 * math.pi
+#: a float, or an array of floats (broadcasting helpers keep the kind they are given)
+FloatOrArray = TypeVar("FloatOrArray", float, np.ndarray)
 
 #: Defaults of the scenario's ``robot`` keys that concern the drive (SPEC.md section 3).
 DEFAULT_ROBOT = {
@@ -36,7 +51,9 @@ DEFAULT_ROBOT = {
 }
 
 
-def _positive_finite(name: str, value: object) -> float:
+def positive_finite(name: str, value: object) -> float:
+    """``value`` as a float if it is a positive finite (non-bool) number, else
+    :class:`~prfplan.errors.InputError` naming ``name``."""
     if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
         raise InputError(f"{name}: expected a positive finite number, found {value!r}")
     x = float(value)
@@ -57,7 +74,7 @@ class Pose:
         return np.array([self.x, self.y, self.theta], dtype=np.float64)
 
     @classmethod
-    def from_array(cls, a) -> Pose:
+    def from_array(cls, a: Any) -> Pose:
         a = np.asarray(a, dtype=np.float64)
         if a.shape != (3,):
             raise InputError(f"pose: expected shape (3,), found {a.shape}")
@@ -80,17 +97,17 @@ class DiffDrive:
 
     def __post_init__(self) -> None:
         for f in fields(self):
-            object.__setattr__(self, f.name, _positive_finite(f.name, getattr(self, f.name)))
+            object.__setattr__(self, f.name, positive_finite(f.name, getattr(self, f.name)))
 
     # ------------------------------------------------------------------ construction
     @classmethod
-    def from_robot(cls, obj) -> DiffDrive:
+    def from_robot(cls, obj: object) -> DiffDrive:
         """Build from the scenario's robot: any object with attributes ``track,
         wheel_radius, max_wheel_speed, max_wheel_accel, radius`` (all required), or a
         mapping with those keys (missing keys take the documented defaults)."""
         if isinstance(obj, DiffDrive):
             return obj
-        values = {}
+        values: dict[str, Any] = {}
         for name in DEFAULT_ROBOT:
             if isinstance(obj, Mapping):
                 values[name] = obj.get(name, DEFAULT_ROBOT[name])
@@ -125,18 +142,18 @@ class DiffDrive:
         return 2.0 * self.wheel_radius * self.max_wheel_accel / self.track
 
     # ------------------------------------------------------------------ kinematics
-    def wheels_to_body(self, wl, wr):
+    def wheels_to_body(self, wl: Any, wr: Any) -> tuple[Any, Any]:
         """Wheel angular speeds (rad/s) -> body ``(v m/s, omega rad/s)``; arrays broadcast."""
         r = self.wheel_radius
         return 0.5 * r * (wl + wr), r * (wr - wl) / self.track
 
-    def body_to_wheels(self, v, omega):
+    def body_to_wheels(self, v: Any, omega: Any) -> tuple[Any, Any]:
         """Body ``(v, omega)`` -> wheel angular speeds ``(w_l, w_r)`` (rad/s)."""
         half = 0.5 * self.track * omega
         r = self.wheel_radius
         return (v - half) / r, (v + half) / r
 
-    def saturate(self, v, omega):
+    def saturate(self, v: Any, omega: Any) -> tuple[Any, Any]:
         """Scale ``(v, omega)`` by one factor in (0, 1] so that both wheels are within
         ``max_wheel_speed``; the curvature ``omega / v`` (and the turn direction) is kept.
         Scalars take a fast path; arrays are handled elementwise."""
@@ -158,7 +175,8 @@ class DiffDrive:
         k = np.where(peak > limit, limit / np.maximum(peak, 1e-300), 1.0)
         return v * k, omega * k
 
-    def accel_limit(self, v, omega, v_prev, omega_prev, dt):
+    def accel_limit(self, v: float, omega: float, v_prev: float, omega_prev: float,
+                    dt: float) -> tuple[float, float]:
         """Limit the change of the wheel speeds over ``dt`` to ``max_wheel_accel * dt``.
 
         First tries to keep the requested curvature: the command is scaled by the
@@ -200,12 +218,23 @@ class DiffDrive:
         wr = pr + (dr - pr) * f
         return 0.5 * r * (wl + wr), r * (wr - wl) / self.track
 
-    def step(self, state, wl, wr, dt):
+    def step(self, state: Any, wl: Any, wr: Any, dt: float) -> Any:
         """Exact pose after ``dt`` s at constant wheel speeds (see :func:`step`)."""
         return step(self, state, wl, wr, dt)
 
 
-def _sinc(u):
+def as_drive(drive: object | None) -> DiffDrive:
+    """``drive`` as a :class:`DiffDrive` (:meth:`DiffDrive.from_robot`); ``None``: the
+    default robot."""
+    return DiffDrive() if drive is None else DiffDrive.from_robot(drive)
+
+
+def wrap_angle(angle: FloatOrArray) -> FloatOrArray:
+    """``angle`` (rad) wrapped into ``[-pi, pi)`` (a float or an array, elementwise)."""
+    return (angle + math.pi) % _TWO_PI - math.pi
+
+
+def _sinc(u: Any) -> Any:
     """sin(u)/u, accurate near 0 (scalar or array)."""
     if np.ndim(u) == 0:
         u = float(u)
@@ -215,7 +244,7 @@ def _sinc(u):
     return np.sinc(np.asarray(u) / np.pi)
 
 
-def unicycle_step(state, v, omega, dt):
+def unicycle_step(state: Any, v: Any, omega: Any, dt: float) -> Any:
     """Exact integration of the unicycle ``x' = v cos th, y' = v sin th, th' = omega`` for
     constant ``(v, omega)`` over ``dt``: the robot moves along a circular arc (a segment
     when ``omega == 0``).  The chord is ``v dt sinc(omega dt / 2)`` at the mid-heading
@@ -225,7 +254,7 @@ def unicycle_step(state, v, omega, dt):
     ``(x, y, theta)`` (returns a new array; ``v``, ``omega`` broadcast against it).
     """
     if isinstance(state, Pose):
-        x, y, th = _scalar_step(state.x, state.y, state.theta, float(v), float(omega), float(dt))
+        x, y, th = arc_step(state.x, state.y, state.theta, float(v), float(omega), float(dt))
         return Pose(x, y, th)
     s = np.asarray(state, dtype=np.float64)
     if s.shape[-1:] != (3,):
@@ -240,8 +269,10 @@ def unicycle_step(state, v, omega, dt):
     return out
 
 
-def _scalar_step(x: float, y: float, th: float, v: float, omega: float, dt: float):
-    """Float-only fast path of :func:`unicycle_step` (used by the closed loop)."""
+def arc_step(x: float, y: float, th: float, v: float, omega: float,
+             dt: float) -> tuple[float, float, float]:
+    """Pose ``(x, y, theta)`` after ``dt`` s at constant ``(v m/s, omega rad/s)``: the
+    float-only fast path of :func:`unicycle_step` (used by the closed loops)."""
     half = 0.5 * omega * dt
     if abs(half) < 1e-4:
         k = 1.0 - half * half / 6.0
@@ -252,7 +283,7 @@ def _scalar_step(x: float, y: float, th: float, v: float, omega: float, dt: floa
     return x + chord * math.cos(mid), y + chord * math.sin(mid), th + 2.0 * half
 
 
-def step(drive: DiffDrive, state, wl, wr, dt):
+def step(drive: DiffDrive, state: Any, wl: Any, wr: Any, dt: float) -> Any:
     """Pose after ``dt`` s with constant wheel speeds ``(wl, wr)`` rad/s (exact arc)."""
     v, omega = drive.wheels_to_body(wl, wr)
     return unicycle_step(state, v, omega, dt)

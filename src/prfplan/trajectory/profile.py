@@ -34,17 +34,20 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
 from prfplan.errors import InputError
-from prfplan.robot.model import DiffDrive
+from prfplan.robot.model import DiffDrive, as_drive, wrap_angle
 
 __all__ = [
     "DEFAULT_CORNER_ANGLE",
     "PathGeometry",
     "Profile",
+    "bang_bang_state",
     "bang_bang_time",
+    "frozen_array",
     "path_geometry",
     "sample_profile",
     "traversal_time",
@@ -56,18 +59,11 @@ __all__ = [
 DEFAULT_CORNER_ANGLE = math.pi / 4
 
 
-def _frozen(a) -> np.ndarray:
-    a = np.ascontiguousarray(a, dtype=np.float64)
-    a.setflags(write=False)
-    return a
-
-
-def _drive(drive) -> DiffDrive:
-    return DiffDrive() if drive is None else DiffDrive.from_robot(drive)
-
-
-def _wrap(a):
-    return (np.asarray(a) + np.pi) % (2.0 * np.pi) - np.pi
+def frozen_array(a: object) -> np.ndarray:
+    """A read-only contiguous float64 copy (or view) of ``a``."""
+    out = np.ascontiguousarray(a, dtype=np.float64)
+    out.setflags(write=False)
+    return out
 
 
 # ---------------------------------------------------------------------- bang-bang helpers
@@ -79,7 +75,8 @@ def bang_bang_time(distance: float, v_max: float, a_max: float) -> float:
     return 2.0 * math.sqrt(d / a_max)
 
 
-def _bang_bang_state(distance: float, v_max: float, a_max: float, tau: float):
+def bang_bang_state(distance: float, v_max: float, a_max: float,
+                    tau: float) -> tuple[float, float]:
     """Position and speed at time ``tau`` of the rest-to-rest bang-bang over ``distance``."""
     d = abs(distance)
     if d == 0.0:
@@ -104,12 +101,12 @@ def _bang_bang_state(distance: float, v_max: float, a_max: float, tau: float):
     return sign * q, sign * w
 
 
-def turn_in_place_time(angle: float, drive=None) -> float:
+def turn_in_place_time(angle: float, drive: object = None) -> float:
     """Minimum time (s) to turn in place by ``angle`` rad from rest to rest.
 
     Each wheel rotates by ``|angle| b / (2 r)`` (opposite senses) under its speed and
     acceleration limits (bang-bang, triangular or trapezoidal)."""
-    d = _drive(drive)
+    d = as_drive(drive)
     wheel_angle = abs(float(angle)) * d.track / (2.0 * d.wheel_radius)
     return bang_bang_time(wheel_angle, d.max_wheel_speed, d.max_wheel_accel)
 
@@ -127,7 +124,7 @@ class PathGeometry:
     corner: np.ndarray  # (P,) bool
 
 
-def _as_points(points) -> np.ndarray:
+def _as_points(points: object) -> np.ndarray:
     try:
         p = np.asarray(points, dtype=np.float64)
     except (TypeError, ValueError) as exc:
@@ -139,7 +136,7 @@ def _as_points(points) -> np.ndarray:
     return p
 
 
-def path_geometry(points, corner_angle: float = DEFAULT_CORNER_ANGLE) -> PathGeometry:
+def path_geometry(points: object, corner_angle: float = DEFAULT_CORNER_ANGLE) -> PathGeometry:
     """Arc length, discrete curvature and headings of a polyline (see module doc)."""
     p = _as_points(points)
     scale = max(1.0, float(np.max(np.abs(p))))
@@ -150,13 +147,13 @@ def path_geometry(points, corner_angle: float = DEFAULT_CORNER_ANGLE) -> PathGeo
     n = len(p)
     if n == 1:
         z = np.zeros(1)
-        return PathGeometry(_frozen(p), _frozen(z), _frozen(z), _frozen(z), _frozen(z),
-                            np.zeros(1, dtype=bool))
+        return PathGeometry(frozen_array(p), frozen_array(z), frozen_array(z), frozen_array(z),
+                            frozen_array(z), np.zeros(1, dtype=bool))
     d = np.diff(p, axis=0)
     ds = np.hypot(d[:, 0], d[:, 1])
     s = np.concatenate([[0.0], np.cumsum(ds)])
     seg = np.arctan2(d[:, 1], d[:, 0])
-    turn = _wrap(np.diff(seg))  # (n-2,) turn at interior samples
+    turn = wrap_angle(np.diff(seg))  # (n-2,) turn at interior samples
     turn[np.abs(turn) < 1e-10] = 0.0  # rounding noise of collinear samples
     seg_u = np.concatenate([[seg[0]], seg[0] + np.cumsum(turn)])  # unwrapped segment headings
     corner = np.zeros(n, dtype=bool)
@@ -175,8 +172,8 @@ def path_geometry(points, corner_angle: float = DEFAULT_CORNER_ANGLE) -> PathGeo
         h_in[1:-1] = np.where(corner[1:-1], seg_u[:-1], seg_u[:-1] + 0.5 * turn)
         h_out[1:-1] = np.where(corner[1:-1], seg_u[1:], h_in[1:-1])
     corner.setflags(write=False)
-    return PathGeometry(_frozen(p), _frozen(s), _frozen(kappa), _frozen(h_in), _frozen(h_out),
-                        corner)
+    return PathGeometry(frozen_array(p), frozen_array(s), frozen_array(kappa), frozen_array(h_in),
+                        frozen_array(h_out), corner)
 
 
 # ---------------------------------------------------------------------- the profile
@@ -214,19 +211,221 @@ class Profile:
         return float(np.sum(dt[np.diff(self.s) == 0.0]))
 
 
-def _u_reach(u0, length, g, c, R):
+def _u_reach(u0: float, length: float, g: float, c: float, R: float) -> float:
     """Largest u1 >= u0 reachable over ``length`` under ``(u1-u0) g/(2 L) + c u1 <= R``."""
     return (2.0 * length * R + u0 * g) / (g + 2.0 * length * c)
 
 
+def _check_options(v_start: float, v_end: float, corner_angle: float, kappa: object,
+                   turns: object) -> None:
+    for name, val in (("v_start", v_start), ("v_end", v_end)):
+        ok = isinstance(val, (int, float, np.integer, np.floating)) and not isinstance(val, bool)
+        if not (ok and math.isfinite(float(val)) and float(val) >= 0.0):
+            raise InputError(f"{name}: expected a finite speed >= 0, found {val!r}")
+    if not (0.0 < float(corner_angle) <= math.pi):
+        raise InputError(f"corner_angle: expected an angle in (0, pi], found {corner_angle!r}")
+    if kappa is None and turns is not None:
+        raise InputError("turns: expected only together with (s, kappa), found points")
+
+
+@dataclass(frozen=True, eq=False)
+class _Samples:
+    """What the profile needs of a path: arc length ``s``, curvature ``k``, headings
+    into / out of each sample (rad, unwrapped) and the points (``None`` for (s, kappa))."""
+
+    s: np.ndarray
+    k: np.ndarray
+    h_in: np.ndarray
+    h_out: np.ndarray
+    points: np.ndarray | None
+
+
+def _samples_of_points(path: object, corner_angle: float) -> _Samples:
+    geo = path_geometry(path, corner_angle)
+    return _Samples(geo.s, geo.kappa, geo.heading_in.copy(), geo.heading_out.copy(),
+                    geo.points)
+
+
+def _samples_of_curvature(path: object, kappa: object, turns: object) -> _Samples:
+    try:
+        s = np.asarray(path, dtype=np.float64)
+        k = np.asarray(kappa, dtype=np.float64)
+    except (TypeError, ValueError) as exc:
+        raise InputError(f"s, kappa: expected arrays of floats, found {path!r}") from exc
+    if s.ndim != 1 or k.shape != s.shape or len(s) < 1:
+        raise InputError(
+            f"s, kappa: expected two 1-D arrays of equal length, found {s.shape}, {k.shape}"
+        )
+    if not (np.all(np.isfinite(s)) and np.all(np.isfinite(k))):
+        raise InputError("s, kappa: expected finite values, found NaN or inf")
+    if np.any(np.diff(s) <= 0.0):
+        raise InputError("s: expected strictly increasing arc lengths, found a non-increase")
+    tr = np.zeros_like(s) if turns is None else np.asarray(turns, dtype=np.float64)
+    if tr.shape != s.shape or not np.all(np.isfinite(tr)):
+        raise InputError(f"turns: expected finite shape {s.shape}, found {tr.shape}")
+    s = s - s[0]
+    ds = np.diff(s)
+    h = np.concatenate([[0.0], np.cumsum(0.5 * (k[1:] + k[:-1]) * ds)])
+    cum_turn = np.cumsum(tr)
+    h_out = h + cum_turn
+    h_in = h_out - tr
+    return _Samples(s, k, h_in, h_out, None)
+
+
+@dataclass(frozen=True, eq=False)
+class _Pieces:
+    """Per-piece constants of the acceleration bound (module doc) and the speed caps."""
+
+    ds: np.ndarray  # (n-1,) m
+    g: np.ndarray  # (n-1,) 1 + (b/2) max|kappa|
+    c: np.ndarray  # (n-1,) (b/2) |dkappa/ds|
+    cap_seg: np.ndarray  # (n-1,) squared speed cap of each piece
+    cap: np.ndarray  # (n,) squared speed cap at each sample
+
+
+def _pieces(sm: _Samples, turn: np.ndarray, d: DiffDrive, v_start: float,
+            v_end: float) -> _Pieces:
+    s, k = sm.s, sm.k
+    n = len(s)
+    half_b = 0.5 * d.track
+    R = d.a_max
+    vmax = d.v_max
+    ds = np.diff(s)
+    kabs = np.abs(k)
+    g = 1.0 + half_b * np.maximum(kabs[:-1], kabs[1:])
+    c = half_b * np.abs(np.diff(k)) / np.where(ds > 0, ds, 1.0)
+    with np.errstate(divide="ignore"):
+        cap_seg = np.minimum((vmax / g) ** 2, np.where(c > 0, R / np.where(c > 0, c, 1.0), np.inf))
+    cap = np.full(n, vmax * vmax)
+    if n > 1:
+        cap[:-1] = np.minimum(cap[:-1], cap_seg)
+        cap[1:] = np.minimum(cap[1:], cap_seg)
+    cap[turn != 0.0] = 0.0
+    cap[0] = min(cap[0], float(v_start) ** 2)
+    cap[-1] = min(cap[-1], float(v_end) ** 2)
+    return _Pieces(ds, g, c, cap_seg, cap)
+
+
+def _reachable_speeds(pc: _Pieces, R: float) -> list[float]:
+    """Squared speeds at the samples: the caps after a forward (accelerate) and a backward
+    (decelerate) pass (plain floats: sequential by nature)."""
+    u = pc.cap.tolist()
+    dsl, gl, cl = pc.ds.tolist(), pc.g.tolist(), pc.c.tolist()
+    n = len(u)
+    for j in range(n - 1):
+        reach = _u_reach(u[j], dsl[j], gl[j], cl[j], R)
+        if reach < u[j + 1]:
+            u[j + 1] = reach
+    for j in range(n - 2, -1, -1):
+        reach = _u_reach(u[j + 1], dsl[j], gl[j], cl[j], R)
+        if reach < u[j]:
+            u[j] = reach
+    return u
+
+
+def _piece_marks(a: float, b: float, L: float, g: float, c: float, cp: float, R: float,
+                 tol: float) -> list[tuple[float, float]]:
+    """Extra entries ``(distance into the piece, u)`` inside a piece of length ``L`` from
+    squared speed ``a`` to ``b``: the peak between the passes, or the two ends of a cruise
+    at the cap ``cp``; none when one pass decides the whole piece."""
+    if not (_u_reach(a, L, g, c, R) > b + tol and _u_reach(b, L, g, c, R) > a + tol):
+        return []
+    sigma = (2.0 * L * (R - a * c) - (a - b) * g) / (4.0 * R - 2.0 * c * (a + b))
+    sigma = min(max(sigma, 0.0), L)
+    up = _u_reach(a, sigma, g, c, R)
+    den = 2.0 * (R - c * cp)
+    if up > cp and den > 0.0:
+        s1 = g * (cp - a) / den
+        s2 = L - g * (cp - b) / den
+        return [(s1, cp), (s2, cp)]
+    if up > max(a, b) + tol:
+        return [(sigma, up)]
+    return []
+
+
+class _Entries:
+    """The profile's entries as they are built: arc length, squared speed, curvature,
+    heading and fractional sample index (for positions)."""
+
+    def __init__(self) -> None:
+        self.s: list[float] = []
+        self.u: list[float] = []
+        self.k: list[float] = []
+        self.h: list[float] = []
+        self.f: list[float] = []
+
+    def add(self, sv: float, uv: float, kv: float, hv: float, fv: float) -> None:
+        self.s.append(sv)
+        self.u.append(uv)
+        self.k.append(kv)
+        self.h.append(hv)
+        self.f.append(fv)
+
+
+def _build_entries(sm: _Samples, turn: np.ndarray, pc: _Pieces, u: list[float],
+                   d: DiffDrive) -> _Entries:
+    """Nodes, in-piece peaks / cruise points and turn-in-place pairs."""
+    R = d.a_max
+    vmax = d.v_max
+    n = len(sm.s)
+    kl = sm.k.tolist()
+    sl = sm.s.tolist()
+    hin, hout = sm.h_in.tolist(), sm.h_out.tolist()
+    dsl, gl, cl, capl = pc.ds.tolist(), pc.g.tolist(), pc.c.tolist(), pc.cap_seg.tolist()
+    E = _Entries()
+    tol = 1e-12 * (1.0 + vmax * vmax)
+    for i in range(n):
+        if turn[i] != 0.0:
+            E.add(sl[i], u[i], kl[i], hin[i], float(i))
+        E.add(sl[i], u[i], kl[i], hout[i], float(i))
+        if i == n - 1:
+            break
+        L = dsl[i]
+        marks = _piece_marks(u[i], u[i + 1], L, gl[i], cl[i], capl[i], R, tol)
+        # skip points within 1e-6 (1 + s) of a sample: their arc length would lose
+        # too many digits to keep the piece accelerations exact (and they gain nothing)
+        edge = 1e-6 * (1.0 + abs(sl[i + 1]))
+        for sig, uu in marks:
+            if edge < sig < L - edge:
+                f = sig / L
+                E.add(sl[i] + sig, uu, kl[i] + f * (kl[i + 1] - kl[i]),
+                      hout[i] + f * (hin[i + 1] - hout[i]), i + f)
+        # the next node's "in" entry is added at the top of the loop
+    return E
+
+
+def _entry_times(s: np.ndarray, v: np.ndarray, h: np.ndarray, d: DiffDrive) -> np.ndarray:
+    """Times (s) of the entries: trapezoidal on moving pieces (exact for constant
+    acceleration), the bang-bang turn in place between entries at the same ``s``."""
+    dS = np.diff(s)
+    dT = np.empty_like(dS)
+    mov = dS > 0.0
+    with np.errstate(divide="ignore", invalid="ignore"):
+        dT[mov] = 2.0 * dS[mov] / (v[:-1][mov] + v[1:][mov])
+    dH = np.diff(h)
+    wheel = d.track / (2.0 * d.wheel_radius)
+    for idx in np.flatnonzero(~mov):
+        dT[idx] = bang_bang_time(dH[idx] * wheel, d.max_wheel_speed, d.max_wheel_accel)
+    return np.concatenate([[0.0], np.cumsum(dT)]) if len(dS) else np.zeros(1)
+
+
+def _entry_positions(f_index: list[float], pts: np.ndarray) -> np.ndarray:
+    """Positions (E, 2) of the entries, linear between the samples ``pts``."""
+    f = np.array(f_index)
+    i0 = np.minimum(np.floor(f).astype(np.int64), len(pts) - 1)
+    i1 = np.minimum(i0 + 1, len(pts) - 1)
+    w = (f - i0)[:, None]
+    return frozen_array(pts[i0] * (1.0 - w) + pts[i1] * w)
+
+
 def velocity_profile(
-    path,
-    drive=None,
+    path: object,
+    drive: object = None,
     v_start: float = 0.0,
     v_end: float = 0.0,
     *,
-    kappa=None,
-    turns=None,
+    kappa: object = None,
+    turns: object = None,
     start_heading: float | None = None,
     corner_angle: float = DEFAULT_CORNER_ANGLE,
 ) -> Profile:
@@ -241,164 +440,39 @@ def velocity_profile(
     path's, the profile starts at rest with a turn in place.  ``corner_angle`` (rad): a
     sample turning the polyline by more than this is a corner (stop, turn in place).
     """
-    d = _drive(drive)
-    for name, val in (("v_start", v_start), ("v_end", v_end)):
-        ok = isinstance(val, (int, float, np.integer, np.floating)) and not isinstance(val, bool)
-        if not (ok and math.isfinite(float(val)) and float(val) >= 0.0):
-            raise InputError(f"{name}: expected a finite speed >= 0, found {val!r}")
-    if not (0.0 < float(corner_angle) <= math.pi):
-        raise InputError(f"corner_angle: expected an angle in (0, pi], found {corner_angle!r}")
-    if kappa is None and turns is not None:
-        raise InputError("turns: expected only together with (s, kappa), found points")
+    d = as_drive(drive)
+    _check_options(v_start, v_end, corner_angle, kappa, turns)
     if kappa is None:
-        geo = path_geometry(path, corner_angle)
-        s, k = geo.s, geo.kappa
-        h_in, h_out = geo.heading_in.copy(), geo.heading_out.copy()
-        pts = geo.points
+        sm = _samples_of_points(path, corner_angle)
     else:
-        try:
-            s = np.asarray(path, dtype=np.float64)
-            k = np.asarray(kappa, dtype=np.float64)
-        except (TypeError, ValueError) as exc:
-            raise InputError(f"s, kappa: expected arrays of floats, found {path!r}") from exc
-        if s.ndim != 1 or k.shape != s.shape or len(s) < 1:
-            raise InputError(
-                f"s, kappa: expected two 1-D arrays of equal length, found {s.shape}, {k.shape}"
-            )
-        if not (np.all(np.isfinite(s)) and np.all(np.isfinite(k))):
-            raise InputError("s, kappa: expected finite values, found NaN or inf")
-        if np.any(np.diff(s) <= 0.0):
-            raise InputError("s: expected strictly increasing arc lengths, found a non-increase")
-        tr = np.zeros_like(s) if turns is None else np.asarray(turns, dtype=np.float64)
-        if tr.shape != s.shape or not np.all(np.isfinite(tr)):
-            raise InputError(f"turns: expected finite shape {s.shape}, found {tr.shape}")
-        s = s - s[0]
-        ds = np.diff(s)
-        h = np.concatenate([[0.0], np.cumsum(0.5 * (k[1:] + k[:-1]) * ds)])
-        cum_turn = np.cumsum(tr)
-        h_out = h + cum_turn
-        h_in = h_out - tr
-        pts = None
+        sm = _samples_of_curvature(path, kappa, turns)
     if start_heading is not None:
-        delta = float(_wrap(h_in[0] - float(start_heading)))
-        h_in[0] = h_in[0] - delta
-    turn = h_out - h_in
-    n = len(s)
-    half_b = 0.5 * d.track
-    R = d.a_max
-    vmax = d.v_max
-
-    # per-segment constants
-    ds = np.diff(s)
-    kabs = np.abs(k)
-    g = 1.0 + half_b * np.maximum(kabs[:-1], kabs[1:])
-    c = half_b * np.abs(np.diff(k)) / np.where(ds > 0, ds, 1.0)
-    with np.errstate(divide="ignore"):
-        cap_seg = np.minimum((vmax / g) ** 2, np.where(c > 0, R / np.where(c > 0, c, 1.0), np.inf))
-    cap = np.full(n, vmax * vmax)
-    if n > 1:
-        cap[:-1] = np.minimum(cap[:-1], cap_seg)
-        cap[1:] = np.minimum(cap[1:], cap_seg)
-    cap[turn != 0.0] = 0.0
-    cap[0] = min(cap[0], float(v_start) ** 2)
-    cap[-1] = min(cap[-1], float(v_end) ** 2)
-
-    # forward and backward passes (plain floats: sequential by nature)
-    u = cap.tolist()
-    dsl, gl, cl = ds.tolist(), g.tolist(), c.tolist()
-    for j in range(n - 1):
-        reach = _u_reach(u[j], dsl[j], gl[j], cl[j], R)
-        if reach < u[j + 1]:
-            u[j + 1] = reach
-    for j in range(n - 2, -1, -1):
-        reach = _u_reach(u[j + 1], dsl[j], gl[j], cl[j], R)
-        if reach < u[j]:
-            u[j] = reach
-
-    # build entries: nodes, in-segment peaks / cruise points, turn-in-place pairs
-    kl = k.tolist()
-    sl = s.tolist()
-    hin, hout = h_in.tolist(), h_out.tolist()
-    capl = cap_seg.tolist()
-    E_s: list[float] = []
-    E_u: list[float] = []
-    E_k: list[float] = []
-    E_h: list[float] = []
-    E_f: list[float] = []  # fractional sample index (for positions)
-
-    def add(sv, uv, kv, hv, fv):
-        E_s.append(sv)
-        E_u.append(uv)
-        E_k.append(kv)
-        E_h.append(hv)
-        E_f.append(fv)
-
-    tol = 1e-12 * (1.0 + vmax * vmax)
-    for i in range(n):
-        if turn[i] != 0.0:
-            add(sl[i], u[i], kl[i], hin[i], float(i))
-        add(sl[i], u[i], kl[i], hout[i], float(i))
-        if i == n - 1:
-            break
-        a, b_, L = u[i], u[i + 1], dsl[i]
-        gj, cj, cp = gl[i], cl[i], capl[i]
-        if _u_reach(a, L, gj, cj, R) > b_ + tol and _u_reach(b_, L, gj, cj, R) > a + tol:
-            sigma = (2.0 * L * (R - a * cj) - (a - b_) * gj) / (4.0 * R - 2.0 * cj * (a + b_))
-            sigma = min(max(sigma, 0.0), L)
-            up = _u_reach(a, sigma, gj, cj, R)
-            marks: list[tuple[float, float]] = []
-            den = 2.0 * (R - cj * cp)
-            if up > cp and den > 0.0:
-                s1 = gj * (cp - a) / den
-                s2 = L - gj * (cp - b_) / den
-                marks = [(s1, cp), (s2, cp)]
-            elif up > max(a, b_) + tol:
-                marks = [(sigma, up)]
-            # skip points within 1e-6 (1 + s) of a sample: their arc length would lose
-            # too many digits to keep the piece accelerations exact (and they gain nothing)
-            edge = 1e-6 * (1.0 + abs(sl[i + 1]))
-            for sig, uu in marks:
-                if edge < sig < L - edge:
-                    f = sig / L
-                    add(sl[i] + sig, uu, kl[i] + f * (kl[i + 1] - kl[i]),
-                        hout[i] + f * (hin[i + 1] - hout[i]), i + f)
-        # the next node's "in" entry is added at the top of the loop
-    E_s_a = np.array(E_s)
-    E_u_a = np.maximum(np.array(E_u), 0.0)
-    v = np.sqrt(E_u_a)
-    dS = np.diff(E_s_a)
-    dT = np.empty_like(dS)
-    mov = dS > 0.0
-    with np.errstate(divide="ignore", invalid="ignore"):
-        dT[mov] = 2.0 * dS[mov] / (v[:-1][mov] + v[1:][mov])
-    E_h_a = np.array(E_h)
-    dH = np.diff(E_h_a)
-    wheel = d.track / (2.0 * d.wheel_radius)
-    for idx in np.flatnonzero(~mov):
-        dT[idx] = bang_bang_time(dH[idx] * wheel, d.max_wheel_speed, d.max_wheel_accel)
-    t = np.concatenate([[0.0], np.cumsum(dT)]) if len(dS) else np.zeros(1)
-    E_k_a = np.array(E_k)
-    xy = None
-    if pts is not None:
-        f = np.array(E_f)
-        i0 = np.minimum(np.floor(f).astype(np.int64), len(pts) - 1)
-        i1 = np.minimum(i0 + 1, len(pts) - 1)
-        w = (f - i0)[:, None]
-        xy = _frozen(pts[i0] * (1.0 - w) + pts[i1] * w)
+        delta = float(wrap_angle(sm.h_in[0] - float(start_heading)))
+        sm.h_in[0] = sm.h_in[0] - delta
+    turn = sm.h_out - sm.h_in
+    pc = _pieces(sm, turn, d, v_start, v_end)
+    u = _reachable_speeds(pc, d.a_max)
+    E = _build_entries(sm, turn, pc, u, d)
+    E_s = np.array(E.s)
+    v = np.sqrt(np.maximum(np.array(E.u), 0.0))
+    E_h = np.array(E.h)
+    t = _entry_times(E_s, v, E_h, d)
+    E_k = np.array(E.k)
+    xy = None if sm.points is None else _entry_positions(E.f, sm.points)
     return Profile(
-        s=_frozen(E_s_a),
-        v=_frozen(v),
-        t=_frozen(t),
-        kappa=_frozen(E_k_a),
-        omega=_frozen(E_k_a * v),
-        heading=_frozen(E_h_a),
+        s=frozen_array(E_s),
+        v=frozen_array(v),
+        t=frozen_array(t),
+        kappa=frozen_array(E_k),
+        omega=frozen_array(E_k * v),
+        heading=frozen_array(E_h),
         xy=xy,
         total_time=float(t[-1]),
         drive=d,
     )
 
 
-def sample_profile(profile: Profile, t):
+def sample_profile(profile: Profile, t: Any) -> tuple[Any, Any]:
     """Arc length and speed ``(s, v)`` at time(s) ``t`` (clamped to ``[0, total_time]``).
 
     Constant acceleration between entries: ``s = s_k + v_k tau + a tau^2 / 2``."""
@@ -423,7 +497,7 @@ def sample_profile(profile: Profile, t):
     return s, v
 
 
-def traversal_time(points, drive=None, **options) -> float:
+def traversal_time(points: object, drive: object = None, **options: Any) -> float:
     """Minimum traversal time (s) of a path from rest to rest (see :func:`velocity_profile`)."""
     return velocity_profile(points, drive, **options).total_time
 
