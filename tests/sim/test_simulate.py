@@ -190,14 +190,14 @@ def test_json_document_keys():
 
 
 def test_only_the_path_ahead_of_the_robot_counts_as_blocked():
-    from prfplan.sim.simulate import _progress, _remaining_blocked
+    from prfplan.sim.simulate import path_progress, rest_of_path_blocked
 
     path = np.column_stack([np.linspace(0.0, 4.0, 81), np.zeros(81)])  # 0.05 m apart
     behind = [Circle((1.0, 0.1), 0.05)]
     ahead = [Circle((3.5, 0.1), 0.05)]
     prog = 0
     for x in np.arange(0.0, 3.0, 0.05):  # followed frame by frame, as the loop does
-        prog = _progress(path, prog, x, 0.0)
+        prog = path_progress(path, prog, x, 0.0)
     assert 2.9 - 1e-9 <= path[prog, 0] <= 2.95 + 1e-9  # the segment under the robot
-    assert not _remaining_blocked(path, prog, (3.0, 0.0), behind, 0.1)
-    assert _remaining_blocked(path, prog, (3.0, 0.0), ahead, 0.1)
+    assert not rest_of_path_blocked(path, prog, (3.0, 0.0), behind, 0.1)
+    assert rest_of_path_blocked(path, prog, (3.0, 0.0), ahead, 0.1)

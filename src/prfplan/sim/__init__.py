@@ -1,6 +1,16 @@
-"""Simulation of the differential-drive robot: model, tracking controllers, closed loop."""
+"""Simulation of the differential-drive robot: tracking controllers, camera, closed loop.
 
-from prfplan.robot import DEFAULT_ROBOT, DiffDrive, Pose, step, unicycle_step  # noqa: I001
+Modules, bottom up (each imports only those before it): :mod:`~prfplan.sim.world` (the
+true dynamic world), :mod:`~prfplan.sim.camera` (camera and knowledge),
+:mod:`~prfplan.sim.result` (run status, events, results), :mod:`~prfplan.sim.controller`
+(references, controllers, open track loop), :mod:`~prfplan.sim.replan` (planning on the
+known world from a pose), :mod:`~prfplan.sim.simulate` (the closed loop) and
+:mod:`~prfplan.sim.bug2` (the Bug2 baseline).  The robot model lives in
+:mod:`prfplan.robot` (re-exported here).
+"""
+
+from prfplan.robot import DEFAULT_ROBOT, DiffDrive, Pose, step, unicycle_step
+from prfplan.sim.camera import Camera, Knowledge, Observation, observe
 from prfplan.sim.controller import (
     CONTROLLERS,
     Controller,
@@ -10,31 +20,32 @@ from prfplan.sim.controller import (
     make_controller,
     track,
 )
+from prfplan.sim.result import RunStatus, SimEvent, SimResult
+from prfplan.sim.simulate import simulate
 from prfplan.sim.world import HIT_MAP, HIT_NONE, DynamicWorld, WorldEvent
-from prfplan.sim.camera import Camera, Knowledge, Observation, observe
-from prfplan.sim.simulate import SimEvent, SimResult, simulate
 
 __all__ = [
     "CONTROLLERS",
+    "DEFAULT_ROBOT",
     "HIT_MAP",
     "HIT_NONE",
     "Camera",
+    "Controller",
+    "DiffDrive",
     "DynamicWorld",
     "Knowledge",
     "Observation",
-    "SimEvent",
-    "SimResult",
-    "WorldEvent",
-    "observe",
-    "simulate",
-    "DEFAULT_ROBOT",
-    "Controller",
-    "DiffDrive",
     "Pose",
     "Reference",
+    "RunStatus",
+    "SimEvent",
+    "SimResult",
     "TrackLog",
+    "WorldEvent",
     "cross_track_error",
     "make_controller",
+    "observe",
+    "simulate",
     "step",
     "track",
     "unicycle_step",

@@ -20,10 +20,12 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
 from prfplan.errors import InputError
+from prfplan.robot.model import wrap_angle
 from prfplan.sim.world import DynamicWorld
 
 __all__ = ["Camera", "Knowledge", "Observation", "observe"]
@@ -37,8 +39,9 @@ class Camera:
     fov_deg: float = 60.0
     range: float = 2.0
     rays: int | None = None
+    _offsets: np.ndarray = field(init=False, repr=False, compare=False)
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         fov = float(self.fov_deg)
         if not (math.isfinite(fov) and 0.0 < fov <= 360.0):
             raise InputError(f"fov_deg: expected a number in (0, 360], found {self.fov_deg!r}")
@@ -52,19 +55,20 @@ class Camera:
             raise InputError(f"rays: expected an integer >= 1, found {self.rays!r}")
         object.__setattr__(self, "fov_deg", fov)
         object.__setattr__(self, "range", rng)
-        object.__setattr__(self, "rays", int(rays))
+        n_rays = int(rays)
+        object.__setattr__(self, "rays", n_rays)
         if fov >= 360.0:
-            offsets = np.linspace(-math.pi, math.pi, self.rays, endpoint=False)
-        elif self.rays == 1:
+            offsets = np.linspace(-math.pi, math.pi, n_rays, endpoint=False)
+        elif n_rays == 1:
             offsets = np.zeros(1)
         else:
             half = 0.5 * math.radians(fov)
-            offsets = np.linspace(-half, half, self.rays)
+            offsets = np.linspace(-half, half, n_rays)
         offsets.setflags(write=False)
         object.__setattr__(self, "_offsets", offsets)
 
     @classmethod
-    def from_config(cls, config, rays: int | None = None) -> Camera:
+    def from_config(cls, config: Any, rays: int | None = None) -> Camera:
         """From a scenario's ``robot.camera`` (:class:`prfplan.world.scenario.Camera`) or a
         robot having a ``camera`` attribute."""
         config = getattr(config, "camera", config)
@@ -79,7 +83,7 @@ class Camera:
         """World ray directions (rad) for heading ``theta``."""
         return float(theta) + self._offsets
 
-    def contains(self, pose, point) -> bool:
+    def contains(self, pose: Any, point: Any) -> bool:
         """True if ``point`` lies in the camera's field-of-view sector (ignoring occlusion)."""
         x, y, th = (float(v) for v in pose)
         dx, dy = float(point[0]) - x, float(point[1]) - y
@@ -87,8 +91,12 @@ class Camera:
             return False
         if self.fov_deg >= 360.0:
             return True
-        e = (math.atan2(dy, dx) - th + math.pi) % (2 * math.pi) - math.pi
+        e = wrap_angle(math.atan2(dy, dx) - th)
         return abs(e) <= 0.5 * math.radians(self.fov_deg) + 1e-12
+
+
+def _no_rays() -> np.ndarray:
+    return np.zeros(0)
 
 
 @dataclass(frozen=True, eq=False)
@@ -98,13 +106,13 @@ class Observation:
     raw scan: ``t``, ``pose`` (x, y, theta), ``angles`` (K,), ``ranges`` (K,) m and
     ``hits`` (K,) obstacle index per ray (-1 nothing, -2 occupancy map)."""
 
-    visible: frozenset
-    cleared: frozenset
+    visible: frozenset[int]
+    cleared: frozenset[int]
     t: float = 0.0
-    pose: tuple = (0.0, 0.0, 0.0)
-    angles: np.ndarray = field(default=None, repr=False)
-    ranges: np.ndarray = field(default=None, repr=False)
-    hits: np.ndarray = field(default=None, repr=False)
+    pose: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    angles: np.ndarray = field(default_factory=_no_rays, repr=False)
+    ranges: np.ndarray = field(default_factory=_no_rays, repr=False)
+    hits: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64), repr=False)
 
     def points(self) -> np.ndarray:
         """``(K, 2)`` end points of the rays (hit points, or range ends)."""
@@ -124,7 +132,7 @@ class Observation:
                 float(y + self.ranges[j] * math.sin(self.angles[j])))
 
 
-def observe(camera: Camera, pose, world: DynamicWorld, t: float) -> Observation:
+def observe(camera: Camera, pose: Any, world: DynamicWorld, t: float) -> Observation:
     """Raycast ``camera`` from ``pose`` = (x, y, theta) in ``world`` at time ``t`` (s)."""
     x, y, th = (float(v) for v in pose)
     angles = camera.angles(th)
@@ -138,16 +146,17 @@ def observe(camera: Camera, pose, world: DynamicWorld, t: float) -> Observation:
 class Knowledge:
     """What the robot believes: ``known`` obstacle indices (see the module doc)."""
 
-    known: frozenset = frozenset()
+    known: frozenset[int] = frozenset()
 
     @classmethod
-    def initial(cls, world_or_obstacles, t: float = 0.0) -> Knowledge:
+    def initial(cls, world_or_obstacles: Any, t: float = 0.0) -> Knowledge:
         """The non-hidden obstacles active at ``t`` (default 0)."""
         obstacles = getattr(world_or_obstacles, "obstacles", world_or_obstacles)
         return cls(frozenset(k for k, ob in enumerate(obstacles)
                              if not ob.hidden and ob.active_at(t)))
 
-    def update(self, observation: Observation) -> tuple[Knowledge, frozenset, frozenset]:
+    def update(self, observation: Observation
+               ) -> tuple[Knowledge, frozenset[int], frozenset[int]]:
         """``(new knowledge, detected, forgotten)``: obstacles seen that were not known
         become known (``detected``); known obstacles seen free are dropped
         (``forgotten``)."""
@@ -157,11 +166,11 @@ class Knowledge:
             return self, detected, forgotten
         return Knowledge((self.known | detected) - forgotten), detected, forgotten
 
-    def obstacles(self, world: DynamicWorld) -> list:
+    def obstacles(self, world: DynamicWorld) -> list[Any]:
         """The known obstacles' shapes, in index order."""
         return [world.obstacles[k] for k in sorted(self.known)]
 
-    def __contains__(self, index) -> bool:
+    def __contains__(self, index: object) -> bool:
         return index in self.known
 
     def __len__(self) -> int:

@@ -22,10 +22,11 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
+import shapely
 
 from prfplan.errors import InputError
-from prfplan.robot.model import DiffDrive, Pose, _scalar_step
-from prfplan.trajectory.profile import Profile, _bang_bang_state, velocity_profile
+from prfplan.robot.model import DiffDrive, Pose, arc_step, as_drive, wrap_angle
+from prfplan.trajectory.profile import Profile, bang_bang_state, frozen_array, velocity_profile
 
 __all__ = [
     "CONTROLLERS",
@@ -38,13 +39,6 @@ __all__ = [
     "make_controller",
     "track",
 ]
-
-_TWO_PI = 2.0 * math.pi
-
-
-def _wrap(a: float) -> float:
-    return (a + math.pi) % _TWO_PI - math.pi
-
 
 # ---------------------------------------------------------------------- reference
 class Reference:
@@ -124,7 +118,7 @@ class Reference:
             v = V0 + a * tau
             return x, y, th, v, kap * v, S0 + f * (S1 - S0)
         d = self.drive
-        q, w = _bang_bang_state(
+        q, w = bang_bang_state(
             (self._H[k + 1] - self._H[k]) * self._wheel, d.max_wheel_speed, d.max_wheel_accel, tau
         )
         return self._X[k], self._Y[k], self._H[k] + q / self._wheel, 0.0, w / self._wheel, S0
@@ -236,7 +230,7 @@ class Kanayama(Controller):
             return False
         gx, gy, gth = self.reference.goal
         return (math.hypot(gx - x, gy - y) <= self.goal_tol
-                and abs(_wrap(gth - th)) <= self.heading_tol)
+                and abs(wrap_angle(gth - th)) <= self.heading_tol)
 
     def _raw(self, x, y, th, t):
         ref = self.reference
@@ -319,7 +313,7 @@ class PurePursuit(Controller):
         return self._finished
 
     def _turn(self, th, target):
-        e = _wrap(target - th)
+        e = wrap_angle(target - th)
         if abs(e) <= self.heading_tol:
             return None
         d = self.drive
@@ -412,7 +406,7 @@ def make_controller(name: str, reference: Reference, drive=None, dt: float = 0.0
 
 
 # ---------------------------------------------------------------------- closed loop
-def cross_track_error(xy, path) -> np.ndarray:
+def cross_track_error(xy: object, path: object) -> np.ndarray:
     """Distance (m) from each point of ``xy`` (T, 2) to the polyline ``path`` (P, 2)."""
     q = np.asarray(xy, dtype=np.float64).reshape(-1, 2)
     p = np.asarray(path, dtype=np.float64).reshape(-1, 2)
@@ -420,26 +414,8 @@ def cross_track_error(xy, path) -> np.ndarray:
         p = p[np.concatenate([[True], np.any(np.diff(p, axis=0) != 0.0, axis=1)])]
     if len(p) == 1:
         return np.hypot(q[:, 0] - p[0, 0], q[:, 1] - p[0, 1])
-    try:
-        import shapely
-    except ImportError:  # pragma: no cover - shapely is a dependency
-        return _cross_track_numpy(q, p)
     return np.asarray(shapely.distance(shapely.points(q), shapely.LineString(p)),
                       dtype=np.float64)
-
-
-def _cross_track_numpy(q: np.ndarray, p: np.ndarray) -> np.ndarray:
-    a = p[:-1]
-    d = np.diff(p, axis=0)
-    L2 = np.einsum("ij,ij->i", d, d)
-    out = np.empty(len(q))
-    chunk = max(1, 2_000_000 // len(a))
-    for i in range(0, len(q), chunk):
-        qq = q[i:i + chunk, None, :]
-        f = np.clip(np.einsum("tij,ij->ti", qq - a, d) / L2, 0.0, 1.0)
-        e = a + f[..., None] * d - qq
-        out[i:i + chunk] = np.sqrt(np.min(np.einsum("tij,tij->ti", e, e), axis=1))
-    return out
 
 
 @dataclass(frozen=True, eq=False)
@@ -481,12 +457,6 @@ class TrackLog:
         return float(self.t[-1]) / max(self.wall_seconds, 1e-12)
 
 
-def _frozen(a) -> np.ndarray:
-    a = np.asarray(a, dtype=np.float64)
-    a.setflags(write=False)
-    return a
-
-
 def track(points, drive=None, controller: str = "kanayama", dt: float = 0.02,
           t_max: float | None = None, *, profile: Profile | None = None, start=None,
           hold: float = 0.0, **controller_options) -> TrackLog:
@@ -502,7 +472,7 @@ def track(points, drive=None, controller: str = "kanayama", dt: float = 0.02,
     """
     wall0 = time.perf_counter()
     if profile is None:
-        d = DiffDrive() if drive is None else DiffDrive.from_robot(drive)
+        d = as_drive(drive)
         heading = None if start is None else _state(start)[2]
         profile = velocity_profile(points, d, start_heading=heading)
     else:
@@ -535,7 +505,7 @@ def track(points, drive=None, controller: str = "kanayama", dt: float = 0.02,
                 hold_until = t + hold
             if t >= hold_until - 1e-12:
                 break
-        x, y, th = _scalar_step(x, y, th, v, w, dt)
+        x, y, th = arc_step(x, y, th, v, w, dt)
     T = np.array(rows_t)
     X, Y, TH = np.array(rows_x), np.array(rows_y), np.array(rows_th)
     Vv, Ww = np.array(rows_v), np.array(rows_w)
@@ -544,8 +514,9 @@ def track(points, drive=None, controller: str = "kanayama", dt: float = 0.02,
     cte = cross_track_error(np.column_stack([X, Y]), path)
     wall = time.perf_counter() - wall0
     return TrackLog(
-        t=_frozen(T), x=_frozen(X), y=_frozen(Y), theta=_frozen(TH), v=_frozen(Vv),
-        omega=_frozen(Ww), wl=_frozen(wl), wr=_frozen(wr), cross_track=_frozen(cte),
+        t=frozen_array(T), x=frozen_array(X), y=frozen_array(Y), theta=frozen_array(TH),
+        v=frozen_array(Vv), omega=frozen_array(Ww), wl=frozen_array(wl), wr=frozen_array(wr),
+        cross_track=frozen_array(cte),
         reached=ctrl.reached, arrival_time=float(ctrl.arrival_time), profile=profile,
         controller=controller, wall_seconds=wall,
     )

@@ -1,0 +1,181 @@
+"""Planning from where the robot stands, on what it knows (the simulator's step 4).
+
+:class:`KnownWorldPlanner` plans with :func:`prfplan.planner.plan` on the *known*
+obstacles only (a scenario copy whose obstacles are the known ones, untimed and not
+hidden) and caches the plans by (start node, goal node, knowledge).
+:meth:`KnownWorldPlanner.from_pose` replans from an arbitrary pose: the planner works on
+grid nodes, so the robot picks among the free nodes around it (up to two cells away) those
+reachable by a straight segment that is collision-free against the known geometry
+(clearance ``radius + margin``, relaxed to ``radius + margin/2`` and then ``radius`` when
+the robot already stands closer than that), plans from up to :data:`REPLAN_CANDIDATES` of
+them (the nearest first) and keeps the one whose whole path ``[pose] + segment + curve`` is
+fastest under the velocity profile (including the initial turn in place from the robot's
+heading).  A node within :data:`SNAP` m of the robot is used directly (the curve's first
+point is moved onto the robot).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, replace
+from typing import Any
+
+import numpy as np
+
+from prfplan.planner import plan, world_from_scenario
+from prfplan.robot.model import DiffDrive
+from prfplan.sim.world import DynamicWorld
+from prfplan.trajectory.profile import Profile, velocity_profile
+from prfplan.world.maps import load_map
+from prfplan.world.scenario import Scenario
+
+__all__ = ["REPLAN_CANDIDATES", "SNAP", "KnownWorldPlanner", "PlannedPath"]
+
+#: how many nearby nodes a replan from an off-node pose plans from (the nearest first)
+REPLAN_CANDIDATES = 3
+#: a node closer than this (m) to the robot is used as the plan start without a segment
+SNAP = 0.05
+
+Node = tuple[int, int]
+
+
+@dataclass(frozen=True, eq=False)
+class PlannedPath:
+    """A path to drive: ``points`` (P, 2) ``[pose] + segment + curve``, the grid ``node``
+    the plan starts from, its profile time ``plan_time`` (s, from the robot's heading) and
+    the ``profile`` (``None`` when the robot already stands at the goal)."""
+
+    points: np.ndarray
+    node: Node
+    plan_time: float
+    profile: Profile | None
+
+
+class KnownWorldPlanner:
+    """Plans on the known obstacles; caches plans by (start node, goal node, knowledge).
+
+    ``seconds`` and ``calls`` count the planner's wall-clock time and invocations."""
+
+    def __init__(self, scenario: Scenario, world: DynamicWorld, drive: DiffDrive,
+                 options: dict[str, Any]) -> None:
+        self.scenario = scenario
+        self.world = world
+        self.drive = drive
+        self.options = dict(options)
+        self.occupancy = None
+        if scenario.map is not None:
+            self.occupancy = scenario.occupancy
+            if self.occupancy is None:
+                self.occupancy = load_map(scenario.map)
+        self._cache: dict[tuple[Node, Node, frozenset[int]], np.ndarray | None] = {}
+        self._worlds: dict[frozenset[int], Any] = {}
+        self.seconds = 0.0
+        self.calls = 0
+
+    def known_scenario(self, known: frozenset[int], goal: tuple[float, float]) -> Scenario:
+        """The scenario with only the ``known`` obstacles (untimed, not hidden)."""
+        obs = [replace(self.world.obstacles[k], hidden=False, appear_at=None, vanish_at=None)
+               for k in sorted(known)]
+        sc = self.scenario
+        return Scenario(name=sc.name, grid=sc.grid, start=goal, goal=goal, robot=sc.robot,
+                        obstacles=tuple(obs), map=sc.map, occupancy=self.occupancy)
+
+    def planning_world(self, known: frozenset[int], goal: tuple[float, float]) -> Any:
+        """The planner's world of :meth:`known_scenario` (the last one is cached)."""
+        if known not in self._worlds:
+            self._worlds.clear()
+            self._worlds[known] = world_from_scenario(self.known_scenario(known, goal))
+        return self._worlds[known]
+
+    def curve(self, known: frozenset[int], node: Node, goal_node: Node) -> np.ndarray | None:
+        """The planner's curve from ``node`` to ``goal_node`` on the known obstacles, or
+        ``None`` (plan failed)."""
+        key = (node, goal_node, known)
+        if key in self._cache:
+            return self._cache[key]
+        grid = self.scenario.grid
+        start_xy = grid.node_xy(*node)
+        goal_xy = grid.node_xy(*goal_node)
+        t0 = time.perf_counter()
+        result = plan(self.known_scenario(known, goal_xy), start_xy, goal_xy, **self.options)
+        self.seconds += time.perf_counter() - t0
+        self.calls += 1
+        curve = np.asarray(result.curve, float) if result.ok else None
+        if len(self._cache) > 256:
+            self._cache.clear()
+        self._cache[key] = curve
+        return curve
+
+    def from_pose(self, known: frozenset[int], pose: tuple[float, float, float],
+                  goal_node: Node) -> PlannedPath | None:
+        """The fastest path from ``pose`` (x, y, theta) to ``goal_node`` (module doc)."""
+        x, y, th = pose
+        p = np.array([x, y], float)
+        pw = self.planning_world(known, self.scenario.grid.node_xy(*goal_node))
+        starts = self._start_nodes(pw, self._nearby_nodes(pw.grid.fault, x, y), p)
+        return self._fastest(known, starts, p, th, goal_node)
+
+    def _nearby_nodes(self, fault: np.ndarray, x: float, y: float) -> list[Node]:
+        """Free grid nodes up to two cells around ``(x, y)``, the nearest first."""
+        grid = self.scenario.grid
+        gi = (x - grid.origin[0]) / grid.cell
+        gj = (y - grid.origin[1]) / grid.cell
+        i0, j0 = int(math.floor(gi)), int(math.floor(gj))
+        nodes = [(i, j) for i in range(i0 - 1, i0 + 3) for j in range(j0 - 1, j0 + 3)
+                 if 0 <= i <= grid.m and 0 <= j <= grid.n and not fault[j, i]]
+        nodes.sort(key=lambda n: (math.hypot(grid.node_xy(*n)[0] - x,
+                                             grid.node_xy(*n)[1] - y), n))
+        return nodes
+
+    def _start_nodes(self, pw: Any, nodes: list[Node], p: np.ndarray) -> list[tuple[Node, bool]]:
+        """``(node, snap)`` of the nodes the robot can drive to straight (at the strictest
+        clearance level that admits one); only the snapped node when it stands on one."""
+        grid = self.scenario.grid
+        robot = self.scenario.robot
+        levels = (robot.clearance, robot.radius + 0.5 * robot.margin, robot.radius)
+        valid: list[tuple[Node, bool]] = []
+        for level in levels:
+            for n in nodes:
+                q = np.asarray(grid.node_xy(*n))
+                d = float(np.hypot(*(q - p)))
+                if d <= SNAP:
+                    valid.append((n, True))
+                elif pw.clearance.check(np.vstack([p, q]), level).ok:
+                    valid.append((n, False))
+            if valid:
+                break
+        if valid and valid[0][1]:
+            valid = valid[:1]  # the robot stands on a node: plan from it
+        return valid
+
+    def _fastest(self, known: frozenset[int], starts: list[tuple[Node, bool]], p: np.ndarray,
+                 th: float, goal_node: Node) -> PlannedPath | None:
+        best: PlannedPath | None = None
+        tried = 0
+        for n, snap in starts:
+            if tried >= REPLAN_CANDIDATES:
+                break
+            curve = self.curve(known, n, goal_node)
+            if curve is None:
+                continue
+            tried += 1
+            path = self._path_via(curve, n, snap, p, th)
+            if best is None or path.plan_time < best.plan_time:
+                best = path
+        return best
+
+    def _path_via(self, curve: np.ndarray, node: Node, snap: bool, p: np.ndarray,
+                  th: float) -> PlannedPath:
+        """``[p] + curve`` (or the curve moved onto ``p`` when snapped) and its profile."""
+        if snap:
+            pts = curve.copy()
+            pts[0] = p
+        else:
+            pts = np.vstack([p, curve])
+        if len(pts) < 2 or np.all(np.hypot(*(pts - p).T) <= 1e-9):
+            pts = np.vstack([p, p])
+        prof = velocity_profile(pts, self.drive, start_heading=th) \
+            if np.any(np.hypot(*(pts - p).T) > 1e-9) else None
+        total = prof.total_time if prof is not None else 0.0
+        return PlannedPath(pts, node, total, prof)
