@@ -77,13 +77,15 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass, fields, replace
+from dataclasses import dataclass, field, fields, replace
+from typing import Any
 
 import numpy as np
 
 from prfplan.errors import InputError
-from prfplan.robot.model import DiffDrive, _scalar_step
-from prfplan.sim.simulate import SimEvent, SimResult
+from prfplan.robot.model import DiffDrive, arc_step, positive_finite, wrap_angle
+from prfplan.sim.result import RunStatus, SimEvent, SimResult
+from prfplan.sim.world import DynamicWorld
 
 __all__ = ["BUG2_DEFAULTS", "BUG2_EVENT_KINDS", "Bug2Params", "simulate_bug2", "with_params"]
 
@@ -93,10 +95,6 @@ BUG2_EVENT_KINDS = ("detected", "appeared", "vanished", "hit", "leave", "waypoin
                     "collision", "reached", "no_path", "timeout")
 _SAFETY_STEP = math.radians(5.0)
 _SAFETY_STEPS = 72
-
-
-def _wrap(a: float) -> float:
-    return (a + math.pi) % _TWO_PI - math.pi
 
 
 @dataclass(frozen=True)
@@ -146,7 +144,7 @@ class Bug2Params:
     side_window: float = 0.5 * math.pi
     safety_lookahead: float = 0.15
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         if isinstance(self.rays, bool) or not isinstance(self.rays, int) or self.rays < 8:
             raise InputError(f"rays: expected an integer >= 8, found {self.rays!r}")
         for f in fields(self):
@@ -155,11 +153,7 @@ class Bug2Params:
             value = getattr(self, f.name)
             if value is None and f.name in ("sensor_range", "loop_radius"):
                 continue
-            if isinstance(value, bool) or not isinstance(value, (int, float)) or not (
-                math.isfinite(float(value)) and float(value) > 0.0
-            ):
-                raise InputError(f"{f.name}: expected a positive finite number, found {value!r}")
-            object.__setattr__(self, f.name, float(value))
+            object.__setattr__(self, f.name, positive_finite(f.name, value))
         if self.follow_speed > 1.0:
             raise InputError(f"follow_speed: expected a fraction in (0, 1], "
                              f"found {self.follow_speed!r}")
@@ -171,16 +165,9 @@ class Bug2Params:
 BUG2_DEFAULTS = {f.name: getattr(Bug2Params(), f.name) for f in fields(Bug2Params)}
 
 
-# ------------------------------------------------------------------ world
-def _world_for(scenario):
-    """The true world of a scenario (all obstacles plus the occupancy map, if any)."""
-    from prfplan.sim.world import DynamicWorld
-
-    return DynamicWorld.from_scenario(scenario)
-
-
 # ------------------------------------------------------------------ geometry helpers
-def _capsule_hits(px, py, hx, hy, ux, uy, length, width, end_width):
+def _capsule_hits(px: float, py: float, hx: np.ndarray, hy: np.ndarray, ux: float, uy: float,
+                  length: float, width: float, end_width: float) -> np.ndarray:
     """Mask of the sensed points ``(hx, hy)`` ahead of ``(px, py)`` (along ``u``) within
     ``width`` of the segment ``p -> p + length u`` or within ``end_width`` of its end."""
     dx = hx - px
@@ -193,14 +180,15 @@ def _capsule_hits(px, py, hx, hy, ux, uy, length, width, end_width):
     return side | cap
 
 
-def _capsule_blocked(px, py, hx, hy, ux, uy, length, width, end_width) -> bool:
+def _capsule_blocked(px: float, py: float, hx: np.ndarray, hy: np.ndarray, ux: float,
+                     uy: float, length: float, width: float, end_width: float) -> bool:
     """Is any sensed point in the capsule of :func:`_capsule_hits`?"""
     if hx.size == 0:
         return False
     return bool(np.any(_capsule_hits(px, py, hx, hy, ux, uy, length, width, end_width)))
 
 
-def _gap(hx, hy, a, b) -> float:
+def _gap(hx: np.ndarray, hy: np.ndarray, a: np.ndarray, b: np.ndarray) -> float:
     """Smallest distance between the sensed points ``a`` (indices) and ``b`` (mask)."""
     bx = hx[b]
     if bx.size == 0 or a.size == 0:
@@ -209,10 +197,104 @@ def _gap(hx, hy, a, b) -> float:
     return float(math.sqrt(float(d2.min())))
 
 
+# ------------------------------------------------------------------ the run's constants
+@dataclass(frozen=True)
+class _Limits:
+    """Lengths (m), speeds (m/s) and the sensor ring derived from the robot and the
+    parameters (module doc)."""
+
+    radius: float
+    clear: float  # radius + margin
+    v_max: float
+    a_brake: float
+    v_follow: float
+    d_follow: float
+    width: float  # hit capsule half-width
+    hit_len: float
+    free_len: float
+    free_width: float
+    loop_r: float
+    sensor_range: float
+    ring: np.ndarray = field(repr=False)
+    sgn: float  # +1: obstacle on the left (tangent = phi - pi/2)
+
+    @classmethod
+    def of(cls, robot: Any, drive: DiffDrive, p: Bug2Params, dt: float, side: str) -> _Limits:
+        clear = float(robot.clearance)
+        v_max = drive.v_max
+        d_follow = clear + p.buffer
+        width = clear + p.lateral_buffer
+        if width >= d_follow:  # the wall being followed must not look like a wall ahead
+            width = 0.5 * (clear + d_follow)
+        brake_dist = v_max * v_max / (2.0 * drive.a_max)
+        hit_len = max(brake_dist + p.buffer + d_follow - width, 0.0)
+        # the hit happens ~ brake_dist + buffer farther out than the followed offset curve
+        loop_r = brake_dist + 2.0 * p.buffer if p.loop_radius is None else p.loop_radius
+        sensor_range = float(robot.camera.range) if p.sensor_range is None else p.sensor_range
+        return cls(
+            radius=float(robot.radius), clear=clear, v_max=v_max,
+            a_brake=p.brake * drive.a_max, v_follow=p.follow_speed * v_max,
+            d_follow=d_follow, width=width, hit_len=hit_len,
+            free_len=hit_len + p.free_extra,
+            free_width=min(width + p.free_widen, 0.5 * (width + d_follow)),
+            loop_r=max(loop_r, 2.0 * v_max * dt),
+            sensor_range=max(sensor_range, d_follow + hit_len + width + 0.05),
+            ring=np.linspace(0.0, _TWO_PI, p.rays, endpoint=False),
+            sgn=1.0 if side == "left" else -1.0,
+        )
+
+
+@dataclass(frozen=True, eq=False)
+class _Scan:
+    """The ring's hits at one step: ranges ``hr`` (m), bearings ``ha`` (rad), obstacle
+    indices ``hidx`` and the points ``(hx, hy)``."""
+
+    hr: np.ndarray
+    ha: np.ndarray
+    hidx: np.ndarray
+    hx: np.ndarray
+    hy: np.ndarray
+
+
+@dataclass(frozen=True)
+class _MLine:
+    """The robot relative to the m-line: along-track ``s_along`` (m), cross-track
+    ``e_cross`` (> 0: left), remaining ``s_rem`` and the distance to the goal."""
+
+    s_along: float
+    e_cross: float
+    s_rem: float
+    d_goal: float
+
+
+def _check_arguments(side: str, dt: object, params: object) -> tuple[float, Bug2Params]:
+    if side not in ("left", "right"):
+        raise InputError(f"side: expected 'left' or 'right', found {side!r}")
+    if isinstance(dt, bool) or not isinstance(dt, (int, float)) or not (
+        math.isfinite(dt) and dt > 0
+    ):
+        raise InputError(f"dt: expected a positive finite time step, found {dt!r}")
+    p = Bug2Params() if params is None else params
+    if not isinstance(p, Bug2Params):
+        raise InputError(f"params: expected Bug2Params, found {params!r}")
+    return float(dt), p
+
+
+def _time_limit(scenario: Any, t_max: object, legs: int, v_follow: float) -> float:
+    if t_max is None:
+        gx, gy = scenario.grid.size
+        t_max = legs * (30.0 + 4.0 * 2.0 * (gx + gy) / v_follow)
+    if isinstance(t_max, bool) or not isinstance(t_max, (int, float)) or not (
+        math.isfinite(t_max) and t_max > 0
+    ):
+        raise InputError(f"t_max: expected a positive finite time (s), found {t_max!r}")
+    return float(t_max)
+
+
 # ------------------------------------------------------------------ simulation
-def simulate_bug2(scenario, *, dt: float = 0.02, t_max: float | None = None,
+def simulate_bug2(scenario: Any, *, dt: float = 0.02, t_max: float | None = None,
                   side: str = "left", params: Bug2Params | None = None,
-                  world=None) -> SimResult:
+                  world: DynamicWorld | None = None) -> SimResult:
     """Drive ``scenario``'s robot along its route with Bug2 (see the module docstring).
 
     ``dt`` control step (s, the PRF simulator's rate); ``t_max`` time limit (s; default
@@ -223,305 +305,372 @@ def simulate_bug2(scenario, *, dt: float = 0.02, t_max: float | None = None,
     :class:`~prfplan.sim.simulate.SimResult`.
     """
     wall0 = time.perf_counter()
-    if side not in ("left", "right"):
-        raise InputError(f"side: expected 'left' or 'right', found {side!r}")
-    if isinstance(dt, bool) or not isinstance(dt, (int, float)) or not (
-        math.isfinite(dt) and dt > 0
-    ):
-        raise InputError(f"dt: expected a positive finite time step, found {dt!r}")
-    dt = float(dt)
-    p = Bug2Params() if params is None else params
-    if not isinstance(p, Bug2Params):
-        raise InputError(f"params: expected Bug2Params, found {params!r}")
-    robot = scenario.robot
-    drive = DiffDrive.from_robot(robot)
+    dt, p = _check_arguments(side, dt, params)
     if world is None:
-        world = _world_for(scenario)
-    dynamic = bool(getattr(world, "is_dynamic", False))
-    route = [tuple(map(float, q)) for q in scenario.route]
-    legs = len(route) - 1
+        world = DynamicWorld.from_scenario(scenario)
+    return _Bug2Run(scenario, world, dt, t_max, side, p, wall0).run()
 
-    radius = float(robot.radius)
-    clear = float(robot.clearance)
-    v_max = drive.v_max
-    a_brake = p.brake * drive.a_max
-    v_follow = p.follow_speed * v_max
-    d_follow = clear + p.buffer
-    width = clear + p.lateral_buffer
-    if width >= d_follow:  # the wall being followed must not look like a wall ahead
-        width = 0.5 * (clear + d_follow)
-    brake_dist = v_max * v_max / (2.0 * drive.a_max)
-    hit_len = max(brake_dist + p.buffer + d_follow - width, 0.0)
-    free_len = hit_len + p.free_extra
-    free_width = min(width + p.free_widen, 0.5 * (width + d_follow))
-    # the hit happens ~ brake_dist + buffer farther out than the followed offset curve
-    loop_r = brake_dist + 2.0 * p.buffer if p.loop_radius is None else p.loop_radius
-    loop_r = max(loop_r, 2.0 * v_max * dt)
-    sensor_range = float(robot.camera.range) if p.sensor_range is None else p.sensor_range
-    sensor_range = max(sensor_range, d_follow + hit_len + width + 0.05)
-    ring = np.linspace(0.0, _TWO_PI, p.rays, endpoint=False)
-    sgn = 1.0 if side == "left" else -1.0  # left: obstacle on the left, tangent = phi - pi/2
 
-    if t_max is None:
-        gx, gy = scenario.grid.size
-        t_max = legs * (30.0 + 4.0 * 2.0 * (gx + gy) / v_follow)
-    if isinstance(t_max, bool) or not isinstance(t_max, (int, float)) or not (
-        math.isfinite(t_max) and t_max > 0
-    ):
-        raise InputError(f"t_max: expected a positive finite time (s), found {t_max!r}")
-    n_max = int(math.ceil(t_max / dt))
+class _Bug2Run:
+    """The state of one Bug2 run (module doc)."""
 
-    # ---- state
-    leg = 0
-    sx, sy = route[0]
-    gx_, gy_ = route[1]
-    th = math.atan2(gy_ - sy, gx_ - sx)
-    x, y = sx, sy
-    v_prev = w_prev = 0.0
-    events: list = []
-    detections: list = []
-    seen: set[int] = set()
-    rows: list[tuple] = []
-    mode = "line"
-    latched = False
-    hit = None  # (hx, hy, d_goal, travelled at hit)
-    follow_id = None  # obstacle index of the wall point (-2: the occupancy map)
-    cluster: set[int] = set()  # obstacles that formed the followed wall since the hit
-    max_away = 0.0
-    travelled = 0.0
-    e_prev = 0.0
-    hits = leaves = 0
-    straight = sum(math.dist(route[k], route[k + 1]) for k in range(legs))
-    status = "timeout"
-    min_gap = math.inf
-    collisions = 0
+    def __init__(self, scenario: Any, world: DynamicWorld, dt: float, t_max: float | None,
+                 side: str, p: Bug2Params, wall0: float) -> None:
+        self.scenario = scenario
+        self.world = world
+        self.dt = dt
+        self.side = side
+        self.p = p
+        self.wall0 = wall0
+        self.drive = DiffDrive.from_robot(scenario.robot)
+        self.dynamic = bool(getattr(world, "is_dynamic", False))
+        self.route = [tuple(map(float, q)) for q in scenario.route]
+        self.legs = len(self.route) - 1
+        self.lim = _Limits.of(scenario.robot, self.drive, p, dt, side)
+        self.t_max = _time_limit(scenario, t_max, self.legs, self.lim.v_follow)
+        # ---- state
+        self.leg = 0
+        sx, sy = self.route[0]
+        gx, gy = self.route[1]
+        self.th = math.atan2(gy - sy, gx - sx)
+        self.x, self.y = sx, sy
+        self.v_prev = self.w_prev = 0.0
+        self.events: list[SimEvent] = []
+        self.detections: list[tuple[float, int, float, float]] = []
+        self.seen: set[int] = set()
+        self.rows: list[tuple[float, ...]] = []
+        self.mode = "line"
+        self.latched = False
+        self.hit: tuple[float, float, float, float] | None = None  # (x, y, d_goal, travelled)
+        self.follow_id: int | None = None  # obstacle of the wall point (-2: occupancy map)
+        self.cluster: set[int] = set()  # obstacles that formed the followed wall since the hit
+        self.max_away = 0.0
+        self.travelled = 0.0
+        self.e_prev = 0.0
+        self.hits = self.leaves = 0
+        self.straight = sum(math.dist(self.route[k], self.route[k + 1])
+                            for k in range(self.legs))
+        self.status = RunStatus.TIMEOUT
+        self.min_gap = math.inf
+        self.collisions = 0
+        self.set_leg(self.route[0], self.route[1])
 
-    def leg_frame(k):
-        ax, ay = route[k]
-        bx, by = route[k + 1]
-        length = math.hypot(bx - ax, by - ay)
-        return ax, ay, bx, by, length, (bx - ax) / length, (by - ay) / length
+    def set_leg(self, a: tuple[float, ...], b: tuple[float, ...]) -> None:
+        """The m-line from ``a`` to ``b``."""
+        self.ax, self.ay = a
+        self.bx, self.by = b
+        self.leg_len = math.hypot(self.bx - self.ax, self.by - self.ay)
+        self.ux = (self.bx - self.ax) / self.leg_len
+        self.uy = (self.by - self.ay) / self.leg_len
 
-    ax, ay, bx, by, leg_len, ux, uy = leg_frame(leg)
-    t = 0.0
-    for i in range(n_max + 1):
-        t = i * dt
-        if i > 0:
-            if dynamic:
-                # the simulator's rule (as for PRF): nothing appears on top of the robot or
-                # closer than it can stop after the next sensing; such an appearance waits
-                # until the robot is clear of it
-                speed = abs(v_prev)
-                world.defer_appearances(t - dt, t, (x, y), clear + 2.0 * speed * dt
-                                        + speed * speed / (2.0 * drive.a_max))
-            for ev in world.events_between(t - dt, t):
-                events.append(SimEvent(float(ev.t), ev.kind, {"obstacle": int(ev.obstacle)}))
-        # ---- independent collision check against the true geometry
-        dist, which = world.distance(np.array([[x, y]]), t, which=True)
-        gap = float(dist[0]) - radius
-        min_gap = min(min_gap, gap)
-        if gap < 0.0:
-            collisions += 1
-            status = "collision"
-            events.append(SimEvent(t, "collision", {"obstacle": int(which[0]), "x": x, "y": y,
-                                                    "clearance": gap}))
-            rows.append((t, x, y, th, v_prev, w_prev))
-            break
-        if i == n_max:
-            events.append(SimEvent(t, "timeout", {"t_max": float(t_max), "x": x, "y": y}))
-            rows.append((t, x, y, th, v_prev, w_prev))
-            break
+    def event(self, t: float, kind: str, **data: Any) -> None:
+        self.events.append(SimEvent(t, kind, data))
 
-        # ---- sense
-        angles = ring
-        ranges, index = world.raycast(np.array([x, y]), angles, sensor_range, t)
+    def stop_row(self, t: float) -> None:
+        """The last row of a run that ends before commanding (the previous command)."""
+        self.rows.append((t, self.x, self.y, self.th, self.v_prev, self.w_prev))
+
+    # ------------------------------------------------------------------ the loop
+    def run(self) -> SimResult:
+        n_max = int(math.ceil(self.t_max / self.dt))
+        for i in range(n_max + 1):
+            t = i * self.dt
+            if i > 0:
+                self.world_events(t)
+            if self.collided(t):
+                break
+            if i == n_max:
+                self.event(t, "timeout", t_max=float(self.t_max), x=self.x, y=self.y)
+                self.stop_row(t)
+                break
+            scan = self.sense(t)
+            ml = self.mline()
+            if self.switch_mode(t, scan, ml):
+                break
+            if self.drive_step(t, scan, ml):
+                break
+        return self.result()
+
+    def world_events(self, t: float) -> None:
+        if self.dynamic:
+            # the simulator's rule (as for PRF): nothing appears on top of the robot or
+            # closer than it can stop after the next sensing; such an appearance waits
+            # until the robot is clear of it
+            speed = abs(self.v_prev)
+            self.world.defer_appearances(
+                t - self.dt, t, (self.x, self.y),
+                self.lim.clear + 2.0 * speed * self.dt + speed * speed / (2.0 * self.drive.a_max))
+        for ev in self.world.events_between(t - self.dt, t):
+            self.events.append(SimEvent(float(ev.t), ev.kind, {"obstacle": int(ev.obstacle)}))
+
+    def collided(self, t: float) -> bool:
+        """The independent collision check against the true geometry."""
+        x, y = self.x, self.y
+        dist, which = self.world.distance(np.array([[x, y]]), t, which=True)
+        gap = float(dist[0]) - self.lim.radius
+        self.min_gap = min(self.min_gap, gap)
+        if gap >= 0.0:
+            return False
+        self.collisions += 1
+        self.status = RunStatus.COLLISION
+        self.event(t, "collision", obstacle=int(which[0]), x=x, y=y, clearance=gap)
+        self.stop_row(t)
+        return True
+
+    def sense(self, t: float) -> _Scan:
+        """Cast the ring; log the first detection of each obstacle."""
+        x, y = self.x, self.y
+        angles = self.lim.ring
+        sensor_range = self.lim.sensor_range
+        ranges, index = self.world.raycast(np.array([x, y]), angles, sensor_range, t)
         ranges = np.asarray(ranges, dtype=float)
         index = np.asarray(index)
         ok = (index != -1) & np.isfinite(ranges) & (ranges <= sensor_range)
         hr = ranges[ok]
         ha = angles[ok]
-        hidx = index[ok]
-        hx = x + hr * np.cos(ha)
-        hy = y + hr * np.sin(ha)
         for k in np.flatnonzero(ok & (index >= 0)):
             o = int(index[k])
-            if o not in seen:
-                seen.add(o)
+            if o not in self.seen:
+                self.seen.add(o)
                 px_ = float(x + ranges[k] * math.cos(angles[k]))
                 py_ = float(y + ranges[k] * math.sin(angles[k]))
-                detections.append((t, o, px_, py_))
-                events.append(SimEvent(t, "detected", {"obstacle": o, "x": px_, "y": py_}))
+                self.detections.append((t, o, px_, py_))
+                self.event(t, "detected", obstacle=o, x=px_, y=py_)
+        return _Scan(hr, ha, index[ok], x + hr * np.cos(ha), y + hr * np.sin(ha))
 
-        # ---- m-line geometry
-        rx, ry = x - ax, y - ay
-        s_along = rx * ux + ry * uy
-        e_cross = -rx * uy + ry * ux  # > 0: left of the m-line
-        s_rem = leg_len - s_along
-        d_goal = math.hypot(bx - x, by - y)
+    def mline(self) -> _MLine:
+        rx, ry = self.x - self.ax, self.y - self.ay
+        s_along = rx * self.ux + ry * self.uy
+        return _MLine(s_along, -rx * self.uy + ry * self.ux, self.leg_len - s_along,
+                      math.hypot(self.bx - self.x, self.by - self.y))
 
-        if mode == "line" and not latched and s_rem > p.goal_tol:
-            end = min(hit_len, s_rem)
-            end_w = width if hit_len < s_rem else clear
-            blocking = _capsule_hits(x, y, hx, hy, ux, uy, end, width, end_w)
-            if blocking.any():
-                mode = "follow"
-                hits += 1
-                hit = (x, y, d_goal, travelled)
-                # follow the obstacle that blocks the way (nearest blocking ray)
-                kb = np.flatnonzero(blocking)
-                follow_id = int(hidx[kb[np.argmin(hr[kb])]])
-                cluster = {follow_id}
-                max_away = 0.0
-                events.append(SimEvent(t, "hit", {"x": x, "y": y, "goal_distance": d_goal,
-                                                  "leg": leg}))
-        elif mode == "follow":
-            hxp, hyp, hit_goal, hit_trav = hit
-            away = math.hypot(x - hxp, y - hyp)
-            max_away = max(max_away, away)
-            crossed = (e_prev * e_cross <= 0.0) and -1e-9 <= s_along <= leg_len + 1e-9
-            if crossed and d_goal < hit_goal - p.leave_eps:
-                if d_goal > 1e-12:
-                    gux, guy = (bx - x) / d_goal, (by - y) / d_goal
-                else:
-                    gux, guy = ux, uy
-                end = min(free_len, d_goal)
-                end_w = free_width if free_len < d_goal else clear
-                # the obstacle being followed must be clear of the (longer, wider) leave
-                # capsule; any other obstacle ahead simply makes the next hit point
-                mine = np.isin(hidx, list(cluster))
-                if not _capsule_blocked(x, y, hx[mine], hy[mine], gux, guy, end, free_width,
-                                        end_w):
-                    mode = "line"
-                    leaves += 1
-                    events.append(SimEvent(t, "leave", {"x": x, "y": y, "goal_distance": d_goal,
-                                                        "leg": leg}))
-            if mode == "follow" and (
-                away < loop_r and max_away > 2.0 * loop_r
-                and travelled - hit_trav > 4.0 * loop_r
-            ):
-                status = "no_path"
-                events.append(SimEvent(t, "no_path", {"reason": "loop", "x": x, "y": y,
-                                                      "hit": [hxp, hyp], "leg": leg}))
-                rows.append((t, x, y, th, v_prev, w_prev))
-                break
-            if mode == "follow" and hr.size == 0:
-                mode = "line"  # nothing left to follow (vanished / out of range)
-                events.append(SimEvent(t, "leave", {"x": x, "y": y, "goal_distance": d_goal,
-                                                    "leg": leg, "reason": "lost"}))
-        e_prev = e_cross
+    # ------------------------------------------------------------------ mode changes
+    def switch_mode(self, t: float, scan: _Scan, ml: _MLine) -> bool:
+        """Hit, leave, loss of the wall; True when the run ends here (``no_path``)."""
+        ended = False
+        if self.mode == "line" and not self.latched and ml.s_rem > self.p.goal_tol:
+            self.try_hit(t, scan, ml)
+        elif self.mode == "follow":
+            ended = self.follow_checks(t, scan, ml)
+        self.e_prev = ml.e_cross
+        return ended
 
-        # ---- command
-        if latched or (mode == "line" and s_rem <= p.goal_tol):
-            latched = True
-            v_cmd = w_cmd = 0.0
-        elif mode == "line":
-            psi = math.atan2(uy, ux) - math.atan(p.k_line * e_cross)
-            err = _wrap(psi - th)
-            v_cmd = min(v_max, math.sqrt(2.0 * a_brake * max(s_rem - p.goal_tol, 0.0)))
-            v_cmd *= max(math.cos(err), 0.0) ** 2
-            w_cmd = p.k_heading * err
+    def try_hit(self, t: float, scan: _Scan, ml: _MLine) -> None:
+        lim = self.lim
+        end = min(lim.hit_len, ml.s_rem)
+        end_w = lim.width if lim.hit_len < ml.s_rem else lim.clear
+        blocking = _capsule_hits(self.x, self.y, scan.hx, scan.hy, self.ux, self.uy, end,
+                                 lim.width, end_w)
+        if not blocking.any():
+            return
+        self.mode = "follow"
+        self.hits += 1
+        self.hit = (self.x, self.y, ml.d_goal, self.travelled)
+        # follow the obstacle that blocks the way (nearest blocking ray)
+        kb = np.flatnonzero(blocking)
+        self.follow_id = int(scan.hidx[kb[np.argmin(scan.hr[kb])]])
+        self.cluster = {self.follow_id}
+        self.max_away = 0.0
+        self.event(t, "hit", x=self.x, y=self.y, goal_distance=ml.d_goal, leg=self.leg)
+
+    def follow_checks(self, t: float, scan: _Scan, ml: _MLine) -> bool:
+        assert self.hit is not None
+        hxp, hyp, _, hit_trav = self.hit
+        away = math.hypot(self.x - hxp, self.y - hyp)
+        self.max_away = max(self.max_away, away)
+        self.try_leave(t, scan, ml)
+        loop_r = self.lim.loop_r
+        if self.mode == "follow" and (
+            away < loop_r and self.max_away > 2.0 * loop_r
+            and self.travelled - hit_trav > 4.0 * loop_r
+        ):
+            self.status = RunStatus.NO_PATH
+            self.event(t, "no_path", reason="loop", x=self.x, y=self.y, hit=[hxp, hyp],
+                       leg=self.leg)
+            self.stop_row(t)
+            return True
+        if self.mode == "follow" and scan.hr.size == 0:
+            self.mode = "line"  # nothing left to follow (vanished / out of range)
+            self.event(t, "leave", x=self.x, y=self.y, goal_distance=ml.d_goal, leg=self.leg,
+                       reason="lost")
+        return False
+
+    def try_leave(self, t: float, scan: _Scan, ml: _MLine) -> None:
+        assert self.hit is not None
+        s_along, d_goal = ml.s_along, ml.d_goal
+        crossed = ((self.e_prev * ml.e_cross <= 0.0)
+                   and -1e-9 <= s_along <= self.leg_len + 1e-9)
+        if not (crossed and d_goal < self.hit[2] - self.p.leave_eps):
+            return
+        if d_goal > 1e-12:
+            gux, guy = (self.bx - self.x) / d_goal, (self.by - self.y) / d_goal
         else:
-            # the wall: the nearest sensed point of the obstacle being followed.  The wall
-            # goes on onto another obstacle -- a concave junction of a cluster whose gaps
-            # the follower does not pass: one obstacle at the following offset, and Bug2
-            # follows the boundary of that union -- when a point of it is nearer, lies
-            # ahead along the current wall's tangent (within [-side_window, pi/2) of it)
-            # and the two obstacles are joined at the offset (sensed gap < 2 d_follow).
-            # Other nearer points (the obstacle just left, the opposite wall of a
-            # passage the robot fits through) are not the wall being followed.
-            k = int(np.argmin(hr))
-            if follow_id is not None and hidx[k] != follow_id:
-                mine = np.flatnonzero(hidx == follow_id)
-                if mine.size:
-                    k1 = int(mine[np.argmin(hr[mine])])
-                    tangent = float(ha[k1]) - sgn * 0.5 * math.pi
-                    rel = sgn * _wrap(float(ha[k]) - tangent)
-                    if not (hr[k] < hr[k1] and -p.side_window <= rel < 0.5 * math.pi
-                            and _gap(hx, hy, mine, hidx == hidx[k]) < 2.0 * d_follow):
-                        k = k1
-            follow_id = int(hidx[k])
-            cluster.add(follow_id)
-            d = float(hr[k])
-            phi = float(ha[k])
-            corr = max(-p.max_correction, min(p.max_correction, p.k_dist * (d - d_follow)))
-            psi = phi - sgn * (0.5 * math.pi - corr)
-            # safety: turn away from the followed side until the short capsule is free
-            for _ in range(_SAFETY_STEPS):
-                if not _capsule_blocked(x, y, hx, hy, math.cos(psi), math.sin(psi),
-                                        p.safety_lookahead, width, width):
-                    break
-                psi -= sgn * _SAFETY_STEP
-            err = _wrap(psi - th)
-            v_cmd = v_follow * max(math.cos(err), 0.0) ** 2
-            # free travel straight ahead of the disc of radius ``radius + margin``: a point
-            # at lateral offset ``lat < clear`` is met after ``along - sqrt(clear^2 - lat^2)``
-            c, s = math.cos(th), math.sin(th)
-            dx = hx - x
-            dy = hy - y
-            along = dx * c + dy * s
-            lat = np.abs(-dx * s + dy * c)
-            inside = (along > 0.0) & (lat < clear)
-            if inside.any():
-                free = float(np.min(along[inside] - np.sqrt(clear * clear - lat[inside] ** 2)))
-                v_cmd = min(v_cmd, max(0.0, p.k_front * free))
-            w_cmd = p.k_heading * err
-        v, w = drive.saturate(v_cmd, w_cmd)
-        v, w = drive.accel_limit(v, w, v_prev, w_prev, dt)
-        rows.append((t, x, y, th, v, w))
+            gux, guy = self.ux, self.uy
+        lim = self.lim
+        end = min(lim.free_len, d_goal)
+        end_w = lim.free_width if lim.free_len < d_goal else lim.clear
+        # the obstacle being followed must be clear of the (longer, wider) leave
+        # capsule; any other obstacle ahead simply makes the next hit point
+        mine = np.isin(scan.hidx, list(self.cluster))
+        if not _capsule_blocked(self.x, self.y, scan.hx[mine], scan.hy[mine], gux, guy, end,
+                                lim.free_width, end_w):
+            self.mode = "line"
+            self.leaves += 1
+            self.event(t, "leave", x=self.x, y=self.y, goal_distance=d_goal, leg=self.leg)
 
-        if latched and abs(v) < 1e-9 and abs(w) < 1e-9:
-            events.append(SimEvent(t, "waypoint" if leg < legs - 1 else "reached",
-                                   {"x": x, "y": y, "leg": leg, "goal": [bx, by],
-                                    "error": d_goal}))
-            if leg == legs - 1:
-                status = "reached"
-                break
-            leg += 1
-            ax, ay, bx, by, leg_len, ux, uy = leg_frame(leg)
-            ax, ay = x, y  # the new m-line starts where the robot stands
-            leg_len = math.hypot(bx - ax, by - ay)
-            ux, uy = (bx - ax) / leg_len, (by - ay) / leg_len
-            latched = False
-            mode = "line"
-            e_prev = 0.0
+    # ------------------------------------------------------------------ commands
+    def drive_step(self, t: float, scan: _Scan, ml: _MLine) -> bool:
+        """Command, log and move one step; True when the run ends (``reached``)."""
+        if self.latched or (self.mode == "line" and ml.s_rem <= self.p.goal_tol):
+            self.latched = True
+            v_cmd = w_cmd = 0.0
+        elif self.mode == "line":
+            v_cmd, w_cmd = self.line_command(ml)
+        else:
+            v_cmd, w_cmd = self.follow_command(scan)
+        v, w = self.drive.saturate(v_cmd, w_cmd)
+        v, w = self.drive.accel_limit(v, w, self.v_prev, self.w_prev, self.dt)
+        self.rows.append((t, self.x, self.y, self.th, v, w))
+        if self.latched and abs(v) < 1e-9 and abs(w) < 1e-9:
+            if self.arrive(t, ml):
+                return True
             v, w = 0.0, 0.0
-        x_new, y_new, th = _scalar_step(x, y, th, v, w, dt)
-        travelled += math.hypot(x_new - x, y_new - y)
-        x, y = x_new, y_new
-        v_prev, w_prev = v, w
+        x_new, y_new, self.th = arc_step(self.x, self.y, self.th, v, w, self.dt)
+        self.travelled += math.hypot(x_new - self.x, y_new - self.y)
+        self.x, self.y = x_new, y_new
+        self.v_prev, self.w_prev = v, w
+        return False
 
-    arr = np.array(rows, dtype=np.float64).reshape(-1, 6)
-    T, X, Y, TH, V, W = (arr[:, k].copy() for k in range(6))
-    wl, wr = drive.body_to_wheels(V, W)
-    traj = {"t": T, "x": X, "y": Y, "theta": TH, "v": V, "omega": W,
-            "wl": np.asarray(wl, dtype=np.float64), "wr": np.asarray(wr, dtype=np.float64)}
-    for a in traj.values():
-        a.setflags(write=False)
-    dist = float(np.sum(np.hypot(np.diff(X), np.diff(Y)))) if len(X) > 1 else 0.0
-    wall = time.perf_counter() - wall0
-    sim_time = float(T[-1]) if len(T) else 0.0
-    wheels = np.concatenate([np.abs(traj["wl"]), np.abs(traj["wr"])])
-    metrics = {
-        "time": sim_time,
-        "distance": dist,
-        "min_clearance": float(min_gap),
-        "collisions": collisions,
-        "detections": len(detections),
-        "plans": 0,
-        "waypoints": int(sum(e.kind == "waypoint" for e in events)),
-        "max_wheel_speed": float(wheels.max()) if len(wheels) else 0.0,
-        "hits": hits,
-        "leaves": leaves,
-        "straight_distance": straight,
-        "wall_seconds": wall,
-        "real_time_factor": sim_time / max(wall, 1e-12),
-        "algorithm": "bug2",
-        "side": side,
-    }
-    return SimResult(status=status, trajectory=traj, events=tuple(events), plans=(),
-                     detections=tuple(detections), metrics=metrics, scenario=scenario)
+    def arrive(self, t: float, ml: _MLine) -> bool:
+        """At rest at the leg's goal: ``reached`` (True) or on to the next leg."""
+        last = self.leg == self.legs - 1
+        self.event(t, "reached" if last else "waypoint", x=self.x, y=self.y, leg=self.leg,
+                   goal=[self.bx, self.by], error=ml.d_goal)
+        if last:
+            self.status = RunStatus.REACHED
+            return True
+        self.leg += 1
+        # the new m-line starts where the robot stands
+        self.set_leg((self.x, self.y), self.route[self.leg + 1])
+        self.latched = False
+        self.mode = "line"
+        self.e_prev = 0.0
+        return False
+
+    def line_command(self, ml: _MLine) -> tuple[float, float]:
+        """Motion to goal: heading feedback on the cross-track error, braking at the goal."""
+        p = self.p
+        psi = math.atan2(self.uy, self.ux) - math.atan(p.k_line * ml.e_cross)
+        err = wrap_angle(psi - self.th)
+        v_cmd = min(self.lim.v_max,
+                    math.sqrt(2.0 * self.lim.a_brake * max(ml.s_rem - p.goal_tol, 0.0)))
+        v_cmd *= max(math.cos(err), 0.0) ** 2
+        return v_cmd, p.k_heading * err
+
+    def wall_point(self, scan: _Scan) -> int:
+        """Index of the wall point: the nearest sensed point of the obstacle being followed.
+
+        The wall goes on onto another obstacle -- a concave junction of a cluster whose
+        gaps the follower does not pass: one obstacle at the following offset, and Bug2
+        follows the boundary of that union -- when a point of it is nearer, lies ahead
+        along the current wall's tangent (within [-side_window, pi/2) of it) and the two
+        obstacles are joined at the offset (sensed gap < 2 d_follow).  Other nearer points
+        (the obstacle just left, the opposite wall of a passage the robot fits through)
+        are not the wall being followed."""
+        hr, ha, hidx = scan.hr, scan.ha, scan.hidx
+        k = int(np.argmin(hr))
+        if self.follow_id is None or hidx[k] == self.follow_id:
+            return k
+        mine = np.flatnonzero(hidx == self.follow_id)
+        if not mine.size:
+            return k
+        k1 = int(mine[np.argmin(hr[mine])])
+        sgn = self.lim.sgn
+        tangent = float(ha[k1]) - sgn * 0.5 * math.pi
+        rel = sgn * wrap_angle(float(ha[k]) - tangent)
+        if (hr[k] < hr[k1] and -self.p.side_window <= rel < 0.5 * math.pi
+                and _gap(scan.hx, scan.hy, mine, hidx == hidx[k]) < 2.0 * self.lim.d_follow):
+            return k
+        return k1
+
+    def follow_command(self, scan: _Scan) -> tuple[float, float]:
+        """Boundary following (module doc)."""
+        p, lim = self.p, self.lim
+        k = self.wall_point(scan)
+        self.follow_id = int(scan.hidx[k])
+        self.cluster.add(self.follow_id)
+        d = float(scan.hr[k])
+        phi = float(scan.ha[k])
+        corr = max(-p.max_correction, min(p.max_correction, p.k_dist * (d - lim.d_follow)))
+        psi = self.safe_heading(phi - lim.sgn * (0.5 * math.pi - corr), scan)
+        err = wrap_angle(psi - self.th)
+        v_cmd = lim.v_follow * max(math.cos(err), 0.0) ** 2
+        free = self.free_ahead(scan)
+        if free is not None:
+            v_cmd = min(v_cmd, max(0.0, p.k_front * free))
+        return v_cmd, p.k_heading * err
+
+    def safe_heading(self, psi: float, scan: _Scan) -> float:
+        """Turn away from the followed side until the short capsule is free."""
+        for _ in range(_SAFETY_STEPS):
+            if not _capsule_blocked(self.x, self.y, scan.hx, scan.hy, math.cos(psi),
+                                    math.sin(psi), self.p.safety_lookahead, self.lim.width,
+                                    self.lim.width):
+                break
+            psi -= self.lim.sgn * _SAFETY_STEP
+        return psi
+
+    def free_ahead(self, scan: _Scan) -> float | None:
+        """Free travel (m) straight ahead of the disc of radius ``radius + margin``: a point
+        at lateral offset ``lat < clear`` is met after ``along - sqrt(clear^2 - lat^2)``
+        (``None``: nothing ahead)."""
+        clear = self.lim.clear
+        c, s = math.cos(self.th), math.sin(self.th)
+        dx = scan.hx - self.x
+        dy = scan.hy - self.y
+        along = dx * c + dy * s
+        lat = np.abs(-dx * s + dy * c)
+        inside = (along > 0.0) & (lat < clear)
+        if not inside.any():
+            return None
+        return float(np.min(along[inside] - np.sqrt(clear * clear - lat[inside] ** 2)))
+
+    # ------------------------------------------------------------------ the result
+    def result(self) -> SimResult:
+        drive = self.drive
+        arr = np.array(self.rows, dtype=np.float64).reshape(-1, 6)
+        T, X, Y, TH, V, W = (arr[:, k].copy() for k in range(6))
+        wl, wr = drive.body_to_wheels(V, W)
+        traj = {"t": T, "x": X, "y": Y, "theta": TH, "v": V, "omega": W,
+                "wl": np.asarray(wl, dtype=np.float64), "wr": np.asarray(wr, dtype=np.float64)}
+        for a in traj.values():
+            a.setflags(write=False)
+        dist = float(np.sum(np.hypot(np.diff(X), np.diff(Y)))) if len(X) > 1 else 0.0
+        wall = time.perf_counter() - self.wall0
+        sim_time = float(T[-1]) if len(T) else 0.0
+        wheels = np.concatenate([np.abs(traj["wl"]), np.abs(traj["wr"])])
+        metrics = {
+            "time": sim_time,
+            "distance": dist,
+            "min_clearance": float(self.min_gap),
+            "collisions": self.collisions,
+            "detections": len(self.detections),
+            "plans": 0,
+            "waypoints": int(sum(e.kind == "waypoint" for e in self.events)),
+            "max_wheel_speed": float(wheels.max()) if len(wheels) else 0.0,
+            "hits": self.hits,
+            "leaves": self.leaves,
+            "straight_distance": self.straight,
+            "wall_seconds": wall,
+            "real_time_factor": sim_time / max(wall, 1e-12),
+            "algorithm": "bug2",
+            "side": self.side,
+        }
+        return SimResult(status=self.status, trajectory=traj, events=tuple(self.events),
+                         plans=(), detections=tuple(self.detections), metrics=metrics,
+                         scenario=self.scenario)
 
 
-def with_params(**changes) -> Bug2Params:
+def with_params(**changes: Any) -> Bug2Params:
     """Default :class:`Bug2Params` with some fields changed (convenience)."""
     return replace(Bug2Params(), **changes)

@@ -1,0 +1,278 @@
+"""What the simulation figure and the animation share: reading a run, drawing its map.
+
+The readers accept the duck-typed ``SimResult`` documented in :mod:`prfplan.plotting.sim`
+(any object with the same attributes) and raise :class:`~prfplan.errors.InputError` on
+malformed data.  :class:`SimWorld` is what the plots need of ``result.scenario``.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from numbers import Integral, Real
+
+import numpy as np
+from matplotlib.colors import ListedColormap, to_rgba
+
+from prfplan.errors import InputError
+from prfplan.plotting import style as st
+from prfplan.plotting.figures import occupancy_extent
+
+C_TRACE = "#e4572e"
+C_CAMERA = "#f2c14e"
+C_DETECT = "#d62728"
+C_REPLAN = "#ff7f0e"
+C_ROBOT = "#2a9d8f"
+C_FLASH = "#e67e22"
+SPEED_CMAP = "viridis"
+#: seconds an appearing obstacle is outlined / a vanished one is ghosted in the animation
+FLASH_SECONDS = 0.6
+#: above this many trajectory segments the speed-coloured trace is decimated
+MAX_TRACE_SEGMENTS = 20_000
+
+
+def read_trajectory(result) -> dict:
+    tr = getattr(result, "trajectory", None)
+    if tr is None:
+        raise InputError(f"result: expected a SimResult with a `trajectory`, found "
+                         f"{type(result).__name__}")
+    out = {}
+    for key in ("t", "x", "y", "theta", "v"):
+        try:
+            val = tr[key] if isinstance(tr, Mapping) else getattr(tr, key)
+        except (KeyError, AttributeError):
+            raise InputError(f"result.trajectory: expected arrays t, x, y, theta, v; "
+                             f"{key!r} is missing") from None
+        out[key] = np.asarray(val, dtype=np.float64).reshape(-1)
+    n = len(out["t"])
+    bad = [k for k, v in out.items() if len(v) != n]
+    if bad:
+        raise InputError(f"result.trajectory: expected equal-length arrays, found "
+                         f"{ {k: len(v) for k, v in out.items()} }")
+    if n > 1 and np.any(np.diff(out["t"]) < 0):
+        raise InputError("result.trajectory.t: expected non-decreasing times")
+    out["theta_u"] = np.unwrap(out["theta"]) if n else out["theta"]
+    return out
+
+
+def read_events(result) -> list[tuple[float, str, dict]]:
+    out = []
+    for e in getattr(result, "events", ()) or ():
+        if isinstance(e, Mapping):
+            data = {k: v for k, v in e.items() if k not in ("t", "kind")}
+            data.update(e.get("data", {}) or {})
+            out.append((float(e["t"]), str(e["kind"]), data))
+        else:
+            out.append((float(e.t), str(e.kind), dict(getattr(e, "data", {}) or {})))
+    return out
+
+
+def read_plans(result) -> list[tuple[float, np.ndarray]]:
+    out = []
+    for k, (t, curve) in enumerate(getattr(result, "plans", ()) or ()):
+        out.append((float(t), st.as_points(curve, f"result.plans[{k}]")))
+    out.sort(key=lambda p: p[0])
+    return out
+
+
+def read_detections(result) -> np.ndarray:
+    """``(D, 4)`` rows ``(t, index, x, y)``."""
+    det = [tuple(float(v) for v in d) for d in (getattr(result, "detections", ()) or ())]
+    if not det:
+        return np.zeros((0, 4))
+    arr = np.asarray(det, dtype=np.float64)
+    if arr.ndim != 2 or arr.shape[1] != 4:
+        raise InputError(f"result.detections: expected (t, index, x, y) tuples, found shape "
+                         f"{arr.shape}")
+    return arr
+
+
+def known_since(obstacles, detections: np.ndarray, events) -> dict[int, float]:
+    """Obstacle index -> time it became known (-inf: known from the start)."""
+    known: dict[int, float] = {}
+    for i, ob in enumerate(obstacles):
+        if not getattr(ob, "hidden", False) and is_active(ob, 0.0):
+            known[i] = -math.inf
+    seen = [(t, int(i)) for t, i, _, _ in detections]
+    for t, kind, data in events:
+        idx = data.get("obstacle", data.get("index"))
+        if kind == "detected" and isinstance(idx, Integral):
+            seen.append((t, int(idx)))
+    for t, i in seen:
+        known[i] = min(known.get(i, math.inf), t)
+    return known
+
+
+def is_active(ob, t: float) -> bool:
+    f = getattr(ob, "active_at", None)
+    if callable(f):
+        return bool(f(t))
+    a, v = getattr(ob, "appear_at", None), getattr(ob, "vanish_at", None)
+    return (a is None or t >= a) and (v is None or t < v)
+
+
+def is_timed(ob) -> bool:
+    return getattr(ob, "appear_at", None) is not None or getattr(ob, "vanish_at", None) \
+        is not None
+
+
+class SimWorld:
+    """What the plots need from ``result.scenario`` (with defaults for missing bits)."""
+
+    def __init__(self, result):
+        sc = getattr(result, "scenario", None)
+        self.scenario = sc
+        self.name = getattr(sc, "name", None)
+        self.obstacles = list(getattr(sc, "obstacles", ()) or ())
+        robot = getattr(sc, "robot", None)
+        self.radius = float(getattr(robot, "radius", 0.0) or 0.0)
+        self.margin = float(getattr(robot, "margin", 0.0) or 0.0)
+        cam = getattr(robot, "camera", None)
+        self.fov_deg = float(getattr(cam, "fov_deg", 0.0) or 0.0) if cam is not None else 0.0
+        self.cam_range = float(getattr(cam, "range", 0.0) or 0.0) if cam is not None else 0.0
+        self.occupancy = getattr(sc, "occupancy", None)
+        grid = getattr(sc, "grid", None)
+        if grid is not None:
+            self.origin = tuple(float(v) for v in grid.origin)
+            self.cell = float(grid.cell)
+            self.m, self.n = int(grid.m), int(grid.n)
+        else:
+            self.origin, self.cell, self.m, self.n = None, 1.0, 0, 0
+        route = getattr(sc, "route", None)
+        if route is None:
+            s, g = getattr(sc, "start", None), getattr(sc, "goal", None)
+            route = (s, g) if s is not None and g is not None else ()
+        self.route = [tuple(float(v) for v in p) for p in route]
+
+    def bounds(self, extra: list[np.ndarray]) -> tuple[float, float, float, float]:
+        """Map limits: the grid box, occupancy map, and ``extra`` points, padded."""
+        xs, ys = [], []
+        if self.origin is not None:
+            ox, oy = self.origin
+            xs += [ox, ox + self.m * self.cell]
+            ys += [oy, oy + self.n * self.cell]
+        if self.occupancy is not None:
+            l, r, b, t = occupancy_extent(np.shape(self.occupancy.blocked),
+                                          self.occupancy.resolution, self.occupancy.origin)
+            xs += [l, r]
+            ys += [b, t]
+        for p in extra:
+            if len(p):
+                xs += [float(p[:, 0].min()) - self.radius, float(p[:, 0].max()) + self.radius]
+                ys += [float(p[:, 1].min()) - self.radius, float(p[:, 1].max()) + self.radius]
+        for p in self.route:
+            xs.append(p[0])
+            ys.append(p[1])
+        if not xs:
+            xs, ys = [0.0, 1.0], [0.0, 1.0]
+        x0, x1, y0, y1 = min(xs), max(xs), min(ys), max(ys)
+        span = max(x1 - x0, y1 - y0, 1e-6)
+        pad = max(0.45 * self.cell if self.origin is not None else 0.0, 0.04 * span,
+                  self.radius)
+        return (x0 - pad, x1 + pad, y0 - pad, y1 + pad)
+
+
+def draw_context(ax, world: SimWorld, lattice_nodes: bool = True) -> None:
+    """Occupancy map and grid lattice (static, always known)."""
+    occ = world.occupancy
+    if occ is not None:
+        blocked = np.asarray(occ.blocked)
+        cmap = ListedColormap([(1.0, 1.0, 1.0, 0.0), to_rgba(st.C_OBST)])
+        im = ax.imshow(blocked.astype(np.uint8), cmap=cmap, vmin=0, vmax=1, origin="lower",
+                       extent=occupancy_extent(blocked.shape, occ.resolution, occ.origin),
+                       interpolation="nearest", zorder=1)
+        im.set_gid("occupancy")
+    if world.origin is not None:
+        small = (world.m + 1) * (world.n + 1) <= 400
+        st.draw_lattice(ax, world.m, world.n, world.cell, world.origin,
+                        nodes=lattice_nodes and small and occ is None)
+
+
+def draw_route(ax, world: SimWorld) -> None:
+    if len(world.route) >= 2:
+        st.draw_start_goal(ax, world.route[0], world.route[-1])
+        mids = []
+        for p in world.route[1:-1]:
+            if p not in mids and p != world.route[0] and p != world.route[-1]:
+                mids.append(p)
+        if mids:
+            w = np.asarray(mids)
+            (wl,) = ax.plot(w[:, 0], w[:, 1], "D", ms=8, color=st.C_GOAL, mfc="white",
+                            mew=1.8, ls="none", zorder=8)
+            wl.set_gid("waypoints")
+            for k, (x, y) in enumerate(mids, 1):
+                ax.annotate(f"W{k}", (x, y), xytext=(6, 6), textcoords="offset points",
+                            fontsize=st.FONT_SMALL, color=st.C_GOAL, fontweight="bold",
+                            zorder=9)
+
+
+def finish_axes(ax, limits) -> None:
+    ax.set_xlim(limits[0], limits[1])
+    ax.set_ylim(limits[2], limits[3])
+    ax.set_aspect("equal", adjustable="box")
+    ax.tick_params(labelsize=st.FONT_SMALL)
+    for side in ("top", "right"):
+        ax.spines[side].set_visible(False)
+
+
+def interp_pose(tr: dict, t: float) -> tuple[float, float, float]:
+    if len(tr["t"]) == 0:
+        return (math.nan, math.nan, 0.0)
+    x = float(np.interp(t, tr["t"], tr["x"]))
+    y = float(np.interp(t, tr["t"], tr["y"]))
+    th = float(np.interp(t, tr["t"], tr["theta_u"]))
+    return (x, y, th)
+
+
+def collision_points(events, tr: dict) -> np.ndarray:
+    """``(C, 3)`` rows ``(t, x, y)`` of collision events (event x/y, else the pose)."""
+    rows = []
+    for t, kind, data in events:
+        if kind != "collision":
+            continue
+        x, y = data.get("x"), data.get("y")
+        if not (isinstance(x, Real) and isinstance(y, Real)):
+            x, y, _ = interp_pose(tr, t)
+        if math.isfinite(x) and math.isfinite(y):
+            rows.append((t, float(x), float(y)))
+    return np.asarray(rows, dtype=np.float64).reshape(-1, 3)
+
+
+def format_value(v, unit: str = "", digits: int = 3) -> str:
+    if v is None:
+        return "-"
+    if isinstance(v, bool):
+        return "yes" if v else "no"
+    if isinstance(v, Integral):
+        return f"{int(v)}{unit}"
+    if isinstance(v, Real):
+        x = float(v)
+        if not math.isfinite(x):
+            return f"{x}"
+        return f"{x:.{digits}g}{unit}"
+    return str(v)
+
+
+def metrics_text(result) -> str:
+    m = getattr(result, "metrics", None) or {}
+    rows = [("status", str(getattr(result, "status", "-"))),
+            ("time", format_value(m.get("time"), " s", 4)),
+            ("distance", format_value(m.get("distance"), " m", 4)),
+            ("replans", format_value(m.get("replans"))),
+            ("min clearance", format_value(m.get("min_clearance"), " m")),
+            ("cross-track max", format_value(m.get("cross_track_max"), " m"))]
+    if m.get("collisions"):
+        rows.append(("collisions", format_value(m.get("collisions"))))
+    w = max(len(k) for k, _ in rows)
+    return "\n".join(f"{k:<{w}}  {v}" for k, v in rows)
+
+
+STATUS_COLOUR = {"reached": "#2ca02c", "collision": "#d62728", "timeout": "#e67e22",
+                  "no_path": "#8e44ad"}
+
+
+def positive_number(v, name: str) -> float:
+    if isinstance(v, bool) or not isinstance(v, Real) or not math.isfinite(float(v)) or v <= 0:
+        raise InputError(f"{name}: expected a finite number > 0, found {v!r}")
+    return float(v)
+
