@@ -23,7 +23,7 @@ from prfplan.plotting import (
     simulation_figure,
     write_animation,
 )
-from prfplan.plotting import sim as psim
+from prfplan.plotting import animation as panim
 from prfplan.world import Camera, Circle, GridSpec, Rectangle, Robot, Scenario
 
 
@@ -158,7 +158,7 @@ def test_collision_markers():
     (cm,) = by_gid(simulation_figure(res), "collisions")
     np.testing.assert_allclose(cm.get_xdata(), [2.0, 4.0])
     np.testing.assert_allclose(cm.get_ydata(), [0.7, 3.0])
-    scene = psim._Scene(res, dpi=40, title=None)
+    scene = panim.AnimationScene(res, dpi=40, title=None)
     scene.render(0.5)
     assert len(scene.col_marks.get_xdata()) == 0
     scene.render(1.5)
@@ -189,7 +189,7 @@ def test_frame_times():
 
 
 def test_scene_obstacle_states():
-    scene = psim._Scene(make_result(), dpi=60, title=None)
+    scene = panim.AnimationScene(make_result(), dpi=60, title=None)
     arts = scene.obstacle_artists
     scene.render(0.0)
     assert not arts[3][0].get_visible()                     # appears at 0.5 s

@@ -14,6 +14,7 @@ import tempfile
 from collections.abc import Callable
 from numbers import Integral
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
@@ -47,6 +48,7 @@ from prfplan.plotting.simbase import (
     read_trajectory,
 )
 from prfplan.plotting.writers import ANIMATION_WRITERS
+from prfplan.progress import ProgressBar
 
 __all__ = ["MAX_FRAMES", "AnimationScene", "animation_frame_times", "write_animation"]
 
@@ -94,12 +96,13 @@ def _even_figure(width_m: float, height_m: float, dpi: int):
     return fig, ax, (w_px, h_px)
 
 
-_KNOWN = dict(facecolor=to_rgba(st.C_OBST, 0.9), edgecolor=st.C_OBST_EDGE, hatch=None, ls="-",
-              lw=1.0)
-_UNKNOWN = dict(facecolor=to_rgba(st.C_HIDDEN, 0.55), edgecolor=to_rgba(st.C_OBST_EDGE, 0.8),
-                hatch="///", ls=":", lw=1.0)
-_GHOST = dict(facecolor=(1, 1, 1, 0), edgecolor=to_rgba(st.C_OBST_EDGE, 0.7), hatch=None,
-              ls="--", lw=1.0)
+_KNOWN: dict[str, Any] = dict(facecolor=to_rgba(st.C_OBST, 0.9), edgecolor=st.C_OBST_EDGE,
+                              hatch=None, ls="-", lw=1.0)
+_UNKNOWN: dict[str, Any] = dict(facecolor=to_rgba(st.C_HIDDEN, 0.55),
+                                edgecolor=to_rgba(st.C_OBST_EDGE, 0.8), hatch="///", ls=":",
+                                lw=1.0)
+_GHOST: dict[str, Any] = dict(facecolor=(1, 1, 1, 0), edgecolor=to_rgba(st.C_OBST_EDGE, 0.7),
+                              hatch=None, ls="--", lw=1.0)
 
 
 class AnimationScene:
@@ -197,7 +200,7 @@ class AnimationScene:
         fig.legend(handles=handles, loc="lower center", ncol=len(handles), frameon=False,
                    fontsize=st.FONT_SMALL - 0.5, handlelength=1.6, columnspacing=1.0,
                    bbox_to_anchor=(0.5, 0.0))
-        self._plan_shown = None
+        self._plan_shown: int | None = None
         self._digits = 2
         # blitting: the lattice, occupancy map, axes, title and legend are drawn once
         # into a cached background; every other artist of the map is redrawn per frame
@@ -248,8 +251,8 @@ class AnimationScene:
             self._plan_shown = k
             if k >= 0:
                 self.plan_line.set_data(self.plans[k][1][:, 0], self.plans[k][1][:, 1])
-                old = [np.vstack([c, [[np.nan, np.nan]]]) for _, c in self.plans[:k]]
-                old = np.vstack(old) if old else np.zeros((0, 2))
+                pieces = [np.vstack([c, [[np.nan, np.nan]]]) for _, c in self.plans[:k]]
+                old = np.vstack(pieces) if pieces else np.zeros((0, 2))
                 self.old_plans.set_data(old[:, 0], old[:, 1])
             else:
                 self.plan_line.set_data([], [])

@@ -12,8 +12,11 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 from numbers import Integral, Real
+from typing import Any, cast
 
 import numpy as np
+from matplotlib import colormaps
+from matplotlib.axes import Axes
 from matplotlib.colors import ListedColormap, to_rgba
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
@@ -33,6 +36,7 @@ __all__ = [
     "vprf_bar_figure",
     "vprf_pages_figure",
     "plan_figure",
+    "draw_occupancy",
     "occupancy_extent",
 ]
 
@@ -99,8 +103,6 @@ def _qualitative(k: int) -> list:
             "#e377c2", "#7f7f7f", "#bcbd22"]
     if k <= len(base):
         return base[:k]
-    from matplotlib import colormaps
-
     cmap = colormaps["turbo"]
     return [cmap(v) for v in np.linspace(0.05, 0.95, k)]
 
@@ -233,13 +235,36 @@ def obprf_figure(m: int, n: int, cell: float = 1.0, origin=(0.0, 0.0), obstacles
 def _path_colours(k: int) -> list:
     if k <= 10:
         return _qualitative(max(k, 1))[:k]
-    from matplotlib import colormaps
-
     cmap = colormaps["viridis"]
     return [cmap(v) for v in np.linspace(0.0, 0.92, k)]
 
 
 # ------------------------------------------------------------------------ Fig. 13
+def _best_bar(v: np.ndarray, f: np.ndarray, best_index: int | None) -> int | None:
+    """The 1-based best path: given (checked), or the first feasible one with the most
+    vertices; ``None`` when nothing is feasible."""
+    P = len(v)
+    if best_index is None and f.any():
+        fv = np.where(f, v, -np.inf)
+        best_index = int(np.argmax(fv)) + 1  # argmax takes the first: ties by index
+    if best_index is not None and not 1 <= int(best_index) <= P:
+        raise InputError(f"best_index: expected a 1-based index in 1..{P}, "
+                         f"found {best_index!r}")
+    return best_index
+
+
+def _highlight_best(ax: Axes, bars: Any, v: np.ndarray, best_index: int) -> None:
+    bb = bars[int(best_index) - 1]
+    bb.set_facecolor(st.C_BEST)
+    bb.set_edgecolor("#8a6400")
+    bb.set_linewidth(1.2)
+    bb.set_gid("best_bar")
+    ax.annotate(f"best: #{int(best_index)}", (int(best_index), v[int(best_index) - 1]),
+                xytext=(0, 14), textcoords="offset points", ha="center",
+                fontsize=st.FONT_SMALL, color="#8a6400", fontweight="bold",
+                arrowprops=dict(arrowstyle="-|>", color="#8a6400", lw=1.0))
+
+
 def vprf_bar_figure(vertices, feasible=None, best_index: int | None = None,
                     title: str | None = None) -> Figure:
     """Fig. 13(c): the V-PRF bar — vertices of every path against its PRF index.
@@ -256,12 +281,7 @@ def vprf_bar_figure(vertices, feasible=None, best_index: int | None = None,
     f = np.ones(P, bool) if feasible is None else np.asarray(feasible, dtype=bool)
     if f.shape != (P,):
         raise InputError(f"feasible: expected shape ({P},), found {f.shape}")
-    if best_index is None and f.any():
-        fv = np.where(f, v, -np.inf)
-        best_index = int(np.argmax(fv)) + 1  # argmax takes the first: ties by index
-    if best_index is not None and not 1 <= int(best_index) <= P:
-        raise InputError(f"best_index: expected a 1-based index in 1..{P}, "
-                         f"found {best_index!r}")
+    best_index = _best_bar(v, f, best_index)
     idx = np.arange(1, P + 1)
     fig = st.new_figure(max(6.4, min(14.0, 0.2 * P + 2.0)), 4.0)
     ax = fig.add_subplot()
@@ -278,15 +298,7 @@ def vprf_bar_figure(vertices, feasible=None, best_index: int | None = None,
                         ls="none", zorder=3)
         xm.set_gid("infeasible_marks")
     if best_index is not None:
-        bb = bars[int(best_index) - 1]
-        bb.set_facecolor(st.C_BEST)
-        bb.set_edgecolor("#8a6400")
-        bb.set_linewidth(1.2)
-        bb.set_gid("best_bar")
-        ax.annotate(f"best: #{int(best_index)}", (int(best_index), v[int(best_index) - 1]),
-                    xytext=(0, 14), textcoords="offset points", ha="center",
-                    fontsize=st.FONT_SMALL, color="#8a6400", fontweight="bold",
-                    arrowprops=dict(arrowstyle="-|>", color="#8a6400", lw=1.0))
+        _highlight_best(ax, bars, v, best_index)
     ax.set_xlim(0.3, P + 0.7)
     top = float(v.max()) if P else 1.0
     ax.set_ylim(0, top + 1.3)
@@ -331,7 +343,7 @@ def _page_rows(page, k: int) -> list[list]:
             if x is not None and not isinstance(x, (Integral, Real)):
                 raise InputError(f"pages[{k}][{r}][{c}]: expected an int or None, "
                                  f"found {x!r}")
-            vals.append(None if x is None else int(x))
+            vals.append(None if x is None else int(cast(Any, x)))
         out.append(vals)
     return out
 
@@ -360,8 +372,6 @@ def vprf_pages_figure(pages, title: str | None = None, max_per_row: int = 5) -> 
                           height_ratios=[max(heights[i * ncols:(i + 1) * ncols]) + 1.2
                                          for i in range(nrows)],
                           width_ratios=[max(widths[j::ncols]) + 0.6 for j in range(ncols)])
-    from matplotlib import colormaps
-
     cmap = colormaps["Blues"]
     for k, page in enumerate(all_pages):
         ax = fig.add_subplot(gs[k // ncols, k % ncols])
@@ -369,6 +379,7 @@ def vprf_pages_figure(pages, title: str | None = None, max_per_row: int = 5) -> 
         hmax = max(heights[(k // ncols) * ncols:(k // ncols + 1) * ncols])
         for r, row in enumerate(page):
             for c, x in enumerate(row):
+                face: Any
                 if x is None:
                     face, txt, colour = "#f3f3f3", "X", st.C_FAULT
                 else:
@@ -413,6 +424,16 @@ def occupancy_extent(shape, cell: float = 1.0, origin=(0.0, 0.0)) -> tuple:
     return (ox - h, ox + (cols - 1) * cell + h, oy - h, oy + (rows - 1) * cell + h)
 
 
+def draw_occupancy(ax: Axes, blocked: np.ndarray, cell: float, origin: Any) -> None:
+    """An occupancy array (bool ``[y, x]``, cells centred on nodes) as an image, gid
+    ``occupancy``."""
+    cmap = ListedColormap([(1.0, 1.0, 1.0, 0.0), to_rgba(st.C_OBST)])
+    im = ax.imshow(np.asarray(blocked).astype(np.uint8), cmap=cmap, vmin=0, vmax=1,
+                   origin="lower", extent=occupancy_extent(np.shape(blocked), cell, origin),
+                   interpolation="nearest", zorder=1)
+    im.set_gid("occupancy")
+
+
 def _format_metric(v) -> str:
     if isinstance(v, bool):
         return "yes" if v else "no"
@@ -429,50 +450,19 @@ def _format_metric(v) -> str:
     return text if len(text) <= 28 else text[:25] + "..."
 
 
-def plan_figure(m: int, n: int, cell: float = 1.0, origin=(0.0, 0.0), obstacles=(),
-                inflated=None, nodes=None, curve=None, pieces=None, title: str | None = None,
-                metrics: Mapping | None = None, occupied=None, start=None,
-                goal=None) -> Figure:
-    """Fig. 14 / ``prfplan plan --plot``: obstacles, control polygon and Bezier curve.
-
-    Obstacles are filled (true shape) with the grown-by-clearance outline dashed
-    (``inflated``: shapes, or a clearance in metres); ``nodes`` (K, 2) is the chosen
-    path = the control polygon (dashed, markers); ``curve`` (S, 2) the Bezier curve
-    (thick); ``pieces`` (list of (S_i, 2)) the split curve, whose joints are marked.
-    ``occupied`` (bool ``[y, x]``, cells centred on nodes) is drawn with imshow.
-    ``metrics`` is shown in a small text box beside the map.
-    """
-    m, n, cell, origin = st.check_grid(m, n, cell, origin)
-    ox, oy = origin
-    ctrl = st.as_points(nodes, "nodes") if nodes is not None else np.zeros((0, 2))
-    piece_list = [st.as_points(p, f"pieces[{i}]") for i, p in enumerate(pieces or ())]
+def _plan_curve(curve: Any, piece_list: list[np.ndarray]) -> np.ndarray:
+    """The curve to draw: ``curve``, else the pieces joined, else nothing."""
     if curve is not None:
-        crv = st.as_points(curve, "curve")
-    elif piece_list:
-        crv = np.concatenate([piece_list[0]] + [p[1:] for p in piece_list[1:]])
-    else:
-        crv = np.zeros((0, 2))
-    pad_cells = 0.6
-    pad = st.map_pad(m, n, cell, pad_cells)
-    fig, ax, side = st.map_figure(m * cell + 2 * pad, n * cell + 2 * pad, axes_w=5.4,
-                                  side_w=2.1)
-    big = m > st.MAX_GRID_LINES or n > st.MAX_GRID_LINES
-    if occupied is not None:
-        occ = np.asarray(occupied)
-        if occ.ndim != 2:
-            raise InputError(f"occupied: expected a 2-D bool array [y, x], found shape "
-                             f"{occ.shape}")
-        face = to_rgba(st.C_OBST)
-        cmap = ListedColormap([(1.0, 1.0, 1.0, 0.0), face])
-        im = ax.imshow(occ.astype(np.uint8), cmap=cmap, vmin=0, vmax=1, origin="lower",
-                       extent=occupancy_extent(occ.shape, cell, origin),
-                       interpolation="nearest", zorder=1)
-        im.set_gid("occupancy")
-    st.draw_lattice(ax, m, n, cell, origin, nodes=not big and occupied is None)
-    obs = st.draw_obstacles(ax, obstacles)
-    inf = st.draw_inflated(ax, obstacles, inflated)
-    handles = st.legend_handles(obstacles=bool(obs) or occupied is not None,
-                                inflated=bool(inf))
+        return st.as_points(curve, "curve")
+    if piece_list:
+        return np.concatenate([piece_list[0]] + [p[1:] for p in piece_list[1:]])
+    return np.zeros((0, 2))
+
+
+def _draw_plan_curves(ax: Axes, ctrl: np.ndarray, crv: np.ndarray,
+                      piece_list: list[np.ndarray]) -> list[Any]:
+    """Control polygon, curve, alternate pieces and split points; their legend handles."""
+    handles: list[Any] = []
     if len(ctrl):
         markers = len(ctrl) <= _MAX_CONTROL_MARKERS
         (cp,) = ax.plot(ctrl[:, 0], ctrl[:, 1], "--", color=st.C_CONTROL, lw=1.3,
@@ -497,6 +487,44 @@ def plan_figure(m: int, n: int, cell: float = 1.0, origin=(0.0, 0.0), obstacles=
                         label=f"split points ({len(joints)})")
         sp.set_gid("split_points")
         handles.append(sp)
+    return handles
+
+
+def plan_figure(m: int, n: int, cell: float = 1.0, origin=(0.0, 0.0), obstacles=(),
+                inflated=None, nodes=None, curve=None, pieces=None, title: str | None = None,
+                metrics: Mapping | None = None, occupied=None, start=None,
+                goal=None) -> Figure:
+    """Fig. 14 / ``prfplan plan --plot``: obstacles, control polygon and Bezier curve.
+
+    Obstacles are filled (true shape) with the grown-by-clearance outline dashed
+    (``inflated``: shapes, or a clearance in metres); ``nodes`` (K, 2) is the chosen
+    path = the control polygon (dashed, markers); ``curve`` (S, 2) the Bezier curve
+    (thick); ``pieces`` (list of (S_i, 2)) the split curve, whose joints are marked.
+    ``occupied`` (bool ``[y, x]``, cells centred on nodes) is drawn with imshow.
+    ``metrics`` is shown in a small text box beside the map.
+    """
+    m, n, cell, origin = st.check_grid(m, n, cell, origin)
+    ox, oy = origin
+    ctrl = st.as_points(nodes, "nodes") if nodes is not None else np.zeros((0, 2))
+    piece_list = [st.as_points(p, f"pieces[{i}]") for i, p in enumerate(pieces or ())]
+    crv = _plan_curve(curve, piece_list)
+    pad_cells = 0.6
+    pad = st.map_pad(m, n, cell, pad_cells)
+    fig, ax, side = st.map_figure(m * cell + 2 * pad, n * cell + 2 * pad, axes_w=5.4,
+                                  side_w=2.1)
+    big = m > st.MAX_GRID_LINES or n > st.MAX_GRID_LINES
+    if occupied is not None:
+        occ = np.asarray(occupied)
+        if occ.ndim != 2:
+            raise InputError(f"occupied: expected a 2-D bool array [y, x], found shape "
+                             f"{occ.shape}")
+        draw_occupancy(ax, occ, cell, origin)
+    st.draw_lattice(ax, m, n, cell, origin, nodes=not big and occupied is None)
+    obs = st.draw_obstacles(ax, obstacles)
+    inf = st.draw_inflated(ax, obstacles, inflated)
+    handles = st.legend_handles(obstacles=bool(obs) or occupied is not None,
+                                inflated=bool(inf))
+    handles += _draw_plan_curves(ax, ctrl, crv, piece_list)
     if start is None:
         start = ctrl[0] if len(ctrl) else (crv[0] if len(crv) else (ox, oy))
     if goal is None:

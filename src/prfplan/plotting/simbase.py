@@ -12,11 +12,10 @@ from collections.abc import Mapping
 from numbers import Integral, Real
 
 import numpy as np
-from matplotlib.colors import ListedColormap, to_rgba
 
 from prfplan.errors import InputError
 from prfplan.plotting import style as st
-from prfplan.plotting.figures import occupancy_extent
+from prfplan.plotting.figures import draw_occupancy, occupancy_extent
 
 C_TRACE = "#e4572e"
 C_CAMERA = "#f2c14e"
@@ -176,12 +175,7 @@ def draw_context(ax, world: SimWorld, lattice_nodes: bool = True) -> None:
     """Occupancy map and grid lattice (static, always known)."""
     occ = world.occupancy
     if occ is not None:
-        blocked = np.asarray(occ.blocked)
-        cmap = ListedColormap([(1.0, 1.0, 1.0, 0.0), to_rgba(st.C_OBST)])
-        im = ax.imshow(blocked.astype(np.uint8), cmap=cmap, vmin=0, vmax=1, origin="lower",
-                       extent=occupancy_extent(blocked.shape, occ.resolution, occ.origin),
-                       interpolation="nearest", zorder=1)
-        im.set_gid("occupancy")
+        draw_occupancy(ax, np.asarray(occ.blocked), occ.resolution, occ.origin)
     if world.origin is not None:
         small = (world.m + 1) * (world.n + 1) <= 400
         st.draw_lattice(ax, world.m, world.n, world.cell, world.origin,

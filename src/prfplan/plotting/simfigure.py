@@ -3,9 +3,11 @@
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numpy as np
 from matplotlib import colormaps
+from matplotlib.axes import Axes
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.cm import ScalarMappable
 from matplotlib.collections import LineCollection
@@ -77,7 +79,7 @@ def _label_at(ax, ob, text: str, colour: str) -> None:
     t.set_gid("obstacle_label")
 
 
-def simulation_figure(result, title: str | None = None) -> Figure:
+def simulation_figure(result: Any, title: str | None = None) -> Figure:
     """Summary of a simulation run: map, planned curves, driven trace, detections, metrics.
 
     Obstacles known from the start are filled; hidden ones are hatched (labelled with the
@@ -98,139 +100,14 @@ def simulation_figure(result, title: str | None = None) -> Figure:
     fig, ax, cax, side = _summary_layout(limits[1] - limits[0], limits[3] - limits[2])
     draw_context(ax, world)
     known = known_since(world.obstacles, det, events)
-    handles: list = []
-    kinds = set()
-
-    # obstacles
-    for i, ob in enumerate(world.obstacles):
-        hidden = bool(getattr(ob, "hidden", False))
-        timed = is_timed(ob)
-        seen = known.get(i)
-        arts = st.draw_obstacles(ax, [ob])
-        for a in arts:
-            if hidden and (seen is None or seen > -math.inf):
-                a.set_facecolor(st.C_HIDDEN if seen is None else st.C_OBST)
-                a.set_hatch("///")
-                a.set_linestyle(":")
-                a.set_alpha(0.8)
-                a.set_gid("obstacle_hidden")
-                kinds.add("hidden")
-            if timed:
-                a.set_linestyle("--")
-                a.set_linewidth(1.4)
-                a.set_alpha(0.45)
-                if not hidden:
-                    a.set_gid("obstacle_timed")
-                kinds.add("timed")
-            if not hidden and not timed:
-                kinds.add("obstacle")
-        notes = []
-        if timed:
-            notes.append(_interval(ob))
-        if hidden:
-            notes.append("never seen" if seen is None else f"seen {seen:.3g} s")
-        if notes:
-            _label_at(ax, ob, ", ".join(notes), st.C_OBST_EDGE)
-    if world.occupancy is not None:
-        kinds.add("obstacle")
-    if "obstacle" in kinds:
-        handles.append(Patch(facecolor=st.C_OBST, edgecolor=st.C_OBST_EDGE, label="obstacle"))
-    if "hidden" in kinds:
-        handles.append(Patch(facecolor=st.C_HIDDEN, edgecolor=st.C_OBST_EDGE, hatch="///",
-                             ls=":", label="hidden (until seen)"))
-    if "timed" in kinds:
-        handles.append(Patch(facecolor=to_rgba(st.C_OBST, 0.45), edgecolor=st.C_OBST_EDGE,
-                             ls="--", label="timed [appear, vanish)"))
-
-    # planned curves
-    alt = ["#4fa3e0", "#9467bd", "#e377c2", "#17becf", "#8c564b", "#bcbd22"]
     replan_times = [t for t, kind, _ in events if kind == "replan"]
-    for k, (t, c) in enumerate(plans):
-        first = k == 0
-        colour = st.C_CURVE if first else alt[(k - 1) % len(alt)]
-        # later plans are replans (an obstacle blocked the way) or the next mission leg
-        is_replan = any(abs(t - rt) <= 1e-6 for rt in replan_times)
-        label = f"replan at {t:.3g} s" if is_replan else f"plan at {t:.3g} s"
-        # thin, above the (thicker) driven trace so both stay visible
-        (ln,) = ax.plot(c[:, 0], c[:, 1], ls="-" if first else (0, (4, 2.5)), color=colour,
-                        lw=1.3, alpha=0.95, zorder=5.5, label=label,
-                        solid_capstyle="round", dash_capstyle="round")
-        ln.set_gid("plan_curve")
-        if len(plans) <= 8 or first:
-            handles.append(ln)
-
-    # driven trace coloured by speed
-    v = tr["v"]
-    vmin = min(0.0, float(v.min())) if len(v) else 0.0
-    vmax = max(float(v.max()) if len(v) else 0.0, vmin + 1e-9)
-    norm = Normalize(vmin, vmax)
-    cmap = colormaps[SPEED_CMAP]
-    if len(xy):
-        (under,) = ax.plot(tr["x"], tr["y"], "-", color="#1b1b1b", lw=5.4, alpha=0.45,
-                           zorder=5, solid_capstyle="round", solid_joinstyle="round",
-                           label="driven (colour = speed)")
-        under.set_gid("trace")
-        handles.append(under)
-    if len(xy) >= 2:
-        step = max(1, int(math.ceil((len(xy) - 1) / MAX_TRACE_SEGMENTS)))
-        idx = np.arange(0, len(xy), step)
-        if idx[-1] != len(xy) - 1:
-            idx = np.append(idx, len(xy) - 1)
-        p = xy[idx]
-        segs = np.stack([p[:-1], p[1:]], axis=1)
-        speed = 0.5 * (v[idx][:-1] + v[idx][1:])
-        lc = LineCollection(segs, cmap=cmap, norm=norm, linewidths=4.0, zorder=5.1,
-                            capstyle="round", joinstyle="round")
-        lc.set_array(speed)
-        lc.set_gid("trace_speed")
-        ax.add_collection(lc)
-    sm = fig.colorbar(ScalarMappable(norm, cmap), cax=cax)
-    sm.set_label("speed [m/s]", fontsize=st.FONT_SMALL)
-    sm.ax.tick_params(labelsize=st.FONT_SMALL)
-    cax.set_gid("speed_colorbar")
-
-    # detections, replans, collisions
-    if len(det):
-        for t, _, dx, dy in det:
-            rx, ry, _ = interp_pose(tr, t)
-            if math.isfinite(rx):
-                ax.plot([rx, dx], [ry, dy], ":", color=C_DETECT, lw=0.9, alpha=0.7, zorder=6)
-        (dm,) = ax.plot(det[:, 2], det[:, 3], "x", color=C_DETECT, ms=8, mew=2.2, ls="none",
-                        zorder=7.5, label=f"detection ({len(det)})")
-        dm.set_gid("detections")
-        handles.append(dm)
-    rep_t = replan_times
-    if rep_t and len(xy):
-        rp = np.array([interp_pose(tr, t)[:2] for t in rep_t])
-        (rm,) = ax.plot(rp[:, 0], rp[:, 1], "*", color=C_REPLAN, mec="#7a3d00", mew=0.8,
-                        ms=14, ls="none", zorder=7.6, label=f"replan ({len(rp)})")
-        rm.set_gid("replans")
-        handles.append(rm)
-    cp = collision_points(events, tr)
-    if len(cp):
-        (cm,) = ax.plot(cp[:, 1], cp[:, 2], "X", color="#d62728", mec="white", ms=13,
-                        ls="none", zorder=9.5, label="collision")
-        cm.set_gid("collisions")
-        handles.append(cm)
-
-    # route and the robot at the end
+    handles: list[Any] = []
+    handles += _draw_obstacles(ax, world, known)
+    handles += _draw_plans(ax, plans, replan_times)
+    handles += _draw_trace(ax, fig, cax, tr, xy)
+    handles += _draw_markers(ax, tr, det, replan_times, collision_points(events, tr))
     draw_route(ax, world)
-    if len(xy):
-        x, y, th = tr["x"][-1], tr["y"][-1], tr["theta"][-1]
-        r = max(world.radius, 0.02 * max(limits[1] - limits[0], limits[3] - limits[2]))
-        body = Circle((x, y), r, facecolor=to_rgba(C_ROBOT, 0.35), edgecolor=C_ROBOT, lw=1.6,
-                      zorder=8.5, label="robot at end")
-        body.set_gid("robot")
-        ax.add_patch(body)
-        handles.append(body)
-        if world.margin > 0 and world.radius > 0:
-            cl = Circle((x, y), world.radius + world.margin, facecolor="none",
-                        edgecolor=C_ROBOT, lw=0.9, ls="--", zorder=8.4)
-            cl.set_gid("robot_clearance")
-            ax.add_patch(cl)
-        (hd,) = ax.plot([x, x + 1.5 * r * math.cos(th)], [y, y + 1.5 * r * math.sin(th)],
-                        "-", color="#0d4d45", lw=2.0, zorder=8.6, solid_capstyle="round")
-        hd.set_gid("robot_heading")
+    handles += _draw_robot_at_end(ax, world, tr, limits)
     handles += [Line2D([], [], marker="o", color=st.C_START, ls="none", ms=8, label="start"),
                 Line2D([], [], marker="s", color=st.C_GOAL, ls="none", ms=8, label="goal")]
 
@@ -250,3 +127,161 @@ def simulation_figure(result, title: str | None = None) -> Figure:
     box.set_gid("metrics")
     return fig
 
+
+def _style_obstacle(arts: list[Any], hidden: bool, timed: bool, seen: float | None,
+                    kinds: set[str]) -> None:
+    """Hidden: hatched (filled once seen); timed: dashed and translucent."""
+    for a in arts:
+        if hidden and (seen is None or seen > -math.inf):
+            a.set_facecolor(st.C_HIDDEN if seen is None else st.C_OBST)
+            a.set_hatch("///")
+            a.set_linestyle(":")
+            a.set_alpha(0.8)
+            a.set_gid("obstacle_hidden")
+            kinds.add("hidden")
+        if timed:
+            a.set_linestyle("--")
+            a.set_linewidth(1.4)
+            a.set_alpha(0.45)
+            if not hidden:
+                a.set_gid("obstacle_timed")
+            kinds.add("timed")
+        if not hidden and not timed:
+            kinds.add("obstacle")
+
+
+def _draw_obstacles(ax: Axes, world: SimWorld, known: dict[int, float]) -> list[Any]:
+    """The obstacles (styled by what the robot knew when) and their legend handles."""
+    kinds: set[str] = set()
+    for i, ob in enumerate(world.obstacles):
+        hidden = bool(getattr(ob, "hidden", False))
+        timed = is_timed(ob)
+        seen = known.get(i)
+        _style_obstacle(st.draw_obstacles(ax, [ob]), hidden, timed, seen, kinds)
+        notes = []
+        if timed:
+            notes.append(_interval(ob))
+        if hidden:
+            notes.append("never seen" if seen is None else f"seen {seen:.3g} s")
+        if notes:
+            _label_at(ax, ob, ", ".join(notes), st.C_OBST_EDGE)
+    if world.occupancy is not None:
+        kinds.add("obstacle")
+    handles: list[Any] = []
+    if "obstacle" in kinds:
+        handles.append(Patch(facecolor=st.C_OBST, edgecolor=st.C_OBST_EDGE, label="obstacle"))
+    if "hidden" in kinds:
+        handles.append(Patch(facecolor=st.C_HIDDEN, edgecolor=st.C_OBST_EDGE, hatch="///",
+                             ls=":", label="hidden (until seen)"))
+    if "timed" in kinds:
+        handles.append(Patch(facecolor=to_rgba(st.C_OBST, 0.45), edgecolor=st.C_OBST_EDGE,
+                             ls="--", label="timed [appear, vanish)"))
+    return handles
+
+
+_PLAN_COLOURS = ["#4fa3e0", "#9467bd", "#e377c2", "#17becf", "#8c564b", "#bcbd22"]
+
+
+def _draw_plans(ax: Axes, plans: list[tuple[float, np.ndarray]],
+                replan_times: list[float]) -> list[Any]:
+    """The planned curves: the first solid, later ones dashed and labelled."""
+    handles: list[Any] = []
+    alt = _PLAN_COLOURS
+    for k, (t, c) in enumerate(plans):
+        first = k == 0
+        colour = st.C_CURVE if first else alt[(k - 1) % len(alt)]
+        # later plans are replans (an obstacle blocked the way) or the next mission leg
+        is_replan = any(abs(t - rt) <= 1e-6 for rt in replan_times)
+        label = f"replan at {t:.3g} s" if is_replan else f"plan at {t:.3g} s"
+        # thin, above the (thicker) driven trace so both stay visible
+        (ln,) = ax.plot(c[:, 0], c[:, 1], ls="-" if first else (0, (4, 2.5)), color=colour,
+                        lw=1.3, alpha=0.95, zorder=5.5, label=label,
+                        solid_capstyle="round", dash_capstyle="round")
+        ln.set_gid("plan_curve")
+        if len(plans) <= 8 or first:
+            handles.append(ln)
+    return handles
+
+
+def _draw_trace(ax: Axes, fig: Figure, cax: Axes, tr: dict[str, np.ndarray],
+                xy: np.ndarray) -> list[Any]:
+    """The driven trace coloured by speed, and the colour bar."""
+    handles: list[Any] = []
+    v = tr["v"]
+    vmin = min(0.0, float(v.min())) if len(v) else 0.0
+    vmax = max(float(v.max()) if len(v) else 0.0, vmin + 1e-9)
+    norm = Normalize(vmin, vmax)
+    cmap = colormaps[SPEED_CMAP]
+    if len(xy):
+        (under,) = ax.plot(tr["x"], tr["y"], "-", color="#1b1b1b", lw=5.4, alpha=0.45,
+                           zorder=5, solid_capstyle="round", solid_joinstyle="round",
+                           label="driven (colour = speed)")
+        under.set_gid("trace")
+        handles.append(under)
+    if len(xy) >= 2:
+        step = max(1, int(math.ceil((len(xy) - 1) / MAX_TRACE_SEGMENTS)))
+        idx = np.arange(0, len(xy), step)
+        if idx[-1] != len(xy) - 1:
+            idx = np.append(idx, len(xy) - 1)
+        p = xy[idx]
+        segs: Any = np.stack([p[:-1], p[1:]], axis=1)
+        speed = 0.5 * (v[idx][:-1] + v[idx][1:])
+        lc = LineCollection(segs, cmap=cmap, norm=norm, linewidths=4.0, zorder=5.1,
+                            capstyle="round", joinstyle="round")
+        lc.set_array(speed)
+        lc.set_gid("trace_speed")
+        ax.add_collection(lc)
+    sm = fig.colorbar(ScalarMappable(norm, cmap), cax=cax)
+    sm.set_label("speed [m/s]", fontsize=st.FONT_SMALL)
+    sm.ax.tick_params(labelsize=st.FONT_SMALL)
+    cax.set_gid("speed_colorbar")
+    return handles
+
+
+def _draw_markers(ax: Axes, tr: dict[str, np.ndarray], det: np.ndarray,
+                  replan_times: list[float], cp: np.ndarray) -> list[Any]:
+    """Detections (with sight lines), replan points and collisions."""
+    handles: list[Any] = []
+    if len(det):
+        for t, _, dx, dy in det:
+            rx, ry, _ = interp_pose(tr, t)
+            if math.isfinite(rx):
+                ax.plot([rx, dx], [ry, dy], ":", color=C_DETECT, lw=0.9, alpha=0.7, zorder=6)
+        (dm,) = ax.plot(det[:, 2], det[:, 3], "x", color=C_DETECT, ms=8, mew=2.2, ls="none",
+                        zorder=7.5, label=f"detection ({len(det)})")
+        dm.set_gid("detections")
+        handles.append(dm)
+    if replan_times and len(tr["x"]):
+        rp = np.array([interp_pose(tr, t)[:2] for t in replan_times])
+        (rm,) = ax.plot(rp[:, 0], rp[:, 1], "*", color=C_REPLAN, mec="#7a3d00", mew=0.8,
+                        ms=14, ls="none", zorder=7.6, label=f"replan ({len(rp)})")
+        rm.set_gid("replans")
+        handles.append(rm)
+    if len(cp):
+        (cm,) = ax.plot(cp[:, 1], cp[:, 2], "X", color="#d62728", mec="white", ms=13,
+                        ls="none", zorder=9.5, label="collision")
+        cm.set_gid("collisions")
+        handles.append(cm)
+    return handles
+
+
+def _draw_robot_at_end(ax: Axes, world: SimWorld, tr: dict[str, np.ndarray],
+                       limits: tuple[float, float, float, float]) -> list[Any]:
+    """The robot's footprint, clearance circle and heading at the end of the trace."""
+    if not len(tr["x"]):
+        return []
+    x, y, th = tr["x"][-1], tr["y"][-1], tr["theta"][-1]
+    r = max(world.radius, 0.02 * max(limits[1] - limits[0], limits[3] - limits[2]))
+    body = Circle((x, y), r, facecolor=to_rgba(C_ROBOT, 0.35), edgecolor=C_ROBOT, lw=1.6,
+                  zorder=8.5, label="robot at end")
+    body.set_gid("robot")
+    ax.add_patch(body)
+    if world.margin > 0 and world.radius > 0:
+        cl = Circle((x, y), world.radius + world.margin, facecolor="none",
+                    edgecolor=C_ROBOT, lw=0.9, ls="--", zorder=8.4)
+        cl.set_gid("robot_clearance")
+        ax.add_patch(cl)
+    (hd,) = ax.plot([x, x + 1.5 * r * math.cos(th)], [y, y + 1.5 * r * math.sin(th)],
+                    "-", color="#0d4d45", lw=2.0, zorder=8.6, solid_capstyle="round")
+    hd.set_gid("robot_heading")
+    return [body]

@@ -16,6 +16,7 @@ from __future__ import annotations
 
 from collections.abc import Iterable
 from numbers import Real
+from typing import Any, cast
 
 import numpy as np
 import shapely
@@ -221,7 +222,7 @@ def draw_blocked_edges(ax: Axes, blocked_edges):
     if segs.ndim != 3 or segs.shape[1:] != (2, 2):
         raise InputError("blocked_edges: expected a list of ((x0, y0), (x1, y1)), found "
                          f"shape {segs.shape}")
-    lc = LineCollection(segs, colors=C_BLOCKED, linewidths=4.0, alpha=0.35, zorder=1.5,
+    lc = LineCollection(cast(Any, segs), colors=C_BLOCKED, linewidths=4.0, alpha=0.35, zorder=1.5,
                         capstyle="butt", label="blocked edge")
     lc.set_gid("blocked_edges")
     ax.add_collection(lc)
@@ -358,7 +359,7 @@ def draw_inflated(ax: Axes, obstacles, inflated) -> list:
 def legend_handles(obstacles: bool = False, inflated: bool = False, faults: bool = False,
                    blocked: bool = False) -> list:
     """Proxy artists for the legend entries of map features that are present."""
-    h = []
+    h: list[Any] = []
     if obstacles:
         h.append(PathPatch(Path([(0, 0), (1, 0), (1, 1), (0, 0)]), facecolor=C_OBST,
                            edgecolor=C_OBST_EDGE, label="obstacle"))

@@ -7,6 +7,8 @@ writer also ``set_palette(samples)`` (and writes to an open file), a streaming o
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 
 from prfplan.errors import InputError
@@ -22,7 +24,7 @@ class PillowGif:
     def __init__(self, fps: float):
         self.duration = max(10, int(round(1000.0 / fps)))  # ms; GIF stores centiseconds
         self.frames: list = []
-        self.palette = None
+        self.palette: Any = None
 
     def set_palette(self, samples: list[np.ndarray]) -> None:
         from PIL import Image
@@ -54,7 +56,7 @@ class FfmpegMp4:
 
     def __init__(self, fps: float):
         self.fps = fps
-        self.gen = None
+        self.gen: Any = None
 
     def open(self, path: str, size: tuple[int, int]) -> None:
         try:

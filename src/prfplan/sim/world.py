@@ -28,8 +28,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from prfplan.curve.collision import obstacles_from_occupancy
 from prfplan.errors import InputError
 from prfplan.grid.inflate import grid_from_occupancy_map
+from prfplan.grid.lattice import Grid
+from prfplan.world.maps import load_map
 from prfplan.world.obstacles import Circle, Polygon, Rectangle, as_points
 
 __all__ = ["HIT_MAP", "HIT_NONE", "DynamicWorld", "WorldEvent"]
@@ -72,9 +75,6 @@ class DynamicWorld:
         self.grid = grid
         squares: tuple = ()
         if grid is not None:
-            from prfplan.curve.collision import obstacles_from_occupancy
-            from prfplan.grid.lattice import Grid
-
             if not isinstance(grid, Grid):
                 raise InputError(f"grid: expected a prfplan Grid or None, found {grid!r}")
             squares = obstacles_from_occupancy(grid)
@@ -127,8 +127,6 @@ class DynamicWorld:
         if getattr(scenario, "map", None) is not None:
             omap = scenario.occupancy
             if omap is None:
-                from prfplan.world.maps import load_map
-
                 omap = load_map(scenario.map)
             grid = grid_from_occupancy_map(omap)
         return cls(scenario.obstacles, grid)
