@@ -20,6 +20,7 @@ import math
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 import shapely
@@ -68,10 +69,10 @@ class Reference:
         self.start = (self._X[0], self._Y[0], self._H[0])
 
     @classmethod
-    def from_points(cls, points, drive=None, **profile_options) -> Reference:
+    def from_points(cls, points: Any, drive: Any = None, **profile_options: Any) -> Reference:
         return cls(velocity_profile(points, drive, **profile_options))
 
-    def at(self, t: float):
+    def at(self, t: float) -> tuple[float, ...]:
         """``(x, y, theta, v, omega)`` at time ``t`` (floats)."""
         return self.at_s(t)[:5]
 
@@ -87,7 +88,7 @@ class Reference:
         f = (s - S[k]) / (S[k + 1] - S[k])
         return math.sqrt(max(u0 + f * (u1 - u0), 0.0))
 
-    def at_s(self, t: float):
+    def at_s(self, t: float) -> tuple[float, ...]:
         """``(x, y, theta, v, omega, s)`` at time ``t``: :meth:`at` plus the arc length."""
         T = self._T
         n = len(T)
@@ -123,7 +124,7 @@ class Reference:
         )
         return self._X[k], self._Y[k], self._H[k] + q / self._wheel, 0.0, w / self._wheel, S0
 
-    def sample(self, t) -> np.ndarray:
+    def sample(self, t: Any) -> np.ndarray:
         """:meth:`at` over an array of times: ``(len(t), 5)`` of ``(x, y, theta, v, omega)``."""
         return np.array([self.at(float(ti)) for ti in np.ravel(t)], dtype=np.float64)
 
@@ -170,7 +171,7 @@ class Controller:
     def _goal_reached(self, x: float, y: float, th: float, t: float) -> bool:
         raise NotImplementedError
 
-    def command(self, state, t: float) -> tuple[float, float]:
+    def command(self, state: Any, t: float) -> tuple[float, float]:
         """Body command ``(v m/s, omega rad/s)`` for the robot at ``state`` at time ``t``;
         to be applied for one step ``dt``."""
         if self.done:
@@ -393,8 +394,8 @@ CONTROLLERS: dict[str, Callable[..., Controller]] = {
 }
 
 
-def make_controller(name: str, reference: Reference, drive=None, dt: float = 0.02,
-                    **options) -> Controller:
+def make_controller(name: str, reference: Reference, drive: Any = None, dt: float = 0.02,
+                    **options: Any) -> Controller:
     """Instantiate a registered controller by name."""
     try:
         factory = CONTROLLERS[name]
@@ -457,9 +458,9 @@ class TrackLog:
         return float(self.t[-1]) / max(self.wall_seconds, 1e-12)
 
 
-def track(points, drive=None, controller: str = "kanayama", dt: float = 0.02,
-          t_max: float | None = None, *, profile: Profile | None = None, start=None,
-          hold: float = 0.0, **controller_options) -> TrackLog:
+def track(points: Any, drive: Any = None, controller: str = "kanayama", dt: float = 0.02,
+          t_max: float | None = None, *, profile: Profile | None = None, start: Any = None,
+          hold: float = 0.0, **controller_options: Any) -> TrackLog:
     """Drive the robot along ``points`` (N, 2) with a registered controller.
 
     The profile is :func:`velocity_profile` of the points (unless given; with

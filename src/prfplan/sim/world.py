@@ -24,7 +24,9 @@ square of the occupancy map.
 
 from __future__ import annotations
 
+from collections.abc import Iterable
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -66,7 +68,7 @@ class DynamicWorld:
     (their indices are the obstacle indices used everywhere); ``grid``: an optional
     :class:`~prfplan.grid.Grid` whose ``occupied`` squares are static obstacles."""
 
-    def __init__(self, obstacles=(), grid=None):
+    def __init__(self, obstacles: Iterable[Any] = (), grid: Grid | None = None) -> None:
         obs = tuple(obstacles)
         for ob in obs:
             if not isinstance(ob, (Circle, Rectangle, Polygon)):
@@ -120,7 +122,7 @@ class DynamicWorld:
 
     # ------------------------------------------------------------------ construction
     @classmethod
-    def from_scenario(cls, scenario) -> DynamicWorld:
+    def from_scenario(cls, scenario: Any) -> DynamicWorld:
         """The true world of a :class:`~prfplan.world.scenario.Scenario`: all its obstacles
         (hidden and timed ones included) and the blocked squares of its map, if any."""
         grid = None
@@ -149,7 +151,8 @@ class DynamicWorld:
         """Indices of the obstacles present at time ``t`` (s)."""
         return tuple(int(k) for k in np.flatnonzero(self.active_mask(t)))
 
-    def defer_appearances(self, t0: float, t1: float, center, radius: float) -> list[int]:
+    def defer_appearances(self, t0: float, t1: float, center: Any,
+                          radius: float) -> list[int]:
         """Postpone, to half a window after ``t1``, each obstacle due to appear in
         ``(t0, t1]`` that would appear within ``radius`` (m) of ``center``: things do not
         materialise on top of the robot; they appear once it has moved clear.  Returns the
@@ -180,7 +183,7 @@ class DynamicWorld:
         return mask
 
     # ------------------------------------------------------------------ distance
-    def distance(self, points, t: float, *, which: bool = False):
+    def distance(self, points: Any, t: float, *, which: bool = False) -> Any:
         """Exact distance (m) from each point ``(N, 2)`` to the nearest active obstacle or
         blocked square at time ``t`` (``inf`` when none).  With ``which=True`` also returns
         the nearest one's index (``-1`` none, ``-2`` a blocked square)."""
@@ -309,7 +312,8 @@ class DynamicWorld:
             D[:, col[pslots]] = per
         return slots, D
 
-    def raycast(self, origin, angles, max_range: float, t: float):
+    def raycast(self, origin: Any, angles: Any, max_range: float,
+                t: float) -> tuple[np.ndarray, np.ndarray]:
         """Exact first hits of rays from ``origin`` (2,) at world ``angles`` (K,) rad against
         the geometry active at ``t``.  Returns ``(ranges (K,), hit_index (K,) int)``:
         ``ranges`` in m (``max_range`` where nothing is hit), ``hit_index`` the obstacle
@@ -333,7 +337,8 @@ class DynamicWorld:
         hit = np.where(np.isfinite(r), self._slot_hit[slots[k]], HIT_NONE)
         return np.where(np.isfinite(r), r, R), hit.astype(np.int64)
 
-    def raycast_all(self, origin, angles, max_range: float, t: float):
+    def raycast_all(self, origin: Any, angles: Any, max_range: float,
+                    t: float) -> tuple[np.ndarray, np.ndarray, Any]:
         """Like :meth:`raycast`, plus the obstacles *not* active at ``t`` whose region some
         ray reaches before its first hit: ``(ranges, hit_index, seen_through)`` where
         ``seen_through`` is a sorted int array of inactive obstacle indices."""
