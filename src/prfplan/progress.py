@@ -47,7 +47,7 @@ class ProgressBar:
 
         counts = MofNCompleteColumn() if isinstance(total, int) else TextColumn(
             "{task.percentage:>3.0f}%")
-        self._bar = Progress(TextColumn(description), BarColumn(), counts,
+        self._bar = Progress(TextColumn("{task.description}"), BarColumn(), counts,
                              TimeRemainingColumn(), console=Console(file=stream),
                              transient=True)
         self._bar.start()
@@ -58,12 +58,16 @@ class ProgressBar:
         """True while a bar is drawn on the terminal."""
         return self._bar is not None
 
-    def update(self, done: float, total: float | None = None) -> None:
-        """Set the work done (and, when given, the total)."""
+    def update(self, done: float, total: float | None = None,
+               description: str | None = None) -> None:
+        """Set the work done (and, when given, the total and a new label)."""
         if total is not None:
             self.total = total
+        if description is not None:
+            self.description = description
         if self._bar is not None:
-            self._bar.update(self._task, completed=done, total=self.total)
+            self._bar.update(self._task, completed=done, total=self.total,
+                             description=self.description)
 
     def close(self) -> None:
         """Remove the bar (idempotent)."""
