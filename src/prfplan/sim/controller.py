@@ -20,12 +20,14 @@ import math
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
+import shapely
 
 from prfplan.errors import InputError
-from prfplan.robot.model import DiffDrive, Pose, _scalar_step
-from prfplan.trajectory.profile import Profile, _bang_bang_state, velocity_profile
+from prfplan.robot.model import DiffDrive, Pose, arc_step, as_drive, wrap_angle
+from prfplan.trajectory.profile import Profile, bang_bang_state, frozen_array, velocity_profile
 
 __all__ = [
     "CONTROLLERS",
@@ -38,13 +40,6 @@ __all__ = [
     "make_controller",
     "track",
 ]
-
-_TWO_PI = 2.0 * math.pi
-
-
-def _wrap(a: float) -> float:
-    return (a + math.pi) % _TWO_PI - math.pi
-
 
 # ---------------------------------------------------------------------- reference
 class Reference:
@@ -74,10 +69,10 @@ class Reference:
         self.start = (self._X[0], self._Y[0], self._H[0])
 
     @classmethod
-    def from_points(cls, points, drive=None, **profile_options) -> Reference:
+    def from_points(cls, points: Any, drive: Any = None, **profile_options: Any) -> Reference:
         return cls(velocity_profile(points, drive, **profile_options))
 
-    def at(self, t: float):
+    def at(self, t: float) -> tuple[float, ...]:
         """``(x, y, theta, v, omega)`` at time ``t`` (floats)."""
         return self.at_s(t)[:5]
 
@@ -93,7 +88,7 @@ class Reference:
         f = (s - S[k]) / (S[k + 1] - S[k])
         return math.sqrt(max(u0 + f * (u1 - u0), 0.0))
 
-    def at_s(self, t: float):
+    def at_s(self, t: float) -> tuple[float, ...]:
         """``(x, y, theta, v, omega, s)`` at time ``t``: :meth:`at` plus the arc length."""
         T = self._T
         n = len(T)
@@ -124,12 +119,12 @@ class Reference:
             v = V0 + a * tau
             return x, y, th, v, kap * v, S0 + f * (S1 - S0)
         d = self.drive
-        q, w = _bang_bang_state(
+        q, w = bang_bang_state(
             (self._H[k + 1] - self._H[k]) * self._wheel, d.max_wheel_speed, d.max_wheel_accel, tau
         )
         return self._X[k], self._Y[k], self._H[k] + q / self._wheel, 0.0, w / self._wheel, S0
 
-    def sample(self, t) -> np.ndarray:
+    def sample(self, t: Any) -> np.ndarray:
         """:meth:`at` over an array of times: ``(len(t), 5)`` of ``(x, y, theta, v, omega)``."""
         return np.array([self.at(float(ti)) for ti in np.ravel(t)], dtype=np.float64)
 
@@ -176,7 +171,7 @@ class Controller:
     def _goal_reached(self, x: float, y: float, th: float, t: float) -> bool:
         raise NotImplementedError
 
-    def command(self, state, t: float) -> tuple[float, float]:
+    def command(self, state: Any, t: float) -> tuple[float, float]:
         """Body command ``(v m/s, omega rad/s)`` for the robot at ``state`` at time ``t``;
         to be applied for one step ``dt``."""
         if self.done:
@@ -236,7 +231,7 @@ class Kanayama(Controller):
             return False
         gx, gy, gth = self.reference.goal
         return (math.hypot(gx - x, gy - y) <= self.goal_tol
-                and abs(_wrap(gth - th)) <= self.heading_tol)
+                and abs(wrap_angle(gth - th)) <= self.heading_tol)
 
     def _raw(self, x, y, th, t):
         ref = self.reference
@@ -319,7 +314,7 @@ class PurePursuit(Controller):
         return self._finished
 
     def _turn(self, th, target):
-        e = _wrap(target - th)
+        e = wrap_angle(target - th)
         if abs(e) <= self.heading_tol:
             return None
         d = self.drive
@@ -399,8 +394,8 @@ CONTROLLERS: dict[str, Callable[..., Controller]] = {
 }
 
 
-def make_controller(name: str, reference: Reference, drive=None, dt: float = 0.02,
-                    **options) -> Controller:
+def make_controller(name: str, reference: Reference, drive: Any = None, dt: float = 0.02,
+                    **options: Any) -> Controller:
     """Instantiate a registered controller by name."""
     try:
         factory = CONTROLLERS[name]
@@ -412,7 +407,7 @@ def make_controller(name: str, reference: Reference, drive=None, dt: float = 0.0
 
 
 # ---------------------------------------------------------------------- closed loop
-def cross_track_error(xy, path) -> np.ndarray:
+def cross_track_error(xy: object, path: object) -> np.ndarray:
     """Distance (m) from each point of ``xy`` (T, 2) to the polyline ``path`` (P, 2)."""
     q = np.asarray(xy, dtype=np.float64).reshape(-1, 2)
     p = np.asarray(path, dtype=np.float64).reshape(-1, 2)
@@ -420,26 +415,8 @@ def cross_track_error(xy, path) -> np.ndarray:
         p = p[np.concatenate([[True], np.any(np.diff(p, axis=0) != 0.0, axis=1)])]
     if len(p) == 1:
         return np.hypot(q[:, 0] - p[0, 0], q[:, 1] - p[0, 1])
-    try:
-        import shapely
-    except ImportError:  # pragma: no cover - shapely is a dependency
-        return _cross_track_numpy(q, p)
     return np.asarray(shapely.distance(shapely.points(q), shapely.LineString(p)),
                       dtype=np.float64)
-
-
-def _cross_track_numpy(q: np.ndarray, p: np.ndarray) -> np.ndarray:
-    a = p[:-1]
-    d = np.diff(p, axis=0)
-    L2 = np.einsum("ij,ij->i", d, d)
-    out = np.empty(len(q))
-    chunk = max(1, 2_000_000 // len(a))
-    for i in range(0, len(q), chunk):
-        qq = q[i:i + chunk, None, :]
-        f = np.clip(np.einsum("tij,ij->ti", qq - a, d) / L2, 0.0, 1.0)
-        e = a + f[..., None] * d - qq
-        out[i:i + chunk] = np.sqrt(np.min(np.einsum("tij,tij->ti", e, e), axis=1))
-    return out
 
 
 @dataclass(frozen=True, eq=False)
@@ -481,15 +458,9 @@ class TrackLog:
         return float(self.t[-1]) / max(self.wall_seconds, 1e-12)
 
 
-def _frozen(a) -> np.ndarray:
-    a = np.asarray(a, dtype=np.float64)
-    a.setflags(write=False)
-    return a
-
-
-def track(points, drive=None, controller: str = "kanayama", dt: float = 0.02,
-          t_max: float | None = None, *, profile: Profile | None = None, start=None,
-          hold: float = 0.0, **controller_options) -> TrackLog:
+def track(points: Any, drive: Any = None, controller: str = "kanayama", dt: float = 0.02,
+          t_max: float | None = None, *, profile: Profile | None = None, start: Any = None,
+          hold: float = 0.0, **controller_options: Any) -> TrackLog:
     """Drive the robot along ``points`` (N, 2) with a registered controller.
 
     The profile is :func:`velocity_profile` of the points (unless given; with
@@ -502,7 +473,7 @@ def track(points, drive=None, controller: str = "kanayama", dt: float = 0.02,
     """
     wall0 = time.perf_counter()
     if profile is None:
-        d = DiffDrive() if drive is None else DiffDrive.from_robot(drive)
+        d = as_drive(drive)
         heading = None if start is None else _state(start)[2]
         profile = velocity_profile(points, d, start_heading=heading)
     else:
@@ -535,7 +506,7 @@ def track(points, drive=None, controller: str = "kanayama", dt: float = 0.02,
                 hold_until = t + hold
             if t >= hold_until - 1e-12:
                 break
-        x, y, th = _scalar_step(x, y, th, v, w, dt)
+        x, y, th = arc_step(x, y, th, v, w, dt)
     T = np.array(rows_t)
     X, Y, TH = np.array(rows_x), np.array(rows_y), np.array(rows_th)
     Vv, Ww = np.array(rows_v), np.array(rows_w)
@@ -544,8 +515,9 @@ def track(points, drive=None, controller: str = "kanayama", dt: float = 0.02,
     cte = cross_track_error(np.column_stack([X, Y]), path)
     wall = time.perf_counter() - wall0
     return TrackLog(
-        t=_frozen(T), x=_frozen(X), y=_frozen(Y), theta=_frozen(TH), v=_frozen(Vv),
-        omega=_frozen(Ww), wl=_frozen(wl), wr=_frozen(wr), cross_track=_frozen(cte),
+        t=frozen_array(T), x=frozen_array(X), y=frozen_array(Y), theta=frozen_array(TH),
+        v=frozen_array(Vv), omega=frozen_array(Ww), wl=frozen_array(wl), wr=frozen_array(wr),
+        cross_track=frozen_array(cte),
         reached=ctrl.reached, arrival_time=float(ctrl.arrival_time), profile=profile,
         controller=controller, wall_seconds=wall,
     )
