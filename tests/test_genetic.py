@@ -9,7 +9,7 @@ from prfplan.engine import engine_to_moves, feasible_mask
 from prfplan.engine.codes import check_engine, moves_to_engine
 from prfplan.engine.dp import best_path, max_vertices
 from prfplan.errors import InputError
-from prfplan.genetic import (
+from prfplan.planner.genetic import (
     STATUS_NO_PATH,
     STATUS_NOT_FOUND,
     STATUS_OK,

@@ -6,9 +6,9 @@ import numpy as np
 import pytest
 
 import prfplan
-from prfplan.curve import Clearance
+from prfplan.curve import GeometryChecker
 from prfplan.errors import InputError
-from prfplan.objectives import OBJECTIVES, get_objective
+from prfplan.planner.objectives import OBJECTIVES, get_objective
 from prfplan.world import Circle, Rectangle
 from prfplan.world.scenario import GridSpec, Robot, Scenario
 
@@ -19,7 +19,7 @@ def scenario(obstacles, m=8, n=6, cell=0.5):
 
 
 def node_clearance_min(result, obstacles) -> float:
-    return float(Clearance(obstacles).distance(result.nodes).min())
+    return float(GeometryChecker(obstacles).distance(result.nodes).min())
 
 
 OBSTACLES = [Circle((1.5, 1.5), 0.3), Rectangle((2.6, 0.3), (3.0, 1.2)),
@@ -55,7 +55,7 @@ def test_clearance_objective_maximises_the_bottleneck():
     grid = grid_from_scenario(sc)
     frame = frame_for(sc.start_node, sc.goal_node)
     vector = sorted_paths(frame.lattice(grid))
-    checker = Clearance(OBSTACLES)
+    checker = GeometryChecker(OBSTACLES)
     best = max(float(checker.distance(grid.node_xy(frame.to_grid(moves_to_nodes(mv)))).min())
                for mv in vector.moves())
     assert node_clearance_min(safe, OBSTACLES) == pytest.approx(best)

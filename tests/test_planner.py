@@ -206,7 +206,8 @@ def test_every_returned_curve_is_clear_and_joins_start_to_goal(obstacles, cleara
 
 def test_junction_friendly_choice_avoids_u_turns():
     from prfplan.grid import frame_for
-    from prfplan.planner import Candidate, _junction_friendly
+    from prfplan.planner.route import junction_friendly
+    from prfplan.planner.search import Candidate
 
     def cand(moves):
         return Candidate(np.array(moves, np.uint8), 0, 0, ())
@@ -215,12 +216,12 @@ def test_junction_friendly_choice_avoids_u_turns():
     nxt = frame_for((2, 2), (0, 4))  # up/left: x flips at the junction
     ends_right, ends_up = cand([0, 1, 0, 1]), cand([1, 0, 1, 0])
     # ending along x (which the next leg reverses) would turn a U at the junction
-    assert _junction_friendly(iter([ends_right, ends_up]), leg, nxt, None, 8) is ends_up
-    assert _junction_friendly(iter([ends_right]), leg, nxt, None, 8) is ends_right
+    assert junction_friendly(iter([ends_right, ends_up]), leg, nxt, None, 8) is ends_up
+    assert junction_friendly(iter([ends_right]), leg, nxt, None, 8) is ends_right
     # the next leg must not start straight back along the move that ended this one
     starts_left, starts_up = cand([1, 0]), cand([0, 1])  # in the up/left frame: 1 = left
     arrive = ("x", +1)
-    assert _junction_friendly(iter([starts_left, starts_up]), nxt, None, arrive, 8) is starts_up
+    assert junction_friendly(iter([starts_left, starts_up]), nxt, None, arrive, 8) is starts_up
 
 
 @pytest.mark.parametrize("route", [((0.0, 0.0), (6.0, 4.0)), ((6.0, 0.0), (0.0, 4.0)),

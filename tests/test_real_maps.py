@@ -9,7 +9,7 @@ import pytest
 
 import prfplan
 from prfplan.cli.main import main
-from prfplan.curve import Clearance
+from prfplan.curve import GeometryChecker
 from prfplan.grid.inflate import grid_from_occupancy_map
 from prfplan.world.maps import load_movingai_map, load_movingai_scen, load_ros_map
 
@@ -29,7 +29,7 @@ def independent_clearance(grid, result) -> float:
     """Distance of densely sampled pieces to the blocked squares (geometric checker)."""
     points = np.vstack([p.evaluate(np.linspace(0, 1, 64 * max(p.degree, 1) + 1))
                         for p in result.pieces])
-    return Clearance([grid]).check(points).min_distance
+    return GeometryChecker([grid]).check(points).min_distance
 
 
 @needs_maps
@@ -138,8 +138,8 @@ def test_scenario_on_a_map_with_extra_obstacles_plans_and_drives(tmp_path):
     result = prfplan.plan(scenario)
     assert result.status == "ok" and result.metrics["collision_free"]
     assert result.metrics["min_clearance"] >= 0.12 - 1e-9
-    wall = Clearance([grid_from_occupancy_map(scenario.occupancy)])
-    circle = Clearance([prfplan.Circle((2.0, 0.5), 0.15)])
+    wall = GeometryChecker([grid_from_occupancy_map(scenario.occupancy)])
+    circle = GeometryChecker([prfplan.Circle((2.0, 0.5), 0.15)])
     dense = np.vstack([p.evaluate(np.linspace(0, 1, 400)) for p in result.pieces])
     assert wall.check(dense).min_distance >= 0.12 - 1e-6
     assert circle.check(dense).min_distance >= 0.12 - 1e-6

@@ -7,7 +7,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from prfplan.curve import BezierCurve, Clearance
+from prfplan.curve import BezierCurve, GeometryChecker
 from prfplan.curve.bcprf import (
     _chunks,
     certification_samples,
@@ -59,7 +59,7 @@ def test_chunks_cut_at_edge_midpoints_and_cover_the_polygon():
 
 
 def checker_for(obstacles, required):
-    clearance = Clearance(obstacles)
+    clearance = GeometryChecker(obstacles)
 
     def check(points, deviation):
         report = clearance.check(points, required, deviation)
@@ -105,7 +105,7 @@ def test_early_rejection_is_only_a_shortcut():
     control = staircase([0, 1] * 10 + [1, 1, 0, 0])
     obstacles = [Circle((2.6, 3.4), 0.3), Rectangle((4.25, 5.2), (4.8, 5.8)),
                  Circle((6.5, 7.5), 0.2)]
-    clearance = Clearance(obstacles)
+    clearance = GeometryChecker(obstacles)
     check = checker_for(obstacles, 0.05)
     plain = fit_curve(control, check, 0.01, max_spacing=0.25)
     fast = fit_curve(control, check, 0.01, max_spacing=0.25,
@@ -120,7 +120,7 @@ def test_early_rejection_is_only_a_shortcut():
 @given(st.lists(st.tuples(st.floats(-1, 5), st.floats(-1, 5)), min_size=1, max_size=30),
        st.sampled_from([0.0, 0.1, 0.3]))
 def test_collides_at_means_some_point_collides(points, required):
-    from prfplan.curve import OccupancyClearance
+    from prfplan.curve import OccupancyChecker
     from prfplan.grid import Grid
 
     pts = np.array(points, float)
@@ -128,7 +128,7 @@ def test_collides_at_means_some_point_collides(points, required):
     occ[1:3, 2] = True
     occ[4, 4] = True
     grid = Grid.from_occupancy(occ, cell=1.0)
-    for checker in (Clearance([grid]), OccupancyClearance(grid)):
+    for checker in (GeometryChecker([grid]), OccupancyChecker(grid)):
         flagged = checker.collides_at(pts, required)
         report = checker.check(np.vstack([pts, pts[-1:]]) if len(pts) == 1 else pts, required)
         if flagged:  # a flagged point lies on the polyline, so the polyline collides too

@@ -8,7 +8,7 @@ import shapely
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from prfplan.curve.collision import Clearance, check_polyline, obstacles_from_occupancy
+from prfplan.curve.collision import GeometryChecker, check_polyline, obstacles_from_occupancy
 from prfplan.errors import InputError
 from prfplan.grid.lattice import Grid
 from prfplan.world.obstacles import Circle, Polygon, Rectangle
@@ -35,9 +35,9 @@ def test_deviation_is_subtracted():
     assert not r.ok and r.min_clearance == pytest.approx(0.25)
     assert r.first_violation_index == 0
     # per-segment deviation bounds
-    r = Clearance([circle]).check([[0, 0], [10, 0], [10, 5]], 0.3, deviation=[0.1, 0.3])
+    r = GeometryChecker([circle]).check([[0, 0], [10, 0], [10, 5]], 0.3, deviation=[0.1, 0.3])
     assert r.ok
-    r = Clearance([circle]).check([[0, 0], [10, 0], [10, 5]], 0.3, deviation=[0.3, 0.0])
+    r = GeometryChecker([circle]).check([[0, 0], [10, 0], [10, 5]], 0.3, deviation=[0.3, 0.0])
     assert not r.ok and r.first_violation_index == 0
 
 
@@ -83,18 +83,18 @@ def test_occupancy_cells_are_squares_centred_on_nodes():
                                                ((-2.25, 2.75), (-1.75, 3.25))}
     assert obstacles_from_occupancy(Grid(3, 3)) == ()
     # a path along row y = 1.5 (j=0) is 0.25 below the blocked squares
-    r = Clearance([grid]).check([[-2, 1.5], [0.5, 1.5]], 0.2)
+    r = GeometryChecker([grid]).check([[-2, 1.5], [0.5, 1.5]], 0.2)
     assert r.ok and r.min_distance == pytest.approx(0.25)
-    assert not Clearance([grid]).check([[-2, 1.5], [0.5, 1.5]], 0.3).ok
+    assert not GeometryChecker([grid]).check([[-2, 1.5], [0.5, 1.5]], 0.3).ok
     assert not check_polyline([[-2, 2.0], [0.5, 2.0]], [grid], 0.0).ok
 
 
 def test_hidden_and_time_filters():
     c = Circle((5, 0), 0.5, hidden=True)
     d = Circle((8, 0), 0.5, appear_at=10.0)
-    assert not Clearance([c, d]).check([[0, 0], [10, 0]]).ok
-    assert Clearance([c, d], include_hidden=False, at_time=0.0).check([[0, 0], [10, 0]]).ok
-    assert len(Clearance([c, d], at_time=11.0)) == 2
+    assert not GeometryChecker([c, d]).check([[0, 0], [10, 0]]).ok
+    assert GeometryChecker([c, d], include_hidden=False, at_time=0.0).check([[0, 0], [10, 0]]).ok
+    assert len(GeometryChecker([c, d], at_time=11.0)) == 2
 
 
 coord = st.floats(-4, 4, allow_nan=False, allow_subnormal=False)
@@ -158,7 +158,7 @@ def test_5000_points_50_obstacles_match_shapely(mixed_obstacles):
 def test_verdict_agrees_with_check(points, required, deviation):
     obstacles = [Circle((1.0, 1.0), 0.5), Rectangle((2.5, 0.5), (3.5, 2.0)),
                  Polygon([(4.0, 3.0), (5.5, 3.2), (4.6, 4.8)])]
-    checker = Clearance(obstacles)
+    checker = GeometryChecker(obstacles)
     pts = np.array(points, float)
     report = checker.check(pts, required, deviation)
     ok, clearance = checker.verdict(pts, required, deviation)

@@ -1,4 +1,4 @@
-"""OccupancyClearance: exact polyline clearance against an occupancy grid's blocked squares."""
+"""OccupancyChecker: exact polyline clearance against an occupancy grid's blocked squares."""
 
 from __future__ import annotations
 
@@ -8,8 +8,8 @@ import shapely
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from prfplan.curve.collision import Clearance, CollisionReport
-from prfplan.curve.occupancy import DEFAULT_HORIZON_CELLS, OccupancyClearance
+from prfplan.curve.collision import GeometryChecker, CollisionReport
+from prfplan.curve.occupancy import DEFAULT_HORIZON_CELLS, OccupancyChecker
 from prfplan.errors import InputError
 from prfplan.grid.lattice import Grid
 
@@ -51,8 +51,8 @@ def test_agrees_with_geometric_clearance_on_random_maps():
         if not grid.occupied.any():
             continue
         horizon = float(rng.uniform(0.5, 4.0)) * grid.cell
-        occ = OccupancyClearance(grid, horizon=horizon)
-        ref = Clearance([grid])
+        occ = OccupancyChecker(grid, horizon=horizon)
+        ref = GeometryChecker([grid])
         pts = _random_polyline(rng, grid, int(rng.integers(1, 25)))
         for req in (0.0, 0.2 * grid.cell, 1.1 * grid.cell):
             for dev in (0.0, 0.05 * grid.cell):
@@ -82,8 +82,8 @@ def test_array_input_equals_grid_input_and_report_type():
     rng = np.random.default_rng(3)
     occ = rng.random((7, 12)) < 0.3
     grid = Grid.from_occupancy(occ, cell=0.4, origin=(1.5, -2.0))
-    a = OccupancyClearance(grid)
-    b = OccupancyClearance(occ, cell=0.4, origin=(1.5, -2.0))
+    a = OccupancyChecker(grid)
+    b = OccupancyChecker(occ, cell=0.4, origin=(1.5, -2.0))
     pts = rng.uniform([1, -3], [7, 1], (40, 2))
     ra, rb = a.check(pts, 0.1), b.check(pts, 0.1)
     assert isinstance(ra, CollisionReport)
@@ -100,7 +100,7 @@ def test_worst_point_and_obstacle_are_consistent():
         grid = _random_case(rng)
         if not grid.occupied.any():
             continue
-        occ = OccupancyClearance(grid, horizon=100 * grid.cell)
+        occ = OccupancyChecker(grid, horizon=100 * grid.cell)
         pts = _random_polyline(rng, grid, 8)
         r = occ.check(pts, 0.1 * grid.cell)
         assert r.worst_obstacle is not None
@@ -128,7 +128,7 @@ def test_squeezing_through_diagonal_corner_is_ok_crossing_is_not(cell, origin):
     occ = np.zeros((3, 4), bool)
     occ[0, 0] = occ[1, 1] = True  # squares touch at the corner (0.5, 0.5) cells
     grid = Grid.from_occupancy(occ, cell=cell, origin=origin)
-    oc = OccupancyClearance(grid)
+    oc = OccupancyChecker(grid)
     ox, oy = origin
 
     def w(u, v):  # cell units -> world
@@ -137,7 +137,7 @@ def test_squeezing_through_diagonal_corner_is_ok_crossing_is_not(cell, origin):
     through = [w(0.0, 1.0), w(1.0, 0.0)]  # through the common corner, between the squares
     r = oc.check(through, 0.0)
     assert r.ok and r.min_distance == 0.0 and r.first_violation_index is None
-    assert Clearance([grid]).check(through, 0.0).ok  # the geometric checker agrees
+    assert GeometryChecker([grid]).check(through, 0.0).ok  # the geometric checker agrees
     np.testing.assert_allclose(r.worst_point, w(0.5, 0.5), atol=1e-12)
     assert not oc.check(through, 1e-9).ok  # any clearance at all is violated
     assert not oc.check(through, 0.0, deviation=1e-9).ok
@@ -157,7 +157,7 @@ def test_seams_between_adjacent_blocked_cells_are_interior():
     # an L-shaped block: cells (0,0), (1,0) and (0,1)
     occ = np.zeros((3, 3), bool)
     occ[0, 0] = occ[0, 1] = occ[1, 0] = True
-    oc = OccupancyClearance(occ, cell=1.0)
+    oc = OccupancyChecker(occ, cell=1.0)
     assert not oc.check([[-0.3, 0.5], [0.3, 0.5]], 0.0).ok  # seam (0,0)|(0,1), horizontal
     assert not oc.check([[0.5, -0.3], [0.5, 0.3]], 0.0).ok  # seam (0,0)|(1,0), vertical
     assert not oc.check([[0.5, -0.5], [0.5, 0.5]], 0.0).ok  # the whole seam, end to end
@@ -168,7 +168,7 @@ def test_seams_between_adjacent_blocked_cells_are_interior():
     assert oc.check([[0.5, 0.5]], 0.0).ok
     # a vertex with all four cells blocked is interior
     full = np.ones((2, 2), bool)
-    oc = OccupancyClearance(full, cell=1.0)
+    oc = OccupancyChecker(full, cell=1.0)
     assert not oc.check([[0.5, 0.5]], 0.0).ok
     assert oc.check([[1.5, 0.5]], 0.0).ok and oc.check([[1.5, 1.5]], 0.0).ok
 
@@ -179,7 +179,7 @@ def test_meets_interior_matches_shapely_union_on_grid_aligned_segments():
         occ = rng.random((5, 6)) < 0.5
         if not occ.any():
             continue
-        oc = OccupancyClearance(occ, cell=1.0)
+        oc = OccupancyChecker(occ, cell=1.0)
         union = _union(occ, 1.0, (0.0, 0.0))
         # end points on the half-cell lattice: edges, seams and corners hit exactly
         pts = rng.integers(-2, 13, (12, 2)) / 2.0
@@ -198,7 +198,7 @@ def test_meets_interior_matches_shapely_union_on_grid_aligned_segments():
 def test_deviation_is_subtracted():
     occ = np.zeros((5, 11), bool)
     occ[2, 5] = True  # square [4.5, 5.5] x [1.5, 2.5]
-    oc = OccupancyClearance(occ, cell=1.0)
+    oc = OccupancyChecker(occ, cell=1.0)
     pts = [[0.0, 1.0], [10.0, 1.0]]  # 0.5 below the square
     r = oc.check(pts, 0.3, deviation=0.1)
     assert r.ok and r.min_distance == pytest.approx(0.5)
@@ -220,7 +220,7 @@ def test_deviation_is_subtracted():
 def test_horizon_clamps_distances_but_never_the_verdict():
     occ = np.zeros((1, 30), bool)
     occ[0, 0] = True
-    oc = OccupancyClearance(occ, cell=1.0, horizon=2.0)
+    oc = OccupancyChecker(occ, cell=1.0, horizon=2.0)
     far = [[20.0, 0.0], [21.0, 0.0]]  # 19.5 from the square
     assert oc.segment_distances(far)[0][0] == 2.0
     assert oc.distance([[20.0, 0.0]])[0] == 2.0
@@ -239,14 +239,14 @@ def test_horizon_clamps_distances_but_never_the_verdict():
 
 
 def test_empty_map_is_like_clearance_without_obstacles():
-    oc = OccupancyClearance(np.zeros((4, 5), bool))
+    oc = OccupancyChecker(np.zeros((4, 5), bool))
     r = oc.check([[0, 0], [3, 3]], 1.0)
     assert r.ok and r.min_distance == np.inf and r.min_clearance == np.inf
     assert r.worst_obstacle is None and np.all(np.isnan(r.worst_point))
     assert np.all(oc.distance([[1, 1], [2, 2]]) == np.inf)
     # a grid without raw occupancy has no geometry (its faults are already grown)
     grid = Grid(3, 3, fault=np.ones((4, 4), bool))
-    assert OccupancyClearance(grid).empty and len(Clearance([grid])) == 0
+    assert OccupancyChecker(grid).empty and len(GeometryChecker([grid])) == 0
 
 
 # --------------------------------------------------------------------- outside the map
@@ -255,7 +255,7 @@ def test_empty_map_is_like_clearance_without_obstacles():
 def test_outside_is_free_by_default():
     occ = np.zeros((4, 4), bool)
     occ[0, 3] = True  # square [2.5, 3.5] x [-0.5, 0.5], at the map's rim
-    oc = OccupancyClearance(occ, cell=1.0, horizon=10.0)
+    oc = OccupancyChecker(occ, cell=1.0, horizon=10.0)
     assert oc.check([[100.0, 100.0], [200.0, -50.0]], 0.0).ok
     assert oc.distance([[4.0, 0.0]])[0] == pytest.approx(0.5)  # outside, near the rim
     r = oc.check([[4.0, -2.0], [4.0, 2.0]], 0.4)
@@ -268,7 +268,7 @@ def test_outside_is_free_by_default():
 def test_outside_blocked_option():
     occ = np.zeros((4, 5), bool)  # map rectangle [-0.5, 4.5] x [-0.5, 3.5]
     occ[3, 2] = True  # a blocked cell on the top rim
-    oc = OccupancyClearance(occ, cell=1.0, outside_blocked=True)
+    oc = OccupancyChecker(occ, cell=1.0, outside_blocked=True)
     assert not oc.empty
     r = oc.check([[2.0, 1.0], [6.0, 1.0]], 0.0)  # leaves the map
     assert not r.ok and r.min_distance == 0.0 and r.first_violation_index == 0
@@ -286,7 +286,7 @@ def test_outside_blocked_option():
     assert not oc.check([[2.0, 3.5]], 0.0).ok
     assert oc.check([[1.5, 3.5]], 0.0).ok  # corner of the blocked rim cell, free neighbour
     # the default treats the same map's outside as free
-    free = OccupancyClearance(occ, cell=1.0)
+    free = OccupancyChecker(occ, cell=1.0)
     assert free.check([[2.0, 1.0], [6.0, 1.0]], 0.0).ok
     assert free.check([[1.8, 3.5], [2.2, 3.5]], 0.0).ok
 
@@ -298,21 +298,21 @@ def test_bad_inputs_raise():
     occ = np.zeros((3, 3), bool)
     grid = Grid.from_occupancy(occ, cell=0.5)
     with pytest.raises(InputError, match="cell"):
-        OccupancyClearance(grid, cell=0.25)
+        OccupancyChecker(grid, cell=0.25)
     with pytest.raises(InputError, match="origin"):
-        OccupancyClearance(grid, origin=(1.0, 0.0))
-    OccupancyClearance(grid, cell=0.5, origin=(0.0, 0.0))  # consistent is fine
+        OccupancyChecker(grid, origin=(1.0, 0.0))
+    OccupancyChecker(grid, cell=0.5, origin=(0.0, 0.0))  # consistent is fine
     with pytest.raises(InputError, match="cell"):
-        OccupancyClearance(occ, cell=0.0)
+        OccupancyChecker(occ, cell=0.0)
     with pytest.raises(InputError, match="origin"):
-        OccupancyClearance(occ, origin=(0.0, np.nan))
+        OccupancyChecker(occ, origin=(0.0, np.nan))
     with pytest.raises(InputError, match="horizon"):
-        OccupancyClearance(occ, horizon=0.0)
+        OccupancyChecker(occ, horizon=0.0)
     with pytest.raises(InputError, match="horizon"):
-        OccupancyClearance(occ, horizon=np.inf)
+        OccupancyChecker(occ, horizon=np.inf)
     with pytest.raises(InputError, match="grid_or_occupied"):
-        OccupancyClearance(np.zeros(5, bool))
-    oc = OccupancyClearance(occ)
+        OccupancyChecker(np.zeros(5, bool))
+    oc = OccupancyChecker(occ)
     with pytest.raises(InputError, match="points"):
         oc.check(np.zeros((0, 2)))
     with pytest.raises(InputError, match="points"):
@@ -352,7 +352,7 @@ def _cases(draw):
 @given(_cases(), st.sampled_from([0.0, 0.1, 0.6]), st.sampled_from([0.0, 0.05]))
 def test_property_distances_match_shapely_union(case, req_cells, dev_cells):
     occ, cell, origin, pts, exact = case
-    oc = OccupancyClearance(occ, cell=cell, origin=origin, horizon=3 * cell)
+    oc = OccupancyChecker(occ, cell=cell, origin=origin, horizon=3 * cell)
     r = oc.check(pts, req_cells * cell, dev_cells * cell)
     if not occ.any():
         assert r.ok and np.all(r.distances == np.inf)
@@ -383,8 +383,8 @@ def test_property_distances_match_shapely_union(case, req_cells, dev_cells):
 @given(_cases(), st.floats(0.05, 3.0))
 def test_property_distance_is_a_lower_bound_and_monotone_in_horizon(case, h_cells):
     occ, cell, origin, pts, _ = case
-    small = OccupancyClearance(occ, cell=cell, origin=origin, horizon=h_cells * cell)
-    big = OccupancyClearance(occ, cell=cell, origin=origin, horizon=50 * cell)
+    small = OccupancyChecker(occ, cell=cell, origin=origin, horizon=h_cells * cell)
+    big = OccupancyChecker(occ, cell=cell, origin=origin, horizon=50 * cell)
     ds, db = small.distance(pts), big.distance(pts)
     if not occ.any():
         assert np.all(ds == np.inf) and np.all(db == np.inf)
@@ -400,9 +400,9 @@ def test_large_map_window_is_exact():
     rng = np.random.default_rng(0)
     occ = rng.random((1000, 1000)) < 0.2
     cell = 0.05
-    OccupancyClearance(occ[:5, :5], cell=cell).check([[0, 0], [0.1, 0.1]])  # JIT / cache
+    OccupancyChecker(occ[:5, :5], cell=cell).check([[0, 0], [0.1, 0.1]])  # JIT / cache
     grid = Grid.from_occupancy(occ, cell=cell, origin=(-10.0, 5.0))
-    oc = OccupancyClearance(grid, horizon=5 * cell)
+    oc = OccupancyChecker(grid, horizon=5 * cell)
     steps = rng.uniform(0.01, 0.05, (10_000, 1)) * cell
     ang = np.cumsum(rng.normal(0, 0.05, 10_000))
     pts = np.vstack([[15.0, 30.0], [15.0, 30.0] + np.cumsum(
@@ -415,7 +415,7 @@ def test_large_map_window_is_exact():
     lo = np.floor((sub.min(axis=0) - (-10.0, 5.0)) / cell).astype(int) - 8
     hi = np.ceil((sub.max(axis=0) - (-10.0, 5.0)) / cell).astype(int) + 8
     win = occ[lo[1]:hi[1] + 1, lo[0]:hi[0] + 1]
-    ref = Clearance([Grid.from_occupancy(win, cell=cell,
+    ref = GeometryChecker([Grid.from_occupancy(win, cell=cell,
                                          origin=(-10.0 + lo[0] * cell, 5.0 + lo[1] * cell))])
     mine = oc.check(sub, 0.0)
     theirs = ref.check(sub, 0.0)

@@ -29,7 +29,7 @@ Dijkstra (a check of the coordinate conversion); ``length_ratio`` = the planner'
 
 Independent collision re-check (``collision_free``, ``recheck_min_distance``): every
 returned path -- prfplan's curve pieces sampled at most ``1/32`` cell apart, the peers'
-polylines as returned -- is checked with :class:`prfplan.curve.collision.Clearance`
+polylines as returned -- is checked with :class:`prfplan.curve.collision.GeometryChecker`
 against the blocked squares (side 1 cell, centred on their nodes) near the path: a path is
 collision-free iff no segment meets a square's interior (point robot,
 ``docs/ARCHITECTURE.md``) and it stays inside the map.  For prfplan the dense polyline is
@@ -312,7 +312,7 @@ def _densify(pts: np.ndarray, spacing: float) -> np.ndarray:
 def recheck(occupied: np.ndarray, points, band: int = 3) -> dict:
     """Independent collision check of a polyline ``points`` (cells, ``(K, 2)`` x, y) against
     the blocked unit squares of ``occupied[y, x]``, with
-    :class:`prfplan.curve.collision.Clearance` (exact segment geometry).
+    :class:`prfplan.curve.collision.GeometryChecker` (exact segment geometry).
 
     Only blocked cells within ``band`` cells of the path take part (every square a segment
     could meet is among them); ``min_distance`` is exact when below ``band`` and ``None``
@@ -320,7 +320,7 @@ def recheck(occupied: np.ndarray, points, band: int = 3) -> dict:
     "inside"}``."""
     from scipy import ndimage
 
-    from prfplan.curve.collision import Clearance
+    from prfplan.curve.collision import GeometryChecker
     from prfplan.grid.lattice import Grid
 
     occ = np.asarray(occupied, bool)
@@ -339,7 +339,7 @@ def recheck(occupied: np.ndarray, points, band: int = 3) -> dict:
     if not near.any():
         return {"collision_free": inside, "min_distance": None, "inside": inside}
     grid = Grid.from_occupancy(near, cell=1.0, origin=(float(i0), float(j0)))
-    report = Clearance([grid]).check(pts, 0.0, 0.0)
+    report = GeometryChecker([grid]).check(pts, 0.0, 0.0)
     dist = float(report.min_distance)
     return {"collision_free": bool(report.ok and inside),
             "min_distance": dist if dist < band else None, "inside": inside}

@@ -12,18 +12,22 @@ from prfplan.curve.bezier_matrix import (
     matrix_properties,
 )
 from prfplan.curve.collision import (
-    Clearance,
+    Checker,
+    CombinedChecker,
+    GeometryChecker,
     CollisionReport,
     check_polyline,
     obstacles_from_occupancy,
 )
-from prfplan.curve.occupancy import OccupancyClearance
+from prfplan.curve.occupancy import OccupancyChecker
 
 __all__ = [
-    "Clearance",
+    "Checker",
+    "CombinedChecker",
+    "GeometryChecker",
     "CollisionReport",
     "CurveFit",
-    "OccupancyClearance",
+    "OccupancyChecker",
     "check_polyline",
     "fit_curve",
     "obstacles_from_occupancy",

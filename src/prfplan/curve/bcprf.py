@@ -19,8 +19,9 @@ import numpy as np
 
 from prfplan.curve.bezier import BezierCurve
 
-#: checker(points (S, 2), deviation m) -> (ok, certified minimum clearance m)
-Checker = Callable[[np.ndarray, float], tuple[bool, float]]
+#: verdict(points (S, 2), deviation m) -> (ok, certified minimum clearance m): what a
+#: :class:`~prfplan.curve.collision.Checker` answers at a fixed required clearance
+Verdict = Callable[[np.ndarray, float], tuple[bool, float]]
 
 
 @dataclass(frozen=True)
@@ -76,7 +77,7 @@ def certification_samples(control: np.ndarray, tolerance: float,
 Rejecter = Callable[[np.ndarray], bool]
 
 
-def certify_piece(curve: BezierCurve, checker: Checker, tolerance: float,
+def certify_piece(curve: BezierCurve, checker: Verdict, tolerance: float,
                   max_spacing: float = np.inf,
                   reject: Rejecter | None = None) -> tuple[bool, float, np.ndarray]:
     """Certify one piece: sample it finely enough and ask ``checker`` with the chord bound.
@@ -106,7 +107,7 @@ def _split_edge(control: np.ndarray) -> int:
 
 def fit_curve(
     control: np.ndarray,
-    checker: Checker,
+    checker: Verdict,
     tolerance: float,
     max_depth: int = 40,
     split: bool = True,

@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from prfplan.curve.bcprf import Checker, CurveFit, Rejecter, certify_piece
+from prfplan.curve.bcprf import CurveFit, Verdict, Rejecter, certify_piece
 from prfplan.curve.bezier import BezierCurve
 
 #: Values of the cubic Bernstein basis at u = 0, 1/3, 2/3, 1 (rows) -- inverted below to
@@ -47,7 +47,7 @@ def bspline_pieces(control: np.ndarray) -> tuple[BezierCurve, ...]:
     return tuple(pieces)
 
 
-def fit_bspline(control: np.ndarray, checker: Checker, tolerance: float,
+def fit_bspline(control: np.ndarray, checker: Verdict, tolerance: float,
                 max_spacing: float = np.inf, reject: Rejecter | None = None) -> CurveFit:
     """Certify every span of the B-spline over ``control``; ``ok`` when all pass."""
     pieces = bspline_pieces(control)

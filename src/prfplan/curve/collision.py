@@ -13,11 +13,17 @@ radius + margin) a segment is in collision iff ``distance - deviation < c``; whe
 
 Occupancy grids count as obstacles too: each blocked cell is the square of side ``cell``
 centred on its node (:func:`obstacles_from_occupancy` merges them into rectangles).
+
+Every checker implements the one :class:`Checker` protocol: :class:`GeometryChecker`
+(obstacle shapes, here), :class:`~prfplan.curve.occupancy.OccupancyChecker` (blocked
+squares of an occupancy grid) and :class:`CombinedChecker` (several checkers as one).
+Words: a *clearance* is a number (m); the object that measures it is a *checker*.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import Protocol, runtime_checkable
 
 import numpy as np
 import shapely
@@ -36,9 +42,45 @@ from prfplan.world.obstacles import (
 _CHUNK = 1 << 20  # max segment x circle pairs evaluated at once
 
 
+@runtime_checkable
+class Checker(Protocol):
+    """What the planner asks of a collision checker (all distances and clearances in m).
+
+    ``points`` are polylines ``(S, 2)`` of world ``(x, y)``; ``required`` is the required
+    clearance (radius + margin, m); ``deviation`` bounds how far the true curve strays from
+    the polyline (m).  Implemented by :class:`GeometryChecker`,
+    :class:`~prfplan.curve.occupancy.OccupancyChecker` and :class:`CombinedChecker`.
+    """
+
+    def check(self, points, required: float = 0.0, deviation=0.0) -> CollisionReport:
+        """The full :class:`CollisionReport` of the polyline ``points``."""
+        ...
+
+    def verdict(self, points: np.ndarray, required: float,
+                deviation: float) -> tuple[bool, float]:
+        """``(ok, certified clearance m)`` for trusted input (the planner's inner loop)."""
+        ...
+
+    def collides_at(self, points: np.ndarray, required: float) -> bool:
+        """True if some point itself is in collision (a proof for any curve through it)."""
+        ...
+
+    def segment_distances(self, points) -> tuple[np.ndarray, np.ndarray | None]:
+        """Per-segment distance (m) to the nearest obstacle, and what it is (or None)."""
+        ...
+
+    def meets_interior(self, points) -> np.ndarray:
+        """Per segment: True where it meets the open interior of an obstacle."""
+        ...
+
+    def clearance(self, points) -> np.ndarray:
+        """Per point ``(N,)``: its clearance, the distance (m) to the nearest obstacle."""
+        ...
+
+
 @dataclass(frozen=True, eq=False)
 class CollisionReport:
-    """Result of :meth:`Clearance.check`.
+    """Result of :meth:`GeometryChecker.check`.
 
     * ``ok`` -- no segment in collision.
     * ``min_distance`` (m) -- exact minimum distance from the polyline to any obstacle
@@ -46,7 +88,7 @@ class CollisionReport:
     * ``min_clearance`` (m) -- the certified clearance ``min(distance - deviation)``.
     * ``worst_point`` -- ``(2,)`` point of the polyline where ``min_clearance`` is attained
       (the closest point to the obstacle; ``nan`` without obstacles).
-    * ``worst_obstacle`` -- index into :attr:`Clearance.obstacles` (``None`` without any).
+    * ``worst_obstacle`` -- index into :attr:`GeometryChecker.obstacles` (``None`` without any).
     * ``first_violation_index`` -- the first segment ``k`` (``points[k] -> points[k+1]``)
       in collision, or ``None``.
     * ``distances`` -- ``(S - 1,)`` exact per-segment distances (m).
@@ -60,8 +102,8 @@ class CollisionReport:
     worst_obstacle: int | None = None
     required: float = 0.0
     deviation: float = 0.0
-    distances: np.ndarray = field(default=None, repr=False)
-    violations: np.ndarray = field(default=None, repr=False)
+    distances: np.ndarray | None = field(default=None, repr=False)
+    violations: np.ndarray | None = field(default=None, repr=False)
 
     def __bool__(self) -> bool:
         return self.ok
@@ -174,7 +216,7 @@ def obstacles_from_occupancy(grid: Grid) -> tuple[Rectangle, ...]:
     )
 
 
-class Clearance:
+class GeometryChecker:
     """A reusable checker for a fixed set of obstacles.
 
     ``obstacles`` holds :class:`Circle`, :class:`Rectangle`, :class:`Polygon` and/or
@@ -187,7 +229,7 @@ class Clearance:
                  include_hidden: bool = True):
         if isinstance(obstacles, (Circle, Rectangle, Polygon, Grid)):
             obstacles = [obstacles]
-        flat = []
+        flat: list = []
         for ob in obstacles:
             if isinstance(ob, Grid):
                 flat.extend(obstacles_from_occupancy(ob))
@@ -273,6 +315,10 @@ class Clearance:
         """Exact distance (m) from each point to the nearest obstacle (``inf`` if none)."""
         return self._point_distances(as_points(points))
 
+    def clearance(self, points) -> np.ndarray:
+        """The :class:`Checker` name of :meth:`distance`: per point, m (``inf`` if none)."""
+        return self.distance(points)
+
     def _point_distances(self, pts: np.ndarray) -> np.ndarray:
         best = np.full(len(pts), np.inf)
         if len(self._circ_r):
@@ -355,6 +401,36 @@ class Clearance:
         return build_report(dist, dev_k, req, inside, locate if len(self.obstacles) else None)
 
 
+class CombinedChecker:
+    """Several checkers as one: a point is as clear as its clearance to the nearest of all."""
+
+    def __init__(self, checkers: tuple[Checker, ...] | list[Checker]):
+        self.checkers: tuple[Checker, ...] = tuple(checkers)
+
+    def check(self, points, required: float = 0.0, deviation=0.0) -> CollisionReport:
+        reports = [c.check(points, required, deviation) for c in self.checkers]
+        return min(reports, key=lambda r: (r.ok, r.min_clearance))
+
+    def verdict(self, points: np.ndarray, required: float,
+                deviation: float) -> tuple[bool, float]:
+        verdicts = [c.verdict(points, required, deviation) for c in self.checkers]
+        return min(verdicts, key=lambda v: (v[0], v[1]))
+
+    def collides_at(self, points: np.ndarray, required: float) -> bool:
+        return any(c.collides_at(points, required) for c in self.checkers)
+
+    def segment_distances(self, points) -> tuple[np.ndarray, None]:
+        results = [c.segment_distances(points) for c in self.checkers]
+        return np.minimum.reduce([np.asarray(r[0]) for r in results]), None
+
+    def meets_interior(self, points) -> np.ndarray:
+        return np.logical_or.reduce([np.asarray(c.meets_interior(points))
+                                     for c in self.checkers])
+
+    def clearance(self, points) -> np.ndarray:
+        return np.minimum.reduce([np.asarray(c.clearance(points)) for c in self.checkers])
+
+
 def check_polyline(points, obstacles, required=0.0, deviation=0.0) -> CollisionReport:
-    """One-shot :meth:`Clearance.check` of ``points`` against every obstacle given."""
-    return Clearance(obstacles).check(points, required, deviation)
+    """One-shot :meth:`GeometryChecker.check` of ``points`` against every obstacle given."""
+    return GeometryChecker(obstacles).check(points, required, deviation)

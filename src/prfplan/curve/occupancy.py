@@ -1,7 +1,7 @@
 """Exact, fast collision checks of polylines against the blocked squares of a big occupancy grid.
 
-:class:`OccupancyClearance` has the same :meth:`~OccupancyClearance.check` interface and
-semantics as :class:`prfplan.curve.collision.Clearance` (and returns the same
+:class:`OccupancyChecker` has the same :meth:`~OccupancyChecker.check` interface and
+semantics as :class:`prfplan.curve.collision.GeometryChecker` (and returns the same
 :class:`~prfplan.curve.collision.CollisionReport`), but never builds geometry: it reads
 the occupancy array directly, so a 2000 x 2000 map with 20 % random blocked cells is
 ready in milliseconds instead of millions of shapely rectangles.
@@ -21,14 +21,14 @@ Distances and the horizon
     uses less than ``required + max(deviation) + cell``, so its verdicts (``ok``,
     ``violations``, ``first_violation_index``) are always exact whatever horizon was
     chosen.  A map without any blocked cell (and ``outside_blocked=False``) reports
-    ``inf`` everywhere, like ``Clearance`` without obstacles.
+    ``inf`` everywhere, like ``GeometryChecker`` without obstacles.
 
 Collision rule
     A segment is in collision iff ``distance - deviation < required``; when
     ``required == 0`` also iff it meets the *interior of the union* ``U``.  Touching a
     square (an edge or a corner) is not interior, so a segment squeezing through the
     common corner of two diagonal blocked cells is free; but the seam between two
-    adjacent blocked cells is interior (a wall is not hollow).  ``Clearance`` tests the
+    adjacent blocked cells is interior (a wall is not hollow).  ``GeometryChecker`` tests the
     interiors of its merged rectangles instead, which differs only on such seams that
     its merging leaves between two rectangles (e.g. inside an L-shaped block).
 
@@ -80,7 +80,7 @@ from prfplan.errors import InputError, non_negative_metres
 from prfplan.grid.lattice import Grid
 from prfplan.world.obstacles import as_points
 
-__all__ = ["DEFAULT_HORIZON_CELLS", "OccupancyClearance"]
+__all__ = ["DEFAULT_HORIZON_CELLS", "OccupancyChecker"]
 
 #: Default ``horizon`` in cells.
 DEFAULT_HORIZON_CELLS = 5.0
@@ -436,12 +436,12 @@ def _closest_on_segment(ax, ay, bx, by, x0, y0, x1, y1):  # pragma: no cover - c
 _nonneg = non_negative_metres
 
 
-class OccupancyClearance:
+class OccupancyChecker:
     """Exact polyline clearance against the blocked squares of an occupancy grid.
 
     ``grid_or_occupied`` is a :class:`~prfplan.grid.lattice.Grid` (its ``occupied``
     array, ``cell`` and ``origin`` are used; a grid without ``occupied`` has no blocked
-    cells, as in ``Clearance``) or a 2-D boolean array ``occupied[y, x]`` together with
+    cells, as in ``GeometryChecker``) or a 2-D boolean array ``occupied[y, x]`` together with
     ``cell`` (m, default 1) and ``origin`` (m, default (0, 0)).  ``horizon`` (m, default
     ``5 * cell``) caps the distance search; ``outside_blocked`` makes everything
     outside the map blocked.  See the module docstring for the exact semantics.
@@ -550,6 +550,10 @@ class OccupancyClearance:
         pts = np.ascontiguousarray(pts)
         return self._run(pts, pts, self._horizon(horizon), False)[0]
 
+    def clearance(self, points) -> np.ndarray:
+        """The :class:`~prfplan.curve.collision.Checker` name of :meth:`distance` (m)."""
+        return self.distance(points)
+
     def cell_of(self, flat: int) -> tuple[int, int]:
         """Node ``(i, j)`` of a flat cell index as returned in ``worst_obstacle``."""
         j, i = np.unravel_index(int(flat), self.shape)
@@ -598,7 +602,7 @@ class OccupancyClearance:
     def check(self, points, required=0.0, deviation=0.0) -> CollisionReport:
         """Check the polyline ``points`` ``(S, 2)`` for required clearance ``required`` (m).
 
-        Same interface and semantics as :meth:`prfplan.curve.collision.Clearance.check`:
+        Same interface and semantics as :meth:`prfplan.curve.collision.GeometryChecker.check`:
         ``deviation`` (m, scalar or one per segment) is subtracted from each segment's
         distance; a segment is in collision iff ``distance - deviation < required`` (and,
         for ``required == 0``, iff it meets the interior of the blocked region).
@@ -636,11 +640,11 @@ def _bench(size: int = 1000, segments: int = 10_000, density: float = 0.2,
     rng = np.random.default_rng(seed)
     occ = rng.random((size, size)) < density
     cell, origin = 0.05, (-3.0, 2.0)
-    OccupancyClearance(occ[:4, :4], cell=cell, origin=origin).check([[0, 0], [1, 1]])  # JIT
+    OccupancyChecker(occ[:4, :4], cell=cell, origin=origin).check([[0, 0], [1, 1]])  # JIT
     build = []
     for _ in range(max(3, repeat // 4)):
         t = time.perf_counter()
-        oc = OccupancyClearance(occ, cell=cell, origin=origin, horizon=horizon_cells * cell)
+        oc = OccupancyChecker(occ, cell=cell, origin=origin, horizon=horizon_cells * cell)
         build.append(time.perf_counter() - t)
     start = origin + rng.random(2) * (size - 1) * cell * 0.5
     steps = rng.uniform(0.01, 0.05, segments + 1)[:, None] * cell

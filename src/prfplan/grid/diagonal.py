@@ -16,6 +16,10 @@ blocked square centred on ``(i + 1, j)`` is at distance 0 from it.
   windowed, Lipschitz-pruned test as OB-PRF's axis edges, with edge length
   ``cell * sqrt(2)``).  A :class:`~prfplan.grid.Grid` passed as the spec contributes its
   fault nodes and, if it has ``occupied``, the occupancy test below at ``grid.clearance``.
+* :func:`blocked_frame_diagonals` -- the diagonals of a direction-pair frame's local lattice
+  (local ``(a, b) -> (a + 1, b + 1)``, which is a grid anti-diagonal in the up/left and
+  down/right frames), measured by a caller's segment-distance function (the planner passes
+  its world's collision checker: grid stays below the curve package).
 * :func:`blocked_diagonals_from_occupancy` -- occupancy ``occupied[y, x]`` whose blocked
   cells are the closed squares of side ``cell`` centred on their nodes (as in
   :mod:`prfplan.grid.inflate`).  Exact: in cell units the squared distance between the
@@ -32,15 +36,23 @@ blocked square centred on ``(i + 1, j)`` is at distance 0 from it.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 
 import numpy as np
 
 from prfplan.errors import InputError, non_negative_metres, require
+from prfplan.grid.frames import Frame
+from prfplan.grid.lattice import Grid, Lattice
 from prfplan.grid.obprf import _edge_hits, _geometry, _window, grid_from_obstacles
 from prfplan.world.obstacles import select_obstacles
 
+#: segment function(polyline (S, 2)) -> (S - 1,) per segment: distance (m) or bool
+SegmentFunction = Callable[[np.ndarray], np.ndarray]
+
 __all__ = [
+    "SegmentFunction",
     "blocked_diagonals",
+    "blocked_frame_diagonals",
     "blocked_diagonals_from_occupancy",
     "diagonal_square_d2",
     "diagonal_stencil",
@@ -74,6 +86,40 @@ def _end_faults(fault: np.ndarray) -> np.ndarray:
     return fault[:-1, :-1] | fault[1:, 1:]
 
 
+def _fault_of(grid: Grid | Lattice) -> np.ndarray:
+    fault = grid.fault
+    assert fault is not None  # Grid.__post_init__ fills every edge and node array
+    return fault
+
+
+def blocked_frame_diagonals(grid: Grid, frame: Frame, lattice: Lattice,
+                            segment_distance: SegmentFunction, required: float,
+                            meets_interior: SegmentFunction | None = None) -> np.ndarray:
+    """``(n, m)`` bool of ``frame``'s local lattice: local diagonal ``(a, b) -> (a+1, b+1)``
+    blocked.
+
+    Blocked iff an end node is a fault of ``lattice`` (the frame's local lattice, possibly
+    restricted by an objective), or the segment comes closer than ``required`` (m) to the
+    geometry by ``segment_distance``, or -- for ``required == 0`` -- ``meets_interior``
+    says it enters an obstacle's interior.  Both functions take one polyline holding every
+    diagonal as a segment pair ``p0, q0, p1, q1, ...`` (world m) and answer per segment;
+    only the even segments (the diagonals) are read.
+    """
+    m, n = frame.m, frame.n
+    if m == 0 or n == 0:
+        return np.zeros((n, m), bool)
+    bb, aa = np.mgrid[0:n, 0:m]
+    low = np.column_stack((aa.ravel(), bb.ravel()))
+    p = grid.node_xy(frame.to_grid(low))
+    q = grid.node_xy(frame.to_grid(low + 1))
+    points = np.empty((2 * len(p), 2))
+    points[0::2], points[1::2] = p, q
+    blocked = np.asarray(segment_distance(points))[0::2] < required
+    if required == 0 and meets_interior is not None:
+        blocked |= np.asarray(meets_interior(points), bool)[0::2]
+    return blocked.reshape(n, m) | _end_faults(lattice.fault)
+
+
 def blocked_diagonals(grid_or_spec, obstacles, clearance=0.0, *, at_time: float | None = 0.0,
                       include_hidden: bool = False) -> np.ndarray:
     """``(n, m)`` bool: diagonal ``(i, j) -> (i+1, j+1)`` blocked by ``obstacles``.
@@ -94,7 +140,7 @@ def blocked_diagonals(grid_or_spec, obstacles, clearance=0.0, *, at_time: float 
     spec = base if base is not None else (m, n, cell, origin)
     grid = grid_from_obstacles(spec, obstacles, c, at_time=at_time,
                                include_hidden=include_hidden)
-    out = _end_faults(grid.fault)
+    out = _end_faults(_fault_of(grid))
     if m == 0 or n == 0:
         return out
     if base is not None and base.occupied is not None:

@@ -15,7 +15,7 @@ differential drive, its forward camera and a map that grows as the camera sees:
 3. **Replan only when blocked**: the rest of the current path -- from the robot's
    position through the path from its progress point on -- is checked against the newly
    detected obstacles with the required clearance ``radius + margin``
-   (:class:`prfplan.curve.collision.Clearance`).  Obstacles that do not block it never
+   (:class:`prfplan.curve.collision.GeometryChecker`).  Obstacles that do not block it never
    trigger a replan.  When blocked, the robot brakes to rest within its wheel limits,
    then replans from where it stands (instantaneous in simulated time).
 4. **Replan from an arbitrary pose**: the planner works on grid nodes, so the robot
@@ -224,7 +224,7 @@ class _Planner:
                 d = float(np.hypot(*(q - p)))
                 if d <= SNAP:
                     valid.append((n, True))
-                elif pw.clearance.check(np.vstack([p, q]), level).ok:
+                elif pw.checker.check(np.vstack([p, q]), level).ok:
                     valid.append((n, False))
             if valid:
                 break
@@ -258,10 +258,10 @@ class _Planner:
 def _remaining_blocked(path: np.ndarray, prog: int, pos, obstacles, required: float):
     """True if the rest of ``path`` (from the robot's position, then path[prog + 1:]) comes
     closer than ``required`` to one of ``obstacles``."""
-    from prfplan.curve.collision import Clearance
+    from prfplan.curve.collision import GeometryChecker
 
     rest = np.vstack([np.asarray(pos, float).reshape(1, 2), path[prog + 1:]])
-    return not Clearance(obstacles).check(rest, required).ok
+    return not GeometryChecker(obstacles).check(rest, required).ok
 
 
 def _progress(path: np.ndarray, prog: int, x: float, y: float, window: int = 24) -> int:

@@ -24,12 +24,32 @@ genetic   shortest certified single Bezier curve over the WHOLE feasible   then 
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
+from itertools import islice
 
 import numpy as np
 
+from prfplan.curve.bcprf import certify_piece, sample_pieces
+from prfplan.curve.bezier import BezierCurve
+from prfplan.engine import dp, moves_to_nodes
+from prfplan.engine.bottleneck import max_bottleneck
 from prfplan.errors import InputError
+from prfplan.grid.frames import Frame
+from prfplan.grid.inflate import square_distance
+from prfplan.grid.lattice import Lattice
+from prfplan.planner.defaults import default_tolerance
+from prfplan.planner.genetic import GeneticOptions, evolve
+from prfplan.planner.world import PlanningWorld
+from prfplan.robot.model import DiffDrive
+from prfplan.trajectory.profile import traversal_time
+
+#: restrict(world, frame, lattice) -> lattice
+Restriction = Callable[[PlanningWorld, Frame, Lattice], Lattice]
+#: score(curve pieces, world) -> float, lower is better
+Score = Callable[[Sequence[BezierCurve], PlanningWorld], float]
+#: propose(world, frame, lattice) -> moves (0 Up / 1 Right) or None
+Proposal = Callable[[PlanningWorld, Frame, Lattice], "np.ndarray | None"]
 
 
 @dataclass(frozen=True)
@@ -45,28 +65,23 @@ class Objective:
 
     name: str
     summary: str
-    restrict: Callable | None = None
-    score: Callable | None = None
-    propose: Callable | None = None
+    restrict: Restriction | None = None
+    score: Score | None = None
+    propose: Proposal | None = None
 
 
-def node_clearance(world) -> np.ndarray:
-    """Exact distance (m) from every grid node to the nearest known obstacle, ``[j, i]``."""
+def node_clearance(world: PlanningWorld) -> np.ndarray:
+    """Exact clearance (m) of every grid node to the nearest known obstacle, ``[j, i]``."""
     grid = world.grid
     if world.occupancy_only:
-        from prfplan.grid.inflate import square_distance
-
         return square_distance(grid.occupied, grid.cell)
     jj, ii = np.mgrid[0 : grid.n + 1, 0 : grid.m + 1]
     points = grid.node_xy(np.column_stack((ii.ravel(), jj.ravel())))
-    distance = world.clearance.distance(points)
-    return np.asarray(distance, float).reshape(grid.n + 1, grid.m + 1)
+    clearance = world.checker.clearance(points)
+    return np.asarray(clearance, float).reshape(grid.n + 1, grid.m + 1)
 
 
-def _restrict_to_bottleneck(world, frame, lattice):
-    from prfplan.engine.bottleneck import max_bottleneck
-    from prfplan.grid.lattice import Lattice
-
+def _restrict_to_bottleneck(world: PlanningWorld, frame: Frame, lattice: Lattice) -> Lattice:
     field = frame.local_field(node_clearance(world))
     best = max_bottleneck(lattice, field)
     if not np.isfinite(best):
@@ -76,41 +91,29 @@ def _restrict_to_bottleneck(world, frame, lattice):
                    lattice.blocked_up)
 
 
-def _curve_length(pieces, world) -> float:
+def _curve_length(pieces: Sequence[BezierCurve], world: PlanningWorld) -> float:
     return float(sum(p.arc_length() for p in pieces))
 
 
-def _traversal_time(pieces, world) -> float:
-    from prfplan.curve.bcprf import sample_pieces
-    from prfplan.robot.model import DiffDrive
-    from prfplan.trajectory.profile import traversal_time
-
+def _traversal_time(pieces: Sequence[BezierCurve], world: PlanningWorld) -> float:
     points = sample_pieces(pieces, world.grid.cell / 8.0)
     return float(traversal_time(points, DiffDrive.from_robot(world.robot)))
 
 
-def _genetic_proposal(world, frame, lattice):
+def _genetic_proposal(world: PlanningWorld, frame: Frame,
+                      lattice: Lattice) -> np.ndarray | None:
     """The GA's shortest certified single Bezier curve over the leg's lattice (or None)."""
-    from prfplan.curve.bcprf import certify_piece
-    from prfplan.curve.bezier import BezierCurve
-    from prfplan.engine import moves_to_nodes
-    from prfplan.genetic import GeneticOptions, evolve
+    tolerance = default_tolerance(world.grid.cell)
 
-    tolerance = min(world.grid.cell / 20.0, 0.01)
-
-    def fitness(moves):
+    def fitness(moves: np.ndarray) -> float:
         control = world.grid.node_xy(frame.to_grid(moves_to_nodes(moves)))
         curve = BezierCurve(control)
-        ok, _clearance, _points = certify_piece(curve, world.checker, tolerance,
+        ok, _clearance, _points = certify_piece(curve, world.verdict, tolerance,
                                                 reject=world.collides_at)
         return curve.arc_length(rtol=1e-9) if ok else math.inf
 
     # seeded with the head of the sorted vector, so the GA never does worse than the
     # `length` objective over those candidates
-    from itertools import islice
-
-    from prfplan.engine import dp
-
     seeds = [entry.engine for entry in islice(dp.iter_sorted_paths(lattice), 8)]
     if not seeds:
         return None

@@ -1,0 +1,114 @@
+"""One pair of route points: the first certified candidate of the sorted vector (or the
+best-scored one), else the best candidate split; a route of legs when no monotone path
+exists."""
+
+from __future__ import annotations
+
+import itertools
+from collections.abc import Iterator
+from dataclasses import dataclass
+
+import numpy as np
+
+from prfplan.curve.bcprf import CurveFit
+from prfplan.engine import moves_to_engine
+from prfplan.grid.frames import Frame, frame_for
+from prfplan.planner.curves import control_points, fit_control
+from prfplan.planner.objectives import get_objective
+from prfplan.planner.options import PlanOptions
+from prfplan.planner.result import Leg, PairResult, PlanStatus
+from prfplan.planner.route import Node, plan_route
+from prfplan.planner.search import Candidate, SearchResult, leg_search, with_rank
+from prfplan.planner.world import PlanningWorld
+from prfplan.ranking import vertex_count
+
+
+@dataclass(frozen=True)
+class Choice:
+    """The candidate chosen for a leg and its fit (both ``None`` when the search found no
+    path), and how many candidates were fitted."""
+
+    candidate: Candidate | None
+    fit: CurveFit | None
+    tried: int
+
+
+def _candidates(world: PlanningWorld, frame: Frame, search: SearchResult,
+                options: PlanOptions) -> Iterator[Candidate]:
+    """The search's candidates, after the objective's proposal (if any)."""
+    objective = get_objective(options.objective)
+    if objective.propose is None or options.moves != "binomial":  # engines are binomial
+        return search.candidates
+    proposed = objective.propose(world, frame, frame.lattice(world.grid))
+    if proposed is None:
+        return search.candidates
+    first = Candidate(np.asarray(proposed, np.uint8), vertex_count(proposed), None,
+                      moves_to_engine(proposed))
+    return itertools.chain([first], search.candidates)
+
+
+def choose(world: PlanningWorld, frame: Frame, search: SearchResult, options: PlanOptions,
+           tolerance: float, spacing: float) -> Choice:
+    """First certified candidate (or best-scored one), else the best candidate split.
+
+    At most ``options.candidate_limit(search.method)`` candidates are fitted unsplit.
+    """
+    score = get_objective(options.objective).score
+    limit = options.candidate_limit(search.method)
+    first: Candidate | None = None
+    certified: list[tuple[Candidate, CurveFit]] = []
+    tried = 0
+    for candidate in _candidates(world, frame, search, options):
+        tried += 1
+        fit = fit_control(world, control_points(world, frame, candidate.moves), options,
+                          tolerance, spacing, split=False)
+        first = first or candidate
+        if fit.ok:
+            certified.append((candidate, fit))
+            if score is None:
+                break
+        if tried >= limit:
+            break
+    if first is None:
+        return Choice(None, None, tried)
+    if certified:
+        if score is None:
+            return Choice(*certified[0], tried)
+        scores = [score(fit.pieces, world) for _c, fit in certified]
+        return Choice(*certified[int(np.argmin(scores))], tried)  # argmin keeps the first tie
+    fit = fit_control(world, control_points(world, frame, first.moves), options, tolerance,
+                      spacing, split=True)
+    return Choice(first, fit, tried)
+
+
+
+def plan_pair(world: PlanningWorld, start_node: Node, goal_node: Node, options: PlanOptions,
+              tolerance: float, spacing: float) -> PairResult:
+    """Plan between two grid nodes: one monotone leg (OB-PRF -> V-PRF -> BC-PRF) or, when
+    no monotone path exists, several legs along a route, joined with G1 continuity."""
+    fault = world.grid.fault
+    assert fault is not None  # Grid.__post_init__ fills it
+    frame = frame_for(start_node, goal_node)
+    start_xy, goal_xy = world.node_point(start_node), world.node_point(goal_node)
+    if fault[start_node[1], start_node[0]]:
+        return PairResult(PlanStatus.INVALID_START)
+    if fault[goal_node[1], goal_node[0]]:
+        return PairResult(PlanStatus.INVALID_GOAL)
+    if start_node == goal_node:
+        leg = Leg(start_xy, goal_xy, frame.pair, (), 0, np.array([start_xy]), ())
+        return PairResult(PlanStatus.OK, (leg,))
+    search = leg_search(world, frame, options)
+    choice = choose(world, frame, search, options, tolerance, spacing)
+    candidate, fit, tried = choice.candidate, choice.fit, choice.tried
+    if candidate is None or fit is None:
+        if not options.route:
+            return PairResult(PlanStatus.NO_PATH, (), (), (search,), (), tried)
+        return plan_route(world, start_node, goal_node, options, tolerance, spacing, search,
+                          tried)
+    if not fit.ok:
+        return PairResult(PlanStatus.NO_PATH, (), (fit,), (search,), (candidate,), tried)
+    candidate = with_rank(candidate)
+    nodes = control_points(world, frame, candidate.moves)
+    leg = Leg(start_xy, goal_xy, frame.pair, candidate.engine, candidate.vertices, nodes,
+              fit.pieces)
+    return PairResult(PlanStatus.OK, (leg,), (fit,), (search,), (candidate,), tried)

@@ -1,0 +1,98 @@
+"""Planner options (:class:`PlanOptions`); the defaults live in :mod:`prfplan.planner.defaults`."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from prfplan.errors import require
+from prfplan.planner.defaults import (
+    CURVE_TYPES,
+    DP_CANDIDATES,
+    ENUMERATED_CANDIDATES,
+    METHODS,
+    MOVE_SETS,
+    default_spacing,
+    default_tolerance,
+)
+from prfplan.planner.objectives import get_objective
+
+
+@dataclass(frozen=True)
+class PlanOptions:
+    """Planner options (the keyword arguments of :func:`prfplan.planner.plan`).
+
+    * ``method``: ``auto`` (enumerate small grids, DP otherwise), ``enumerate`` or ``dp``.
+    * ``max_candidates``: how many paths of the sorted vector to try as one unsplit curve
+      before splitting the best one (``None``: 8 on enumerated grids, 2 on DP grids, where
+      one high-degree curve rarely clears a dense map and each try costs a full check).
+    * ``max_paths``: enumeration limit (``method="enumerate"``).
+    * ``tolerance`` (m): chord-error bound used when certifying curves: the curve between
+      two checked samples may stray this far from their chord, and that much clearance is
+      given away (default ``min(cell / 20, 0.01 m)``).
+    * ``sample_spacing`` (m): spacing of the returned curve points (default cell/4).
+    * ``split``: split colliding curves at edge midpoints (True) or report failure.
+    * ``count_paths``: ``"auto"``, True or False -- compute the exact feasible-path count.
+    * ``route``: when no monotone path exists, plan several monotone legs along a route.
+    * ``moves``: ``binomial`` (Up/Right, the paper) or ``multinomial`` (Up/Right and a
+      diagonal, the paper's future work: shortest polyline first -- most diagonals -- then
+      most vertices, then lexicographic; see :mod:`prfplan.engine.multinomial`).
+    * ``curve``: ``bezier`` (BC-PRF, the paper) or ``bspline`` (uniform cubic B-spline
+      over the same nodes; where a span would collide, the leg falls back to BC-PRF).
+    * ``objective``: a name in :data:`prfplan.planner.objectives.OBJECTIVES` (default
+      ``vertices``, the paper's criterion).
+
+    Wrong values raise :class:`prfplan.errors.InputError`.
+    """
+
+    method: str = "auto"
+    max_candidates: int | None = None
+    max_paths: int | None = None
+    tolerance: float | None = None
+    sample_spacing: float | None = None
+    split: bool = True
+    count_paths: bool | str = "auto"
+    objective: str = "vertices"
+    route: bool = True
+    curve: str = "bezier"
+    moves: str = "binomial"
+
+    def __post_init__(self) -> None:
+        require(self.method in METHODS, "method", f"one of {list(METHODS)}", self.method)
+        require(self.max_candidates is None
+                or (isinstance(self.max_candidates, int) and self.max_candidates >= 1),
+                "max_candidates", "an integer >= 1 or None", self.max_candidates)
+        require(self.max_paths is None
+                or (isinstance(self.max_paths, int) and self.max_paths >= 1),
+                "max_paths", "an integer >= 1 or None", self.max_paths)
+        for name in ("tolerance", "sample_spacing"):
+            value = getattr(self, name)
+            require(value is None or _positive_number(value), name,
+                    "a number > 0 (m) or None", value)
+        require(self.count_paths in (True, False, "auto"), "count_paths",
+                "True, False or 'auto'", self.count_paths)
+        get_objective(self.objective)
+        require(self.curve in CURVE_TYPES, "curve", f"one of {sorted(CURVE_TYPES)}", self.curve)
+        require(self.moves in MOVE_SETS, "moves", f"one of {list(MOVE_SETS)}", self.moves)
+
+    def tolerance_for(self, cell: float) -> float:
+        """The chord tolerance (m) used on a grid of ``cell`` m."""
+        return self.tolerance if self.tolerance is not None else default_tolerance(cell)
+
+    def spacing_for(self, cell: float) -> float:
+        """The returned curve's sample spacing (m) on a grid of ``cell`` m."""
+        return (self.sample_spacing if self.sample_spacing is not None
+                else default_spacing(cell))
+
+    def candidate_limit(self, method: str) -> int:
+        """How many candidates a leg searched by ``method`` may try."""
+        if self.max_candidates is not None:
+            return self.max_candidates
+        return ENUMERATED_CANDIDATES if method == "enumerate" else DP_CANDIDATES
+
+
+def _positive_number(value: object) -> bool:
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.floating, np.integer)):
+        return False
+    return bool(np.isfinite(value) and value > 0)

@@ -1,0 +1,175 @@
+"""BC-PRF planning end to end: :func:`plan` (source -> world -> legs -> verified curve)."""
+
+from __future__ import annotations
+
+import time
+from dataclasses import fields, replace
+from typing import NoReturn
+
+import numpy as np
+
+from prfplan.curve.bcprf import join_samples, piece_metrics
+from prfplan.errors import InputError
+from prfplan.planner.legs import plan_pair
+from prfplan.planner.options import PlanOptions
+from prfplan.planner.result import Leg, PairResult, Plan, PlanMetrics, PlanStatus
+from prfplan.planner.world import PlanningWorld, Point, Source, resolve_world
+from prfplan.world.scenario import Robot
+
+_OPTION_NAMES = sorted({f.name for f in fields(PlanOptions)} | {"robot"})
+
+
+def plan(source: Source, start: Point | None = None, goal: Point | None = None, *,
+         robot: Robot | None = None,
+         method: str = "auto",
+         max_candidates: int | None = None,
+         max_paths: int | None = None,
+         tolerance: float | None = None,
+         sample_spacing: float | None = None,
+         split: bool = True,
+         count_paths: bool | str = "auto",
+         objective: str = "vertices",
+         route: bool = True,
+         curve: str = "bezier",
+         moves: str = "binomial",
+         **unknown: NoReturn) -> Plan:
+    """Plan with PRF.  Never raises for a plan that merely fails: the returned
+    :class:`~prfplan.planner.result.Plan` has a ``status`` (:class:`PlanStatus`: ``ok``,
+    ``no_path``, ``invalid_start``, ``invalid_goal``) and ``metrics``
+    (:class:`PlanMetrics`, the keys of the JSON document).
+
+    * ``source``: a :class:`~prfplan.world.scenario.Scenario`, a scenario YAML path, a map
+      file path (ROS map_server YAML, MovingAI ``.map``, image) or a
+      :class:`~prfplan.grid.Grid`.
+    * ``start`` / ``goal``: world points ``(x, y)`` (m) on grid nodes; required for a Grid
+      or map, optional overrides (both or neither) for a scenario.
+    * ``robot``: a :class:`~prfplan.world.scenario.Robot` for a Grid or map source: its
+      radius + margin grows the occupied cells (point robot when None).
+    * ``method``: ``auto`` (enumerate grids of at most 200 000 monotone paths, DP
+      otherwise), ``enumerate`` (the paper's sorted vector) or ``dp``.
+    * ``max_candidates``: how many paths of the sorted vector to try as one unsplit curve
+      before splitting the best one (``None``: 8 on enumerated grids, 2 on DP grids).
+    * ``max_paths``: enumeration limit for ``method="enumerate"`` (default 200 000).
+    * ``tolerance`` (m): chord-error bound of curve certification (the clearance given
+      away); default ``min(cell / 20, 0.01 m)``.
+    * ``sample_spacing`` (m): spacing of the returned curve points; default ``cell / 4``.
+    * ``split``: split colliding curves at edge midpoints (True) or report ``no_path``.
+    * ``count_paths``: ``"auto"`` (exact count up to 250 000 lattice nodes), True or False.
+    * ``objective``: ``vertices`` (the paper's criterion), ``clearance``, ``length``,
+      ``time`` or ``genetic`` (:data:`prfplan.planner.objectives.OBJECTIVES`).
+    * ``route``: when no monotone path exists, plan several monotone legs along a route.
+    * ``curve``: ``bezier`` (BC-PRF) or ``bspline`` (uniform cubic B-spline, falling back
+      to BC-PRF where a span would collide).
+    * ``moves``: ``binomial`` (Up/Right) or ``multinomial`` (Up/Right/Diagonal).
+
+    Bad arguments (an unknown option, a wrong value, a start off the grid) raise
+    :class:`prfplan.errors.InputError`.
+    """
+    t_begin = time.perf_counter()
+    if unknown:
+        raise InputError(f"plan: unknown option {sorted(unknown)[0]!r}; expected one of "
+                         f"{_OPTION_NAMES}")
+    options = PlanOptions(method=method, max_candidates=max_candidates, max_paths=max_paths,
+                          tolerance=tolerance, sample_spacing=sample_spacing, split=split,
+                          count_paths=count_paths, objective=objective, route=route,
+                          curve=curve, moves=moves)
+    world = resolve_world(source, start, goal, robot)
+    return plan_world(world, options, t_begin)
+
+
+def plan_world(world: PlanningWorld, options: PlanOptions,
+               t_begin: float | None = None) -> Plan:
+    """Plan along ``world.route`` with ``options`` (``t_begin``: ``perf_counter`` time the
+    call began, for ``plan_seconds``)."""
+    t_begin = time.perf_counter() if t_begin is None else t_begin
+    grid = world.grid
+    tolerance, spacing = options.tolerance_for(grid.cell), options.spacing_for(grid.cell)
+    names = ["start"] + [f"waypoint {k}" for k in range(1, len(world.route) - 1)] + ["goal"]
+    route_nodes = [grid.node_of(p, name) for p, name in zip(world.route, names, strict=True)]
+    results: list[PairResult] = []
+    for k, (a, b) in enumerate(zip(route_nodes[:-1], route_nodes[1:], strict=True)):
+        result = plan_pair(world, a, b, options, tolerance, spacing)
+        if result.status == PlanStatus.INVALID_START and k > 0:
+            result = replace(result, status=PlanStatus.INVALID_GOAL)
+        results.append(result)
+        if result.status != PlanStatus.OK:
+            break
+    status = results[-1].status if results else PlanStatus.OK
+    ok = status == PlanStatus.OK
+    legs = [leg for r in results for leg in r.legs]  # a failed pair adds none
+    curve = _curve(world, results) if ok else np.empty((0, 2))
+    nodes = _join_nodes(legs) if ok else np.empty((0, 2))
+    engine = legs[0].engine if len(legs) == 1 and ok else None
+    if engine == () and len(legs[0].nodes) > 1:  # diagonal moves have no PRF engine
+        engine = None
+    metrics = _metrics(world, options, status, legs, results, t_begin)
+    return Plan(status, engine, nodes, curve, tuple(legs), metrics)
+
+
+def _curve(world: PlanningWorld, results: list[PairResult]) -> np.ndarray:
+    fits = [f for r in results for f in r.fits]
+    if any(leg.pieces for r in results for leg in r.legs):
+        return join_samples([pts for f in fits for pts in f.samples])
+    return np.array([world.route[0]], float)
+
+
+def _metrics(world: PlanningWorld, options: PlanOptions, status: PlanStatus,
+             legs: list[Leg], results: list[PairResult], t_begin: float) -> PlanMetrics:
+    ok = status == PlanStatus.OK
+    pieces = [p for leg in legs for p in leg.pieces]
+    fits = [f for r in results for f in r.fits]
+    searches = [s for r in results for s in r.searches]
+    chosen = [c for r in results for c in r.candidates]
+    shape = [piece_metrics(p) for p in pieces] if ok else []
+    methods = sorted({s.method for s in searches})
+    return PlanMetrics(
+        name=world.name,
+        method=methods[0] if len(methods) == 1 else methods,
+        legs=len(legs),
+        direction_pair=legs[0].pair if len(legs) == 1 else [leg.pair for leg in legs],
+        engines=[list(leg.engine) for leg in legs],
+        index=_one_index(chosen) if ok else None,
+        vertices=int(sum(leg.vertices for leg in legs)) if ok else None,
+        diagonals=int(sum(int(np.count_nonzero(c.moves == 2)) for c in chosen)),
+        moves=["".join(map(str, c.moves.tolist())) for c in chosen]
+        if options.moves == "multinomial" else None,
+        feasible_paths=_sum_or_none([s.feasible_paths for s in searches]) if ok else 0,
+        feasible_paths_log10=searches[0].feasible_paths_log10 if len(searches) == 1 else None,
+        candidates_tried=int(sum(r.tried for r in results)),
+        pieces=len(pieces),
+        polyline_pieces=int(sum(len(f.polyline_pieces) for f in fits)),
+        curve=_one_or_list([f.kind for f in fits]),
+        curve_length=float(sum(length for length, _k in shape)) if ok else None,
+        max_curvature=float(max((k for _l, k in shape), default=0.0)) if ok else None,
+        min_clearance=float(min((f.min_clearance for f in fits), default=float("inf"))),
+        required_clearance=float(world.required),
+        collision_free=bool(ok and all(f.ok for f in fits)),
+        search_seconds=float(sum(s.seconds for s in searches)
+                             + sum(r.extra_seconds for r in results)),
+        plan_seconds=time.perf_counter() - t_begin,
+    )
+
+
+def _one_index(chosen: list) -> int | None:
+    """The paper's 1-based index of the one chosen path (None for several legs)."""
+    if len(chosen) != 1 or chosen[0].rank is None:
+        return None
+    return int(chosen[0].rank) + 1
+
+
+def _one_or_list(values: list[str]) -> str | list[str] | None:
+    unique = sorted(set(values))
+    if not unique:
+        return None
+    return unique[0] if len(unique) == 1 else list(values)
+
+
+def _sum_or_none(values: list[int | None]) -> int | None:
+    if not values or any(v is None for v in values):
+        return None
+    return int(sum(v for v in values if v is not None))
+
+
+def _join_nodes(legs: list[Leg]) -> np.ndarray:
+    chunks = [leg.nodes if k == 0 else leg.nodes[1:] for k, leg in enumerate(legs)]
+    return np.vstack(chunks) if chunks else np.empty((0, 2))

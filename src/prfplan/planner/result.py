@@ -1,0 +1,166 @@
+"""What :func:`prfplan.planner.plan` returns: :class:`Plan`, its :class:`Leg` s, the
+:class:`PlanStatus` and the typed :class:`PlanMetrics` (the JSON ``metrics`` object)."""
+
+from __future__ import annotations
+
+from collections.abc import Iterator, Mapping
+from dataclasses import dataclass, field, fields
+from enum import Enum
+from typing import Any
+
+import numpy as np
+
+from prfplan.curve.bcprf import CurveFit
+from prfplan.curve.bezier import BezierCurve
+from prfplan.io import to_jsonable
+from prfplan.planner.search import Candidate, SearchResult
+
+
+class PlanStatus(str, Enum):
+    """How a plan ended.  A ``str``: ``PlanStatus.OK == "ok"`` and ``str()`` is the word."""
+
+    OK = "ok"
+    NO_PATH = "no_path"
+    INVALID_START = "invalid_start"
+    INVALID_GOAL = "invalid_goal"
+
+    def __str__(self) -> str:
+        return self.value
+
+    def __format__(self, spec: str) -> str:
+        return format(self.value, spec)
+
+
+@dataclass(frozen=True)
+class Leg:
+    """One monotone leg of a route: its direction pair, chosen engine, nodes and curve pieces."""
+
+    start: tuple[float, float]
+    goal: tuple[float, float]
+    pair: str
+    engine: tuple[int, ...]
+    vertices: int
+    nodes: np.ndarray = field(repr=False)  # (K, 2) world xy of the path's nodes
+    pieces: tuple[BezierCurve, ...] = field(repr=False, default=())
+
+
+@dataclass(frozen=True)
+class PlanMetrics(Mapping[str, Any]):
+    """The metrics of one plan, with the JSON keys of ``prfplan plan --json``.
+
+    A read-only mapping too (``metrics["curve_length"]``, ``.get``, ``.items()``), in the
+    JSON key order.  Types never change between calls; ``None`` marks "not defined":
+
+    * ``name``: the scenario's name ('' for a grid or map source).
+    * ``method``: ``enumerate``, ``dp`` or ``dp-multinomial``; a sorted list when the legs
+      of a route were searched by different methods; ``[]`` if nothing was searched.
+    * ``legs``: number of monotone legs (0 when planning failed).
+    * ``direction_pair``: the leg's pair (``"up/right"`` ...) for one leg, else a list.
+    * ``engines``: each leg's PRF engine (``[]`` for a multinomial leg).
+    * ``index``: the paper's 1-based PRF index of the one chosen path; ``None`` for a route
+      of several legs or a failed plan.
+    * ``vertices``: total vertices (turns) of the chosen paths; ``None`` on failure.
+    * ``diagonals``: diagonal moves of the chosen paths (0 for binomial moves).
+    * ``moves``: the chosen move strings (``"0102..."``) for ``moves="multinomial"``, else
+      ``None``.
+    * ``feasible_paths``: exact number of feasible monotone paths (summed over legs);
+      ``None`` when not counted (too big, or ``count_paths=False``); 0 on failure.
+    * ``feasible_paths_log10``: its log10 for a single search, else ``None``.
+    * ``candidates_tried``: candidate paths fitted as one curve (plus one per route leg).
+    * ``pieces`` / ``polyline_pieces``: curve pieces; pieces that fell back to a polyline.
+    * ``curve``: ``bezier`` / ``bspline``, a list when legs differ, ``None`` without fits.
+    * ``curve_length`` (m), ``max_curvature`` (1/m): ``None`` on failure.
+    * ``min_clearance`` (m): certified clearance of the curve (``inf`` without obstacles
+      or fits).
+    * ``required_clearance`` (m): the robot's radius + margin planned for.
+    * ``collision_free``: the plan is ok and every piece was certified.
+    * ``search_seconds``, ``plan_seconds`` (s): time in the path searches and in all.
+    """
+
+    name: str
+    method: str | list[str]
+    legs: int
+    direction_pair: str | list[str]
+    engines: list[list[int]]
+    index: int | None
+    vertices: int | None
+    diagonals: int
+    moves: list[str] | None
+    feasible_paths: int | None
+    feasible_paths_log10: float | None
+    candidates_tried: int
+    pieces: int
+    polyline_pieces: int
+    curve: str | list[str] | None
+    curve_length: float | None
+    max_curvature: float | None
+    min_clearance: float
+    required_clearance: float
+    collision_free: bool
+    search_seconds: float
+    plan_seconds: float
+
+    def __getitem__(self, key: str) -> Any:
+        if key not in _METRIC_KEYS:
+            raise KeyError(key)
+        return getattr(self, key)
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(_METRIC_KEYS)
+
+    def __len__(self) -> int:
+        return len(_METRIC_KEYS)
+
+    def to_dict(self) -> dict[str, Any]:
+        """A plain dict of the fields (Python values, ``inf`` kept)."""
+        return {key: getattr(self, key) for key in _METRIC_KEYS}
+
+    def to_json(self) -> dict[str, Any]:
+        """The JSON ``metrics`` object (``inf`` sanitised by :func:`prfplan.io.to_jsonable`)."""
+        return to_jsonable(self.to_dict())
+
+
+_METRIC_KEYS: tuple[str, ...] = tuple(f.name for f in fields(PlanMetrics))
+
+
+@dataclass(frozen=True)
+class Plan:
+    """A planning result.  ``nodes`` (K, 2) and ``curve`` (S, 2) are world xy in metres."""
+
+    status: PlanStatus
+    engine: tuple[int, ...] | None
+    nodes: np.ndarray = field(repr=False)
+    curve: np.ndarray = field(repr=False)
+    legs: tuple[Leg, ...]
+    metrics: PlanMetrics
+
+    @property
+    def ok(self) -> bool:
+        return self.status == PlanStatus.OK
+
+    @property
+    def pieces(self) -> tuple[BezierCurve, ...]:
+        return tuple(p for leg in self.legs for p in leg.pieces)
+
+    def to_json(self) -> dict[str, Any]:
+        """The ``prfplan plan --json`` document."""
+        return {
+            "status": str(self.status),
+            "engine": list(self.engine) if self.engine is not None else None,
+            "nodes": np.asarray(self.nodes, float).tolist(),
+            "curve": np.asarray(self.curve, float).tolist(),
+            "metrics": self.metrics.to_json(),
+        }
+
+
+@dataclass(frozen=True, eq=False)
+class PairResult:
+    """How one pair of consecutive route points was planned (one or several legs)."""
+
+    status: PlanStatus
+    legs: tuple[Leg, ...] = ()
+    fits: tuple[CurveFit, ...] = ()
+    searches: tuple[SearchResult, ...] = ()
+    candidates: tuple[Candidate, ...] = ()
+    tried: int = 0
+    extra_seconds: float = 0.0  # searches that found nothing (the direct box of a route)

@@ -1,0 +1,157 @@
+"""Candidate paths of one leg, best first: enumeration + V-PRF sort, DP, or multinomial DP."""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Iterator
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from prfplan.engine import (
+    check_enumeration_limit,
+    dp,
+    engine_to_moves,
+    moves_to_engine,
+    path_count,
+    rank_of_moves,
+)
+from prfplan.engine.multinomial import best_multinomial_path, feasible_multinomial_count
+from prfplan.grid.diagonal import blocked_frame_diagonals
+from prfplan.grid.frames import Frame
+from prfplan.grid.lattice import Lattice
+from prfplan.planner.objectives import get_objective
+from prfplan.planner.defaults import ENUMERATION_THRESHOLD, EXACT_COUNT_MAX_NODES
+from prfplan.planner.options import PlanOptions
+from prfplan.planner.world import PlanningWorld
+from prfplan.ranking import sorted_paths
+
+
+@dataclass(frozen=True)
+class Candidate:
+    """One lattice path in the canonical frame: moves (0 Up / 1 Right), vertices, 0-based rank."""
+
+    moves: np.ndarray
+    vertices: int
+    rank: int | None  # None until computed (DP candidates compute it for the chosen path)
+    engine: tuple[int, ...]
+
+
+@dataclass(frozen=True)
+class SearchResult:
+    """Candidates of one lattice, best first, plus how they were found.
+
+    ``method``: ``enumerate``, ``dp`` or ``dp-multinomial``; ``feasible_paths``: the exact
+    count (``None`` when not counted); ``seconds``: time of the search itself (s).
+    """
+
+    method: str
+    candidates: Iterator[Candidate]
+    feasible_paths: int | None
+    feasible_paths_log10: float | None
+    seconds: float
+
+
+def with_rank(candidate: Candidate) -> Candidate:
+    """``candidate`` with its 0-based PRF rank computed (DP candidates come without)."""
+    if candidate.rank is not None:
+        return candidate
+    return replace(candidate, rank=rank_of_moves(candidate.moves))
+
+
+def _exact_count_wanted(lattice: Lattice, options: PlanOptions) -> bool:
+    nodes = (lattice.m + 1) * (lattice.n + 1)
+    return options.count_paths is True or (
+        options.count_paths == "auto" and nodes <= EXACT_COUNT_MAX_NODES)
+
+
+def enumerated_search(lattice: Lattice, options: PlanOptions) -> SearchResult:
+    """The paper's method: every feasible path, sorted by V-PRF (vertices, then index)."""
+    t0 = time.perf_counter()
+    limit = options.max_paths if options.max_paths is not None else ENUMERATION_THRESHOLD
+    check_enumeration_limit(lattice.m, lattice.n, limit)
+    vector = sorted_paths(lattice, max_paths=limit)
+    count = len(vector)
+
+    def generate() -> Iterator[Candidate]:  # moves built only for the paths tried
+        for k in range(count):
+            engine = vector.engine(k)
+            yield Candidate(engine_to_moves(engine, lattice.m), int(vector.vertices[k]),
+                            int(vector.ranks[k]), engine)
+
+    seconds = time.perf_counter() - t0
+    log10 = float(np.log10(count)) if count else None
+    return SearchResult("enumerate", generate(), count, log10, seconds)
+
+
+def dp_search(lattice: Lattice, options: PlanOptions) -> SearchResult:
+    """The same order as :func:`enumerated_search` by dynamic programming (lazily)."""
+    t0 = time.perf_counter()
+    iterator = dp.iter_sorted_paths(lattice)
+    first = next(iterator, None)
+    seconds = time.perf_counter() - t0
+    exact = _exact_count_wanted(lattice, options)
+    count = dp.feasible_path_count(lattice) if exact else None
+    log10 = None
+    if first is not None and (exact or options.count_paths is True):
+        log10 = dp.log10_feasible_path_count(lattice)
+
+    def generate() -> Iterator[Candidate]:
+        if first is None:
+            return
+        yield _dp_candidate(first)
+        for entry in iterator:
+            yield _dp_candidate(entry)
+
+    return SearchResult("dp", generate(), count, log10, seconds)
+
+
+def _dp_candidate(entry: dp.SortedEntry) -> Candidate:
+    return Candidate(entry.moves, int(entry.vertices), None, moves_to_engine(entry.moves))
+
+
+def search_lattice(lattice: Lattice, options: PlanOptions) -> SearchResult:
+    """Binomial candidates of ``lattice``: enumerated when small (or asked), else DP."""
+    method = options.method
+    if method == "auto":
+        small = path_count(lattice.m, lattice.n) <= ENUMERATION_THRESHOLD
+        method = "enumerate" if small else "dp"
+    if method == "enumerate":
+        return enumerated_search(lattice, options)
+    return dp_search(lattice, options)
+
+
+def local_blocked_diagonals(world: PlanningWorld, frame: Frame,
+                            lattice: Lattice) -> np.ndarray:
+    """``(n, m)`` bool blocked local diagonals of ``frame`` by the world's checker
+    (:func:`prfplan.grid.diagonal.blocked_frame_diagonals`)."""
+    checker = world.checker
+    return blocked_frame_diagonals(world.grid, frame, lattice,
+                                   lambda pts: checker.segment_distances(pts)[0],
+                                   world.required, checker.meets_interior)
+
+
+def multinomial_search(world: PlanningWorld, frame: Frame, lattice: Lattice,
+                       options: PlanOptions) -> SearchResult:
+    """The single best Up/Right/Diagonal path (exact DP; no sorted vector)."""
+    t0 = time.perf_counter()
+    diagonals = local_blocked_diagonals(world, frame, lattice)
+    best = best_multinomial_path(lattice, diagonals, with_rank=True)
+    seconds = time.perf_counter() - t0
+    exact = _exact_count_wanted(lattice, options)
+    count = feasible_multinomial_count(lattice, diagonals) if exact else None
+    chosen = [] if best is None else [Candidate(best.moves, best.vertices, best.rank, ())]
+    log10 = float(np.log10(count)) if count else None
+    return SearchResult("dp-multinomial", iter(chosen), count, log10, seconds)
+
+
+def leg_search(world: PlanningWorld, frame: Frame, options: PlanOptions) -> SearchResult:
+    """The candidates of one monotone leg (``frame``'s box), after the objective's
+    restriction of the lattice."""
+    objective = get_objective(options.objective)
+    lattice = frame.lattice(world.grid)
+    if objective.restrict is not None:
+        lattice = objective.restrict(world, frame, lattice)
+    if options.moves == "multinomial":
+        return multinomial_search(world, frame, lattice, options)
+    return search_lattice(lattice, options)

@@ -1,0 +1,168 @@
+"""What one planning call works on: :class:`PlanningWorld` and how sources resolve to it.
+
+A source is a :class:`~prfplan.world.scenario.Scenario`, a :class:`~prfplan.grid.Grid`,
+or a path to a scenario YAML or a map file (ROS map_server YAML, MovingAI ``.map``,
+image).  The world carries the grid with its fault nodes (OB-PRF), an independent
+collision checker of the true geometry and the required clearance (m).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass, replace
+from pathlib import Path
+
+import numpy as np
+
+from prfplan.curve.collision import Checker, CombinedChecker, GeometryChecker
+from prfplan.curve.occupancy import OccupancyChecker
+from prfplan.errors import InputError
+from prfplan.grid.inflate import grid_from_occupancy_map, inflate
+from prfplan.grid.lattice import Grid
+from prfplan.grid.obprf import grid_from_obstacles, grid_from_scenario
+from prfplan.world.maps import is_map_path, load_map
+from prfplan.world.obstacles import Circle, Polygon, Rectangle
+from prfplan.world.scenario import Robot, Scenario, load_scenario
+
+Point = tuple[float, float]
+Source = Scenario | Grid | str | Path
+
+__all__ = [
+    "PlanningWorld",
+    "Point",
+    "Source",
+    "is_map_path",
+    "resolve_world",
+    "world_from_grid",
+    "world_from_map_scenario",
+    "world_from_scenario",
+]
+
+
+@dataclass(frozen=True, eq=False)
+class PlanningWorld:
+    """What one planning call works on: the grid with its faults, an independent
+    collision ``checker`` of the geometry, the ``required`` clearance (m) and the
+    ``route`` (world points visited, m)."""
+
+    grid: Grid
+    checker: Checker
+    required: float
+    route: tuple[Point, ...]
+    name: str = ""
+    robot: Robot | None = None  # a point robot when None
+    occupancy_only: bool = False  # the geometry is exactly grid.occupied's blocked squares
+
+    def verdict(self, points: np.ndarray, deviation: float) -> tuple[bool, float]:
+        """``(ok, certified clearance m)`` of the polyline ``points`` at the required
+        clearance, the curve straying at most ``deviation`` (m) from it."""
+        return self.checker.verdict(points, self.required, deviation)
+
+    def collides_at(self, points: np.ndarray) -> bool:
+        """True if one of ``points`` itself is in collision at the required clearance."""
+        return self.checker.collides_at(points, self.required)
+
+    def node_point(self, node: tuple[int, int]) -> Point:
+        """World position (m) of grid node ``(i, j)``."""
+        x, y = self.grid.node_xy([node])[0]
+        return float(x), float(y)
+
+
+def _fault_squares_grid(grid: Grid) -> Grid:
+    """The grid whose occupied cells are its fault nodes (geometry of a bare fault grid)."""
+    return Grid(grid.m, grid.n, grid.cell, grid.origin, grid.fault, grid.blocked_right,
+                grid.blocked_up, grid.fault, 0.0)
+
+
+def world_from_grid(grid: Grid, route: Sequence[Point], robot: Robot | None = None,
+                    name: str = "") -> PlanningWorld:
+    """A grid source: occupied cells (or, without them, fault nodes) are the geometry.
+
+    ``robot`` (a :class:`~prfplan.world.scenario.Robot`) grows the occupied cells by its
+    radius + margin when the grid was not grown already (``grid.clearance == 0``).
+    """
+    route = tuple(route)
+    if grid.occupied is None:
+        bare = _fault_squares_grid(grid)
+        return PlanningWorld(bare, GeometryChecker([bare]), 0.0, route, name, robot, True)
+    required = grid.clearance
+    if robot is not None and robot.clearance > 0 and grid.clearance == 0:
+        grid = _grown(grid, robot.clearance)
+        required = robot.clearance
+    return PlanningWorld(grid, OccupancyChecker(grid), required, route, name, robot, True)
+
+
+def _grown(grid: Grid, clearance: float) -> Grid:
+    """``grid`` with its occupied squares grown by ``clearance`` (m) into fault nodes."""
+    assert grid.fault is not None  # Grid.__post_init__ fills fault and the edge arrays
+    fault = grid.fault | inflate(grid.occupied, grid.cell, clearance)
+    return Grid(grid.m, grid.n, grid.cell, grid.origin, fault, grid.blocked_right,
+                grid.blocked_up, grid.occupied, clearance)
+
+
+def world_from_scenario(scenario: Scenario) -> PlanningWorld:
+    """A scenario source: OB-PRF of its known obstacles at t = 0 (hidden ones are unknown)."""
+    known = scenario.obstacles_at(0.0, include_hidden=False)
+    if scenario.map is not None:
+        return world_from_map_scenario(scenario, known)
+    grid = grid_from_scenario(scenario)
+    return PlanningWorld(grid, GeometryChecker(known), scenario.robot.clearance,
+                         scenario.route, scenario.name, scenario.robot, False)
+
+
+def world_from_map_scenario(scenario: Scenario,
+                            known: Sequence[Circle | Rectangle | Polygon]) -> PlanningWorld:
+    """A scenario on an occupancy map: the map's blocked cells grown by the robot's
+    radius + margin, plus the scenario's known obstacles (OB-PRF) on the same grid."""
+    omap = scenario.occupancy if scenario.occupancy is not None else load_map(scenario.map)
+    clearance = scenario.robot.clearance
+    grid = grid_from_occupancy_map(omap)
+    grid = _grown(grid, clearance) if clearance > 0 else grid
+    checker: Checker = OccupancyChecker(grid)
+    if known:
+        grid = grid_from_obstacles(grid, known, clearance)
+        checker = CombinedChecker((checker, GeometryChecker(known)))
+    return PlanningWorld(grid, checker, clearance, scenario.route, scenario.name,
+                         scenario.robot, not known)
+
+
+def _as_point(value: object, name: str) -> Point:
+    p = np.asarray(value, dtype=float).reshape(-1)
+    if p.shape != (2,) or not np.all(np.isfinite(p)):
+        raise InputError(f"{name}: expected two finite numbers [x, y] (m), found {value!r}")
+    return float(p[0]), float(p[1])
+
+
+def _load_source(source: str | Path) -> Scenario | Grid:
+    path = Path(source)
+    if is_map_path(path):
+        return grid_from_occupancy_map(load_map(path))
+    return load_scenario(path)
+
+
+def resolve_world(source: Source, start: object = None, goal: object = None,
+                  robot: Robot | None = None) -> PlanningWorld:
+    """Turn a scenario / Grid / map or scenario path plus start, goal into a PlanningWorld.
+
+    A map file (ROS map_server YAML, MovingAI ``.map``, image) plans for ``robot`` (a point
+    robot when None) between ``start`` and ``goal`` (world points on cell centres, m).
+    """
+    if isinstance(source, (str, Path)):
+        source = _load_source(source)
+    if isinstance(source, Scenario):
+        world = world_from_scenario(source)
+        if start is not None or goal is not None:
+            if start is None or goal is None:
+                raise InputError("start/goal: expected both or neither, found only one")
+            world = replace(world, route=(_as_point(start, "start"), _as_point(goal, "goal")))
+        return world
+    if isinstance(source, Grid):
+        if start is None or goal is None:
+            raise InputError("start/goal: expected two points [x, y] (m) for a Grid or map "
+                             f"source, found start={start!r}, goal={goal!r}")
+        route = (_as_point(start, "start"), _as_point(goal, "goal"))
+        return world_from_grid(source, route, robot)
+    raise InputError(
+        "source: expected a Scenario, a Grid, or a scenario or map file path, "
+        f"found {type(source).__name__}"
+    )
