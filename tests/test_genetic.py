@@ -9,6 +9,7 @@ from prfplan.engine import engine_to_moves, feasible_mask
 from prfplan.engine.codes import check_engine, moves_to_engine
 from prfplan.engine.dp import best_path, max_vertices
 from prfplan.errors import InputError
+from prfplan.grid import Lattice
 from prfplan.planner.genetic import (
     STATUS_NO_PATH,
     STATUS_NOT_FOUND,
@@ -21,7 +22,6 @@ from prfplan.planner.genetic import (
     evolve,
     vertex_fitness,
 )
-from prfplan.grid import Lattice
 from prfplan.ranking import sorted_paths, vertex_count
 
 

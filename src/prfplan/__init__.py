@@ -7,20 +7,33 @@ Quick start::
     result.status, result.engine, result.curve
 
 See ``docs/ARCHITECTURE.md`` for the conventions and the stage packages.  The names below
-are imported on first use, so ``import prfplan`` (and the command line) start fast.
+are imported on first use, so ``import prfplan`` (and the command line) start fast; type
+checkers see them through the ``TYPE_CHECKING`` imports.
 """
 
 from __future__ import annotations
 
 import importlib
+import importlib.metadata
+from typing import TYPE_CHECKING, Any
 
 from prfplan.errors import ConfigError, InputError, LimitError, PrfError
+
+if TYPE_CHECKING:
+    from prfplan.grid.frames import Frame
+    from prfplan.grid.lattice import Grid, Lattice
+    from prfplan.planner import Leg, Plan, PlanMetrics, PlanOptions, PlanStatus, plan
+    from prfplan.world.maps import load_map
+    from prfplan.world.obstacles import Circle, Polygon, Rectangle
+    from prfplan.world.scenario import Robot, Scenario, load_scenario
 
 _LAZY = {
     "plan": "prfplan.planner",
     "Plan": "prfplan.planner",
     "Leg": "prfplan.planner",
     "PlanOptions": "prfplan.planner",
+    "PlanStatus": "prfplan.planner",
+    "PlanMetrics": "prfplan.planner",
     "Grid": "prfplan.grid.lattice",
     "Lattice": "prfplan.grid.lattice",
     "Frame": "prfplan.grid.frames",
@@ -33,12 +46,41 @@ _LAZY = {
     "load_map": "prfplan.world.maps",
 }
 
-__all__ = ["PrfError", "InputError", "ConfigError", "LimitError", *_LAZY]
+__all__ = [
+    "PrfError",
+    "InputError",
+    "ConfigError",
+    "LimitError",
+    "plan",
+    "Plan",
+    "Leg",
+    "PlanOptions",
+    "PlanStatus",
+    "PlanMetrics",
+    "Grid",
+    "Lattice",
+    "Frame",
+    "Scenario",
+    "Robot",
+    "load_scenario",
+    "Circle",
+    "Rectangle",
+    "Polygon",
+    "load_map",
+]
 
-__version__ = "0.1.0"
+
+def _version() -> str:
+    try:
+        return importlib.metadata.version("prfplan")
+    except importlib.metadata.PackageNotFoundError:  # pragma: no cover - not installed
+        return "0+unknown"
 
 
-def __getattr__(name: str):
+__version__ = _version()
+
+
+def __getattr__(name: str) -> Any:
     module = _LAZY.get(name)
     if module is None:
         raise AttributeError(f"module 'prfplan' has no attribute {name!r}")
@@ -47,5 +89,5 @@ def __getattr__(name: str):
     return value
 
 
-def __dir__():
+def __dir__() -> list[str]:
     return sorted(set(globals()) | set(_LAZY))

@@ -8,7 +8,7 @@ import shapely
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from prfplan.curve.collision import GeometryChecker, CollisionReport
+from prfplan.curve.collision import CollisionReport, GeometryChecker
 from prfplan.curve.occupancy import DEFAULT_HORIZON_CELLS, OccupancyChecker
 from prfplan.errors import InputError
 from prfplan.grid.lattice import Grid

@@ -430,7 +430,7 @@ def test_split_pieces_are_maximal_and_monotone(steps, i0, j0):
 # --------------------------------------------------------------------------- timing
 
 
-def test_timing_1000x1000_random(capsys):
+def test_timing_1000x1000_random():
     """Not asserted: prints find_route / plan_legs times on 1000 x 1000 random grids."""
     rng = np.random.default_rng(7)
     cases = []
@@ -451,13 +451,12 @@ def test_timing_1000x1000_random(capsys):
         t2 = time.perf_counter()
         fewest = min_monotone_legs(g, s, t)
         t3 = time.perf_counter()
-        with capsys.disabled():
-            print(
-                f"\n1000x1000 {name}: find_route {1e3 * (t1 - t0):.1f} ms "
-                f"({None if route is None else len(route)} nodes), plan_legs "
-                f"{1e3 * (t2 - t1):.1f} ms ({None if legs is None else len(legs)} legs), "
-                f"min_monotone_legs {1e3 * (t3 - t2):.1f} ms"
-            )
+        print(  # captured: shown with ``pytest -s`` (passing tests print nothing)
+            f"\n1000x1000 {name}: find_route {1e3 * (t1 - t0):.1f} ms "
+            f"({None if route is None else len(route)} nodes), plan_legs "
+            f"{1e3 * (t2 - t1):.1f} ms ({None if legs is None else len(legs)} legs), "
+            f"min_monotone_legs {1e3 * (t3 - t2):.1f} ms"
+        )
         assert (route is None) == (legs is None) == (fewest is None)
         if legs is not None:
             assert len(legs) == len(fewest)

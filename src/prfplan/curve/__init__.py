@@ -13,9 +13,9 @@ from prfplan.curve.bezier_matrix import (
 )
 from prfplan.curve.collision import (
     Checker,
+    CollisionReport,
     CombinedChecker,
     GeometryChecker,
-    CollisionReport,
     check_polyline,
     obstacles_from_occupancy,
 )

@@ -17,7 +17,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from prfplan.curve.bezier import BezierCurve
+from prfplan.curve.bezier import _GL_W, _GL_X, WINDOW_TOL, BezierCurve, _speed_curvature_kernel
 
 #: verdict(points (S, 2), deviation m) -> (ok, certified minimum clearance m): what a
 #: :class:`~prfplan.curve.collision.Checker` answers at a fixed required clearance
@@ -193,8 +193,6 @@ def piece_metrics(piece: BezierCurve) -> tuple[float, float]:
     """
     if piece.degree <= 1:
         return float(np.hypot(*(piece.control[-1] - piece.control[0]))), 0.0
-    from prfplan.curve.bezier import _GL_W, _GL_X, WINDOW_TOL, _speed_curvature_kernel
-
     N = piece.degree
     panels = max(4, (N + 1) // 2)
     edges = np.linspace(0.0, 1.0, panels + 1)

@@ -18,7 +18,9 @@ samples.  Measured (``prfplan.bench.bezier.bench_bezier()``, 2-core machine, one
 10 000 samples in ~7.5 ms (median), max relative error 1.8e-15 against an mpmath
 reference (target SPEC §4: <= 20 ms, <= 1e-12).
 
-:func:`bernstein_basis` gives the dense ``(S, N+1)`` basis via ``scipy.stats.binom.pmf``.
+:func:`bernstein_basis` gives the dense ``(S, N+1)`` basis by the same ratio recurrence
+from the mode over all ``k``, normalised by the row sum (no ``scipy.stats``, whose import
+alone costs about a second).
 """
 
 from __future__ import annotations
@@ -28,7 +30,6 @@ from dataclasses import dataclass, field
 
 import numba
 import numpy as np
-from scipy.stats import binom
 
 from prfplan.errors import InputError, LimitError, require
 
@@ -52,7 +53,7 @@ _MAX_ARC_PANELS = 1 << 14
 
 
 @numba.njit(cache=True, nogil=True)
-def _eval_kernel(P, ts, tol, out):  # pragma: no cover - compiled
+def _eval_kernel(P, ts, tol, out):  # noqa: C901 numba hot loop; pragma: no cover
     N = P.shape[0] - 1
     d = P.shape[1]
     up = np.empty(max(N, 1))  # up[k] = C(N,k+1)/C(N,k)
@@ -229,10 +230,32 @@ def _check_control(control) -> np.ndarray:
     return P
 
 
+@numba.njit(cache=True, nogil=True)
+def _basis_kernel(N, ts, out):  # pragma: no cover - compiled
+    """Rows ``out[s] = P[Binomial(N, ts[s]) = k]``: weights relative to the mode by the
+    ratio recurrence (as :func:`_eval_kernel`), divided by their sum (the pmf sums to 1)."""
+    for s in range(ts.size):
+        t = ts[s]
+        row = out[s]
+        row[:] = 0.0
+        if t <= 0.0 or t >= 1.0 or N == 0:
+            row[0 if t < 0.5 or N == 0 else N] = 1.0
+            continue
+        r = t / (1.0 - t)
+        m = min(int(math.floor((N + 1) * t)), N)
+        row[m] = 1.0
+        for k in range(m, N):  # w_{k+1} = w_k (N-k)/(k+1) r
+            row[k + 1] = row[k] * ((N - k) / (k + 1.0)) * r
+        for k in range(m, 0, -1):  # w_{k-1} = w_k k/(N-k+1) / r
+            row[k - 1] = row[k] * (k / (N - k + 1.0)) / r
+        row /= row.sum()
+
+
 def bernstein_basis(N: int, t) -> np.ndarray:
     """Dense Bernstein basis ``(S, N+1)``: entry ``[s, k] = P[Binomial(N, t_s) = k]``.
 
-    Computed with ``scipy.stats.binom.pmf`` (stable for huge ``N``).  Memory is
+    Computed by the ratio recurrence from the mode, normalised by the row sum (stable for
+    huge ``N``: no powers of ``t``, no gamma functions; tails underflow to 0).  Memory is
     ``S (N+1)`` floats; prefer :meth:`BezierCurve.evaluate` for curve points.
     """
     require(
@@ -241,9 +264,10 @@ def bernstein_basis(N: int, t) -> np.ndarray:
         "an integer degree >= 0",
         N,
     )
-    ts = _check_t(t)
-    k = np.arange(int(N) + 1)
-    return binom.pmf(k[None, :], int(N), ts[:, None])
+    ts = np.ascontiguousarray(_check_t(t), dtype=float)
+    out = np.empty((ts.size, int(N) + 1))
+    _basis_kernel(int(N), ts, out)
+    return out
 
 
 _LEG_NODES = np.polynomial.legendre.leggauss(16)[0]  # the nodes of _GL_X on [-1, 1]
@@ -269,7 +293,7 @@ def _gl_panels(hod: BezierCurve, a: np.ndarray, b: np.ndarray) -> np.ndarray:
 
 def _speed_cusps(hod: BezierCurve, samples: int) -> list[float]:
     """Parameters where the speed (nearly) vanishes: kinks of |B'| (cusps, doubling back)."""
-    from scipy.optimize import minimize_scalar
+    from scipy.optimize import minimize_scalar  # heavy (~0.4 s): only for cusp searches
 
     t = np.linspace(0.0, 1.0, samples)
     v = hod.evaluate(t)

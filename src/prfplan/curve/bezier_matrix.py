@@ -68,7 +68,7 @@ MATRIX_FORM_HARD_LIMIT = 600
 
 def _check_order(N) -> int:
     require(
-        isinstance(N, (int, np.integer)) and not isinstance(N, bool) and N >= 0,
+        isinstance(N, (int, np.integer)) and not isinstance(N, bool) and bool(N >= 0),
         "N",
         "an integer order >= 0",
         N,

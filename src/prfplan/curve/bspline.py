@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from prfplan.curve.bcprf import CurveFit, Verdict, Rejecter, certify_piece
+from prfplan.curve.bcprf import CurveFit, Rejecter, Verdict, certify_piece
 from prfplan.curve.bezier import BezierCurve
 
 #: Values of the cubic Bernstein basis at u = 0, 1/3, 2/3, 1 (rows) -- inverted below to
@@ -28,7 +28,7 @@ _FROM_VALUES = np.linalg.inv(np.stack([[1, 3, 3, 1][k] * _U**k * (1 - _U) ** (3 
 def bspline_pieces(control: np.ndarray) -> tuple[BezierCurve, ...]:
     """Cubic Bezier pieces ``(4, 2)`` of the clamped cubic B-spline over ``control``
     (degree ``min(3, K - 1)`` for fewer than four nodes)."""
-    from scipy.interpolate import BSpline
+    from scipy.interpolate import BSpline  # heavy (~0.5 s): only for curve='bspline'
 
     pts = np.asarray(control, dtype=float)
     if len(pts) < 2:

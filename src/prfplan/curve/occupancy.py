@@ -66,6 +66,7 @@ after one ring on such maps.
 from __future__ import annotations
 
 import math
+import time
 
 import numba
 import numpy as np
@@ -213,7 +214,8 @@ def _blocked(occ, i, j, outside):  # pragma: no cover - compiled
 
 
 @numba.njit(cache=True, nogil=True)
-def _interior_near(ax, ay, bx, by, occ, ox, oy, c, i0, i1, j0, j1, outside):  # pragma: no cover
+def _interior_near(ax, ay, bx, by, occ, ox, oy, c, i0, i1, j0, j1,  # noqa: C901 numba
+                   outside):  # pragma: no cover - compiled hot loop
     """Does the segment meet the interior of U through cells in [i0..i1] x [j0..j1]?"""
     rows, cols = occ.shape
     i0 = max(i0, 0)
@@ -286,7 +288,8 @@ def _clip(p, e, q0, q1, t0, t1):  # pragma: no cover - compiled
 
 
 @numba.njit(cache=True, nogil=True)
-def _query(ax, ay, bx, by, occ, sat, ox, oy, c, h, outside, want_inside):  # pragma: no cover
+def _query(ax, ay, bx, by, occ, sat, ox, oy, c, h,  # noqa: C901 numba hot loop
+           outside, want_inside):  # pragma: no cover - compiled
     """(distance clamped to h, nearest cell flat index or -1, meets interior) of a segment."""
     rows, cols = occ.shape
     best = h
@@ -635,8 +638,6 @@ class OccupancyChecker:
 def _bench(size: int = 1000, segments: int = 10_000, density: float = 0.2,
            horizon_cells: float = 5.0, repeat: int = 20, seed: int = 0) -> dict:
     """Median construction / check times (s) on a random map (``python -m`` entry point)."""
-    import time
-
     rng = np.random.default_rng(seed)
     occ = rng.random((size, size)) < density
     cell, origin = 0.05, (-3.0, 2.0)

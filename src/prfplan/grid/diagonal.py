@@ -86,12 +86,6 @@ def _end_faults(fault: np.ndarray) -> np.ndarray:
     return fault[:-1, :-1] | fault[1:, 1:]
 
 
-def _fault_of(grid: Grid | Lattice) -> np.ndarray:
-    fault = grid.fault
-    assert fault is not None  # Grid.__post_init__ fills every edge and node array
-    return fault
-
-
 def blocked_frame_diagonals(grid: Grid, frame: Frame, lattice: Lattice,
                             segment_distance: SegmentFunction, required: float,
                             meets_interior: SegmentFunction | None = None) -> np.ndarray:
@@ -140,7 +134,7 @@ def blocked_diagonals(grid_or_spec, obstacles, clearance=0.0, *, at_time: float 
     spec = base if base is not None else (m, n, cell, origin)
     grid = grid_from_obstacles(spec, obstacles, c, at_time=at_time,
                                include_hidden=include_hidden)
-    out = _end_faults(_fault_of(grid))
+    out = _end_faults(grid.fault)
     if m == 0 or n == 0:
         return out
     if base is not None and base.occupied is not None:

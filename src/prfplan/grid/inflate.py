@@ -19,7 +19,7 @@ either way by one ulp).  The result is exact, hence never marks a colliding node
 
 Algorithms (same answer, tested against each other and a shapely brute force):
 
-* ``"scan"`` (default, numba-compiled when numba is importable, else vectorised numpy): since
+* ``"scan"`` (default, numba-compiled; ``"numpy"`` is the vectorised numpy twin): since
   ``g`` is non-decreasing in ``|k|``, ``min_k g(k)`` over a row is ``g`` of the horizontal
   distance ``t`` to the row's nearest blocked cell (one pass per row); then a node is a fault
   iff some row offset ``dy`` has ``t[y + dy, x] <= K(dy)``, ``K(dy)`` the largest ``t`` with
@@ -46,6 +46,7 @@ from __future__ import annotations
 
 import math
 
+import numba
 import numpy as np
 
 from prfplan.errors import InputError, require
@@ -133,60 +134,49 @@ def _scan_numpy(occ: np.ndarray, limits: np.ndarray) -> np.ndarray:
     return out
 
 
-_numba_kernel = None  # compiled lazily; False when numba is unavailable
+@numba.njit(cache=True, nogil=True)
+def _row_transform(occ, cap, t, has):  # pragma: no cover - compiled
+    """``t[y, x]``: cells to the nearest blocked cell in row ``y`` (capped at ``cap``);
+    ``has[y]``: row ``y`` has a blocked cell."""
+    h, w = occ.shape
+    for y in range(h):
+        d = cap
+        for x in range(w):  # distance to the nearest blocked cell on the left
+            d = 0 if occ[y, x] else min(d + 1, cap)
+            t[y, x] = d
+        d = cap
+        for x in range(w - 1, -1, -1):  # ... and on the right
+            d = 0 if occ[y, x] else min(d + 1, cap)
+            t[y, x] = min(t[y, x], d)
+            has[y] |= d == 0
 
 
-def _get_numba_kernel():
-    global _numba_kernel
-    if _numba_kernel is None:
-        try:
-            import numba
-        except ImportError:  # pragma: no cover - numba is a declared dependency
-            _numba_kernel = False
-            return _numba_kernel
-
-        @numba.njit(cache=True, nogil=True)
-        def kernel(occ, limits, out):  # pragma: no cover - compiled
-            h, w = occ.shape
-            cap = limits[0] + 1  # any t > limits[0] (the largest) is "far"
-            t = np.empty((h, w), np.int32)
-            has = np.zeros(h, np.bool_)
-            for y in range(h):
-                d = cap
-                for x in range(w):  # distance to the nearest blocked cell on the left
-                    d = 0 if occ[y, x] else min(d + 1, cap)
-                    t[y, x] = d
-                d = cap
-                for x in range(w - 1, -1, -1):  # ... and on the right
-                    d = 0 if occ[y, x] else min(d + 1, cap)
-                    t[y, x] = min(t[y, x], d)
-                    has[y] |= d == 0
-            R = limits.shape[0] - 1
-            for y in range(h):
-                for x in range(w):
-                    out[y, x] = occ[y, x]
-                for dy in range(-R, R + 1):
-                    yy = y + dy
-                    if yy < 0 or yy >= h or not has[yy]:
-                        continue
-                    k = limits[abs(dy)]
-                    for x in range(w):
-                        out[y, x] |= t[yy, x] <= k
-            return out
-
-        _numba_kernel = kernel
-    return _numba_kernel
+@numba.njit(cache=True, nogil=True)
+def _scan_kernel(occ, limits, out):  # pragma: no cover - compiled
+    h, w = occ.shape
+    t = np.empty((h, w), np.int32)
+    has = np.zeros(h, np.bool_)
+    _row_transform(occ, limits[0] + 1, t, has)  # any t > limits[0] (the largest) is "far"
+    R = limits.shape[0] - 1
+    for y in range(h):
+        for x in range(w):
+            out[y, x] = occ[y, x]
+        for dy in range(-R, R + 1):
+            yy = y + dy
+            if yy < 0 or yy >= h or not has[yy]:
+                continue
+            k = limits[abs(dy)]
+            for x in range(w):
+                out[y, x] |= t[yy, x] <= k
+    return out
 
 
-def _scan_numba(occ: np.ndarray, limits: np.ndarray):
-    kernel = _get_numba_kernel()
-    if kernel is False:
-        return None
+def _scan_numba(occ: np.ndarray, limits: np.ndarray) -> np.ndarray:
     out = np.empty_like(occ)
     if limits.size == 0:
         out[...] = occ
         return out
-    return kernel(occ, limits, out)
+    return _scan_kernel(occ, limits, out)
 
 
 def _half_cell_cover(occ: np.ndarray) -> np.ndarray:
@@ -207,7 +197,7 @@ def _half_cell_cover(occ: np.ndarray) -> np.ndarray:
 def _square_distance2_cells(occ: np.ndarray) -> np.ndarray:
     """Exact squared distance (cells^2, quarter-integers) from each node to the nearest
     blocked square via the EDT on the half-cell lattice; ``inf`` if nothing is blocked."""
-    from scipy.ndimage import distance_transform_edt
+    from scipy.ndimage import distance_transform_edt  # heavy (~0.2 s): only when used
 
     if not occ.any():
         return np.full(occ.shape, np.inf)
@@ -225,7 +215,7 @@ def inflate(
     ``(x, y)``) is blocked; cells outside the array are free.  A node is a fault iff its
     distance to the nearest blocked square is ``< clearance`` (or, for ``clearance == 0``,
     its own cell is blocked).  Exact (see the module docstring).  ``method``: ``"auto"`` /
-    ``"scan"`` (numba if available, else numpy), ``"numba"``, ``"numpy"``, ``"edt"``.
+    ``"scan"`` (= ``"numba"``), ``"numba"``, ``"numpy"``, ``"edt"``.
     """
     occ = _occupancy(occupied)
     cell_f, c = _check(cell, clearance)
@@ -238,11 +228,7 @@ def inflate(
         return occ | (_square_distance2_cells(occ) < r2)
     limits = _row_limits(r2) if r2 > 0 else np.zeros(0, np.int64)
     if method in ("auto", "scan", "numba"):
-        out = _scan_numba(occ, limits)
-        if out is not None:
-            return out
-        if method == "numba":
-            raise InputError("method: expected numba to be importable for 'numba', found none")
+        return _scan_numba(occ, limits)
     return _scan_numpy(occ, limits)
 
 

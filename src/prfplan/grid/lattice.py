@@ -13,6 +13,7 @@ Conventions (stated once, used everywhere):
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import cast
 
 import numpy as np
 
@@ -20,10 +21,14 @@ from prfplan.errors import InputError, require
 
 NODE_TOLERANCE = 1e-9  # m: how far a start/goal may sit from its node
 
+#: The default of :class:`Grid`'s node and edge arrays: ``None`` (nothing blocked), replaced
+#: by an all-False array in ``__post_init__`` -- so the attributes are always arrays.
+_ALL_FREE = cast(np.ndarray, None)
+
 
 def _segments(value, name: str) -> int:
     """Validate a segment count (integer >= 0)."""
-    ok = isinstance(value, (int, np.integer)) and not isinstance(value, bool) and value >= 0
+    ok = isinstance(value, (int, np.integer)) and not isinstance(value, bool) and bool(value >= 0)
     require(ok, name, "an integer >= 0", value)
     return int(value)
 
@@ -109,9 +114,9 @@ class Grid:
     n: int
     cell: float = 1.0
     origin: tuple[float, float] = (0.0, 0.0)
-    fault: np.ndarray | None = field(default=None, repr=False)
-    blocked_right: np.ndarray | None = field(default=None, repr=False)
-    blocked_up: np.ndarray | None = field(default=None, repr=False)
+    fault: np.ndarray = field(default=_ALL_FREE, repr=False)
+    blocked_right: np.ndarray = field(default=_ALL_FREE, repr=False)
+    blocked_up: np.ndarray = field(default=_ALL_FREE, repr=False)
     occupied: np.ndarray | None = field(default=None, repr=False)
     clearance: float = 0.0
 

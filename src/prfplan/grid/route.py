@@ -238,8 +238,8 @@ def _route_from_pred(grid: Grid, pred: np.ndarray, s: Node, g: Node) -> np.ndarr
     while v != sid:
         v = int(pred[v])
         ids.append(v)
-    ids = np.asarray(ids[::-1], np.int64)
-    return np.column_stack((ids % W, ids // W))
+    path = np.asarray(ids[::-1], np.int64)
+    return np.column_stack((path % W, path // W))
 
 
 def find_route(grid: Grid, start, goal) -> np.ndarray | None:
@@ -332,7 +332,7 @@ _UNSET = np.iinfo(np.int32).max
 
 
 @njit(cache=True, nogil=True)
-def _leg_levels(fault, br, bu, si, sj, gi, gj, kmax):  # pragma: no cover - compiled
+def _leg_levels(fault, br, bu, si, sj, gi, gj, kmax):  # noqa: C901 numba hot loop; pragma: no cover
     """First monotone-leg layer of every node: ``level[j, i]`` (int32, ``_UNSET`` if none).
 
     Layer 0 is ``{(si, sj)}``; layer ``k + 1`` is the union over the four direction pairs of

@@ -58,7 +58,7 @@ same lattice, fitness and options give the same result.
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Iterable
+from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass
 
 import numba
@@ -303,17 +303,14 @@ class _Evaluator:
                 todo[key] = r
         if todo:
             rows = list(todo.values())
+            values: Sequence[object] | np.ndarray
             if self.batch is not None:
                 values = np.asarray(self.batch(moves[rows]), dtype=float).reshape(-1)
                 if values.shape[0] != len(rows):
                     raise InputError(f"fitness.batch: expected {len(rows)} values, found "
                                      f"{values.shape[0]}")
             else:
-                values = []
-                for r in rows:
-                    row = moves[r].copy()
-                    row.setflags(write=False)
-                    values.append(self.fitness(row))
+                values = [self.fitness(_read_only(moves[r])) for r in rows]
             for key, v in zip(todo, values, strict=True):
                 self.cache[key] = self._value(v)
             self.evaluations += len(rows)
@@ -321,6 +318,12 @@ class _Evaluator:
             if usable[r]:
                 out[r] = self.cache[key]
         return out
+
+
+def _read_only(row: np.ndarray) -> np.ndarray:
+    out = row.copy()
+    out.setflags(write=False)
+    return out
 
 
 def _initial_moves(problem: _Problem, initial, name: str = "initial") -> np.ndarray:

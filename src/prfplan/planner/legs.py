@@ -87,7 +87,6 @@ def plan_pair(world: PlanningWorld, start_node: Node, goal_node: Node, options: 
     """Plan between two grid nodes: one monotone leg (OB-PRF -> V-PRF -> BC-PRF) or, when
     no monotone path exists, several legs along a route, joined with G1 continuity."""
     fault = world.grid.fault
-    assert fault is not None  # Grid.__post_init__ fills it
     frame = frame_for(start_node, goal_node)
     start_xy, goal_xy = world.node_point(start_node), world.node_point(goal_node)
     if fault[start_node[1], start_node[0]]:

@@ -20,8 +20,8 @@ from prfplan.engine.multinomial import best_multinomial_path, feasible_multinomi
 from prfplan.grid.diagonal import blocked_frame_diagonals
 from prfplan.grid.frames import Frame
 from prfplan.grid.lattice import Lattice
-from prfplan.planner.objectives import get_objective
 from prfplan.planner.defaults import ENUMERATION_THRESHOLD, EXACT_COUNT_MAX_NODES
+from prfplan.planner.objectives import get_objective
 from prfplan.planner.options import PlanOptions
 from prfplan.planner.world import PlanningWorld
 from prfplan.ranking import sorted_paths

@@ -94,7 +94,6 @@ def world_from_grid(grid: Grid, route: Sequence[Point], robot: Robot | None = No
 
 def _grown(grid: Grid, clearance: float) -> Grid:
     """``grid`` with its occupied squares grown by ``clearance`` (m) into fault nodes."""
-    assert grid.fault is not None  # Grid.__post_init__ fills fault and the edge arrays
     fault = grid.fault | inflate(grid.occupied, grid.cell, clearance)
     return Grid(grid.m, grid.n, grid.cell, grid.origin, fault, grid.blocked_right,
                 grid.blocked_up, grid.occupied, clearance)
