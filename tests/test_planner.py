@@ -256,3 +256,78 @@ def test_every_multinomial_curve_is_clear(obstacles, clearance):
         assert true_distance(dense_curve(result), obstacles) >= clearance - 1e-9
         # the lattice path itself is clear too: its straight edges, diagonals included
         assert true_distance(result.nodes, obstacles) >= clearance - 1e-9
+
+
+# ------------------------------------------------------------------ pinned defaults
+#: six circles on an 8 x 6 grid whose first sorted candidates all collide as one curve
+CROWDED = [Circle((3.95, 3.37), 0.287), Circle((4.64, 3.89), 0.404), Circle((2.20, 3.73), 0.215),
+           Circle((0.95, 0.78), 0.229), Circle((5.97, 2.35), 0.323), Circle((3.66, 1.54), 0.211)]
+
+
+def crowded():
+    return scenario(CROWDED, size=(8, 6), robot=Robot(radius=0.1, margin=0.0))
+
+
+def test_default_candidate_counts_are_8_enumerated_and_2_dp():
+    sc = crowded()
+    enumerated = plan(sc)
+    assert enumerated.status == "ok" and enumerated.metrics["method"] == "enumerate"
+    assert enumerated.metrics["legs"] == 1 and enumerated.metrics["feasible_paths"] > 20
+    # the limit, not the supply of candidates, stops the search
+    assert plan(sc, max_candidates=9).metrics["candidates_tried"] == 9
+    assert enumerated.metrics["candidates_tried"] == 8
+    dp = plan(sc, method="dp")
+    assert dp.status == "ok" and dp.metrics["legs"] == 1
+    assert plan(sc, method="dp", max_candidates=3).metrics["candidates_tried"] == 3
+    assert dp.metrics["candidates_tried"] == 2
+
+
+@pytest.mark.parametrize("cell", [1.0, 0.1])  # min(cell / 20, 0.01 m): both branches
+def test_default_tolerance_is_a_twentieth_cell_at_most_a_centimetre(cell):
+    sc = scenario([Circle((2.1 * cell, 1.4 * cell), 0.3 * cell)], size=(4, 3), cell=cell,
+                  robot=Robot(radius=0.1 * cell, margin=0.0))
+    tolerance = min(cell / 20, 0.01)
+    # coarse output spacing: the tolerance alone sets the certification samples
+    default = plan(sc, sample_spacing=cell)
+    explicit = plan(sc, tolerance=tolerance, sample_spacing=cell)
+    assert default.status == explicit.status == "ok"
+    np.testing.assert_array_equal(default.curve, explicit.curve)
+    assert default.metrics["min_clearance"] == explicit.metrics["min_clearance"]
+    for factor in (0.5, 2.0):  # so the equality above pins the default
+        other = plan(sc, tolerance=factor * tolerance, sample_spacing=cell)
+        assert other.status == "ok" and len(other.curve) != len(default.curve)
+
+
+@pytest.mark.parametrize("cell", [1.0, 0.1])
+def test_default_sample_spacing_is_a_quarter_cell(cell):
+    sc = scenario([Circle((2.1 * cell, 1.4 * cell), 0.3 * cell)], size=(4, 3), cell=cell,
+                  robot=Robot(radius=0.1 * cell, margin=0.0))
+    # loose tolerance: the spacing alone sets the samples
+    default = plan(sc, tolerance=cell)
+    explicit = plan(sc, tolerance=cell, sample_spacing=cell / 4)
+    assert default.status == explicit.status == "ok"
+    np.testing.assert_array_equal(default.curve, explicit.curve)
+    for spacing in (cell / 3, cell / 5):
+        other = plan(sc, tolerance=cell, sample_spacing=spacing)
+        assert other.status == "ok" and len(other.curve) != len(default.curve)
+    steps = np.hypot(*np.diff(default.curve, axis=0).T)
+    assert steps.max() <= cell / 4 + 1e-12
+
+
+def test_plan_status_is_a_string_enum_and_metrics_are_typed():
+    from prfplan.planner import PlanMetrics, PlanStatus
+
+    result = plan(scenario())
+    assert result.status is PlanStatus.OK and result.status == "ok" and str(result.status) == "ok"
+    assert f"{result.status}" == "ok" and result.to_json()["status"] == "ok"
+    assert isinstance(result.metrics, PlanMetrics)
+    assert result.metrics["curve_length"] == result.metrics.curve_length
+    assert list(result.metrics) == list(result.to_json()["metrics"])
+    failed = plan(scenario([Rectangle((-0.5, -0.5), (0.5, 0.5))]))
+    assert failed.status is PlanStatus.INVALID_START
+    for name in ("vertices", "curve_length", "max_curvature", "index"):
+        assert failed.metrics[name] is None
+    with pytest.raises(KeyError):
+        result.metrics["bogus"]
+    with pytest.raises(InputError, match="tolerance"):
+        plan(scenario(), tolerance="fine")

@@ -186,7 +186,7 @@ def _describe_failure(plan) -> str:
 
 def run_plan(args) -> int:
     from prfplan.planner import is_map_path, plan
-    from prfplan.plotting.planview import short_count, short_engine
+    from prfplan.planner.result import short_count, short_engine
     from prfplan.world.scenario import Robot, load_scenario
 
     options = dict(method=args.method, max_candidates=args.max_candidates,

@@ -164,3 +164,21 @@ class PairResult:
     candidates: tuple[Candidate, ...] = ()
     tried: int = 0
     extra_seconds: float = 0.0  # searches that found nothing (the direct box of a route)
+
+
+def short_engine(engine: tuple[int, ...] | list[int] | None, limit: int = 8) -> str:
+    """``[i_n ... i_1]`` for display, abbreviated beyond ``limit`` values."""
+    if not engine:
+        return "-"
+    values = [str(v) for v in engine]
+    if len(values) <= limit:
+        return "[" + " ".join(values) + "]"
+    return "[" + " ".join(values[:limit // 2]) + f" ... {values[-1]}] (n={len(values)})"
+
+
+def short_count(count: int | None) -> str:
+    """An exact count, or its order of magnitude beyond 12 digits."""
+    if count is None:
+        return "-"
+    text = str(count)
+    return text if len(text) <= 12 else f"{text[0]}.{text[1:4]}e+{len(text) - 1}"
