@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from prfplan.planner.result import short_count, short_engine
 from prfplan.plotting.figures import plan_figure
 
 
@@ -34,26 +35,7 @@ def plan_view(plan, source):
     )
 
 
-def short_engine(engine, limit: int = 8) -> str:
-    """``[i_n ... i_1]`` for display, abbreviated beyond ``limit`` values."""
-    if not engine:
-        return "-"
-    values = [str(v) for v in engine]
-    if len(values) <= limit:
-        return "[" + " ".join(values) + "]"
-    return "[" + " ".join(values[:limit // 2]) + f" ... {values[-1]}] (n={len(values)})"
-
-
-def short_count(count) -> str:
-    """An exact count, or its order of magnitude beyond 12 digits."""
-    if count is None:
-        return "-"
-    text = str(count)
-    return text if len(text) <= 12 else f"{text[0]}.{text[1:4]}e+{len(text) - 1}"
-
-
 def _unit(piece):
-
     return np.linspace(0.0, 1.0, max(64, 4 * piece.degree + 1))
 
 

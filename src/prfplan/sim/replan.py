@@ -141,7 +141,7 @@ class KnownWorldPlanner:
                 d = float(np.hypot(*(q - p)))
                 if d <= SNAP:
                     valid.append((n, True))
-                elif pw.clearance.check(np.vstack([p, q]), level).ok:
+                elif pw.checker.check(np.vstack([p, q]), level).ok:
                     valid.append((n, False))
             if valid:
                 break

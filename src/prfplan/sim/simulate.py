@@ -15,7 +15,7 @@ differential drive, its forward camera and a map that grows as the camera sees:
 3. **Replan only when blocked**: the rest of the current path -- from the robot's position
    through the path from its progress point on -- is checked against the newly detected
    obstacles with the required clearance ``radius + margin`` (:func:`rest_of_path_blocked`,
-   with :class:`prfplan.curve.collision.Clearance`). Obstacles that do not block it never
+   with :class:`prfplan.curve.collision.GeometryChecker`). Obstacles that do not block it never
    trigger a replan.  When blocked, the robot brakes to rest within its wheel limits, then
    replans from where it stands (instantaneous in simulated time).
 4. **Replan from an arbitrary pose** (:mod:`prfplan.sim.replan`): the planner works on grid
@@ -57,7 +57,7 @@ from typing import Any
 
 import numpy as np
 
-from prfplan.curve.collision import Clearance
+from prfplan.curve.collision import GeometryChecker
 from prfplan.errors import InputError
 from prfplan.robot.model import DiffDrive, arc_step
 from prfplan.sim.camera import Camera, Knowledge, observe
@@ -94,7 +94,7 @@ def rest_of_path_blocked(path: np.ndarray, prog: int, pos: object, obstacles: li
     """True if the rest of ``path`` (from the robot's position ``pos``, then
     ``path[prog + 1:]``) comes closer than ``required`` (m) to one of ``obstacles``."""
     rest = np.vstack([np.asarray(pos, float).reshape(1, 2), path[prog + 1:]])
-    return not Clearance(obstacles).check(rest, required).ok
+    return not GeometryChecker(obstacles).check(rest, required).ok
 
 
 def path_progress(path: np.ndarray, prog: int, x: float, y: float, window: int = 24) -> int:
