@@ -1,0 +1,508 @@
+"""Curvature-continuous (G2) curves around a route polyline ("curves that drive well").
+
+What: :func:`smooth_route` turns a route polyline ``(K, 2)`` (rows ``(x, y)``, metres, start
+to goal) into a chain of :class:`~prfplan.curve.bezier.BezierCurve` pieces: straight
+segments (degree 1) joined at every interior vertex by a symmetric pair of cubic Bezier
+spirals (Yang & Sukkarieh's G2 cubic Bezier spiral pair).  Curvature is 0 where a spiral
+meets a segment and equal on both sides of the spirals' joint, so the curve is G2.
+
+Method.  At a vertex ``W`` with incoming/outgoing unit directions ``a``/``b`` (turn angle
+``phi`` in (0, pi)) and blend size ``d`` (m)::
+
+    B0 = W - d a,  B1 = W - (1 - G) d a,  B2 = W - Q d a,   G = 0.2006, Q = 0.4534
+    E0 = W + d b,  E1 = W + (1 - G) d b,  E2 = W + Q d b,   B3 = E3 = (B2 + E2) / 2
+
+with pieces ``[B0 B1 B2 B3]`` and ``[E3 E2 E1 E0]``.  The shape scales with ``d``: max
+curvature ``K(phi) / d`` and apex deviation ``|W B3| = E(phi) d`` (towards the inside of
+the turn) with ``E = Q sin(phi / 2)`` and ``K`` maximised numerically (see
+:func:`blend_factors`).  ``d >= K(phi) R`` honours ``min_turn_radius`` R unless the
+adjacent segments are too short (a segment is shared between its two blends; a start or
+goal end gives its whole segment); then the largest blend that fits is used and
+``radius_met`` is False.  Each interior vertex is pushed outward along its bisector,
+``W' = W + p unit(a - b)`` with ``p = E d + slack`` (or, when ``slack`` exceeds the blend's
+radius of curvature, the push that puts the curve exactly ``slack`` from ``W``), and the
+directions / blends / pushes are iterated to a fixed point, so the curve passes ``slack``
+outside every original vertex (an obstacle corner for a taut route).  Start and goal never
+move.
+
+Certification and repair.  Every piece is passed to ``certify(piece) -> (ok, clearance m)``
+(results cached by control points).  Failing pieces are repaired locally and the curve is
+re-certified, at most ``max_repairs`` times: a straight segment whose violation (from the
+optional ``locate(points) -> point | None``) is a corner the original route segment only
+touched gets that corner as a new vertex; otherwise the vertices next to the failing piece
+get more slack (obstacle on the inside of their turn) or a halved blend (outside, or
+alternately when there is no ``locate``).  Failure is a value (``ok=False``); misuse
+(bad shapes, a U-turn ``phi == pi``) raises :class:`~prfplan.errors.InputError`.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+
+from prfplan.curve.bezier import BezierCurve
+from prfplan.errors import InputError, non_negative_metres, require
+
+__all__ = [
+    "SPIRAL_G",
+    "SPIRAL_Q",
+    "Certify",
+    "Locate",
+    "SmoothCurve",
+    "blend_factors",
+    "blend_controls",
+    "smooth_route",
+]
+
+#: ``|B0 B1| / d`` of the spiral pair.
+SPIRAL_G = 0.2006
+#: ``|W B2| / d`` of the spiral pair.
+SPIRAL_Q = 0.4534
+
+#: certify(piece) -> (ok, certified clearance m)
+Certify = Callable[[BezierCurve], tuple[bool, float]]
+#: locate(points (S, 2) of a failing piece) -> the obstacle point (2,) it violates
+#: (e.g. the obstacle corner it cuts), or None when unknown
+Locate = Callable[[np.ndarray], "np.ndarray | None"]
+
+_COLLINEAR = 1e-9  # turn angles below this (rad) are dropped from the input
+_UTURN = 1e-9  # turn angles above pi - this (rad) are a U-turn
+
+
+@dataclass(frozen=True, eq=False)
+class SmoothCurve:
+    """Result of :func:`smooth_route`.
+
+    ``pieces``: Bezier pieces in travel order (each ends exactly where the next starts;
+    the first starts at ``route[0]``, the last ends at ``route[-1]``); ``ok``: every piece
+    certified; ``min_clearance`` (m): min over pieces of the clearance ``certify``
+    reported (when ``ok``, a certified lower bound); ``max_curvature`` (1/m): max
+    ``|curvature|`` over all pieces; ``length`` (m): sum of piece arc lengths;
+    ``radius_met``: every blend honours ``min_turn_radius``; ``vertices`` ``(V, 2)``: the
+    pushed-out vertices used (start and goal included); ``blend_sizes`` ``(V - 2,)`` (m):
+    ``d`` at each interior vertex; ``repairs``: re-certification rounds used.
+    """
+
+    pieces: tuple[BezierCurve, ...]
+    ok: bool
+    min_clearance: float
+    max_curvature: float
+    length: float
+    radius_met: bool
+    vertices: np.ndarray
+    blend_sizes: np.ndarray
+    repairs: int = 0
+
+
+# --------------------------------------------------------------------------- the spiral
+
+
+def blend_controls(W: np.ndarray, a: np.ndarray, b: np.ndarray,
+                   d: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Control points ``(n, 4, 2)`` of the two spirals at vertices ``W`` ``(n, 2)``.
+
+    ``a``/``b`` ``(n, 2)``: unit incoming/outgoing directions; ``d`` ``(n,)``: blend sizes
+    (m).  Returns ``(first [B0 B1 B2 B3], second [E3 E2 E1 E0])``, both in travel order.
+    """
+    da, db = (d[:, None] * a), (d[:, None] * b)
+    B = np.stack((W - da, W - (1.0 - SPIRAL_G) * da, W - SPIRAL_Q * da, W), axis=1)
+    E = np.stack((W, W + SPIRAL_Q * db, W + (1.0 - SPIRAL_G) * db, W + db), axis=1)
+    mid = 0.5 * (B[:, 2] + E[:, 1])
+    B[:, 3] = mid
+    E[:, 0] = mid
+    return B, E
+
+
+def _cubic_curvature(P: np.ndarray, t: np.ndarray) -> np.ndarray:
+    """Signed curvature of cubics ``P`` ``(n, 4, 2)`` at ``t`` ``(n, m)`` -> ``(n, m)``."""
+    D = np.diff(P, axis=1)  # (n, 3, 2)
+    DD = np.diff(D, axis=1)  # (n, 2, 2)
+    s = 1.0 - t
+    c = (s * s, 2.0 * s * t, t * t)
+    v = 3.0 * sum(c[k][..., None] * D[:, None, k] for k in range(3))
+    w = 6.0 * (s[..., None] * DD[:, None, 0] + t[..., None] * DD[:, None, 1])
+    cross = v[..., 0] * w[..., 1] - v[..., 1] * w[..., 0]
+    sp = np.hypot(v[..., 0], v[..., 1])
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return np.where(sp > 0.0, cross / sp**3, 0.0)
+
+
+def _max_abs_curvature(P: np.ndarray) -> np.ndarray:
+    """Max ``|curvature|`` of each cubic ``(n, 4, 2)``: a grid, then 5 zooms on the peak."""
+    n = P.shape[0]
+    if n == 0:
+        return np.zeros(0)
+    t = np.broadcast_to(np.linspace(0.0, 1.0, 129), (n, 129))
+    k = np.abs(_cubic_curvature(P, t))
+    best = k.max(axis=1)
+    centre = t[np.arange(n), k.argmax(axis=1)]
+    h = 1.0 / 128
+    offsets = np.linspace(-2.0, 2.0, 33)
+    for _ in range(5):
+        tt = np.clip(centre[:, None] + h * offsets[None, :], 0.0, 1.0)
+        kk = np.abs(_cubic_curvature(P, tt))
+        j = kk.argmax(axis=1)
+        centre = tt[np.arange(n), j]
+        best = np.maximum(best, kk[np.arange(n), j])
+        h *= 4.0 / 32.0
+    ends = np.abs(_cubic_curvature(P, np.tile([0.0, 1.0], (n, 1)))).max(axis=1)
+    return np.maximum(best, ends)
+
+
+def blend_factors(phi) -> tuple[np.ndarray, np.ndarray]:
+    """``(K, E)`` for turn angles ``phi`` (rad, in (0, pi)): a blend of size ``d`` has max
+    ``|curvature| = K / d`` and apex deviation ``E d``.
+
+    ``E = Q sin(phi / 2)`` exactly.  ``K`` is the maximum over the first spiral (the
+    second is its mirror image), found on a 129-point grid refined five times around the
+    peak; it is within ~3e-5 (relative) of the joint value
+    ``(2/3) (1 - G - Q) / Q**2 * sin(phi/2) / cos(phi/2)**2`` (the curvature of the
+    rounded Yang-Sukkarieh constants peaks just before the joint for small turns).
+    """
+    phi = np.atleast_1d(np.asarray(phi, dtype=float))
+    a = np.tile([1.0, 0.0], (phi.size, 1))
+    b = np.column_stack((np.cos(phi), np.sin(phi)))
+    B, _ = blend_controls(np.zeros((phi.size, 2)), a, b, np.ones(phi.size))
+    return _max_abs_curvature(B), SPIRAL_Q * np.sin(0.5 * phi)
+
+
+def _polyline_distance(X: np.ndarray, pts: np.ndarray) -> float:
+    """Distance from point ``X`` (2,) to the polyline ``pts`` (S, 2)."""
+    A, D = pts[:-1], np.diff(pts, axis=0)
+    dd = np.einsum("ij,ij->i", D, D)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t = np.clip(np.where(dd > 0, np.einsum("ij,ij->i", X - A, D) / dd, 0.0), 0.0, 1.0)
+    Y = A + t[:, None] * D - X
+    return float(np.sqrt(np.einsum("ij,ij->i", Y, Y).min()))
+
+
+def _numeric_push(phi: float, slack: float) -> float:
+    """Push ``p`` (units of ``d``) with distance(``W' + p n_in``, blend) = ``slack`` (units
+    of ``d``), for a slack beyond the blend's radius of curvature (bisection).
+
+    The blend (with its two tangent rays) is sampled at 4097 points; the chord error
+    bound of that sampling is added to the target, so the true distance is >= slack."""
+    a = np.array([[1.0, 0.0]])
+    b = np.array([[math.cos(phi), math.sin(phi)]])
+    B, E = blend_controls(np.zeros((1, 2)), a, b, np.ones(1))
+    t = np.linspace(0.0, 1.0, 2049)
+    basis = np.stack(((1 - t) ** 3, 3 * t * (1 - t) ** 2, 3 * t * t * (1 - t), t**3), axis=1)
+    far = 10.0 * (1.0 + slack)
+    pts = np.vstack((B[0, 0] - far * a[0], basis @ B[0], (basis @ E[0])[1:], E[0, 3] + far * b[0]))
+    second = max(np.abs(np.diff(B[0], n=2, axis=0)).max(), np.abs(np.diff(E[0], n=2, axis=0)).max())
+    target = slack + 6.0 * math.sqrt(2.0) * second / (8.0 * 2048.0**2)
+    n_in = (b[0] - a[0]) / np.hypot(*(b[0] - a[0]))
+    lo = SPIRAL_Q * math.sin(0.5 * phi)
+    hi = lo + target
+    while _polyline_distance(hi * n_in, pts) < target:
+        hi = lo + 2.0 * (hi - lo)
+    for _ in range(60):
+        mid = 0.5 * (lo + hi)
+        if _polyline_distance(mid * n_in, pts) < target:
+            lo = mid
+        else:
+            hi = mid
+    return hi
+
+
+# --------------------------------------------------------------------------- layout
+
+
+@dataclass
+class _State:
+    """Mutable repair state: original (and inserted) vertices and per-vertex settings."""
+
+    W: np.ndarray  # (K, 2) original vertices (never moved), start and goal included
+    sigma: np.ndarray  # (K-2,) +1 left turn / -1 right turn
+    slack: np.ndarray  # (K-2,) m
+    scale: np.ndarray  # (K-2,) blend size factor (1 = as large as the radius asks)
+    tries: np.ndarray  # (K-2,) repairs done at each vertex
+    V: np.ndarray  # (K, 2) warm start of the pushed vertices
+
+
+@dataclass(frozen=True)
+class _Layout:
+    V: np.ndarray  # (K, 2) pushed vertices
+    u: np.ndarray  # (K-1, 2) unit segment directions
+    d: np.ndarray  # (K-2,) blend sizes
+    need: np.ndarray  # (K-2,) blend sizes asked by the radius
+    kmax: np.ndarray  # (K-2,) K(phi) of each blend
+
+
+def _geometry(V: np.ndarray, R: float, scale: np.ndarray):
+    """Directions, turn angles, blend sizes of the polyline ``V``."""
+    seg = np.diff(V, axis=0)
+    L = np.hypot(seg[:, 0], seg[:, 1])
+    u = seg / np.where(L > 0, L, 1.0)[:, None]
+    a, b = u[:-1], u[1:]
+    cross = a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]
+    phi = np.arctan2(np.abs(cross), np.einsum("ij,ij->i", a, b))
+    K, E = blend_factors(phi)
+    need = K * R
+    want = np.concatenate(([0.0], need * scale, [0.0]))
+    left = L[:-1] - np.minimum(want[:-2], 0.5 * L[:-1])
+    right = L[1:] - np.minimum(want[2:], 0.5 * L[1:])
+    d = np.maximum(np.minimum(want[1:-1], np.minimum(left, right)), 0.0)
+    return u, cross, phi, K, E, need, d
+
+
+def _push(W: np.ndarray, u: np.ndarray, phi: np.ndarray, K: np.ndarray, E: np.ndarray,
+          d: np.ndarray, st: _State) -> np.ndarray:
+    """Pushed interior vertices ``(K-2, 2)`` for the given directions and blends."""
+    a, b = u[:-1], u[1:]
+    out = a - b
+    norm = np.hypot(out[:, 0], out[:, 1])
+    perp = st.sigma[:, None] * np.column_stack((a[:, 1], -a[:, 0]))  # outward for tiny phi
+    n = np.where((norm > 1e-12)[:, None], out / np.where(norm > 0, norm, 1.0)[:, None], perp)
+    p = E * d + st.slack
+    for i in np.flatnonzero(st.slack * K > d * (1.0 - 1e-12)):  # slack beyond the radius
+        p[i] = d[i] * _numeric_push(float(phi[i]), float(st.slack[i] / d[i])) if d[i] > 0 \
+            else st.slack[i]
+    return W[1:-1] + p[:, None] * n
+
+
+def _layout(st: _State, R: float, tol: float) -> _Layout | None:
+    """Fixed point of directions -> blends -> pushes; None if a turn flips or reverses."""
+    V = st.V.copy()
+    for it in range(200):
+        u, cross, phi, K, E, need, d = _geometry(V, R, st.scale)
+        if np.any(st.sigma * cross < -1e-12) or np.any(phi > math.pi - _UTURN):
+            return None
+        inner = _push(st.W, u, phi, K, E, d, st)
+        step = inner - V[1:-1]
+        V[1:-1] += step if it < 30 else 0.5 * step
+        if not np.all(np.isfinite(V)):
+            return None
+        if step.size == 0 or np.abs(step).max() <= tol:
+            break
+    u, cross, phi, K, E, need, d = _geometry(V, R, st.scale)
+    if np.any(st.sigma * cross < -1e-12) or np.any(phi > math.pi - _UTURN):
+        return None
+    return _Layout(V, u, d, need, K)
+
+
+def _build(lay: _Layout, eps: float) -> tuple[list[np.ndarray], list[tuple[int, int]]]:
+    """Piece controls in travel order and their owners ``(0, segment i)``/``(1, vertex j)``."""
+    V, u, d = lay.V, lay.u, lay.d
+    B, E = blend_controls(V[1:-1], u[:-1], u[1:], d)
+    controls: list[np.ndarray] = []
+    owners: list[tuple[int, int]] = []
+    start = V[0]
+    for i in range(len(V) - 1):
+        blend = i + 1 < len(V) - 1 and d[i] > 0
+        end = B[i, 0] if blend else V[i + 1]
+        if np.hypot(*(end - start)) > eps:
+            controls.append(np.vstack((start, end)))
+            owners.append((0, i))
+        elif blend:
+            B[i, 0] = start  # the segment vanished: join exactly
+        if blend:
+            controls += [B[i], E[i]]
+            owners += [(1, i + 1), (1, i + 1)]
+            start = E[i, 3]
+    if owners and owners[-1][0] == 1:
+        controls[-1] = controls[-1].copy()
+        controls[-1][3] = V[-1]
+    if not controls:  # start == goal to within eps cannot happen after cleaning
+        controls.append(np.vstack((V[0], V[-1])))
+        owners.append((0, 0))
+    return controls, owners
+
+
+# --------------------------------------------------------------------------- input
+
+
+def _clean(route) -> np.ndarray:
+    """Validated route with repeated and collinear points dropped; U-turns raise."""
+    try:
+        P = np.array(route, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise InputError(f"route: expected a (K, 2) array of floats, found {route!r}") from exc
+    require(P.ndim == 2 and P.shape[1:] == (2,) and P.shape[0] >= 2, "route",
+            "shape (K, 2) with K >= 2", getattr(P, "shape", P))
+    require(bool(np.all(np.isfinite(P))), "route", "finite values", "NaN or inf")
+    eps = 1e-12 * max(1.0, float(np.abs(P).max()))
+    while True:
+        keep = np.concatenate(([True], np.hypot(*np.diff(P, axis=0).T) > eps))
+        P = P[keep]
+        if len(P) < 2:
+            raise InputError("route: expected distinct start and goal, found one point")
+        if len(P) == 2:
+            return P
+        seg = np.diff(P, axis=0)
+        u = seg / np.hypot(seg[:, 0], seg[:, 1])[:, None]
+        a, b = u[:-1], u[1:]
+        phi = np.arctan2(np.abs(a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]),
+                         np.einsum("ij,ij->i", a, b))
+        bad = np.flatnonzero(phi > math.pi - _UTURN)
+        if bad.size:
+            raise InputError(f"route: expected no U-turns, found one at point {bad[0] + 1} "
+                             f"{P[bad[0] + 1].tolist()}")
+        flat = np.flatnonzero(phi < _COLLINEAR)
+        if flat.size == 0:
+            return P
+        P = np.delete(P, flat[0] + 1, axis=0)
+
+
+# --------------------------------------------------------------------------- repair
+
+
+def _seg_distance(C: np.ndarray, A: np.ndarray, B: np.ndarray) -> tuple[float, float]:
+    """``(distance from C to segment AB, parameter of the nearest point in [0, 1])``."""
+    D = B - A
+    t = float(np.clip(np.dot(C - A, D) / max(float(np.dot(D, D)), 1e-300), 0.0, 1.0))
+    return float(np.hypot(*(A + t * D - C))), t
+
+
+def _insertion(C: np.ndarray | None, i: int, st: _State, lay: _Layout,
+               tol: float) -> tuple[int, np.ndarray, float] | None:
+    """``(segment, corner, side)`` when segment ``i`` fails at a corner the original
+    segment only touched (within ``tol``, away from its ends), else None."""
+    if C is None:
+        return None
+    A, B = st.W[i], st.W[i + 1]
+    dist, t = _seg_distance(C, A, B)
+    length = float(np.hypot(*(B - A)))
+    if dist > tol or min(t, 1.0 - t) * length <= tol:
+        return None
+    P, Q = lay.V[i], lay.V[i + 1]
+    side = float(np.sign((C[0] - P[0]) * (Q[1] - C[1]) - (C[1] - P[1]) * (Q[0] - C[0])))
+    return None if side == 0.0 else (i, C, side)
+
+
+def _adjust_vertex(v: int, C: np.ndarray | None, st: _State, lay: _Layout,
+                   base: float) -> None:
+    """More slack (obstacle inside the turn) or a halved blend at interior vertex ``v``."""
+    k = v - 1
+    a, b = lay.u[v - 1], lay.u[v]
+    if C is not None:
+        inside = float(np.dot(C - lay.V[v], b - a)) > 0.0
+    else:
+        inside = st.tries[k] % 2 == 0
+    if inside:
+        st.slack[k] = 2.0 * st.slack[k] + base
+    else:
+        st.scale[k] *= 0.5
+    st.tries[k] += 1
+
+
+def _repair(failed: list[int], owners: list[tuple[int, int]], pieces: list[BezierCurve],
+            st: _State, lay: _Layout, locate: Locate | None, base: float) -> _State:
+    """A new state with local repairs for the failing pieces."""
+    st = _State(st.W.copy(), st.sigma.copy(), st.slack.copy(), st.scale.copy(),
+                st.tries.copy(), lay.V.copy())
+    inserts: dict[int, tuple[int, np.ndarray, float]] = {}
+    adjusted: set[int] = set()
+    K = len(st.W)
+    for f in failed:
+        kind, idx = owners[f]
+        C = None
+        if locate is not None:
+            found = locate(pieces[f].evaluate(np.linspace(0.0, 1.0, 65)))
+            C = None if found is None else np.asarray(found, dtype=float).reshape(2)
+        ins = _insertion(C, idx, st, lay, max(base, 1e-9)) if kind == 0 else None
+        if ins is not None and idx not in inserts:
+            inserts[idx] = ins
+            continue
+        ends = (idx,) if kind == 1 else (idx, idx + 1)
+        for v in ends:
+            if 0 < v < K - 1 and v not in adjusted:
+                adjusted.add(v)
+                _adjust_vertex(v, C, st, lay, base)
+    for i in sorted(inserts, reverse=True):
+        _, C, side = inserts[i]
+        st.W = np.insert(st.W, i + 1, C, axis=0)
+        st.V = np.insert(st.V, i + 1, C, axis=0)
+        st.sigma = np.insert(st.sigma, i, side)
+        st.slack = np.insert(st.slack, i, base)
+        st.scale = np.insert(st.scale, i, 1.0)
+        st.tries = np.insert(st.tries, i, 0)
+    return st
+
+
+# --------------------------------------------------------------------------- main
+
+
+def _lengths(controls: list[np.ndarray]) -> float:
+    """Sum of arc lengths: exact for segments, 8 x 16-point Gauss-Legendre for cubics."""
+    lines = [c for c in controls if len(c) == 2]
+    cubics = np.array([c for c in controls if len(c) == 4]).reshape(-1, 4, 2)
+    total = float(sum(np.hypot(*(c[1] - c[0])) for c in lines))
+    if cubics.size:
+        x, w = np.polynomial.legendre.leggauss(16)
+        t = ((np.arange(8)[:, None] + 0.5 * (x[None, :] + 1.0)) / 8.0).reshape(-1)
+        D = 3.0 * np.diff(cubics, axis=1)
+        s = 1.0 - t
+        v = (s * s)[None, :, None] * D[:, None, 0] + (2 * s * t)[None, :, None] * D[:, None, 1] \
+            + (t * t)[None, :, None] * D[:, None, 2]
+        total += float(np.hypot(v[..., 0], v[..., 1]).sum(axis=0) @ np.tile(w, 8)) / 16.0
+    return total
+
+
+def _result(controls: list[np.ndarray], verdicts: list[tuple[bool, float]], lay: _Layout,
+            repairs: int) -> SmoothCurve:
+    cubics = np.array([c for c in controls if len(c) == 4]).reshape(-1, 4, 2)
+    kmax = float(_max_abs_curvature(cubics).max()) * (1.0 + 1e-9) if cubics.size else 0.0
+    met = bool(np.all(lay.d >= lay.need * (1.0 - 1e-9)))
+    clearance = min((c for _, c in verdicts), default=-math.inf)
+    V = lay.V.copy()
+    V.setflags(write=False)
+    d = lay.d.copy()
+    d.setflags(write=False)
+    return SmoothCurve(tuple(BezierCurve(c) for c in controls), all(ok for ok, _ in verdicts),
+                       float(clearance), kmax, _lengths(controls), met, V, d, repairs)
+
+
+def smooth_route(route, certify: Certify, *, min_turn_radius: float, slack: float,
+                 max_repairs: int = 8, locate: Locate | None = None) -> SmoothCurve:
+    """G2 curve from ``route[0]`` to ``route[-1]`` around the route polyline (see module).
+
+    ``route`` ``(K, 2)`` (m, K >= 2); ``certify(piece) -> (ok, clearance m)``;
+    ``min_turn_radius`` (m) asked of every blend; ``slack`` (m) the curve keeps outside
+    each original interior vertex; ``max_repairs``: re-certification rounds after the
+    first; ``locate(points (S, 2)) -> obstacle point (2,) or None`` (optional) says where
+    a failing piece collides, to choose the repair.  Repeated and collinear route points
+    are dropped; a U-turn raises :class:`InputError`.  Failure (no certified curve) is a
+    result with ``ok=False``.
+    """
+    R = non_negative_metres(min_turn_radius, "min_turn_radius")
+    s = non_negative_metres(slack, "slack")
+    require(isinstance(max_repairs, (int, np.integer)) and not isinstance(max_repairs, bool)
+            and max_repairs >= 0, "max_repairs", "an integer >= 0", max_repairs)
+    W = _clean(route)
+    scale = max(1.0, float(np.abs(W).max()))
+    n = len(W) - 2
+    seg = np.diff(W, axis=0)
+    sigma = np.sign(seg[:-1, 0] * seg[1:, 1] - seg[:-1, 1] * seg[1:, 0])
+    st = _State(W, sigma, np.full(n, s), np.ones(n), np.zeros(n, int), W.copy())
+    cache: dict[bytes, tuple[bool, float]] = {}
+    base = max(s, 1e-6 * scale)
+    last: SmoothCurve | None = None
+    for rnd in range(int(max_repairs) + 1):
+        lay = _layout(st, R, 1e-12 * scale)
+        if lay is None:  # a push flipped or reversed a turn: shrink every blend and retry
+            st.scale *= 0.5
+            continue
+        controls, owners = _build(lay, 1e-12 * scale)
+        pieces = [BezierCurve(c) for c in controls]
+        verdicts = []
+        for c, p in zip(controls, pieces, strict=True):
+            key = c.tobytes()
+            if key not in cache:
+                ok, clr = certify(p)
+                cache[key] = (bool(ok), float(clr))
+            verdicts.append(cache[key])
+        last = _result(controls, verdicts, lay, rnd)
+        failed = [k for k, (ok, _) in enumerate(verdicts) if not ok]
+        if not failed:
+            return last
+        st = _repair(failed, owners, pieces, st, lay, locate, base)
+    if last is None:  # no layout at all: the route itself, uncertified
+        lay = _Layout(W.copy(), np.zeros((len(W) - 1, 2)), np.zeros(n), np.full(n, np.inf),
+                      np.zeros(n))
+        controls = [np.vstack((p, q)) for p, q in zip(W[:-1], W[1:], strict=True)]
+        return _result(controls, [(False, -math.inf)] * len(controls), lay, int(max_repairs))
+    return last
