@@ -42,6 +42,8 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
+import numpy.polynomial.polynomial as npp
+from scipy.optimize import brentq
 
 from prfplan.curve.bezier import BezierCurve
 from prfplan.errors import InputError, non_negative_metres, require
@@ -169,43 +171,50 @@ def blend_factors(phi) -> tuple[np.ndarray, np.ndarray]:
     return _max_abs_curvature(B), SPIRAL_Q * np.sin(0.5 * phi)
 
 
-def _polyline_distance(X: np.ndarray, pts: np.ndarray) -> float:
-    """Distance from point ``X`` (2,) to the polyline ``pts`` (S, 2)."""
-    A, D = pts[:-1], np.diff(pts, axis=0)
-    dd = np.einsum("ij,ij->i", D, D)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        t = np.clip(np.where(dd > 0, np.einsum("ij,ij->i", X - A, D) / dd, 0.0), 0.0, 1.0)
-    Y = A + t[:, None] * D - X
-    return float(np.sqrt(np.einsum("ij,ij->i", Y, Y).min()))
+def _distance_to_half(X: np.ndarray, P: np.ndarray, a: np.ndarray) -> float:
+    """Distance from ``X`` (2,) to the cubic ``P`` (4, 2) and its tangent ray ``P[0] - s a``.
+
+    The cubic's nearest point is a root in [0, 1] of the quintic ``(B(t) - X) . B'(t)``
+    or an end point."""
+    M = np.array([[1, 0, 0, 0], [-3, 3, 0, 0], [3, -6, 3, 0], [-1, 3, -3, 1]], float)
+    c = M @ P  # power-basis coefficients (4, 2)
+    c0 = c.copy()
+    c0[0] -= X
+    dc = c[1:] * np.arange(1, 4)[:, None]
+    poly = npp.polymul(c0[:, 0], dc[:, 0]) + npp.polymul(c0[:, 1], dc[:, 1])
+    roots = npp.polyroots(poly)
+    t = roots.real[(np.abs(roots.imag) <= 1e-9) & (roots.real >= 0.0) & (roots.real <= 1.0)]
+    t = np.concatenate((t, [0.0, 1.0]))
+    Y = npp.polyval(t, c0).T  # (m, 2)
+    best = float(np.hypot(Y[:, 0], Y[:, 1]).min())
+    r = X - P[0]
+    along = max(0.0, -float(np.dot(r, a)))  # the ray runs backwards along a
+    return min(best, float(np.hypot(*(r + along * a))))
 
 
 def _numeric_push(phi: float, slack: float) -> float:
     """Push ``p`` (units of ``d``) with distance(``W' + p n_in``, blend) = ``slack`` (units
-    of ``d``), for a slack beyond the blend's radius of curvature (bisection).
+    of ``d``), for a slack beyond the blend's radius of curvature (where the apex is no
+    longer the nearest point).
 
-    The blend (with its two tangent rays) is sampled at 4097 points; the chord error
-    bound of that sampling is added to the target, so the true distance is >= slack."""
-    a = np.array([[1.0, 0.0]])
-    b = np.array([[math.cos(phi), math.sin(phi)]])
-    B, E = blend_controls(np.zeros((1, 2)), a, b, np.ones(1))
-    t = np.linspace(0.0, 1.0, 2049)
-    basis = np.stack(((1 - t) ** 3, 3 * t * (1 - t) ** 2, 3 * t * t * (1 - t), t**3), axis=1)
-    far = 10.0 * (1.0 + slack)
-    pts = np.vstack((B[0, 0] - far * a[0], basis @ B[0], (basis @ E[0])[1:], E[0, 3] + far * b[0]))
-    second = max(np.abs(np.diff(B[0], n=2, axis=0)).max(), np.abs(np.diff(E[0], n=2, axis=0)).max())
-    target = slack + 6.0 * math.sqrt(2.0) * second / (8.0 * 2048.0**2)
-    n_in = (b[0] - a[0]) / np.hypot(*(b[0] - a[0]))
+    By symmetry only the first spiral and its tangent ray matter; the distance is exact
+    (a quintic's roots) and the push is its root by Brent's method, bracketed by doubling
+    and nudged by 1e-12 to the clearing side."""
+    a = np.array([1.0, 0.0])
+    b = np.array([math.cos(phi), math.sin(phi)])
+    B, _ = blend_controls(np.zeros((1, 2)), a[None], b[None], np.ones(1))
+    n_in = (b - a) / np.hypot(*(b - a))
     lo = SPIRAL_Q * math.sin(0.5 * phi)
-    hi = lo + target
-    while _polyline_distance(hi * n_in, pts) < target:
+
+    def gap(p: float) -> float:
+        return _distance_to_half(p * n_in, B[0], a) - slack
+
+    hi = lo + slack
+    while gap(hi) < 0.0:
         hi = lo + 2.0 * (hi - lo)
-    for _ in range(60):
-        mid = 0.5 * (lo + hi)
-        if _polyline_distance(mid * n_in, pts) < target:
-            lo = mid
-        else:
-            hi = mid
-    return hi
+    if gap(lo) >= 0.0:
+        return lo
+    return float(brentq(gap, lo, hi, xtol=1e-14, rtol=4 * np.finfo(float).eps)) * (1 + 1e-12)
 
 
 # --------------------------------------------------------------------------- layout
@@ -264,13 +273,20 @@ def _push(W: np.ndarray, u: np.ndarray, phi: np.ndarray, K: np.ndarray, E: np.nd
     return W[1:-1] + p[:, None] * n
 
 
-def _layout(st: _State, R: float, tol: float) -> _Layout | None:
-    """Fixed point of directions -> blends -> pushes; None if a turn flips or reverses."""
+def _bad_turns(st: _State, cross: np.ndarray, phi: np.ndarray) -> np.ndarray:
+    """Interior vertices (0-based among them) whose turn flipped side or reversed."""
+    return np.flatnonzero((st.sigma * cross < -1e-12) | (phi > math.pi - _UTURN))
+
+
+def _layout(st: _State, R: float, tol: float) -> _Layout | np.ndarray:
+    """Fixed point of directions -> blends -> pushes, or the vertices (0-based among the
+    interior ones) where a push flipped or reversed the turn."""
     V = st.V.copy()
     for it in range(200):
         u, cross, phi, K, E, need, d = _geometry(V, R, st.scale)
-        if np.any(st.sigma * cross < -1e-12) or np.any(phi > math.pi - _UTURN):
-            return None
+        bad = _bad_turns(st, cross, phi)
+        if bad.size:
+            return bad
         inner = _push(st.W, u, phi, K, E, d, st)
         step = inner - V[1:-1]
         V[1:-1] += step if it < 30 else 0.5 * step
@@ -279,9 +295,22 @@ def _layout(st: _State, R: float, tol: float) -> _Layout | None:
         if step.size == 0 or np.abs(step).max() <= tol:
             break
     u, cross, phi, K, E, need, d = _geometry(V, R, st.scale)
-    if np.any(st.sigma * cross < -1e-12) or np.any(phi > math.pi - _UTURN):
-        return None
-    return _Layout(V, u, d, need, K)
+    bad = _bad_turns(st, cross, phi)
+    return bad if bad.size else _Layout(V, u, d, need, K)
+
+
+def _settle(st: _State, R: float, tol: float) -> _Layout | None:
+    """:func:`_layout`, halving blend and slack around any vertex whose turn a push
+    flipped or reversed (near U-turns between close vertices) until none does."""
+    for _ in range(40):
+        lay = _layout(st, R, tol)
+        if isinstance(lay, _Layout):
+            return lay
+        near = np.unique(np.clip(np.concatenate((lay - 1, lay, lay + 1)), 0, len(st.slack) - 1))
+        st.scale[near] *= 0.5
+        st.slack[near] *= 0.5
+        st.V = st.W.copy()
+    return None
 
 
 def _build(lay: _Layout, eps: float) -> tuple[list[np.ndarray], list[tuple[int, int]]]:
@@ -482,10 +511,9 @@ def smooth_route(route, certify: Certify, *, min_turn_radius: float, slack: floa
     base = max(s, 1e-6 * scale)
     last: SmoothCurve | None = None
     for rnd in range(int(max_repairs) + 1):
-        lay = _layout(st, R, 1e-12 * scale)
-        if lay is None:  # a push flipped or reversed a turn: shrink every blend and retry
-            st.scale *= 0.5
-            continue
+        lay = _settle(st, R, 1e-10 * scale)
+        if lay is None:
+            break
         controls, owners = _build(lay, 1e-12 * scale)
         pieces = [BezierCurve(c) for c in controls]
         verdicts = []
