@@ -124,7 +124,8 @@ def _cubic_curvature(P: np.ndarray, t: np.ndarray) -> np.ndarray:
     DD = np.diff(D, axis=1)  # (n, 2, 2)
     s = 1.0 - t
     c = (s * s, 2.0 * s * t, t * t)
-    v = 3.0 * sum(c[k][..., None] * D[:, None, k] for k in range(3))
+    v = 3.0 * (c[0][..., None] * D[:, None, 0] + c[1][..., None] * D[:, None, 1]
+               + c[2][..., None] * D[:, None, 2])
     w = 6.0 * (s[..., None] * DD[:, None, 0] + t[..., None] * DD[:, None, 1])
     cross = v[..., 0] * w[..., 1] - v[..., 1] * w[..., 0]
     sp = np.hypot(v[..., 0], v[..., 1])
@@ -291,7 +292,7 @@ def _layout(st: _State, R: float, tol: float) -> _Layout | np.ndarray:
         step = inner - V[1:-1]
         V[1:-1] += step if it < 30 else 0.5 * step
         if not np.all(np.isfinite(V)):
-            return None
+            return np.arange(len(st.slack))
         if step.size == 0 or np.abs(step).max() <= tol:
             break
     u, cross, phi, K, E, need, d = _geometry(V, R, st.scale)
@@ -356,6 +357,11 @@ def _clean(route) -> np.ndarray:
     eps = 1e-12 * max(1.0, float(np.abs(P).max()))
     while True:
         keep = np.concatenate(([True], np.hypot(*np.diff(P, axis=0).T) > eps))
+        if not keep[-1]:  # keep the goal itself, drop the point it repeats
+            j = int(np.flatnonzero(keep)[-1])
+            if j == 0:
+                raise InputError("route: expected distinct start and goal, found one point")
+            keep[j], keep[-1] = False, True
         P = P[keep]
         if len(P) < 2:
             raise InputError("route: expected distinct start and goal, found one point")
@@ -402,20 +408,33 @@ def _insertion(C: np.ndarray | None, i: int, st: _State, lay: _Layout,
     return None if side == 0.0 else (i, C, side)
 
 
-def _adjust_vertex(v: int, C: np.ndarray | None, st: _State, lay: _Layout,
-                   base: float) -> None:
-    """More slack (obstacle inside the turn) or a halved blend at interior vertex ``v``."""
+def _adjust_vertex(v: int, inside: bool | None, st: _State, base: float) -> None:
+    """More slack (obstacle inside the turn) or a halved blend at interior vertex ``v``;
+    without a location the two alternate."""
     k = v - 1
-    a, b = lay.u[v - 1], lay.u[v]
-    if C is not None:
-        inside = float(np.dot(C - lay.V[v], b - a)) > 0.0
-    else:
+    if inside is None:
         inside = st.tries[k] % 2 == 0
     if inside:
         st.slack[k] = 2.0 * st.slack[k] + base
     else:
         st.scale[k] *= 0.5
     st.tries[k] += 1
+
+
+def _inside(C: np.ndarray | None, kind: int, idx: int, v: int, st: _State) -> bool | None:
+    """Is ``C`` on the inner side of the turn at vertex ``v`` of the *original* route (the
+    pushed curve may already have crossed the obstacle)?  Near a blend (``kind`` 1) the
+    original vertex's bisector decides, along segment ``idx`` (``kind`` 0) the side of the
+    original segment's line; on the line counts as inside (a touching obstacle)."""
+    if C is None:
+        return None
+    W = st.W
+    if kind == 1:
+        a, b = W[v] - W[v - 1], W[v + 1] - W[v]
+        n_in = b / np.hypot(*b) - a / np.hypot(*a)
+        return float(np.dot(C - W[v], n_in)) >= 0.0
+    u, r = W[idx + 1] - W[idx], C - W[idx]
+    return float(st.sigma[v - 1] * (u[0] * r[1] - u[1] * r[0])) >= 0.0
 
 
 def _repair(failed: list[int], owners: list[tuple[int, int]], pieces: list[BezierCurve],
@@ -440,7 +459,7 @@ def _repair(failed: list[int], owners: list[tuple[int, int]], pieces: list[Bezie
         for v in ends:
             if 0 < v < K - 1 and v not in adjusted:
                 adjusted.add(v)
-                _adjust_vertex(v, C, st, lay, base)
+                _adjust_vertex(v, _inside(C, kind, idx, v, st), st, base)
     for i in sorted(inserts, reverse=True):
         _, C, side = inserts[i]
         st.W = np.insert(st.W, i + 1, C, axis=0)

@@ -1,0 +1,328 @@
+"""G2 spiral-blend smoothing of route polylines (prfplan.curve.smooth)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from shapely.geometry import LineString, Point, box
+
+from prfplan.curve.bezier import BezierCurve
+from prfplan.curve.smooth import SmoothCurve, blend_controls, blend_factors, smooth_route
+from prfplan.errors import InputError
+
+DENSE = np.linspace(0.0, 1.0, 4001)
+
+
+def always(piece: BezierCurve) -> tuple[bool, float]:
+    return True, 1.0
+
+
+def turn_route(deg: float, leg: float = 10.0) -> np.ndarray:
+    th = math.radians(deg)
+    return np.array([[0.0, 0.0], [leg, 0.0], [leg + leg * math.cos(th), leg * math.sin(th)]])
+
+
+def dense_points(curve: SmoothCurve) -> np.ndarray:
+    return np.vstack([p.evaluate(DENSE) for p in curve.pieces])
+
+
+def dense_curvature(curve: SmoothCurve) -> np.ndarray:
+    return np.concatenate([p.curvature(DENSE) for p in curve.pieces if p.degree > 1])
+
+
+def tangent(piece: BezierCurve, t: float) -> np.ndarray:
+    v = piece.derivative().evaluate(t)[0]
+    return v / np.hypot(*v)
+
+
+def assert_g1(curve: SmoothCurve, tol: float = 1e-7) -> None:
+    for p, q in zip(curve.pieces[:-1], curve.pieces[1:], strict=True):
+        assert np.array_equal(p.end, q.start)
+        assert np.hypot(*(tangent(p, 1.0) - tangent(q, 0.0))) <= tol
+
+
+def assert_g2(curve: SmoothCurve, tol: float = 1e-7) -> None:
+    for p, q in zip(curve.pieces[:-1], curve.pieces[1:], strict=True):
+        k1, k2 = p.curvature(1.0)[0], q.curvature(0.0)[0]
+        assert abs(k1 - k2) <= tol * max(1.0, abs(k1))
+
+
+def route_distance(curve: SmoothCurve, point) -> float:
+    pts = dense_points(curve)
+    return LineString(pts).distance(Point(point))
+
+
+# --------------------------------------------------------------------------- the spiral
+
+
+@pytest.mark.parametrize("phi", [0.01, 0.3, 1.0, math.pi / 2, 2.5, 3.0])
+def test_blend_factors_match_the_geometry(phi):
+    K, E = blend_factors(phi)
+    W = np.array([[1.0, 2.0]])
+    a, b = np.array([[1.0, 0.0]]), np.array([[math.cos(phi), math.sin(phi)]])
+    d = 2.5
+    first, second = blend_controls(W, a, b, np.array([d]))
+    pieces = [BezierCurve(first[0]), BezierCurve(second[0])]
+    k = np.abs(np.concatenate([p.curvature(np.linspace(0, 1, 20001)) for p in pieces]))
+    assert k.max() <= K[0] / d * (1 + 1e-9)
+    assert k.max() >= K[0] / d * (1 - 1e-7)
+    # closed form of the joint curvature (the peak is within 3e-5 of it)
+    joint = 2 / 3 * (1 - 0.2006 - 0.4534) / 0.4534**2 * math.sin(phi / 2) / math.cos(phi / 2) ** 2
+    assert joint <= K[0] <= joint * (1 + 1e-4)
+    # apex deviation: towards the inside (the left for this left turn)
+    apex = pieces[0].end - W[0]
+    assert np.isclose(np.hypot(*apex), E[0] * d, rtol=1e-12)
+    assert np.dot(apex, b[0] - a[0]) > 0
+    # zero curvature at the straight ends, G2 at the joint
+    assert abs(pieces[0].curvature(0.0)[0]) < 1e-12 and abs(pieces[1].curvature(1.0)[0]) < 1e-12
+    assert np.isclose(pieces[0].curvature(1.0)[0], pieces[1].curvature(0.0)[0], rtol=1e-10)
+    assert np.hypot(*(tangent(pieces[0], 1.0) - tangent(pieces[1], 0.0))) < 1e-12
+
+
+def test_push_is_apex_deviation_plus_slack():
+    route = np.array([[-5.0, 0.0], [0.0, 0.0], [3.0, 4.0]])
+    c = smooth_route(route, always, min_turn_radius=1.0, slack=0.03)
+    V = c.vertices
+    a, b = V[1] - V[0], V[2] - V[1]
+    a, b = a / np.hypot(*a), b / np.hypot(*b)
+    phi = math.atan2(abs(a[0] * b[1] - a[1] * b[0]), np.dot(a, b))
+    K, E = blend_factors(phi)
+    assert np.isclose(np.hypot(*(V[1] - route[1])), E[0] * c.blend_sizes[0] + 0.03, rtol=1e-8)
+    assert np.isclose(c.blend_sizes[0], K[0] * 1.0, rtol=1e-9)
+    assert abs(route_distance(c, route[1]) - 0.03) <= 1e-5  # the apex is the nearest point
+
+
+# --------------------------------------------------------------------------- continuity
+
+
+@pytest.mark.parametrize("deg", [10, 30, 60, 90, 135])
+def test_single_turn_g2_ends_radius_and_slack(deg):
+    route = turn_route(deg, leg=100.0)
+    c = smooth_route(route, always, min_turn_radius=1.0, slack=0.05)
+    assert c.ok
+    assert np.array_equal(c.pieces[0].start, route[0])
+    assert np.array_equal(c.pieces[-1].end, route[-1])
+    assert_g1(c)
+    assert_g2(c)
+    assert c.radius_met
+    k = np.abs(dense_curvature(c))
+    assert k.max() <= 1.0 * (1 + 1e-7)
+    assert c.max_curvature >= k.max()
+    assert route_distance(c, route[1]) >= 0.05 - 1e-6
+    assert np.isclose(c.length, sum(p.arc_length() for p in c.pieces), rtol=1e-10)
+
+
+def test_sharp_turn_cannot_meet_the_radius_but_stays_g2_and_clear():
+    route = turn_route(170.0)
+    c = smooth_route(route, always, min_turn_radius=1.0, slack=0.05)
+    assert c.ok and not c.radius_met
+    assert_g1(c)
+    assert_g2(c)
+    assert route_distance(c, route[1]) >= 0.05 - 1e-6
+    assert c.max_curvature >= np.abs(dense_curvature(c)).max()
+
+
+def test_curve_bends_outside_each_corner():
+    route = np.array([[0, 0], [6, 0], [12, 3], [18, 2], [24, 7], [30, 5]], float)
+    c = smooth_route(route, always, min_turn_radius=0.8, slack=0.02)
+    assert c.ok and c.radius_met
+    assert_g1(c)
+    assert_g2(c)
+    pts = dense_points(c)
+    for W, V in zip(route[1:-1], c.vertices[1:-1], strict=True):
+        assert LineString(pts).distance(Point(W)) >= 0.02 - 1e-6
+        # on the outer side: the pushed vertex lies beyond W, away from the turn's inside
+        assert np.hypot(*(V - W)) > 0.02
+    k = np.abs(dense_curvature(c))
+    assert k.max() <= 1 / 0.8 * (1 + 1e-7) and c.max_curvature >= k.max()
+
+
+def test_slack_beyond_the_blend_radius_still_clears_the_vertex():
+    # short legs squeeze the blend; its radius of curvature is below the slack
+    route = np.array([[0, 0], [3, 0], [3, 3]], float)
+    c = smooth_route(route, always, min_turn_radius=0.05, slack=0.2)
+    assert c.radius_met
+    K, _ = blend_factors(math.pi / 2)
+    assert c.blend_sizes[0] / K[0] < 0.2
+    assert route_distance(c, route[1]) >= 0.2 - 1e-6
+    assert_g1(c)
+    assert_g2(c)
+
+
+def test_length_is_close_to_the_route_for_gentle_turns():
+    for deg in (15, 30, 45):
+        route = turn_route(deg)
+        c = smooth_route(route, always, min_turn_radius=1.0, slack=0.01)
+        assert 0.99 * 20.0 <= c.length <= 1.05 * 20.0
+
+
+def test_blends_share_short_segments_without_overlap():
+    route = np.array([[0, 0], [5, 0], [5.5, 0.5], [5.5, 5]], float)
+    c = smooth_route(route, always, min_turn_radius=3.0, slack=0.01)
+    assert not c.radius_met
+    V = c.vertices
+    L = np.hypot(*np.diff(V, axis=0).T)
+    assert c.blend_sizes[0] + c.blend_sizes[1] <= L[1] * (1 + 1e-12)
+    assert_g1(c)
+    assert_g2(c)
+
+
+# --------------------------------------------------------------------------- degenerate input
+
+
+def test_two_points_is_one_segment():
+    c = smooth_route([[0, 0], [3, 4]], always, min_turn_radius=1.0, slack=0.1)
+    assert len(c.pieces) == 1 and c.pieces[0].degree == 1
+    assert c.ok and c.length == 5.0 and c.max_curvature == 0.0 and c.radius_met
+
+
+def test_repeated_and_collinear_points_are_dropped():
+    c = smooth_route([[0, 0], [0, 0], [1, 0], [2, 0], [2, 0], [3, 0]], always,
+                     min_turn_radius=1.0, slack=0.1)
+    assert len(c.pieces) == 1 and c.vertices.shape == (2, 2)
+
+
+@pytest.mark.parametrize("route", [[[0, 0], [1, 0], [0, 0]], [[0, 0], [2, 0], [1, 0]],
+                                   [[0, 0]], [[1, 1], [1, 1]], [[0, 0, 0], [1, 1, 1]],
+                                   [[0, 0], [np.nan, 1]]])
+def test_misuse_raises(route):
+    with pytest.raises(InputError):
+        smooth_route(route, always, min_turn_radius=1.0, slack=0.1)
+
+
+def test_bad_arguments_raise():
+    with pytest.raises(InputError):
+        smooth_route(turn_route(30), always, min_turn_radius=-1.0, slack=0.1)
+    with pytest.raises(InputError):
+        smooth_route(turn_route(30), always, min_turn_radius=1.0, slack=0.1, max_repairs=-1)
+
+
+# --------------------------------------------------------------------------- certification
+
+
+def shapely_certify(obstacle):
+    """ok when the piece's dense samples stay outside the obstacle's interior."""
+
+    def certify(piece: BezierCurve) -> tuple[bool, float]:
+        line = LineString(piece.evaluate(np.linspace(0, 1, 801)))
+        clearance = line.distance(obstacle)
+        return not line.intersects(obstacle.buffer(-1e-12)), clearance
+
+    return certify
+
+
+def corner_locate(obstacle):
+    """The obstacle vertex nearest to the failing piece."""
+    corners = np.array(obstacle.exterior.coords)[:-1]
+
+    def locate(points: np.ndarray) -> np.ndarray | None:
+        line = LineString(points)
+        d = [line.distance(Point(c)) for c in corners]
+        return corners[int(np.argmin(d))]
+
+    return locate
+
+
+def test_square_touching_the_route_at_a_vertex():
+    square = box(3.0, 0.0, 5.0, 2.0)  # the turn at (5, 0) wraps around its corner
+    route = np.array([[0, 0], [5, 0], [5, 6]], float)
+    c = smooth_route(route, shapely_certify(square), min_turn_radius=1.0, slack=0.01)
+    assert c.ok and c.radius_met
+    line = LineString(dense_points(c))
+    assert line.distance(square) >= 0.01 - 1e-6
+    assert not line.intersects(square)
+    assert c.min_clearance >= 0.0
+
+
+def test_segment_that_cuts_a_touched_corner_gets_a_new_vertex():
+    square = box(5.0, -1.0, 6.0, 0.0)  # below the first leg, touching it along its top
+    route = np.array([[0, 0], [10, 0], [10, 10]], float)
+    certify = shapely_certify(square)
+    plain = smooth_route(route, certify, min_turn_radius=1.0, slack=0.01, max_repairs=0)
+    assert not plain.ok  # the push at (10, 0) tilts the first leg into the square
+    c = smooth_route(route, certify, min_turn_radius=1.0, slack=0.01,
+                     locate=corner_locate(square))
+    assert c.ok and c.repairs >= 1
+    assert len(c.vertices) > 3
+    line = LineString(dense_points(c))
+    assert not line.intersects(square.buffer(-1e-9))
+    assert_g1(c)
+    assert_g2(c)
+
+
+def test_outer_obstacle_is_repaired_with_a_smaller_blend():
+    # the outward push would run into a wall just outside the corner
+    wall = box(4.0, -3.0, 8.0, -0.1)
+    route = np.array([[0, 0], [10, 0], [10, 10]], float)
+    c = smooth_route(route, shapely_certify(wall), min_turn_radius=2.0, slack=0.005,
+                     locate=corner_locate(wall))
+    assert c.ok
+    assert not c.radius_met  # tighter than asked, and reported
+    assert not LineString(dense_points(c)).intersects(wall)
+
+
+def test_always_failing_certify_is_a_value():
+    def never(piece):
+        return False, -1.0
+
+    c = smooth_route(turn_route(60), never, min_turn_radius=1.0, slack=0.01, max_repairs=3)
+    assert not c.ok and c.min_clearance == -1.0
+    assert c.repairs == 3
+
+
+# --------------------------------------------------------------------------- properties
+
+
+@st.composite
+def polylines(draw):
+    k = draw(st.integers(2, 8))
+    pts = draw(st.lists(st.tuples(st.floats(-20, 20), st.floats(-20, 20)), min_size=k,
+                        max_size=k))
+    return np.array(pts, float)
+
+
+def _usable(route: np.ndarray) -> bool:
+    try:
+        from prfplan.curve.smooth import _clean
+
+        _clean(route)
+    except InputError:
+        return False
+    return True
+
+
+@settings(max_examples=40, deadline=None)
+@given(polylines(), st.floats(0.05, 3.0), st.floats(0.0, 0.3))
+def test_random_polylines_are_finite_and_g1(route, radius, slack):
+    if not _usable(route):
+        return
+    c = smooth_route(route, always, min_turn_radius=radius, slack=slack)
+    assert all(np.all(np.isfinite(p.control)) for p in c.pieces)
+    assert math.isfinite(c.length) and math.isfinite(c.max_curvature)
+    assert np.array_equal(c.pieces[0].start, route[0])
+    assert np.array_equal(c.pieces[-1].end, route[-1])
+    if c.ok:
+        assert_g1(c, tol=1e-6)
+        curved = [p for p in c.pieces if p.degree > 1]
+        if curved:
+            k = np.abs(np.concatenate([p.curvature(DENSE) for p in curved]))
+            assert not np.any(np.isnan(k))
+            assert c.max_curvature >= k.max()
+            if c.radius_met:
+                assert k.max() <= (1 + 1e-6) / radius
+
+
+@settings(max_examples=30, deadline=None)
+@given(st.floats(0.05, math.pi - 0.05), st.floats(0.1, 5.0))
+def test_max_curvature_is_never_below_dense_samples(phi, radius):
+    a, b = np.array([1.0, 0.0]), np.array([math.cos(phi), math.sin(phi)])
+    route = np.array([-50 * a, [0.0, 0.0], 50 * b])
+    c = smooth_route(route, always, min_turn_radius=radius, slack=0.01)
+    k = np.abs(np.concatenate([p.curvature(np.linspace(0, 1, 20001)) for p in c.pieces
+                               if p.degree > 1]))
+    assert c.max_curvature >= k.max()
+    assert c.max_curvature <= k.max() * (1 + 1e-6)
