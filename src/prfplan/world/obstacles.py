@@ -25,25 +25,13 @@ from functools import cached_property
 import numpy as np
 import shapely
 
-from prfplan.errors import InputError
+from prfplan.errors import InputError, finite_point, positive_metres
 
 #: segments of the circumscribing polygon of a circle's ``geometry`` per quarter circle
 CIRCLE_QUAD_SEGS = 32
 
 
 # ----------------------------------------------------------------------------- helpers
-def _xy(value, name: str) -> tuple[float, float]:
-    try:
-        a = np.asarray(value, dtype=float).reshape(-1)
-    except (TypeError, ValueError):
-        raise InputError(
-            f"{name}: expected two finite numbers [x, y] (m), found {value!r}"
-        ) from None
-    if a.shape != (2,) or not np.all(np.isfinite(a)):
-        raise InputError(f"{name}: expected two finite numbers [x, y] (m), found {value!r}")
-    return (float(a[0]), float(a[1]))
-
-
 def as_points(points, name: str = "points") -> np.ndarray:
     """``points`` as a float64 ``(N, 2)`` array (a single ``(2,)`` point becomes ``(1, 2)``)."""
     a = np.asarray(points, dtype=float)
@@ -171,13 +159,8 @@ class Circle(_Common):
     kind = "circle"
 
     def __post_init__(self):
-        object.__setattr__(self, "center", _xy(self.center, "center"))
-        r = self.radius
-        if isinstance(r, bool) or not isinstance(r, (int, float, np.integer, np.floating)):
-            raise InputError(f"radius: expected a number > 0 (m), found {r!r}")
-        if not (math.isfinite(float(r)) and float(r) > 0):
-            raise InputError(f"radius: expected a finite number > 0 (m), found {r!r}")
-        object.__setattr__(self, "radius", float(r))
+        object.__setattr__(self, "center", finite_point(self.center, "center"))
+        object.__setattr__(self, "radius", positive_metres(self.radius, "radius"))
         self._check_common()
 
     @property
@@ -237,8 +220,8 @@ class Rectangle(_Common):
     kind = "rectangle"
 
     def __post_init__(self):
-        lo = _xy(self.min, "min")
-        hi = _xy(self.max, "max")
+        lo = finite_point(self.min, "min")
+        hi = finite_point(self.max, "max")
         if not (lo[0] < hi[0] and lo[1] < hi[1]):
             raise InputError(f"max: expected both coordinates greater than min = {list(lo)}, "
                              f"found {list(hi)}")
