@@ -166,52 +166,53 @@ def complete_path(fault, br, bu, T, moves, q, target):
 
 
 @njit(cache=True, nogil=True)
-def expand(fault, br, bu, T, moves, q, target, child_t, child_v):
-    """Complete ``moves`` (see :func:`complete_path`) and list its Lawler children.
+def _flip_value(br, bu, T, moves, t, i, j, turns):
+    """Best total turns of a path with prefix ``moves[:t]`` (ending at node ``(i, j)`` after
+    ``turns`` turns) and move ``t`` flipped; -1 if that cylinder holds no feasible path."""
+    n = T.shape[0] - 1
+    m = T.shape[1] - 1
+    f = 1 - moves[t]
+    r = -1
+    if f == 0:
+        if j < n and not bu[j, i]:
+            r = T[j + 1, i, 0]
+    elif i < m and not br[j, i]:
+        r = T[j, i + 1, 1]
+    if r < 0:
+        return -1
+    add = 1 if (t > 0 and f != moves[t - 1]) else 0
+    return turns + add + r
 
-    The children of the completed path ``p`` inside the cylinder of prefix ``p[:q]`` are
-    the cylinders ``p[:t] + flip(p[t])`` for ``t >= q`` that hold a feasible path; their
-    best total turns are exact from ``T``.  They are written to ``child_t`` / ``child_v``
-    sorted by (turns descending, lexicographic order of the cylinders) -- within one
-    parent, the cylinder at ``t`` flipping a Right to Up precedes every later cylinder,
-    one flipping an Up to Right follows every later one -- by a stable counting sort,
-    so the whole call is O(L).  Returns ``(turns of p, number of children)``.
-    """
-    n = fault.shape[0] - 1
-    m = fault.shape[1] - 1
-    L = m + n
-    total = complete_path(fault, br, bu, T, moves, q, target)
-    # values of the children, indexed by t (-1 = no feasible path in that cylinder)
-    val = np.full(L, -1, np.int64)
+
+@njit(cache=True, nogil=True)
+def _child_values(br, bu, T, moves, q, val):
+    """``val[t]`` (``q <= t < L = m + n``): the value of the child flipping move ``t`` (-1:
+    none); returns the largest value (-1 if no child)."""
+    L = val.shape[0]
     i = 0
     j = 0
     turns = 0  # turns of moves[:t]
     vmax = -1
     for t in range(L):
         if t >= q:
-            f = 1 - moves[t]
-            r = -1
-            if f == 0:
-                if j < n and not bu[j, i]:
-                    r = T[j + 1, i, 0]
-            else:
-                if i < m and not br[j, i]:
-                    r = T[j, i + 1, 1]
-            if r >= 0:
-                add = 1 if (t > 0 and f != moves[t - 1]) else 0
-                v = turns + add + r
-                val[t] = v
-                if v > vmax:
-                    vmax = v
+            v = _flip_value(br, bu, T, moves, t, i, j, turns)
+            val[t] = v
+            if v > vmax:
+                vmax = v
         if t > 0 and moves[t] != moves[t - 1]:
             turns += 1
         if moves[t] == 0:
             j += 1
         else:
             i += 1
-    # lexicographic order of the children: Right->Up flips by increasing t, then
-    # Up->Right flips by decreasing t
-    order = np.empty(L, np.int64)
+    return vmax
+
+
+@njit(cache=True, nogil=True)
+def _lexicographic_children(moves, val, q, order):
+    """Children ``t`` in lexicographic order of their cylinders into ``order``: Right->Up
+    flips by increasing t, then Up->Right flips by decreasing t.  Returns their number."""
+    L = val.shape[0]
     k = 0
     for t in range(q, L):
         if moves[t] == 1 and val[t] >= 0:
@@ -221,9 +222,12 @@ def expand(fault, br, bu, T, moves, q, target, child_t, child_v):
         if moves[t] == 0 and val[t] >= 0:
             order[k] = t
             k += 1
-    if k == 0:
-        return total, 0
-    # stable counting sort by value descending
+    return k
+
+
+@njit(cache=True, nogil=True)
+def _sort_children(val, order, k, vmax, child_t, child_v):
+    """Stable counting sort of ``order[:k]`` by value descending into ``child_t/child_v``."""
     counts = np.zeros(vmax + 2, np.int64)
     for a in range(k):
         counts[vmax - val[order[a]] + 1] += 1
@@ -236,6 +240,29 @@ def expand(fault, br, bu, T, moves, q, target, child_t, child_v):
         counts[slot] += 1
         child_t[pos] = t
         child_v[pos] = val[t]
+
+
+@njit(cache=True, nogil=True)
+def expand(fault, br, bu, T, moves, q, target, child_t, child_v):
+    """Complete ``moves`` (see :func:`complete_path`) and list its Lawler children.
+
+    The children of the completed path ``p`` inside the cylinder of prefix ``p[:q]`` are
+    the cylinders ``p[:t] + flip(p[t])`` for ``t >= q`` that hold a feasible path; their
+    best total turns are exact from ``T``.  They are written to ``child_t`` / ``child_v``
+    sorted by (turns descending, lexicographic order of the cylinders) -- within one
+    parent, the cylinder at ``t`` flipping a Right to Up precedes every later cylinder,
+    one flipping an Up to Right follows every later one -- by a stable counting sort,
+    so the whole call is O(L).  Returns ``(turns of p, number of children)``.
+    """
+    L = fault.shape[0] + fault.shape[1] - 2  # m + n
+    total = complete_path(fault, br, bu, T, moves, q, target)
+    val = np.full(L, -1, np.int64)  # values of the children by t (-1 = none)
+    vmax = _child_values(br, bu, T, moves, q, val)
+    order = np.empty(L, np.int64)
+    k = _lexicographic_children(moves, val, q, order)
+    if k == 0:
+        return total, 0
+    _sort_children(val, order, k, vmax, child_t, child_v)
     return total, k
 
 

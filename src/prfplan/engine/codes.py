@@ -159,14 +159,21 @@ def node_vectors(moves) -> tuple[np.ndarray, np.ndarray]:
     return nodes[:, 0].copy(), nodes[:, 1].copy()
 
 
-def parse_moves(text: str) -> np.ndarray:
-    """``"0110101"`` -> uint8 moves; whitespace is ignored, any other non-0/1 is an error."""
+def parse_moves(text: str, *, diagonal: bool = False) -> np.ndarray:
+    """``"0110101"`` -> uint8 moves; whitespace is ignored, any other non-0/1 is an error.
+
+    ``diagonal=True`` also accepts ``2`` (Diagonal), the multinomial alphabet."""
+    if diagonal:
+        alphabet, kinds = "012", "0 (Up) / 1 (Right) / 2 (Diagonal)"
+        only = "'0' (Up), '1' (Right) and '2' (Diagonal)"
+    else:
+        alphabet, kinds, only = "01", "0 (Up) / 1 (Right)", "'0' (Up) and '1' (Right)"
     if not isinstance(text, str):
-        raise InputError(f"moves: expected a string of 0 (Up) / 1 (Right), found {text!r}")
+        raise InputError(f"moves: expected a string of {kinds}, found {text!r}")
     s = "".join(text.split())
     for k, ch in enumerate(s):
-        if ch not in "01":
-            raise InputError(f"moves: expected only '0' (Up) and '1' (Right), found {ch!r} "
+        if ch not in alphabet:
+            raise InputError(f"moves: expected only {only}, found {ch!r} "
                              f"at position {k} of {text!r}")
     return (np.frombuffer(s.encode("ascii"), dtype=np.uint8) - ord("0")).astype(MOVES_DTYPE)
 

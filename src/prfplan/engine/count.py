@@ -8,22 +8,25 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
+from prfplan.errors import InputError, integer_at_least
+from prfplan.grid.lattice import Lattice
 
-from prfplan.errors import InputError
 
-
-def check_count(value, name: str) -> int:
+def check_count(value: object, name: str) -> int:
     """``value`` as a Python ``int`` >= 0; raise :class:`InputError` naming ``name`` otherwise.
 
     Accepts ``int`` and numpy integers, rejects ``bool``, floats and everything else.
     """
-    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer)):
-        raise InputError(f"{name}: expected an integer >= 0, found {value!r}")
-    value = int(value)
-    if value < 0:
-        raise InputError(f"{name}: expected an integer >= 0, found {value}")
-    return value
+    return integer_at_least(value, name, 0)
+
+
+def check_lattice(lattice: object) -> Lattice:
+    """``lattice`` if it is a :class:`~prfplan.grid.Lattice`; :class:`InputError` otherwise."""
+    if not isinstance(lattice, Lattice):
+        raise InputError(
+            f"lattice: expected a prfplan.grid.Lattice, found {type(lattice).__name__}"
+        )
+    return lattice
 
 
 def check_grid(m, n) -> tuple[int, int]:

@@ -33,6 +33,7 @@ import numpy as np
 
 from prfplan.engine import _dp_kernels as _k
 from prfplan.engine.codes import moves_to_engine, moves_to_nodes
+from prfplan.engine.count import check_lattice
 from prfplan.engine.rank import rank_of_moves
 from prfplan.errors import InputError
 from prfplan.grid.lattice import Lattice
@@ -55,14 +56,6 @@ __all__ = [
 
 
 # --------------------------------------------------------------------------- helpers
-
-
-def _check(lattice) -> Lattice:
-    if not isinstance(lattice, Lattice):
-        raise InputError(
-            f"lattice: expected a prfplan.grid.Lattice, found {type(lattice).__name__}"
-        )
-    return lattice
 
 
 def _moves_array(moves) -> np.ndarray:
@@ -170,16 +163,16 @@ def max_vertices_table(lattice: Lattice) -> np.ndarray:
     ``-1`` where no feasible completion exists.  Shape ``(n+1, m+1, 2)``, int16 (int32
     beyond 32766 moves), read-only.  An exact bound for any objective that rewards turns.
     """
-    return _frozen(_turn_table(_check(lattice), True))
+    return _frozen(_turn_table(check_lattice(lattice), True))
 
 
 def min_vertices_table(lattice: Lattice) -> np.ndarray:
     """Like :func:`max_vertices_table` with the *fewest* remaining direction changes."""
-    return _frozen(_turn_table(_check(lattice), False))
+    return _frozen(_turn_table(check_lattice(lattice), False))
 
 
 def _best(lattice: Lattice, maximize: bool, with_rank: bool) -> BestPath | None:
-    lat = _check(lattice)
+    lat = check_lattice(lattice)
     T = _turn_table(lat, maximize)
     f, br, bu = lat.fault, lat.blocked_right, lat.blocked_up
     v = int(_k.start_value(f, br, bu, T, maximize))
@@ -210,7 +203,7 @@ def min_vertices_path(lattice: Lattice, *, with_rank: bool = False) -> BestPath 
 
 def max_vertices(lattice: Lattice) -> int | None:
     """The largest vertex count of a feasible path, ``None`` if there is none."""
-    lat = _check(lattice)
+    lat = check_lattice(lattice)
     T = _turn_table(lat, True)
     v = int(_k.start_value(lat.fault, lat.blocked_right, lat.blocked_up, T, True))
     return None if v < 0 else v
@@ -231,7 +224,7 @@ def feasible_path_count(lattice: Lattice) -> int:
     ``m+1`` numbers sized by ``C(m+n, n)``); converted to a Python ``int`` at the end.
     0 when the start or the goal is a fault node.  1000 x 1000: ~0.1 s.
     """
-    lat = _check(lattice)
+    lat = check_lattice(lattice)
     m, n = lat.m, lat.n
     if lat.fault[0, 0] or lat.fault[n, m]:
         return 0
@@ -246,7 +239,7 @@ def feasible_path_count(lattice: Lattice) -> int:
 def log10_feasible_path_count(lattice: Lattice) -> float:
     """``log10`` of :func:`feasible_path_count` (``-inf`` for none), in float64 log-space
     (log-add-exp per node, so no overflow or underflow for any grid size)."""
-    lat = _check(lattice)
+    lat = check_lattice(lattice)
     if lat.fault[0, 0] or lat.fault[lat.n, lat.m]:
         return float("-inf")
     row = np.empty(lat.m + 1, np.float64)
@@ -307,7 +300,7 @@ def iter_sorted_paths(lattice: Lattice) -> Iterator[SortedEntry]:
     the number of feasible paths; no path is built that is not output.  Measured on a
     1000 x 1000 lattice with 20% faults (L = 2000): ~25 us per entry after the ~2 ms sweep.
     """
-    lat = _check(lattice)
+    lat = check_lattice(lattice)
     m, n = lat.m, lat.n
     L = m + n
     f, br, bu = lat.fault, lat.blocked_right, lat.blocked_up

@@ -26,9 +26,9 @@ import numba
 import numpy as np
 
 from prfplan.engine.codes import MOVE_RIGHT, MOVE_UP, MOVES_DTYPE, as_moves2d
-from prfplan.engine.count import check_count, check_grid
+from prfplan.engine.count import check_count, check_grid, check_lattice
 from prfplan.engine.rank import ups_of_rank
-from prfplan.errors import InputError, LimitError
+from prfplan.errors import InputError, LimitError, integer_at_least
 from prfplan.grid.lattice import Lattice
 
 ENGINE_DTYPE = np.int32
@@ -42,19 +42,15 @@ DEFAULT_MAX_PATHS = 10_000_000
 
 
 @dataclass(frozen=True, eq=False)
-class PathChunk:
-    """``R`` consecutive paths of the ``m`` x ``n`` grid in PRF order.
-
-    ``first_rank`` is the 0-based PRF rank of row 0 (row ``r`` has rank
-    ``first_rank + r``; the paper's index is rank + 1).  ``moves`` is ``(R, m + n)``
-    uint8 (0 = Up, 1 = Right); ``engines`` is ``(R, n)`` int32 (``[i_n ... i_1]`` per row).
-    """
+class MoveChunk:
+    """What every chunk of consecutive paths has: ``R`` rows of ``moves`` (uint8) to node
+    ``(m, n)``, row ``r`` of 0-based rank ``first_rank + r`` (the paper's index is rank + 1).
+    :class:`PathChunk` (Up/Right) and the multinomial chunk extend it."""
 
     m: int
     n: int
     first_rank: int
     moves: np.ndarray
-    engines: np.ndarray
 
     def __len__(self) -> int:
         return int(self.moves.shape[0])
@@ -72,6 +68,17 @@ class PathChunk:
                              f"to {self.stop_rank}; use first_rank + row (Python ints)")
         return np.arange(self.first_rank, self.stop_rank, dtype=np.int64)
 
+
+@dataclass(frozen=True, eq=False)
+class PathChunk(MoveChunk):
+    """``R`` consecutive paths of the ``m`` x ``n`` grid in PRF order.
+
+    ``moves`` is ``(R, m + n)`` uint8 (0 = Up, 1 = Right); ``engines`` is ``(R, n)`` int32
+    (``[i_n ... i_1]`` per row).
+    """
+
+    engines: np.ndarray
+
     @property
     def up_positions(self) -> np.ndarray:
         """0-based positions ``(R, n)`` int32 of the Up moves (cumulative engine - 1)."""
@@ -80,60 +87,75 @@ class PathChunk:
 
 # ---------------------------------------------------------------------- kernels
 @numba.njit(cache=True, nogil=True, boundscheck=False)
+def _first_row(ups, row, erow):  # pragma: no cover - compiled
+    """Row of the path with Up positions ``ups``, and its engine, from scratch."""
+    for p in range(row.shape[0]):
+        row[p] = 1
+    prev = -1
+    for k in range(ups.shape[0]):
+        row[ups[k]] = 0
+        erow[k] = ups[k] - prev
+        prev = ups[k]
+
+
+@numba.njit(cache=True, nogil=True, boundscheck=False)
+def _pivot(ups, top):  # pragma: no cover - compiled
+    """The rightmost Up that can move right (``ups[k] < top + k``), or -1 (last path)."""
+    k = ups.shape[0] - 1
+    while k >= 0 and ups[k] == top + k:
+        k -= 1
+    return k
+
+
+@numba.njit(cache=True, nogil=True, boundscheck=False)
+def _advance(ups, k):  # pragma: no cover - compiled
+    """Successor state: Up ``k`` one step right, the Ups after it packed behind it."""
+    ups[k] += 1
+    for j in range(k + 1, ups.shape[0]):
+        ups[j] = ups[j - 1] + 1
+
+
+@numba.njit(cache=True, nogil=True, boundscheck=False)
+def _next_row(ups, k, src, row, esrc, erow):  # pragma: no cover - compiled
+    """Row ``row`` = the successor of ``src`` (pivot ``k``; ``ups`` advanced in place),
+    rewriting only the changed tail; ``erow`` its engine from ``esrc``."""
+    n = ups.shape[0]
+    for p in range(row.shape[0]):
+        row[p] = src[p]
+    for j in range(n):
+        erow[j] = esrc[j]
+    old_k = ups[k]
+    old_last = ups[n - 1]
+    _advance(ups, k)
+    hi = old_last if old_last > ups[n - 1] else ups[n - 1]
+    for p in range(old_k, hi + 1):
+        row[p] = 1
+    for j in range(k, n):
+        row[ups[j]] = 0
+    erow[k] += 1
+    for j in range(k + 1, n):
+        erow[j] = 1
+
+
+@numba.njit(cache=True, nogil=True, boundscheck=False)
 def _fill_chunk(ups, moves, engines, count):  # pragma: no cover - compiled
     """Write ``count`` paths starting at Up positions ``ups``; advance ``ups`` past them.
 
     ``ups`` (n,) int64 is updated in place to the successor of the last row written
     (left unchanged when the last row is the last path).  Returns True if a successor exists.
     """
-    n = ups.shape[0]
-    length = moves.shape[1]
     if count == 0:
         return True
-    # row 0 from scratch
-    row = moves[0]
-    for p in range(length):
-        row[p] = 1
-    prev = -1
-    for k in range(n):
-        row[ups[k]] = 0
-        engines[0, k] = ups[k] - prev
-        prev = ups[k]
-    top = length - n  # ups[k] may be at most top + k
+    _first_row(ups, moves[0], engines[0])
+    top = moves.shape[1] - ups.shape[0]  # ups[k] may be at most top + k
     for r in range(1, count + 1):
-        # successor of the current state: rightmost Up that can move right
-        k = n - 1
-        while k >= 0 and ups[k] == top + k:
-            k -= 1
+        k = _pivot(ups, top)
         if k < 0:
             return False
         if r == count:
-            old_k = ups[k]
-            ups[k] = old_k + 1
-            for j in range(k + 1, n):
-                ups[j] = ups[j - 1] + 1
+            _advance(ups, k)
             return True
-        src = moves[r - 1]
-        row = moves[r]
-        for p in range(length):
-            row[p] = src[p]
-        esrc = engines[r - 1]
-        erow = engines[r]
-        for j in range(n):
-            erow[j] = esrc[j]
-        old_k = ups[k]
-        old_last = ups[n - 1]
-        ups[k] = old_k + 1
-        for j in range(k + 1, n):
-            ups[j] = ups[j - 1] + 1
-        hi = old_last if old_last > ups[n - 1] else ups[n - 1]
-        for p in range(old_k, hi + 1):
-            row[p] = 1
-        for j in range(k, n):
-            row[ups[j]] = 0
-        erow[k] += 1
-        for j in range(k + 1, n):
-            erow[j] = 1
+        _next_row(ups, k, moves[r - 1], moves[r], engines[r - 1], engines[r])
     return True
 
 
@@ -155,12 +177,8 @@ def _feasible_kernel(moves, bad, stride, start_bad, out):  # pragma: no cover - 
 
 
 # ---------------------------------------------------------------------- streaming
-def _check_chunk_size(chunk_size) -> int:
-    if isinstance(chunk_size, (bool, np.bool_)) or not isinstance(chunk_size, (int, np.integer)):
-        raise InputError(f"chunk_size: expected an integer >= 1, found {chunk_size!r}")
-    if int(chunk_size) < 1:
-        raise InputError(f"chunk_size: expected an integer >= 1, found {chunk_size}")
-    return int(chunk_size)
+def _check_chunk_size(chunk_size: object) -> int:
+    return integer_at_least(chunk_size, "chunk_size", 1)
 
 
 def _check_range(start, stop, total: int, m: int, n: int) -> tuple[int, int]:
@@ -239,13 +257,6 @@ def _bad_table(lattice: Lattice) -> np.ndarray:
     return bad.reshape(-1)
 
 
-def check_lattice(lattice) -> Lattice:
-    if not isinstance(lattice, Lattice):
-        raise InputError(f"lattice: expected a prfplan.grid.Lattice, found "
-                         f"{type(lattice).__name__}")
-    return lattice
-
-
 def feasible_mask(lattice: Lattice, moves2d) -> np.ndarray:
     """``(R,)`` bool: which paths of ``moves2d`` ``(R, m + n)`` are feasible in ``lattice``.
 
@@ -287,6 +298,7 @@ __all__ = [
     "ENGINE_DTYPE",
     "DEFAULT_CHUNK_SIZE",
     "DEFAULT_MAX_PATHS",
+    "MoveChunk",
     "PathChunk",
     "iter_path_chunks",
     "check_enumeration_limit",
