@@ -13,11 +13,10 @@ uniform random in [0, 10]^2, as in SPEC "Numerics -- measured".
 from __future__ import annotations
 
 import math
-import statistics
-import time
 
 import numpy as np
 
+from prfplan.bench.timing import time_runs
 from prfplan.curve.bezier import BezierCurve
 from prfplan.curve.bezier_matrix import evaluate_matrix_form
 
@@ -64,15 +63,6 @@ def _errors(approx: np.ndarray, ref: np.ndarray) -> tuple[float, float]:
     return float(abs_err.max()), float(rel_err.max())
 
 
-def _median_time(fn, repeats: int) -> float:
-    times = []
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t0)
-    return statistics.median(times)
-
-
 def bench_bezier(
     N: int = 2000,
     samples: int = 10_000,
@@ -103,8 +93,8 @@ def bench_bezier(
     curve = BezierCurve(P)
     t_all = np.linspace(0.0, 1.0, samples)
     curve.evaluate(t_all[:4])  # compile / load the numba kernel outside the timing
-    med = _median_time(lambda: curve.evaluate(t_all), repeats)
-    best = min(_median_time(lambda: curve.evaluate(t_all), 1) for _ in range(3))
+    med = time_runs(lambda: curve.evaluate(t_all), repeats).median_s
+    best = min(time_runs(lambda: curve.evaluate(t_all), 1).median_s for _ in range(3))
     t_ref = np.concatenate(([0.0, 1.0], rng.uniform(0.0, 1.0, reference_points)))
     ref = mpmath_reference(P, t_ref)
     abs_e, rel_e = _errors(curve.evaluate(t_ref), ref)
@@ -128,10 +118,10 @@ def bench_bezier(
         refn = mpmath_reference(Pn, tr)
         m_abs, m_rel = _errors(evaluate_matrix_form(Pn, tr, allow_inaccurate=True), refn)
         s_abs, s_rel = _errors(cn.evaluate(tr), refn)
-        m_time = _median_time(
+        m_time = time_runs(
             lambda Pn=Pn: evaluate_matrix_form(Pn, t_m, allow_inaccurate=True), max(3, repeats // 3)
-        )
-        s_time = _median_time(lambda cn=cn: cn.evaluate(t_m), max(3, repeats // 3))
+        ).median_s
+        s_time = time_runs(lambda cn=cn: cn.evaluate(t_m), max(3, repeats // 3)).median_s
         rows.append(
             {
                 "N": n,

@@ -11,11 +11,11 @@ dict of figures; prints nothing.
 from __future__ import annotations
 
 import itertools
-import statistics
 import time
 
 import numpy as np
 
+from prfplan.bench.timing import time_runs
 from prfplan.engine import dp
 from prfplan.grid.lattice import Lattice
 
@@ -129,15 +129,6 @@ def numpy_path_count(lattice: Lattice) -> int:
 # --------------------------------------------------------------------------- the benchmark
 
 
-def _median_time(fn, repeats: int) -> tuple[float, float]:
-    times = []
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t0)
-    return statistics.median(times), min(times)
-
-
 def bench_dp(size: int = 1000, density: float = 0.2, seed: int = 0, repeats: int = 21,
              baseline_repeats: int = 3, sorted_entries: int = 100,
              baseline_count: bool = True) -> dict:
@@ -158,14 +149,15 @@ def bench_dp(size: int = 1000, density: float = 0.2, seed: int = 0, repeats: int
     list(itertools.islice(dp.iter_sorted_paths(Lattice.free(2, 2)), 3))
     warm = time.perf_counter() - t0
 
-    bp_med, bp_min = _median_time(lambda: dp.best_path(lat), repeats)
-    np_med, _ = _median_time(lambda: numpy_best_path(lat), baseline_repeats)
+    best_timing = time_runs(lambda: dp.best_path(lat), repeats)
+    bp_med, bp_min = best_timing.median_s, best_timing.min_s
+    np_med = time_runs(lambda: numpy_best_path(lat), baseline_repeats).median_s
     base = numpy_best_path(lat)
 
     t0 = time.perf_counter()
     count = dp.feasible_path_count(lat)
     count_s = time.perf_counter() - t0
-    log_med, _ = _median_time(lambda: dp.log10_feasible_path_count(lat), max(3, repeats // 4))
+    log_med = time_runs(lambda: dp.log10_feasible_path_count(lat), max(3, repeats // 4)).median_s
     log10 = dp.log10_feasible_path_count(lat)
 
     numpy_count_s = None

@@ -18,11 +18,11 @@ print(b())"``.
 from __future__ import annotations
 
 import itertools
-import time
 from math import comb
 
 import numpy as np
 
+from prfplan.bench.timing import time_runs
 from prfplan.engine.count import check_count, check_grid
 from prfplan.engine.enumerate import DEFAULT_CHUNK_SIZE, FeasibilityChecker, iter_path_chunks
 from prfplan.errors import InputError
@@ -71,15 +71,6 @@ def _naive(m: int, n: int, count: int) -> int:
     return done
 
 
-def _best(fn, repeats: int) -> float:
-    best = float("inf")
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        fn()
-        best = min(best, time.perf_counter() - t0)
-    return best
-
-
 def bench_enumeration(m=16, n=16, repeats=3, paths=20_000_000, chunk_size=DEFAULT_CHUNK_SIZE,
                       naive_paths=200_000, density=0.05, seed=0) -> dict:
     """Measure enumeration rates on the ``m`` x ``n`` grid (first ``paths`` paths).
@@ -103,9 +94,9 @@ def bench_enumeration(m=16, n=16, repeats=3, paths=20_000_000, chunk_size=DEFAUL
     _stream(m, n, min(count, 1000), chunk_size)
     _stream_full(lattice, min(count, 1000), chunk_size)
 
-    seconds = _best(lambda: _stream(m, n, count, chunk_size), repeats)
-    full_seconds = _best(lambda: _stream_full(lattice, count, chunk_size), repeats)
-    naive_seconds = _best(lambda: _naive(m, n, naive_count), repeats)
+    seconds = time_runs(lambda: _stream(m, n, count, chunk_size), repeats).min_s
+    full_seconds = time_runs(lambda: _stream_full(lattice, count, chunk_size), repeats).min_s
+    naive_seconds = time_runs(lambda: _naive(m, n, naive_count), repeats).min_s
     rate = count / seconds
     full_rate = count / full_seconds
     naive_rate = naive_count / naive_seconds

@@ -8,34 +8,31 @@ numpy's allocations) during one call.  Returns figures; prints nothing.
 
 from __future__ import annotations
 
-import statistics
-import time
 import tracemalloc
 
 import numpy as np
 
+import prfplan
+from prfplan.bench.dp import random_lattice
+from prfplan.bench.timing import time_runs
+from prfplan.world import Circle, Rectangle
+from prfplan.world.scenario import GridSpec, Robot, Scenario
+
 
 def _occupancy(size: int, density: float, seed: int) -> np.ndarray:
-    from prfplan.bench.dp import random_lattice
-
     return random_lattice(size, density, seed).fault.copy()
 
 
 def bench_whole_plan(size: int = 1000, density: float = 0.2, seed: int = 0, repeats: int = 7,
                      cell: float = 0.05, clearance: float = 0.0) -> dict:
     """Time ``plan(Grid.from_occupancy(occ), start, goal)`` on a ``size`` x ``size`` grid."""
-    import prfplan
-
     occupied = _occupancy(size, density, seed)
     grid = prfplan.Grid.from_occupancy(occupied, cell=cell)
     robot = prfplan.Robot(radius=clearance, margin=0.0) if clearance > 0 else None
     start, goal = (0.0, 0.0), (grid.m * cell, grid.n * cell)
-    result = prfplan.plan(grid, start, goal, robot=robot)  # warm-up (JIT caches)
-    times = []
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        result = prfplan.plan(grid, start, goal, robot=robot)
-        times.append(time.perf_counter() - t0)
+    prfplan.plan(grid, start, goal, robot=robot)  # warm-up (JIT caches)
+    timing = time_runs(lambda: prfplan.plan(grid, start, goal, robot=robot), repeats)
+    result = timing.result
     tracemalloc.start()
     prfplan.plan(grid, start, goal, robot=robot)
     _current, peak = tracemalloc.get_traced_memory()
@@ -46,8 +43,8 @@ def bench_whole_plan(size: int = 1000, density: float = 0.2, seed: int = 0, repe
         "density": density,
         "clearance_m": clearance,
         "status": result.status,
-        "median_ms": statistics.median(times) * 1e3,
-        "min_ms": min(times) * 1e3,
+        "median_ms": timing.median_s * 1e3,
+        "min_ms": timing.min_s * 1e3,
         "search_ms": m["search_seconds"] * 1e3,
         "pieces": m["pieces"],
         "collision_free": m["collision_free"],
@@ -62,9 +59,6 @@ def bench_geometry_plan(size: int = 1000, obstacles: int = 50, seed: int = 0,
                         repeats: int = 5, cell: float = 0.05) -> dict:
     """Time ``plan(scenario)`` with ``obstacles`` seeded circles and rectangles given as
     geometry on a ``size`` x ``size`` node grid (OB-PRF, DP, BC-PRF, certification)."""
-    import prfplan
-    from prfplan.world import Circle, Rectangle
-    from prfplan.world.scenario import GridSpec, Robot, Scenario
 
     rng = np.random.default_rng(seed)
     extent = (size - 1) * cell
@@ -78,12 +72,9 @@ def bench_geometry_plan(size: int = 1000, obstacles: int = 50, seed: int = 0,
                                              y + rng.uniform(0.5, 2.0))))
     scenario = Scenario("bench-geometry", GridSpec.from_segments(size - 1, size - 1, cell),
                         (0.0, 0.0), (extent, extent), Robot(), tuple(shapes))
-    result = prfplan.plan(scenario)  # warm-up
-    times = []
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        result = prfplan.plan(scenario)
-        times.append(time.perf_counter() - t0)
+    prfplan.plan(scenario)  # warm-up
+    timing = time_runs(lambda: prfplan.plan(scenario), repeats)
+    result = timing.result
     return {"size": size, "obstacles": obstacles, "status": result.status,
-            "median_ms": statistics.median(times) * 1e3, "pieces": result.metrics["pieces"],
+            "median_ms": timing.median_s * 1e3, "pieces": result.metrics["pieces"],
             "collision_free": result.metrics["collision_free"]}

@@ -1,0 +1,154 @@
+"""Summary rows per (case, planner) and the CSV / PNG outputs."""
+
+from __future__ import annotations
+
+import csv
+import io
+import math
+import statistics
+from pathlib import Path
+
+import numpy as np
+
+from prfplan.bench.suite.run import RECORD_KEYS
+from prfplan.io import atomic_write_bytes
+
+SUMMARY_KEYS = (
+    "case", "kind", "planner", "queries", "solved", "success_rate", "connected",
+    "solved_where_connected", "time_median_s", "time_p90_s", "length_ratio_median",
+    "length_ratio_max", "collision_free_rate", "speedup_vs_pyastar2d",
+)
+
+
+
+def _median(values):
+    vals = [v for v in values if v is not None]
+    return statistics.median(vals) if vals else None
+
+
+def _summarize(records: list[dict]) -> list[dict]:
+    groups: dict[tuple[str, str], list[dict]] = {}
+    for r in records:
+        groups.setdefault((r["case"], r["planner"]), []).append(r)
+    astar_times = {c: _median(x["time_median_s"] for x in rs)
+                   for (c, p), rs in groups.items() if p == "pyastar2d"}
+    out = []
+    for (case, planner), rs in groups.items():
+        ran = [r for r in rs if r["status"] not in ("skipped", "error")]
+        solved = [r for r in ran if r["success"]]
+        conn = [r for r in ran if r["connected"]]
+        times = sorted(r["time_median_s"] for r in ran if r["time_median_s"] is not None)
+        ratios = [r["length_ratio"] for r in solved if r["length_ratio"] is not None]
+        free = [r["collision_free"] for r in solved if r["collision_free"] is not None]
+        t_med = statistics.median(times) if times else None
+        speed = None
+        if (planner in ("prfplan-dp", "prfplan") and rs[0]["kind"] == "random"
+                and astar_times.get(case) and t_med):
+            speed = astar_times[case] / t_med
+        out.append({
+            "case": case, "kind": rs[0]["kind"], "planner": planner, "queries": len(ran),
+            "solved": len(solved),
+            "success_rate": len(solved) / len(ran) if ran else None,
+            "connected": len(conn),
+            "solved_where_connected": (sum(r["success"] for r in conn) / len(conn)
+                                       if conn else None),
+            "time_median_s": t_med,
+            "time_p90_s": times[min(len(times) - 1, int(0.9 * len(times)))] if times else None,
+            "length_ratio_median": statistics.median(ratios) if ratios else None,
+            "length_ratio_max": max(ratios) if ratios else None,
+            "collision_free_rate": sum(free) / len(free) if free else None,
+            "speedup_vs_pyastar2d": speed,
+            "status": (None if ran else rs[0]["status"]),
+        })
+    return out
+
+
+# ------------------------------------------------------------------------------ output
+def _atomic_write(path: Path, data: bytes) -> None:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    atomic_write_bytes(path, data)
+
+
+def _csv_bytes(records: list[dict]) -> bytes:
+    buf = io.StringIO()
+    writer = csv.DictWriter(buf, fieldnames=list(RECORD_KEYS), extrasaction="ignore")
+    writer.writeheader()
+    for r in records:
+        row = {}
+        for k in RECORD_KEYS:
+            v = r.get(k)
+            if isinstance(v, (list, tuple)):
+                v = " ".join(str(x) for x in v)
+            elif isinstance(v, float):
+                v = "" if not math.isfinite(v) else repr(v)
+            elif v is None:
+                v = ""
+            row[k] = v
+        writer.writerow(row)
+    return buf.getvalue().encode()
+
+
+def _plot_bytes(records: list[dict], summary: list[dict]) -> bytes:
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=(16, 5.2), layout="constrained")
+    ax1, ax2, ax3 = fig.subplots(1, 3)
+    planners = list(dict.fromkeys(r["planner"] for r in records))
+    # 1: random monotone grids, time vs size per planner (median over densities' medians)
+    rnd = [s for s in summary if s["kind"] == "random" and s["time_median_s"]
+           and s["solved"] and not s["case"].endswith("-any")]  # solved runs only
+    for p in planners:
+        by_size: dict[int, list[float]] = {}
+        for s in rnd:
+            if s["planner"] == p:
+                size = int(s["case"].split("-")[1])
+                by_size.setdefault(size, []).append(s["time_median_s"])
+        if by_size:
+            xs = sorted(by_size)
+            ax1.plot(xs, [statistics.median(by_size[x]) * 1e3 for x in xs], "o-", label=p)
+    ax1.set_xscale("log")
+    ax1.set_yscale("log")
+    ax1.set_xlabel("random grid side (cells)")
+    ax1.set_ylabel("query time, median (ms)")
+    ax1.set_title("Random grids with a monotone path (10-30 %)")
+    ax1.grid(True, which="both", alpha=0.3)
+    ax1.legend(fontsize=8)
+    # 2: length ratio to the optimum on maps
+    data, names = [], []
+    for p in planners:
+        vals = [r["length_ratio"] for r in records
+                if r["planner"] == p and r["kind"] in ("movingai", "ros") and r["success"]
+                and r["length_ratio"] is not None]
+        if vals:
+            data.append(vals)
+            names.append(f"{p}\n(n={len(vals)})")
+    if data:
+        ax2.boxplot(data)
+        ax2.set_xticks(range(1, len(names) + 1), names, rotation=30, fontsize=7)
+        ax2.axhline(1.05, color="r", ls="--", lw=0.8, label="1.05 x optimum")
+        ax2.legend(fontsize=8)
+    ax2.set_ylabel("length / octile optimum")
+    ax2.set_title("Path length on map queries (solved ones)")
+    ax2.grid(True, alpha=0.3)
+    # 3: success rate per map case and planner
+    cases = list(dict.fromkeys(s["case"] for s in summary if s["kind"] in ("movingai", "ros")))
+    if cases:
+        width = 0.8 / max(1, len(planners))
+        for k, p in enumerate(planners):
+            ys = []
+            for c in cases:
+                row = next((s for s in summary if s["case"] == c and s["planner"] == p), None)
+                ys.append(row["success_rate"] if row and row["success_rate"] is not None
+                          else 0.0)
+            ax3.bar(np.arange(len(cases)) + k * width, ys, width, label=p)
+        ax3.set_xticks(np.arange(len(cases)) + 0.4 - width / 2,
+                       [c.replace("movingai-", "").replace("ros-", "ros:") for c in cases],
+                       rotation=35, fontsize=7, ha="right")
+        ax3.set_ylim(0, 1.05)
+        ax3.legend(fontsize=7)
+    ax3.set_ylabel("solved fraction")
+    ax3.set_title("Success on map queries")
+    buf = io.BytesIO()
+    FigureCanvasAgg(fig).print_png(buf)
+    return buf.getvalue()
