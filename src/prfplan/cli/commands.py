@@ -9,6 +9,7 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+import time
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
@@ -184,6 +185,26 @@ def _describe_failure(plan) -> str:
     return f"plan failed: status {plan.status}: {detail}"
 
 
+def _warm_kernels() -> float:
+    """Compile or load the numba kernels before planning, so that ``plan_seconds`` holds no
+    one-off compile time; say so once on stderr when numba's cache is cold.  Returns the
+    seconds spent."""
+    import numpy as np
+
+    from prfplan.engine.warmup import COLD_COMPILE_SECONDS, kernel_cache_is_cold, warm_up
+    from prfplan.grid.lattice import Grid
+    from prfplan.planner import plan
+
+    if kernel_cache_is_cold():
+        _note(f"prfplan: compiling the numba kernels (first run only, about "
+              f"{COLD_COMPILE_SECONDS:.0f}-40 s; cached for later runs) ...")
+    seconds = warm_up()
+    tiny = Grid.from_occupancy(np.zeros((3, 3), bool))
+    t0 = time.perf_counter()
+    plan(tiny, (0.0, 0.0), (2.0, 2.0))  # the grid, curve and checker kernels
+    return seconds + time.perf_counter() - t0
+
+
 def run_plan(args) -> int:
     from prfplan.planner import is_map_path, plan
     from prfplan.plotting.planview import short_count, short_engine
@@ -191,6 +212,7 @@ def run_plan(args) -> int:
 
     options = dict(method=args.method, max_candidates=args.max_candidates,
                    objective=args.objective, curve=args.curve, moves=args.moves)
+    _warm_kernels()
     if is_map_path(args.scenario):
         from prfplan.grid.inflate import grid_from_occupancy_map
         from prfplan.world.maps import load_map

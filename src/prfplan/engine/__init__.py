@@ -37,6 +37,7 @@ from prfplan.engine.rank import (
     rank_of_moves,
     ups_of_rank,
 )
+from prfplan.engine.warmup import kernel_cache_is_cold, warm_up
 
 __all__ = [
     "MOVE_UP",
@@ -64,4 +65,6 @@ __all__ = [
     "check_enumeration_limit",
     "feasible_mask",
     "FeasibilityChecker",
+    "kernel_cache_is_cold",
+    "warm_up",
 ]
