@@ -212,7 +212,6 @@ def run_plan(args) -> int:
 
     options = dict(method=args.method, max_candidates=args.max_candidates,
                    objective=args.objective, curve=args.curve, moves=args.moves)
-    _warm_kernels()
     if is_map_path(args.scenario):
         from prfplan.grid.inflate import grid_from_occupancy_map
         from prfplan.world.maps import load_map
@@ -231,10 +230,12 @@ def run_plan(args) -> int:
         for flag, given, snapped in (("start", args.start, start), ("goal", args.goal, goal)):
             if tuple(given) != snapped:
                 _note(f"{flag} {list(given)} snapped to its cell centre {list(snapped)}")
+        _warm_kernels()
         result = plan(source, start, goal, robot=robot, **options)
         name = args.scenario
     else:
         source = load_scenario(args.scenario)
+        _warm_kernels()
         result = plan(source, args.start, args.goal, **options)
         name = source.name or args.scenario
     if args.json:
