@@ -206,8 +206,9 @@ def _warm_kernels() -> float:
 
 
 def run_plan(args) -> int:
+    from prfplan.engine.codes import short_engine
+    from prfplan.engine.count import short_count
     from prfplan.planner import is_map_path, plan
-    from prfplan.plotting.planview import short_count, short_engine
     from prfplan.world.scenario import Robot, load_scenario
 
     options = dict(method=args.method, max_candidates=args.max_candidates,

@@ -19,6 +19,8 @@ Conventions (see ``docs/ARCHITECTURE.md``):
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 import numpy as np
 
 from prfplan.engine.count import check_count
@@ -227,6 +229,7 @@ def up_positions_from_engines(engines2d) -> np.ndarray:
 
 
 __all__ = [
+    "short_engine",
     "MOVE_UP",
     "MOVE_RIGHT",
     "MOVES_DTYPE",
@@ -244,3 +247,13 @@ __all__ = [
     "moves_from_engines",
     "up_positions_from_engines",
 ]
+
+
+def short_engine(engine: Sequence[int] | np.ndarray | None, limit: int = 8) -> str:
+    """``[i_n ... i_1]`` for display, abbreviated beyond ``limit`` values (``-``: none)."""
+    if engine is None or len(engine) == 0:
+        return "-"
+    values = [str(v) for v in engine]
+    if len(values) <= limit:
+        return "[" + " ".join(values) + "]"
+    return "[" + " ".join(values[:limit // 2]) + f" ... {values[-1]}] (n={len(values)})"

@@ -42,3 +42,11 @@ def path_count(m, n) -> int:
     """
     m, n = check_grid(m, n)
     return math.comb(m + n, n)
+
+
+def short_count(count: int | None) -> str:
+    """An exact count for display, or its order of magnitude beyond 12 digits (``-``: none)."""
+    if count is None:
+        return "-"
+    text = str(count)
+    return text if len(text) <= 12 else f"{text[0]}.{text[1:4]}e+{len(text) - 1}"
