@@ -12,6 +12,7 @@ from __future__ import annotations
 from collections.abc import Callable
 from importlib import resources
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -103,13 +104,16 @@ def run_demo(out: Path, log: Callable[[str], None] = print, animations: bool = T
     scenario = load_scenario(example_path("two_obstacles"))
     grid = grid_from_scenario(scenario)
     start, goal = scenario.start_node, scenario.goal_node
+    assert start is not None and goal is not None  # the example has a start and a goal
     frame = frame_for(start, goal)
     lattice = frame.lattice(grid)
     vector = sorted_paths(lattice)
     from prfplan.engine import moves_to_nodes
 
     feasible = [grid.node_xy(frame.to_grid(moves_to_nodes(mv))) for mv in vector.moves()]
-    faults = grid.node_xy(np.argwhere(grid.fault)[:, ::-1]) if grid.fault.any() else None
+    fault = grid.fault
+    faults = (grid.node_xy(np.argwhere(fault)[:, ::-1])
+              if fault is not None and fault.any() else None)
     save(obprf_figure(grid.m, grid.n, grid.cell, grid.origin, obstacles=scenario.obstacles,
                       inflated=scenario.clearance, feasible_paths=feasible, faults=faults),
          "fig11_obprf.png", f"Fig. 11 OB-PRF: {len(feasible)} feasible of {path_count(m, n)}")
@@ -149,10 +153,14 @@ def run_demo(out: Path, log: Callable[[str], None] = print, animations: bool = T
 
     atomic_write_json(out / "summary.json", summary)
     log(f"  {out / 'summary.json'}  - numbers behind the figures")
-    engine = " ".join(str(v) for v in (result.engine or ()))
-    log(f"Case 1: {len(vector)} of {path_count(m, n)} paths feasible; best engine [{engine}] "
+    engine_text = " ".join(str(v) for v in (result.engine or ()))
+    log(f"Case 1: {len(vector)} of {path_count(m, n)} paths feasible; best engine [{engine_text}] "
         f"with {result.metrics['vertices']} vertices, curve {result.metrics['curve_length']:.3f} m")
     return summary
+
+
+def _quiet(done: int, total: int) -> None:
+    """A progress callback that shows nothing."""
 
 
 def run_simulation_cases(out: Path, save, log, animations: bool) -> list[dict]:
@@ -162,7 +170,7 @@ def run_simulation_cases(out: Path, save, log, animations: bool) -> list[dict]:
     from prfplan.sim.bug2 import simulate_bug2
     from prfplan.world.scenario import load_scenario
 
-    rows = []
+    rows: list[dict[str, Any]] = []
     for name, what in SIMULATION_CASES:
         scenario = load_scenario(example_path(name))
         prf = simulate(scenario)
@@ -172,7 +180,7 @@ def run_simulation_cases(out: Path, save, log, animations: bool) -> list[dict]:
         if animations:
             path = out / f"sim_{name}.gif"
             existed = path.exists()
-            write_animation(prf, path, fps=10, speedup=2.0, progress=False)
+            write_animation(prf, path, fps=10, speedup=2.0, progress=_quiet)
             log(f"  {path}{'  (replaced)' if existed else ''}  - {what}: animation")
         rows.append({
             "case": name, "what": what,
@@ -193,7 +201,7 @@ def run_simulation_cases(out: Path, save, log, animations: bool) -> list[dict]:
 
 
 #: The paper's future work, compared with BC-PRF: (label, plan options).
-VARIANTS = (
+VARIANTS: tuple[tuple[str, dict[str, str]], ...] = (
     ("BC-PRF", {}),
     ("B-spline", {"curve": "bspline"}),
     ("diagonal moves", {"moves": "multinomial"}),
@@ -212,7 +220,7 @@ def compare_curve_types(log) -> list[dict]:
     for name, _what in SIMULATION_CASES[:6]:
         scenario = load_scenario(example_path(name))
         drive = DiffDrive.from_robot(scenario.robot)
-        row = {"case": name}
+        row: dict[str, Any] = {"case": name}
         for label, options in VARIANTS:
             result = plan(scenario, **options)
             m = result.metrics

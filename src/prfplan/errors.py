@@ -53,9 +53,9 @@ def require(condition: bool, name: str, expected: str, found: object) -> None:
 def non_negative_metres(value: object, name: str) -> float:
     """``value`` (a number, or anything with a ``.clearance`` such as a ``Robot``) as a
     finite float >= 0 (m); :class:`InputError` naming ``name`` otherwise."""
-    v = getattr(value, "clearance", value)
+    raw = getattr(value, "clearance", value)
     try:
-        v = float(v)
+        v = float(raw)  # type: ignore[arg-type]  # anything float() takes
     except (TypeError, ValueError):
         raise InputError(f"{name}: expected a number >= 0 (m), found {_show(value)}") from None
     if not (v == v and abs(v) != float("inf") and v >= 0):
@@ -108,7 +108,7 @@ def finite_point(value: object, name: str) -> tuple[float, float]:
     (m); :class:`InputError` naming ``name`` otherwise."""
     try:
         x, y = value  # type: ignore[misc]
-        return (finite_number(x, name), finite_number(y, name))
+        return (finite_number(x, name), finite_number(y, name))  # type: ignore[has-type]
     except (TypeError, ValueError):  # InputError is a ValueError
         raise InputError(
             f"{name}: expected two finite numbers [x, y] (m), found {value!r}"

@@ -12,6 +12,7 @@ uniform random in [0, 10]^2, as in SPEC "Numerics -- measured".
 
 from __future__ import annotations
 
+import functools
 import math
 
 import numpy as np
@@ -119,9 +120,10 @@ def bench_bezier(
         m_abs, m_rel = _errors(evaluate_matrix_form(Pn, tr, allow_inaccurate=True), refn)
         s_abs, s_rel = _errors(cn.evaluate(tr), refn)
         m_time = time_runs(
-            lambda Pn=Pn: evaluate_matrix_form(Pn, t_m, allow_inaccurate=True), max(3, repeats // 3)
+            functools.partial(evaluate_matrix_form, Pn, t_m, allow_inaccurate=True),
+            max(3, repeats // 3),
         ).median_s
-        s_time = time_runs(lambda cn=cn: cn.evaluate(t_m), max(3, repeats // 3)).median_s
+        s_time = time_runs(functools.partial(cn.evaluate, t_m), max(3, repeats // 3)).median_s
         rows.append(
             {
                 "N": n,

@@ -186,7 +186,7 @@ def bench_dp(size: int = 1000, density: float = 0.2, seed: int = 0, repeats: int
         "density": density,
         "seed": seed,
         "fault_fraction": float(lat.fault.mean()),
-        "vertices": best.vertices,
+        "vertices": None if best is None else best.vertices,
         "jit_warmup_s": warm,
         "best_path_ms_median": bp_med * 1e3,
         "best_path_ms_min": bp_min * 1e3,

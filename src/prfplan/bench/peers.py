@@ -45,6 +45,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from prfplan.errors import InputError
+from prfplan.grid.frames import Frame, frame_for
+from prfplan.grid.lattice import Grid, Lattice
 
 __all__ = ["Peer", "PEERS", "available_peers", "peer_versions"]
 
@@ -189,17 +191,13 @@ class _DPSolver:
     """The raw DP best path of the start/goal box (monotone only)."""
 
     def __init__(self, occ: np.ndarray, grid=None):
-        from prfplan.grid.lattice import Grid
-
         self.grid = grid if grid is not None else Grid.from_occupancy(occ)
-        self._key = None
-        self._lattice = None
-        self._frame = None
+        self._key: tuple[tuple[int, int], tuple[int, int]] | None = None
+        self._lattice: Lattice | None = None
+        self._frame: Frame | None = None
         self.last_vertices = None
 
     def prepare_query(self, start, goal) -> None:
-        from prfplan.grid.frames import frame_for
-
         s, g = _cells(start, goal)
         if self._key != (s, g):
             self._frame = frame_for(s, g)

@@ -15,7 +15,7 @@ import numpy as np
 import prfplan
 from prfplan.bench.dp import random_lattice
 from prfplan.bench.timing import time_runs
-from prfplan.world import Circle, Rectangle
+from prfplan.world import Circle, Obstacle, Rectangle
 from prfplan.world.scenario import GridSpec, Robot, Scenario
 
 
@@ -62,7 +62,7 @@ def bench_geometry_plan(size: int = 1000, obstacles: int = 50, seed: int = 0,
 
     rng = np.random.default_rng(seed)
     extent = (size - 1) * cell
-    shapes = []
+    shapes: list[Obstacle] = []
     for k in range(obstacles):
         x, y = rng.uniform(0.05 * extent, 0.95 * extent, 2)
         if k % 2:

@@ -23,11 +23,11 @@ def bench_world(size: int = 20, obstacles: int = 50, seed: int = 0, hidden: floa
     """The seeded benchmark scenario: ``(0, 0) -> (size, size)``, ``obstacles`` shapes of
     0.2-0.5 m radius (circles) or 0.3-1.2 m sides (rectangles), ``hidden`` share of them
     hidden; none within 1.5 m of the start or goal."""
-    from prfplan.world.obstacles import Circle, Rectangle
+    from prfplan.world.obstacles import Circle, Obstacle, Rectangle
     from prfplan.world.scenario import GridSpec, Robot, Scenario
 
     rng = np.random.default_rng(seed)
-    out = []
+    out: list[Obstacle] = []
     ends = np.array([[0.0, 0.0], [size, size]], float)
     while len(out) < obstacles:
         c = rng.uniform(0.5, size - 0.5, 2)

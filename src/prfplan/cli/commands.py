@@ -213,6 +213,7 @@ def run_plan(args) -> int:
 
     options = dict(method=args.method, max_candidates=args.max_candidates,
                    objective=args.objective, curve=args.curve, moves=args.moves)
+    source: object  # the Grid or Scenario planned on (for the picture)
     if is_map_path(args.scenario):
         from prfplan.grid.inflate import grid_from_occupancy_map
         from prfplan.world.maps import load_map
@@ -225,20 +226,20 @@ def run_plan(args) -> int:
                              f"start={args.start}, goal={args.goal}")
         ros = Path(args.scenario).suffix.lower() in (".yaml", ".yml")
         options_map = {"unknown_is_blocked": False} if args.unknown_free and ros else {}
-        source = grid_from_occupancy_map(load_map(args.scenario, **options_map))
+        map_grid = grid_from_occupancy_map(load_map(args.scenario, **options_map))
         robot = None if args.radius is None else Robot(radius=args.radius, margin=0.0)
-        start, goal = source.snap(args.start, "--start"), source.snap(args.goal, "--goal")
+        start, goal = map_grid.snap(args.start, "--start"), map_grid.snap(args.goal, "--goal")
         for flag, given, snapped in (("start", args.start, start), ("goal", args.goal, goal)):
             if tuple(given) != snapped:
                 _note(f"{flag} {list(given)} snapped to its cell centre {list(snapped)}")
         _warm_kernels()
-        result = plan(source, start, goal, robot=robot, **options)
-        name = args.scenario
+        result = plan(map_grid, start, goal, robot=robot, **options)
+        name, source = args.scenario, map_grid
     else:
-        source = load_scenario(args.scenario)
+        scenario = load_scenario(args.scenario)
         _warm_kernels()
-        result = plan(source, args.start, args.goal, **options)
-        name = source.name or args.scenario
+        result = plan(scenario, args.start, args.goal, **options)
+        name, source = scenario.name or args.scenario, scenario
     if args.json:
         _write_json(args.json, result.to_json())
     if args.plot:

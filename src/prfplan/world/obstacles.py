@@ -80,6 +80,7 @@ class _Common:
     hidden: bool
     appear_at: float | None
     vanish_at: float | None
+    geometry: shapely.Geometry  # provided by each shape
 
     def _check_common(self) -> None:
         if not isinstance(self.hidden, (bool, np.bool_)):
@@ -328,7 +329,8 @@ class Polygon(_Common):
 
     @property
     def bounds(self) -> tuple[float, float, float, float]:
-        return tuple(float(v) for v in self.geometry.bounds)
+        x0, y0, x1, y1 = (float(v) for v in self.geometry.bounds)
+        return (x0, y0, x1, y1)
 
     @cached_property
     def geometry(self) -> shapely.Polygon:

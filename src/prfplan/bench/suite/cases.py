@@ -12,6 +12,7 @@ from scipy import ndimage
 from prfplan.bench.dp import random_lattice
 from prfplan.errors import InputError
 from prfplan.grid.inflate import grid_from_occupancy_map
+from prfplan.grid.lattice import Grid
 from prfplan.world.maps import load_movingai_map, load_movingai_scen, load_ros_map
 
 
@@ -32,7 +33,7 @@ class Case:
     occupied: np.ndarray = field(repr=False)
     queries: list[dict] = field(repr=False)
     diagonal: bool = False
-    grid: object = field(default=None, repr=False)
+    grid: Grid | None = field(default=None, repr=False)
     info: dict = field(default_factory=dict)
 
     @property

@@ -110,12 +110,13 @@ def _load_image(path: Path, max_cells: int) -> tuple[np.ndarray, np.ndarray | No
             _check_size(file, "image width x height", width, height, max_cells)
             im.load()
             mode = im.mode
+            image: Image.Image = im
             if mode == "P" or mode == "PA":
-                im = im.convert("RGBA" if ("transparency" in im.info or mode == "PA") else "RGB")
+                image = im.convert("RGBA" if ("transparency" in im.info or mode == "PA") else "RGB")
             elif mode in ("1", "CMYK", "YCbCr", "LAB", "HSV"):
-                im = im.convert("RGB" if mode != "1" else "L")
-            mode = im.mode
-            arr = np.asarray(im)
+                image = im.convert("RGB" if mode != "1" else "L")
+            mode = image.mode
+            arr = np.asarray(image)
     except ConfigError:
         raise
     except (UnidentifiedImageError, OSError, ValueError, SyntaxError) as exc:

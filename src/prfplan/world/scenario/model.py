@@ -265,6 +265,7 @@ class Scenario:
         """Points visited in order: ``(start, goal)`` or the mission's :attr:`Mission.visits`."""
         if self.mission is not None:
             return self.mission.visits
+        assert self.start is not None and self.goal is not None  # checked on construction
         return (self.start, self.goal)
 
     def obstacles_at(self, t: float = 0.0, include_hidden: bool = False) -> list[Obstacle]:

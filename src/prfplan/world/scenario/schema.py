@@ -194,7 +194,7 @@ class _Checker:
                     f"size {axis} a whole number (>= 1) of cells of {cell:g} m (within 1e-9)",
                     f"{s:g} / {cell:g} = {k:.12g} cells",
                 )
-        return GridSpec(origin, size, cell)
+        return GridSpec(origin, (size[0], size[1]), cell)
 
     def node(self, value, key: str, grid: GridSpec) -> Point:
         p = self.point(value, key)
@@ -214,7 +214,7 @@ class _Checker:
         self.mapping(data, "robot", keys)
         units = {"radius": "m", "margin": "m", "track": "m", "wheel_radius": "m",
                  "max_wheel_speed": "rad/s", "max_wheel_accel": "rad/s^2"}
-        kwargs = {}
+        kwargs: dict[str, float] = {}
         for k, unit in units.items():
             if k in data:
                 zero_ok = k in ("radius", "margin")
@@ -222,15 +222,15 @@ class _Checker:
                                         open_min=not zero_ok, unit=unit)
         if "camera" in data and data["camera"] is not None:
             cam = self.mapping(data["camera"], "robot.camera", ("fov_deg", "range"))
-            ck = {}
+            ck: dict[str, float] = {}
             if "fov_deg" in cam:
                 ck["fov_deg"] = self.number(cam["fov_deg"], "robot.camera.fov_deg", minimum=0.0,
                                             maximum=360.0, unit="degrees")
             if "range" in cam:
                 ck["range"] = self.number(cam["range"], "robot.camera.range", minimum=0.0,
                                           unit="m")
-            kwargs["camera"] = Camera(**ck)
-        return Robot(**kwargs)
+            return Robot(**kwargs, camera=Camera(**ck))
+        return Robot(**kwargs)  # type: ignore[arg-type]
 
     def obstacle(self, data, key: str):
         common = ("type", "hidden", "appear_at", "vanish_at")
@@ -327,7 +327,7 @@ class _Checker:
                               "resolution define the grid)", data["grid"])
         height, width = occupancy.shape
         res = occupancy.resolution
-        grid = GridSpec(origin=tuple(occupancy.origin),
+        grid = GridSpec(origin=occupancy.origin,
                         size=((width - 1) * res, (height - 1) * res), cell=res)
         return grid, map_path, occupancy
 
