@@ -87,75 +87,60 @@ class PathChunk(MoveChunk):
 
 # ---------------------------------------------------------------------- kernels
 @numba.njit(cache=True, nogil=True, boundscheck=False)
-def _first_row(ups, row, erow):  # pragma: no cover - compiled
-    """Row of the path with Up positions ``ups``, and its engine, from scratch."""
-    for p in range(row.shape[0]):
-        row[p] = 1
-    prev = -1
-    for k in range(ups.shape[0]):
-        row[ups[k]] = 0
-        erow[k] = ups[k] - prev
-        prev = ups[k]
-
-
-@numba.njit(cache=True, nogil=True, boundscheck=False)
-def _pivot(ups, top):  # pragma: no cover - compiled
-    """The rightmost Up that can move right (``ups[k] < top + k``), or -1 (last path)."""
-    k = ups.shape[0] - 1
-    while k >= 0 and ups[k] == top + k:
-        k -= 1
-    return k
-
-
-@numba.njit(cache=True, nogil=True, boundscheck=False)
-def _advance(ups, k):  # pragma: no cover - compiled
-    """Successor state: Up ``k`` one step right, the Ups after it packed behind it."""
-    ups[k] += 1
-    for j in range(k + 1, ups.shape[0]):
-        ups[j] = ups[j - 1] + 1
-
-
-@numba.njit(cache=True, nogil=True, boundscheck=False)
-def _next_row(ups, k, src, row, esrc, erow):  # pragma: no cover - compiled
-    """Row ``row`` = the successor of ``src`` (pivot ``k``; ``ups`` advanced in place),
-    rewriting only the changed tail; ``erow`` its engine from ``esrc``."""
-    n = ups.shape[0]
-    for p in range(row.shape[0]):
-        row[p] = src[p]
-    for j in range(n):
-        erow[j] = esrc[j]
-    old_k = ups[k]
-    old_last = ups[n - 1]
-    _advance(ups, k)
-    hi = old_last if old_last > ups[n - 1] else ups[n - 1]
-    for p in range(old_k, hi + 1):
-        row[p] = 1
-    for j in range(k, n):
-        row[ups[j]] = 0
-    erow[k] += 1
-    for j in range(k + 1, n):
-        erow[j] = 1
-
-
-@numba.njit(cache=True, nogil=True, boundscheck=False)
-def _fill_chunk(ups, moves, engines, count):  # pragma: no cover - compiled
+def _fill_chunk(ups, moves, engines, count):  # noqa: C901 - one hot loop (split: 6x slower)  # pragma: no cover
     """Write ``count`` paths starting at Up positions ``ups``; advance ``ups`` past them.
 
     ``ups`` (n,) int64 is updated in place to the successor of the last row written
     (left unchanged when the last row is the last path).  Returns True if a successor exists.
     """
+    n = ups.shape[0]
+    length = moves.shape[1]
     if count == 0:
         return True
-    _first_row(ups, moves[0], engines[0])
-    top = moves.shape[1] - ups.shape[0]  # ups[k] may be at most top + k
+    # row 0 from scratch
+    row = moves[0]
+    for p in range(length):
+        row[p] = 1
+    prev = -1
+    for k in range(n):
+        row[ups[k]] = 0
+        engines[0, k] = ups[k] - prev
+        prev = ups[k]
+    top = length - n  # ups[k] may be at most top + k
     for r in range(1, count + 1):
-        k = _pivot(ups, top)
+        # successor of the current state: rightmost Up that can move right
+        k = n - 1
+        while k >= 0 and ups[k] == top + k:
+            k -= 1
         if k < 0:
             return False
         if r == count:
-            _advance(ups, k)
+            old_k = ups[k]
+            ups[k] = old_k + 1
+            for j in range(k + 1, n):
+                ups[j] = ups[j - 1] + 1
             return True
-        _next_row(ups, k, moves[r - 1], moves[r], engines[r - 1], engines[r])
+        src = moves[r - 1]
+        row = moves[r]
+        for p in range(length):
+            row[p] = src[p]
+        esrc = engines[r - 1]
+        erow = engines[r]
+        for j in range(n):
+            erow[j] = esrc[j]
+        old_k = ups[k]
+        old_last = ups[n - 1]
+        ups[k] = old_k + 1
+        for j in range(k + 1, n):
+            ups[j] = ups[j - 1] + 1
+        hi = old_last if old_last > ups[n - 1] else ups[n - 1]
+        for p in range(old_k, hi + 1):
+            row[p] = 1
+        for j in range(k, n):
+            row[ups[j]] = 0
+        erow[k] += 1
+        for j in range(k + 1, n):
+            erow[j] = 1
     return True
 
 

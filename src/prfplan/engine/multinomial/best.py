@@ -26,43 +26,12 @@ _NEG = -(1 << 62)  # "no feasible completion" in the DP table
 
 
 @numba.njit(cache=True, nogil=True, boundscheck=False)
-def _move_keys(bad, big, F, i, j, g):  # pragma: no cover - compiled
-    """``g[mv]``: best key after taking move ``mv`` from ``(i, j)`` (``neg``: not possible)."""
-    n = F.shape[0] - 1
-    m = F.shape[1] - 1
-    neg = -(1 << 62)
-    g[0] = neg
-    g[1] = neg
-    g[2] = neg
-    if j < n and not bad[j, i, 0] and F[j + 1, i, 0] != neg:
-        g[0] = F[j + 1, i, 0]
-    if i < m and not bad[j, i, 1] and F[j, i + 1, 1] != neg:
-        g[1] = F[j, i + 1, 1]
-    if i < m and j < n and not bad[j, i, 2] and F[j + 1, i + 1, 2] != neg:
-        g[2] = F[j + 1, i + 1, 2] + big
-
-
-@numba.njit(cache=True, nogil=True, boundscheck=False)
-def _entry_key(g, sign, c):  # pragma: no cover - compiled
-    """Best key from a node entered by move ``c`` (3 = start): a turn adds ``sign``."""
-    neg = -(1 << 62)
-    best = neg
-    for mv in range(3):
-        if g[mv] != neg:
-            v = g[mv]
-            if c != 3 and c != mv:
-                v += sign
-            if v > best:
-                best = v
-    return best
-
-
-@numba.njit(cache=True, nogil=True, boundscheck=False)
-def _dp_table(bad, big, sign, F):  # pragma: no cover - compiled
+def _dp_table(bad, big, sign, F):  # noqa: C901 - one hot sweep (split: 2.4x slower)  # pragma: no cover
     """``F[j, i, c]``: best key of a feasible completion from ``(i, j)`` entered by move
     ``c`` (3 = start, no previous move); key = ``big * diagonals + sign * vertices``."""
     n = F.shape[0] - 1
     m = F.shape[1] - 1
+    neg = -(1 << 62)
     g = np.empty(3, np.int64)
     for j in range(n, -1, -1):
         for i in range(m, -1, -1):
@@ -70,9 +39,25 @@ def _dp_table(bad, big, sign, F):  # pragma: no cover - compiled
                 for c in range(4):
                     F[j, i, c] = 0
                 continue
-            _move_keys(bad, big, F, i, j, g)
+            g[0] = neg
+            g[1] = neg
+            g[2] = neg
+            if j < n and not bad[j, i, 0] and F[j + 1, i, 0] != neg:
+                g[0] = F[j + 1, i, 0]
+            if i < m and not bad[j, i, 1] and F[j, i + 1, 1] != neg:
+                g[1] = F[j, i + 1, 1]
+            if i < m and j < n and not bad[j, i, 2] and F[j + 1, i + 1, 2] != neg:
+                g[2] = F[j + 1, i + 1, 2] + big
             for c in range(4):
-                F[j, i, c] = _entry_key(g, sign, c)
+                best = neg
+                for mv in range(3):
+                    if g[mv] != neg:
+                        v = g[mv]
+                        if c != 3 and c != mv:
+                            v += sign
+                        if v > best:
+                            best = v
+                F[j, i, c] = best
 
 
 @numba.njit(cache=True, nogil=True, boundscheck=False)
