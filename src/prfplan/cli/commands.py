@@ -9,6 +9,7 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+import time
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
@@ -184,13 +185,35 @@ def _describe_failure(plan) -> str:
     return f"plan failed: status {plan.status}: {detail}"
 
 
+def _warm_kernels() -> float:
+    """Compile or load the numba kernels before planning, so that ``plan_seconds`` holds no
+    one-off compile time; say so once on stderr when numba's cache is cold.  Returns the
+    seconds spent."""
+    import numpy as np
+
+    from prfplan.engine.warmup import COLD_COMPILE_SECONDS, kernel_cache_is_cold, warm_up
+    from prfplan.grid.lattice import Grid
+    from prfplan.planner import plan
+
+    if kernel_cache_is_cold():
+        _note(f"prfplan: compiling the numba kernels (first run only, about "
+              f"{COLD_COMPILE_SECONDS:.0f}-40 s; cached for later runs) ...")
+    seconds = warm_up()
+    tiny = Grid.from_occupancy(np.zeros((3, 3), bool))
+    t0 = time.perf_counter()
+    plan(tiny, (0.0, 0.0), (2.0, 2.0))  # the grid, curve and checker kernels
+    return seconds + time.perf_counter() - t0
+
+
 def run_plan(args) -> int:
+    from prfplan.engine.codes import short_engine
+    from prfplan.engine.count import short_count
     from prfplan.planner import is_map_path, plan
-    from prfplan.planner.result import short_count, short_engine
     from prfplan.world.scenario import Robot, load_scenario
 
     options = dict(method=args.method, max_candidates=args.max_candidates,
                    objective=args.objective, curve=args.curve, moves=args.moves)
+    source: object  # the Grid or Scenario planned on (for the picture)
     if is_map_path(args.scenario):
         from prfplan.grid.inflate import grid_from_occupancy_map
         from prfplan.world.maps import load_map
@@ -203,18 +226,20 @@ def run_plan(args) -> int:
                              f"start={args.start}, goal={args.goal}")
         ros = Path(args.scenario).suffix.lower() in (".yaml", ".yml")
         options_map = {"unknown_is_blocked": False} if args.unknown_free and ros else {}
-        source = grid_from_occupancy_map(load_map(args.scenario, **options_map))
+        map_grid = grid_from_occupancy_map(load_map(args.scenario, **options_map))
         robot = None if args.radius is None else Robot(radius=args.radius, margin=0.0)
-        start, goal = source.snap(args.start, "--start"), source.snap(args.goal, "--goal")
+        start, goal = map_grid.snap(args.start, "--start"), map_grid.snap(args.goal, "--goal")
         for flag, given, snapped in (("start", args.start, start), ("goal", args.goal, goal)):
             if tuple(given) != snapped:
                 _note(f"{flag} {list(given)} snapped to its cell centre {list(snapped)}")
-        result = plan(source, start, goal, robot=robot, **options)
-        name = args.scenario
+        _warm_kernels()
+        result = plan(map_grid, start, goal, robot=robot, **options)
+        name, source = args.scenario, map_grid
     else:
-        source = load_scenario(args.scenario)
-        result = plan(source, args.start, args.goal, **options)
-        name = source.name or args.scenario
+        scenario = load_scenario(args.scenario)
+        _warm_kernels()
+        result = plan(scenario, args.start, args.goal, **options)
+        name, source = scenario.name or args.scenario, scenario
     if args.json:
         _write_json(args.json, result.to_json())
     if args.plot:
@@ -260,22 +285,6 @@ def _simulate_arguments(p: argparse.ArgumentParser) -> None:
                    help="drive the Bug2 baseline (sensor-based) instead of PRF")
 
 
-def _progress_bar(description: str):
-    """A rich progress callback ``(done, total)`` on a terminal, else None."""
-    if not sys.stderr.isatty():
-        return None, None
-    from rich.progress import BarColumn, Progress, TextColumn, TimeRemainingColumn
-
-    bar = Progress(TextColumn(description), BarColumn(), TextColumn("{task.percentage:>3.0f}%"),
-                   TimeRemainingColumn(), transient=True)
-    task = bar.add_task(description, total=1.0)
-
-    def update(done, total):
-        bar.update(task, completed=float(done) / max(float(total), 1e-12))
-
-    return bar, update
-
-
 def run_simulate(args) -> int:
     from prfplan.world.scenario import load_scenario
 
@@ -286,22 +295,18 @@ def run_simulate(args) -> int:
             from prfplan.errors import InputError
 
             raise InputError(f"{flag}: expected a path in an existing directory, found {path}")
-    bar, update = _progress_bar("simulating")
-    if args.bug2:
-        from prfplan.sim.bug2 import simulate_bug2
+    from prfplan.progress import progress_bar
 
-        result = simulate_bug2(scenario, dt=args.dt)
-    else:
-        from prfplan.sim import simulate
+    with progress_bar("simulating", enabled=not args.bug2) as bar:
+        if args.bug2:
+            from prfplan.sim.bug2 import simulate_bug2
 
-        if bar is not None:
-            bar.start()
-        try:
+            result = simulate_bug2(scenario, dt=args.dt)
+        else:
+            from prfplan.sim import simulate
+
             result = simulate(scenario, dt=args.dt, controller=args.controller,
-                              camera=not args.no_camera, progress=update)
-        finally:
-            if bar is not None:
-                bar.stop()
+                              camera=not args.no_camera, progress=bar.update)
     if args.json:
         _write_json(args.json, result.to_json())
     if args.plot:

@@ -26,9 +26,9 @@ import numba
 import numpy as np
 
 from prfplan.engine.codes import MOVE_RIGHT, MOVE_UP, MOVES_DTYPE, as_moves2d
-from prfplan.engine.count import check_count, check_grid
+from prfplan.engine.count import check_count, check_grid, check_lattice
 from prfplan.engine.rank import ups_of_rank
-from prfplan.errors import InputError, LimitError
+from prfplan.errors import InputError, LimitError, integer_at_least
 from prfplan.grid.lattice import Lattice
 
 ENGINE_DTYPE = np.int32
@@ -42,19 +42,15 @@ DEFAULT_MAX_PATHS = 10_000_000
 
 
 @dataclass(frozen=True, eq=False)
-class PathChunk:
-    """``R`` consecutive paths of the ``m`` x ``n`` grid in PRF order.
-
-    ``first_rank`` is the 0-based PRF rank of row 0 (row ``r`` has rank
-    ``first_rank + r``; the paper's index is rank + 1).  ``moves`` is ``(R, m + n)``
-    uint8 (0 = Up, 1 = Right); ``engines`` is ``(R, n)`` int32 (``[i_n ... i_1]`` per row).
-    """
+class MoveChunk:
+    """What every chunk of consecutive paths has: ``R`` rows of ``moves`` (uint8) to node
+    ``(m, n)``, row ``r`` of 0-based rank ``first_rank + r`` (the paper's index is rank + 1).
+    :class:`PathChunk` (Up/Right) and the multinomial chunk extend it."""
 
     m: int
     n: int
     first_rank: int
     moves: np.ndarray
-    engines: np.ndarray
 
     def __len__(self) -> int:
         return int(self.moves.shape[0])
@@ -72,6 +68,17 @@ class PathChunk:
                              f"to {self.stop_rank}; use first_rank + row (Python ints)")
         return np.arange(self.first_rank, self.stop_rank, dtype=np.int64)
 
+
+@dataclass(frozen=True, eq=False)
+class PathChunk(MoveChunk):
+    """``R`` consecutive paths of the ``m`` x ``n`` grid in PRF order.
+
+    ``moves`` is ``(R, m + n)`` uint8 (0 = Up, 1 = Right); ``engines`` is ``(R, n)`` int32
+    (``[i_n ... i_1]`` per row).
+    """
+
+    engines: np.ndarray
+
     @property
     def up_positions(self) -> np.ndarray:
         """0-based positions ``(R, n)`` int32 of the Up moves (cumulative engine - 1)."""
@@ -80,7 +87,7 @@ class PathChunk:
 
 # ---------------------------------------------------------------------- kernels
 @numba.njit(cache=True, nogil=True, boundscheck=False)
-def _fill_chunk(ups, moves, engines, count):  # pragma: no cover - compiled
+def _fill_chunk(ups, moves, engines, count):  # noqa: C901 - one hot loop (split: 6x slower)  # pragma: no cover
     """Write ``count`` paths starting at Up positions ``ups``; advance ``ups`` past them.
 
     ``ups`` (n,) int64 is updated in place to the successor of the last row written
@@ -155,12 +162,8 @@ def _feasible_kernel(moves, bad, stride, start_bad, out):  # pragma: no cover - 
 
 
 # ---------------------------------------------------------------------- streaming
-def _check_chunk_size(chunk_size) -> int:
-    if isinstance(chunk_size, (bool, np.bool_)) or not isinstance(chunk_size, (int, np.integer)):
-        raise InputError(f"chunk_size: expected an integer >= 1, found {chunk_size!r}")
-    if int(chunk_size) < 1:
-        raise InputError(f"chunk_size: expected an integer >= 1, found {chunk_size}")
-    return int(chunk_size)
+def _check_chunk_size(chunk_size: object) -> int:
+    return integer_at_least(chunk_size, "chunk_size", 1)
 
 
 def _check_range(start, stop, total: int, m: int, n: int) -> tuple[int, int]:
@@ -239,13 +242,6 @@ def _bad_table(lattice: Lattice) -> np.ndarray:
     return bad.reshape(-1)
 
 
-def check_lattice(lattice) -> Lattice:
-    if not isinstance(lattice, Lattice):
-        raise InputError(f"lattice: expected a prfplan.grid.Lattice, found "
-                         f"{type(lattice).__name__}")
-    return lattice
-
-
 def feasible_mask(lattice: Lattice, moves2d) -> np.ndarray:
     """``(R,)`` bool: which paths of ``moves2d`` ``(R, m + n)`` are feasible in ``lattice``.
 
@@ -287,6 +283,7 @@ __all__ = [
     "ENGINE_DTYPE",
     "DEFAULT_CHUNK_SIZE",
     "DEFAULT_MAX_PATHS",
+    "MoveChunk",
     "PathChunk",
     "iter_path_chunks",
     "check_enumeration_limit",

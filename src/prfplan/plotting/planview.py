@@ -5,7 +5,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from prfplan.planner.result import short_count, short_engine
+from prfplan.engine.codes import short_engine
+from prfplan.engine.count import short_count
 from prfplan.plotting.figures import plan_figure
 
 
