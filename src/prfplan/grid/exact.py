@@ -1,0 +1,532 @@
+"""The exact reference optimum: Euclidean shortest path of a point among blocked grid squares.
+
+What.  ``occupied[row = y, col = x]`` (bool, row 0 the lowest row) marks blocked cells; cell
+``(i, j)`` is the closed square of side ``cell`` (m) centred on node ``origin + (i, j) * cell``.
+The world is the closed map rectangle (the union of all cells).  A path is valid iff it stays in
+that rectangle and never meets the *interior of the union* of the blocked squares: it may touch
+edges and corners, pass through the single shared corner of two diagonally touching squares and
+run along walls (also along the map border, even beneath blocked border cells), but not along
+the shared edge of two edge-adjacent blocked squares.  :func:`exact_shortest_path` returns the
+shortest such path from ``start`` to ``goal`` (world ``(x, y)``, m) as an :class:`ExactPath`:
+``length`` (m, ``math.inf`` if unreachable) and ``points`` ``(K, 2)`` float64 ``(x, y)``.
+
+Method.  Shortest paths bend only at lattice points where the free set is locally non-convex
+("vertices": the convex corners of the blocked region, the pinch points of diagonal pairs and a
+few border points).  A* with the Euclidean heuristic runs over the visibility graph of these
+vertices plus start and goal, generating neighbours lazily: from a vertex, lattice rings of
+growing Chebyshev radius are scanned while an angular shadow table (conservative, from blocked
+cells and blocked edge-adjacent pairs already passed) says some direction is still open; each
+surviving candidate must keep the path taut (it turns around an obstacle at the vertex) and be
+tangent at the candidate, and is then confirmed by an exact line-of-sight walk (integer /
+half-integer coordinates are decided exactly by cross products).  Internally coordinates are in
+cells with the map's lower-left corner at ``(0, 0)``.  :class:`ExactReference` precomputes the
+per-map data once; ``exact_shortest_path`` is a thin wrapper.  Only ``radius == 0`` (a point
+robot) is implemented.
+"""
+
+from __future__ import annotations
+
+import heapq
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+from numba import njit
+
+from prfplan.errors import InputError, require
+
+__all__ = ["ExactPath", "ExactReference", "exact_shortest_path"]
+
+BINS = 1024  # angular shadow bins per expansion
+SPAN_EPS = 1e-9  # rad: shadows are shrunk by this much (conservative)
+TWO_PI = 2.0 * math.pi
+
+
+@dataclass(frozen=True)
+class ExactPath:
+    """``length`` (m, ``math.inf`` if unreachable) and ``points`` ``(K, 2)`` world ``(x, y)``
+    from start to goal (``(0, 2)`` when unreachable)."""
+
+    length: float
+    points: np.ndarray = field(repr=False)
+
+    @property
+    def found(self) -> bool:
+        return math.isfinite(self.length)
+
+
+# ------------------------------------------------------------------------- local geometry
+# Directions around a lattice point: ray k along E[k]; quadrant k between E[k] and E[k+1].
+_EX = np.array([1.0, 0.0, -1.0, 0.0])
+_EY = np.array([0.0, 1.0, 0.0, -1.0])
+
+
+@njit(cache=True)
+def _status(occ, i, j):
+    """0 free, 1 blocked, 2 outside the map."""
+    h, w = occ.shape
+    if i < 0 or j < 0 or i >= w or j >= h:
+        return 2
+    return 1 if occ[j, i] else 0
+
+
+@njit(cache=True)
+def _pattern(occ, a, b):
+    """Bit k: ray k in the free cone at lattice point (a, b); bit 4 + k: quadrant k free."""
+    q = (_status(occ, a, b), _status(occ, a - 1, b), _status(occ, a - 1, b - 1),
+         _status(occ, a, b - 1))
+    pat = 0
+    for k in range(4):
+        if q[k] == 0:
+            pat |= 1 << (4 + k)
+        s0, s1 = q[(k + 3) % 4], q[k]
+        if not (s0 == s1 and s0 != 0):
+            pat |= 1 << k
+    return pat
+
+
+@njit(cache=True)
+def _cr(ax, ay, bx, by):
+    return ax * by - ay * bx
+
+
+@njit(cache=True)
+def _in_quadrant(k, wx, wy):
+    k1 = (k + 1) % 4
+    return _cr(_EX[k], _EY[k], wx, wy) > 0 and _cr(wx, wy, _EX[k1], _EY[k1]) > 0
+
+
+@njit(cache=True)
+def _in_wedge(ax, ay, bx, by, s, wx, wy):
+    return _cr(ax, ay, wx, wy) * s > 0 and _cr(wx, wy, bx, by) * s > 0
+
+
+@njit(cache=True)
+def _wedge_blocked(pat, ax, ay, bx, by, s):
+    """Whether the open wedge from a to b (turning by sign s, < 180 deg) holds a blocked
+    direction of the cone ``pat``."""
+    for k in range(4):
+        if not (pat >> k) & 1 and _in_wedge(ax, ay, bx, by, s, _EX[k], _EY[k]):
+            return True
+        if not (pat >> (4 + k)) & 1:
+            k1 = (k + 1) % 4
+            mx, my = _EX[k] + _EX[k1], _EY[k] + _EY[k1]
+            if _in_quadrant(k, ax, ay) or _in_quadrant(k, bx, by):
+                return True
+            if _in_wedge(ax, ay, bx, by, s, mx, my):
+                return True
+    return False
+
+
+@njit(cache=True)
+def _taut(pat, ux, uy, vx, vy):
+    """Bend at a vertex, back-direction u (to the previous point), out-direction v: taut iff
+    the turn wraps a blocked direction (otherwise a local shortcut exists)."""
+    c = _cr(ux, uy, vx, vy)
+    if c == 0:
+        return False
+    return _wedge_blocked(pat, ux, uy, vx, vy, 1.0 if c > 0 else -1.0)
+
+
+@njit(cache=True)
+def _halfplane_blocked(pat, ux, uy, s):
+    for k in range(4):
+        k1 = (k + 1) % 4
+        side0 = _cr(ux, uy, _EX[k], _EY[k]) * s > 0
+        side1 = _cr(ux, uy, _EX[k1], _EY[k1]) * s > 0
+        if not (pat >> k) & 1 and side0:
+            return True
+        if not (pat >> (4 + k)) & 1 and (side0 or side1):
+            return True
+    return False
+
+
+@njit(cache=True)
+def _quadrant_of(x, y):
+    if x > 0:
+        return 0 if y > 0 else 3
+    return 1 if y > 0 else 2
+
+
+@njit(cache=True)
+def _tangent(pat, ux, uy):
+    """Whether some out-direction makes a taut bend at a vertex entered with back-dir u."""
+    for si in range(2):
+        s = 1.0 if si == 0 else -1.0
+        for k in range(4):
+            if (pat >> k) & 1 and _cr(ux, uy, _EX[k], _EY[k]) * s > 0:
+                if _wedge_blocked(pat, ux, uy, _EX[k], _EY[k], s):
+                    return True
+        qx = -ux if ux != 0 else -s * uy
+        qy = -uy if uy != 0 else s * ux
+        if (pat >> (4 + _quadrant_of(qx, qy))) & 1 and _halfplane_blocked(pat, ux, uy, s):
+            return True
+    return False
+
+
+@njit(cache=True)
+def _vertex_table():
+    """Which of the 256 cone patterns make a vertex (some taut bend is possible)."""
+    out = np.zeros(256, np.bool_)
+    for pat in range(256):
+        for k in range(4):
+            k1 = (k + 1) % 4
+            if (pat >> k) & 1 and _tangent(pat, _EX[k], _EY[k]):
+                out[pat] = True
+            if (pat >> (4 + k)) & 1:
+                for t in (0.01, 0.5, 0.99):
+                    ux = (1 - t) * _EX[k] + t * _EX[k1]
+                    uy = (1 - t) * _EY[k] + t * _EY[k1]
+                    if _tangent(pat, ux, uy):
+                        out[pat] = True
+    return out
+
+
+@njit(cache=True)
+def _vertices(occ, table):
+    h, w = occ.shape
+    vid = -np.ones((h + 1, w + 1), np.int32)
+    xs = np.empty((h + 1) * (w + 1))
+    ys = np.empty((h + 1) * (w + 1))
+    pats = np.empty((h + 1) * (w + 1), np.int64)
+    n = 0
+    for b in range(h + 1):
+        for a in range(w + 1):
+            pat = _pattern(occ, a, b)
+            if table[pat]:
+                vid[b, a] = n
+                xs[n], ys[n], pats[n] = a, b, pat
+                n += 1
+    return vid, xs[:n].copy(), ys[:n].copy(), pats[:n].copy()
+
+
+# ---------------------------------------------------------------------------- line of sight
+@njit(cache=True)
+def _los_axis(occ, p, q0, q1, horizontal):
+    """Axis-parallel segment on line ``p`` (y if horizontal else x) from q0 to q1."""
+    lo, hi = min(q0, q1), max(q0, q1)
+    on_line = p == math.floor(p)
+    r = int(math.floor(p))
+    for t in range(int(math.floor(lo)), int(math.ceil(hi))):
+        if on_line:
+            a = _status(occ, t, r - 1) if horizontal else _status(occ, r - 1, t)
+            b = _status(occ, t, r) if horizontal else _status(occ, r, t)
+            if a == 1 and b == 1:
+                return False
+        else:
+            s = _status(occ, t, r) if horizontal else _status(occ, r, t)
+            if s != 0:
+                return False
+    return True
+
+
+@njit(cache=True)
+def _first_cell(p, d):
+    return int(math.floor(p)) if d > 0 else int(math.ceil(p)) - 1
+
+
+@njit(cache=True)
+def _los(occ, px, py, qx, qy):
+    """Exact: the segment never meets the interior of the union of blocked squares (both ends
+    in the map rectangle)."""
+    dx, dy = qx - px, qy - py
+    if dy == 0:
+        return _los_axis(occ, py, px, qx, True)
+    if dx == 0:
+        return _los_axis(occ, px, py, qy, False)
+    sx = 1 if dx > 0 else -1
+    sy = 1 if dy > 0 else -1
+    i, j = _first_cell(px, dx), _first_cell(py, dy)
+    lx = float(i + 1 if sx > 0 else i)
+    ly = float(j + 1 if sy > 0 else j)
+    adx, ady = abs(dx), abs(dy)
+    while True:
+        if _status(occ, i, j) != 0:
+            return False
+        endx = qx <= lx if sx > 0 else qx >= lx
+        endy = qy <= ly if sy > 0 else qy >= ly
+        if endx and endy:
+            return True
+        ex = abs(lx - px) * ady
+        ey = abs(ly - py) * adx
+        if ex <= ey:
+            i += sx
+            lx += sx
+        if ey <= ex:
+            j += sy
+            ly += sy
+
+
+# ------------------------------------------------------------------------- angular shadows
+@njit(cache=True)
+def _wrap(r):
+    while r > math.pi:
+        r -= TWO_PI
+    while r <= -math.pi:
+        r += TWO_PI
+    return r
+
+
+@njit(cache=True)
+def _shadow(cov, count, cx, cy, x0, y0, x1, y1):
+    """Mark the bins lying inside the open angular span of rectangle [x0,x1]x[y0,y1] seen from
+    (cx, cy) (not in its interior); return the new count of marked bins."""
+    ref = math.atan2(0.5 * (y0 + y1) - cy, 0.5 * (x0 + x1) - cx)
+    lo, hi = 0.0, 0.0
+    for k in range(4):
+        x = x0 if k % 2 == 0 else x1
+        y = y0 if k < 2 else y1
+        if x == cx and y == cy:
+            continue
+        r = _wrap(math.atan2(y - cy, x - cx) - ref)
+        lo, hi = min(lo, r), max(hi, r)
+    nb = cov.shape[0]
+    width = TWO_PI / nb
+    b0 = int(math.ceil((ref + lo + SPAN_EPS + math.pi) / width))
+    b1 = int(math.floor((ref + hi - SPAN_EPS + math.pi) / width)) - 1
+    for b in range(b0, b1 + 1):
+        bb = b % nb
+        if not cov[bb]:
+            cov[bb] = True
+            count += 1
+    return count
+
+
+@njit(cache=True)
+def _bin(cov, dx, dy):
+    nb = cov.shape[0]
+    return int((math.atan2(dy, dx) + math.pi) / (TWO_PI / nb)) % nb
+
+
+@njit(cache=True)
+def _shadow_cell(occ, cov, count, a, b, k, i, j):
+    """Shadows of cell (i, j) (ring k around lattice point (a, b)) and of its opaque
+    edge-neighbours within ring <= k (blocked pairs / outside pairs)."""
+    st = _status(occ, i, j)
+    if st == 0:
+        return count
+    count = _shadow(cov, count, a, b, i, j, i + 1, j + 1)
+    for n in range(4):
+        ni, nj = i + int(_EX[n]), j + int(_EY[n])
+        if max(abs(ni - a), abs(ni + 1 - a), abs(nj - b), abs(nj + 1 - b)) > k:
+            continue
+        if _status(occ, ni, nj) == st:
+            count = _shadow(cov, count, a, b, min(i, ni), min(j, nj),
+                            max(i, ni) + 1, max(j, nj) + 1)
+    return count
+
+
+@njit(cache=True)
+def _shadow_ring(occ, cov, count, a, b, k):
+    """Shadows of the cells of ring k (lower-left offsets in [-k, k-1]^2, on its rim)."""
+    h, w = occ.shape
+    for t in range(4 * (2 * k - 1)):
+        i, j = _ring_cell(a, b, k, t)
+        if -1 <= i <= w and -1 <= j <= h:
+            count = _shadow_cell(occ, cov, count, a, b, k, i, j)
+    return count
+
+
+@njit(cache=True)
+def _ring_cell(a, b, k, t):
+    """Cell t (0 <= t < 8k - 4) of ring k: lower-left offsets on the rim of [-k, k-1]^2."""
+    side = 2 * k - 1
+    if t < side:
+        return a - k + t, b - k
+    if t < 2 * side:
+        return a + k - 1, b - k + (t - side)
+    if t < 3 * side:
+        return a + k - 1 - (t - 2 * side), b + k - 1
+    return a - k, b + k - 1 - (t - 3 * side)
+
+
+@njit(cache=True)
+def _ring_point(a, b, k, t):
+    """Lattice point t (0 <= t < 8k) at Chebyshev distance k from (a, b)."""
+    side = 2 * k
+    if t < side:
+        return a - k + t, b - k
+    if t < 2 * side:
+        return a + k, b - k + (t - side)
+    if t < 3 * side:
+        return a + k - (t - 2 * side), b + k
+    return a - k, b + k - (t - 3 * side)
+
+
+# ------------------------------------------------------------------------------------ A*
+@njit(cache=True)
+def _relax(st, c, n, nx, ny, heap):
+    """Try the edge c -> n (n a node id with position (nx, ny)); push on improvement."""
+    g, parent, closed, px, py, goal = st[0], st[1], st[2], st[3], st[4], st[5]
+    occ, pats, nv = st[6], st[7], st[8]
+    if closed[n]:
+        return
+    cx, cy = px[c], py[c]
+    d = math.hypot(nx - cx, ny - cy)
+    if d == 0.0:
+        return
+    nd = g[c] + d
+    f = nd + math.hypot(px[goal] - nx, py[goal] - ny)
+    if nd >= g[n] or f >= g[goal]:
+        return
+    if c < nv and not _taut(pats[c], px[parent[c]] - cx, py[parent[c]] - cy, nx - cx, ny - cy):
+        return
+    if n < nv and not _tangent(pats[n], cx - nx, cy - ny):
+        return
+    if not _los(occ, cx, cy, nx, ny):
+        return
+    g[n] = nd
+    parent[n] = c
+    heapq.heappush(heap, (f, np.int64(n)))
+
+
+@njit(cache=True)
+def _expand_start(st, heap):
+    nv, goal = st[8], st[5]
+    px, py = st[3], st[4]
+    for n in range(nv):
+        _relax(st, nv, n, px[n], py[n], heap)
+    _relax(st, nv, goal, px[goal], py[goal], heap)
+
+
+@njit(cache=True)
+def _expand_ring_points(st, cov, c, k, heap):
+    vid, px, py, closed = st[9], st[3], st[4], st[2]
+    a, b = int(px[c]), int(py[c])
+    hh, ww = vid.shape
+    for t in range(8 * k):
+        p, q = _ring_point(a, b, k, t)
+        if 0 <= p < ww and 0 <= q < hh:
+            n = vid[q, p]
+            if n >= 0 and not closed[n] and not cov[_bin(cov, p - a, q - b)]:
+                _relax(st, c, n, px[n], py[n], heap)
+
+
+@njit(cache=True)
+def _expand_vertex(st, cov, c, heap):
+    occ, px, py, goal = st[6], st[3], st[4], st[5]
+    h, w = occ.shape
+    a, b = int(px[c]), int(py[c])
+    cov[:] = False
+    count = 0
+    _relax(st, c, goal, px[goal], py[goal], heap)
+    for k in range(1, max(a, w - a, b, h - b) + 1):
+        count = _shadow_ring(occ, cov, count, a, b, k)
+        if count >= cov.shape[0]:
+            break
+        _expand_ring_points(st, cov, c, k, heap)
+
+
+@njit(cache=True)
+def _search(occ, vid, vx, vy, pats, sx, sy, gx, gy, bins):
+    nv = vx.shape[0]
+    px = np.concatenate((vx, np.array([sx, gx])))
+    py = np.concatenate((vy, np.array([sy, gy])))
+    g = np.full(nv + 2, np.inf)
+    parent = -np.ones(nv + 2, np.int64)
+    closed = np.zeros(nv + 2, np.bool_)
+    start, goal = nv, nv + 1
+    st = (g, parent, closed, px, py, goal, occ, pats, nv, vid)
+    cov = np.zeros(bins, np.bool_)
+    g[start] = 0.0
+    heap = [(math.hypot(gx - sx, gy - sy), start)]
+    while len(heap) > 0:
+        f, c = heapq.heappop(heap)
+        if closed[c]:
+            continue
+        closed[c] = True
+        if c == goal:
+            break
+        if c == start:
+            _expand_start(st, heap)
+        else:
+            _expand_vertex(st, cov, c, heap)
+    return g[goal], parent, px, py
+
+
+# ---------------------------------------------------------------------------- public API
+def _point(value, name: str) -> np.ndarray:
+    try:
+        p = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        raise InputError(f"{name}: expected a point (x, y) in metres, found {value!r}") from None
+    require(p.shape == (2,), name, "a point (x, y) in metres", f"shape {p.shape}")
+    require(bool(np.all(np.isfinite(p))), name, "finite coordinates (m)", tuple(p))
+    return p
+
+
+def _in_wall(occ: np.ndarray, x: float, y: float) -> bool:
+    """Whether cell-coordinate point (x, y) lies in the interior of the union of blocked
+    cells: every cell whose closure holds it is in the map and blocked."""
+    h, w = occ.shape
+    cols = [int(x) - 1, int(x)] if x == math.floor(x) else [int(math.floor(x))]
+    rows = [int(y) - 1, int(y)] if y == math.floor(y) else [int(math.floor(y))]
+    return all(0 <= i < w and 0 <= j < h and occ[j, i] for i in cols for j in rows)
+
+
+class ExactReference:
+    """Per-map precomputation (vertices, patterns) for many exact shortest-path queries.
+
+    ``occupied[y, x]`` bool (row 0 lowest), ``cell`` m per cell, ``origin`` world (x, y) of
+    the centre of cell (0, 0).  :meth:`path` answers one query.
+    """
+
+    def __init__(self, occupied, cell: float = 1.0, origin=(0.0, 0.0)):
+        occ = np.asarray(occupied)
+        require(occ.ndim == 2 and occ.size > 0, "occupied", "a non-empty 2-D array [y, x]",
+                f"shape {occ.shape}")
+        require(occ.dtype == bool or np.issubdtype(occ.dtype, np.number), "occupied",
+                "a bool (or 0/1) array", f"dtype {occ.dtype}")
+        try:
+            cell_f = float(cell)
+        except (TypeError, ValueError):
+            raise InputError(f"cell: expected a finite number > 0 (m), found {cell!r}") from None
+        require(math.isfinite(cell_f) and cell_f > 0, "cell", "a finite number > 0 (m)", cell)
+        self.occupied = np.ascontiguousarray(occ.astype(bool))
+        self.cell = cell_f
+        self.origin = _point(origin, "origin")
+        self._vid, self._vx, self._vy, self._pats = _vertices(self.occupied, _TABLE)
+
+    @property
+    def vertex_count(self) -> int:
+        return int(self._vx.shape[0])
+
+    def _to_cells(self, p: np.ndarray, name: str) -> tuple[float, float]:
+        u = (p - self.origin) / self.cell + 0.5
+        h, w = self.occupied.shape
+        require(0 <= u[0] <= w and 0 <= u[1] <= h, name,
+                f"a point inside the map rectangle ({self._extent()})", tuple(p))
+        require(not _in_wall(self.occupied, u[0], u[1]), name,
+                "a point not inside a blocked cell (or a wall between blocked cells)", tuple(p))
+        return float(u[0]), float(u[1])
+
+    def _extent(self) -> str:
+        h, w = self.occupied.shape
+        x0, y0 = self.origin - 0.5 * self.cell
+        return f"x {x0:g}..{x0 + w * self.cell:g}, y {y0:g}..{y0 + h * self.cell:g}"
+
+    def path(self, start, goal, *, radius: float = 0.0) -> ExactPath:
+        """Shortest path from world ``start`` to ``goal`` (m); see the module docstring."""
+        require(radius == 0, "radius", "0 (only a point robot is implemented)", radius)
+        sx, sy = self._to_cells(_point(start, "start"), "start")
+        gx, gy = self._to_cells(_point(goal, "goal"), "goal")
+        length, parent, px, py = _search(self.occupied, self._vid, self._vx, self._vy,
+                                         self._pats, sx, sy, gx, gy, BINS)
+        if not math.isfinite(length):
+            return ExactPath(math.inf, np.zeros((0, 2)))
+        chain = [px.shape[0] - 1]
+        while parent[chain[-1]] >= 0:
+            chain.append(int(parent[chain[-1]]))
+        cells = np.column_stack((px[chain[::-1]], py[chain[::-1]]))
+        points = self.origin + (cells - 0.5) * self.cell
+        return ExactPath(float(length) * self.cell, points)
+
+
+def exact_shortest_path(occupied, start, goal, cell: float = 1.0, origin=(0.0, 0.0), *,
+                        radius: float = 0.0) -> ExactPath:
+    """Exact Euclidean shortest path among the blocked squares (thin wrapper over
+    :class:`ExactReference`)."""
+    return ExactReference(occupied, cell, origin).path(start, goal, radius=radius)
+
+
+_TABLE = _vertex_table()
