@@ -410,7 +410,13 @@ def _expand_vertex(st, cov, c, heap):
     cov[:] = False
     count = 0
     _relax(st, c, goal, px[goal], py[goal], heap)
-    for k in range(1, max(a, w - a, b, h - b) + 1):
+    kmax = max(a, w - a, b, h - b)
+    if st[8] < 4 * kmax * kmax:  # few vertices: test them all rather than scan rings
+        for n in range(st[8]):
+            if not st[2][n]:
+                _relax(st, c, n, px[n], py[n], heap)
+        return
+    for k in range(1, kmax + 1):
         count = _shadow_ring(occ, cov, count, a, b, k)
         if count >= cov.shape[0]:
             break
@@ -510,6 +516,8 @@ class ExactReference:
         require(radius == 0, "radius", "0 (only a point robot is implemented)", radius)
         sx, sy = self._to_cells(_point(start, "start"), "start")
         gx, gy = self._to_cells(_point(goal, "goal"), "goal")
+        if (sx, sy) == (gx, gy):
+            return ExactPath(0.0, np.array([start, goal], dtype=float).reshape(2, 2))
         length, parent, px, py = _search(self.occupied, self._vid, self._vx, self._vy,
                                          self._pats, sx, sy, gx, gy, BINS)
         if not math.isfinite(length):
