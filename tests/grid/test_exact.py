@@ -209,8 +209,14 @@ def test_matches_brute_force(case):
 
 
 # ------------------------------------------------------------------------------- MovingAI
-SCENS = ["Berlin_1_256-even-10", "den312d-even-10", "maze-32-32-2-even-10",
-         "random-32-32-20-random-1", "room-32-32-4-even-10", "warehouse-10-20-10-2-1-even-10"]
+SCENS = [
+    "Berlin_1_256-even-10",
+    "den312d-even-10",
+    "maze-32-32-2-even-10",
+    "random-32-32-20-random-1",
+    "room-32-32-4-even-10",
+    "warehouse-10-20-10-2-1-even-10",
+]
 
 
 @pytest.mark.parametrize("name", SCENS)

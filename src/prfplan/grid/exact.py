@@ -73,8 +73,12 @@ def _status(occ, i, j):
 @njit(cache=True)
 def _pattern(occ, a, b):
     """Bit k: ray k in the free cone at lattice point (a, b); bit 4 + k: quadrant k free."""
-    q = (_status(occ, a, b), _status(occ, a - 1, b), _status(occ, a - 1, b - 1),
-         _status(occ, a, b - 1))
+    q = (
+        _status(occ, a, b),
+        _status(occ, a - 1, b),
+        _status(occ, a - 1, b - 1),
+        _status(occ, a, b - 1),
+    )
     pat = 0
     for k in range(4):
         if q[k] == 0:
@@ -311,8 +315,9 @@ def _shadow_cell(occ, cov, count, a, b, k, i, j):
         if max(abs(ni - a), abs(ni + 1 - a), abs(nj - b), abs(nj + 1 - b)) > k:
             continue
         if _status(occ, ni, nj) == st:
-            count = _shadow(cov, count, a, b, min(i, ni), min(j, nj),
-                            max(i, ni) + 1, max(j, nj) + 1)
+            count = _shadow(
+                cov, count, a, b, min(i, ni), min(j, nj), max(i, ni) + 1, max(j, nj) + 1
+            )
     return count
 
 
@@ -479,10 +484,18 @@ class ExactReference:
 
     def __init__(self, occupied, cell: float = 1.0, origin=(0.0, 0.0)):
         occ = np.asarray(occupied)
-        require(occ.ndim == 2 and occ.size > 0, "occupied", "a non-empty 2-D array [y, x]",
-                f"shape {occ.shape}")
-        require(occ.dtype == bool or np.issubdtype(occ.dtype, np.number), "occupied",
-                "a bool (or 0/1) array", f"dtype {occ.dtype}")
+        require(
+            occ.ndim == 2 and occ.size > 0,
+            "occupied",
+            "a non-empty 2-D array [y, x]",
+            f"shape {occ.shape}",
+        )
+        require(
+            occ.dtype == bool or np.issubdtype(occ.dtype, np.number),
+            "occupied",
+            "a bool (or 0/1) array",
+            f"dtype {occ.dtype}",
+        )
         try:
             cell_f = float(cell)
         except (TypeError, ValueError):
@@ -500,10 +513,18 @@ class ExactReference:
     def _to_cells(self, p: np.ndarray, name: str) -> tuple[float, float]:
         u = (p - self.origin) / self.cell + 0.5
         h, w = self.occupied.shape
-        require(0 <= u[0] <= w and 0 <= u[1] <= h, name,
-                f"a point inside the map rectangle ({self._extent()})", tuple(p))
-        require(not _in_wall(self.occupied, u[0], u[1]), name,
-                "a point not inside a blocked cell (or a wall between blocked cells)", tuple(p))
+        require(
+            0 <= u[0] <= w and 0 <= u[1] <= h,
+            name,
+            f"a point inside the map rectangle ({self._extent()})",
+            tuple(p),
+        )
+        require(
+            not _in_wall(self.occupied, u[0], u[1]),
+            name,
+            "a point not inside a blocked cell (or a wall between blocked cells)",
+            tuple(p),
+        )
         return float(u[0]), float(u[1])
 
     def _extent(self) -> str:
@@ -518,8 +539,9 @@ class ExactReference:
         gx, gy = self._to_cells(_point(goal, "goal"), "goal")
         if (sx, sy) == (gx, gy):
             return ExactPath(0.0, np.array([start, goal], dtype=float).reshape(2, 2))
-        length, parent, px, py = _search(self.occupied, self._vid, self._vx, self._vy,
-                                         self._pats, sx, sy, gx, gy, BINS)
+        length, parent, px, py = _search(
+            self.occupied, self._vid, self._vx, self._vy, self._pats, sx, sy, gx, gy, BINS
+        )
         if not math.isfinite(length):
             return ExactPath(math.inf, np.zeros((0, 2)))
         chain = [px.shape[0] - 1]
@@ -530,8 +552,9 @@ class ExactReference:
         return ExactPath(float(length) * self.cell, points)
 
 
-def exact_shortest_path(occupied, start, goal, cell: float = 1.0, origin=(0.0, 0.0), *,
-                        radius: float = 0.0) -> ExactPath:
+def exact_shortest_path(
+    occupied, start, goal, cell: float = 1.0, origin=(0.0, 0.0), *, radius: float = 0.0
+) -> ExactPath:
     """Exact Euclidean shortest path among the blocked squares (thin wrapper over
     :class:`ExactReference`)."""
     return ExactReference(occupied, cell, origin).path(start, goal, radius=radius)
