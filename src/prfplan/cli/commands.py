@@ -186,18 +186,20 @@ def _describe_failure(plan) -> str:
 
 
 def _warm_kernels() -> float:
-    """Compile or load the numba kernels before planning, so that ``plan_seconds`` holds no
-    one-off compile time; say so once on stderr when numba's cache is cold.  Returns the
-    seconds spent."""
+    """On a cold numba cache, say so once on stderr and compile the kernels before
+    planning, so that ``plan_seconds`` holds no one-off compile time; returns the seconds
+    spent (0 on a warm cache, where the plan's first call only loads its kernels from the
+    cache: milliseconds each, counted in ``plan_seconds``)."""
     import numpy as np
 
     from prfplan.engine.warmup import COLD_COMPILE_SECONDS, kernel_cache_is_cold, warm_up
     from prfplan.grid.lattice import Grid
     from prfplan.planner import plan
 
-    if kernel_cache_is_cold():
-        _note(f"prfplan: compiling the numba kernels (first run only, about "
-              f"{COLD_COMPILE_SECONDS:.0f}-40 s; cached for later runs) ...")
+    if not kernel_cache_is_cold():
+        return 0.0
+    _note(f"prfplan: compiling the numba kernels (first run only, about "
+          f"{COLD_COMPILE_SECONDS:.0f}-40 s; cached for later runs) ...")
     seconds = warm_up()
     tiny = Grid.from_occupancy(np.zeros((3, 3), bool))
     t0 = time.perf_counter()

@@ -17,7 +17,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from prfplan.curve.bezier import _GL_W, _GL_X, WINDOW_TOL, BezierCurve, _speed_curvature_kernel
+from prfplan.curve.bezier import _GL_W, _GL_X, BezierCurve, speed_curvature
 
 #: verdict(points (S, 2), deviation m) -> (ok, certified minimum clearance m): what a
 #: :class:`~prfplan.curve.collision.Checker` answers at a fixed required clearance
@@ -200,7 +200,7 @@ def piece_metrics(piece: BezierCurve) -> tuple[float, float]:
     weights = np.tile(_GL_W / panels, panels)
     d1 = N * np.diff(piece.control, axis=0)
     d2 = (N - 1) * np.diff(d1, axis=0)
-    length, kappa = _speed_curvature_kernel(d1, d2, nodes, weights, WINDOW_TOL)
+    length, kappa = speed_curvature(d1, d2, nodes, weights)
     return float(length), float(kappa)
 
 

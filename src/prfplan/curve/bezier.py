@@ -32,6 +32,7 @@ import numba
 import numpy as np
 
 from prfplan.errors import InputError, LimitError, require
+from prfplan.jit import kernel_for
 
 __all__ = ["WINDOW_TOL", "MAX_SAMPLES", "BezierCurve", "bernstein_basis"]
 
@@ -152,16 +153,12 @@ def _eval_kernel_2d_parallel(P, ts, tol, out):  # pragma: no cover - compiled
 
 
 @numba.njit(cache=True, nogil=True)
-def _speed_curvature_kernel(D1, D2, nodes, weights, tol):  # pragma: no cover - compiled
-    """Gauss-Legendre sum of the speed over equal panels and max |curvature| at ``nodes``.
+def _speed_curvature_kernel(v1, v2, weights):  # pragma: no cover - compiled
+    """Gauss-Legendre sum of the speed over equal panels and max |curvature|.
 
-    ``D1``/``D2``: control points of the first/second hodograph; ``weights``: GL weights
+    ``v1``/``v2``: (S, 2) first/second derivative at the nodes; ``weights``: GL weights
     per node (already scaled by the panel width)."""
-    S = nodes.shape[0]
-    v1 = np.empty((S, 2))
-    v2 = np.empty((S, 2))
-    _eval_kernel(D1, nodes, tol, v1)
-    _eval_kernel(D2, nodes, tol, v2)
+    S = v1.shape[0]
     length = 0.0
     kmax = 0.0
     for s in range(S):
@@ -463,7 +460,8 @@ class BezierCurve:
         if ts.size >= PARALLEL_SAMPLES and self.control.shape[1] == 2:
             _eval_kernel_2d_parallel(self.control, ts, WINDOW_TOL, out)
         elif ts.size:
-            _eval_kernel(self.control, ts, WINDOW_TOL, out)
+            work = ts.size * len(self.control)
+            kernel_for(_eval_kernel, work)(self.control, ts, WINDOW_TOL, out)
         return out
 
     __call__ = evaluate
@@ -623,3 +621,13 @@ class BezierCurve:
         pts[0] = self.control[0]
         pts[-1] = self.control[-1]
         return pts
+
+
+def speed_curvature(d1: np.ndarray, d2: np.ndarray, nodes: np.ndarray,
+                    weights: np.ndarray) -> tuple[float, float]:
+    """``(sum of weights * speed, max |curvature| 1/m)`` at ``nodes`` (t values) of the
+    curve whose first and second hodographs have control points ``d1``, ``d2``."""
+    v1 = BezierCurve(d1).evaluate_unchecked(nodes)
+    v2 = BezierCurve(d2).evaluate_unchecked(nodes)
+    length, kappa = kernel_for(_speed_curvature_kernel, len(nodes))(v1, v2, weights)
+    return float(length), float(kappa)

@@ -30,6 +30,7 @@ from prfplan.engine.count import check_count, check_grid, check_lattice
 from prfplan.engine.rank import ups_of_rank
 from prfplan.errors import InputError, LimitError, integer_at_least
 from prfplan.grid.lattice import Lattice
+from prfplan.jit import kernel_for
 
 ENGINE_DTYPE = np.int32
 """dtype of engine arrays (values ``1 .. m + 1``)."""
@@ -206,7 +207,7 @@ def _iter_chunks(m: int, n: int, chunk_size: int, start: int, stop: int) -> Iter
         if n == 0:
             moves.fill(MOVE_RIGHT)
         else:
-            _fill_chunk(ups, moves, engines, count)
+            kernel_for(_fill_chunk, count * moves.shape[1])(ups, moves, engines, count)
         yield PathChunk(m, n, rank, moves, engines)
         rank += count
 
@@ -270,7 +271,8 @@ class FeasibilityChecker:
             return np.ones(rows, dtype=np.bool_)
         out = np.empty(rows, dtype=np.bool_)
         if rows:
-            _feasible_kernel(np.ascontiguousarray(moves, dtype=MOVES_DTYPE), self.bad,
+            kernel_for(_feasible_kernel, moves.size)(
+                np.ascontiguousarray(moves, dtype=MOVES_DTYPE), self.bad,
                              self.stride, self.start_bad, out)
         return out
 

@@ -29,6 +29,7 @@ from prfplan.engine.multinomial import count as multinomial_count
 from prfplan.engine.multinomial import enumerate as multinomial_enumeration
 from prfplan.engine.multinomial import feasible as multinomial_feasible
 from prfplan.grid.lattice import Lattice
+from prfplan.jit import use_compiled
 
 __all__ = [
     "COLD_COMPILE_SECONDS",
@@ -72,6 +73,7 @@ def warm_up() -> float:
     """Compile or load every engine kernel by running it on a tiny 2 x 2 lattice; return the
     wall time (s).  Cheap (milliseconds) once numba's cache is warm."""
     t0 = time.perf_counter()
+    use_compiled()  # tiny inputs would otherwise run the kernels' Python bodies
     fault = np.zeros((3, 3), bool)
     fault[1, 1] = True
     lattice = Lattice(2, 2, fault, np.zeros((3, 2), bool), np.zeros((2, 3), bool))

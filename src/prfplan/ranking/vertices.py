@@ -12,6 +12,7 @@ import numpy as np
 
 from prfplan.engine.codes import as_moves, as_moves2d
 from prfplan.engine.count import check_grid
+from prfplan.jit import kernel_for
 
 VERTEX_DTYPE = np.int32
 
@@ -41,7 +42,7 @@ def vertex_counts_unchecked(moves: np.ndarray) -> np.ndarray:
     """:func:`vertex_counts` without validation (``moves`` already a 0/1 uint8 batch)."""
     out = np.empty(moves.shape[0], dtype=VERTEX_DTYPE)
     if moves.shape[0]:
-        _vertex_kernel(np.ascontiguousarray(moves), out)
+        kernel_for(_vertex_kernel, moves.size)(np.ascontiguousarray(moves), out)
     return out
 
 
