@@ -171,8 +171,9 @@ def _plan_arguments(p: argparse.ArgumentParser) -> None:
                    help="vertices (paper, default), clearance, length, time or genetic")
     p.add_argument("--moves", default="binomial", choices=["binomial", "multinomial"],
                    help="binomial: Up/Right (the paper, default); multinomial: also diagonal")
-    p.add_argument("--curve", default="bezier", choices=["bezier", "bspline"],
-                   help="bezier (BC-PRF, the paper, default) or bspline (cubic B-spline)")
+    p.add_argument("--curve", default="bezier", choices=["bezier", "bspline", "smooth"],
+                   help="bezier (BC-PRF, the paper, default), bspline (cubic B-spline) or "
+                   "smooth (relaxed control points, G2 spiral blends)")
 
 
 def _describe_failure(plan) -> str:

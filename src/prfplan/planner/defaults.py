@@ -10,7 +10,7 @@ ENUMERATION_THRESHOLD = 200_000
 EXACT_COUNT_MAX_NODES = 250_000
 
 METHODS = ("auto", "enumerate", "dp")
-CURVE_TYPES = ("bezier", "bspline")
+CURVE_TYPES = ("bezier", "bspline", "smooth")
 MOVE_SETS = ("binomial", "multinomial")
 #: A rejected curve longer than twice this many edges is cut straight into pieces of about
 #: this many edges before halving (see :func:`prfplan.curve.bcprf.fit_curve`).

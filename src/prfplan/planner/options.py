@@ -38,8 +38,15 @@ class PlanOptions:
     * ``moves``: ``binomial`` (Up/Right, the paper) or ``multinomial`` (Up/Right and a
       diagonal, the paper's future work: shortest polyline first -- most diagonals -- then
       most vertices, then lexicographic; see :mod:`prfplan.engine.multinomial`).
-    * ``curve``: ``bezier`` (BC-PRF, the paper) or ``bspline`` (uniform cubic B-spline
-      over the same nodes; where a span would collide, the leg falls back to BC-PRF).
+    * ``curve``: ``bezier`` (BC-PRF, the paper), ``bspline`` (uniform cubic B-spline
+      over the same nodes; where a span would collide, the leg falls back to BC-PRF) or
+      ``smooth`` (the PRF nodes shortcut by line of sight and tightened towards the taut
+      path, then joined by G2 spiral blends, :mod:`prfplan.planner.relax`; when that
+      curve cannot be certified the plan keeps the BC-PRF curve, ``metrics.curve ==
+      "bezier"`` and ``turn_radius_met`` False).
+    * ``min_turn_radius`` (m): the turn radius asked of the ``smooth`` curve's blends
+      (``None``: one grid cell); blends squeezed by short segments may turn tighter,
+      reported by ``metrics.turn_radius_met``.  Ignored by the other curve types.
     * ``objective``: a name in :data:`prfplan.planner.objectives.OBJECTIVES` (default
       ``vertices``, the paper's criterion).
 
@@ -57,6 +64,7 @@ class PlanOptions:
     route: bool = True
     curve: str = "bezier"
     moves: str = "binomial"
+    min_turn_radius: float | None = None
 
     def __post_init__(self) -> None:
         require(self.method in METHODS, "method", f"one of {list(METHODS)}", self.method)
@@ -74,6 +82,8 @@ class PlanOptions:
                 "True, False or 'auto'", self.count_paths)
         get_objective(self.objective)
         require(self.curve in CURVE_TYPES, "curve", f"one of {sorted(CURVE_TYPES)}", self.curve)
+        require(self.min_turn_radius is None or _non_negative_number(self.min_turn_radius),
+                "min_turn_radius", "a number >= 0 (m) or None", self.min_turn_radius)
         require(self.moves in MOVE_SETS, "moves", f"one of {list(MOVE_SETS)}", self.moves)
 
     def tolerance_for(self, cell: float) -> float:
@@ -84,6 +94,10 @@ class PlanOptions:
         """The returned curve's sample spacing (m) on a grid of ``cell`` m."""
         return (self.sample_spacing if self.sample_spacing is not None
                 else default_spacing(cell))
+
+    def turn_radius_for(self, cell: float) -> float:
+        """The ``smooth`` curve's minimum turn radius (m) on a grid of ``cell`` m."""
+        return float(self.min_turn_radius) if self.min_turn_radius is not None else cell
 
     def candidate_limit(self, method: str) -> int:
         """How many candidates a leg searched by ``method`` may try."""
@@ -96,3 +110,9 @@ def _positive_number(value: object) -> bool:
     if isinstance(value, bool) or not isinstance(value, (int, float, np.floating, np.integer)):
         return False
     return bool(np.isfinite(value) and value > 0)
+
+
+def _non_negative_number(value: object) -> bool:
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.floating, np.integer)):
+        return False
+    return bool(np.isfinite(value) and value >= 0)

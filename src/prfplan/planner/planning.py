@@ -12,6 +12,7 @@ from prfplan.curve.bcprf import join_samples, piece_metrics
 from prfplan.errors import InputError
 from prfplan.planner.legs import plan_pair
 from prfplan.planner.options import PlanOptions
+from prfplan.planner.relax import join_fits, smooth_pair
 from prfplan.planner.result import Leg, PairResult, Plan, PlanMetrics, PlanStatus
 from prfplan.planner.world import PlanningWorld, Point, Source, resolve_world
 from prfplan.world.scenario import Robot
@@ -32,6 +33,7 @@ def plan(source: Source, start: Point | None = None, goal: Point | None = None, 
          route: bool = True,
          curve: str = "bezier",
          moves: str = "binomial",
+         min_turn_radius: float | None = None,
          **unknown: NoReturn) -> Plan:
     """Plan with PRF.  Never raises for a plan that merely fails: the returned
     :class:`~prfplan.planner.result.Plan` has a ``status`` (:class:`PlanStatus`: ``ok``,
@@ -58,8 +60,14 @@ def plan(source: Source, start: Point | None = None, goal: Point | None = None, 
     * ``objective``: ``vertices`` (the paper's criterion), ``clearance``, ``length``,
       ``time`` or ``genetic`` (:data:`prfplan.planner.objectives.OBJECTIVES`).
     * ``route``: when no monotone path exists, plan several monotone legs along a route.
-    * ``curve``: ``bezier`` (BC-PRF) or ``bspline`` (uniform cubic B-spline, falling back
-      to BC-PRF where a span would collide).
+    * ``curve``: ``bezier`` (BC-PRF), ``bspline`` (uniform cubic B-spline, falling back
+      to BC-PRF where a span would collide) or ``smooth`` (the PRF nodes shortcut and
+      tightened towards the taut path, then G2 spiral blends, see
+      :mod:`prfplan.planner.relax`; ``plan.nodes`` and the legs stay the PRF result; an
+      uncertified smooth curve falls back to BC-PRF: ``metrics.curve == "bezier"``,
+      ``turn_radius_met`` False).
+    * ``min_turn_radius`` (m): turn radius asked of the ``smooth`` blends (``None``: one
+      cell); ``metrics.turn_radius_met`` says whether every blend honours it.
     * ``moves``: ``binomial`` (Up/Right) or ``multinomial`` (Up/Right/Diagonal).
 
     Bad arguments (an unknown option, a wrong value, a start off the grid) raise
@@ -72,7 +80,7 @@ def plan(source: Source, start: Point | None = None, goal: Point | None = None, 
     options = PlanOptions(method=method, max_candidates=max_candidates, max_paths=max_paths,
                           tolerance=tolerance, sample_spacing=sample_spacing, split=split,
                           count_paths=count_paths, objective=objective, route=route,
-                          curve=curve, moves=moves)
+                          curve=curve, moves=moves, min_turn_radius=min_turn_radius)
     world = resolve_world(source, start, goal, robot)
     return plan_world(world, options, t_begin)
 
@@ -103,7 +111,32 @@ def plan_world(world: PlanningWorld, options: PlanOptions,
     if engine == () and len(legs[0].nodes) > 1:  # diagonal moves have no PRF engine
         engine = None
     metrics = _metrics(world, options, status, legs, results, t_begin)
+    if ok and options.curve == "smooth":
+        return _smooth_plan(Plan(status, engine, nodes, curve, tuple(legs), metrics), world,
+                            options, results, t_begin)
     return Plan(status, engine, nodes, curve, tuple(legs), metrics)
+
+
+def _smooth_plan(bezier: Plan, world: PlanningWorld, options: PlanOptions,
+                 results: list[PairResult], t_begin: float) -> Plan:
+    """``bezier`` (the PRF plan) with its curve replaced by the certified smooth curve,
+    else kept (``turn_radius_met`` False)."""
+    grid = world.grid
+    tolerance, spacing = options.tolerance_for(grid.cell), options.spacing_for(grid.cell)
+    radius = options.turn_radius_for(grid.cell)
+    fits = [smooth_pair(world, _join_nodes(list(r.legs)), tolerance, spacing, radius)
+            for r in results if len(_join_nodes(list(r.legs))) > 1]
+    fit = join_fits(fits)
+    if not fits or not fit.ok:
+        metrics = replace(bezier.metrics, turn_radius_met=False,
+                          plan_seconds=time.perf_counter() - t_begin)
+        return replace(bezier, metrics=metrics)
+    metrics = replace(bezier.metrics, pieces=len(fit.pieces), polyline_pieces=0,
+                      curve="smooth", curve_length=fit.length,
+                      max_curvature=fit.max_curvature, min_clearance=fit.min_clearance,
+                      collision_free=True, turn_radius_met=fit.radius_met,
+                      plan_seconds=time.perf_counter() - t_begin)
+    return replace(bezier, curve=fit.samples, metrics=metrics, smooth_pieces=fit.pieces)
 
 
 def _curve(world: PlanningWorld, results: list[PairResult]) -> np.ndarray:

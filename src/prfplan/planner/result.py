@@ -68,13 +68,17 @@ class PlanMetrics(Mapping[str, Any]):
     * ``feasible_paths_log10``: its log10 for a single search, else ``None``.
     * ``candidates_tried``: candidate paths fitted as one curve (plus one per route leg).
     * ``pieces`` / ``polyline_pieces``: curve pieces; pieces that fell back to a polyline.
-    * ``curve``: ``bezier`` / ``bspline``, a list when legs differ, ``None`` without fits.
+    * ``curve``: ``bezier`` / ``bspline`` / ``smooth``, a list when legs differ, ``None``
+      without fits (``bezier`` when a ``smooth`` curve fell back to BC-PRF).
     * ``curve_length`` (m), ``max_curvature`` (1/m): ``None`` on failure.
     * ``min_clearance`` (m): certified clearance of the curve (``inf`` without obstacles
       or fits).
     * ``required_clearance`` (m): the robot's radius + margin planned for.
     * ``collision_free``: the plan is ok and every piece was certified.
     * ``search_seconds``, ``plan_seconds`` (s): time in the path searches and in all.
+    * ``turn_radius_met``: for ``curve="smooth"``, every blend of the returned smooth
+      curve honours ``min_turn_radius`` (False when it fell back to BC-PRF); ``None`` for
+      the other curve types.
     """
 
     name: str
@@ -99,6 +103,7 @@ class PlanMetrics(Mapping[str, Any]):
     collision_free: bool
     search_seconds: float
     plan_seconds: float
+    turn_radius_met: bool | None = None
 
     def __getitem__(self, key: str) -> Any:
         if key not in _METRIC_KEYS:
@@ -133,6 +138,8 @@ class Plan:
     curve: np.ndarray = field(repr=False)
     legs: tuple[Leg, ...]
     metrics: PlanMetrics
+    #: the ``smooth`` curve's pieces when it was certified (the legs keep BC-PRF's)
+    smooth_pieces: tuple[BezierCurve, ...] | None = field(default=None, repr=False)
 
     @property
     def ok(self) -> bool:
@@ -140,6 +147,9 @@ class Plan:
 
     @property
     def pieces(self) -> tuple[BezierCurve, ...]:
+        """The returned curve's pieces: the smooth curve's, else the legs' (BC-PRF)."""
+        if self.smooth_pieces is not None:
+            return self.smooth_pieces
         return tuple(p for leg in self.legs for p in leg.pieces)
 
     def to_json(self) -> dict[str, Any]:

@@ -1,0 +1,192 @@
+"""``curve="smooth"``: relax the PRF control polygon, then blend it with G2 spirals.
+
+The PRF legs (lattice nodes, engines) stay the feasible backbone.  Their joined node
+sequence, per pair of consecutive route points, is
+
+1. *shortcut* (:func:`shortcut`): from each kept point, greedily to the farthest node in
+   exact line of sight (the world's checker at the required clearance);
+2. *tightened* (:func:`tighten`): a few sweeps move every interior vertex towards the
+   segment joining its neighbours, as far as both adjacent segments stay certified
+   (bisection on the move fraction), so the polyline approaches the taut (shortest) path
+   of the PRF route's homotopy class, touching obstacle corners;
+3. *smoothed* (:func:`prfplan.curve.smooth.smooth_route`): straight segments joined by
+   G2 cubic spiral pairs, every piece certified like a BC-PRF piece
+   (:func:`prfplan.curve.bcprf.certify_piece`), with ``min_turn_radius`` (default one
+   cell) and ``slack = tolerance + cell / SLACK_CELL_FRACTION`` outside every vertex:
+   the tolerance pays for the certification's chord bound, the small extra keeps the
+   curve off the corners the taut polyline touches.
+
+All checks are vectorised: the checkers take many segments per call.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from prfplan.curve.bcprf import certify_piece, join_samples, piece_metrics
+from prfplan.curve.bezier import BezierCurve
+from prfplan.curve.collision import Checker, CombinedChecker
+from prfplan.curve.smooth import smooth_route
+from prfplan.errors import InputError
+from prfplan.planner.world import PlanningWorld
+
+#: slack of the smooth curve outside each relaxed vertex: ``tolerance + cell / this``
+SLACK_CELL_FRACTION = 50.0
+#: tightening sweeps and bisection steps per sweep
+SWEEPS = 8
+BISECTIONS = 10
+#: repair rounds allowed to :func:`smooth_route`
+MAX_REPAIRS = 12
+
+
+@dataclass(frozen=True, eq=False)
+class SmoothFit:
+    """The smooth curve of a whole plan: pieces in travel order, the certified samples
+    (at most the sample spacing apart), and its metrics."""
+
+    pieces: tuple[BezierCurve, ...]
+    samples: np.ndarray
+    ok: bool
+    min_clearance: float
+    length: float
+    max_curvature: float
+    radius_met: bool
+
+
+def _violations(checker: Checker, points: np.ndarray, required: float) -> np.ndarray:
+    """Per segment of ``points`` (S, 2): True where it is not certified at ``required``."""
+    if isinstance(checker, CombinedChecker):
+        return np.logical_or.reduce([_violations(c, points, required)
+                                     for c in checker.checkers])
+    report = checker.check(points, required)
+    if report.violations is not None:
+        return np.asarray(report.violations, bool)
+    return np.array([not checker.verdict(points[k:k + 2], required, 0.0)[0]
+                     for k in range(len(points) - 1)])
+
+
+def visible(world: PlanningWorld, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """``(n,)`` True where segment ``a[k] -> b[k]`` is certified (one checker call)."""
+    if len(a) == 0:
+        return np.zeros(0, bool)
+    points = np.stack((a, b), axis=1).reshape(-1, 2)  # a0 b0 a1 b1 ...: even segments
+    return ~_violations(world.checker, points, world.required)[0::2]
+
+
+def shortcut(world: PlanningWorld, nodes: np.ndarray) -> np.ndarray:
+    """Greedy line-of-sight shortcut: from each kept node to the farthest visible one."""
+    nodes = np.asarray(nodes, float)
+    kept = [0]
+    i = 0
+    while i < len(nodes) - 1:
+        later = np.arange(i + 1, len(nodes))
+        ok = visible(world, np.repeat(nodes[i:i + 1], len(later), axis=0), nodes[later])
+        ok[0] = True  # the lattice edge itself is free (PRF), whatever rounding says
+        i = int(later[np.flatnonzero(ok)[-1]])
+        kept.append(i)
+    return nodes[kept]
+
+
+def _closest_on_chord(a: np.ndarray, v: np.ndarray, c: np.ndarray) -> np.ndarray:
+    d = c - a
+    dd = np.einsum("ij,ij->i", d, d)
+    t = np.clip(np.einsum("ij,ij->i", v - a, d) / np.where(dd > 0, dd, 1.0), 0.0, 1.0)
+    return a + t[:, None] * d
+
+
+def _both_visible(world: PlanningWorld, a: np.ndarray, m: np.ndarray,
+                  c: np.ndarray) -> np.ndarray:
+    """Segments ``a->m`` and ``m->c`` of every triple certified?  With ``c[k] == a[k+1]``
+    (every other vertex) the joining segments are degenerate, so one call suffices."""
+    points = np.stack((a, m, c), axis=1).reshape(-1, 2)
+    bad = _violations(world.checker, points, world.required)
+    n = len(a)
+    return ~(bad[0::3][:n] | bad[1::3][:n])
+
+
+def _drop_collinear(P: np.ndarray, eps: float) -> np.ndarray:
+    while len(P) > 2:
+        a, v, c = P[:-2], P[1:-1], P[2:]
+        gap = np.hypot(*(_closest_on_chord(a, v, c) - v).T)
+        flat = np.flatnonzero(gap <= eps)
+        if flat.size == 0:
+            break
+        P = np.delete(P, flat[0] + 1, axis=0)
+    return P
+
+
+def tighten(world: PlanningWorld, P: np.ndarray, sweeps: int = SWEEPS,
+            bisections: int = BISECTIONS) -> np.ndarray:
+    """Pull every interior vertex towards its neighbours' chord while both adjacent
+    segments stay certified (odd / even vertices alternately, all at once)."""
+    P = np.asarray(P, float).copy()
+    eps = 1e-9 * world.grid.cell
+    for _ in range(sweeps):
+        before = P.copy() if len(P) > 2 else None
+        for parity in (1, 2):
+            idx = np.arange(parity, len(P) - 1, 2)
+            if idx.size == 0:
+                continue
+            a, v, c = P[idx - 1], P[idx], P[idx + 1]
+            step = _closest_on_chord(a, v, c) - v
+            lo = _both_visible(world, a, v + step, c).astype(float)
+            hi = np.ones(len(idx))
+            for _b in range(bisections):
+                mid = np.where(lo == 1.0, 1.0, 0.5 * (lo + hi))
+                ok = _both_visible(world, a, v + mid[:, None] * step, c)
+                lo, hi = np.where(ok, mid, lo), np.where(ok, hi, mid)
+            P[idx] = v + lo[:, None] * step
+        P = _drop_collinear(P, eps)
+        if before is not None and len(before) == len(P) \
+                and np.abs(before - P).max() <= 1e-6 * world.grid.cell:
+            break
+    return P
+
+
+def relax(world: PlanningWorld, nodes: np.ndarray) -> np.ndarray:
+    """The relaxed control polygon of a node sequence: shortcut, then tightened."""
+    return tighten(world, shortcut(world, nodes))
+
+
+def smooth_pair(world: PlanningWorld, nodes: np.ndarray, tolerance: float, spacing: float,
+                min_turn_radius: float) -> SmoothFit:
+    """The certified smooth curve over one pair's PRF nodes (from ``nodes[0]`` exactly to
+    ``nodes[-1]``).  A route it cannot smooth (a U-turn) gives ``ok=False``."""
+    route = relax(world, nodes)
+    samples: dict[bytes, np.ndarray] = {}
+
+    def certify(piece: BezierCurve) -> tuple[bool, float]:
+        ok, clearance, points = certify_piece(piece, world.verdict, tolerance, spacing)
+        samples[piece.control.tobytes()] = points
+        return ok, clearance
+
+    def locate(points: np.ndarray) -> np.ndarray | None:
+        report = world.checker.check(points, world.required)
+        point = np.asarray(report.worst_point, float)
+        return point if np.all(np.isfinite(point)) else None
+
+    slack = tolerance + world.grid.cell / SLACK_CELL_FRACTION
+    try:
+        curve = smooth_route(route, certify, min_turn_radius=min_turn_radius, slack=slack,
+                             max_repairs=MAX_REPAIRS, locate=locate)
+    except InputError:
+        return SmoothFit((), np.empty((0, 2)), False, -np.inf, np.inf, np.inf, False)
+    chunks = [samples[p.control.tobytes()] for p in curve.pieces]
+    kappa = max((piece_metrics(p)[1] for p in curve.pieces), default=0.0)
+    return SmoothFit(curve.pieces, join_samples(chunks), curve.ok, curve.min_clearance,
+                     curve.length, max(curve.max_curvature, kappa), curve.radius_met)
+
+
+def join_fits(fits: list[SmoothFit]) -> SmoothFit:
+    """One plan's smooth curve from its pairs' curves, in route order."""
+    return SmoothFit(
+        tuple(p for f in fits for p in f.pieces),
+        join_samples([f.samples for f in fits]),
+        all(f.ok for f in fits),
+        min((f.min_clearance for f in fits), default=np.inf),
+        float(sum(f.length for f in fits)),
+        max((f.max_curvature for f in fits), default=0.0),
+        all(f.radius_met for f in fits),
+    )
