@@ -82,8 +82,8 @@ class PlanOptions:
                 "True, False or 'auto'", self.count_paths)
         get_objective(self.objective)
         require(self.curve in CURVE_TYPES, "curve", f"one of {sorted(CURVE_TYPES)}", self.curve)
-        require(self.min_turn_radius is None or _non_negative_number(self.min_turn_radius),
-                "min_turn_radius", "a number >= 0 (m) or None", self.min_turn_radius)
+        require(self.min_turn_radius is None or _positive_number(self.min_turn_radius),
+                "min_turn_radius", "a number > 0 (m) or None", self.min_turn_radius)
         require(self.moves in MOVE_SETS, "moves", f"one of {list(MOVE_SETS)}", self.moves)
 
     def tolerance_for(self, cell: float) -> float:
@@ -110,9 +110,3 @@ def _positive_number(value: object) -> bool:
     if isinstance(value, bool) or not isinstance(value, (int, float, np.floating, np.integer)):
         return False
     return bool(np.isfinite(value) and value > 0)
-
-
-def _non_negative_number(value: object) -> bool:
-    if isinstance(value, bool) or not isinstance(value, (int, float, np.floating, np.integer)):
-        return False
-    return bool(np.isfinite(value) and value >= 0)

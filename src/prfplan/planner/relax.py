@@ -14,7 +14,9 @@ sequence, per pair of consecutive route points, is
    (:func:`prfplan.curve.bcprf.certify_piece`), with ``min_turn_radius`` (default one
    cell) and ``slack = tolerance + cell / SLACK_CELL_FRACTION`` outside every vertex:
    the tolerance pays for the certification's chord bound, the small extra keeps the
-   curve off the corners the taut polyline touches.
+   curve off the obstacles the taut polyline touches.  Steps 1 and 2 keep that same
+   margin beyond the required clearance, so the polygon never threads a zero-width
+   pinch (two blocked squares meeting at a corner) that a smooth curve could not pass.
 
 All checks are vectorised: the checkers take many segments per call.
 """
@@ -35,7 +37,9 @@ from prfplan.planner.world import PlanningWorld
 #: slack of the smooth curve outside each relaxed vertex: ``tolerance + cell / this``
 SLACK_CELL_FRACTION = 50.0
 #: tightening sweeps and bisection steps per sweep
-SWEEPS = 8
+SWEEPS = 16
+#: before tightening, segments are cut to at most this many cells
+SUBDIVIDE_CELLS = 2.0
 BISECTIONS = 10
 #: repair rounds allowed to :func:`smooth_route`
 MAX_REPAIRS = 12
@@ -67,22 +71,26 @@ def _violations(checker: Checker, points: np.ndarray, required: float) -> np.nda
                      for k in range(len(points) - 1)])
 
 
-def visible(world: PlanningWorld, a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """``(n,)`` True where segment ``a[k] -> b[k]`` is certified (one checker call)."""
+def visible(world: PlanningWorld, a: np.ndarray, b: np.ndarray,
+            margin: float = 0.0) -> np.ndarray:
+    """``(n,)`` True where segment ``a[k] -> b[k]`` clears the required clearance plus
+    ``margin`` (m) (one checker call)."""
     if len(a) == 0:
         return np.zeros(0, bool)
     points = np.stack((a, b), axis=1).reshape(-1, 2)  # a0 b0 a1 b1 ...: even segments
-    return ~_violations(world.checker, points, world.required)[0::2]
+    return ~_violations(world.checker, points, world.required + margin)[0::2]
 
 
-def shortcut(world: PlanningWorld, nodes: np.ndarray) -> np.ndarray:
-    """Greedy line-of-sight shortcut: from each kept node to the farthest visible one."""
+def shortcut(world: PlanningWorld, nodes: np.ndarray, margin: float = 0.0) -> np.ndarray:
+    """Greedy line-of-sight shortcut: from each kept node to the farthest visible one
+    (clearing the required clearance plus ``margin`` m)."""
     nodes = np.asarray(nodes, float)
     kept = [0]
     i = 0
     while i < len(nodes) - 1:
         later = np.arange(i + 1, len(nodes))
-        ok = visible(world, np.repeat(nodes[i:i + 1], len(later), axis=0), nodes[later])
+        ok = visible(world, np.repeat(nodes[i:i + 1], len(later), axis=0), nodes[later],
+                     margin)
         ok[0] = True  # the lattice edge itself is free (PRF), whatever rounding says
         i = int(later[np.flatnonzero(ok)[-1]])
         kept.append(i)
@@ -97,11 +105,11 @@ def _closest_on_chord(a: np.ndarray, v: np.ndarray, c: np.ndarray) -> np.ndarray
 
 
 def _both_visible(world: PlanningWorld, a: np.ndarray, m: np.ndarray,
-                  c: np.ndarray) -> np.ndarray:
+                  c: np.ndarray, margin: float) -> np.ndarray:
     """Segments ``a->m`` and ``m->c`` of every triple certified?  With ``c[k] == a[k+1]``
     (every other vertex) the joining segments are degenerate, so one call suffices."""
     points = np.stack((a, m, c), axis=1).reshape(-1, 2)
-    bad = _violations(world.checker, points, world.required)
+    bad = _violations(world.checker, points, world.required + margin)
     n = len(a)
     return ~(bad[0::3][:n] | bad[1::3][:n])
 
@@ -117,10 +125,11 @@ def _drop_collinear(P: np.ndarray, eps: float) -> np.ndarray:
     return P
 
 
-def tighten(world: PlanningWorld, P: np.ndarray, sweeps: int = SWEEPS,
+def tighten(world: PlanningWorld, P: np.ndarray, margin: float = 0.0, sweeps: int = SWEEPS,
             bisections: int = BISECTIONS) -> np.ndarray:
     """Pull every interior vertex towards its neighbours' chord while both adjacent
-    segments stay certified (odd / even vertices alternately, all at once)."""
+    segments clear the required clearance plus ``margin`` (m) (odd / even vertices
+    alternately, all at once)."""
     P = np.asarray(P, float).copy()
     eps = 1e-9 * world.grid.cell
     for _ in range(sweeps):
@@ -131,11 +140,11 @@ def tighten(world: PlanningWorld, P: np.ndarray, sweeps: int = SWEEPS,
                 continue
             a, v, c = P[idx - 1], P[idx], P[idx + 1]
             step = _closest_on_chord(a, v, c) - v
-            lo = _both_visible(world, a, v + step, c).astype(float)
+            lo = _both_visible(world, a, v + step, c, margin).astype(float)
             hi = np.ones(len(idx))
             for _b in range(bisections):
                 mid = np.where(lo == 1.0, 1.0, 0.5 * (lo + hi))
-                ok = _both_visible(world, a, v + mid[:, None] * step, c)
+                ok = _both_visible(world, a, v + mid[:, None] * step, c, margin)
                 lo, hi = np.where(ok, mid, lo), np.where(ok, hi, mid)
             P[idx] = v + lo[:, None] * step
         P = _drop_collinear(P, eps)
@@ -145,16 +154,33 @@ def tighten(world: PlanningWorld, P: np.ndarray, sweeps: int = SWEEPS,
     return P
 
 
-def relax(world: PlanningWorld, nodes: np.ndarray) -> np.ndarray:
-    """The relaxed control polygon of a node sequence: shortcut, then tightened."""
-    return tighten(world, shortcut(world, nodes))
+def subdivide(P: np.ndarray, step: float) -> np.ndarray:
+    """``P`` with points inserted so no segment is longer than ``step`` (m)."""
+    out = [P[:1]]
+    for a, b in zip(P[:-1], P[1:], strict=True):
+        n = max(1, int(np.ceil(np.hypot(*(b - a)) / step)))
+        out.append(a + np.outer(np.arange(1, n + 1) / n, b - a))
+    out[-1][-1] = P[-1]
+    return np.vstack(out)
+
+
+def relax(world: PlanningWorld, nodes: np.ndarray, margin: float = 0.0) -> np.ndarray:
+    """The relaxed control polygon of a node sequence: shortcut, subdivided (so vertices
+    can slide onto the corners the taut path wraps), tightened, shortcut again and
+    tightened once more, every segment clearing the required clearance plus ``margin``
+    (m; a margin > 0 keeps the polygon out of the zero-width pinches between blocked
+    squares that only touch at a corner, which no smooth curve can pass)."""
+    P = shortcut(world, nodes, margin)
+    P = tighten(world, subdivide(P, SUBDIVIDE_CELLS * world.grid.cell), margin)
+    return tighten(world, shortcut(world, P, margin), margin)
 
 
 def smooth_pair(world: PlanningWorld, nodes: np.ndarray, tolerance: float, spacing: float,
                 min_turn_radius: float) -> SmoothFit:
     """The certified smooth curve over one pair's PRF nodes (from ``nodes[0]`` exactly to
     ``nodes[-1]``).  A route it cannot smooth (a U-turn) gives ``ok=False``."""
-    route = relax(world, nodes)
+    margin = tolerance + world.grid.cell / SLACK_CELL_FRACTION
+    route = relax(world, nodes, margin)
     samples: dict[bytes, np.ndarray] = {}
 
     def certify(piece: BezierCurve) -> tuple[bool, float]:
@@ -167,7 +193,7 @@ def smooth_pair(world: PlanningWorld, nodes: np.ndarray, tolerance: float, spaci
         point = np.asarray(report.worst_point, float)
         return point if np.all(np.isfinite(point)) else None
 
-    slack = tolerance + world.grid.cell / SLACK_CELL_FRACTION
+    slack = margin
     try:
         curve = smooth_route(route, certify, min_turn_radius=min_turn_radius, slack=slack,
                              max_repairs=MAX_REPAIRS, locate=locate)
