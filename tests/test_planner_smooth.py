@@ -1,0 +1,237 @@
+"""curve="smooth": relaxed PRF control polygon + G2 spiral blends, checked independently."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+import shapely
+
+from prfplan.errors import InputError
+from prfplan.grid.inflate import grid_from_occupancy_map
+from prfplan.planner import plan
+from prfplan.planner.options import PlanOptions
+from prfplan.world.maps import load_movingai_map, load_movingai_scen
+from prfplan.world.scenario import Robot
+
+MAPS = Path(__file__).resolve().parents[1] / ".." / "shared" / "maps" / "movingai"
+needs_maps = pytest.mark.skipif(not MAPS.is_dir(), reason="../shared/maps not present")
+
+MOVINGAI = [
+    ("random-32-32-20", "random-32-32-20-random-1"),
+    ("room-32-32-4", "room-32-32-4-even-10"),
+    ("maze-32-32-2", "maze-32-32-2-even-10"),
+    ("den312d", "den312d-even-10"),
+    ("warehouse-10-20-10-2-1", "warehouse-10-20-10-2-1-even-10"),
+    ("Berlin_1_256", "Berlin_1_256-even-10"),
+]
+
+SMALL = [
+    ["........",
+     "..@@@...",
+     "....@...",
+     ".@..@.@.",
+     ".@....@.",
+     "...@@...",
+     "........"],
+    ["..........",
+     ".@@@@@@@..",
+     "........@.",
+     "..@@@@..@.",
+     "..@..@..@.",
+     "..@.....@.",
+     "..@@@@@@@.",
+     ".........."],
+]
+
+
+def small_grid(rows: list[str], tmp_path: Path):
+    text = f"type octile\nheight {len(rows)}\nwidth {len(rows[0])}\nmap\n" + "\n".join(rows)
+    path = tmp_path / "small.map"
+    path.write_text(text + "\n")
+    return grid_from_occupancy_map(load_movingai_map(path))
+
+
+def blocked_squares(grid):
+    """Independent geometry: one shapely box per blocked cell (side ``cell``)."""
+    j, i = np.nonzero(np.asarray(grid.occupied))
+    centres = grid.node_xy(np.column_stack((i, j)))
+    h = 0.5 * grid.cell
+    return shapely.box(centres[:, 0] - h, centres[:, 1] - h, centres[:, 0] + h,
+                       centres[:, 1] + h)
+
+
+def dense(result, per_piece: int = 400) -> np.ndarray:
+    return np.vstack([p.evaluate(np.linspace(0.0, 1.0, per_piece)) for p in result.pieces])
+
+
+def assert_collision_free(grid, result, radius: float = 0.0) -> None:
+    boxes = blocked_squares(grid)
+    pts = dense(result)
+    if radius == 0.0:
+        union = shapely.union_all(boxes)
+        inside = shapely.contains_xy(union, pts[:, 0], pts[:, 1])
+        assert not inside.any(), pts[inside][:3]
+    else:
+        tree = shapely.STRtree(boxes)
+        points = shapely.points(pts)
+        _idx, dist = tree.query_nearest(points, return_distance=True, all_matches=False)
+        assert float(dist.min()) >= radius - 1e-9
+
+
+def assert_g1(result, tol: float = 1e-6) -> None:
+    for p, q in zip(result.pieces[:-1], result.pieces[1:], strict=True):
+        np.testing.assert_allclose(p.end, q.start, atol=1e-12)
+        u, v = p.derivative().evaluate(1.0)[0], q.derivative().evaluate(0.0)[0]
+        u, v = u / np.hypot(*u), v / np.hypot(*v)
+        assert np.hypot(*(u - v)) <= tol
+
+
+def dense_curvature(result) -> float:
+    ks = [np.abs(p.curvature(np.linspace(0.0, 1.0, 2001))) for p in result.pieces
+          if p.degree > 1]
+    return float(max((k.max() for k in ks), default=0.0))
+
+
+def assert_smooth_plan(grid, result, start, goal, radius: float = 0.0) -> None:
+    assert result.status == "ok"
+    m = result.metrics
+    assert m["curve"] == "smooth"
+    assert m["collision_free"]
+    assert isinstance(m["turn_radius_met"], bool)
+    assert np.array_equal(result.curve[0], np.asarray(start, float))
+    assert np.array_equal(result.curve[-1], np.asarray(goal, float))
+    np.testing.assert_array_equal(result.pieces[0].start, start)
+    np.testing.assert_array_equal(result.pieces[-1].end, goal)
+    gaps = np.hypot(*np.diff(result.curve, axis=0).T)
+    assert gaps.max() <= 0.25 * grid.cell * (1 + 1e-9)
+    assert_collision_free(grid, result, radius)
+    assert_g1(result)
+    assert m["max_curvature"] >= dense_curvature(result)
+    assert m["pieces"] == len(result.pieces)
+    assert m["curve_length"] == pytest.approx(
+        sum(p.arc_length() for p in result.pieces), rel=1e-6)
+
+
+# ------------------------------------------------------------------------------ options
+
+
+def test_smooth_is_a_curve_option():
+    assert PlanOptions(curve="smooth").curve == "smooth"
+    assert PlanOptions(curve="smooth", min_turn_radius=2.5).turn_radius_for(1.0) == 2.5
+    assert PlanOptions(curve="smooth").turn_radius_for(0.05) == 0.05
+    for bad in (0.0, -1.0, float("nan"), "1", True):
+        with pytest.raises(InputError):
+            PlanOptions(curve="smooth", min_turn_radius=bad)
+    with pytest.raises(InputError):
+        PlanOptions(curve="smoothest")
+
+
+def test_other_curves_report_no_turn_radius(tmp_path):
+    grid = small_grid(SMALL[0], tmp_path)
+    start, goal = grid.node_xy([(0, 0)])[0], grid.node_xy([(7, 6)])[0]
+    for curve in ("bezier", "bspline"):
+        result = plan(grid, start, goal, curve=curve)
+        assert result.metrics["turn_radius_met"] is None
+        assert result.to_json()["metrics"]["turn_radius_met"] is None
+        assert list(result.metrics)[-1] == "turn_radius_met"
+
+
+# ------------------------------------------------------------------------------ small grids
+
+
+@pytest.mark.parametrize("rows", SMALL)
+def test_small_grids_point_robot(rows, tmp_path):
+    grid = small_grid(rows, tmp_path)
+    corners = [((0, 0), (grid.m, grid.n)), ((0, grid.n), (grid.m, 0)),
+               ((grid.m, 0), (0, grid.n))]
+    for a, b in corners:
+        start, goal = grid.node_xy([a])[0], grid.node_xy([b])[0]
+        result = plan(grid, start, goal, curve="smooth")
+        assert_smooth_plan(grid, result, start, goal)
+        bezier = plan(grid, start, goal)
+        # the PRF backbone is unchanged
+        np.testing.assert_array_equal(result.nodes, bezier.nodes)
+        assert result.engine == bezier.engine
+        assert result.metrics["curve_length"] >= np.hypot(*(goal - start)) - 1e-9
+        assert result.to_json()["metrics"]["curve"] == "smooth"
+
+
+def test_small_grid_with_robot_radius(tmp_path):
+    grid = small_grid(SMALL[1], tmp_path)
+    robot = Robot(radius=0.3 * grid.cell, margin=0.0)
+    start, goal = grid.node_xy([(0, 0)])[0], grid.node_xy([(grid.m, grid.n)])[0]
+    result = plan(grid, start, goal, curve="smooth", robot=robot)
+    assert_smooth_plan(grid, result, start, goal, radius=0.3 * grid.cell)
+    assert result.metrics["required_clearance"] == pytest.approx(0.3 * grid.cell)
+
+
+def test_free_grid_is_one_straight_piece(tmp_path):
+    grid = small_grid(["......"] * 5, tmp_path)
+    start, goal = grid.node_xy([(0, 0)])[0], grid.node_xy([(5, 4)])[0]
+    result = plan(grid, start, goal, curve="smooth")
+    assert_smooth_plan(grid, result, start, goal)
+    assert len(result.pieces) == 1 and result.pieces[0].degree == 1
+    assert result.metrics["max_curvature"] == 0.0
+    assert result.metrics["turn_radius_met"] is True
+    assert result.metrics["curve_length"] == pytest.approx(np.hypot(5.0, 4.0))
+
+
+def test_larger_turn_radius_is_met_or_reported(tmp_path):
+    grid = small_grid(SMALL[0], tmp_path)
+    start, goal = grid.node_xy([(0, 0)])[0], grid.node_xy([(7, 6)])[0]
+    result = plan(grid, start, goal, curve="smooth", min_turn_radius=3.0)
+    assert result.status == "ok"
+    if result.metrics["curve"] == "smooth":
+        assert_smooth_plan(grid, result, start, goal)
+        if result.metrics["turn_radius_met"]:
+            assert result.metrics["max_curvature"] <= 1.0 / 3.0 * (1 + 1e-6)
+    else:  # fell back to BC-PRF
+        assert result.metrics["turn_radius_met"] is False
+
+
+# ------------------------------------------------------------------------------ MovingAI
+
+
+def _queries(per_map: int):
+    for name, scen in MOVINGAI:
+        omap = load_movingai_map(MAPS / f"{name}.map")
+        entries = load_movingai_scen(MAPS / f"{scen}.scen", omap)
+        grid = grid_from_occupancy_map(omap)
+        step = max(1, len(entries) // per_map)
+        for entry in entries[step // 2::step][:per_map]:
+            yield name, grid, grid.node_xy([entry.start])[0], grid.node_xy([entry.goal])[0]
+
+
+@needs_maps
+def test_movingai_smooth_is_certified_and_mostly_shorter():
+    shorter = total = 0
+    for name, grid, start, goal in _queries(5):
+        smooth = plan(grid, start, goal, curve="smooth")
+        bezier = plan(grid, start, goal)
+        assert bezier.status == "ok"
+        assert smooth.status == "ok", name
+        if smooth.metrics["curve"] == "smooth":
+            assert_smooth_plan(grid, smooth, start, goal)
+        else:
+            assert smooth.metrics["turn_radius_met"] is False
+        total += 1
+        shorter += smooth.metrics["curve_length"] <= bezier.metrics["curve_length"]
+    assert total == 30
+    assert shorter >= 0.8 * total, (shorter, total)
+
+
+@needs_maps
+def test_movingai_smooth_with_robot_radius():
+    robot_radius = 0.3
+    done = 0
+    for _name, grid, start, goal in _queries(1):
+        robot = Robot(radius=robot_radius * grid.cell, margin=0.0)
+        result = plan(grid, start, goal, curve="smooth", robot=robot)
+        if result.status != "ok":  # the grown map may close the query
+            continue
+        if result.metrics["curve"] == "smooth":
+            assert_smooth_plan(grid, result, start, goal, radius=robot_radius * grid.cell)
+            done += 1
+    assert done >= 3
