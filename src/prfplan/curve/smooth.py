@@ -43,7 +43,6 @@ from dataclasses import dataclass
 
 import numpy as np
 import numpy.polynomial.polynomial as npp
-from scipy.optimize import brentq
 
 from prfplan.curve.bezier import BezierCurve
 from prfplan.errors import InputError, non_negative_metres, require
@@ -215,6 +214,10 @@ def _numeric_push(phi: float, slack: float) -> float:
         hi = lo + 2.0 * (hi - lo)
     if gap(lo) >= 0.0:
         return lo
+    # scipy.optimize costs ~0.2 s to import and only this rare case (slack larger than the
+    # blend's radius of curvature) needs it, so it is imported here, not at start-up.
+    from scipy.optimize import brentq
+
     return float(brentq(gap, lo, hi, xtol=1e-14, rtol=4 * np.finfo(float).eps)) * (1 + 1e-12)
 
 
