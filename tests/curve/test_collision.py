@@ -8,7 +8,12 @@ import shapely
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from prfplan.curve.collision import GeometryChecker, check_polyline, obstacles_from_occupancy
+from prfplan.curve.collision import (
+    CombinedChecker,
+    GeometryChecker,
+    check_polyline,
+    obstacles_from_occupancy,
+)
 from prfplan.errors import InputError
 from prfplan.grid.lattice import Grid
 from prfplan.world.obstacles import Circle, Polygon, Rectangle
@@ -164,3 +169,18 @@ def test_verdict_agrees_with_check(points, required, deviation):
     ok, clearance = checker.verdict(pts, required, deviation)
     assert ok == report.ok
     assert clearance == pytest.approx(report.min_clearance, abs=1e-9)
+
+
+def test_combined_checker_reports_every_checkers_violations():
+    # Segment 0 passes the circle of the first checker, segment 3 the square of the second.
+    first = GeometryChecker([Circle((1.0, 0.1), 0.3)])
+    second = GeometryChecker([Rectangle((2.9, -0.2), (3.1, 0.2))])
+    points = np.array([[0.0, 0.0], [2.0, 0.0], [2.5, 1.0], [2.0, 0.0], [4.0, 0.0]])
+    combined = CombinedChecker([first, second]).check(points, 0.05)
+    one, two = first.check(points, 0.05), second.check(points, 0.05)
+    assert not combined.ok
+    assert combined.violations.tolist() == (one.violations | two.violations).tolist()
+    assert combined.violations.tolist() == [True, False, False, True]
+    assert combined.first_violation_index == 0
+    assert np.allclose(combined.distances, np.minimum(one.distances, two.distances))
+    assert combined.min_clearance == min(one.min_clearance, two.min_clearance)

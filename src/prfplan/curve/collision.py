@@ -22,7 +22,7 @@ Words: a *clearance* is a number (m); the object that measures it is a *checker*
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Protocol, runtime_checkable
 
 import numpy as np
@@ -408,8 +408,17 @@ class CombinedChecker:
         self.checkers: tuple[Checker, ...] = tuple(checkers)
 
     def check(self, points, required: float = 0.0, deviation=0.0) -> CollisionReport:
+        """The worst checker's report (clearance, worst point and obstacle), with the
+        per-segment ``distances`` / ``violations`` and the first violation of all."""
         reports = [c.check(points, required, deviation) for c in self.checkers]
-        return min(reports, key=lambda r: (r.ok, r.min_clearance))
+        worst = min(reports, key=lambda r: (r.ok, r.min_clearance))
+        if any(r.violations is None or r.distances is None for r in reports):
+            return worst
+        violations = np.logical_or.reduce([np.asarray(r.violations, bool) for r in reports])
+        first = int(np.flatnonzero(violations)[0]) if violations.any() else None
+        distances = np.minimum.reduce([np.asarray(r.distances, float) for r in reports])
+        return replace(worst, first_violation_index=first, distances=distances,
+                       violations=violations)
 
     def verdict(self, points: np.ndarray, required: float,
                 deviation: float) -> tuple[bool, float]:

@@ -29,7 +29,7 @@ import numpy as np
 
 from prfplan.curve.bcprf import certify_piece, join_samples, piece_metrics
 from prfplan.curve.bezier import BezierCurve
-from prfplan.curve.collision import Checker, CombinedChecker
+from prfplan.curve.collision import Checker
 from prfplan.curve.smooth import smooth_route
 from prfplan.errors import InputError
 from prfplan.planner.world import PlanningWorld
@@ -61,14 +61,7 @@ class SmoothFit:
 
 def _violations(checker: Checker, points: np.ndarray, required: float) -> np.ndarray:
     """Per segment of ``points`` (S, 2): True where it is not certified at ``required``."""
-    if isinstance(checker, CombinedChecker):
-        return np.logical_or.reduce([_violations(c, points, required)
-                                     for c in checker.checkers])
-    report = checker.check(points, required)
-    if report.violations is not None:
-        return np.asarray(report.violations, bool)
-    return np.array([not checker.verdict(points[k:k + 2], required, 0.0)[0]
-                     for k in range(len(points) - 1)])
+    return np.asarray(checker.check(points, required).violations, bool)
 
 
 def visible(world: PlanningWorld, a: np.ndarray, b: np.ndarray,
@@ -193,9 +186,8 @@ def smooth_pair(world: PlanningWorld, nodes: np.ndarray, tolerance: float, spaci
         point = np.asarray(report.worst_point, float)
         return point if np.all(np.isfinite(point)) else None
 
-    slack = margin
     try:
-        curve = smooth_route(route, certify, min_turn_radius=min_turn_radius, slack=slack,
+        curve = smooth_route(route, certify, min_turn_radius=min_turn_radius, slack=margin,
                              max_repairs=MAX_REPAIRS, locate=locate)
     except InputError:
         return SmoothFit((), np.empty((0, 2)), False, -np.inf, np.inf, np.inf, False)
