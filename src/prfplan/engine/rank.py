@@ -27,7 +27,12 @@ from prfplan.errors import InputError
 
 def check_rank(rank, m: int, n: int, name: str = "rank") -> int:
     """``rank`` as a Python int in ``[0, C(m+n, n))``; :class:`InputError` otherwise."""
-    total = comb(m + n, n)
+    return rank_below(rank, comb(m + n, n), m, n, name)
+
+
+def rank_below(rank, total: int, m: int, n: int, name: str = "rank") -> int:
+    """``rank`` as a Python int in ``[0, total)`` (``total`` paths of the ``m`` x ``n``
+    grid); :class:`InputError` otherwise."""
     if isinstance(rank, (bool, np.bool_)) or not isinstance(rank, (int, np.integer)):
         raise InputError(f"{name}: expected an integer in [0, {total}) for the {m}x{n} grid, "
                          f"found {rank!r}")

@@ -14,6 +14,7 @@ from prfplan.engine.multinomial.codes import (
     as_multinomial_moves,
     multinomial_grid_of,
 )
+from prfplan.engine.rank import rank_below
 from prfplan.errors import InputError
 
 
@@ -86,14 +87,7 @@ def multinomial_rank(moves, m=None, n=None) -> int:
 def multinomial_unrank(rank, m, n) -> np.ndarray:
     """Moves (1-D uint8) of the path of 0-based multinomial PRF ``rank`` to ``(m, n)``."""
     m, n = check_grid(m, n)
-    total = _delannoy(m, n)
-    if isinstance(rank, (bool, np.bool_)) or not isinstance(rank, (int, np.integer)):
-        raise InputError(f"rank: expected an integer in [0, {total}) for the {m}x{n} grid, "
-                         f"found {rank!r}")
-    rank = int(rank)
-    if not 0 <= rank < total:
-        raise InputError(f"rank: expected an integer in [0, {total}) for the {m}x{n} grid "
-                         f"(0-based; index = rank + 1), found {rank}")
+    rank = rank_below(rank, _delannoy(m, n), m, n)
     w = _Window(m, n)
     out = []
     while w.r or w.u:
