@@ -17,11 +17,8 @@ from shapely.geometry import LineString, Point, box
 from prfplan.errors import InputError
 from prfplan.grid.exact import ExactReference, exact_shortest_path
 
-_SHARED = [
-    Path(__file__).resolve().parents[2] / ".." / "shared" / "maps",
-    Path("/work/shared/maps"),
-]
-MAPS = next((p / "movingai" for p in _SHARED if (p / "movingai").is_dir()), None)
+_MOVINGAI = Path(__file__).resolve().parents[2] / ".." / "shared" / "maps" / "movingai"
+MAPS = _MOVINGAI if _MOVINGAI.is_dir() else None
 
 
 # ----------------------------------------------------------------------------- the oracle
