@@ -124,8 +124,9 @@ def _smooth_plan(bezier: Plan, world: PlanningWorld, options: PlanOptions,
     grid = world.grid
     tolerance, spacing = options.tolerance_for(grid.cell), options.spacing_for(grid.cell)
     radius = options.turn_radius_for(grid.cell)
-    fits = [smooth_pair(world, _join_nodes(list(r.legs)), tolerance, spacing, radius)
-            for r in results if len(_join_nodes(list(r.legs))) > 1]
+    pair_nodes = [_join_nodes(list(r.legs)) for r in results]
+    fits = [smooth_pair(world, nodes, tolerance, spacing, radius)
+            for nodes in pair_nodes if len(nodes) > 1]
     fit = join_fits(fits)
     if not fits or not fit.ok:
         metrics = replace(bezier.metrics, turn_radius_met=False,
