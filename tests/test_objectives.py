@@ -93,3 +93,17 @@ def test_genetic_objective_is_never_longer_than_the_length_objective():
         assert by_ga.status == "ok" and by_ga.metrics["collision_free"]
         if by_length.metrics["pieces"] == 1 and by_ga.metrics["pieces"] == 1:
             assert by_ga.metrics["curve_length"] <= by_length.metrics["curve_length"] + 1e-9
+
+
+def test_time_objective_for_a_point_robot_uses_the_default_drive():
+    # A Grid without robot plans for a point robot: the time objective must time the
+    # candidates with the default differential drive (it raised InputError before).
+    from prfplan.robot.model import DiffDrive
+    from prfplan.trajectory.profile import traversal_time
+
+    grid = prfplan.Grid.from_occupancy(np.zeros((5, 7), bool), cell=0.5)
+    default = prfplan.plan(grid, (0.0, 0.0), (3.0, 2.0), max_candidates=8)
+    chosen = prfplan.plan(grid, (0.0, 0.0), (3.0, 2.0), objective="time", max_candidates=8)
+    assert chosen.status == "ok" and chosen.metrics["candidates_tried"] > 1
+    drive = DiffDrive()
+    assert traversal_time(chosen.curve, drive) <= traversal_time(default.curve, drive) + 1e-6

@@ -41,7 +41,7 @@ from prfplan.grid.lattice import Lattice
 from prfplan.planner.defaults import default_tolerance
 from prfplan.planner.genetic import GeneticOptions, evolve
 from prfplan.planner.world import PlanningWorld
-from prfplan.robot.model import DiffDrive
+from prfplan.robot.model import as_drive
 from prfplan.trajectory.profile import traversal_time
 
 #: restrict(world, frame, lattice) -> lattice
@@ -97,7 +97,7 @@ def _curve_length(pieces: Sequence[BezierCurve], world: PlanningWorld) -> float:
 
 def _traversal_time(pieces: Sequence[BezierCurve], world: PlanningWorld) -> float:
     points = sample_pieces(pieces, world.grid.cell / 8.0)
-    return float(traversal_time(points, DiffDrive.from_robot(world.robot)))
+    return float(traversal_time(points, as_drive(world.robot)))  # None: the default robot
 
 
 def _genetic_proposal(world: PlanningWorld, frame: Frame,
