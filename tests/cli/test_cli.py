@@ -9,7 +9,7 @@ from pathlib import Path
 
 import pytest
 
-from prfplan.cli.main import main
+from prfplan.cli.main import build_parser, main
 
 EXAMPLES = Path(__file__).resolve().parents[2] / "src" / "prfplan" / "examples"
 
@@ -199,3 +199,34 @@ def test_plan_on_a_map_with_unknown_cells(tmp_path, capsys):
     free = json.loads((tmp_path / "p.json").read_text())["nodes"]
     assert not any(2 < x < 4 and 1 < y < 3 for x, y in blocked)  # around the unknown block
     assert len(free) <= len(blocked)
+
+
+@pytest.mark.parametrize("text, expected", [
+    ("-1.5,-0.5", (-1.5, -0.5)), ("-2,3", (-2.0, 3.0)), ("-.5,1e-3", (-0.5, 1e-3)),
+    ("-1E2,-3.", (-100.0, -3.0)),
+])
+def test_negative_points_need_no_equals_sign(text, expected):
+    args = build_parser().parse_args(["plan", "map.yaml", "--start", text, "--goal", text])
+    assert args.start == expected and args.goal == expected
+
+
+def test_an_option_after_a_point_option_is_still_an_option(capsys):
+    with pytest.raises(SystemExit) as stop:
+        build_parser().parse_args(["plan", "map.yaml", "--start", "--goal", "1,2"])
+    assert stop.value.code == 2
+    assert "--start: expected one argument" in capsys.readouterr().err
+
+
+ROS_SANDBOX = (Path(__file__).resolve().parents[2] / ".." / "shared" / "maps" / "ros"
+               / "turtlebot3_world" / "tb3_sandbox.yaml")
+
+
+@pytest.mark.skipif(not ROS_SANDBOX.is_file(), reason="../shared/maps not present")
+def test_plan_on_a_ros_map_with_negative_start(tmp_path, capsys):
+    out = tmp_path / "plan.json"
+    code = main(["plan", str(ROS_SANDBOX), "--start", "-1.5,-0.5", "--goal", "1.0,1.5",
+                 "--json", str(out)])
+    capsys.readouterr()
+    assert code == 0
+    curve = json.loads(out.read_text())["curve"]
+    assert curve[0] == pytest.approx([-1.525, -0.525])  # the start's cell centre

@@ -7,12 +7,26 @@ Both :mod:`prfplan.cli.main` (which builds the parser) and :mod:`prfplan.cli.com
 from __future__ import annotations
 
 import argparse
+import re
 
 EXIT_OK, EXIT_FAILED, EXIT_USAGE = 0, 1, 2
 
 
+_NUMBER = r"-?(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?"
+#: A negative number or comma list of numbers (``-1.5,-0.5``, ``-2,3,-0.7``): a value, not
+#: an option, so ``--start -1.5,-0.5`` works without ``=`` (ROS origins are often negative).
+NEGATIVE_VALUE = re.compile(rf"^-(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?(,{_NUMBER})*$")
+
+
 class OneLineParser(argparse.ArgumentParser):
-    """argparse that reports errors in one line with our prefix and exit code 2."""
+    """argparse that reports errors in one line with our prefix and exit code 2, and reads
+    negative numbers and number lists (:data:`NEGATIVE_VALUE`) as values."""
+
+    def __init__(self, *args, **kwargs) -> None:
+        super().__init__(*args, **kwargs)
+        # argparse decides "is this token an option?" with this matcher; its own accepts
+        # only single numbers such as -1.5.
+        self._negative_number_matcher = NEGATIVE_VALUE
 
     def error(self, message: str):  # pragma: no cover - exercised through the CLI tests
         self.exit(EXIT_USAGE, f"prfplan: error: {message} (see '{self.prog} --help')\n")
