@@ -336,3 +336,26 @@ def test_no_pyplot_and_threads():
                              range(4)))
     for f in figs:
         f.canvas.draw()
+
+
+@pytest.mark.parametrize("curve, label, joints", [
+    ("bezier", "Bezier curve", "split points"),
+    ("smooth", "smooth curve (G2 blends)", "piece joins"),
+])
+def test_plan_view_names_the_curve_type(curve, label, joints):
+    import prfplan
+    from prfplan.plotting import plan_view
+
+    occ = np.zeros((8, 12), bool)
+    occ[2:6, 4:7] = True
+    grid = prfplan.Grid.from_occupancy(occ)
+    result = prfplan.plan(grid, (0.0, 0.0), (11.0, 7.0), curve=curve)
+    assert result.status == "ok" and result.metrics["curve"] == curve
+    ax = plan_view(result, grid).axes[0]
+    (line,) = [ln for ln in ax.get_lines() if ln.get_gid() == "curve"]
+    assert line.get_label() == label
+    assert np.allclose(line.get_xydata(), result.curve)
+    split = [ln for ln in ax.get_lines() if ln.get_gid() == "split_points"]
+    if len(result.pieces) > 1:
+        assert split[0].get_label() == f"{joints} ({len(result.pieces) - 1})"
+    assert ax.get_title().endswith(": ok")

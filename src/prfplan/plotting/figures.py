@@ -460,7 +460,8 @@ def _plan_curve(curve: Any, piece_list: list[np.ndarray]) -> np.ndarray:
 
 
 def _draw_plan_curves(ax: Axes, ctrl: np.ndarray, crv: np.ndarray,
-                      piece_list: list[np.ndarray]) -> list[Any]:
+                      piece_list: list[np.ndarray], curve_label: str = "Bezier curve",
+                      joint_label: str = "split points") -> list[Any]:
     """Control polygon, curve, alternate pieces and split points; their legend handles."""
     handles: list[Any] = []
     if len(ctrl):
@@ -472,7 +473,7 @@ def _draw_plan_curves(ax: Axes, ctrl: np.ndarray, crv: np.ndarray,
         handles.append(cp)
     if len(crv):
         (cl,) = ax.plot(crv[:, 0], crv[:, 1], "-", color=st.C_CURVE, lw=3.0, zorder=5,
-                        solid_capstyle="round", label="Bezier curve")
+                        solid_capstyle="round", label=curve_label)
         cl.set_gid("curve")
         handles.append(cl)
     if len(piece_list) > 1:
@@ -484,7 +485,7 @@ def _draw_plan_curves(ax: Axes, ctrl: np.ndarray, crv: np.ndarray,
         joints = np.array([p[-1] for p in piece_list[:-1] if len(p)])
         (sp,) = ax.plot(joints[:, 0], joints[:, 1], "D", color=st.C_SPLIT, mec="white",
                         mew=1.0, ms=7, ls="none", zorder=7,
-                        label=f"split points ({len(joints)})")
+                        label=f"{joint_label} ({len(joints)})")
         sp.set_gid("split_points")
         handles.append(sp)
     return handles
@@ -493,7 +494,8 @@ def _draw_plan_curves(ax: Axes, ctrl: np.ndarray, crv: np.ndarray,
 def plan_figure(m: int, n: int, cell: float = 1.0, origin=(0.0, 0.0), obstacles=(),
                 inflated=None, nodes=None, curve=None, pieces=None, title: str | None = None,
                 metrics: Mapping | None = None, occupied=None, start=None,
-                goal=None) -> Figure:
+                goal=None, curve_label: str = "Bezier curve",
+                joint_label: str = "split points") -> Figure:
     """Fig. 14 / ``prfplan plan --plot``: obstacles, control polygon and Bezier curve.
 
     Obstacles are filled (true shape) with the grown-by-clearance outline dashed
@@ -501,7 +503,8 @@ def plan_figure(m: int, n: int, cell: float = 1.0, origin=(0.0, 0.0), obstacles=
     path = the control polygon (dashed, markers); ``curve`` (S, 2) the Bezier curve
     (thick); ``pieces`` (list of (S_i, 2)) the split curve, whose joints are marked.
     ``occupied`` (bool ``[y, x]``, cells centred on nodes) is drawn with imshow.
-    ``metrics`` is shown in a small text box beside the map.
+    ``metrics`` is shown in a small text box beside the map; ``curve_label`` and
+    ``joint_label`` name the curve and its piece joints in the legend.
     """
     m, n, cell, origin = st.check_grid(m, n, cell, origin)
     ox, oy = origin
@@ -524,7 +527,7 @@ def plan_figure(m: int, n: int, cell: float = 1.0, origin=(0.0, 0.0), obstacles=
     inf = st.draw_inflated(ax, obstacles, inflated)
     handles = st.legend_handles(obstacles=bool(obs) or occupied is not None,
                                 inflated=bool(inf))
-    handles += _draw_plan_curves(ax, ctrl, crv, piece_list)
+    handles += _draw_plan_curves(ax, ctrl, crv, piece_list, curve_label, joint_label)
     if start is None:
         start = ctrl[0] if len(ctrl) else (crv[0] if len(crv) else (ox, oy))
     if goal is None:

@@ -9,6 +9,13 @@ from prfplan.engine.codes import short_engine
 from prfplan.engine.count import short_count
 from prfplan.plotting.figures import plan_figure
 
+#: legend names of each curve type's curve and piece joints, and the default title
+CURVE_LABELS = {
+    "bezier": ("Bezier curve", "split points", "BC-PRF plan"),
+    "bspline": ("B-spline", "span joins", "PRF plan (B-spline)"),
+    "smooth": ("smooth curve (G2 blends)", "piece joins", "PRF plan (smooth curve)"),
+}
+
 
 def plan_view(plan, source):
     """The picture of ``plan`` over ``source`` (a Scenario, a Grid or a grid-like map)."""
@@ -24,7 +31,10 @@ def plan_view(plan, source):
     elif getattr(source, "fault", None) is not None and source.fault.any():
         occupied = source.fault
     clearance = plan.metrics.get("required_clearance") or None
-    title = plan.metrics.get("name") or "BC-PRF plan"
+    kind = plan.metrics.get("curve")
+    curve_label, joint_label, default_title = CURVE_LABELS.get(
+        kind if isinstance(kind, str) else "bezier", CURVE_LABELS["bezier"])
+    title = plan.metrics.get("name") or default_title
     return plan_figure(
         grid.m, grid.n, grid.cell, grid.origin, obstacles=obstacles, inflated=clearance,
         nodes=plan.nodes if len(plan.nodes) else None,
@@ -33,6 +43,7 @@ def plan_view(plan, source):
         title=f"{title}: {plan.status}", metrics=_figure_metrics(plan), occupied=occupied,
         start=getattr(source, "start", None) or (plan.curve[0] if len(plan.curve) else None),
         goal=getattr(source, "goal", None) or (plan.curve[-1] if len(plan.curve) else None),
+        curve_label=curve_label, joint_label=joint_label,
     )
 
 
