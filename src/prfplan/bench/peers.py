@@ -21,6 +21,7 @@ Peers whose package is missing are still listed with ``available = False`` and a
 ========================  =================================================================
 ``prfplan``               ``prfplan.plan()`` end to end (OB-PRF -> DP -> BC-PRF verified
                           curve); ``solver.last_plan`` keeps the :class:`~prfplan.Plan`.
+``prfplan-smooth``        the same with ``curve="smooth"`` (G1/G2 blends, planner option).
 ``prfplan-dp``            the raw DP :func:`prfplan.engine.dp.best_path` on the lattice of
                           the start/goal box (monotone paths only, no curve).
 ``pyastar2d``             A* in C++ (pyastar2d), 4- or 8-connected (8: corner cutting allowed
@@ -30,6 +31,8 @@ Peers whose package is missing are still listed with ``available = False`` and a
 ``pmp-astar``             python-motion-planning A* (8-connected, no corner cutting unless
                           ``diagonal=False``: 4-connected).
 ``pmp-theta``             python-motion-planning Theta* (any-angle, line-of-sight checks).
+``astar-los``             octile-optimal 8-connected A* + greedy exact line-of-sight
+                          shortcut, implemented here (:mod:`prfplan.bench.baselines`, numba).
 ``ompl-rrtstar``          OMPL 2 RRT* in the continuous plane, a fixed time budget
                           (anytime: its time is the budget), validity = cell lookup.
 ========================  =================================================================
@@ -169,7 +172,25 @@ def _prepare_prfplan(occ, diagonal, grid=None, plan_options=None):
     return solver
 
 
-_WARM = {"prfplan": False}
+def _prepare_prfplan_smooth(occ, diagonal, grid=None, plan_options=None):
+    options = {**(plan_options or {}), "curve": "smooth"}
+    solver = _PrfplanSolver(occ, diagonal, grid, options)
+    _warm_prfplan()
+    if not _WARM["smooth"]:  # JIT of the smooth-curve kernels is not a query cost
+        warm = np.zeros((24, 24), bool)
+        warm[5:9, 5:9] = True
+        _PrfplanSolver(warm, False, None, {"curve": "smooth"})((0, 0), (23, 23))
+        _WARM["smooth"] = True
+    return solver
+
+
+def _prepare_astar_los(occ, diagonal, **options):
+    from prfplan.bench.baselines import prepare_astar_los
+
+    return prepare_astar_los(occ, diagonal, **options)
+
+
+_WARM = {"prfplan": False, "smooth": False}
 
 
 def _warm_prfplan() -> None:
@@ -371,9 +392,13 @@ def _registry() -> dict[str, Peer]:
     peers = [
         Peer("prfplan", "BC-PRF (DP + verified Bezier curve)", "prfplan", "prfplan.planner",
              _prepare_prfplan, language="python+numba"),
+        Peer("prfplan-smooth", "BC-PRF, smooth curve (curve='smooth')", "prfplan",
+             "prfplan.planner", _prepare_prfplan_smooth, language="python+numba"),
         Peer("prfplan-dp", "PRF DP best path (monotone)", "prfplan", "prfplan.engine.dp",
              _prepare_dp, language="python+numba"),
         Peer("pyastar2d", "A*", "pyastar2d", "pyastar2d", _prepare_pyastar, language="c++"),
+        Peer("astar-los", "A* (octile, 8-conn.) + line-of-sight shortcut", "prfplan",
+             "prfplan.bench.baselines", _prepare_astar_los, language="python+numba"),
         Peer("pathfinding", "A*", "pathfinding", "pathfinding.finder.a_star",
              _prepare_pathfinding, max_cells=400_000, max_queries=50),
         Peer("pmp-astar", "A*", "python-motion-planning", "python_motion_planning",

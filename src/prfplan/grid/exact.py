@@ -561,3 +561,17 @@ def exact_shortest_path(
 
 
 _TABLE = _vertex_table()
+
+
+@njit(cache=True)
+def segment_visible(occ, px, py, qx, qy):
+    """Exact line of sight between two points in **cell coordinates** (cell ``(i, j)`` centred
+    on ``(i, j)``, ``occ[y, x]`` bool): True iff the segment stays in the map rectangle and
+    never meets the interior of the union of blocked squares (numba; callable from jitted
+    code).  Touching edges and corners, and passing through the single shared corner of two
+    diagonally touching squares, is allowed."""
+    h, w = occ.shape
+    ax, ay, bx, by = px + 0.5, py + 0.5, qx + 0.5, qy + 0.5
+    if min(ax, bx) < 0.0 or min(ay, by) < 0.0 or max(ax, bx) > w or max(ay, by) > h:
+        return False
+    return _los(occ, ax, ay, bx, by)
