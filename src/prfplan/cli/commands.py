@@ -404,6 +404,11 @@ def run_bench(args) -> int:
     planners = None if args.planners is None else [p for p in args.planners.split(",") if p]
     doc = run_suite(cases, repeats=args.repeats, out_dir=args.out, planners=planners,
                     quick=args.quick, maps_dir=args.maps)
+    from prfplan.bench.suite import format_summary
+
+    print(format_summary(doc.get("summary", []), doc.get("overall", [])))
+    for name, why in doc.get("meta", {}).get("missing", {}).items():
+        _note(f"skipped peer {name}: {why}")
     _note(f"wrote {args.out}/results.json, results.csv, results.png "
           f"({len(doc.get('records', []))} records)")
     return EXIT_OK

@@ -70,8 +70,10 @@ from prfplan.bench.suite.cases import (
 from prfplan.bench.suite.geometry import recheck
 from prfplan.bench.suite.report import (
     SUMMARY_KEYS,
+    format_summary,
     _atomic_write,
     _csv_bytes,
+    _overall,
     _plot_bytes,
     _summarize,
 )
@@ -87,6 +89,7 @@ __all__ = [
     "SUMMARY_KEYS",
     "default_cases",
     "find_maps_dir",
+    "format_summary",
     "movingai_cases",
     "quick_cases",
     "random_case",
@@ -154,6 +157,7 @@ def run_suite(cases: Iterable[Case] | None = None, repeats: int = 5, out_dir="be
     finally:
         prog.close()
     summary = _summarize(records)
+    overall = _overall(records)
     doc = {
         "meta": {
             "suite": "prfplan.bench.suite",
@@ -174,6 +178,7 @@ def run_suite(cases: Iterable[Case] | None = None, repeats: int = 5, out_dir="be
         "summary_keys": list(SUMMARY_KEYS),
         "records": records,
         "summary": summary,
+        "overall": overall,
     }
     doc = to_jsonable(doc)
     out = Path(out_dir)

@@ -33,6 +33,21 @@ def _max_turn_deg(pts: np.ndarray | None) -> float | None:
     return float(np.degrees(turn.max()))
 
 
+def _corners(pts: np.ndarray | None, degrees: float = 10.0) -> int | None:
+    """Joints of a densely sampled polyline where the direction turns by more than
+    ``degrees`` between consecutive (non-degenerate) segments: 0 for a G1 curve sampled
+    finely enough (the turn per sample is curvature x spacing)."""
+    if pts is None:
+        return None
+    d = np.diff(np.asarray(pts, float).reshape(-1, 2), axis=0)
+    d = d[np.hypot(*d.T) > 1e-12] if len(d) else d
+    if len(d) < 2:
+        return 0
+    a = np.arctan2(d[:, 1], d[:, 0])
+    turn = np.abs((np.diff(a) + np.pi) % (2 * np.pi) - np.pi)
+    return int(np.count_nonzero(turn > np.radians(degrees)))
+
+
 def _densify(pts: np.ndarray, spacing: float) -> np.ndarray:
     if len(pts) < 2:
         return pts

@@ -17,16 +17,76 @@ SUMMARY_KEYS = (
     "case", "kind", "planner", "queries", "solved", "success_rate", "connected",
     "solved_where_connected", "time_median_s", "time_p90_s", "length_ratio_median",
     "length_ratio_max", "collision_free_rate", "speedup_vs_pyastar2d",
+    "exact_ratio_median", "exact_ratio_p90", "exact_ratio_worst", "exact_queries",
+    "shorter_than_astar_los_share", "max_curvature_cells_median", "max_curvature_cells_p90",
+    "corners_total", "time_vs_pyastar2d_median",
 )
-
-
 
 def _median(values):
     vals = [v for v in values if v is not None]
     return statistics.median(vals) if vals else None
 
 
+def _p90(values):
+    vals = sorted(v for v in values if v is not None)
+    return vals[min(len(vals) - 1, int(0.9 * len(vals)))] if vals else None
+
+
+def _query_time(r: dict) -> float | None:
+    """Whole-query time: the timed query plus its per-query preparation."""
+    if r.get("time_median_s") is None:
+        return None
+    return r["time_median_s"] + (r.get("query_setup_s") or 0.0)
+
+
+def _quality(solved: list[dict], astar: dict) -> dict:
+    """The exact-optimum, curve-quality and time-vs-pyastar2d columns of one group
+    (``astar``: (case, query) -> pyastar2d whole-query time)."""
+    exact = [r["length_ratio_exact"] for r in solved if r.get("length_ratio_exact") is not None]
+    shorter = [r["shorter_than_astar_los"] for r in solved
+               if r.get("shorter_than_astar_los") is not None]
+    kappa = [r["max_curvature_cells"] for r in solved if r.get("max_curvature_cells") is not None]
+    corners = [r["corners"] for r in solved if r.get("corners") is not None]
+    rel = []
+    for r in solved:
+        t, ta = _query_time(r), astar.get((r["case"], r["query"]))
+        if t is not None and ta:
+            rel.append(t / ta)
+    return {
+        "exact_ratio_median": _median(exact), "exact_ratio_p90": _p90(exact),
+        "exact_ratio_worst": max(exact) if exact else None, "exact_queries": len(exact),
+        "shorter_than_astar_los_share": sum(shorter) / len(shorter) if shorter else None,
+        "max_curvature_cells_median": _median(kappa), "max_curvature_cells_p90": _p90(kappa),
+        "corners_total": sum(corners) if corners else None,
+        "time_vs_pyastar2d_median": _median(rel),
+    }
+
+
+def _astar_times(records: list[dict]) -> dict:
+    return {(r["case"], r["query"]): _query_time(r) for r in records
+            if r["planner"] == "pyastar2d" and r["success"]}
+
+
+def _overall(records: list[dict]) -> list[dict]:
+    """One row per planner over every case: solved, the quality columns, median time."""
+    astar = _astar_times(records)
+    out = []
+    for planner in dict.fromkeys(r["planner"] for r in records):
+        rs = [r for r in records if r["planner"] == planner]
+        ran = [r for r in rs if r["status"] not in ("skipped", "error")]
+        solved = [r for r in ran if r["success"]]
+        octile = [r["length_ratio"] for r in solved if r["length_ratio"] is not None]
+        out.append({"case": "all", "kind": "all", "planner": planner, "queries": len(ran),
+                    "solved": len(solved),
+                    "time_median_s": _median(_query_time(r) for r in ran),
+                    "length_ratio_median": _median(octile),
+                    "length_ratio_max": max(octile) if octile else None,
+                    **_quality(solved, astar)})
+    return out
+
+
 def _summarize(records: list[dict]) -> list[dict]:
+    astar = _astar_times(records)
     groups: dict[tuple[str, str], list[dict]] = {}
     for r in records:
         groups.setdefault((r["case"], r["planner"]), []).append(r)
@@ -59,8 +119,53 @@ def _summarize(records: list[dict]) -> list[dict]:
             "collision_free_rate": sum(free) / len(free) if free else None,
             "speedup_vs_pyastar2d": speed,
             "status": (None if ran else rs[0]["status"]),
+            **_quality(solved, astar),
         })
     return out
+
+
+def _fmt(v, spec: str = ".3f", scale: float = 1.0) -> str:
+    if v is None:
+        return "-"
+    if isinstance(v, (int, np.integer)) and not isinstance(v, bool) and spec == "d":
+        return str(v)
+    return format(v * scale, spec)
+
+
+_TABLE = (  # header, key, format, scale
+    ("len/exact med", "exact_ratio_median", ".3f", 1.0),
+    ("p90", "exact_ratio_p90", ".3f", 1.0),
+    ("worst", "exact_ratio_worst", ".3f", 1.0),
+    ("len/octile med", "length_ratio_median", ".3f", 1.0),
+    ("octile max", "length_ratio_max", ".3f", 1.0),
+    ("<astar-los %", "shorter_than_astar_los_share", ".0f", 100.0),
+    ("corners", "corners_total", "d", 1.0),
+    ("k*cell med", "max_curvature_cells_median", ".3f", 1.0),
+    ("k*cell p90", "max_curvature_cells_p90", ".3f", 1.0),
+    ("time med ms", "time_median_s", ".2f", 1e3),
+    ("t/pyastar2d", "time_vs_pyastar2d_median", ".1f", 1.0),
+)
+
+
+def format_summary(summary: list[dict], overall: list[dict]) -> str:
+    """The summary as one text table: a row per (case, planner), then per planner over all
+    cases (``all``).  Length ratios against the exact Euclidean optimum (headline) and the
+    octile optimum; ``<astar-los %``: share of solved queries shorter than astar-los;
+    ``k*cell``: max curvature x cell; ``t/pyastar2d``: median per-query time ratio."""
+    head = ["case", "planner", "solved"] + [t[0] for t in _TABLE]
+    rows = []
+    for s in [*summary, *overall]:
+        solved = f"{s.get('solved', 0)}/{s.get('queries', 0)}"
+        if not s.get("queries"):
+            solved = str(s.get("status") or "skipped")
+        rows.append([str(s["case"]), str(s["planner"]), solved]
+                    + [_fmt(s.get(k), f, sc) for _, k, f, sc in _TABLE])
+    widths = [max(len(h), *(len(r[i]) for r in rows)) if rows else len(h)
+              for i, h in enumerate(head)]
+    lines = ["  ".join(h.ljust(w) for h, w in zip(head, widths, strict=True))]
+    lines.append("  ".join("-" * w for w in widths))
+    lines += ["  ".join(c.ljust(w) for c, w in zip(r, widths, strict=True)) for r in rows]
+    return "\n".join(lines)
 
 
 # ------------------------------------------------------------------------------ output
@@ -114,21 +219,21 @@ def _plot_bytes(records: list[dict], summary: list[dict]) -> bytes:
     ax1.set_title("Random grids with a monotone path (10-30 %)")
     ax1.grid(True, which="both", alpha=0.3)
     ax1.legend(fontsize=8)
-    # 2: length ratio to the optimum on maps
+    # 2: length ratio to the exact Euclidean optimum on maps
     data, names = [], []
     for p in planners:
-        vals = [r["length_ratio"] for r in records
+        vals = [r["length_ratio_exact"] for r in records
                 if r["planner"] == p and r["kind"] in ("movingai", "ros") and r["success"]
-                and r["length_ratio"] is not None]
+                and r.get("length_ratio_exact") is not None]
         if vals:
             data.append(vals)
             names.append(f"{p}\n(n={len(vals)})")
     if data:
         ax2.boxplot(data)
         ax2.set_xticks(range(1, len(names) + 1), names, rotation=30, fontsize=7)
-        ax2.axhline(1.05, color="r", ls="--", lw=0.8, label="1.05 x optimum")
+        ax2.axhline(1.05, color="r", ls="--", lw=0.8, label="1.05 x exact optimum")
         ax2.legend(fontsize=8)
-    ax2.set_ylabel("length / octile optimum")
+    ax2.set_ylabel("length / exact optimum")
     ax2.set_title("Path length on map queries (solved ones)")
     ax2.grid(True, alpha=0.3)
     # 3: success rate per map case and planner

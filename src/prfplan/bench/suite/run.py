@@ -11,6 +11,7 @@ import numpy as np
 from prfplan.bench.peers import PEERS
 from prfplan.bench.suite.cases import Case, _components, _sample_rows
 from prfplan.bench.suite.geometry import (
+    _corners,
     _curve_points,
     _max_turn_deg,
     _OctileReference,
@@ -19,6 +20,7 @@ from prfplan.bench.suite.geometry import (
 )
 from prfplan.bench.timing import time_runs
 from prfplan.engine import dp
+from prfplan.grid.exact import ExactReference
 from prfplan.grid.frames import frame_for
 from prfplan.grid.lattice import Grid
 from prfplan.progress import progress_bar
@@ -32,7 +34,16 @@ RECORD_KEYS = (
     "path_points", "path_length", "curve_length", "optimal_length", "reference_length",
     "length_ratio", "max_curvature", "max_turn_deg", "min_clearance",
     "collision_free", "recheck_min_distance", "endpoints_ok",
+    "exact_length", "exact_note", "length_ratio_exact", "corners", "max_curvature_cells",
+    "shorter_than_astar_los",
 )
+
+#: Planners whose record is a prfplan curve (length = curve length, curve-quality keys).
+CURVE_PLANNERS = ("prfplan", "prfplan-smooth")
+#: Planners that search the monotone lattice (no ``diagonal`` option).
+PRF_PLANNERS = (*CURVE_PLANNERS, "prfplan-dp")
+#: Above this many cells the exact reference is skipped (its search is too slow there).
+EXACT_MAX_CELLS = 300_000
 
 
 def _monotone_exists(grid, start, goal) -> bool:
@@ -64,14 +75,25 @@ def _queries(case: Case, grid: Grid, occ: np.ndarray) -> list[dict]:
     """The case's queries with connectivity, the octile reference and monotone existence."""
     labels = _components(occ)
     ref = _OctileReference(occ) if case.cells <= 400_000 else None
+    exact, exact_note = None, None
+    if case.cells > EXACT_MAX_CELLS:
+        exact_note = f"skipped: {case.cells} cells > {EXACT_MAX_CELLS} (exact search too slow)"
+    else:
+        exact = ExactReference(occ)  # one per map, cells = metres here
     queries = []
     for k, q in enumerate(case.queries):
         s, g = tuple(q["start"]), tuple(q["goal"])
         connected = bool(labels[s[1], s[0]] != 0 and labels[s[1], s[0]] == labels[g[1], g[0]])
         ref_len = ref.length(s, g) if (ref is not None and connected) else None
         opt = q.get("optimal_length", ref_len)
+        ex_len, note = None, exact_note
+        if exact is not None and connected:
+            ex_len = exact.path(s, g).length
+        elif exact is not None:
+            note = "not connected"
         queries.append({**q, "query": k, "start": s, "goal": g, "connected": connected,
                         "reference_length": ref_len, "optimal_length": opt,
+                        "exact_length": ex_len, "exact_note": note,
                         "monotone_exists": _monotone_exists(grid, s, g)})
     return queries
 
@@ -97,7 +119,7 @@ def _prepare(name: str, occ: np.ndarray, grid: Grid, diagonal: bool, ompl_budget
     peer = PEERS[name]
     try:
         t0 = time.perf_counter()
-        if name in ("prfplan", "prfplan-dp"):
+        if name in PRF_PLANNERS:
             solver = peer.prepare(occ, grid=grid)
         elif name == "ompl-rrtstar":
             solver = peer.prepare(occ, budget=ompl_budget)
@@ -109,9 +131,9 @@ def _prepare(name: str, occ: np.ndarray, grid: Grid, diagonal: bool, ompl_budget
 
 
 def _connectivity(name: str, diagonal: bool) -> str | int:
-    if name in ("prfplan", "prfplan-dp"):
+    if name in PRF_PLANNERS:
         return "monotone"
-    if name in ("ompl-rrtstar", "pmp-theta"):
+    if name in ("ompl-rrtstar", "pmp-theta", "astar-los"):
         return "continuous"
     return 8 if diagonal else 4
 
@@ -124,6 +146,7 @@ def _record(base: dict, q: dict, name: str, diagonal: bool, setup_s: float | Non
         "start": list(q["start"]), "goal": list(q["goal"]),
         "connected": q["connected"], "monotone_exists": q["monotone_exists"],
         "optimal_length": q["optimal_length"], "reference_length": q["reference_length"],
+        "exact_length": q["exact_length"], "exact_note": q["exact_note"],
         "planner": name, "algorithm": PEERS[name].algorithm,
         "connectivity": _connectivity(name, diagonal),
         "setup_s": setup_s, "success": False,
@@ -147,7 +170,7 @@ def _run_case(case: Case, planners: list[str], repeats: int, time_cap: float,
     records = []
     for name in planners:
         chosen, skip_reason = _chosen_queries(case, queries, name, max_queries, peer_limits)
-        diagonal = case.diagonal if name not in ("prfplan", "prfplan-dp") else False
+        diagonal = case.diagonal if name not in PRF_PLANNERS else False
         solver, setup_s = None, None
         if skip_reason is None:
             solver, setup_s, skip_reason = _prepare(name, occ, grid, diagonal, ompl_budget)
@@ -167,7 +190,28 @@ def _run_case(case: Case, planners: list[str], repeats: int, time_cap: float,
                 rec["success"] = False
             records.append(rec)
             prog.step(f"{case.name} {name}")
+    _compare_astar_los(records, occ)
     return records
+
+
+def _compare_astar_los(records: list[dict], occ: np.ndarray) -> None:
+    """``shorter_than_astar_los`` of the curve records: against the astar-los record of the
+    same query, or (astar-los not run) against its length computed here."""
+    los = {r["query"]: r["path_length"] for r in records
+           if r["planner"] == "astar-los" and r["success"]}
+    ran = {r["query"] for r in records if r["planner"] == "astar-los"}
+    solver = None
+    for r in records:
+        if r["planner"] not in CURVE_PLANNERS or not r["success"] or r["curve_length"] is None:
+            continue
+        q = r["query"]
+        if q not in ran and PEERS["astar-los"].available:
+            solver = solver or PEERS["astar-los"].prepare(occ)
+            pts = solver(r["start"], r["goal"])
+            los[q] = _polyline_length(np.asarray(pts)) if pts is not None else None
+            ran.add(q)
+        if los.get(q) is not None:
+            r["shorter_than_astar_los"] = bool(r["curve_length"] < los[q] - 1e-9)
 
 
 def _measure(rec, name, peer, solver, q, occ, cell, origin, repeats, time_cap) -> None:
@@ -183,21 +227,9 @@ def _measure(rec, name, peer, solver, q, occ, cell, origin, repeats, time_cap) -
     rec.update({"repeats": timing.runs, "time_median_s": timing.median_s,
                 "time_min_s": timing.min_s})
     check_pts = None
-    if name == "prfplan":
-        plan = solver.last_plan
-        m = plan.metrics
-        rec["status"] = plan.status
-        rec["plan_seconds"] = m.get("plan_seconds")
-        rec["search_seconds"] = m.get("search_seconds")
-        rec["legs"] = m.get("legs")
-        if plan.ok:
-            rec["curve_length"] = (m["curve_length"] / cell
-                                   if m.get("curve_length") is not None else None)
-            rec["max_curvature"] = (m["max_curvature"] * cell
-                                    if m.get("max_curvature") is not None else None)
-            mc = m.get("min_clearance")
-            rec["min_clearance"] = mc / cell if mc is not None and math.isfinite(mc) else None
-            check_pts = _curve_points(plan, cell, origin)
+    curve = name in CURVE_PLANNERS
+    if curve:
+        check_pts = _curve_record(rec, solver.last_plan, cell, origin)
     else:
         rec["status"] = "ok" if pts is not None else "no_path"
         check_pts = pts
@@ -210,18 +242,44 @@ def _measure(rec, name, peer, solver, q, occ, cell, origin, repeats, time_cap) -
     tol = 0.5 + 1e-9 if name == "ompl-rrtstar" else 1e-6
     rec["endpoints_ok"] = bool(np.hypot(*(pts[0] - s)) <= tol and np.hypot(*(pts[-1] - g)) <= tol)
     if check_pts is not None and len(check_pts):
-        if name == "prfplan":
+        if curve:
             ends = bool(np.hypot(*(check_pts[0] - s)) <= 1e-6
                         and np.hypot(*(check_pts[-1] - g)) <= 1e-6)
             rec["endpoints_ok"] = bool(rec["endpoints_ok"] and ends)
         rc = recheck(occ, check_pts)
         rec["collision_free"] = rc["collision_free"]
         rec["recheck_min_distance"] = rc["min_distance"]
-    length = rec["curve_length"] if name == "prfplan" else rec["path_length"]
-    opt = q.get("optimal_length")
-    if length is not None and opt:
-        rec["length_ratio"] = length / opt
-    elif length is not None and opt == 0:
-        rec["length_ratio"] = 1.0 if length == 0 else None
+    length = rec["curve_length"] if curve else rec["path_length"]
+    rec["length_ratio"] = _ratio(length, q.get("optimal_length"))
+    rec["length_ratio_exact"] = _ratio(length, q.get("exact_length"))
     rec["success"] = bool(rec["status"] == "ok" and rec["endpoints_ok"])
+
+
+def _ratio(length: float | None, ref: float | None) -> float | None:
+    if length is None or ref is None:
+        return None
+    if ref == 0:
+        return 1.0 if length == 0 else None
+    return length / ref
+
+
+def _curve_record(rec: dict, plan, cell: float, origin) -> np.ndarray | None:
+    """The plan's metrics into ``rec`` (cells); returns the dense curve samples (or None)."""
+    m = plan.metrics
+    rec["status"] = plan.status
+    rec["plan_seconds"] = m.get("plan_seconds")
+    rec["search_seconds"] = m.get("search_seconds")
+    rec["legs"] = m.get("legs")
+    if not plan.ok:
+        return None
+    rec["curve_length"] = (m["curve_length"] / cell
+                           if m.get("curve_length") is not None else None)
+    rec["max_curvature"] = (m["max_curvature"] * cell
+                            if m.get("max_curvature") is not None else None)
+    rec["max_curvature_cells"] = rec["max_curvature"]
+    mc = m.get("min_clearance")
+    rec["min_clearance"] = mc / cell if mc is not None and math.isfinite(mc) else None
+    pts = _curve_points(plan, cell, origin)
+    rec["corners"] = _corners(pts)
+    return pts
 
