@@ -20,11 +20,12 @@ from prfplan.bench.suite import (
     movingai_cases,
     random_case,
     random_occupancy,
+    format_summary,
     recheck,
     run_suite,
 )
 
-FAST = ["prfplan", "prfplan-dp", "pyastar2d", "pathfinding"]
+FAST = ["prfplan", "prfplan-smooth", "prfplan-dp", "pyastar2d", "astar-los", "pathfinding"]
 
 # 6 x 5 map (top row first).  The scen row goes from (x=0, y=4) (bottom-left) to
 # (x=5, y=0) (top-right); octile optimum = 4 diagonals + 1 straight move (the blocked
@@ -105,10 +106,21 @@ def test_suite_smoke(tmp_path, tiny_maps):
         assert r["collision_free"] is True and r["endpoints_ok"] is True
         assert r["path_length"] >= math.dist(r["start"], r["goal"]) - 1e-9
         assert r["optimal_length"] > 0 and r["length_ratio"] > 0.7
-        if r["planner"] == "prfplan":
+        assert isinstance(r["exact_length"], float) and r["exact_note"] is None
+        assert 0 < r["exact_length"] <= r["optimal_length"] + 1e-9
+        assert r["length_ratio_exact"] == pytest.approx(
+            (r["curve_length"] if r["planner"].startswith("prfplan") and r["curve_length"]
+             else r["path_length"]) / r["exact_length"])
+        assert r["length_ratio_exact"] >= 1 - 1e-9
+        if r["planner"] in ("prfplan", "prfplan-smooth"):
             assert r["curve_length"] > 0 and r["max_curvature"] >= 0
             assert r["plan_seconds"] > 0 and r["search_seconds"] >= 0
             assert r["length_ratio"] <= 1.5
+            assert isinstance(r["corners"], int) and r["corners"] >= 0
+            assert isinstance(r["max_curvature_cells"], float) and r["max_curvature_cells"] >= 0
+            assert isinstance(r["shorter_than_astar_los"], bool)
+        else:
+            assert r["corners"] is None and r["shorter_than_astar_los"] is None
     scen = [r for r in records if r["case"] == "movingai-tiny" and r["status"] == "ok"]
     assert scen and all(r["scen_line"] == 2 for r in scen)
     assert all(r["reference_length"] == pytest.approx(r["optimal_length"], abs=1e-6)
@@ -121,8 +133,34 @@ def test_suite_smoke(tmp_path, tiny_maps):
     assert dp_row["success_rate"] == 1.0
     if "pyastar2d" in planners:
         assert dp_row["speedup_vs_pyastar2d"] > 0
+    for row in summary:
+        if row["planner"] in ("prfplan", "prfplan-smooth") and row["solved"]:
+            assert row["exact_ratio_median"] <= row["exact_ratio_p90"] <= row["exact_ratio_worst"]
+            assert 0 <= row["shorter_than_astar_los_share"] <= 1
+            assert row["max_curvature_cells_median"] <= row["max_curvature_cells_p90"]
+            assert isinstance(row["corners_total"], int)
+    overall = {row["planner"]: row for row in loaded["overall"]}
+    assert set(overall) == set(FAST) and overall["astar-los"]["exact_ratio_worst"] >= 1 - 1e-9
+    table = format_summary(summary, loaded["overall"], hide=loaded["meta"]["missing"])
+    assert "len/exact med" in table and "len/octile med" in table and "<astar-los %" in table
+    assert all(f" {p} " in table for p in planners)
 
     with open(out / "results.csv", newline="") as f:
         rows = list(csv.DictReader(f))
     assert rows and list(rows[0]) == list(RECORD_KEYS) and len(rows) == len(records)
     assert doc["meta"]["versions"]["prfplan"] == PEERS["prfplan"].version
+
+
+def test_exact_reference_skipped_on_large_grids():
+    from prfplan.bench.suite import Case
+    from prfplan.bench.suite.run import EXACT_MAX_CELLS, _queries
+    from prfplan.grid.lattice import Grid
+
+    side = int(EXACT_MAX_CELLS ** 0.5) + 2
+    occ = np.zeros((side, side), bool)
+    case = Case("big", "random", occ, [{"start": (0, 0), "goal": (3, 2)}])
+    (q,) = _queries(case, Grid.from_occupancy(occ), occ)
+    assert q["exact_length"] is None and q["exact_note"].startswith("skipped")
+    small = Case("small", "random", occ[:8, :8], [{"start": (0, 0), "goal": (3, 2)}])
+    (q,) = _queries(small, Grid.from_occupancy(occ[:8, :8]), occ[:8, :8])
+    assert q["exact_length"] == pytest.approx(math.hypot(3, 2)) and q["exact_note"] is None

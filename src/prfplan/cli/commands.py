@@ -406,8 +406,9 @@ def run_bench(args) -> int:
                     quick=args.quick, maps_dir=args.maps)
     from prfplan.bench.suite import format_summary
 
-    print(format_summary(doc.get("summary", []), doc.get("overall", [])))
-    for name, why in doc.get("meta", {}).get("missing", {}).items():
+    missing = doc.get("meta", {}).get("missing", {})
+    print(format_summary(doc.get("summary", []), doc.get("overall", []), hide=missing))
+    for name, why in missing.items():
         _note(f"skipped peer {name}: {why}")
     _note(f"wrote {args.out}/results.json, results.csv, results.png "
           f"({len(doc.get('records', []))} records)")

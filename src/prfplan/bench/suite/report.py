@@ -147,14 +147,17 @@ _TABLE = (  # header, key, format, scale
 )
 
 
-def format_summary(summary: list[dict], overall: list[dict]) -> str:
+def format_summary(summary: list[dict], overall: list[dict], hide=()) -> str:
     """The summary as one text table: a row per (case, planner), then per planner over all
     cases (``all``).  Length ratios against the exact Euclidean optimum (headline) and the
     octile optimum; ``<astar-los %``: share of solved queries shorter than astar-los;
-    ``k*cell``: max curvature x cell; ``t/pyastar2d``: median per-query time ratio."""
+    ``k*cell``: max curvature x cell; ``t/pyastar2d``: median per-query time ratio.
+    Planners in ``hide`` (e.g. the missing peers) get no rows."""
     head = ["case", "planner", "solved"] + [t[0] for t in _TABLE]
     rows = []
     for s in [*summary, *overall]:
+        if s["planner"] in hide:
+            continue
         solved = f"{s.get('solved', 0)}/{s.get('queries', 0)}"
         if not s.get("queries"):
             solved = str(s.get("status") or "skipped")
