@@ -17,10 +17,10 @@ from prfplan.bench.peers import PEERS, available_peers
 from prfplan.bench.suite import (
     RECORD_KEYS,
     SUMMARY_KEYS,
+    format_summary,
     movingai_cases,
     random_case,
     random_occupancy,
-    format_summary,
     recheck,
     run_suite,
 )

@@ -40,48 +40,21 @@ def _octile(i, j, gi, gj):
 
 
 @njit(cache=True)
-def _astar(occ, si, sj, gi, gj):
-    """Cells ``(K, 2)`` int (i, j) of an octile-optimal path, or ``(0, 2)`` if none."""
+def _step(occ, ui, uj, di, dj):
+    """Cost of the move from cell (ui, uj) by (di, dj), or -1 when it is not allowed."""
     h, w = occ.shape
-    n = h * w
-    g = np.full(n, np.inf)
-    parent = np.full(n, -1, np.int64)
-    closed = np.zeros(n, np.bool_)
-    s, t = sj * w + si, gj * w + gi
-    g[s] = 0.0
-    heap = [(_octile(si, sj, gi, gj), s)]
-    found = False
-    while len(heap):
-        _f, u = heapq.heappop(heap)
-        if closed[u]:
-            continue
-        closed[u] = True
-        if u == t:
-            found = True
-            break
-        ui, uj = u % w, u // w
-        for di in range(-1, 2):
-            for dj in range(-1, 2):
-                if di == 0 and dj == 0:
-                    continue
-                vi, vj = ui + di, uj + dj
-                if vi < 0 or vj < 0 or vi >= w or vj >= h or occ[vj, vi]:
-                    continue
-                v = vj * w + vi
-                if closed[v]:
-                    continue
-                step = 1.0
-                if di != 0 and dj != 0:
-                    if not segment_visible(occ, float(ui), float(uj), float(vi), float(vj)):
-                        continue
-                    step = SQRT2
-                nd = g[u] + step
-                if nd < g[v]:
-                    g[v] = nd
-                    parent[v] = u
-                    heapq.heappush(heap, (nd + _octile(vi, vj, gi, gj), v))
-    if not found:
-        return np.zeros((0, 2), np.int64)
+    vi, vj = ui + di, uj + dj
+    if vi < 0 or vj < 0 or vi >= w or vj >= h or occ[vj, vi]:
+        return -1.0
+    if di == 0 or dj == 0:
+        return 1.0
+    if not segment_visible(occ, float(ui), float(uj), float(vi), float(vj)):
+        return -1.0
+    return SQRT2
+
+
+@njit(cache=True)
+def _trace(parent, s, t, w):
     k = 1
     u = t
     while u != s:
@@ -94,6 +67,39 @@ def _astar(occ, si, sj, gi, gj):
         out[m, 1] = u // w
         u = parent[u]
     return out
+
+
+@njit(cache=True)
+def _astar(occ, si, sj, gi, gj):
+    """Cells ``(K, 2)`` int (i, j) of an octile-optimal path, or ``(0, 2)`` if none."""
+    h, w = occ.shape
+    n = h * w
+    g = np.full(n, np.inf)
+    parent = np.full(n, -1, np.int64)
+    closed = np.zeros(n, np.bool_)
+    s, t = sj * w + si, gj * w + gi
+    g[s] = 0.0
+    heap = [(_octile(si, sj, gi, gj), s)]
+    while len(heap):
+        _f, u = heapq.heappop(heap)
+        if closed[u]:
+            continue
+        closed[u] = True
+        if u == t:
+            return _trace(parent, s, t, w)
+        ui, uj = u % w, u // w
+        for d in range(9):
+            di, dj = d % 3 - 1, d // 3 - 1
+            step = _step(occ, ui, uj, di, dj) if d != 4 else -1.0
+            if step < 0:
+                continue
+            v = (uj + dj) * w + ui + di
+            nd = g[u] + step
+            if not closed[v] and nd < g[v]:
+                g[v] = nd
+                parent[v] = u
+                heapq.heappush(heap, (nd + _octile(ui + di, uj + dj, gi, gj), v))
+    return np.zeros((0, 2), np.int64)
 
 
 @njit(cache=True)

@@ -369,6 +369,8 @@ def _bench_arguments(p: argparse.ArgumentParser) -> None:
                    help="suite: map folder (default ../shared/maps if present)")
     p.add_argument("--scen-sample", type=int, default=50, metavar="K",
                    help="suite: .scen rows per MovingAI map (default 50)")
+    p.add_argument("--kinds", default=None, metavar="LIST",
+                   help="suite: case kinds to run, from random,movingai,ros (default all)")
     p.add_argument("--planners", default=None, metavar="LIST",
                    help="suite: planners to run (default: every installed peer)")
     p.add_argument("--repeats", type=int, default=5, metavar="R", help="suite: repeats (median)")
@@ -385,6 +387,27 @@ def _number_list(text: str, name: str, kind):
             from None
 
 
+def _suite_cases(args) -> list:
+    """The suite's cases from ``--quick`` / ``--sizes`` / ``--densities`` / ``--seed`` /
+    ``--maps`` / ``--scen-sample``, kept to the ``--kinds`` asked for."""
+    from prfplan.bench.suite import default_cases, quick_cases
+    from prfplan.errors import InputError
+
+    if args.quick:
+        cases = quick_cases(args.maps)
+    else:
+        cases = default_cases(_number_list(args.sizes, "--sizes", int),
+                              _number_list(args.densities, "--densities", float), args.seed,
+                              args.maps, args.scen_sample)
+    if args.kinds is not None:
+        kinds = {k.strip() for k in args.kinds.split(",") if k.strip()}
+        if not kinds <= {"random", "movingai", "ros"}:
+            raise InputError(f"--kinds: expected names from random,movingai,ros, found "
+                             f"{args.kinds!r}")
+        cases = [c for c in cases if c.kind in kinds]
+    return cases
+
+
 def run_bench(args) -> int:
     if args.suite == "core":
         from prfplan.bench.core import run_core
@@ -393,14 +416,9 @@ def run_bench(args) -> int:
         if args.json:
             _write_json(args.json, figures)
         return EXIT_OK
-    from prfplan.bench.suite import default_cases, quick_cases, run_suite
+    from prfplan.bench.suite import run_suite
 
-    if args.quick:
-        cases = quick_cases(args.maps)
-    else:
-        cases = default_cases(_number_list(args.sizes, "--sizes", int),
-                              _number_list(args.densities, "--densities", float), args.seed,
-                              args.maps, args.scen_sample)
+    cases = _suite_cases(args)
     planners = None if args.planners is None else [p for p in args.planners.split(",") if p]
     doc = run_suite(cases, repeats=args.repeats, out_dir=args.out, planners=planners,
                     quick=args.quick, maps_dir=args.maps)

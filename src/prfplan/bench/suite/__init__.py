@@ -70,12 +70,12 @@ from prfplan.bench.suite.cases import (
 from prfplan.bench.suite.geometry import recheck
 from prfplan.bench.suite.report import (
     SUMMARY_KEYS,
-    format_summary,
     _atomic_write,
     _csv_bytes,
     _overall,
     _plot_bytes,
     _summarize,
+    format_summary,
 )
 from prfplan.bench.suite.run import RECORD_KEYS, _Progress, _run_case
 from prfplan.errors import InputError
