@@ -27,6 +27,30 @@ diagonal sqrt 2, no corner cutting); ``reference_length`` the same recomputed he
 Dijkstra (a check of the coordinate conversion); ``length_ratio`` = the planner's length
 (prfplan: its Bezier **curve** length; others: their polyline) / ``optimal_length``.
 
+Exact reference (``exact_length``, ``length_ratio_exact``, the headline ratio): the exact
+Euclidean shortest path of a point robot among the blocked squares
+(:class:`prfplan.grid.exact.ExactReference`, one per map, the map ringed with blocked cells so
+that no path runs along the map border beneath blocked border cells), once per connected
+query; ``length_ratio_exact`` = length / ``exact_length``.  On grids above
+``EXACT_MAX_CELLS`` (300k) cells it is skipped: ``exact_length`` is ``None`` and
+``exact_note`` says why.
+
+Curve quality (prfplan curve planners ``prfplan`` and ``prfplan-smooth`` -- the same planner
+with ``curve="smooth"`` -- only; ``None`` for the others): ``corners`` = joints of the curve
+sampled at most ``1/32`` cell apart where the tangent turns by more than 10 degrees between
+consecutive samples (0 for a G1 curve whose curvature stays below ~5.6 / cell),
+``max_curvature_cells`` = max curvature x cell (the plan's metrics), and
+``shorter_than_astar_los`` = the curve is shorter than the ``astar-los`` path of the same
+query (octile A* + exact line-of-sight shortcut, :mod:`prfplan.bench.baselines`; computed
+here when astar-los is not among the planners).
+
+The summary (``summary``: per case and planner; ``overall``: per planner over every case)
+has median / p90 / worst of length / exact (``exact_ratio_*``), the octile ratios
+(``length_ratio_median`` / ``_max``), the share of queries shorter than astar-los, median and
+p90 of max curvature x cell, total corners and the median per-query time ratio against
+pyastar2d (``time_vs_pyastar2d_median``; whole query = timed query + per-query setup).
+:func:`format_summary` renders both as one text table (``prfplan bench suite`` prints it).
+
 Independent collision re-check (``collision_free``, ``recheck_min_distance``): every
 returned path -- prfplan's curve pieces sampled at most ``1/32`` cell apart, the peers'
 polylines as returned -- is checked with :class:`prfplan.curve.collision.GeometryChecker`
