@@ -146,7 +146,7 @@ class AstarLosSolver:
     """Per-map solver: ``solver(start, goal) -> (K, 2)`` float points (cells) or ``None``;
     ``last_astar`` keeps the A* polyline before shortcutting."""
 
-    def __init__(self, occupied):
+    def __init__(self, occupied) -> None:
         self.occ = np.ascontiguousarray(np.asarray(occupied, dtype=bool))
         self.last_astar: np.ndarray | None = None
 
