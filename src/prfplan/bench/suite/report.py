@@ -221,7 +221,8 @@ def _plot_bytes(records: list[dict], summary: list[dict]) -> bytes:
     ax1.set_ylabel("query time, median (ms)")
     ax1.set_title("Random grids with a monotone path (10-30 %)")
     ax1.grid(True, which="both", alpha=0.3)
-    ax1.legend(fontsize=8)
+    if ax1.get_lines():  # no random cases: no legend (and no matplotlib warning)
+        ax1.legend(fontsize=8)
     # 2: length ratio to the exact Euclidean optimum on maps
     data, names = [], []
     for p in planners:
