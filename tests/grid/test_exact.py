@@ -30,8 +30,12 @@ def _geometry(occ, cell, origin):
         box(ox + i * cell - half, oy + j * cell - half, ox + i * cell + half, oy + j * cell + half)
         for j, i in zip(*np.nonzero(occ), strict=True)
     ]
-    union = shapely.union_all(boxes) if boxes else None
     world = box(ox - half, oy - half, ox + (w - 0.5) * cell, oy + (h - 0.5) * cell)
+    # Everything outside the map rectangle is blocked: a frame of four boxes around it.
+    x0, y0, x1, y1 = world.bounds
+    frame = [box(x0 - cell, y0 - cell, x1 + cell, y0), box(x0 - cell, y1, x1 + cell, y1 + cell),
+             box(x0 - cell, y0, x0, y1), box(x1, y0, x1 + cell, y1)]
+    union = shapely.union_all(boxes + frame)
     return boxes, union, world
 
 
@@ -103,14 +107,24 @@ def test_wall_with_gap():
     check_polyline(r, occ, (1, 0), (1, 4))
 
 
-def test_map_border_is_walkable_beside_blocked_cells():
-    """The world is the closed map rectangle: its border, even beside blocked border cells,
-    belongs to it (a zero-width corridor), as in the shapely definition."""
+def test_map_border_beneath_blocked_cells_is_no_corridor():
+    """Outside the map counts as blocked: the border edge of a blocked border cell is shared
+    with the outside, so a wall touching both borders separates the map."""
     occ = np.zeros((5, 7), bool)
     occ[2, :] = True  # a full wall, touching both borders
     r = exact_shortest_path(occ, (1, 0), (1, 4))
-    assert r.length == pytest.approx(2 * math.hypot(1.5, 1.5) + 1, abs=1e-12)
-    check_polyline(r, occ, (1, 0), (1, 4))
+    assert r.length == math.inf and r.points.shape == (0, 2)
+    assert brute_force_length(occ, (1, 0), (1, 4)) == math.inf
+
+
+def test_map_border_beside_free_cells_is_walkable():
+    occ = np.zeros((3, 3), bool)
+    occ[1, 1] = True
+    start, goal = (-0.5, 0.0), (-0.5, 2.0)  # on the left border, beside free cells
+    r = exact_shortest_path(occ, start, goal)
+    assert r.length == pytest.approx(2.0, abs=1e-12)
+    assert brute_force_length(occ, start, goal) == pytest.approx(2.0, abs=1e-12)
+    check_polyline(r, occ, start, goal)
 
 
 def test_diagonal_touching_blocks_pass_through_corner():

@@ -2,13 +2,15 @@
 
 What.  ``occupied[row = y, col = x]`` (bool, row 0 the lowest row) marks blocked cells; cell
 ``(i, j)`` is the closed square of side ``cell`` (m) centred on node ``origin + (i, j) * cell``.
-The world is the closed map rectangle (the union of all cells).  A path is valid iff it stays in
-that rectangle and never meets the *interior of the union* of the blocked squares: it may touch
-edges and corners, pass through the single shared corner of two diagonally touching squares and
-run along walls (also along the map border, even beneath blocked border cells), but not along
-the shared edge of two edge-adjacent blocked squares.  :func:`exact_shortest_path` returns the
-shortest such path from ``start`` to ``goal`` (world ``(x, y)``, m) as an :class:`ExactPath`:
-``length`` (m, ``math.inf`` if unreachable) and ``points`` ``(K, 2)`` float64 ``(x, y)``.
+The world is the closed map rectangle (the union of all cells); everything outside it counts as
+blocked.  A path is valid iff it stays in that rectangle and never meets the *interior of the
+union* of the blocked squares and the outside: it may touch edges and corners, pass through the
+single shared corner of two diagonally touching squares and run along walls and along the map
+border beside free cells, but not along the shared edge of two edge-adjacent blocked squares,
+nor along the map border beneath a blocked border cell (that edge is shared with the outside).
+:func:`exact_shortest_path` returns the shortest such path from ``start`` to ``goal`` (world
+``(x, y)``, m) as an :class:`ExactPath`: ``length`` (m, ``math.inf`` if unreachable) and
+``points`` ``(K, 2)`` float64 ``(x, y)``.
 
 Method.  Shortest paths bend only at lattice points where the free set is locally non-convex
 ("vertices": the convex corners of the blocked region, the pinch points of diagonal pairs and a
@@ -504,7 +506,10 @@ class ExactReference:
         self.occupied = np.ascontiguousarray(occ.astype(bool))
         self.cell = cell_f
         self.origin = _point(origin, "origin")
-        self._vid, self._vx, self._vy, self._pats = _vertices(self.occupied, _TABLE)
+        # The search runs on the map ringed by one blocked cell (the outside is blocked), so
+        # internal cell coordinates are shifted by one.
+        self._walled = np.pad(self.occupied, 1, constant_values=True)
+        self._vid, self._vx, self._vy, self._pats = _vertices(self._walled, _TABLE)
 
     @property
     def vertex_count(self) -> int:
@@ -520,7 +525,7 @@ class ExactReference:
             tuple(p),
         )
         require(
-            not _in_wall(self.occupied, u[0], u[1]),
+            not _in_wall(self._walled, u[0] + 1.0, u[1] + 1.0),
             name,
             "a point not inside a blocked cell (or a wall between blocked cells)",
             tuple(p),
@@ -540,7 +545,8 @@ class ExactReference:
         if (sx, sy) == (gx, gy):
             return ExactPath(0.0, np.array([start, goal], dtype=float).reshape(2, 2))
         length, parent, px, py = _search(
-            self.occupied, self._vid, self._vx, self._vy, self._pats, sx, sy, gx, gy, BINS
+            self._walled, self._vid, self._vx, self._vy, self._pats,
+            sx + 1.0, sy + 1.0, gx + 1.0, gy + 1.0, BINS,
         )
         if not math.isfinite(length):
             return ExactPath(math.inf, np.zeros((0, 2)))
@@ -548,7 +554,7 @@ class ExactReference:
         while parent[chain[-1]] >= 0:
             chain.append(int(parent[chain[-1]]))
         cells = np.column_stack((px[chain[::-1]], py[chain[::-1]]))
-        points = self.origin + (cells - 0.5) * self.cell
+        points = self.origin + (cells - 1.5) * self.cell
         return ExactPath(float(length) * self.cell, points)
 
 

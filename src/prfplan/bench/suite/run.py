@@ -79,10 +79,7 @@ def _queries(case: Case, grid: Grid, occ: np.ndarray) -> list[dict]:
     if case.cells > EXACT_MAX_CELLS:
         exact_note = f"skipped: {case.cells} cells > {EXACT_MAX_CELLS} (exact search too slow)"
     else:
-        # One per map.  The map is ringed with blocked cells: a path may not run along the
-        # map border beneath blocked border cells (ExactReference alone allows that, which
-        # no grid planner can use); cell (i, j) stays at (i, j).
-        exact = ExactReference(np.pad(occ, 1, constant_values=True), 1.0, (-1.0, -1.0))
+        exact = ExactReference(occ)  # one per map
     queries = []
     for k, q in enumerate(case.queries):
         s, g = tuple(q["start"]), tuple(q["goal"])
