@@ -221,8 +221,13 @@ def _plot_bytes(records: list[dict], summary: list[dict]) -> bytes:
     ax1.set_ylabel("query time, median (ms)")
     ax1.set_title("Random grids with a monotone path (10-30 %)")
     ax1.grid(True, which="both", alpha=0.3)
-    if ax1.get_lines():  # no random cases: no legend (and no matplotlib warning)
+    if ax1.get_lines():
         ax1.legend(fontsize=8)
+    else:  # no random cases in this run: say so instead of empty log axes
+        ax1.cla()
+        ax1.set_axis_off()
+        ax1.text(0.5, 0.5, "no random-grid cases in this run", ha="center", va="center",
+                 transform=ax1.transAxes, fontsize=10, color="0.4")
     # 2: length ratio to the exact Euclidean optimum on maps
     data, names = [], []
     for p in planners:
