@@ -175,6 +175,9 @@ def _plan_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--curve", default="bezier", choices=["bezier", "bspline", "smooth"],
                    help="bezier (BC-PRF, the paper, default), bspline (cubic B-spline) or "
                    "smooth (relaxed control points, G2 spiral blends)")
+    p.add_argument("--legs", default="manhattan", choices=["manhattan", "optimal"],
+                   help="monotone legs along a 4-connected shortest route (manhattan, "
+                   "default) or along the exact Euclidean optimum (optimal)")
 
 
 def _describe_failure(plan) -> str:
@@ -215,7 +218,8 @@ def run_plan(args) -> int:
     from prfplan.world.scenario import Robot, load_scenario
 
     options = dict(method=args.method, max_candidates=args.max_candidates,
-                   objective=args.objective, curve=args.curve, moves=args.moves)
+                   objective=args.objective, curve=args.curve, moves=args.moves,
+                   legs=args.legs)
     source: object  # the Grid or Scenario planned on (for the picture)
     if is_map_path(args.scenario):
         from prfplan.grid.inflate import grid_from_occupancy_map

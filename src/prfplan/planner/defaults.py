@@ -12,6 +12,16 @@ EXACT_COUNT_MAX_NODES = 250_000
 METHODS = ("auto", "enumerate", "dp")
 CURVE_TYPES = ("bezier", "bspline", "smooth")
 MOVE_SETS = ("binomial", "multinomial")
+LEG_SOURCES = ("manhattan", "optimal")
+#: ``legs="optimal"`` computes the exact Euclidean optimum (:class:`prfplan.grid.exact.
+#: ExactReference`) only on grids of at most this many nodes (fast up to 256 x 256, very
+#: slow on 1000 x 1000 random grids); larger grids plan Manhattan legs
+#: (``metrics.legs_from == "manhattan"``).
+EXACT_LEGS_MAX_NODES = 300_000
+#: Half-width (cells) of the corridor around an optimal leg's segment; doubled while the
+#: corridor holds no monotone path, up to ``CORRIDOR_MAX_CELLS``, then the full box.
+CORRIDOR_CELLS = 2.0
+CORRIDOR_MAX_CELLS = 8.0
 #: A rejected curve longer than twice this many edges is cut straight into pieces of about
 #: this many edges before halving (see :func:`prfplan.curve.bcprf.fit_curve`).
 CHUNK_EDGES = 32

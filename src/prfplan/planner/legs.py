@@ -5,8 +5,9 @@ exists."""
 from __future__ import annotations
 
 import itertools
+import time
 from collections.abc import Iterator
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -17,7 +18,8 @@ from prfplan.planner.curves import control_points, fit_control
 from prfplan.planner.objectives import get_objective
 from prfplan.planner.options import PlanOptions
 from prfplan.planner.result import Leg, PairResult, PlanStatus
-from prfplan.planner.route import Node, plan_route
+from prfplan.planner.optimal import optimal_legs
+from prfplan.planner.route import Node, plan_leg_list, plan_route
 from prfplan.planner.search import Candidate, SearchResult, leg_search, with_rank
 from prfplan.planner.world import PlanningWorld
 from prfplan.ranking import vertex_count
@@ -85,22 +87,60 @@ def choose(world: PlanningWorld, frame: Frame, search: SearchResult, options: Pl
 def plan_pair(world: PlanningWorld, start_node: Node, goal_node: Node, options: PlanOptions,
               tolerance: float, spacing: float) -> PairResult:
     """Plan between two grid nodes: one monotone leg (OB-PRF -> V-PRF -> BC-PRF) or, when
-    no monotone path exists, several legs along a route, joined with G1 continuity."""
+    no monotone path exists, several legs along a route, joined with G1 continuity.
+
+    With ``options.legs == "optimal"`` the legs follow the exact Euclidean optimum
+    (:mod:`prfplan.planner.optimal`) when it can be used, else the above."""
     fault = world.grid.fault
-    frame = frame_for(start_node, goal_node)
     start_xy, goal_xy = world.node_point(start_node), world.node_point(goal_node)
     if fault[start_node[1], start_node[0]]:
         return PairResult(PlanStatus.INVALID_START)
     if fault[goal_node[1], goal_node[0]]:
         return PairResult(PlanStatus.INVALID_GOAL)
     if start_node == goal_node:
-        leg = Leg(start_xy, goal_xy, frame.pair, (), 0, np.array([start_xy]), ())
+        leg = Leg(start_xy, goal_xy, frame_for(start_node, goal_node).pair, (), 0,
+                  np.array([start_xy]), ())
         return PairResult(PlanStatus.OK, (leg,))
+    if options.legs == "optimal":
+        result = _plan_optimal(world, start_node, goal_node, options, tolerance, spacing)
+        if result is not None:
+            return result
+    return _plan_direct(world, start_node, goal_node, options, tolerance, spacing,
+                        options.route)
+
+
+def _plan_optimal(world: PlanningWorld, start_node: Node, goal_node: Node,
+                  options: PlanOptions, tolerance: float, spacing: float) -> PairResult | None:
+    """The pair planned along the exact optimum, ``None`` when that is not possible."""
+    t0 = time.perf_counter()
+    cut = optimal_legs(world.grid, start_node, goal_node)
+    seconds = time.perf_counter() - t0
+    if cut is None:
+        return None
+    worlds = [replace(world, grid=grid) for _a, _b, grid in cut]
+    if len(cut) == 1:  # one monotone leg in its corridor: the sorted vector's best curve
+        result = _plan_direct(worlds[0], start_node, goal_node, options, tolerance, spacing,
+                              False)
+        result = replace(result, extra_seconds=result.extra_seconds + seconds)
+    else:
+        result = plan_leg_list(world, [(a, b) for a, b, _g in cut], options, tolerance,
+                               spacing, 0, seconds, worlds)
+    if result.status != PlanStatus.OK:
+        return None
+    return replace(result, legs_from="optimal")
+
+
+def _plan_direct(world: PlanningWorld, start_node: Node, goal_node: Node, options: PlanOptions,
+                 tolerance: float, spacing: float, route: bool) -> PairResult:
+    """One monotone leg in the pair's box of ``world.grid``; when the box has no monotone
+    path, the Manhattan route legs (``route`` True) or ``no_path``."""
+    frame = frame_for(start_node, goal_node)
+    start_xy, goal_xy = world.node_point(start_node), world.node_point(goal_node)
     search = leg_search(world, frame, options)
     choice = choose(world, frame, search, options, tolerance, spacing)
     candidate, fit, tried = choice.candidate, choice.fit, choice.tried
     if candidate is None or fit is None:
-        if not options.route:
+        if not route:
             return PairResult(PlanStatus.NO_PATH, (), (), (search,), (), tried)
         return plan_route(world, start_node, goal_node, options, tolerance, spacing, search,
                           tried)

@@ -11,6 +11,7 @@ from prfplan.planner.defaults import (
     CURVE_TYPES,
     DP_CANDIDATES,
     ENUMERATED_CANDIDATES,
+    LEG_SOURCES,
     METHODS,
     MOVE_SETS,
     default_spacing,
@@ -49,6 +50,13 @@ class PlanOptions:
       reported by ``metrics.turn_radius_met``.  Ignored by the other curve types.
     * ``objective``: a name in :data:`prfplan.planner.objectives.OBJECTIVES` (default
       ``vertices``, the paper's criterion).
+    * ``legs``: how a pair of route points is cut into monotone legs.  ``manhattan``
+      (default): one leg when a monotone path exists, else legs along a 4-connected
+      shortest route (:func:`prfplan.grid.route.plan_legs`).  ``optimal``: legs between
+      the vertices of the exact Euclidean shortest path (:mod:`prfplan.planner.optimal`),
+      each searched in a corridor around its segment; used on grids of at most
+      :data:`~prfplan.planner.defaults.EXACT_LEGS_MAX_NODES` nodes, else (or when it
+      fails) the ``manhattan`` legs, reported by ``metrics.legs_from``.
 
     Wrong values raise :class:`prfplan.errors.InputError`.
     """
@@ -65,6 +73,7 @@ class PlanOptions:
     curve: str = "bezier"
     moves: str = "binomial"
     min_turn_radius: float | None = None
+    legs: str = "manhattan"
 
     def __post_init__(self) -> None:
         require(self.method in METHODS, "method", f"one of {list(METHODS)}", self.method)
@@ -85,6 +94,7 @@ class PlanOptions:
         require(self.min_turn_radius is None or _positive_number(self.min_turn_radius),
                 "min_turn_radius", "a number > 0 (m) or None", self.min_turn_radius)
         require(self.moves in MOVE_SETS, "moves", f"one of {list(MOVE_SETS)}", self.moves)
+        require(self.legs in LEG_SOURCES, "legs", f"one of {list(LEG_SOURCES)}", self.legs)
 
     def tolerance_for(self, cell: float) -> float:
         """The chord tolerance (m) used on a grid of ``cell`` m."""

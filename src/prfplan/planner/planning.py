@@ -34,6 +34,7 @@ def plan(source: Source, start: Point | None = None, goal: Point | None = None, 
          curve: str = "bezier",
          moves: str = "binomial",
          min_turn_radius: float | None = None,
+         legs: str = "manhattan",
          **unknown: NoReturn) -> Plan:
     """Plan with PRF.  Never raises for a plan that merely fails: the returned
     :class:`~prfplan.planner.result.Plan` has a ``status`` (:class:`PlanStatus`: ``ok``,
@@ -69,6 +70,15 @@ def plan(source: Source, start: Point | None = None, goal: Point | None = None, 
     * ``min_turn_radius`` (m): turn radius asked of the ``smooth`` blends (``None``: one
       cell); ``metrics.turn_radius_met`` says whether every blend honours it.
     * ``moves``: ``binomial`` (Up/Right) or ``multinomial`` (Up/Right/Diagonal).
+    * ``legs``: how each pair of route points is cut into monotone legs: ``manhattan``
+      (default: one leg when a monotone path exists, else legs along a 4-connected
+      shortest route) or ``optimal`` (legs between the snapped vertices of the exact
+      Euclidean shortest path among the fault squares, each searched in a corridor around
+      its segment and merged while a monotone path remains, see
+      :mod:`prfplan.planner.optimal`; the exact reference is cached per grid content).
+      ``optimal`` is used on grids of at most
+      :data:`~prfplan.planner.defaults.EXACT_LEGS_MAX_NODES` nodes; above it, or when
+      it fails, the pair gets the ``manhattan`` legs: ``metrics.legs_from`` says which.
 
     Bad arguments (an unknown option, a wrong value, a start off the grid) raise
     :class:`prfplan.errors.InputError`.
@@ -80,7 +90,8 @@ def plan(source: Source, start: Point | None = None, goal: Point | None = None, 
     options = PlanOptions(method=method, max_candidates=max_candidates, max_paths=max_paths,
                           tolerance=tolerance, sample_spacing=sample_spacing, split=split,
                           count_paths=count_paths, objective=objective, route=route,
-                          curve=curve, moves=moves, min_turn_radius=min_turn_radius)
+                          curve=curve, moves=moves, min_turn_radius=min_turn_radius,
+                          legs=legs)
     world = resolve_world(source, start, goal, robot)
     return plan_world(world, options, t_begin)
 
@@ -181,7 +192,14 @@ def _metrics(world: PlanningWorld, options: PlanOptions, status: PlanStatus,
         search_seconds=float(sum(s.seconds for s in searches)
                              + sum(r.extra_seconds for r in results)),
         plan_seconds=time.perf_counter() - t_begin,
+        legs_from=_legs_from(results),
     )
+
+
+def _legs_from(results: list[PairResult]) -> str:
+    """``optimal`` when every pair was cut along the exact optimum, else ``manhattan``."""
+    optimal = bool(results) and all(r.legs_from == "optimal" for r in results)
+    return "optimal" if optimal else "manhattan"
 
 
 def _one_index(chosen: list) -> int | None:

@@ -79,6 +79,9 @@ class PlanMetrics(Mapping[str, Any]):
     * ``turn_radius_met``: for ``curve="smooth"``, every blend of the returned smooth
       curve honours ``min_turn_radius`` (False when it fell back to BC-PRF); ``None`` for
       the other curve types.
+    * ``legs_from``: ``optimal`` when every pair was cut into legs along the exact
+      Euclidean optimum (``legs="optimal"``), else ``manhattan`` (the default legs, or
+      ``legs="optimal"`` on a grid too large for the exact optimum or where it failed).
     """
 
     name: str
@@ -104,6 +107,7 @@ class PlanMetrics(Mapping[str, Any]):
     search_seconds: float
     plan_seconds: float
     turn_radius_met: bool | None = None
+    legs_from: str = "manhattan"
 
     def __getitem__(self, key: str) -> Any:
         if key not in _METRIC_KEYS:
@@ -174,3 +178,4 @@ class PairResult:
     candidates: tuple[Candidate, ...] = ()
     tried: int = 0
     extra_seconds: float = 0.0  # searches that found nothing (the direct box of a route)
+    legs_from: str = "manhattan"  # what cut the pair into legs: "manhattan" or "optimal"

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import itertools
 import time
-from collections.abc import Iterable
+from collections.abc import Iterable, Sequence
 
 import numpy as np
 
@@ -78,23 +78,37 @@ def plan_route(world: PlanningWorld, start_node: Node, goal_node: Node,
 
     ``direct`` is the (empty) search of the direct box; ``tried`` its candidates tried.
     """
-    grid = world.grid
     t_route = time.perf_counter()
-    pairs = plan_legs(grid, start_node, goal_node)
+    pairs = plan_legs(world.grid, start_node, goal_node)
     routing = time.perf_counter() - t_route
     if pairs is None:
         return PairResult(PlanStatus.NO_PATH, (), (), (direct,), (), tried)
+    return plan_leg_list(world, pairs, options, tolerance, spacing, tried,
+                         direct.seconds + routing)
+
+
+def plan_leg_list(world: PlanningWorld, pairs: Sequence[tuple[Node, Node]],
+                  options: PlanOptions, tolerance: float, spacing: float, tried: int = 0,
+                  seconds: float = 0.0, leg_worlds: Sequence[PlanningWorld] | None = None,
+                  legs_from: str = "manhattan") -> PairResult:
+    """Plan the chained monotone legs ``pairs`` and join their curves with G1 continuity.
+
+    Each leg's path is searched in ``leg_worlds[k]`` (default ``world``; e.g. ``world``
+    with the nodes outside a corridor made faults) and its curve certified in ``world``.
+    ``tried`` / ``seconds``: candidates tried and search seconds spent before (added to
+    the result); ``legs_from`` is recorded in the result.
+    """
     searches: list[SearchResult] = []
     chosen: list[Candidate] = []
     controls: list[np.ndarray] = []
     frames = [frame_for(a, b) for a, b in pairs]
     arrive: Move | None = None  # the move that ends the previous leg
     for k, frame in enumerate(frames):
-        search = leg_search(world, frame, options)
+        search = leg_search(world if leg_worlds is None else leg_worlds[k], frame, options)
         following = frames[k + 1] if k + 1 < len(frames) else None
         candidate = junction_friendly(search.candidates, frame, following, arrive,
                                       options.candidate_limit(search.method))
-        if candidate is None:  # pragma: no cover - plan_legs guarantees a monotone path
+        if candidate is None:  # pragma: no cover - every leg has a monotone path
             return PairResult(PlanStatus.NO_PATH, (), (), tuple(searches), (), tried)
         arrive = world_move(frame, int(candidate.moves[-1]))
         searches.append(search)
@@ -112,5 +126,4 @@ def plan_route(world: PlanningWorld, start_node: Node, goal_node: Node,
         legs.append(Leg(world.node_point(a), world.node_point(b), frames[k].pair, chosen[k].engine,
                         chosen[k].vertices, controls[k], fit.pieces))
     return PairResult(PlanStatus.OK, tuple(legs), tuple(fits), tuple(searches), tuple(chosen),
-                      tried + len(pairs), direct.seconds + routing)
-
+                      tried + len(pairs), seconds, legs_from)

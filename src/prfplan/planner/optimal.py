@@ -1,0 +1,213 @@
+"""``legs="optimal"``: cut a pair of route points into monotone legs along the exact
+Euclidean shortest path, each leg confined to a corridor around its segment.
+
+1. The exact optimum of a point among the grid's fault squares (the obstacles grown by
+   the robot's radius + margin; the occupied cells for a point robot) comes from
+   :class:`prfplan.grid.exact.ExactReference`, cached per grid content
+   (:func:`exact_reference`).
+2. Each interior vertex of that path sits on a square corner; it is snapped to the free
+   node among the (up to 4) nodes around the corner nearest to a point half a cell out
+   along the turn's outward bisector (:func:`snap_vertex`).
+3. Consecutive snapped nodes are hops.  A hop's corridor is the set of nodes within
+   :data:`~prfplan.planner.defaults.CORRIDOR_CELLS` cells of its segment (the other nodes
+   become faults for its search), doubled while it holds no monotone path, up to
+   :data:`~prfplan.planner.defaults.CORRIDOR_MAX_CELLS`, then the full grid; a hop with
+   no monotone path at all (a diagonal pinch the lattice cannot pass) is replaced by
+   :func:`prfplan.grid.route.plan_legs` of its two nodes.
+4. Consecutive hops are merged greedily while the merged pair still has a monotone path
+   inside the union of their corridors (fewer legs, fewer joins).
+
+Only grids of at most :data:`~prfplan.planner.defaults.EXACT_LEGS_MAX_NODES` nodes are
+handled (:func:`optimal_legs` returns ``None`` above it, or when no exact path exists).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import math
+from collections import OrderedDict
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from prfplan.grid.exact import ExactReference
+from prfplan.grid.lattice import Grid
+from prfplan.grid.route import monotone_path_exists, plan_legs
+from prfplan.planner.defaults import CORRIDOR_CELLS, CORRIDOR_MAX_CELLS, EXACT_LEGS_MAX_NODES
+
+__all__ = ["exact_reference", "optimal_legs", "snap_vertex", "clear_cache"]
+
+Node = tuple[int, int]
+
+#: How many grids keep their :class:`ExactReference` (least recently used dropped first).
+CACHE_SIZE = 8
+_CACHE: OrderedDict[tuple, ExactReference] = OrderedDict()
+
+
+def _grid_key(grid: Grid) -> tuple:
+    """The cache key: the fault squares' content (worlds rebuild their grid each call,
+    e.g. when growing a robot's clearance, so object identity would rarely hit)."""
+    fault = np.ascontiguousarray(grid.fault)
+    digest = hashlib.blake2b(np.packbits(fault).tobytes(), digest_size=16).hexdigest()
+    return (fault.shape, grid.cell, grid.origin, digest)
+
+
+def exact_reference(grid: Grid) -> ExactReference | None:
+    """The :class:`ExactReference` of ``grid``'s fault squares (``None`` above
+    :data:`EXACT_LEGS_MAX_NODES` nodes), built once per grid content and kept in a small
+    module-level LRU cache of :data:`CACHE_SIZE` grids shared by all ``plan()`` calls."""
+    if (grid.m + 1) * (grid.n + 1) > EXACT_LEGS_MAX_NODES:
+        return None
+    key = _grid_key(grid)
+    ref = _CACHE.get(key)
+    if ref is None:
+        ref = ExactReference(grid.fault, grid.cell, grid.origin)
+        _CACHE[key] = ref
+        while len(_CACHE) > CACHE_SIZE:
+            _CACHE.popitem(last=False)
+    else:
+        _CACHE.move_to_end(key)
+    return ref
+
+
+def clear_cache() -> None:
+    """Forget the cached exact references."""
+    _CACHE.clear()
+
+
+def _unit(v: np.ndarray) -> np.ndarray:
+    norm = float(np.hypot(*v))
+    return v / norm if norm > 1e-12 else np.zeros(2)
+
+
+def snap_vertex(fault: np.ndarray, prev: np.ndarray, corner: np.ndarray,
+                nxt: np.ndarray) -> Node | None:
+    """The free node around square ``corner`` (cell coordinates: node ``(i, j)`` at
+    ``(i + 0.5, j + 0.5)``) on the outer side of the turn ``prev -> corner -> nxt``:
+    nearest to ``corner`` + half a cell along the outward bisector.  ``None`` when all
+    four nodes are faults or off the grid."""
+    out = _unit(_unit(corner - prev) - _unit(nxt - corner))
+    target = corner + 0.5 * out
+    a, b = int(round(corner[0])), int(round(corner[1]))
+    h, w = fault.shape
+    best: Node | None = None
+    best_d = math.inf
+    for i, j in ((a - 1, b - 1), (a, b - 1), (a - 1, b), (a, b)):
+        if 0 <= i < w and 0 <= j < h and not fault[j, i]:
+            d = float(np.hypot(i + 0.5 - target[0], j + 0.5 - target[1]))
+            if d < best_d:
+                best, best_d = (i, j), d
+    return best
+
+
+def _snapped_nodes(grid: Grid, ref: ExactReference, start: Node, goal: Node) -> list[Node] | None:
+    """``start``, the exact path's snapped interior vertices, ``goal`` (no repeats)."""
+    xy = grid.node_xy([start, goal])
+    path = ref.path(xy[0], xy[1])
+    if not path.found:
+        return None
+    cells = (path.points - np.asarray(grid.origin)) / grid.cell + 0.5
+    nodes = [start]
+    for k in range(1, len(cells) - 1):
+        node = snap_vertex(grid.fault, cells[k - 1], cells[k], cells[k + 1])
+        if node is None:
+            return None
+        if node != nodes[-1]:
+            nodes.append(node)
+    if nodes[-1] == goal and len(nodes) > 1:
+        nodes.pop()
+    nodes.append(goal)
+    return nodes
+
+
+@dataclass(frozen=True)
+class _Hop:
+    """A leg between two nodes: its corridor's segments and half-width (cells), or
+    ``width`` ``None`` for the full grid."""
+
+    start: Node
+    goal: Node
+    segments: tuple[tuple[Node, Node], ...]
+    width: float | None
+
+
+def _corridor_mask(shape: tuple[int, int], segments, width: float) -> np.ndarray:
+    """Nodes ``[j, i]`` within ``width`` cells of one of the node ``segments``."""
+    h, w = shape
+    allowed = np.zeros(shape, bool)
+    pad = int(math.ceil(width))
+    for p, q in segments:
+        p_, q_ = np.asarray(p, float), np.asarray(q, float)
+        i0, i1 = max(0, min(p[0], q[0]) - pad), min(w - 1, max(p[0], q[0]) + pad)
+        j0, j1 = max(0, min(p[1], q[1]) - pad), min(h - 1, max(p[1], q[1]) + pad)
+        jj, ii = np.mgrid[j0:j1 + 1, i0:i1 + 1]
+        d = q_ - p_
+        span = float(d @ d)
+        t = np.zeros(ii.shape) if span == 0 else np.clip(
+            ((ii - p_[0]) * d[0] + (jj - p_[1]) * d[1]) / span, 0.0, 1.0)
+        dist = np.hypot(ii - p_[0] - t * d[0], jj - p_[1] - t * d[1])
+        allowed[j0:j1 + 1, i0:i1 + 1] |= dist <= width
+    return allowed
+
+
+def _corridor_grid(grid: Grid, hop: _Hop) -> Grid:
+    """``grid`` with the nodes outside ``hop``'s corridor made faults."""
+    if hop.width is None:
+        return grid
+    allowed = _corridor_mask(grid.fault.shape, hop.segments, hop.width)
+    return replace(grid, fault=grid.fault | ~allowed)
+
+
+def _hops(grid: Grid, a: Node, b: Node) -> list[_Hop] | None:
+    """The hop ``a -> b`` in the narrowest corridor holding a monotone path, else in the
+    full grid, else the Manhattan route legs of ``a -> b`` (``None``: unreachable)."""
+    width = CORRIDOR_CELLS
+    while width <= CORRIDOR_MAX_CELLS:
+        hop = _Hop(a, b, ((a, b),), width)
+        if monotone_path_exists(_corridor_grid(grid, hop), a, b):
+            return [hop]
+        width *= 2
+    pairs = plan_legs(grid, a, b)
+    if pairs is None:
+        return None
+    return [_Hop(p, q, ((p, q),), None) for p, q in pairs]
+
+
+def _merged(grid: Grid, first: _Hop, second: _Hop) -> _Hop | None:
+    """``first`` and ``second`` as one hop when both have corridors and the union of
+    them holds a monotone path, else ``None``."""
+    if first.width is None or second.width is None:
+        return None
+    hop = _Hop(first.start, second.goal, first.segments + second.segments,
+               max(first.width, second.width))
+    if monotone_path_exists(_corridor_grid(grid, hop), hop.start, hop.goal):
+        return hop
+    return None
+
+
+def optimal_legs(grid: Grid, start: Node, goal: Node) -> list[tuple[Node, Node, Grid]] | None:
+    """Monotone legs ``(a, b, leg_grid)`` from free node ``start`` to free node ``goal``
+    along the exact Euclidean optimum (module docstring); ``leg_grid`` is ``grid`` with
+    the nodes outside the leg's corridor made faults (``grid`` itself for a full-grid
+    leg).  ``None`` when the grid is too large for the exact optimum, no exact path
+    exists or the snapped nodes cannot be joined."""
+    ref = exact_reference(grid)
+    if ref is None:
+        return None
+    nodes = _snapped_nodes(grid, ref, start, goal)
+    if nodes is None:
+        return None
+    hops: list[_Hop] = []
+    for a, b in zip(nodes[:-1], nodes[1:], strict=True):
+        more = _hops(grid, a, b)
+        if more is None:
+            return None
+        hops.extend(more)
+    legs: list[_Hop] = [hops[0]]
+    for hop in hops[1:]:
+        merged = _merged(grid, legs[-1], hop)
+        if merged is None:
+            legs.append(hop)
+        else:
+            legs[-1] = merged
+    return [(hop.start, hop.goal, _corridor_grid(grid, hop)) for hop in legs]
