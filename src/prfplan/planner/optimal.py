@@ -2,12 +2,14 @@
 Euclidean shortest path, each leg confined to a corridor around its segment.
 
 1. The exact optimum of a point among the grid's fault squares (the obstacles grown by
-   the robot's radius + margin; the occupied cells for a point robot) comes from
+   the robot's radius + margin; the occupied cells for a point robot), with the diagonal
+   pinches a lattice path cannot pass closed (:func:`pinch_closed`), comes from
    :class:`prfplan.grid.exact.ExactReference`, cached per grid content
    (:func:`exact_reference`).
-2. Each interior vertex of that path sits on a square corner; it is snapped to the free
-   node among the (up to 4) nodes around the corner nearest to a point half a cell out
-   along the turn's outward bisector (:func:`snap_vertex`).
+2. Each interior vertex of that path sits on a (quarter-)square corner; it is snapped to
+   the free node among the nodes around it nearest to a point half a cell out
+   along the turn's outward bisector (:func:`snap_candidates`), preferring one that a
+   monotone path joins to the previous snapped node.
 3. Consecutive snapped nodes are hops.  A hop's corridor is the set of nodes within
    :data:`~prfplan.planner.defaults.CORRIDOR_CELLS` cells of its segment (the other nodes
    become faults for its search), doubled while it holds no monotone path, up to
@@ -35,7 +37,8 @@ from prfplan.grid.lattice import Grid
 from prfplan.grid.route import monotone_path_exists, plan_legs
 from prfplan.planner.defaults import CORRIDOR_CELLS, CORRIDOR_MAX_CELLS, EXACT_LEGS_MAX_NODES
 
-__all__ = ["exact_reference", "optimal_legs", "snap_vertex", "clear_cache"]
+__all__ = ["clear_cache", "exact_reference", "optimal_legs", "pinch_closed", "snap_candidates",
+           "snap_vertex"]
 
 Node = tuple[int, int]
 
@@ -61,13 +64,32 @@ def exact_reference(grid: Grid) -> ExactReference | None:
     key = _grid_key(grid)
     ref = _CACHE.get(key)
     if ref is None:
-        ref = ExactReference(grid.fault, grid.cell, grid.origin)
+        half = 0.5 * grid.cell
+        ref = ExactReference(pinch_closed(grid.fault), half,
+                             np.asarray(grid.origin) - 0.5 * half)
         _CACHE[key] = ref
         while len(_CACHE) > CACHE_SIZE:
             _CACHE.popitem(last=False)
     else:
         _CACHE.move_to_end(key)
     return ref
+
+
+def pinch_closed(fault: np.ndarray) -> np.ndarray:
+    """``fault`` ``[j, i]`` at twice the resolution with every diagonal pinch closed.
+
+    A point may pass the single shared corner of two diagonally touching squares, a
+    lattice path (and a certified curve) may not; so each such corner gets one blocked
+    quarter-square (in one of the two free squares there), joining the pair into one
+    obstacle.  The free region shrinks by that quarter-square only."""
+    f = np.asarray(fault, bool)
+    out = np.kron(f, np.ones((2, 2), bool))
+    a, b, c, d = f[:-1, :-1], f[:-1, 1:], f[1:, :-1], f[1:, 1:]  # around corner (i+1, j+1)
+    jj, ii = np.nonzero(a & d & ~b & ~c)
+    out[2 * jj + 1, 2 * ii + 2] = True  # the quarter of square (i+1, j) at the corner
+    jj, ii = np.nonzero(b & c & ~a & ~d)
+    out[2 * jj + 1, 2 * ii + 1] = True  # the quarter of square (i, j) at the corner
+    return out
 
 
 def clear_cache() -> None:
@@ -80,28 +102,34 @@ def _unit(v: np.ndarray) -> np.ndarray:
     return v / norm if norm > 1e-12 else np.zeros(2)
 
 
-def snap_vertex(fault: np.ndarray, prev: np.ndarray, corner: np.ndarray,
-                nxt: np.ndarray) -> Node | None:
-    """The free node around square ``corner`` (cell coordinates: node ``(i, j)`` at
-    ``(i + 0.5, j + 0.5)``) on the outer side of the turn ``prev -> corner -> nxt``:
-    nearest to ``corner`` + half a cell along the outward bisector.  ``None`` when all
-    four nodes are faults or off the grid."""
+def snap_candidates(fault: np.ndarray, prev: np.ndarray, corner: np.ndarray,
+                    nxt: np.ndarray) -> list[Node]:
+    """The free nodes within one cell (per axis) of path vertex ``corner`` (cell
+    coordinates: node ``(i, j)`` at ``(i + 0.5, j + 0.5)``; the 4 nodes around a square
+    corner), best first: nearest to ``corner`` + half a cell along the outward bisector
+    of the turn ``prev -> corner -> nxt`` (its outer side)."""
     out = _unit(_unit(corner - prev) - _unit(nxt - corner))
     target = corner + 0.5 * out
-    a, b = int(round(corner[0])), int(round(corner[1]))
     h, w = fault.shape
-    best: Node | None = None
-    best_d = math.inf
-    for i, j in ((a - 1, b - 1), (a, b - 1), (a - 1, b), (a, b)):
-        if 0 <= i < w and 0 <= j < h and not fault[j, i]:
-            d = float(np.hypot(i + 0.5 - target[0], j + 0.5 - target[1]))
-            if d < best_d:
-                best, best_d = (i, j), d
-    return best
+    cols = range(max(0, math.ceil(corner[0] - 1.5)), min(w - 1, math.floor(corner[0] + 0.5)) + 1)
+    rows = range(max(0, math.ceil(corner[1] - 1.5)), min(h - 1, math.floor(corner[1] + 0.5)) + 1)
+    free = [(i, j) for j in rows for i in cols if not fault[j, i]]
+    return sorted(free, key=lambda n: float(np.hypot(n[0] + 0.5 - target[0],
+                                                     n[1] + 0.5 - target[1])))
+
+
+def snap_vertex(fault: np.ndarray, prev: np.ndarray, corner: np.ndarray,
+                nxt: np.ndarray) -> Node | None:
+    """The best of :func:`snap_candidates` (``None`` when all four nodes are faults)."""
+    free = snap_candidates(fault, prev, corner, nxt)
+    return free[0] if free else None
 
 
 def _snapped_nodes(grid: Grid, ref: ExactReference, start: Node, goal: Node) -> list[Node] | None:
-    """``start``, the exact path's snapped interior vertices, ``goal`` (no repeats)."""
+    """``start``, the exact path's snapped interior vertices, ``goal`` (no repeats).
+
+    Each vertex takes the best of its :func:`snap_candidates` that a monotone path joins
+    to the previous snapped node (the best one when none does)."""
     xy = grid.node_xy([start, goal])
     path = ref.path(xy[0], xy[1])
     if not path.found:
@@ -109,9 +137,10 @@ def _snapped_nodes(grid: Grid, ref: ExactReference, start: Node, goal: Node) -> 
     cells = (path.points - np.asarray(grid.origin)) / grid.cell + 0.5
     nodes = [start]
     for k in range(1, len(cells) - 1):
-        node = snap_vertex(grid.fault, cells[k - 1], cells[k], cells[k + 1])
-        if node is None:
+        free = snap_candidates(grid.fault, cells[k - 1], cells[k], cells[k + 1])
+        if not free:
             return None
+        node = next((n for n in free if monotone_path_exists(grid, nodes[-1], n)), free[0])
         if node != nodes[-1]:
             nodes.append(node)
     if nodes[-1] == goal and len(nodes) > 1:
