@@ -16,9 +16,9 @@ from prfplan.engine import moves_to_engine
 from prfplan.grid.frames import Frame, frame_for
 from prfplan.planner.curves import control_points, fit_control
 from prfplan.planner.objectives import get_objective
+from prfplan.planner.optimal import optimal_legs
 from prfplan.planner.options import PlanOptions
 from prfplan.planner.result import Leg, PairResult, PlanStatus
-from prfplan.planner.optimal import optimal_legs
 from prfplan.planner.route import Node, plan_leg_list, plan_route
 from prfplan.planner.search import Candidate, SearchResult, leg_search, with_rank
 from prfplan.planner.world import PlanningWorld
