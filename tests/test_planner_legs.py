@@ -225,4 +225,22 @@ def test_movingai_optimal_legs_follow_the_optimum():
     assert len(ratios["optimal"]) == 36
     assert min(ratios["optimal"]) >= 1.0 - 1e-9
     assert np.median(ratios["optimal"]) <= np.median(ratios["manhattan"])
-    assert max(ratios["optimal"]) <= 1.3
+    assert max(ratios["optimal"]) <= 1.3  # the issue saw 1.568 (smooth, Manhattan legs)
+
+
+def test_robot_with_clearance_plans_on_the_grown_faults():
+    from prfplan.world.scenario import Robot
+
+    grid, start, goal = wall_grid()
+    robot = Robot(radius=0.3, margin=0.0)
+    result = plan(grid, start, goal, curve="smooth", legs="optimal", robot=robot)
+    assert result.status == "ok"
+    assert result.metrics["legs_from"] == "optimal"
+    assert result.metrics["collision_free"]
+    pts = np.vstack([p.evaluate(np.linspace(0.0, 1.0, 400)) for p in result.pieces])
+    tree = shapely.STRtree(blocked_squares(grid))
+    _idx, dist = tree.query_nearest(shapely.points(pts), return_distance=True,
+                                    all_matches=False)
+    assert float(dist.min()) >= 0.3 - 1e-9
+    manhattan = plan(grid, start, goal, curve="smooth", robot=robot)
+    assert result.metrics["curve_length"] <= manhattan.metrics["curve_length"]
