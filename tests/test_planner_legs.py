@@ -244,3 +244,25 @@ def test_robot_with_clearance_plans_on_the_grown_faults():
     assert float(dist.min()) >= 0.3 - 1e-9
     manhattan = plan(grid, start, goal, curve="smooth", robot=robot)
     assert result.metrics["curve_length"] <= manhattan.metrics["curve_length"]
+
+
+def test_cli_plan_legs_flag(tmp_path, capsys):
+    import json
+
+    from prfplan.cli.main import main
+
+    rows = ["." * 20 for _ in range(14)]
+    rows = [r[:10] + "@" + r[11:] if 2 <= 13 - k <= 9 else r for k, r in enumerate(rows)]
+    path = tmp_path / "wall.map"
+    path.write_text("type octile\nheight 14\nwidth 20\nmap\n" + "\n".join(rows) + "\n")
+    out = tmp_path / "p.json"
+    argv = ["plan", str(path), "--start", "8,9", "--goal", "19,2", "--json", str(out)]
+    assert main([*argv, "--legs", "optimal", "--curve", "smooth"]) == 0
+    optimal = json.loads(out.read_text())["metrics"]
+    assert main(argv) == 0
+    manhattan = json.loads(out.read_text())["metrics"]
+    capsys.readouterr()
+    assert optimal["legs_from"] == "optimal" and manhattan["legs_from"] == "manhattan"
+    with pytest.raises(SystemExit):
+        main([*argv, "--legs", "euclid"])
+    capsys.readouterr()
