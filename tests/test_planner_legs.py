@@ -197,10 +197,7 @@ def _queries(per_map: int):
         omap = load_movingai_map(MAPS / f"{name}.map")
         entries = load_movingai_scen(MAPS / f"{scen}.scen", omap)
         grid = grid_from_occupancy_map(omap)
-        # walled in by a ring of blocked cells: the bare reference may run along the map
-        # border beneath blocked border cells, which no curve inside the map can
-        ref = ExactReference(np.pad(grid.occupied, 1, constant_values=True), grid.cell,
-                             np.asarray(grid.origin) - grid.cell)
+        ref = ExactReference(grid.occupied, grid.cell, grid.origin)
         step = max(1, len(entries) // per_map)
         for entry in entries[step // 2::step][:per_map]:
             start, goal = grid.node_xy([entry.start])[0], grid.node_xy([entry.goal])[0]

@@ -3,10 +3,9 @@ Euclidean shortest path, each leg confined to a corridor around its segment.
 
 1. The exact optimum of a point among the grid's fault squares (the obstacles grown by
    the robot's radius + margin; the occupied cells for a point robot), with the diagonal
-   pinches a lattice path cannot pass closed (:func:`pinch_closed`) and a ring of blocked
-   squares around the map (the bare reference may run along the map border beneath
-   blocked border squares), comes from
-   :class:`prfplan.grid.exact.ExactReference`, cached per grid content
+   pinches a lattice path cannot pass closed (:func:`pinch_closed`), comes from
+   :class:`prfplan.grid.exact.ExactReference` (which counts the outside of the map as
+   blocked), cached per grid content
    (:func:`exact_reference`).
 2. Each interior vertex of that path sits on a (quarter-)square corner; it is snapped to
    the free node among the nodes around it nearest to a point half a cell out
@@ -66,12 +65,9 @@ def exact_reference(grid: Grid) -> ExactReference | None:
     key = _grid_key(grid)
     ref = _CACHE.get(key)
     if ref is None:
-        # walled in by a ring of blocked squares: the bare reference may run along the map
-        # border beneath blocked border squares, which no grid path can
-        walled = np.pad(np.asarray(grid.fault, bool), 1, constant_values=True)
-        half = 0.5 * grid.cell
-        ref = ExactReference(pinch_closed(walled), half,
-                             np.asarray(grid.origin) - grid.cell - 0.5 * half)
+        half = 0.5 * grid.cell  # pinch_closed doubles the resolution
+        ref = ExactReference(pinch_closed(np.asarray(grid.fault, bool)), half,
+                             np.asarray(grid.origin) - 0.5 * half)
         _CACHE[key] = ref
         while len(_CACHE) > CACHE_SIZE:
             _CACHE.popitem(last=False)
