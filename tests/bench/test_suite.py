@@ -25,7 +25,9 @@ from prfplan.bench.suite import (
     run_suite,
 )
 
-FAST = ["prfplan", "prfplan-smooth", "prfplan-dp", "pyastar2d", "astar-los", "pathfinding"]
+FAST = ["prfplan", "prfplan-smooth", "prfplan-optimal", "prfplan-dp", "pyastar2d", "astar-los",
+        "pathfinding"]
+CURVES = ("prfplan", "prfplan-smooth", "prfplan-optimal")
 
 # 6 x 5 map (top row first).  The scen row goes from (x=0, y=4) (bottom-left) to
 # (x=5, y=0) (top-right); octile optimum = 4 diagonals + 1 straight move (the blocked
@@ -112,7 +114,7 @@ def test_suite_smoke(tmp_path, tiny_maps):
             (r["curve_length"] if r["planner"].startswith("prfplan") and r["curve_length"]
              else r["path_length"]) / r["exact_length"])
         assert r["length_ratio_exact"] >= 1 - 1e-9
-        if r["planner"] in ("prfplan", "prfplan-smooth"):
+        if r["planner"] in CURVES:
             assert r["curve_length"] > 0 and r["max_curvature"] >= 0
             assert r["plan_seconds"] > 0 and r["search_seconds"] >= 0
             assert r["length_ratio"] <= 1.5
@@ -134,7 +136,7 @@ def test_suite_smoke(tmp_path, tiny_maps):
     if "pyastar2d" in planners:
         assert dp_row["speedup_vs_pyastar2d"] > 0
     for row in summary:
-        if row["planner"] in ("prfplan", "prfplan-smooth") and row["solved"]:
+        if row["planner"] in CURVES and row["solved"]:
             assert row["exact_ratio_median"] <= row["exact_ratio_p90"] <= row["exact_ratio_worst"]
             assert 0 <= row["shorter_than_astar_los_share"] <= 1
             assert row["max_curvature_cells_median"] <= row["max_curvature_cells_p90"]

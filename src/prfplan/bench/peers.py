@@ -22,6 +22,8 @@ Peers whose package is missing are still listed with ``available = False`` and a
 ``prfplan``               ``prfplan.plan()`` end to end (OB-PRF -> DP -> BC-PRF verified
                           curve); ``solver.last_plan`` keeps the :class:`~prfplan.Plan`.
 ``prfplan-smooth``        the same with ``curve="smooth"`` (G1/G2 blends, planner option).
+``prfplan-optimal``       ``curve="smooth"`` with ``legs="optimal"`` (legs cut along the
+                          exact Euclidean optimum).
 ``prfplan-dp``            the raw DP :func:`prfplan.engine.dp.best_path` on the lattice of
                           the start/goal box (monotone paths only, no curve).
 ``pyastar2d``             A* in C++ (pyastar2d), 4- or 8-connected (8: corner cutting allowed
@@ -89,6 +91,9 @@ class Peer:
     prepare_fn: Callable = field(repr=False)
     language: str = "python"
     diagonal_default: bool = False
+    #: the solver returns a prfplan curve (``solver.last_plan``): records carry the curve's
+    #: length and quality, not a polyline's
+    curve: bool = False
     max_cells: int | None = None
     max_queries: int | None = None
     anytime: bool = False
@@ -170,6 +175,11 @@ def _prepare_prfplan(occ, diagonal, grid=None, plan_options=None):
     solver = _PrfplanSolver(occ, diagonal, grid, plan_options)
     _warm_prfplan()
     return solver
+
+
+def _prepare_prfplan_optimal(occ, diagonal, grid=None, plan_options=None):
+    return _prepare_prfplan_smooth(occ, diagonal, grid, {**(plan_options or {}),
+                                                        "legs": "optimal"})
 
 
 def _prepare_prfplan_smooth(occ, diagonal, grid=None, plan_options=None):
@@ -391,9 +401,13 @@ def _prepare_ompl(occ, diagonal, budget: float = 0.5, **_):
 def _registry() -> dict[str, Peer]:
     peers = [
         Peer("prfplan", "BC-PRF (DP + verified Bezier curve)", "prfplan", "prfplan.planner",
-             _prepare_prfplan, language="python+numba"),
+             _prepare_prfplan, language="python+numba", curve=True),
         Peer("prfplan-smooth", "BC-PRF, smooth curve (curve='smooth')", "prfplan",
-             "prfplan.planner", _prepare_prfplan_smooth, language="python+numba"),
+             "prfplan.planner", _prepare_prfplan_smooth, language="python+numba",
+             curve=True),
+        Peer("prfplan-optimal", "BC-PRF legs along the exact optimum, smooth curve",
+             "prfplan", "prfplan.planner", _prepare_prfplan_optimal, language="python+numba",
+             curve=True),
         Peer("prfplan-dp", "PRF DP best path (monotone)", "prfplan", "prfplan.engine.dp",
              _prepare_dp, language="python+numba"),
         Peer("pyastar2d", "A*", "pyastar2d", "pyastar2d", _prepare_pyastar, language="c++"),

@@ -39,7 +39,7 @@ RECORD_KEYS = (
 )
 
 #: Planners whose record is a prfplan curve (length = curve length, curve-quality keys).
-CURVE_PLANNERS = ("prfplan", "prfplan-smooth")
+CURVE_PLANNERS = tuple(name for name, peer in PEERS.items() if peer.curve)
 #: Planners that search the monotone lattice (no ``diagonal`` option).
 PRF_PLANNERS = (*CURVE_PLANNERS, "prfplan-dp")
 #: Above this many cells the exact reference is skipped (its search is too slow there).
