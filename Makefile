@@ -1,7 +1,9 @@
 # prfplan — the two commands of the README:
 #   make demo   set up .venv, install, regenerate the paper's figures into demo-output/
-#   make test   set up .venv with the test extras; ruff, mypy, import-linter, then the whole
-#               test suite with coverage (floor in COVERAGE_FLOOR)
+#   make test   set up .venv with the test extras; ruff, mypy, import-linter, the docs site
+#               (strict), the whole test suite with coverage (floor in COVERAGE_FLOOR), then
+#               the tutorial notebook (executed by nbmake, after the suite warmed numba's cache)
+#   make docs   build the documentation site into site/ (mkdocs build --strict, offline)
 PYTHON ?= python3
 VENV   := .venv
 BIN    := $(VENV)/bin
@@ -9,7 +11,7 @@ STAMP  := $(VENV)/.installed
 
 COVERAGE_FLOOR ?= 88
 
-.PHONY: demo test lint typecheck bench clean
+.PHONY: demo test lint typecheck docs notebook bench clean
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -27,11 +29,18 @@ lint: $(STAMP)
 typecheck: $(STAMP)
 	$(BIN)/mypy
 
-test: $(STAMP) lint typecheck
+docs: $(STAMP)
+	NO_MKDOCS_2_WARNING=1 $(BIN)/mkdocs build --strict --quiet
+
+notebook: $(STAMP)
+	$(BIN)/python -m pytest -q -p no:cacheprovider --nbmake docs/tutorial.ipynb
+
+test: $(STAMP) lint typecheck docs
 	$(BIN)/python -m pytest -q --cov --cov-report= --cov-fail-under=$(COVERAGE_FLOOR)
+	$(MAKE) --no-print-directory notebook
 
 bench: $(STAMP)
 	$(BIN)/prfplan bench core
 
 clean:
-	rm -rf $(VENV) demo-output .pytest_cache build src/*.egg-info
+	rm -rf $(VENV) demo-output .pytest_cache build site src/*.egg-info
