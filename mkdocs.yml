@@ -7,6 +7,10 @@ site_dir: site
 strict: true
 exclude_docs: |
   make_images.py
+  hooks/
+
+hooks:
+  - docs/hooks/sphinx_roles.py
 
 nav:
   - Home: index.md

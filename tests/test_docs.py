@@ -60,6 +60,7 @@ def test_site_builds_offline():
     assert config["theme"]["font"] is False  # the theme would fetch Google Fonts
     plugins = [p if isinstance(p, str) else next(iter(p)) for p in config["plugins"]]
     assert set(plugins) <= {"search", "mkdocstrings"}  # neither fetches anything at build time
+    assert config["hooks"] == ["docs/hooks/sphinx_roles.py"]  # local code only
 
 
 def test_api_reference_names_resolve():
