@@ -80,7 +80,8 @@ def _python_blocks(page: Path) -> list[str]:
     return re.findall(r"^```python\n(.*?)^```", page.read_text(), flags=re.S | re.M)
 
 
-@pytest.mark.parametrize("page", ["index.md", "getting-started.md", "coordinates.md"])
+@pytest.mark.parametrize("page", ["index.md", "getting-started.md", "coordinates.md",
+                                  "SIMULATION.md"])
 def test_python_examples_of_a_page_run(page, tmp_path, monkeypatch):
     blocks = _python_blocks(DOCS / page)
     assert blocks, page
