@@ -166,6 +166,52 @@ class Plan:
             "metrics": self.metrics.to_json(),
         }
 
+    # ------------------------------------------------------------------ exports (SPEC 6)
+    def path_table(self) -> Any:
+        """The :class:`prfplan.export.PathTable` of :attr:`curve`: yaw (rad) from the
+        pieces' tangents, arc length ``s`` (m) and curvature (1/m) at each sample."""
+        from prfplan.export import path_table
+
+        return path_table(self.curve, self.pieces)
+
+    def trajectory(self, robot: object = None, dt: float = 0.05) -> Any:
+        """Timed samples (:class:`prfplan.export.Trajectory`: ``t`` s, ``x``, ``y`` m,
+        ``yaw`` rad, ``v`` m/s, ``omega`` rad/s) of the curve, every ``dt`` s along the
+        minimum-time profile under ``robot``'s wheel limits (a scenario
+        :class:`~prfplan.world.scenario.Robot`, a ``DiffDrive``; default robot for
+        ``None``), from rest to rest."""
+        from prfplan.export import timed_samples
+
+        return timed_samples(self.path_table(), robot, dt)
+
+    def to_csv(self, path: Any, trajectory: Any = None) -> None:
+        """Write ``x,y,yaw,s,curvature`` CSV of the curve to ``path`` (whole or nothing);
+        with a :meth:`trajectory` given, its ``t,x,y,yaw,v,omega`` instead."""
+        from prfplan.export import path_csv, trajectory_csv
+        from prfplan.io import atomic_write_text
+
+        text = path_csv(self.path_table()) if trajectory is None else trajectory_csv(trajectory)
+        atomic_write_text(path, text)
+
+    def to_nav_path(self, path: Any, frame_id: str = "map") -> None:
+        """Write the curve as ROS 2 ``nav_msgs/msg/Path`` YAML (as ``ros2 topic echo``
+        prints it) to ``path``: one pose per sample, a pure-yaw unit quaternion
+        following the tangent, headers in ``frame_id`` stamped 0."""
+        from prfplan.export import nav_path_yaml
+        from prfplan.io import atomic_write_text
+
+        table = self.path_table()
+        atomic_write_text(path, nav_path_yaml(table.points, table.yaw, frame_id))
+
+    def to_mcap(self, path: Any, frame_id: str = "map", trajectory: Any = None) -> None:
+        """Write an MCAP file with the curve on ``/plan`` (``nav_msgs/msg/Path``, log time
+        0) and, with a :meth:`trajectory` given, one ``/odom`` per timed sample."""
+        from prfplan.export import RosLog, write_mcap
+
+        table = self.path_table()
+        write_mcap(path, RosLog(plans=[(0.0, table.points, table.yaw)], odometry=trajectory,
+                                frame_id=frame_id))
+
 
 @dataclass(frozen=True, eq=False)
 class PairResult:

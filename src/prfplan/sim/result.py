@@ -92,3 +92,41 @@ class SimResult:
             "events": [e.to_json() for e in self.events],
             "metrics": to_jsonable(self.metrics),
         }
+
+    # ------------------------------------------------------------------ exports (SPEC 6)
+    def timed_samples(self) -> Any:
+        """The driven trajectory as :class:`prfplan.export.Trajectory` (``t`` s, ``x``,
+        ``y`` m, ``yaw`` = ``theta`` rad, ``v`` m/s, ``omega`` rad/s)."""
+        from prfplan.export import Trajectory
+
+        return Trajectory.from_columns(self.trajectory)
+
+    def to_csv(self, path: Any) -> None:
+        """Write the driven trajectory as ``t,x,y,yaw,v,omega`` CSV (whole or nothing)."""
+        from prfplan.export import trajectory_csv
+        from prfplan.io import atomic_write_text
+
+        atomic_write_text(path, trajectory_csv(self.timed_samples()))
+
+    def to_mcap(self, path: Any, frame_id: str = "map") -> None:
+        """Write the run as an MCAP file of ROS 2 messages: ``/plan`` (each path set out
+        on, at its time; yaw from the path's chords), ``/odom`` (one per trajectory
+        sample, log time = sim time), ``/obstacles`` (the scenario's obstacles as
+        LINE_STRIP markers, at 0 and whenever one appears or vanishes) and ``/events``
+        (each event as JSON text at its time)."""
+        import json
+
+        from prfplan.export import ObstacleOutline, RosLog, path_table, write_mcap
+
+        plans = []
+        for t, points in self.plans:
+            table = path_table(points)
+            plans.append((float(t), table.points, table.yaw))
+        obstacles = []
+        for ob in getattr(self.scenario, "obstacles", ()) or ():
+            outline = np.asarray(ob.geometry.exterior.coords, float)[:, :2]
+            obstacles.append(ObstacleOutline(outline, ob.appear_at, ob.vanish_at,
+                                             bool(ob.hidden)))
+        events = [(max(0.0, float(e.t)), json.dumps(e.to_json())) for e in self.events]
+        write_mcap(path, RosLog(plans=plans, odometry=self.timed_samples(),
+                                obstacles=obstacles, events=events, frame_id=frame_id))
