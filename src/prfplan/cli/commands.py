@@ -34,15 +34,14 @@ def _wrote(path: Path, existed: bool) -> None:
 
 
 def _write_json(path_text: str, document) -> None:
-    from prfplan.io import atomic_write_json
+    from prfplan.io import atomic_write_compact_json, compact_json
 
     if path_text == "-":
-        json.dump(document, sys.stdout, indent=2)
-        sys.stdout.write("\n")
+        sys.stdout.write(compact_json(document))
         return
     path = Path(path_text)
     existed = path.exists()
-    atomic_write_json(path, document)
+    atomic_write_compact_json(path, document)
     _wrote(path, existed)
 
 
@@ -178,6 +177,56 @@ def _plan_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--legs", default="manhattan", choices=["manhattan", "optimal"],
                    help="monotone legs along a 4-connected shortest route (manhattan, "
                    "default) or along the exact Euclidean optimum (optimal)")
+    _export_arguments(p, nav_help="the curve as ROS 2 nav_msgs/msg/Path YAML",
+                      mcap_help="ROS 2 messages: /plan (nav_msgs/msg/Path)")
+    p.add_argument("--trajectory", action="store_true",
+                   help="time the curve with the robot's wheel limits: adds trajectory "
+                   "{t, x, y, yaw, v, omega} to the JSON, and --csv writes t,x,y,yaw,v,omega")
+
+
+# ---------------------------------------------------------------------- exports (SPEC 6)
+_EXPORT_FLAGS = (("--csv", "csv"), ("--nav-path", "nav_path"), ("--mcap", "mcap"))
+
+
+def _export_arguments(p: argparse.ArgumentParser, nav_help: str, mcap_help: str) -> None:
+    p.add_argument("--csv", metavar="OUT.csv", default=None,
+                   help="write a CSV: x,y,yaw,s,curvature (plan) or t,x,y,yaw,v,omega "
+                   "(simulate, plan --trajectory); metres, radians, seconds")
+    p.add_argument("--nav-path", metavar="OUT.yaml", default=None, help=f"write {nav_help}")
+    p.add_argument("--mcap", metavar="OUT.mcap", default=None,
+                   help=f"write an MCAP file (Foxglove, ros2 bag) of {mcap_help}")
+
+
+def _check_output_paths(args, flags: tuple[tuple[str, str], ...]) -> None:
+    """Refuse, before any work, an output path whose folder does not exist."""
+    from prfplan.errors import InputError
+
+    for flag, attr in flags:
+        path = getattr(args, attr, None)
+        if path and path != "-" and not Path(path).resolve().parent.is_dir():
+            raise InputError(f"{flag}: expected a path in an existing directory, found {path}")
+
+
+def _write_exports(args, result, trajectory=None) -> None:
+    """Write ``--csv`` / ``--nav-path`` / ``--mcap`` of a plan or a simulation result."""
+    for _flag, attr in _EXPORT_FLAGS:
+        path_text = getattr(args, attr, None)
+        if not path_text:
+            continue
+        path = Path(path_text)
+        existed = path.exists()
+        if attr == "csv":
+            if trajectory is None:
+                result.to_csv(path)
+            else:
+                result.to_csv(path, trajectory=trajectory)
+        elif attr == "nav_path":
+            result.to_nav_path(path)
+        elif trajectory is None:
+            result.to_mcap(path)
+        else:
+            result.to_mcap(path, trajectory=trajectory)
+        _wrote(path, existed)
 
 
 def _describe_failure(plan) -> str:
@@ -217,6 +266,7 @@ def run_plan(args) -> int:
     from prfplan.planner import is_map_path, plan
     from prfplan.world.scenario import Robot, load_scenario
 
+    _check_output_paths(args, _EXPORT_FLAGS + (("--json", "json"), ("--plot", "plot")))
     options = dict(method=args.method, max_candidates=args.max_candidates,
                    objective=args.objective, curve=args.curve, moves=args.moves,
                    legs=args.legs)
@@ -247,8 +297,7 @@ def run_plan(args) -> int:
         _warm_kernels()
         result = plan(scenario, args.start, args.goal, **options)
         name, source = scenario.name or args.scenario, scenario
-    if args.json:
-        _write_json(args.json, result.to_json())
+    _write_plan_outputs(args, result, source)
     if args.plot:
         from prfplan.plotting import plan_view
 
@@ -264,6 +313,23 @@ def run_plan(args) -> int:
               f"length {m['curve_length']:.3f} m  min clearance {_fmt(m['min_clearance'])}  "
               f"({m['plan_seconds'] * 1e3:.1f} ms)")
     return EXIT_OK
+
+
+def _write_plan_outputs(args, result, source) -> None:
+    """``--json`` (with ``trajectory`` for ``--trajectory``) and the exports of a plan
+    (skipped, with a note, for a failed plan)."""
+    trajectory = None
+    if result.ok and args.trajectory:
+        trajectory = result.trajectory(getattr(source, "robot", None))
+    if args.json:
+        document = result.to_json()
+        if trajectory is not None:
+            document["trajectory"] = trajectory.to_json()
+        _write_json(args.json, document)
+    if result.ok:
+        _write_exports(args, result, trajectory)
+    elif any(getattr(args, attr) for _flag, attr in _EXPORT_FLAGS):
+        _note("prfplan: the plan failed: --csv/--nav-path/--mcap not written")
 
 
 def _fmt(value) -> str:
@@ -290,6 +356,10 @@ def _simulate_arguments(p: argparse.ArgumentParser) -> None:
                    help="drive blind: hidden obstacles stay unknown")
     p.add_argument("--bug2", action="store_true",
                    help="drive the Bug2 baseline (sensor-based) instead of PRF")
+    _export_arguments(p, nav_help="the driven path as ROS 2 nav_msgs/msg/Path YAML (poses "
+                      "stamped with sim time)",
+                      mcap_help="ROS 2 messages: /plan, /odom (one per trajectory sample at "
+                      "sim time), /obstacles, /events")
 
 
 def run_simulate(args) -> int:
@@ -302,6 +372,7 @@ def run_simulate(args) -> int:
             from prfplan.errors import InputError
 
             raise InputError(f"{flag}: expected a path in an existing directory, found {path}")
+    _check_output_paths(args, _EXPORT_FLAGS)
     from prfplan.progress import progress_bar
 
     with progress_bar("simulating", enabled=not args.bug2) as bar:
@@ -316,6 +387,7 @@ def run_simulate(args) -> int:
                               camera=not args.no_camera, progress=bar.update)
     if args.json:
         _write_json(args.json, result.to_json())
+    _write_exports(args, result)
     if args.plot:
         from prfplan.plotting import simulation_figure
 

@@ -32,8 +32,10 @@ __all__ = [
     "nav_path_message",
     "nav_path_yaml",
     "path_csv",
+    "path_table",
     "stamp",
     "timed_samples",
     "trajectory_csv",
     "write_mcap",
+    "yaw_quaternion",
 ]

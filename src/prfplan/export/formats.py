@@ -33,7 +33,7 @@ def csv_text(header: Sequence[str], columns: Sequence[np.ndarray]) -> str:
     ``columns`` (numbers rounded to 1e-9)."""
     out = io.StringIO()
     out.write(",".join(header) + "\n")
-    for row in zip(*(np.asarray(c, float).tolist() for c in columns)):
+    for row in zip(*(np.asarray(c, float).tolist() for c in columns), strict=True):
         out.write(",".join(_number(v) for v in row) + "\n")
     return out.getvalue()
 
@@ -66,12 +66,15 @@ def _pose(x: float, y: float, q: np.ndarray) -> dict[str, Any]:
 
 
 def nav_path_message(points: np.ndarray, yaw: np.ndarray, frame_id: str = "map",
-                     t: float = 0.0) -> dict[str, Any]:
+                     t: float = 0.0, times: np.ndarray | None = None) -> dict[str, Any]:
     """A ``nav_msgs/msg/Path`` as nested dicts: poses at ``points`` (S, 2) m facing
-    ``yaw`` (S,) rad, every header in ``frame_id`` stamped ``t`` (s)."""
+    ``yaw`` (S,) rad, every header in ``frame_id``; the path stamped ``t`` (s), each
+    pose ``t`` too or its time in ``times`` (S,) s (a driven path)."""
     quats = yaw_quaternion(yaw)
-    poses = [{"header": _header(frame_id, t), "pose": _pose(x, y, q)}
-             for (x, y), q in zip(np.asarray(points, float).tolist(), quats)]
+    pts = np.asarray(points, float).tolist()
+    stamps = [t] * len(pts) if times is None else np.asarray(times, float).tolist()
+    poses = [{"header": _header(frame_id, ti), "pose": _pose(x, y, q)}
+             for (x, y), q, ti in zip(pts, quats, stamps, strict=True)]
     return {"header": _header(frame_id, t), "poses": poses}
 
 
@@ -86,8 +89,8 @@ def _rounded(value: Any) -> Any:
 
 
 def nav_path_yaml(points: np.ndarray, yaw: np.ndarray, frame_id: str = "map",
-                  t: float = 0.0) -> str:
+                  t: float = 0.0, times: np.ndarray | None = None) -> str:
     """The YAML of :func:`nav_path_message`, block style in ROS field order as
     ``ros2 topic echo`` prints it (numbers rounded to 1e-9)."""
-    message = _rounded(nav_path_message(points, yaw, frame_id, t))
+    message = _rounded(nav_path_message(points, yaw, frame_id, t, times))
     return yaml.safe_dump(message, sort_keys=False, default_flow_style=False)

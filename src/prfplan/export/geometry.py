@@ -136,7 +136,7 @@ def path_table(points: object, pieces: Sequence[BezierCurve] = ()) -> PathTable:
     yaw = np.full(len(p), np.nan)
     kappa = np.full(len(p), np.nan)
     spans = _piece_spans(p, pieces) if len(pieces) and len(p) > 1 else []
-    for piece, (i0, i1) in zip(pieces if spans else (), spans):
+    for piece, (i0, i1) in zip(pieces if spans else (), spans, strict=True):
         t = _parameters(piece, p[i0:i1 + 1])
         if t is None:
             yaw[:] = np.nan

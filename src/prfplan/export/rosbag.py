@@ -139,7 +139,6 @@ def _odometry(log: RosLog, k: int) -> dict[str, Any]:
     tr = log.odometry
     assert tr is not None
     q = yaw_quaternion(float(tr.yaw[k]))
-    zero3 = {"x": 0.0, "y": 0.0, "z": 0.0}
     return {
         "header": {"stamp": stamp(float(tr.t[k])), "frame_id": log.frame_id},
         "child_frame_id": log.child_frame_id,

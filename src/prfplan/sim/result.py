@@ -108,6 +108,16 @@ class SimResult:
 
         atomic_write_text(path, trajectory_csv(self.timed_samples()))
 
+    def to_nav_path(self, path: Any, frame_id: str = "map") -> None:
+        """Write the driven path as ROS 2 ``nav_msgs/msg/Path`` YAML: one pose per
+        trajectory sample (pure-yaw quaternion of ``theta``) stamped with its sim time."""
+        from prfplan.export import nav_path_yaml
+        from prfplan.io import atomic_write_text
+
+        tr = self.timed_samples()
+        points = np.column_stack([tr.x, tr.y])
+        atomic_write_text(path, nav_path_yaml(points, tr.yaw, frame_id, 0.0, tr.t))
+
     def to_mcap(self, path: Any, frame_id: str = "map") -> None:
         """Write the run as an MCAP file of ROS 2 messages: ``/plan`` (each path set out
         on, at its time; yaw from the path's chords), ``/odom`` (one per trajectory
