@@ -102,7 +102,7 @@ def _flat_lines(items: list, indent: str) -> str:
         return "[" + ", ".join(texts) + "]"
     lines, line = [], ""
     for text in texts:
-        if line and len(indent) + 2 + len(line) + len(text) + 2 > _INLINE_WIDTH:
+        if line and len(indent) + 2 + len(line) + len(text) + 3 > _INLINE_WIDTH:
             lines.append(line)
             line = ""
         line += (", " if line else "") + text
