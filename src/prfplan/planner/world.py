@@ -1,7 +1,7 @@
 """What one planning call works on: :class:`PlanningWorld` and how sources resolve to it.
 
 A source is a :class:`~prfplan.world.scenario.Scenario`, a :class:`~prfplan.grid.Grid`,
-or a path to a scenario YAML or a map file (ROS map_server YAML, MovingAI ``.map``,
+an :class:`~prfplan.world.maps.OccupancyMap` (what :func:`prfplan.load_map` returns) or a path to a scenario YAML or a map file (ROS map_server YAML, MovingAI ``.map``,
 image).  The world carries the grid with its fault nodes (OB-PRF), an independent
 collision checker of the true geometry and the required clearance (m).
 """
@@ -20,12 +20,12 @@ from prfplan.errors import InputError
 from prfplan.grid.inflate import grid_from_occupancy_map, inflate
 from prfplan.grid.lattice import Grid
 from prfplan.grid.obprf import grid_from_obstacles, grid_from_scenario
-from prfplan.world.maps import is_map_path, load_map
+from prfplan.world.maps import OccupancyMap, is_map_path, load_map
 from prfplan.world.obstacles import Circle, Polygon, Rectangle
 from prfplan.world.scenario import Robot, Scenario, load_scenario
 
 Point = tuple[float, float]
-Source = Scenario | Grid | str | Path
+Source = Scenario | Grid | OccupancyMap | str | Path
 
 __all__ = [
     "PlanningWorld",
@@ -148,6 +148,8 @@ def resolve_world(source: Source, start: object = None, goal: object = None,
     """
     if isinstance(source, (str, Path)):
         source = _load_source(source)
+    if isinstance(source, OccupancyMap):  # what prfplan.load_map returns
+        source = grid_from_occupancy_map(source)
     if isinstance(source, Scenario):
         world = world_from_scenario(source)
         if start is not None or goal is not None:
@@ -162,6 +164,7 @@ def resolve_world(source: Source, start: object = None, goal: object = None,
         route = (_as_point(start, "start"), _as_point(goal, "goal"))
         return world_from_grid(source, route, robot)
     raise InputError(
-        "source: expected a Scenario, a Grid, or a scenario or map file path, "
+        "source: expected a Scenario, a Grid, an OccupancyMap (prfplan.load_map), or a "
+        "scenario or map file path, "
         f"found {type(source).__name__}"
     )
