@@ -151,8 +151,9 @@ def run_bezier_matrix(args) -> int:
 # ---------------------------------------------------------------------- plan
 def _plan_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("scenario", metavar="SCENARIO.yaml",
-                   help="scenario file (SPEC section 3), or a map (ROS map_server YAML, "
-                   "MovingAI .map, image) with --start and --goal")
+                   help="scenario YAML (name, grid or map, start/goal or mission, robot, "
+                   "obstacles; see the examples folder), or a map (ROS map_server YAML, "
+                   "MovingAI .map, image) with --start and --goal (or --scen and --index)")
     p.add_argument("--start", type=point, default=None, metavar="X,Y",
                    help="start (m); overrides the scenario's, required for a map")
     p.add_argument("--goal", type=point, default=None, metavar="X,Y",
@@ -178,6 +179,7 @@ def _plan_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--legs", default="manhattan", choices=["manhattan", "optimal"],
                    help="monotone legs along a 4-connected shortest route (manhattan, "
                    "default) or along the exact Euclidean optimum (optimal)")
+    _scen_arguments(p)
 
 
 def _describe_failure(plan) -> str:
@@ -221,6 +223,7 @@ def run_plan(args) -> int:
                    objective=args.objective, curve=args.curve, moves=args.moves,
                    legs=args.legs)
     source: object  # the Grid or Scenario planned on (for the picture)
+    _apply_scen(args)
     if is_map_path(args.scenario):
         from prfplan.grid.inflate import grid_from_occupancy_map
         from prfplan.world.maps import load_map
@@ -252,7 +255,7 @@ def run_plan(args) -> int:
     if args.plot:
         from prfplan.plotting import plan_view
 
-        _save_figure(plan_view(result, source), args.plot)
+        _save_figure(plan_view(result, source, start=args.start, goal=args.goal), args.plot)
     if not result.ok:
         _note(f"prfplan: {_describe_failure(result)}")
         return EXIT_FAILED
@@ -272,7 +275,10 @@ def _fmt(value) -> str:
 
 # ---------------------------------------------------------------------- simulate
 def _simulate_arguments(p: argparse.ArgumentParser) -> None:
-    p.add_argument("scenario", metavar="SCENARIO.yaml", help="scenario file (SPEC section 3)")
+    p.add_argument("scenario", metavar="SCENARIO.yaml",
+                   help="scenario YAML (name, grid or map, start/goal or mission, robot, "
+                   "obstacles; see the examples folder), or a map (ROS map_server YAML, "
+                   "MovingAI .map, image) with --start and --goal")
     p.add_argument("--json", metavar="OUT", default=None,
                    help="write the simulation JSON ('-': stdout)")
     p.add_argument("--plot", metavar="OUT.png", default=None,
@@ -290,12 +296,11 @@ def _simulate_arguments(p: argparse.ArgumentParser) -> None:
                    help="drive blind: hidden obstacles stay unknown")
     p.add_argument("--bug2", action="store_true",
                    help="drive the Bug2 baseline (sensor-based) instead of PRF")
+    _simulate_map_arguments(p)
 
 
 def run_simulate(args) -> int:
-    from prfplan.world.scenario import load_scenario
-
-    scenario = load_scenario(args.scenario)
+    scenario = _simulate_scenario(args)
     for flag, path in (("--gif", args.gif), ("--mp4", args.mp4), ("--plot", args.plot),
                        ("--json", args.json)):
         if path and path != "-" and not Path(path).resolve().parent.is_dir():
@@ -341,6 +346,100 @@ def run_simulate(args) -> int:
     return EXIT_OK
 
 
+# ---------------------------------------------------------------------- plan --scen
+def _scen_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--scen", metavar="FILE.scen", default=None,
+                   help="MovingAI scenario file of the .map given: plan its query row --index "
+                   "(its y-down cells are turned into world points, y up)")
+    p.add_argument("--index", type=non_negative_int, default=None, metavar="K",
+                   help="with --scen: the query to plan, 0-based (0 = the first row after "
+                   "the 'version 1' line)")
+
+
+def _apply_scen(args) -> None:
+    """``--scen FILE --index K``: set ``args.start`` / ``args.goal`` to the world points
+    (m; a MovingAI map has 1 m cells, cell (0, 0)'s centre at the origin) of row K, after
+    flipping its y-down cells as :func:`~prfplan.world.maps.load_movingai_scen` does."""
+    from prfplan.errors import InputError
+
+    scen, index = getattr(args, "scen", None), getattr(args, "index", None)
+    if scen is None:
+        if index is not None:
+            raise InputError(f"--index: expected together with --scen FILE.scen, found "
+                             f"--index {index} alone")
+        return
+    if index is None:
+        raise InputError("--index: expected the 0-based row K of --scen, found nothing")
+    if args.start is not None or args.goal is not None:
+        raise InputError("--scen: expected either --scen/--index or --start/--goal, found both")
+    if Path(args.scenario).suffix.lower() != ".map":
+        raise InputError(f"--scen: expected a MovingAI .map as the map, found {args.scenario}")
+    from prfplan.world.maps import load_movingai_map, load_movingai_scen
+
+    omap = load_movingai_map(args.scenario)
+    rows = load_movingai_scen(scen, omap)  # a row of another size: one-line ConfigError
+    if index >= len(rows):
+        raise InputError(f"--index: expected 0 <= K < {len(rows)} (the rows of {scen}), "
+                         f"found {index}")
+    row = rows[index]
+    if Path(row.map_name).name != Path(args.scenario).name:
+        raise InputError(f"--scen: expected rows for {Path(args.scenario).name}, found "
+                         f"{row.map_name} ({scen} line {row.line})")
+    start, goal = (tuple(float(v) for v in omap.cell_xy([c])[0]) for c in (row.start, row.goal))
+    args.start, args.goal = start, goal
+    _note(f"{scen} row {index} (line {row.line}): start cell {list(row.start_movingai)} -> "
+          f"{list(start)}, goal cell {list(row.goal_movingai)} -> {list(goal)} (MovingAI "
+          f"x, y-down -> world x, y-up, m); .scen optimal length {row.optimal_length:g}")
+
+
+# ---------------------------------------------------------------------- simulate on a map
+def _simulate_map_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--start", type=point, default=None, metavar="X,Y",
+                   help="start (m); overrides the scenario's, required for a map")
+    p.add_argument("--goal", type=point, default=None, metavar="X,Y",
+                   help="goal (m); overrides the scenario's, required for a map")
+    p.add_argument("--radius", type=float, default=None, metavar="M",
+                   help="robot radius + margin (m) for a map (default: a point robot)")
+
+
+def _simulate_scenario(args):
+    """The scenario to drive: the scenario file (``--start`` / ``--goal`` overriding its
+    route), or for a map a scenario on that map (``map:``) with ``--start``, ``--goal``
+    (snapped to their cell centres, m) and a robot of radius ``--radius`` (m, margin 0)."""
+    from dataclasses import replace
+
+    from prfplan.errors import InputError
+    from prfplan.world.maps import is_map_path
+    from prfplan.world.scenario import load_scenario, scenario_from_dict
+
+    given = {"start": args.start, "goal": args.goal}
+    if not is_map_path(args.scenario):
+        scenario = load_scenario(args.scenario)
+        if args.start is None and args.goal is None:
+            return scenario
+        if args.start is None or args.goal is None:
+            raise InputError("--start/--goal: expected both or neither for a scenario, found "
+                             f"start={args.start}, goal={args.goal}")
+        return replace(scenario, start=args.start, goal=args.goal, mission=None)
+    if args.start is None or args.goal is None:
+        raise InputError(f"{args.scenario}: --start/--goal: expected both for a map (world "
+                         f"x,y in metres), found start={args.start}, goal={args.goal}")
+    from prfplan.grid.inflate import grid_from_occupancy_map
+    from prfplan.world.maps import load_map
+
+    grid = grid_from_occupancy_map(load_map(args.scenario))
+    route = {}
+    for flag, p in given.items():
+        route[flag] = grid.snap(p, f"--{flag}")
+        if tuple(p) != route[flag]:
+            _note(f"{flag} {list(p)} snapped to its cell centre {list(route[flag])}")
+    radius = 0.0 if args.radius is None else args.radius
+    data = {"name": Path(args.scenario).stem, "map": str(Path(args.scenario).resolve()),
+            "start": list(route["start"]), "goal": list(route["goal"]),
+            "robot": {"radius": radius, "margin": 0.0}}
+    return scenario_from_dict(data, base_dir=Path.cwd())
+
+
 # ---------------------------------------------------------------------- demo
 def _demo_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--out", default="demo-output", metavar="DIR",
@@ -359,7 +458,7 @@ def run_demo(args) -> int:
 # ---------------------------------------------------------------------- bench
 def _bench_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("suite", choices=["core", "suite"],
-                   help="core: SPEC section 4 speed targets; suite: prfplan vs A*, Theta*, "
+                   help="core: the package's speed and accuracy targets, measured now; suite: prfplan vs A*, Theta*, "
                    "RRT* on random grids and the shared maps (needs the [bench] extra)")
     p.add_argument("--json", metavar="OUT", default=None, help="core: write the figures as JSON")
     p.add_argument("--quick", action="store_true", help="fewer cases and repeats")

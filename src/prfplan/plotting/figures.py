@@ -364,14 +364,18 @@ def vprf_pages_figure(pages, title: str | None = None, max_per_row: int = 5) -> 
     ncols = min(len(all_pages), max(1, int(max_per_row)))
     nrows = -(-len(all_pages) // ncols)
     unit = 0.42
-    row_w = [sum(widths[i * ncols:(i + 1) * ncols]) for i in range(nrows)]
-    fig_w = max(4.0, unit * max(row_w) + 0.9 * ncols + 0.4)
+    # each column at least as wide as its page titles "V(:,:,k)" (monospace, FONT + 1 pt),
+    # so that no title (the last, in the narrowest column, above all) runs off the figure
+    title_cells = [max(len(f"V(:,:,{k + 1})") for k in range(j, len(all_pages), ncols))
+                   * 0.62 * (st.FONT + 1) / 72 / unit + 0.4 for j in range(ncols)]
+    col_w = [max(max(widths[j::ncols]) + 0.6, title_cells[j]) for j in range(ncols)]
+    fig_w = max(4.0, unit * sum(col_w) + 0.5 * ncols + 0.4)
     fig_h = sum(unit * max(heights[i * ncols:(i + 1) * ncols]) + 0.85 for i in range(nrows))
     fig = st.new_figure(fig_w, fig_h + (0.45 if title is not None else 0.0))
     gs = fig.add_gridspec(nrows, ncols,
                           height_ratios=[max(heights[i * ncols:(i + 1) * ncols]) + 1.2
                                          for i in range(nrows)],
-                          width_ratios=[max(widths[j::ncols]) + 0.6 for j in range(ncols)])
+                          width_ratios=col_w)
     cmap = colormaps["Blues"]
     for k, page in enumerate(all_pages):
         ax = fig.add_subplot(gs[k // ncols, k % ncols])
@@ -450,6 +454,21 @@ def _format_metric(v) -> str:
     return text if len(text) <= 28 else text[:25] + "..."
 
 
+#: units of the plan metrics shown in the metrics box of :func:`plan_figure`
+PLAN_METRIC_UNITS: Mapping[str, str] = {
+    "curve_length": "m", "max_curvature": "1/m", "min_clearance": "m",
+    "required_clearance": "m", "plan_seconds": "s", "search_seconds": "s",
+}
+
+
+def _metric_line(key: str, value, units: Mapping[str, str]) -> str:
+    """``key: value unit`` (the unit only after a number)."""
+    text = _format_metric(value)
+    unit = units.get(key)
+    number = isinstance(value, Real) and not isinstance(value, bool)
+    return f"{key}: {text} {unit}" if unit and number else f"{key}: {text}"
+
+
 def _plan_curve(curve: Any, piece_list: list[np.ndarray]) -> np.ndarray:
     """The curve to draw: ``curve``, else the pieces joined, else nothing."""
     if curve is not None:
@@ -495,7 +514,8 @@ def plan_figure(m: int, n: int, cell: float = 1.0, origin=(0.0, 0.0), obstacles=
                 inflated=None, nodes=None, curve=None, pieces=None, title: str | None = None,
                 metrics: Mapping | None = None, occupied=None, start=None,
                 goal=None, curve_label: str = "Bezier curve",
-                joint_label: str = "split points") -> Figure:
+                joint_label: str = "split points",
+                units: Mapping[str, str] = PLAN_METRIC_UNITS) -> Figure:
     """Fig. 14 / ``prfplan plan --plot``: obstacles, control polygon and Bezier curve.
 
     Obstacles are filled (true shape) with the grown-by-clearance outline dashed
@@ -503,8 +523,10 @@ def plan_figure(m: int, n: int, cell: float = 1.0, origin=(0.0, 0.0), obstacles=
     path = the control polygon (dashed, markers); ``curve`` (S, 2) the Bezier curve
     (thick); ``pieces`` (list of (S_i, 2)) the split curve, whose joints are marked.
     ``occupied`` (bool ``[y, x]``, cells centred on nodes) is drawn with imshow.
-    ``metrics`` is shown in a small text box beside the map; ``curve_label`` and
-    ``joint_label`` name the curve and its piece joints in the legend.
+    ``metrics`` is shown in a small text box beside the map, numbers followed by their
+    unit from ``units`` (metric name -> unit: m, 1/m, s); ``curve_label`` and
+    ``joint_label`` name the curve and its piece joints in the legend.  ``start`` /
+    ``goal`` (x, y, m) are where S and G are drawn (default: the ends of the path).
     """
     m, n, cell, origin = st.check_grid(m, n, cell, origin)
     ox, oy = origin
@@ -542,7 +564,7 @@ def plan_figure(m: int, n: int, cell: float = 1.0, origin=(0.0, 0.0), obstacles=
     side.legend(handles=handles, fontsize=st.FONT_SMALL, frameon=False, loc="upper left",
                 borderaxespad=0.0)
     if metrics:
-        lines = [f"{k}: {_format_metric(v)}" for k, v in metrics.items()]
+        lines = [_metric_line(k, v, units) for k, v in metrics.items()]
         box = side.text(0.0, 0.0, "\n".join(lines), transform=side.transAxes, ha="left",
                       va="bottom", fontsize=st.FONT_SMALL, family="monospace",
                       bbox=dict(boxstyle="round,pad=0.5", facecolor="#f6f7f9",

@@ -17,8 +17,13 @@ CURVE_LABELS = {
 }
 
 
-def plan_view(plan, source):
-    """The picture of ``plan`` over ``source`` (a Scenario, a Grid or a grid-like map)."""
+def plan_view(plan, source, start=None, goal=None):
+    """The picture of ``plan`` over ``source`` (a Scenario, a Grid or a grid-like map).
+
+    S and G are drawn at ``start`` / ``goal`` (world x, y, m: the points asked for) when
+    given, else at the plan's route ends, the scenario's start / goal or the curve's ends;
+    never at the grid corners, even for a failed plan.
+    """
 
     grid = getattr(source, "grid", source)
     obstacles = source.obstacles_at(0.0, include_hidden=True) \
@@ -41,10 +46,25 @@ def plan_view(plan, source):
         curve=plan.curve if len(plan.curve) > 1 else None,
         pieces=[p.evaluate(_unit(p)) for p in plan.pieces] or None,
         title=f"{title}: {plan.status}", metrics=_figure_metrics(plan), occupied=occupied,
-        start=getattr(source, "start", None) or (plan.curve[0] if len(plan.curve) else None),
-        goal=getattr(source, "goal", None) or (plan.curve[-1] if len(plan.curve) else None),
+        start=_end_point(start, plan, source, "start"),
+        goal=_end_point(goal, plan, source, "goal"),
         curve_label=curve_label, joint_label=joint_label,
     )
+
+
+def _end_point(given, plan, source, which: str):
+    """Where to draw S (``which="start"``) or G: the point asked for, the plan's first /
+    last leg end, the scenario's point, the curve's end; None (the path's end) otherwise."""
+    if given is not None:
+        return given
+    first = which == "start"
+    if plan.legs:
+        return getattr(plan.legs[0 if first else -1], which)
+    if getattr(source, which, None) is not None:
+        return getattr(source, which)
+    if len(plan.curve):
+        return plan.curve[0 if first else -1]
+    return None
 
 
 def _unit(piece):

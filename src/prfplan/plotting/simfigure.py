@@ -207,10 +207,10 @@ def _draw_trace(ax: Axes, fig: Figure, cax: Axes, tr: dict[str, np.ndarray],
                 xy: np.ndarray) -> list[Any]:
     """The driven trace coloured by speed, and the colour bar."""
     handles: list[Any] = []
-    v = tr["v"]
-    vmin = min(0.0, float(v.min())) if len(v) else 0.0
-    vmax = max(float(v.max()) if len(v) else 0.0, vmin + 1e-9)
-    norm = Normalize(vmin, vmax)
+    # speed = |forward velocity| (m/s): the colour range starts at 0, never below it, even
+    # when the controller backs up for a moment (v < 0)
+    v = np.abs(np.asarray(tr["v"], dtype=float))
+    norm = Normalize(0.0, max(float(v.max()) if len(v) else 0.0, 1e-9))
     cmap = colormaps[SPEED_CMAP]
     if len(xy):
         (under,) = ax.plot(tr["x"], tr["y"], "-", color="#1b1b1b", lw=5.4, alpha=0.45,
