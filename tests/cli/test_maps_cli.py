@@ -17,7 +17,8 @@ from prfplan.world.maps import load_movingai_scen
 
 ROOT = Path(__file__).resolve().parents[2]
 MAPS = ROOT / "src" / "prfplan" / "examples" / "maps"
-LAB_ROS, LAB_MAP, LAB_SCEN = MAPS / "small_lab.yaml", MAPS / "small_lab.map", MAPS / "small_lab.scen"
+LAB_ROS, LAB_MAP = MAPS / "small_lab.yaml", MAPS / "small_lab.map"
+LAB_SCEN = MAPS / "small_lab.scen"
 
 
 def run(capsys, *argv):

@@ -458,8 +458,9 @@ def run_demo(args) -> int:
 # ---------------------------------------------------------------------- bench
 def _bench_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("suite", choices=["core", "suite"],
-                   help="core: the package's speed and accuracy targets, measured now; suite: prfplan vs A*, Theta*, "
-                   "RRT* on random grids and the shared maps (needs the [bench] extra)")
+                   help="core: the package's speed and accuracy targets, measured now; "
+                   "suite: prfplan vs A*, Theta*, RRT* on random grids and the shared maps "
+                   "(needs the [bench] extra)")
     p.add_argument("--json", metavar="OUT", default=None, help="core: write the figures as JSON")
     p.add_argument("--quick", action="store_true", help="fewer cases and repeats")
     p.add_argument("--out", default="bench-output", metavar="DIR",

@@ -1,9 +1,10 @@
 """What one planning call works on: :class:`PlanningWorld` and how sources resolve to it.
 
 A source is a :class:`~prfplan.world.scenario.Scenario`, a :class:`~prfplan.grid.Grid`,
-an :class:`~prfplan.world.maps.OccupancyMap` (what :func:`prfplan.load_map` returns) or a path to a scenario YAML or a map file (ROS map_server YAML, MovingAI ``.map``,
-image).  The world carries the grid with its fault nodes (OB-PRF), an independent
-collision checker of the true geometry and the required clearance (m).
+an :class:`~prfplan.world.maps.OccupancyMap` (what :func:`prfplan.load_map` returns), or a
+path to a scenario YAML or a map file (ROS map_server YAML, MovingAI ``.map``, image).
+The world carries the grid with its fault nodes (OB-PRF), an independent collision checker
+of the true geometry and the required clearance (m).
 """
 
 from __future__ import annotations

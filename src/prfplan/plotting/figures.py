@@ -550,11 +550,10 @@ def plan_figure(m: int, n: int, cell: float = 1.0, origin=(0.0, 0.0), obstacles=
     handles = st.legend_handles(obstacles=bool(obs) or occupied is not None,
                                 inflated=bool(inf))
     handles += _draw_plan_curves(ax, ctrl, crv, piece_list, curve_label, joint_label)
-    if start is None:
-        start = ctrl[0] if len(ctrl) else (crv[0] if len(crv) else (ox, oy))
+    if start is None:  # the path's ends; nothing (never a grid corner) without a path
+        start = ctrl[0] if len(ctrl) else (crv[0] if len(crv) else None)
     if goal is None:
-        goal = ctrl[-1] if len(ctrl) else (crv[-1] if len(crv) else
-                                           (ox + m * cell, oy + n * cell))
+        goal = ctrl[-1] if len(ctrl) else (crv[-1] if len(crv) else None)
     st.draw_start_goal(ax, start, goal)
     st.set_map_limits(ax, m, n, cell, origin, pad_cells=pad_cells)
     ax.set_xlabel("x [m]", fontsize=st.FONT)

@@ -53,11 +53,16 @@ def plan_view(plan, source, start=None, goal=None):
 
 
 def _end_point(given, plan, source, which: str):
-    """Where to draw S (``which="start"``) or G: the point asked for, the plan's first /
-    last leg end, the scenario's point, the curve's end; None (the path's end) otherwise."""
+    """Where to draw S (``which="start"``) or G: the point asked for, the node the plan
+    reports (``metrics.start_node`` / ``goal_node``), the plan's first / last leg end, the
+    scenario's point, the curve's end; None (not drawn) otherwise."""
     if given is not None:
         return given
     first = which == "start"
+    node = plan.metrics.get(f"{which}_node")  # the node used, when the plan reports it
+    if node is not None and hasattr(source, "node_xy"):
+        x, y = source.node_xy([node])[0]
+        return float(x), float(y)
     if plan.legs:
         return getattr(plan.legs[0 if first else -1], which)
     if getattr(source, which, None) is not None:
