@@ -1,10 +1,9 @@
 """What one planning call works on: :class:`PlanningWorld` and how sources resolve to it.
 
 A source is a :class:`~prfplan.world.scenario.Scenario`, a :class:`~prfplan.grid.Grid`,
-an :class:`~prfplan.world.maps.OccupancyMap` (what :func:`prfplan.load_map` returns), or a
-path to a scenario YAML or a map file (ROS map_server YAML, MovingAI ``.map``, image).
-The world carries the grid with its fault nodes (OB-PRF), an independent collision checker
-of the true geometry and the required clearance (m).
+or a path to a scenario YAML or a map file (ROS map_server YAML, MovingAI ``.map``,
+image).  The world carries the grid with its fault nodes (OB-PRF), an independent
+collision checker of the true geometry and the required clearance (m).
 """
 
 from __future__ import annotations
@@ -144,8 +143,10 @@ def resolve_world(source: Source, start: object = None, goal: object = None,
                   robot: Robot | None = None) -> PlanningWorld:
     """Turn a scenario / Grid / map or scenario path plus start, goal into a PlanningWorld.
 
-    A map file (ROS map_server YAML, MovingAI ``.map``, image) plans for ``robot`` (a point
-    robot when None) between ``start`` and ``goal`` (world points on cell centres, m).
+    A map file (ROS map_server YAML, MovingAI ``.map``, image) or an
+    :class:`~prfplan.world.maps.OccupancyMap` (what :func:`prfplan.load_map` returns) plans
+    for ``robot`` (a point robot when None) between ``start`` and ``goal`` (world points on
+    cell centres, m).
     """
     if isinstance(source, (str, Path)):
         source = _load_source(source)
