@@ -160,8 +160,11 @@ def test_bad_arguments_raise_input_error():
         plan(scenario(), bogus=1)
     with pytest.raises(InputError, match="method"):
         plan(scenario(), method="astar")
-    with pytest.raises(InputError, match="start"):
-        plan(Grid.from_occupancy(np.zeros((3, 3), bool)), (0.5, 0.0), (2.0, 2.0))
+    with pytest.raises(InputError, match="start: expected a point inside the grid"):
+        plan(Grid.from_occupancy(np.zeros((3, 3), bool)), (-0.5, 0.0), (2.0, 2.0))
+    with pytest.raises(InputError, match="start_heading"):
+        plan(Grid.from_occupancy(np.zeros((3, 3), bool)), (0.5, 0.0), (2.0, 2.0),
+             start_heading=float("nan"))
     with pytest.raises(InputError, match="inside the grid"):
         plan(Grid.from_occupancy(np.zeros((3, 3), bool)), (0.0, 0.0), (3.0, 2.0))
     with pytest.raises(InputError, match="source"):

@@ -80,7 +80,8 @@ def test_legs_option_is_validated_and_defaults_to_manhattan():
 def test_legs_from_is_the_last_metric():
     grid, start, goal = wall_grid()
     default = plan(grid, start, goal)
-    assert list(default.metrics)[-1] == "legs_from"
+    assert list(default.metrics)[-4:] == ["legs_from", "start_node", "goal_node",
+                                          "heading_met"]  # fields are appended
     assert default.metrics["legs_from"] == "manhattan"
     assert default.to_json()["metrics"]["legs_from"] == "manhattan"
     assert plan(grid, start, goal, legs="optimal").metrics["legs_from"] == "optimal"

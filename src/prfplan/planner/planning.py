@@ -10,6 +10,7 @@ import numpy as np
 
 from prfplan.curve.bcprf import join_samples, piece_metrics
 from prfplan.errors import InputError
+from prfplan.planner.anywhere import Endpoint, end_tangents_met, join_ends, locate
 from prfplan.planner.legs import plan_pair
 from prfplan.planner.options import PlanOptions
 from prfplan.planner.relax import join_fits, smooth_pair
@@ -17,7 +18,8 @@ from prfplan.planner.result import Leg, PairResult, Plan, PlanMetrics, PlanStatu
 from prfplan.planner.world import PlanningWorld, Point, Source, resolve_world
 from prfplan.world.scenario import Robot
 
-_OPTION_NAMES = sorted({f.name for f in fields(PlanOptions)} | {"robot"})
+_OPTION_NAMES = sorted({f.name for f in fields(PlanOptions)}
+                       | {"robot", "start_heading", "goal_heading"})
 
 
 def plan(source: Source, start: Point | None = None, goal: Point | None = None, *,
@@ -35,6 +37,8 @@ def plan(source: Source, start: Point | None = None, goal: Point | None = None, 
          moves: str = "binomial",
          min_turn_radius: float | None = None,
          legs: str = "manhattan",
+         start_heading: float | None = None,
+         goal_heading: float | None = None,
          **unknown: NoReturn) -> Plan:
     """Plan with PRF.  Never raises for a plan that merely fails: the returned
     :class:`~prfplan.planner.result.Plan` has a ``status`` (:class:`PlanStatus`: ``ok``,
@@ -44,8 +48,15 @@ def plan(source: Source, start: Point | None = None, goal: Point | None = None, 
     * ``source``: a :class:`~prfplan.world.scenario.Scenario`, a scenario YAML path, a map
       file path (ROS map_server YAML, MovingAI ``.map``, image) or a
       :class:`~prfplan.grid.Grid`.
-    * ``start`` / ``goal``: world points ``(x, y)`` (m) on grid nodes; required for a Grid
-      or map, optional overrides (both or neither) for a scenario.
+    * ``start`` / ``goal``: world points ``(x, y)`` (m) anywhere inside the grid; required
+      for a Grid or map, optional overrides (both or neither) for a scenario.  A point off
+      the lattice is joined by a certified straight segment to a near free node
+      (``metrics.start_node`` / ``metrics.goal_node``) and the curve begins / ends exactly
+      at it, G1 (see :mod:`prfplan.planner.anywhere`); a point in an obstacle grown by the
+      robot's clearance is ``invalid_start`` / ``invalid_goal``.
+    * ``start_heading`` / ``goal_heading`` (rad, None: free): the curve's tangent asked at
+      its ends (a scenario's own headings when None); ``metrics.heading_met`` says whether
+      both were matched collision-free (the plan is made anyway).
     * ``robot``: a :class:`~prfplan.world.scenario.Robot` for a Grid or map source: its
       radius + margin grows the occupied cells (point robot when None).
     * ``method``: ``auto`` (enumerate grids of at most 200 000 monotone paths, DP
@@ -92,7 +103,7 @@ def plan(source: Source, start: Point | None = None, goal: Point | None = None, 
                           count_paths=count_paths, objective=objective, route=route,
                           curve=curve, moves=moves, min_turn_radius=min_turn_radius,
                           legs=legs)
-    world = resolve_world(source, start, goal, robot)
+    world = resolve_world(source, start, goal, robot, start_heading, goal_heading)
     return plan_world(world, options, t_begin)
 
 
@@ -103,8 +114,46 @@ def plan_world(world: PlanningWorld, options: PlanOptions,
     t_begin = time.perf_counter() if t_begin is None else t_begin
     grid = world.grid
     tolerance, spacing = options.tolerance_for(grid.cell), options.spacing_for(grid.cell)
-    names = ["start"] + [f"waypoint {k}" for k in range(1, len(world.route) - 1)] + ["goal"]
-    route_nodes = [grid.node_of(p, name) for p, name in zip(world.route, names, strict=True)]
+    names = [f"waypoint {k}" for k in range(1, len(world.route) - 1)]
+    inner = [grid.node_of(p, name) for p, name in zip(world.route[1:-1], names, strict=True)]
+    start = locate(world, world.route[0], "start", world.start_heading)
+    goal = locate(world, world.route[-1], "goal", world.goal_heading)
+    results: list[PairResult] = []
+    if start is None:
+        results.append(PairResult(PlanStatus.INVALID_START))
+    elif goal is None:
+        results.append(PairResult(PlanStatus.INVALID_GOAL))
+    else:
+        results = _plan_nodes(world, [start.node, *inner, goal.node], options, tolerance,
+                              spacing)
+    status = results[-1].status if results else PlanStatus.OK
+    ok = status == PlanStatus.OK
+    heading_met = None
+    if ok and start is not None and goal is not None:
+        results, heading_met = join_ends(world, results, start, goal, tolerance, spacing)
+        if heading_met:  # by construction; checked on the pieces all the same
+            pieces = [p for r in results for leg in r.legs for p in leg.pieces]
+            heading_met = end_tangents_met(pieces, start, goal)
+    legs = [leg for r in results for leg in r.legs]  # a failed pair adds none
+    curve = _curve(world, results) if ok else np.empty((0, 2))
+    if ok and start is not None and goal is not None:
+        curve = _exact_ends(curve, start, goal)
+    nodes = _join_nodes(legs) if ok else np.empty((0, 2))
+    engine = legs[0].engine if len(legs) == 1 and ok else None
+    if engine == () and len(legs[0].nodes) > 1:  # diagonal moves have no PRF engine
+        engine = None
+    metrics = replace(_metrics(world, options, status, legs, results, t_begin),
+                      start_node=_node_xy(world, start), goal_node=_node_xy(world, goal),
+                      heading_met=heading_met)
+    if ok and options.curve == "smooth" and start is not None and goal is not None:
+        return _smooth_plan(Plan(status, engine, nodes, curve, tuple(legs), metrics), world,
+                            options, results, t_begin, (start, goal))
+    return Plan(status, engine, nodes, curve, tuple(legs), metrics)
+
+
+def _plan_nodes(world: PlanningWorld, route_nodes: list[tuple[int, int]],
+                options: PlanOptions, tolerance: float, spacing: float) -> list[PairResult]:
+    """Plan each pair of consecutive route nodes, stopping at the first failure."""
     results: list[PairResult] = []
     for k, (a, b) in enumerate(zip(route_nodes[:-1], route_nodes[1:], strict=True)):
         result = plan_pair(world, a, b, options, tolerance, spacing)
@@ -113,33 +162,35 @@ def plan_world(world: PlanningWorld, options: PlanOptions,
         results.append(result)
         if result.status != PlanStatus.OK:
             break
-    status = results[-1].status if results else PlanStatus.OK
-    ok = status == PlanStatus.OK
-    legs = [leg for r in results for leg in r.legs]  # a failed pair adds none
-    curve = _curve(world, results) if ok else np.empty((0, 2))
-    nodes = _join_nodes(legs) if ok else np.empty((0, 2))
-    engine = legs[0].engine if len(legs) == 1 and ok else None
-    if engine == () and len(legs[0].nodes) > 1:  # diagonal moves have no PRF engine
-        engine = None
-    metrics = _metrics(world, options, status, legs, results, t_begin)
-    if ok and options.curve == "smooth":
-        return _smooth_plan(Plan(status, engine, nodes, curve, tuple(legs), metrics), world,
-                            options, results, t_begin)
-    return Plan(status, engine, nodes, curve, tuple(legs), metrics)
+    return results
+
+
+def _node_xy(world: PlanningWorld, end: Endpoint | None) -> tuple[float, float] | None:
+    """World xy (m) of the node an endpoint uses (None when it has none)."""
+    return None if end is None else world.node_point(end.node)
 
 
 def _smooth_plan(bezier: Plan, world: PlanningWorld, options: PlanOptions,
-                 results: list[PairResult], t_begin: float) -> Plan:
+                 results: list[PairResult], t_begin: float,
+                 ends: tuple[Endpoint, Endpoint]) -> Plan:
     """``bezier`` (the PRF plan) with its curve replaced by the certified smooth curve,
-    else kept (``turn_radius_met`` False)."""
+    else kept (``turn_radius_met`` False).  The relaxed polygon starts and ends at the
+    given points; with a heading, the smooth curve is kept only if its end tangents
+    match it (else the BC-PRF curve, which places a control point along the heading)."""
     grid = world.grid
     tolerance, spacing = options.tolerance_for(grid.cell), options.spacing_for(grid.cell)
     radius = options.turn_radius_for(grid.cell)
     pair_nodes = [_join_nodes(list(r.legs)) for r in results]
+    start, goal = ends
+    if not start.on_node:
+        pair_nodes[0] = np.vstack((start.point, pair_nodes[0]))
+    if not goal.on_node:
+        pair_nodes[-1] = np.vstack((pair_nodes[-1], goal.point))
     fits = [smooth_pair(world, nodes, tolerance, spacing, radius)
             for nodes in pair_nodes if len(nodes) > 1]
     fit = join_fits(fits)
-    if not fits or not fit.ok:
+    headings = start.heading is not None or goal.heading is not None
+    if not fits or not fit.ok or (headings and not end_tangents_met(fit.pieces, start, goal)):
         metrics = replace(bezier.metrics, turn_radius_met=False,
                           plan_seconds=time.perf_counter() - t_begin)
         return replace(bezier, metrics=metrics)
@@ -148,7 +199,21 @@ def _smooth_plan(bezier: Plan, world: PlanningWorld, options: PlanOptions,
                       max_curvature=fit.max_curvature, min_clearance=fit.min_clearance,
                       collision_free=True, turn_radius_met=fit.radius_met,
                       plan_seconds=time.perf_counter() - t_begin)
-    return replace(bezier, curve=fit.samples, metrics=metrics, smooth_pieces=fit.pieces)
+    return replace(bezier, curve=_exact_ends(fit.samples, start, goal), metrics=metrics,
+                   smooth_pieces=fit.pieces)
+
+
+def _exact_ends(curve: np.ndarray, start: Endpoint, goal: Endpoint) -> np.ndarray:
+    """``curve`` (S, 2) with its ends set to the given off-node points exactly (their
+    pieces end there; this removes evaluation rounding)."""
+    if len(curve) < 2 or (start.on_node and goal.on_node):
+        return curve
+    curve = np.array(curve, float)
+    if not start.on_node:
+        curve[0] = start.point
+    if not goal.on_node:
+        curve[-1] = goal.point
+    return curve
 
 
 def _curve(world: PlanningWorld, results: list[PairResult]) -> np.ndarray:

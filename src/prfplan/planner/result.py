@@ -82,6 +82,12 @@ class PlanMetrics(Mapping[str, Any]):
     * ``legs_from``: ``optimal`` when every pair was cut into legs along the exact
       Euclidean optimum (``legs="optimal"``), else ``manhattan`` (the default legs, or
       ``legs="optimal"`` on a grid too large for the exact optimum or where it failed).
+    * ``start_node`` / ``goal_node``: world xy (m) of the grid nodes the plan was searched
+      from / to (the given points themselves when they are nodes; see
+      :mod:`prfplan.planner.anywhere`); ``None`` when no node was found (``invalid_start``
+      / ``invalid_goal``).
+    * ``heading_met``: ``start_heading`` / ``goal_heading`` were both matched by the
+      curve's tangent at its ends; ``None`` when no heading was asked.
     """
 
     name: str
@@ -108,6 +114,9 @@ class PlanMetrics(Mapping[str, Any]):
     plan_seconds: float
     turn_radius_met: bool | None = None
     legs_from: str = "manhattan"
+    start_node: tuple[float, float] | None = None
+    goal_node: tuple[float, float] | None = None
+    heading_met: bool | None = None
 
     def __getitem__(self, key: str) -> Any:
         if key not in _METRIC_KEYS:

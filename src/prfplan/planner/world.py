@@ -52,6 +52,8 @@ class PlanningWorld:
     name: str = ""
     robot: Robot | None = None  # a point robot when None
     occupancy_only: bool = False  # the geometry is exactly grid.occupied's blocked squares
+    start_heading: float | None = None  # rad: the curve's tangent asked at route[0]
+    goal_heading: float | None = None  # rad: the curve's tangent asked at route[-1]
 
     def verdict(self, points: np.ndarray, deviation: float) -> tuple[bool, float]:
         """``(ok, certified clearance m)`` of the polyline ``points`` at the required
@@ -106,7 +108,13 @@ def world_from_scenario(scenario: Scenario) -> PlanningWorld:
         return world_from_map_scenario(scenario, known)
     grid = grid_from_scenario(scenario)
     return PlanningWorld(grid, GeometryChecker(known), scenario.robot.clearance,
-                         scenario.route, scenario.name, scenario.robot, False)
+                         scenario.route, scenario.name, scenario.robot, False,
+                         *_scenario_headings(scenario))
+
+
+def _scenario_headings(scenario: Scenario) -> tuple[float | None, float | None]:
+    """The scenario's ``(start_heading, goal_heading)`` (rad or None)."""
+    return (getattr(scenario, "start_heading", None), getattr(scenario, "goal_heading", None))
 
 
 def world_from_map_scenario(scenario: Scenario,
@@ -122,7 +130,7 @@ def world_from_map_scenario(scenario: Scenario,
         grid = grid_from_obstacles(grid, known, clearance)
         checker = CombinedChecker((checker, GeometryChecker(known)))
     return PlanningWorld(grid, checker, clearance, scenario.route, scenario.name,
-                         scenario.robot, not known)
+                         scenario.robot, not known, *_scenario_headings(scenario))
 
 
 def _as_point(value: object, name: str) -> Point:
@@ -130,6 +138,27 @@ def _as_point(value: object, name: str) -> Point:
     if p.shape != (2,) or not np.all(np.isfinite(p)):
         raise InputError(f"{name}: expected two finite numbers [x, y] (m), found {value!r}")
     return float(p[0]), float(p[1])
+
+
+def _heading(value: object, name: str) -> float | None:
+    """``value`` as a finite angle (rad) or None; :class:`InputError` otherwise."""
+    if value is None:
+        return None
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.floating, np.integer)) \
+            or not np.isfinite(float(value)):
+        raise InputError(f"{name}: expected a finite angle (rad) or None, found {value!r}")
+    return float(value)
+
+
+def _with_headings(world: PlanningWorld, start_heading: object,
+                   goal_heading: object) -> PlanningWorld:
+    """``world`` with the given headings (rad) replacing its own; None keeps them."""
+    start_h, goal_h = _heading(start_heading, "start_heading"), _heading(goal_heading,
+                                                                         "goal_heading")
+    if start_h is None and goal_h is None:
+        return world
+    return replace(world, start_heading=start_h if start_h is not None else world.start_heading,
+                   goal_heading=goal_h if goal_h is not None else world.goal_heading)
 
 
 def _load_source(source: str | Path) -> Scenario | Grid:
@@ -140,11 +169,13 @@ def _load_source(source: str | Path) -> Scenario | Grid:
 
 
 def resolve_world(source: Source, start: object = None, goal: object = None,
-                  robot: Robot | None = None) -> PlanningWorld:
+                  robot: Robot | None = None, start_heading: float | None = None,
+                  goal_heading: float | None = None) -> PlanningWorld:
     """Turn a scenario / Grid / map or scenario path plus start, goal into a PlanningWorld.
 
     A map file (ROS map_server YAML, MovingAI ``.map``, image) plans for ``robot`` (a point
-    robot when None) between ``start`` and ``goal`` (world points on cell centres, m).
+    robot when None) between ``start`` and ``goal`` (world points in the grid, m).
+    ``start_heading`` / ``goal_heading`` (rad or None) override a scenario's headings.
     """
     if isinstance(source, (str, Path)):
         source = _load_source(source)
@@ -153,14 +184,16 @@ def resolve_world(source: Source, start: object = None, goal: object = None,
         if start is not None or goal is not None:
             if start is None or goal is None:
                 raise InputError("start/goal: expected both or neither, found only one")
-            world = replace(world, route=(_as_point(start, "start"), _as_point(goal, "goal")))
-        return world
+            world = replace(world, route=(_as_point(start, "start"), _as_point(goal, "goal")),
+                            start_heading=None, goal_heading=None)
+        return _with_headings(world, start_heading, goal_heading)
     if isinstance(source, Grid):
         if start is None or goal is None:
             raise InputError("start/goal: expected two points [x, y] (m) for a Grid or map "
                              f"source, found start={start!r}, goal={goal!r}")
         route = (_as_point(start, "start"), _as_point(goal, "goal"))
-        return world_from_grid(source, route, robot)
+        return _with_headings(world_from_grid(source, route, robot), start_heading,
+                              goal_heading)
     raise InputError(
         "source: expected a Scenario, a Grid, or a scenario or map file path, "
         f"found {type(source).__name__}"
