@@ -25,7 +25,8 @@ grid:
   origin: [0.0, 0.0]              # m, world position of node (0, 0)
   size: [4.0, 3.0]                # m, extent in x and y  (m = 4, n = 3 here)
   cell: 1.0                       # m between neighbouring nodes
-start: [0.0, 0.0]                 # m; must lie on a node (within 1e-9)
+start: [0.0, 0.0]                 # m; anywhere inside the grid
+start_heading: 0.0                # rad, optional: the curve's tangent at the start
 goal: [4.0, 3.0]
 robot:                            # every key optional, defaults documented
   radius: 0.15                    # m, footprint circle
@@ -154,10 +155,16 @@ BAD = [
      "[size_x, size_y]", "4"),
     ("grid: {size: [4, 3.25], cell: 0.5}\nstart: [0, 0]\ngoal: [4, 3]\n", "grid.size",
      "size y a whole number", "3.25 / 0.5 = 6.5"),
-    ("grid: {size: [4, 3], cell: 1}\nstart: [0.5, 0]\ngoal: [4, 3]\n", "start",
-     "must lie on a node (within 1e-9)", "[0.5, 0]"),
+    ("grid: {size: [4, 3], cell: 1}\nstart: [-0.5, 0]\ngoal: [4, 3]\n", "start",
+     "a point inside the grid, x in [0, 4], y in [0, 3]", "[-0.5, 0]"),
     ("grid: {size: [4, 3], cell: 1}\nstart: [0, 0]\ngoal: [5, 3]\n", "goal",
-     "lie on a node", "[5, 3]"),
+     "inside the grid", "[5, 3]"),
+    (MINIMAL + "start_heading: east\n", "start_heading", "a finite number (rad)", "'east'"),
+    (MINIMAL + "goal_heading: .nan\n", "goal_heading", "a finite number (rad)", "nan"),
+    (MINIMAL + "start_headng: 1\n", "start_headng", "did you mean 'start_heading'?",
+     "unknown key"),
+    ("grid: {size: [4, 3], cell: 1}\nmission: {waypoints: [[0, 0], [4, 3]]}\n"
+     "goal_heading: 1\n", "goal_heading", "no heading with a mission", "1"),
     ("grid: {size: [4, 3], cell: 1}\nstart: [0, 0, 0]\ngoal: [4, 3]\n", "start",
      "two finite numbers", "[0, 0, 0]"),
     ("grid: {size: [4, 3], cell: 1}\nstart: [0, 0]\n", "goal", "since start is given",
@@ -241,8 +248,12 @@ def test_start_inside_obstacle_is_not_a_load_error(tmp_path):
 
 def test_python_construction_validates():
     g = GridSpec((0, 0), (4, 3), 1)
-    with pytest.raises(InputError, match="start"):
-        Scenario("x", g, start=(0.5, 0), goal=(4, 3))
+    with pytest.raises(InputError, match="start: expected a point inside the grid"):
+        Scenario("x", g, start=(-0.5, 0), goal=(4, 3))
+    with pytest.raises(InputError, match="goal_heading"):
+        Scenario("x", g, start=(0.5, 0), goal=(4, 3), goal_heading=float("inf"))
+    with pytest.raises(InputError, match="start_heading: expected no heading with a mission"):
+        Scenario("x", g, mission=Mission(((0, 0), (1, 1))), start_heading=0.0)
     with pytest.raises(InputError, match="both"):
         Scenario("x", g, start=(0, 0), goal=(4, 3), mission=Mission(((0, 0), (1, 1))))
     with pytest.raises(InputError, match="size"):
@@ -250,3 +261,14 @@ def test_python_construction_validates():
     with pytest.raises(InputError, match="fov_deg"):
         Camera(fov_deg=400)
     assert GridSpec.from_segments(5, 3, 0.5, (-2, 1.5)).node_of((0.5, 3.0)) == (5, 3)
+
+
+def test_start_and_goal_anywhere_with_headings(tmp_path):
+    text = ("grid: {origin: [-1.975, -0.975], size: [4, 3], cell: 0.5}\n"
+            "start: [-1.5, -0.5]\ngoal: [1.3, 1.71]\nstart_heading: -1.5\ngoal_heading: 3\n")
+    s = load_scenario(write(tmp_path, text))
+    assert s.start == (-1.5, -0.5) and s.goal == (1.3, 1.71)
+    assert (s.start_heading, s.goal_heading) == (-1.5, 3.0)
+    assert s.start_node == (1, 1)  # the nearest node: (-1.475, -0.475)
+    assert s.goal_node == (7, 5)  # (1.525, 1.525)
+    assert load_scenario(write(tmp_path, MINIMAL)).start_heading is None

@@ -85,6 +85,29 @@ class GridSpec:
             ij.append(int(k))
         return (ij[0], ij[1])
 
+    def inside(self, point, name: str = "point") -> Point:
+        """``point`` (m) as a tuple when it lies inside the grid box (within 1e-9 m);
+        :class:`InputError` otherwise."""
+        x, y = finite_point(point, name)
+        (x0, y0), (sx, sy) = self.origin, self.size
+        if not (x0 - NODE_TOLERANCE <= x <= x0 + sx + NODE_TOLERANCE
+                and y0 - NODE_TOLERANCE <= y <= y0 + sy + NODE_TOLERANCE):
+            raise InputError(f"{name}: expected a point inside the grid, {self.box_rule()}, "
+                             f"found {[x, y]}")
+        return (x, y)
+
+    def nearest_node(self, point, name: str = "point") -> tuple[int, int]:
+        """The node ``(i, j)`` nearest to ``point`` (m) inside the grid."""
+        x, y = self.inside(point, name)
+        i = min(max(round((x - self.origin[0]) / self.cell), 0), self.m)
+        j = min(max(round((y - self.origin[1]) / self.cell), 0), self.n)
+        return (int(i), int(j))
+
+    def box_rule(self) -> str:
+        """Human description of the grid box (for error messages)."""
+        (x0, y0), (sx, sy) = self.origin, self.size
+        return f"x in [{x0:g}, {x0 + sx:g}], y in [{y0:g}, {y0 + sy:g}]"
+
     def node_rule(self) -> str:
         """Human description of where nodes are (for error messages)."""
         (x0, y0), c = self.origin, self.cell
@@ -194,9 +217,12 @@ class Mission:
 class Scenario:
     """A planning / simulation scenario (SPEC section 3).
 
-    Exactly one route is given: ``start`` and ``goal``, or a ``mission``.  ``map`` is an
-    optional occupancy map path (absolute, resolved against the scenario file), ``source``
-    the scenario file itself (``None`` when built in Python).
+    Exactly one route is given: ``start`` and ``goal``, or a ``mission``.  ``start`` and
+    ``goal`` are any points inside the grid (m; the planner joins them to nodes), mission
+    waypoints lie on nodes.  ``start_heading`` / ``goal_heading`` (rad, optional, only with
+    start/goal) ask the curve's tangent at its ends.  ``map`` is an optional occupancy map
+    path (absolute, resolved against the scenario file), ``source`` the scenario file
+    itself (``None`` when built in Python).
     """
 
     name: str
@@ -209,6 +235,8 @@ class Scenario:
     map: Path | None = None
     source: Path | None = None
     occupancy: OccupancyMap | None = field(default=None, repr=False, compare=False)
+    start_heading: float | None = None
+    goal_heading: float | None = None
 
     def __post_init__(self):
         if not isinstance(self.grid, GridSpec):
@@ -226,14 +254,20 @@ class Scenario:
                 if getattr(self, name) is None:
                     raise InputError(f"{name}: expected a point [x, y] (or a mission instead), "
                                      f"found nothing")
-                p = finite_point(getattr(self, name), name)
-                self.grid.node_of(p, name)
-                object.__setattr__(self, name, p)
+                object.__setattr__(self, name, self.grid.inside(getattr(self, name), name))
         else:
             if not isinstance(self.mission, Mission):
                 raise InputError(f"mission: expected a Mission, found {self.mission!r}")
             for k, p in enumerate(self.mission.waypoints):
                 self.grid.node_of(p, f"mission.waypoints[{k}]")
+        for name in ("start_heading", "goal_heading"):
+            value = getattr(self, name)
+            if value is None:
+                continue
+            if self.mission is not None:
+                raise InputError(f"{name}: expected no heading with a mission (headings go "
+                                 f"with start/goal), found {value!r}")
+            object.__setattr__(self, name, finite_number(value, name))
         if self.map is not None:
             object.__setattr__(self, "map", Path(self.map))
         if self.source is not None:
@@ -254,11 +288,14 @@ class Scenario:
 
     @property
     def start_node(self) -> tuple[int, int] | None:
-        return None if self.start is None else self.grid.node_of(self.start, "start")
+        """The node at ``start``, or the nearest node when ``start`` is off the lattice
+        (the planner may use another free one: ``metrics.start_node``)."""
+        return None if self.start is None else self.grid.nearest_node(self.start, "start")
 
     @property
     def goal_node(self) -> tuple[int, int] | None:
-        return None if self.goal is None else self.grid.node_of(self.goal, "goal")
+        """The node at ``goal``, or the nearest node (see :attr:`start_node`)."""
+        return None if self.goal is None else self.grid.nearest_node(self.goal, "goal")
 
     @property
     def route(self) -> tuple[Point, ...]:

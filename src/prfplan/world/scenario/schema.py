@@ -206,6 +206,29 @@ class _Checker:
                               describe(value)) from None
         return p
 
+    def anywhere(self, value, key: str, grid: GridSpec) -> Point:
+        """A start or goal: a point inside the grid (m), on a node or not."""
+        p = self.point(value, key)
+        try:
+            grid.inside(p, key)
+        except InputError:
+            raise ConfigError(self.file, key, f"a point inside the grid, {grid.box_rule()}",
+                              describe(value)) from None
+        return p
+
+    def headings(self, data: dict) -> tuple[float | None, float | None]:
+        """``(start_heading, goal_heading)`` (rad or None); only with start/goal."""
+        out: list[float | None] = []
+        for k in ("start_heading", "goal_heading"):
+            if data.get(k) is None:
+                out.append(None)
+                continue
+            if "mission" in data:
+                self.fail(k, "no heading with a mission (headings go with start/goal)",
+                          data[k])
+            out.append(self.number(data[k], k, unit="rad"))
+        return out[0], out[1]
+
     def robot(self, data) -> Robot:
         if data is None:
             return Robot()
@@ -345,9 +368,10 @@ class _Checker:
         for k in ("start", "goal"):
             if k not in data:
                 other = "goal" if k == "start" else "start"
-                self.fail(k, f"a point [x, y] (m) on a grid node (since {other} is given)",
+                self.fail(k, f"a point [x, y] (m) inside the grid (since {other} is given)",
                           _MISSING)
-        return self.node(data["start"], "start", grid), self.node(data["goal"], "goal", grid), None
+        return (self.anywhere(data["start"], "start", grid),
+                self.anywhere(data["goal"], "goal", grid), None)
 
     def obstacles(self, raw_obs: object) -> tuple[Obstacle, ...]:
         if raw_obs is None:
@@ -358,7 +382,8 @@ class _Checker:
         return tuple(self.obstacle(o, f"obstacles[{k}]") for k, o in enumerate(raw_obs))
 
     def scenario(self, data: object, source: Path | None) -> Scenario:
-        top = ("name", "grid", "start", "goal", "robot", "obstacles", "mission", "map")
+        top = ("name", "grid", "start", "goal", "start_heading", "goal_heading", "robot",
+               "obstacles", "mission", "map")
         if data is None:
             self.fail("top level", "a mapping of scenario keys (" + ", ".join(top) + ")",
                       "an empty document")
@@ -368,11 +393,13 @@ class _Checker:
         name = self.name(data, source)
         grid, map_path, occupancy = self.world(data)
         start, goal, mission = self.route(data, grid)
+        start_heading, goal_heading = self.headings(data)
         robot = self.robot(data.get("robot"))
         obstacles = self.obstacles(data.get("obstacles"))
         return Scenario(name=name, grid=grid, start=start, goal=goal, robot=robot,
                         obstacles=obstacles, mission=mission, map=map_path, source=source,
-                        occupancy=occupancy)
+                        occupancy=occupancy, start_heading=start_heading,
+                        goal_heading=goal_heading)
 
 
 def scenario_from_dict(data, file: str | Path | None = None,
