@@ -90,7 +90,7 @@ goal: [4, 3]
     ("grid: {origin: [0, 0], size: [4, 3]\nstart: [0, 0]\n", "line"),
     (GOOD + "colour: red\n", "colour"),
     (GOOD.replace("size: [4, 3]", "size: [-4, 3]"), "grid.size"),
-    (GOOD.replace("start: [0, 0]", "start: [0.5, 0]"), "start"),
+    (GOOD.replace("start: [0, 0]", "start: [-0.5, 0]"), "start"),
     (GOOD.replace("goal: [4, 3]", "goal: [9, 3]"), "goal"),
     (GOOD + "robot: {track: -1}\n", "robot.track"),
 ])
@@ -229,4 +229,4 @@ def test_plan_on_a_ros_map_with_negative_start(tmp_path, capsys):
     capsys.readouterr()
     assert code == 0
     curve = json.loads(out.read_text())["curve"]
-    assert curve[0] == pytest.approx([-1.525, -0.525])  # the start's cell centre
+    assert curve[0] == [-1.5, -0.5]  # exactly the given start (not its cell centre)

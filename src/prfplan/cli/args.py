@@ -7,6 +7,7 @@ Both :mod:`prfplan.cli.main` (which builds the parser) and :mod:`prfplan.cli.com
 from __future__ import annotations
 
 import argparse
+import math
 import re
 
 EXIT_OK, EXIT_FAILED, EXIT_USAGE = 0, 1, 2
@@ -55,6 +56,32 @@ def point(text: str) -> tuple[float, float]:
     except ValueError:
         raise argparse.ArgumentTypeError(f"expected X,Y (two numbers, m), found {text!r}") \
             from None
+
+
+def pose(text: str) -> tuple[float, float] | tuple[float, float, float]:
+    """Parse ``X,Y`` (m) or ``X,Y,YAW`` (m, m, rad) into ``(x, y)`` or ``(x, y, yaw)``;
+    negative numbers need no ``=`` (``--start -1.5,-0.5,-1.57``)."""
+    parts = text.split(",")
+    try:
+        if len(parts) not in (2, 3):
+            raise ValueError
+        values = [float(v) for v in parts]
+        if not all(math.isfinite(v) for v in values):
+            raise ValueError
+    except ValueError:
+        raise argparse.ArgumentTypeError(
+            f"expected X,Y or X,Y,YAW (finite numbers: m, m, rad), found {text!r}") from None
+    if len(values) == 2:
+        return values[0], values[1]
+    return values[0], values[1], values[2]
+
+
+def split_pose(value: tuple[float, ...] | None) -> tuple[tuple[float, float] | None,
+                                                         float | None]:
+    """``(x, y)`` and the yaw (rad or None) of a :func:`pose` value (None: ``(None, None)``)."""
+    if value is None:
+        return None, None
+    return (value[0], value[1]), (value[2] if len(value) == 3 else None)
 
 
 def non_negative_int(text: str) -> int:

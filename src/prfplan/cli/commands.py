@@ -14,7 +14,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
-from prfplan.cli.args import EXIT_FAILED, EXIT_OK, fault_node, non_negative_int, point
+from prfplan.cli.args import EXIT_FAILED, EXIT_OK, fault_node, non_negative_int, pose, split_pose
 
 
 @dataclass(frozen=True)
@@ -153,10 +153,12 @@ def _plan_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("scenario", metavar="SCENARIO.yaml",
                    help="scenario file (SPEC section 3), or a map (ROS map_server YAML, "
                    "MovingAI .map, image) with --start and --goal")
-    p.add_argument("--start", type=point, default=None, metavar="X,Y",
-                   help="start (m); overrides the scenario's, required for a map")
-    p.add_argument("--goal", type=point, default=None, metavar="X,Y",
-                   help="goal (m); overrides the scenario's, required for a map")
+    p.add_argument("--start", type=pose, default=None, metavar="X,Y[,YAW]",
+                   help="start (m) anywhere in free space, optional heading YAW (rad); "
+                   "overrides the scenario's, required for a map")
+    p.add_argument("--goal", type=pose, default=None, metavar="X,Y[,YAW]",
+                   help="goal (m) anywhere in free space, optional arrival heading YAW "
+                   "(rad); overrides the scenario's, required for a map")
     p.add_argument("--radius", type=float, default=None, metavar="M",
                    help="robot radius + margin (m) for a map (default: a point robot)")
     p.add_argument("--unknown-free", action="store_true",
@@ -220,6 +222,11 @@ def run_plan(args) -> int:
     options = dict(method=args.method, max_candidates=args.max_candidates,
                    objective=args.objective, curve=args.curve, moves=args.moves,
                    legs=args.legs)
+    (start, start_heading), (goal, goal_heading) = split_pose(args.start), split_pose(args.goal)
+    if start_heading is not None:
+        options["start_heading"] = start_heading
+    if goal_heading is not None:
+        options["goal_heading"] = goal_heading
     source: object  # the Grid or Scenario planned on (for the picture)
     if is_map_path(args.scenario):
         from prfplan.grid.inflate import grid_from_occupancy_map
@@ -229,23 +236,19 @@ def run_plan(args) -> int:
             from prfplan.errors import InputError
 
             raise InputError(f"{args.scenario}: --start/--goal: expected both for a map "
-                             "(world x,y in metres on cell centres), found "
+                             "(world x,y in metres), found "
                              f"start={args.start}, goal={args.goal}")
         ros = Path(args.scenario).suffix.lower() in (".yaml", ".yml")
         options_map = {"unknown_is_blocked": False} if args.unknown_free and ros else {}
         map_grid = grid_from_occupancy_map(load_map(args.scenario, **options_map))
         robot = None if args.radius is None else Robot(radius=args.radius, margin=0.0)
-        start, goal = map_grid.snap(args.start, "--start"), map_grid.snap(args.goal, "--goal")
-        for flag, given, snapped in (("start", args.start, start), ("goal", args.goal, goal)):
-            if tuple(given) != snapped:
-                _note(f"{flag} {list(given)} snapped to its cell centre {list(snapped)}")
         _warm_kernels()
         result = plan(map_grid, start, goal, robot=robot, **options)
         name, source = args.scenario, map_grid
     else:
         scenario = load_scenario(args.scenario)
         _warm_kernels()
-        result = plan(scenario, args.start, args.goal, **options)
+        result = plan(scenario, start, goal, **options)
         name, source = scenario.name or args.scenario, scenario
     if args.json:
         _write_json(args.json, result.to_json())

@@ -2,8 +2,8 @@
 
 PRF plans between grid nodes.  A start (goal) that is not a node is joined to a node:
 
-* **Which node.**  The :data:`NEAREST_NODES` nearest free (non-fault) nodes around the
-  point, nearest first; the first one whose straight segment to the point is certified by
+* **Which node.**  The :data:`NEAREST_NODES` nearest free (non-fault) nodes within
+  :data:`SEARCH_CELLS` cells of the point, nearest first; the first one whose straight segment to the point is certified by
   the world's checker at the required clearance is used (``metrics.start_node`` /
   ``metrics.goal_node``).  A point that itself collides (inside an obstacle grown by the
   robot's clearance) is ``invalid_start`` / ``invalid_goal``, as is a free point none of
@@ -41,13 +41,15 @@ from prfplan.curve.bcprf import CurveFit, certify_piece, fit_curve
 from prfplan.curve.bezier import BezierCurve
 from prfplan.errors import InputError
 from prfplan.grid.lattice import NODE_TOLERANCE
-from prfplan.planner.result import PairResult, PlanStatus
+from prfplan.planner.result import PairResult
 from prfplan.planner.world import PlanningWorld
 
 Node = tuple[int, int]
 
 #: how many of the nearest free nodes a point off the lattice tries to reach straight
 NEAREST_NODES = 8
+#: the free nodes looked at lie within this many cells of the point's cell
+SEARCH_CELLS = 3
 #: heading control point distances tried, in cells (longest first)
 HEADING_REACH = (1.0, 0.5, 0.25, 0.1)
 #: a heading is met when the curve's end tangent is within this angle (rad)
@@ -95,10 +97,11 @@ def locate(world: PlanningWorld, point: Sequence[float], name: str,
     xy = (float(p[0]), float(p[1]))
     if world.collides_at(p[None, :]):
         return None
-    lo = np.maximum(np.floor(rel).astype(int) - 1, 0)
-    hi = np.minimum(np.floor(rel).astype(int) + 2, [grid.m, grid.n])
-    ii, jj = np.meshgrid(np.arange(lo[0], hi[0] + 1), np.arange(lo[1], hi[1] + 1))
-    ii, jj = ii.ravel(), jj.ravel()
+    base = np.floor(rel).astype(int)
+    lo = np.maximum(base - SEARCH_CELLS + 1, 0)
+    hi = np.minimum(base + SEARCH_CELLS, [grid.m, grid.n])
+    mesh = np.meshgrid(np.arange(lo[0], hi[0] + 1), np.arange(lo[1], hi[1] + 1))
+    ii, jj = mesh[0].ravel(), mesh[1].ravel()
     free = ~grid.fault[jj, ii]
     ii, jj = ii[free], jj[free]
     d2 = (ii - rel[0]) ** 2 + (jj - rel[1]) ** 2

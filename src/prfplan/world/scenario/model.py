@@ -260,6 +260,14 @@ class Scenario:
                 raise InputError(f"mission: expected a Mission, found {self.mission!r}")
             for k, p in enumerate(self.mission.waypoints):
                 self.grid.node_of(p, f"mission.waypoints[{k}]")
+        self._check_headings()
+        if self.map is not None:
+            object.__setattr__(self, "map", Path(self.map))
+        if self.source is not None:
+            object.__setattr__(self, "source", Path(self.source))
+
+    def _check_headings(self) -> None:
+        """``start_heading`` / ``goal_heading``: finite angles (rad), only with start/goal."""
         for name in ("start_heading", "goal_heading"):
             value = getattr(self, name)
             if value is None:
@@ -268,10 +276,6 @@ class Scenario:
                 raise InputError(f"{name}: expected no heading with a mission (headings go "
                                  f"with start/goal), found {value!r}")
             object.__setattr__(self, name, finite_number(value, name))
-        if self.map is not None:
-            object.__setattr__(self, "map", Path(self.map))
-        if self.source is not None:
-            object.__setattr__(self, "source", Path(self.source))
 
     @property
     def grid_m(self) -> int:
