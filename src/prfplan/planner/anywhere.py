@@ -3,13 +3,13 @@
 PRF plans between grid nodes.  A start (goal) that is not a node is joined to a node:
 
 * **Which node.**  The :data:`NEAREST_NODES` nearest free (non-fault) nodes within
-  :data:`SEARCH_CELLS` cells of the point, nearest first; the first one whose straight segment to the point is certified by
-  the world's checker at the required clearance is used (``metrics.start_node`` /
-  ``metrics.goal_node``).  A point that itself collides (inside an obstacle grown by the
-  robot's clearance) is ``invalid_start`` / ``invalid_goal``, as is a free point none of
-  whose nearest nodes it can reach straight.  A point outside the grid is an
-  :class:`~prfplan.errors.InputError`.  A point within ``NODE_TOLERANCE`` of a node *is*
-  that node: node inputs plan exactly as before.
+  :data:`SEARCH_CELLS` cells of the point, nearest first; the first one whose straight
+  segment to the point is certified by the world's checker at the required clearance is
+  used (``metrics.start_node`` / ``metrics.goal_node``).  A point that itself collides
+  (inside an obstacle grown by the robot's clearance) is ``invalid_start`` /
+  ``invalid_goal``, as is a free point none of whose nearest nodes it can reach straight.
+  A point outside the grid is an :class:`~prfplan.errors.InputError`.  A point within
+  ``NODE_TOLERANCE`` of a node *is* that node: node inputs plan exactly as before.
 * **Joining the curve (G1).**  The connecting segment ``p -> n`` becomes the first edge
   of the first piece's control polygon ``[p, n, c1, ..., cN]`` (BC-PRF's own rule: path
   nodes are control points), and that edge is split at its midpoint ``m`` as BC-PRF
