@@ -59,7 +59,9 @@ HEADING_TOLERANCE = 1e-6
 @dataclass(frozen=True)
 class Endpoint:
     """A start or goal: the given ``point`` (m), the ``node`` planned from / to, whether
-    the point is that node (``on_node``), and the asked ``heading`` (rad or None)."""
+    the point is that node (``on_node``: within ``NODE_TOLERANCE``; the curve's pieces
+    then meet the node itself and only the returned samples' end is the given point), and
+    the asked ``heading`` (rad or None)."""
 
     point: tuple[float, float]
     node: Node
@@ -90,11 +92,11 @@ def locate(world: PlanningWorld, point: Sequence[float], name: str,
         raise InputError(f"{name}: expected two finite numbers [x, y] (m), found {point!r}")
     rel = _inside(world, p, name)
     grid = world.grid
+    xy = (float(p[0]), float(p[1]))
     ij = np.rint(rel)
     if np.all(np.abs(rel - ij) * grid.cell <= NODE_TOLERANCE):
-        node = grid.node_of(p, name)  # the node as before (exact node coordinates)
-        return Endpoint(world.node_point(node), node, True, heading)
-    xy = (float(p[0]), float(p[1]))
+        node = grid.node_of(p, name)  # the node, planned from as before
+        return Endpoint(xy, node, True, heading)
     if world.collides_at(p[None, :]):
         return None
     base = np.floor(rel).astype(int)
@@ -175,8 +177,8 @@ def _lead(world: PlanningWorld, end: Endpoint, rest: np.ndarray, sign: float,
 
     For the goal (sign -1) ``rest`` is the last piece's polygon reversed, and the returned
     pieces are in the same reversed order (the caller flips them)."""
-    p = np.asarray(end.point, float)
     node = rest[0]
+    p = node if end.on_node else np.asarray(end.point, float)
     tail = rest if end.on_node else np.vstack((p, rest))  # polygon from p (no heading)
     if end.heading is not None:
         h = sign * _unit(end.heading)
@@ -254,11 +256,9 @@ def join_ends(world: PlanningWorld, results: list[PairResult], start: Endpoint,
     asked = start.heading is not None or goal.heading is not None
     if start.on_node and goal.on_node and not asked:
         return results, None
-    if any(len(r.fits) != len(r.legs) for r in results):  # not a plain BC-PRF result
-        return results, (False if asked else None)
-    if any(not r.fits for r in results):  # a pair from a node to itself: no pieces
-        if len(results) == 1:
-            return _join_single(world, results, start, goal, tolerance, spacing, asked)
+    if len(results) == 1 and not results[0].fits:  # start node == goal node: no pieces
+        return _join_single(world, results, start, goal, tolerance, spacing, asked)
+    if any(len(r.fits) != len(r.legs) or not r.fits for r in results):  # nothing to join
         return results, (False if asked else None)
     flat = [(r, k) for r in results for k in range(len(r.legs))]
     first_r, first_k = flat[0]

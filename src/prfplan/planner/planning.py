@@ -204,15 +204,12 @@ def _smooth_plan(bezier: Plan, world: PlanningWorld, options: PlanOptions,
 
 
 def _exact_ends(curve: np.ndarray, start: Endpoint, goal: Endpoint) -> np.ndarray:
-    """``curve`` (S, 2) with its ends set to the given off-node points exactly (their
-    pieces end there; this removes evaluation rounding)."""
-    if len(curve) < 2 or (start.on_node and goal.on_node):
+    """``curve`` (S, 2) with its ends set to the given points exactly (removing evaluation
+    rounding, and the at most ``NODE_TOLERANCE`` between a node input and its node)."""
+    if len(curve) < 2:
         return curve
     curve = np.array(curve, float)
-    if not start.on_node:
-        curve[0] = start.point
-    if not goal.on_node:
-        curve[-1] = goal.point
+    curve[0], curve[-1] = start.point, goal.point
     return curve
 
 

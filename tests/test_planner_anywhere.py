@@ -1,0 +1,264 @@
+"""Start and goal anywhere in free space, with headings (SPEC section 6 "Points anywhere").
+
+Independent checks: exact ends compared bit for bit, shapely distances to the blocked
+squares / obstacles, tangents from the returned samples and pieces.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import shapely
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from prfplan.errors import InputError
+from prfplan.grid import Grid
+from prfplan.planner import plan
+from prfplan.world.obstacles import Circle, Rectangle
+from prfplan.world.scenario import GridSpec, Robot, Scenario
+
+ORIGINS = [(0.0, 0.0), (-1.975, -0.975)]
+
+
+def squares(occ: np.ndarray, cell: float, origin) -> shapely.Geometry:
+    """The blocked cells as one shapely geometry: the square of side ``cell`` centred on
+    each blocked node."""
+    ys, xs = np.nonzero(occ)
+    boxes = [shapely.box(origin[0] + (x - 0.5) * cell, origin[1] + (y - 0.5) * cell,
+                         origin[0] + (x + 0.5) * cell, origin[1] + (y + 0.5) * cell)
+             for x, y in zip(xs, ys, strict=True)]
+    return shapely.union_all(boxes) if boxes else shapely.GeometryCollection()
+
+
+def dense(result) -> np.ndarray:
+    return np.vstack([p.evaluate(np.linspace(0.0, 1.0, 400)) for p in result.pieces])
+
+
+def clear_of(points: np.ndarray, blocked: shapely.Geometry, clearance: float) -> bool:
+    """Independent check: the polyline stays ``clearance`` (m) from ``blocked`` (for
+    ``clearance == 0``: never inside it)."""
+    if blocked.is_empty:
+        return True
+    line = shapely.LineString(points)
+    if clearance == 0.0:
+        return shapely.intersection(line, blocked).length < 1e-9
+    return shapely.distance(line, blocked) >= clearance - 1e-7
+
+
+def angle_error(d: np.ndarray, heading: float) -> float:
+    return abs(float(np.angle(np.exp(1j * (np.arctan2(d[1], d[0]) - heading)))))
+
+
+def tangents_g1(pieces, tol: float = 1e-7) -> bool:
+    """Every join of consecutive pieces has one tangent direction (G1)."""
+    for a, b in zip(pieces[:-1], pieces[1:], strict=True):
+        out = np.diff(a.control, axis=0)
+        inn = np.diff(b.control, axis=0)
+        out = out[np.hypot(*out.T) > 0][-1]
+        inn = inn[np.hypot(*inn.T) > 0][0]
+        cross = out[0] * inn[1] - out[1] * inn[0]
+        if abs(cross) > tol * np.hypot(*out) * np.hypot(*inn) or out @ inn <= 0:
+            return False
+    return True
+
+
+@st.composite
+def worlds(draw):
+    h = draw(st.integers(4, 7))
+    w = draw(st.integers(4, 8))
+    occ = np.array(draw(st.lists(st.booleans(), min_size=h * w, max_size=h * w)),
+                   bool).reshape(h, w)
+    occ &= np.array(draw(st.lists(st.booleans(), min_size=h * w, max_size=h * w)),
+                    bool).reshape(h, w)  # about a quarter blocked
+    cell = draw(st.sampled_from([0.5, 1.0]))
+    origin = draw(st.sampled_from(ORIGINS))
+    clearance = draw(st.sampled_from([0.0, 0.1]))
+    fx = st.floats(0.0, 1.0, allow_nan=False)
+    start = [origin[0] + draw(fx) * (w - 1) * cell, origin[1] + draw(fx) * (h - 1) * cell]
+    goal = [origin[0] + draw(fx) * (w - 1) * cell, origin[1] + draw(fx) * (h - 1) * cell]
+    return occ, cell, origin, clearance, tuple(start), tuple(goal)
+
+
+@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(worlds())
+def test_off_node_points_begin_and_end_the_curve_exactly(case):
+    occ, cell, origin, clearance, start, goal = case
+    grid = Grid.from_occupancy(occ, cell=cell, origin=origin)
+    robot = Robot(radius=clearance, margin=0.0) if clearance else None
+    result = plan(grid, start, goal, robot=robot)
+    blocked = squares(occ, cell, origin)
+    start_blocked = shapely.distance(shapely.Point(start), blocked) < clearance - 1e-9 \
+        if clearance else blocked.contains(shapely.Point(start))
+    if start_blocked:
+        assert result.status == "invalid_start"
+    if result.status != "ok":
+        return
+    if not result.pieces:  # start and goal on one node (within 1e-9 m): one point
+        assert result.metrics["start_node"] == result.metrics["goal_node"]
+        assert len(result.curve) == 1
+        return
+    assert result.curve[0].tolist() == list(start)  # exactly, bit for bit
+    assert result.curve[-1].tolist() == list(goal)
+    # the pieces too (a point within 1e-9 m of a node is that node: pieces meet the node)
+    assert result.pieces[0].control[0].tolist() == pytest.approx(list(start), abs=1e-9)
+    assert result.pieces[-1].control[-1].tolist() == pytest.approx(list(goal), abs=1e-9)
+    assert result.metrics["collision_free"]
+    assert clear_of(dense(result), blocked, clearance)
+    assert clear_of(result.curve, blocked, clearance) or clearance == 0.0
+    sx, sy = result.metrics["start_node"]
+    gx, gy = result.metrics["goal_node"]
+    assert result.nodes[0].tolist() == pytest.approx([sx, sy])
+    assert result.nodes[-1].tolist() == pytest.approx([gx, gy])
+    assert result.metrics["heading_met"] is None
+    # the node is a free node of the grid near the point
+    i, j = round((sx - origin[0]) / cell), round((sy - origin[1]) / cell)
+    assert not grid.fault[j, i] or clearance > 0
+    assert np.hypot(sx - start[0], sy - start[1]) <= 3 * np.sqrt(2) * cell
+    # the first piece is the straight connector, certified like the rest
+    first = result.pieces[0]
+    if first.degree == 1:
+        assert clear_of(first.control, blocked, clearance)
+    if result.metrics["polyline_pieces"] == 0:
+        assert tangents_g1(result.pieces)
+
+
+@settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(worlds(), st.floats(-np.pi, np.pi), st.floats(-4.0, 4.0))
+def test_headings_are_the_tangents_at_the_ends(case, start_heading, goal_heading):
+    occ, cell, origin, clearance, start, goal = case
+    grid = Grid.from_occupancy(occ, cell=cell, origin=origin)
+    robot = Robot(radius=clearance, margin=0.0) if clearance else None
+    result = plan(grid, start, goal, robot=robot, start_heading=start_heading,
+                  goal_heading=goal_heading)
+    if result.status != "ok":
+        return
+    if not result.pieces:  # start == goal on one node: a single point, no tangent
+        assert result.metrics["start_node"] == result.metrics["goal_node"]
+        assert result.metrics["heading_met"] is False
+        return
+    blocked = squares(occ, cell, origin)
+    assert result.curve[0].tolist() == list(start)
+    assert result.curve[-1].tolist() == list(goal)
+    assert clear_of(dense(result), blocked, clearance)
+    met = result.metrics["heading_met"]
+    assert isinstance(met, bool)
+    if met:
+        assert angle_error(result.curve[1] - result.curve[0], start_heading) < 1e-6
+        assert angle_error(result.curve[-1] - result.curve[-2], goal_heading) < 1e-6
+        head, tail = result.pieces[0].control, result.pieces[-1].control
+        assert angle_error(head[1] - head[0], start_heading) < 1e-6
+        assert angle_error(tail[-1] - tail[-2], goal_heading) < 1e-6
+    if result.metrics["polyline_pieces"] == 0 and met:
+        assert tangents_g1(result.pieces)
+
+
+@pytest.mark.parametrize("origin", ORIGINS)
+def test_headings_are_met_on_a_free_grid(origin):
+    grid = Grid.from_occupancy(np.zeros((6, 7), bool), cell=0.5, origin=origin)
+    start = (origin[0] + 0.61, origin[1] + 0.33)
+    goal = (origin[0] + 2.27, origin[1] + 2.09)
+    for start_heading, goal_heading in [(0.0, 0.0), (np.pi, -np.pi / 2), (2.0, -2.5),
+                                        (-1.0, 1.0)]:
+        result = plan(grid, start, goal, start_heading=start_heading,
+                      goal_heading=goal_heading)
+        assert result.ok and result.metrics["heading_met"] is True
+        assert angle_error(result.curve[1] - result.curve[0], start_heading) < 1e-6
+        assert angle_error(result.curve[-1] - result.curve[-2], goal_heading) < 1e-6
+        assert result.curve[0].tolist() == list(start)
+        assert result.curve[-1].tolist() == list(goal)
+        assert result.metrics["polyline_pieces"] == 0 and tangents_g1(result.pieces)
+
+
+def test_a_heading_that_cannot_be_met_is_reported():
+    # the start sits in a dead end open to the east only; heading west hits the wall
+    occ = np.zeros((5, 6), bool)
+    occ[1, 0:3] = True
+    occ[3, 0:3] = True
+    occ[2, 0] = True
+    grid = Grid.from_occupancy(occ, cell=1.0)
+    start = (0.52, 2.0)  # a heading control point west of it is inside the square at (0, 2)
+    result = plan(grid, start, (5.0, 4.0), start_heading=np.pi)
+    assert result.ok and result.metrics["heading_met"] is False
+    assert result.curve[0].tolist() == list(start)
+    assert clear_of(dense(result), squares(occ, 1.0, (0.0, 0.0)), 0.0)
+    east = plan(grid, start, (5.0, 4.0), start_heading=0.0)
+    assert east.ok and east.metrics["heading_met"] is True
+
+
+def test_node_inputs_plan_exactly_as_before():
+    occ = np.zeros((5, 6), bool)
+    occ[2, 2:4] = True
+    grid = Grid.from_occupancy(occ, cell=0.5, origin=(-1.975, -0.975))
+    start, goal = (-1.975, -0.975), (-1.975 + 5 * 0.5, -0.975 + 4 * 0.5)
+    result = plan(grid, start, goal)
+    assert result.ok
+    assert result.metrics["start_node"] == pytest.approx(start)
+    assert result.metrics["goal_node"] == pytest.approx(goal)
+    assert result.metrics["heading_met"] is None
+    assert len(result.pieces) == sum(len(leg.pieces) for leg in result.legs)
+    assert all(p.degree > 1 or len(result.pieces) == 1 for p in result.pieces[:1])
+    np.testing.assert_array_equal(result.curve[0], grid.node_xy([(0, 0)])[0])
+
+
+def test_points_in_obstacles_and_outside_the_grid():
+    occ = np.zeros((5, 6), bool)
+    occ[2, 2] = True  # the square [0.75, 1.25] x [0.75, 1.25] for cell 0.5
+    grid = Grid.from_occupancy(occ, cell=0.5)
+    assert plan(grid, (1.1, 0.9), (2.5, 2.0)).status == "invalid_start"
+    assert plan(grid, (0.1, 0.1), (0.8, 1.2)).status == "invalid_goal"
+    # free for a point robot, inside the square grown by a 0.2 m robot
+    assert plan(grid, (0.6, 1.0), (2.5, 2.0)).status == "ok"
+    assert plan(grid, (0.6, 1.0), (2.5, 2.0),
+                robot=Robot(radius=0.2, margin=0.0)).status == "invalid_start"
+    assert plan(grid, (0.1, 0.1), (0.6, 1.0)).metrics["start_node"] is not None
+    for start, goal, name in [((-0.01, 0.0), (1.0, 1.5), "start"),
+                              ((0.0, 0.0), (2.6, 1.0), "goal")]:
+        with pytest.raises(InputError, match=f"{name}: expected a point inside the grid"):
+            plan(grid, start, goal)
+
+
+def test_scenario_with_obstacles_points_anywhere_and_headings():
+    grid = GridSpec.from_segments(8, 6, 0.5, (-1.975, -0.975))
+    obstacles = (Circle((0.2, 0.6), 0.35), Rectangle((1.0, -0.4), (1.4, 0.6)))
+    robot = Robot(radius=0.1, margin=0.02)
+    scenario = Scenario("anywhere", grid, start=(-1.7, -0.8), goal=(1.87, 1.9), robot=robot,
+                        obstacles=obstacles, start_heading=0.5, goal_heading=1.2)
+    for curve in ("bezier", "bspline", "smooth"):
+        result = plan(scenario, curve=curve)
+        assert result.ok, curve
+        assert result.curve[0].tolist() == [-1.7, -0.8]
+        assert result.curve[-1].tolist() == [1.87, 1.9]
+        line = shapely.LineString(dense(result))
+        d = min(shapely.distance(line, shapely.Point(0.2, 0.6)) - 0.35,
+                shapely.distance(line, shapely.box(1.0, -0.4, 1.4, 0.6)))
+        assert d >= robot.clearance - 1e-7, curve
+        assert result.metrics["heading_met"] is True, curve
+        assert angle_error(result.curve[1] - result.curve[0], 0.5) < 1e-6
+        assert angle_error(result.curve[-1] - result.curve[-2], 1.2) < 1e-6
+    # plan() overrides: other points, headings dropped unless given
+    moved = plan(scenario, (-1.6, 1.5), (1.9, -0.9))
+    assert moved.ok and moved.metrics["heading_met"] is None
+    assert moved.curve[0].tolist() == [-1.6, 1.5]
+
+
+def test_smooth_curve_starts_and_ends_at_off_node_points():
+    occ = np.zeros((6, 8), bool)
+    occ[2:4, 3:5] = True
+    grid = Grid.from_occupancy(occ, cell=0.5, origin=(-1.975, -0.975))
+    start, goal = (-1.83, -0.71), (1.41, 1.37)
+    result = plan(grid, start, goal, curve="smooth")
+    assert result.ok and result.metrics["curve"] == "smooth"
+    assert result.curve[0].tolist() == list(start)
+    assert result.curve[-1].tolist() == list(goal)
+    assert clear_of(dense(result), squares(occ, 0.5, (-1.975, -0.975)), 0.0)
+
+
+def test_start_and_goal_near_the_same_node():
+    grid = Grid.from_occupancy(np.zeros((4, 4), bool), cell=1.0)
+    start, goal = (1.1, 0.9), (0.8, 1.2)
+    result = plan(grid, start, goal)
+    assert result.ok
+    assert result.curve[0].tolist() == list(start)
+    assert result.curve[-1].tolist() == list(goal)
+    assert result.metrics["start_node"] == result.metrics["goal_node"] == (1.0, 1.0)
