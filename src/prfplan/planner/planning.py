@@ -119,7 +119,7 @@ def plan_world(world: PlanningWorld, options: PlanOptions,
     start = locate(world, world.route[0], "start", world.start_heading)
     goal = locate(world, world.route[-1], "goal", world.goal_heading)
     results: list[PairResult] = []
-    if start is None:
+    if start is None or grid.fault[start.node[1], start.node[0]]:
         results.append(PairResult(PlanStatus.INVALID_START))
     elif goal is None:
         results.append(PairResult(PlanStatus.INVALID_GOAL))
