@@ -262,3 +262,64 @@ def test_start_and_goal_near_the_same_node():
     assert result.curve[0].tolist() == list(start)
     assert result.curve[-1].tolist() == list(goal)
     assert result.metrics["start_node"] == result.metrics["goal_node"] == (1.0, 1.0)
+
+
+# ------------------------------------------------------------------ the command line
+@pytest.mark.parametrize("text,expected", [
+    ("-1.5,-0.5", (-1.5, -0.5)), ("-1.5,-0.5,-1.57", (-1.5, -0.5, -1.57)),
+    ("2,3,0", (2.0, 3.0, 0.0)), ("-.5,1e-3,3.1", (-0.5, 1e-3, 3.1)),
+])
+def test_cli_poses_need_no_equals_sign(text, expected):
+    from prfplan.cli.main import build_parser
+
+    args = build_parser().parse_args(["plan", "map.yaml", "--start", text, "--goal", text])
+    assert args.start == expected and args.goal == expected
+
+
+@pytest.mark.parametrize("text", ["1", "1,2,3,4", "a,b", "1,nan", "1,2,inf"])
+def test_cli_bad_poses_are_one_line_errors(text, capsys):
+    from prfplan.cli.main import main
+
+    with pytest.raises(SystemExit) as stop:
+        main(["plan", "map.yaml", "--start", text, "--goal", "1,1"])
+    assert stop.value.code == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "X,Y or X,Y,YAW" in err
+
+
+def _ros_map(tmp_path, occ: np.ndarray, origin) -> str:
+    """A ROS map_server map (P5 PGM + YAML) of ``occ[y, x]`` (row 0 lowest), 0.05 m cells."""
+    h, w = occ.shape
+    pixels = np.where(occ[::-1], 0, 254).astype(np.uint8)  # image rows run top down
+    (tmp_path / "m.pgm").write_bytes(b"P5\n%d %d\n255\n" % (w, h) + pixels.tobytes())
+    (tmp_path / "m.yaml").write_text(
+        f"image: m.pgm\nresolution: 0.05\norigin: [{origin[0]}, {origin[1]}, 0.0]\n"
+        "negate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.196\n")
+    return str(tmp_path / "m.yaml")
+
+
+def test_cli_plans_off_node_points_with_headings_on_a_negative_origin_map(tmp_path, capsys):
+    import json
+
+    from prfplan.cli.main import main
+
+    occ = np.zeros((30, 40), bool)
+    occ[10:20, 15:22] = True
+    path = _ros_map(tmp_path, occ, (-1.0, -0.5))
+    out = tmp_path / "plan.json"
+    code = main(["plan", path, "--start", "-0.913,-0.41,0.4", "--goal", "0.871,0.883,-2.9",
+                 "--radius", "0.04", "--json", str(out)])
+    capsys.readouterr()
+    assert code == 0
+    doc = json.loads(out.read_text())
+    curve = np.array(doc["curve"])
+    assert curve[0].tolist() == [-0.913, -0.41] and curve[-1].tolist() == [0.871, 0.883]
+    assert doc["metrics"]["heading_met"] is True
+    assert angle_error(curve[1] - curve[0], 0.4) < 1e-6
+    assert angle_error(curve[-1] - curve[-2], -2.9) < 1e-6
+    # cell centres of the map: node (i, j) at origin + 0.025 + 0.05 (i, j)
+    sx, sy = doc["metrics"]["start_node"]
+    assert ((sx + 1.0 - 0.025) / 0.05) == pytest.approx(round((sx + 1.0 - 0.025) / 0.05))
+    assert ((sy + 0.5 - 0.025) / 0.05) == pytest.approx(round((sy + 0.5 - 0.025) / 0.05))
+    blocked = squares(occ, 0.05, (-1.0 + 0.025, -0.5 + 0.025))
+    assert shapely.distance(shapely.LineString(curve), blocked) >= 0.04 - 0.05 / 20 - 1e-9

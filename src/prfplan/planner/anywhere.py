@@ -28,6 +28,14 @@ PRF plans between grid nodes.  A start (goal) that is not a node is joined to a 
   first) with ``p -> a`` and ``a -> n`` certified and the refit certified; the goal
   mirrors it with ``b = g - d (cos, sin)`` before ``g``.  If no ``d`` works the heading is
   dropped (the joint above) and ``metrics.heading_met`` is False.
+* **Curve types.**  ``bspline``: the end pieces are refitted as BC-PRF pieces (the
+  interior keeps its B-spline pieces).  ``smooth``: the relaxed polygon simply starts at
+  the start and ends at the goal (:func:`prfplan.planner.relax.smooth_pair` certifies
+  it); with a heading, the smooth curve is kept only when its end tangents match it, else
+  the plan keeps the BC-PRF curve above (``metrics.curve == "bezier"``,
+  ``turn_radius_met`` False).
+* **Exact ends.**  The returned samples begin and end at the given points bit for bit
+  (the pieces do too for an off-node point; a node input's pieces meet its node).
 """
 
 from __future__ import annotations
