@@ -10,6 +10,7 @@ Modules, in import order: :mod:`~prfplan.planner.objectives` (the objective regi
 :mod:`~prfplan.planner.world` (:class:`PlanningWorld`, source resolution),
 :mod:`~prfplan.planner.search` (candidates of one leg), :mod:`~prfplan.planner.result`
 (:class:`Plan`, :class:`Leg`, :class:`PlanStatus`, :class:`PlanMetrics`),
+:mod:`~prfplan.planner.anywhere` (start / goal off the lattice, headings),
 :mod:`~prfplan.planner.curves` (control points, curve fit), :mod:`~prfplan.planner.route`
 (multi-leg routes, junction choice), :mod:`~prfplan.planner.legs` (one pair of route
 points), :mod:`~prfplan.planner.planning` (:func:`plan`) and

@@ -114,7 +114,7 @@ def world_from_scenario(scenario: Scenario) -> PlanningWorld:
 
 def _scenario_headings(scenario: Scenario) -> tuple[float | None, float | None]:
     """The scenario's ``(start_heading, goal_heading)`` (rad or None)."""
-    return (getattr(scenario, "start_heading", None), getattr(scenario, "goal_heading", None))
+    return scenario.start_heading, scenario.goal_heading
 
 
 def world_from_map_scenario(scenario: Scenario,
