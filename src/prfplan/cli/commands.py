@@ -282,13 +282,13 @@ def run_plan(args) -> int:
     options = dict(method=args.method, max_candidates=args.max_candidates,
                    objective=args.objective, curve=args.curve, moves=args.moves,
                    legs=args.legs)
+    _apply_scen(args)  # --scen/--index set --start/--goal
     (start, start_heading), (goal, goal_heading) = split_pose(args.start), split_pose(args.goal)
     if start_heading is not None:
         options["start_heading"] = start_heading
     if goal_heading is not None:
         options["goal_heading"] = goal_heading
     source: object  # the Grid or Scenario planned on (for the picture)
-    _apply_scen(args)
     if is_map_path(args.scenario):
         from prfplan.grid.inflate import grid_from_occupancy_map
         from prfplan.world.maps import load_map
@@ -315,7 +315,7 @@ def run_plan(args) -> int:
     if args.plot:
         from prfplan.plotting import plan_view
 
-        _save_figure(plan_view(result, source, start=args.start, goal=args.goal), args.plot)
+        _save_figure(plan_view(result, source, start=start, goal=goal), args.plot)
     if not result.ok:
         _note(f"prfplan: {_describe_failure(result)}")
         return EXIT_FAILED
