@@ -323,3 +323,13 @@ def test_cli_plans_off_node_points_with_headings_on_a_negative_origin_map(tmp_pa
     assert ((sy + 0.5 - 0.025) / 0.05) == pytest.approx(round((sy + 0.5 - 0.025) / 0.05))
     blocked = squares(occ, 0.05, (-1.0 + 0.025, -0.5 + 0.025))
     assert shapely.distance(shapely.LineString(curve), blocked) >= 0.04 - 0.05 / 20 - 1e-9
+
+
+def test_an_off_node_start_uses_the_node_with_the_shortest_detour():
+    # The start sits just right of node (0, 0)'s cell centre, between nodes 0 and 1 on the
+    # way to a goal far to the right: the curve must not begin by going back to node 0.
+    grid = Grid.from_occupancy(np.zeros((3, 8), bool))
+    result = plan(grid, (0.4, 1.0), (7.0, 1.0))
+    assert result.status == "ok"
+    assert tuple(result.metrics["start_node"]) == (1.0, 1.0)
+    assert np.all(np.diff(result.curve[:, 0]) >= -1e-12)  # never heads away from the goal

@@ -91,10 +91,14 @@ def _inside(world: PlanningWorld, p: np.ndarray, name: str) -> np.ndarray:
 
 
 def locate(world: PlanningWorld, point: Sequence[float], name: str,
-           heading: float | None = None) -> Endpoint | None:
+           heading: float | None = None,
+           toward: Sequence[float] | None = None) -> Endpoint | None:
     """The :class:`Endpoint` of world ``point`` (m), or None when it is not usable (in
-    collision, or no near free node reachable straight).  Raises :class:`InputError` for
-    a point that is not two finite numbers or lies outside the grid."""
+    collision, or no near free node reachable straight).  With ``toward`` (the other end
+    of the leg, m) the reachable node with the shortest detour ``|point - node| + |node -
+    toward|`` is used, so the curve does not start by heading away; else the nearest.
+    Raises :class:`InputError` for a point that is not two finite numbers or lies outside
+    the grid."""
     p = np.asarray(point, dtype=float).reshape(-1)
     if p.shape != (2,) or not np.all(np.isfinite(p)):
         raise InputError(f"{name}: expected two finite numbers [x, y] (m), found {point!r}")
@@ -115,12 +119,18 @@ def locate(world: PlanningWorld, point: Sequence[float], name: str,
     free = ~grid.fault[jj, ii]
     ii, jj = ii[free], jj[free]
     d2 = (ii - rel[0]) ** 2 + (jj - rel[1]) ** 2
+    best: tuple[float, tuple[int, int]] | None = None
     for k in np.argsort(d2, kind="stable")[:NEAREST_NODES]:
         node = (int(ii[k]), int(jj[k]))
-        segment = np.array([p, world.node_point(node)])
-        if world.verdict(segment, 0.0)[0]:
+        q = world.node_point(node)
+        if not world.verdict(np.array([p, q]), 0.0)[0]:
+            continue
+        if toward is None:
             return Endpoint(xy, node, False, heading)
-    return None
+        detour = float(np.hypot(*(q - p)) + np.hypot(*(np.asarray(toward, float) - q)))
+        if best is None or detour < best[0]:
+            best = (detour, node)
+    return None if best is None else Endpoint(xy, best[1], False, heading)
 
 
 # ------------------------------------------------------------------ joining the curve

@@ -116,8 +116,8 @@ def plan_world(world: PlanningWorld, options: PlanOptions,
     tolerance, spacing = options.tolerance_for(grid.cell), options.spacing_for(grid.cell)
     names = [f"waypoint {k}" for k in range(1, len(world.route) - 1)]
     inner = [grid.node_of(p, name) for p, name in zip(world.route[1:-1], names, strict=True)]
-    start = locate(world, world.route[0], "start", world.start_heading)
-    goal = locate(world, world.route[-1], "goal", world.goal_heading)
+    start = locate(world, world.route[0], "start", world.start_heading, world.route[1])
+    goal = locate(world, world.route[-1], "goal", world.goal_heading, world.route[-2])
     results: list[PairResult] = []
     if start is None or grid.fault[start.node[1], start.node[0]]:
         results.append(PairResult(PlanStatus.INVALID_START))
