@@ -62,7 +62,8 @@ def test_ros_depot_plans_with_robot_clearance():
     start, goal = grid.snap((2.0, 2.0)), grid.snap((20.0, 10.0))
     result = prfplan.plan(grid, start, goal, robot=robot)
     assert result.status == "ok" and result.metrics["collision_free"]
-    assert result.metrics["min_clearance"] >= 0.25 - 1e-9
+    # min_clearance is the gap from the robot's circle: at least the margin
+    assert result.metrics["min_clearance"] >= 0.05 - 1e-9
     assert independent_clearance(grid, result) >= 0.25 - 1e-6
 
 
@@ -137,7 +138,7 @@ def test_scenario_on_a_map_with_extra_obstacles_plans_and_drives(tmp_path):
     assert scenario.grid.cell == 0.1 and scenario.grid.origin == (0.05, 0.05)
     result = prfplan.plan(scenario)
     assert result.status == "ok" and result.metrics["collision_free"]
-    assert result.metrics["min_clearance"] >= 0.12 - 1e-9
+    assert result.metrics["min_clearance"] >= 0.02 - 1e-9  # the gap: at least the margin
     wall = GeometryChecker([grid_from_occupancy_map(scenario.occupancy)])
     circle = GeometryChecker([prfplan.Circle((2.0, 0.5), 0.15)])
     dense = np.vstack([p.evaluate(np.linspace(0, 1, 400)) for p in result.pieces])

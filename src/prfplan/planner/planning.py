@@ -196,7 +196,7 @@ def _smooth_plan(bezier: Plan, world: PlanningWorld, options: PlanOptions,
         return replace(bezier, metrics=metrics)
     metrics = replace(bezier.metrics, pieces=len(fit.pieces), polyline_pieces=0,
                       curve="smooth", curve_length=fit.length,
-                      max_curvature=fit.max_curvature, min_clearance=fit.min_clearance,
+                      max_curvature=fit.max_curvature, min_clearance=world.gap(fit.min_clearance),
                       collision_free=True, turn_radius_met=fit.radius_met,
                       plan_seconds=time.perf_counter() - t_begin)
     return replace(bezier, curve=_exact_ends(fit.samples, start, goal), metrics=metrics,
@@ -248,7 +248,7 @@ def _metrics(world: PlanningWorld, options: PlanOptions, status: PlanStatus,
         curve=_one_or_list([f.kind for f in fits]),
         curve_length=float(sum(length for length, _k in shape)) if ok else None,
         max_curvature=float(max((k for _l, k in shape), default=0.0)) if ok else None,
-        min_clearance=float(min((f.min_clearance for f in fits), default=float("inf"))),
+        min_clearance=world.gap(min((f.min_clearance for f in fits), default=float("inf"))),
         required_clearance=float(world.required),
         collision_free=bool(ok and all(f.ok for f in fits)),
         search_seconds=float(sum(s.seconds for s in searches)

@@ -71,8 +71,9 @@ class PlanMetrics(Mapping[str, Any]):
     * ``curve``: ``bezier`` / ``bspline`` / ``smooth``, a list when legs differ, ``None``
       without fits (``bezier`` when a ``smooth`` curve fell back to BC-PRF).
     * ``curve_length`` (m), ``max_curvature`` (1/m): ``None`` on failure.
-    * ``min_clearance`` (m): certified clearance of the curve (``inf`` without obstacles
-      or fits).
+    * ``min_clearance`` (m): certified gap between the robot's circle (its radius, margin
+      not included) and the obstacles along the curve, the same quantity as the
+      simulator's ``min_clearance`` (``inf`` without obstacles or fits).
     * ``required_clearance`` (m): the robot's radius + margin planned for.
     * ``collision_free``: the plan is ok and every piece was certified.
     * ``search_seconds``, ``plan_seconds`` (s): time in the path searches and in all.

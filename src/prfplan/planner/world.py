@@ -55,6 +55,18 @@ class PlanningWorld:
     start_heading: float | None = None  # rad: the curve's tangent asked at route[0]
     goal_heading: float | None = None  # rad: the curve's tangent asked at route[-1]
 
+    @property
+    def robot_radius(self) -> float:
+        """Radius (m) of the robot's circle: the robot's own, else the required clearance
+        (a grid whose cells were grown beforehand; 0 for a point robot)."""
+        return float(self.robot.radius) if self.robot is not None else float(self.required)
+
+    def gap(self, centre_clearance: float) -> float:
+        """``min_clearance`` (m) from a certified distance of the robot's centre path: the
+        gap between the robot's circle and the obstacles (negative: they overlap), the
+        same quantity as the simulator's ``min_clearance``."""
+        return float(centre_clearance) - self.robot_radius
+
     def verdict(self, points: np.ndarray, deviation: float) -> tuple[bool, float]:
         """``(ok, certified clearance m)`` of the polyline ``points`` at the required
         clearance, the curve straying at most ``deviation`` (m) from it."""
