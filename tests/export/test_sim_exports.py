@@ -104,3 +104,18 @@ def test_cli_simulate_json_is_compact_and_round_trips(run, tmp_path, capsys):
     header, cols = read_csv(csv_out)
     assert header == ["t", "x", "y", "yaw", "v", "omega"]
     assert len(cols["t"]) == len(expected["trajectory"]["t"])
+
+
+def test_simulate_on_a_map_writes_every_topic(tmp_path, capsys):
+    # A map without obstacle shapes still gets /obstacles (an empty MarkerArray at t = 0),
+    # so a viewer finds all four topics of SPEC section 6.
+    lab = Path(__file__).resolve().parents[2] / "examples" / "maps" / "small_lab.yaml"
+    out = tmp_path / "run.mcap"
+    code = main(["simulate", str(lab), "--start", "-1.263,-0.781", "--goal", "3.318,1.669",
+                 "--radius", "0.2", "--mcap", str(out)])
+    capsys.readouterr()
+    assert code == 0
+    messages = read_mcap(out)
+    assert {topic for topic, *_ in messages} == {"/plan", "/odom", "/obstacles", "/events"}
+    obstacles = [(log, m) for topic, _, log, m in messages if topic == "/obstacles"]
+    assert len(obstacles) == 1 and obstacles[0][0] == 0 and list(obstacles[0][1].markers) == []

@@ -511,11 +511,11 @@ def _simulate_scenario(args):
     from prfplan.world.maps import load_map
 
     grid = grid_from_occupancy_map(load_map(args.scenario))
-    route = {}
+    route = {flag: grid.snap(p, f"--{flag}") for flag, p in given.items()}
     for flag, p in given.items():
-        route[flag] = grid.snap(p, f"--{flag}")
         if tuple(p) != route[flag]:
-            _note(f"{flag} {list(p)} snapped to its cell centre {list(route[flag])}")
+            _note(f"{flag} {list(p)} snapped to its cell centre {list(route[flag])} "
+                  "(the simulator starts and ends on cell centres)")
     radius = 0.0 if args.radius is None else args.radius
     data = {"name": Path(args.scenario).stem, "map": str(Path(args.scenario).resolve()),
             "start": list(route["start"]), "goal": list(route["goal"]),

@@ -191,8 +191,8 @@ def _write(handle: BinaryIO, log: RosLog) -> None:
             t = float(log.odometry.t[k])
             writer.write_message("/odom", schemas["nav_msgs/msg/Odometry"], _odometry(log, k),
                                  log_time=_ns(t), publish_time=_ns(t), sequence=k)
-    if log.obstacles:
-        for t in _obstacle_times(log.obstacles):
+    if log.obstacles or log.odometry is not None:  # a simulation: /obstacles from t = 0
+        for t in _obstacle_times(log.obstacles) if log.obstacles else [0.0]:
             markers = [_marker(log, i, ob, t) for i, ob in enumerate(log.obstacles)]
             writer.write_message("/obstacles", schemas["visualization_msgs/msg/MarkerArray"],
                                  {"markers": markers}, log_time=_ns(t), publish_time=_ns(t))
