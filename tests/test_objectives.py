@@ -107,3 +107,16 @@ def test_time_objective_for_a_point_robot_uses_the_default_drive():
     assert chosen.status == "ok" and chosen.metrics["candidates_tried"] > 1
     drive = DiffDrive()
     assert traversal_time(chosen.curve, drive) <= traversal_time(default.curve, drive) + 1e-6
+
+
+def test_time_objective_with_a_point_robot():
+    """A radius-0 robot has a drive too: ``objective="time"`` ranks its candidates (it
+    raised InputError on ``radius`` before; seen on den312d (46,40)->(52,37))."""
+    point_robot = Scenario("t", GridSpec.from_segments(8, 6, 0.5), (0.0, 0.0), (4.0, 3.0),
+                           Robot(radius=0.0, margin=0.0), tuple(OBSTACLES))
+    by_time = prfplan.plan(point_robot, objective="time")
+    by_length = prfplan.plan(point_robot, objective="length")
+    assert by_time.ok and by_length.ok
+    assert node_clearance_min(by_time, OBSTACLES) >= 0.0
+    # both rank the same certified candidates: none is shorter than the length objective's
+    assert by_time.metrics["curve_length"] >= by_length.metrics["curve_length"] - 1e-9

@@ -41,11 +41,13 @@ def test_from_robot_object_mapping_and_errors():
         DiffDrive.from_robot(SimpleNamespace(track=0.3, max_wheel_speed=1, max_wheel_accel=1,
                                              radius=0.1))
     for key, bad in [("track", -0.3), ("wheel_radius", 0.0), ("max_wheel_speed", math.nan),
-                     ("max_wheel_accel", math.inf), ("radius", "big"), ("track", True)]:
+                     ("max_wheel_accel", math.inf), ("radius", "big"), ("radius", -0.1),
+                     ("track", True)]:
         with pytest.raises(InputError, match=key):
             DiffDrive(**{key: bad})
         with pytest.raises(InputError, match=key):
             DiffDrive.from_robot({key: bad})
+    assert DiffDrive(radius=0.0).radius == 0.0  # a point robot has a drive too
 
 
 @given(speeds, speeds)

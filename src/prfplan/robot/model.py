@@ -23,7 +23,7 @@ from typing import Any, TypeVar
 
 import numpy as np
 
-from prfplan.errors import InputError
+from prfplan.errors import InputError, finite_number
 
 __all__ = [
     "DEFAULT_ROBOT",
@@ -83,7 +83,8 @@ class Pose:
 
 @dataclass(frozen=True)
 class DiffDrive:
-    """Differential drive: geometry and wheel limits (all positive and finite).
+    """Differential drive: geometry and wheel limits (positive and finite; the footprint
+    ``radius`` may be 0, a point robot).
 
     ``track`` (m) distance between the wheels, ``wheel_radius`` (m), ``max_wheel_speed``
     (rad/s), ``max_wheel_accel`` (rad/s^2), ``radius`` (m) footprint circle.
@@ -97,7 +98,10 @@ class DiffDrive:
 
     def __post_init__(self) -> None:
         for f in fields(self):
-            object.__setattr__(self, f.name, positive_finite(f.name, getattr(self, f.name)))
+            value = getattr(self, f.name)
+            checked = (finite_number(value, "radius", minimum=0.0, open_min=False)
+                       if f.name == "radius" else positive_finite(f.name, value))
+            object.__setattr__(self, f.name, checked)
 
     # ------------------------------------------------------------------ construction
     @classmethod
