@@ -334,3 +334,17 @@ def test_plan_status_is_a_string_enum_and_metrics_are_typed():
         result.metrics["bogus"]
     with pytest.raises(InputError, match="tolerance"):
         plan(scenario(), tolerance="fine")
+
+
+def test_multinomial_count_beyond_int64_has_its_log10():
+    """The exact Up/Right/Diagonal count of a free 40 x 40 lattice (the central Delannoy
+    number, about 3.8e29) is a Python int beyond int64: its log10 is still reported (numpy's
+    log10 raised TypeError on such an int)."""
+    from math import comb, log10
+
+    free = Scenario("free", GridSpec.from_segments(40, 40, 0.1), (0.0, 0.0), (4.0, 4.0),
+                    Robot(radius=0.01, margin=0.0), ())
+    result = plan(free, moves="multinomial")
+    delannoy = sum(comb(40, k) * comb(80 - k, 40) for k in range(41))
+    assert result.ok and result.metrics["feasible_paths"] == delannoy
+    assert result.metrics["feasible_paths_log10"] == pytest.approx(log10(delannoy))

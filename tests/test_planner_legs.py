@@ -13,6 +13,7 @@ from prfplan.grid.exact import ExactReference
 from prfplan.grid.inflate import grid_from_occupancy_map
 from prfplan.grid.lattice import Grid
 from prfplan.grid.route import monotone_path_exists
+from prfplan.io import to_jsonable
 from prfplan.planner import plan
 from prfplan.planner.defaults import EXACT_LEGS_MAX_NODES
 from prfplan.planner.optimal import (
@@ -24,6 +25,7 @@ from prfplan.planner.optimal import (
 )
 from prfplan.planner.options import PlanOptions
 from prfplan.world.maps import load_movingai_map, load_movingai_scen
+from prfplan.world.scenario import Robot
 
 MAPS = Path(__file__).resolve().parents[1] / ".." / "shared" / "maps" / "movingai"
 needs_maps = pytest.mark.skipif(not MAPS.is_dir(), reason="../shared/maps not present")
@@ -80,8 +82,8 @@ def test_legs_option_is_validated_and_defaults_to_manhattan():
 def test_legs_from_is_the_last_metric():
     grid, start, goal = wall_grid()
     default = plan(grid, start, goal)
-    assert list(default.metrics)[-4:] == ["legs_from", "start_node", "goal_node",
-                                          "heading_met"]  # fields are appended
+    assert list(default.metrics)[-5:] == ["legs_from", "start_node", "goal_node",
+                                          "heading_met", "corners"]  # fields are appended
     assert default.metrics["legs_from"] == "manhattan"
     assert default.to_json()["metrics"]["legs_from"] == "manhattan"
     assert plan(grid, start, goal, legs="optimal").metrics["legs_from"] == "optimal"
@@ -227,8 +229,6 @@ def test_movingai_optimal_legs_follow_the_optimum():
 
 
 def test_robot_with_clearance_plans_on_the_grown_faults():
-    from prfplan.world.scenario import Robot
-
     grid, start, goal = wall_grid()
     robot = Robot(radius=0.3, margin=0.0)
     result = plan(grid, start, goal, curve="smooth", legs="optimal", robot=robot)
@@ -264,3 +264,16 @@ def test_cli_plan_legs_flag(tmp_path, capsys):
     with pytest.raises(SystemExit):
         main([*argv, "--legs", "euclid"])
     capsys.readouterr()
+
+
+@needs_maps
+def test_corners_are_reported_with_unbounded_curvature():
+    """room-32-32-4 (9, 22) -> (25, 2), multinomial moves: a corner piece shrinks onto the
+    node where two legs meet at a right angle.  The plan says so: ``corners`` counts the
+    tangent jump and ``max_curvature`` is unbounded (it reported the pieces' 1.41 before)."""
+    grid = grid_from_occupancy_map(load_movingai_map(MAPS / "room-32-32-4.map"))
+    result = plan(grid, tuple(grid.node_xy((9, 22))), tuple(grid.node_xy((25, 2))),
+                  robot=Robot(radius=0.0, margin=0.0), moves="multinomial")
+    assert result.ok and result.metrics["corners"] >= 1
+    assert result.metrics["max_curvature"] == float("inf")
+    assert to_jsonable(result.to_json())["metrics"]["max_curvature"] is None  # JSON: null

@@ -135,7 +135,7 @@ def test_other_curves_report_no_turn_radius(tmp_path):
         result = plan(grid, start, goal, curve=curve)
         assert result.metrics["turn_radius_met"] is None
         assert result.to_json()["metrics"]["turn_radius_met"] is None
-        assert list(result.metrics)[-5:-3] == ["turn_radius_met", "legs_from"]
+        assert list(result.metrics)[-6:-4] == ["turn_radius_met", "legs_from"]
 
 
 # ------------------------------------------------------------------------------ small grids

@@ -11,6 +11,7 @@ from prfplan.curve import BezierCurve, GeometryChecker
 from prfplan.curve.bcprf import (
     _chunks,
     certification_samples,
+    corner_count,
     fit_curve,
     join_samples,
     piece_metrics,
@@ -135,3 +136,18 @@ def test_collides_at_means_some_point_collides(points, required):
             assert not report.ok
         if required > 0:
             assert flagged == bool(np.any(checker.distance(pts) < required))
+
+
+def test_corner_count_finds_tangent_jumps_only():
+    smooth = [BezierCurve(np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0]])),
+              BezierCurve(np.array([[1.0, 1.0], [1.0, 2.0], [2.0, 2.0]]))]
+    assert corner_count(smooth) == 0  # tangent (0, 1) on both sides of the join
+    # a corner piece shrunk onto its node (repeated last control point), then a turn
+    shrunk = [BezierCurve(np.array([[0.5, 0.0], [1.0, 0.0], [1.0, 0.0]])),
+              BezierCurve(np.array([[1.0, 0.0], [1.0, 0.0], [1.0, 0.5]]))]
+    assert corner_count(shrunk) == 1
+    polyline = [BezierCurve(np.array([[0.0, 0.0], [1.0, 0.0]])),
+                BezierCurve(np.array([[1.0, 0.0], [2.0, 1.0]])),
+                BezierCurve(np.array([[2.0, 1.0], [3.0, 2.0]]))]
+    assert corner_count(polyline) == 1  # the 45-degree kink, not the straight join
+    assert corner_count(polyline[:1]) == 0

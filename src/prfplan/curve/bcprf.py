@@ -204,6 +204,38 @@ def piece_metrics(piece: BezierCurve) -> tuple[float, float]:
     return float(length), float(kappa)
 
 
+#: a join whose unit tangents differ by more than this (rad) is a corner (G1 broken)
+CORNER_RADIANS = 1e-6
+
+
+def _end_direction(control: np.ndarray, at_start: bool) -> np.ndarray | None:
+    """Unit tangent of a Bezier control polygon (K, 2) at its start or end: the first
+    non-degenerate control-polygon edge from that end (``None`` if all points coincide)."""
+    edges = np.diff(control, axis=0)
+    if not at_start:
+        edges = -edges[::-1]
+    for edge in edges:
+        norm = float(np.hypot(edge[0], edge[1]))
+        if norm > 1e-12:
+            return edge / norm if at_start else -edge / norm
+    return None
+
+
+def corner_count(pieces) -> int:
+    """Joins between consecutive pieces where the curve's direction jumps by more than
+    :data:`CORNER_RADIANS`: 0 for a G1 curve.  (A corner has unbounded curvature, so a
+    plan with corners reports ``max_curvature = inf``.)"""
+    corners = 0
+    for before, after in zip(pieces[:-1], pieces[1:], strict=True):
+        a = _end_direction(before.control, at_start=False)
+        b = _end_direction(after.control, at_start=True)
+        if a is None or b is None:
+            continue
+        turn = abs(float(np.arctan2(a[0] * b[1] - a[1] * b[0], a @ b)))
+        corners += turn > CORNER_RADIANS
+    return corners
+
+
 def join_samples(chunks) -> np.ndarray:
     """Concatenate per-piece point arrays (S_i, 2), dropping each repeated join point."""
     parts = [c if k == 0 else c[1:] for k, c in enumerate(chunks)]

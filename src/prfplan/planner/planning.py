@@ -8,7 +8,7 @@ from typing import NoReturn
 
 import numpy as np
 
-from prfplan.curve.bcprf import join_samples, piece_metrics
+from prfplan.curve.bcprf import corner_count, join_samples, piece_metrics
 from prfplan.errors import InputError
 from prfplan.planner.anywhere import Endpoint, end_tangents_met, join_ends, locate
 from prfplan.planner.legs import plan_pair
@@ -194,9 +194,11 @@ def _smooth_plan(bezier: Plan, world: PlanningWorld, options: PlanOptions,
         metrics = replace(bezier.metrics, turn_radius_met=False,
                           plan_seconds=time.perf_counter() - t_begin)
         return replace(bezier, metrics=metrics)
+    corners = corner_count(fit.pieces)
     metrics = replace(bezier.metrics, pieces=len(fit.pieces), polyline_pieces=0,
-                      curve="smooth", curve_length=fit.length,
-                      max_curvature=fit.max_curvature, min_clearance=world.gap(fit.min_clearance),
+                      curve="smooth", curve_length=fit.length, corners=corners,
+                      max_curvature=_max_curvature([fit.max_curvature], corners),
+                      min_clearance=world.gap(fit.min_clearance),
                       collision_free=True, turn_radius_met=fit.radius_met,
                       plan_seconds=time.perf_counter() - t_begin)
     return replace(bezier, curve=_exact_ends(fit.samples, start, goal), metrics=metrics,
@@ -228,6 +230,7 @@ def _metrics(world: PlanningWorld, options: PlanOptions, status: PlanStatus,
     searches = [s for r in results for s in r.searches]
     chosen = [c for r in results for c in r.candidates]
     shape = [piece_metrics(p) for p in pieces] if ok else []
+    corners = corner_count(pieces) if ok else 0
     methods = sorted({s.method for s in searches})
     return PlanMetrics(
         name=world.name,
@@ -247,7 +250,7 @@ def _metrics(world: PlanningWorld, options: PlanOptions, status: PlanStatus,
         polyline_pieces=int(sum(len(f.polyline_pieces) for f in fits)),
         curve=_one_or_list([f.kind for f in fits]),
         curve_length=float(sum(length for length, _k in shape)) if ok else None,
-        max_curvature=float(max((k for _l, k in shape), default=0.0)) if ok else None,
+        max_curvature=_max_curvature([k for _l, k in shape], corners) if ok else None,
         min_clearance=world.gap(min((f.min_clearance for f in fits), default=float("inf"))),
         required_clearance=float(world.required),
         collision_free=bool(ok and all(f.ok for f in fits)),
@@ -255,7 +258,13 @@ def _metrics(world: PlanningWorld, options: PlanOptions, status: PlanStatus,
                              + sum(r.extra_seconds for r in results)),
         plan_seconds=time.perf_counter() - t_begin,
         legs_from=_legs_from(results),
+        corners=corners,
     )
+
+
+def _max_curvature(piece_maxima: list[float], corners: int) -> float:
+    """Max curvature (1/m) of the joined pieces: unbounded (``inf``) at a corner."""
+    return float("inf") if corners else float(max(piece_maxima, default=0.0))
 
 
 def _legs_from(results: list[PairResult]) -> str:

@@ -70,7 +70,8 @@ class PlanMetrics(Mapping[str, Any]):
     * ``pieces`` / ``polyline_pieces``: curve pieces; pieces that fell back to a polyline.
     * ``curve``: ``bezier`` / ``bspline`` / ``smooth``, a list when legs differ, ``None``
       without fits (``bezier`` when a ``smooth`` curve fell back to BC-PRF).
-    * ``curve_length`` (m), ``max_curvature`` (1/m): ``None`` on failure.
+    * ``curve_length`` (m), ``max_curvature`` (1/m): ``None`` on failure; ``max_curvature``
+      is ``inf`` (JSON ``null``) when the curve has a corner.
     * ``min_clearance`` (m): certified gap between the robot's circle (its radius, margin
       not included) and the obstacles along the curve, the same quantity as the
       simulator's ``min_clearance`` (``inf`` without obstacles or fits).
@@ -89,6 +90,8 @@ class PlanMetrics(Mapping[str, Any]):
       / ``invalid_goal``).
     * ``heading_met``: ``start_heading`` / ``goal_heading`` were both matched by the
       curve's tangent at its ends; ``None`` when no heading was asked.
+    * ``corners``: joins of consecutive pieces where the tangent jumps (G1 broken), such as
+      a turn in place where a polyline fallback or a corner piece meets the next piece.
     """
 
     name: str
@@ -118,6 +121,7 @@ class PlanMetrics(Mapping[str, Any]):
     start_node: tuple[float, float] | None = None
     goal_node: tuple[float, float] | None = None
     heading_met: bool | None = None
+    corners: int = 0
 
     def __getitem__(self, key: str) -> Any:
         if key not in _METRIC_KEYS:

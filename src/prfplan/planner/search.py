@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 import time
 from collections.abc import Iterator
 from dataclasses import dataclass, replace
@@ -80,7 +81,7 @@ def enumerated_search(lattice: Lattice, options: PlanOptions) -> SearchResult:
                             int(vector.ranks[k]), engine)
 
     seconds = time.perf_counter() - t0
-    log10 = float(np.log10(count)) if count else None
+    log10 = math.log10(count) if count else None  # an exact int, beyond float64 too
     return SearchResult("enumerate", generate(), count, log10, seconds)
 
 
@@ -141,7 +142,7 @@ def multinomial_search(world: PlanningWorld, frame: Frame, lattice: Lattice,
     exact = _exact_count_wanted(lattice, options)
     count = feasible_multinomial_count(lattice, diagonals) if exact else None
     chosen = [] if best is None else [Candidate(best.moves, best.vertices, best.rank, ())]
-    log10 = float(np.log10(count)) if count else None
+    log10 = math.log10(count) if count else None  # an exact int, beyond float64 too
     return SearchResult("dp-multinomial", iter(chosen), count, log10, seconds)
 
 
