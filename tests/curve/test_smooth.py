@@ -174,6 +174,24 @@ def test_blends_share_short_segments_without_overlap():
 # --------------------------------------------------------------------------- degenerate input
 
 
+def test_nearly_straight_vertex_does_not_shrink_its_neighbours_blends():
+    """A taut route on den312d (55,39) -> (27,8) has a vertex that turns by about 0.1 deg
+    between two real turns; the neighbours' pushes flip its side whichever side it takes.
+    It is dropped instead of halving every blend around it (before: blends at 1/16 of
+    the radius asked, max curvature 16 / m with R = 1 m)."""
+    route = np.array([[55.0, 39.0], [38.834265, 37.680263], [35.426016, 37.297027],
+                      [30.6, 35.6], [29.313477, 34.772407], [28.935184, 31.30397],
+                      [27.38088, 16.662056], [27.0, 8.0]])
+    curve = smooth_route(route, always, min_turn_radius=1.0, slack=0.03)
+    assert curve.ok and curve.radius_met
+    assert curve.max_curvature <= 1.0 + 1e-6
+    assert dense_curvature(curve).max() <= curve.max_curvature
+    assert_g1(curve)
+    assert_g2(curve, tol=1e-6)
+    assert np.array_equal(curve.pieces[0].start, route[0])
+    assert np.array_equal(curve.pieces[-1].end, route[-1])
+
+
 def test_two_points_is_one_segment():
     c = smooth_route([[0, 0], [3, 4]], always, min_turn_radius=1.0, slack=0.1)
     assert len(c.pieces) == 1 and c.pieces[0].degree == 1

@@ -71,6 +71,7 @@ Locate = Callable[[np.ndarray], "np.ndarray | None"]
 
 _COLLINEAR = 1e-9  # turn angles below this (rad) are dropped from the input
 _UTURN = 1e-9  # turn angles above pi - this (rad) are a U-turn
+_GENTLE = 0.02  # a turn (rad) this gentle may change side under its neighbours' pushes
 
 
 @dataclass(frozen=True, eq=False)
@@ -282,39 +283,73 @@ def _bad_turns(st: _State, cross: np.ndarray, phi: np.ndarray) -> np.ndarray:
     return np.flatnonzero((st.sigma * cross < -1e-12) | (phi > math.pi - _UTURN))
 
 
-def _layout(st: _State, R: float, tol: float) -> _Layout | np.ndarray:
-    """Fixed point of directions -> blends -> pushes, or the vertices (0-based among the
-    interior ones) where a push flipped or reversed the turn."""
+def _layout(st: _State, R: float, tol: float) -> _Layout | tuple[np.ndarray, np.ndarray]:
+    """Fixed point of directions -> blends -> pushes, or ``(bad, gentle)``: the vertices
+    (0-based among the interior ones) where a push reversed the turn or flipped its side,
+    and of those, the nearly straight ones (:func:`_gentle_flips`)."""
     V = st.V.copy()
     for it in range(200):
         u, cross, phi, K, E, need, d = _geometry(V, R, st.scale)
         bad = _bad_turns(st, cross, phi)
         if bad.size:
-            return bad
+            return bad, _gentle_flips(st, bad, cross)
         inner = _push(st.W, u, phi, K, E, d, st)
         step = inner - V[1:-1]
         V[1:-1] += step if it < 30 else 0.5 * step
         if not np.all(np.isfinite(V)):
-            return np.arange(len(st.slack))
+            return np.arange(len(st.slack)), np.zeros(0, int)
         if step.size == 0 or np.abs(step).max() <= tol:
             break
     u, cross, phi, K, E, need, d = _geometry(V, R, st.scale)
     bad = _bad_turns(st, cross, phi)
-    return bad if bad.size else _Layout(V, u, d, need, K)
+    return (bad, _gentle_flips(st, bad, cross)) if bad.size else _Layout(V, u, d, need, K)
+
+
+def _gentle_flips(st: _State, bad: np.ndarray, cross: np.ndarray) -> np.ndarray:
+    """Those of ``bad`` whose turn flipped side and whose turn in the route as given
+    (unpushed) is gentler than :data:`_GENTLE` rad."""
+    seg = np.diff(st.W, axis=0)
+    a, b = seg[:-1][bad], seg[1:][bad]
+    given = np.arctan2(np.abs(a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]),
+                       np.einsum("ij,ij->i", a, b))
+    return bad[(st.sigma[bad] * cross[bad] < 0) & (given < _GENTLE)]
 
 
 def _settle(st: _State, R: float, tol: float) -> _Layout | None:
-    """:func:`_layout`, halving blend and slack around any vertex whose turn a push
-    flipped or reversed (near U-turns between close vertices) until none does."""
+    """:func:`_layout` until no push flips or reverses a turn.  A nearly straight vertex
+    whose turn the pushes flipped takes the other side, and if that flips too it is
+    dropped (it wraps nothing that the slack would not clear; certification still checks
+    the curve, and a repair puts back a corner the curve cuts); otherwise blend and slack
+    are halved around the offending vertices (near U-turns between close vertices)."""
+    sided: set[int] = set()
     for _ in range(40):
         lay = _layout(st, R, tol)
         if isinstance(lay, _Layout):
             return lay
-        near = np.unique(np.clip(np.concatenate((lay - 1, lay, lay + 1)), 0, len(st.slack) - 1))
-        st.scale[near] *= 0.5
-        st.slack[near] *= 0.5
+        bad, flipped = lay
+        gentle = [int(v) for v in flipped]
+        if gentle and len(gentle) == len(bad):
+            again = [v for v in gentle if v in sided]
+            if again:
+                _drop_vertices(st, again)
+                sided = {v - sum(w < v for w in again) for v in sided if v not in again}
+            else:
+                st.sigma[gentle] *= -1
+                sided.update(gentle)
+        else:
+            near = np.unique(np.clip(np.concatenate((bad - 1, bad, bad + 1)), 0,
+                                     len(st.slack) - 1))
+            st.scale[near] *= 0.5
+            st.slack[near] *= 0.5
         st.V = st.W.copy()
     return None
+
+
+def _drop_vertices(st: _State, interior: list[int]) -> None:
+    """Remove interior vertices (0-based among the interior ones) from the state."""
+    st.W = np.delete(st.W, [v + 1 for v in interior], axis=0)
+    for name in ("sigma", "slack", "scale", "tries"):
+        setattr(st, name, np.delete(getattr(st, name), interior))
 
 
 def _build(lay: _Layout, eps: float) -> tuple[list[np.ndarray], list[tuple[int, int]]]:

@@ -191,6 +191,9 @@ def smooth_pair(world: PlanningWorld, nodes: np.ndarray, tolerance: float, spaci
                              max_repairs=MAX_REPAIRS, locate=locate)
     except InputError:
         return SmoothFit((), np.empty((0, 2)), False, -np.inf, np.inf, np.inf, False)
+    if any(p.control.tobytes() not in samples for p in curve.pieces):
+        # no layout settled: the route itself came back, never certified
+        return SmoothFit((), np.empty((0, 2)), False, -np.inf, np.inf, np.inf, False)
     chunks = [samples[p.control.tobytes()] for p in curve.pieces]
     kappa = max((piece_metrics(p)[1] for p in curve.pieces), default=0.0)
     return SmoothFit(curve.pieces, join_samples(chunks), curve.ok, curve.min_clearance,
