@@ -11,7 +11,13 @@ from hypothesis import strategies as st
 from shapely.geometry import LineString, Point, box
 
 from prfplan.curve.bezier import BezierCurve
-from prfplan.curve.smooth import SmoothCurve, blend_controls, blend_factors, smooth_route
+from prfplan.curve.smooth import (
+    SmoothCurve,
+    blend_controls,
+    blend_factors,
+    smooth_route,
+    tabulated_blend_factors,
+)
 from prfplan.errors import InputError
 
 DENSE = np.linspace(0.0, 1.0, 4001)
@@ -83,6 +89,17 @@ def test_blend_factors_match_the_geometry(phi):
     assert np.hypot(*(tangent(pieces[0], 1.0) - tangent(pieces[1], 0.0))) < 1e-12
 
 
+@settings(max_examples=200)
+@given(st.floats(1e-4, math.pi - 1e-3))
+def test_tabulated_blend_factors_bound_the_numeric_peak(phi):
+    """The layout's fast K never under-estimates the peak curvature factor (so a blend it
+    sizes honours the radius) and is within 2e-7 of it."""
+    K, E = blend_factors(phi)
+    fast_K, fast_E = tabulated_blend_factors(phi)
+    assert K[0] <= fast_K[0] <= K[0] * (1 + 2e-7)
+    assert fast_E[0] == E[0]
+
+
 def test_push_is_apex_deviation_plus_slack():
     route = np.array([[-5.0, 0.0], [0.0, 0.0], [3.0, 4.0]])
     c = smooth_route(route, always, min_turn_radius=1.0, slack=0.03)
@@ -92,7 +109,8 @@ def test_push_is_apex_deviation_plus_slack():
     phi = math.atan2(abs(a[0] * b[1] - a[1] * b[0]), np.dot(a, b))
     K, E = blend_factors(phi)
     assert np.isclose(np.hypot(*(V[1] - route[1])), E[0] * c.blend_sizes[0] + 0.03, rtol=1e-8)
-    assert np.isclose(c.blend_sizes[0], K[0] * 1.0, rtol=1e-9)
+    # the blend is as large as the radius asks (sized by the tabulated K: at most 2e-7 more)
+    assert K[0] * 1.0 <= c.blend_sizes[0] <= K[0] * 1.0 * (1 + 2e-7)
     assert abs(route_distance(c, route[1]) - 0.03) <= 1e-5  # the apex is the nearest point
 
 

@@ -40,6 +40,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
+from functools import cache
 
 import numpy as np
 import numpy.polynomial.polynomial as npp
@@ -54,6 +55,7 @@ __all__ = [
     "Locate",
     "SmoothCurve",
     "blend_factors",
+    "tabulated_blend_factors",
     "blend_controls",
     "smooth_route",
 ]
@@ -172,6 +174,36 @@ def blend_factors(phi) -> tuple[np.ndarray, np.ndarray]:
     return _max_abs_curvature(B), SPIRAL_Q * np.sin(0.5 * phi)
 
 
+#: turn angles (rad) of the table behind :func:`tabulated_blend_factors`
+_TABLE_PHI = np.linspace(0.0, math.pi, 513)
+#: relative head-room on the tabulated ``K`` (the interpolation error is about 2e-8)
+_TABLE_HEADROOM = 1e-7
+
+
+def _joint_curvature(phi: np.ndarray) -> np.ndarray:
+    """``K`` at the spirals' joint (see :func:`blend_factors`), closed form."""
+    half = 0.5 * phi
+    return (2.0 / 3.0) * (1.0 - SPIRAL_G - SPIRAL_Q) / SPIRAL_Q**2 * np.sin(half) / np.cos(half)**2
+
+
+@cache
+def _peak_to_joint() -> np.ndarray:
+    """``K(phi) / K_joint(phi)`` on :data:`_TABLE_PHI` (between 1 and 1 + 3.4e-5, smooth);
+    computed once, on first use."""
+    phi = np.clip(_TABLE_PHI, 1e-6, math.pi - 1e-6)
+    return blend_factors(phi)[0] / _joint_curvature(phi)
+
+
+def tabulated_blend_factors(phi) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`blend_factors` from the closed-form joint value times a tabulated peak ratio
+    (linear interpolation, over-estimating ``K`` by at most ``1e-7`` relative, so blends
+    sized by it still honour the radius); about 50 times faster, for the layout loop."""
+    phi = np.atleast_1d(np.asarray(phi, dtype=float))
+    ratio = np.interp(phi, _TABLE_PHI, _peak_to_joint())
+    return (_joint_curvature(phi) * ratio * (1.0 + _TABLE_HEADROOM),
+            SPIRAL_Q * np.sin(0.5 * phi))
+
+
 def _distance_to_half(X: np.ndarray, P: np.ndarray, a: np.ndarray) -> float:
     """Distance from ``X`` (2,) to the cubic ``P`` (4, 2) and its tangent ray ``P[0] - s a``.
 
@@ -254,7 +286,7 @@ def _geometry(V: np.ndarray, R: float, scale: np.ndarray):
     a, b = u[:-1], u[1:]
     cross = a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]
     phi = np.arctan2(np.abs(cross), np.einsum("ij,ij->i", a, b))
-    K, E = blend_factors(phi)
+    K, E = tabulated_blend_factors(phi)
     need = K * R
     want = np.concatenate(([0.0], need * scale, [0.0]))
     left = L[:-1] - np.minimum(want[:-2], 0.5 * L[:-1])
