@@ -8,10 +8,11 @@ import shapely
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from prfplan.curve.collision import CollisionReport, GeometryChecker
+from prfplan.curve.collision import CollisionReport, CombinedChecker, GeometryChecker
 from prfplan.curve.occupancy import DEFAULT_HORIZON_CELLS, OccupancyChecker
 from prfplan.errors import InputError
 from prfplan.grid.lattice import Grid
+from prfplan.world import Circle, Rectangle
 
 
 def _union(occ, cell, origin):
@@ -377,6 +378,23 @@ def test_property_distances_match_shapely_union(case, req_cells, dev_cells):
             clear &= true > 1e-9
     np.testing.assert_array_equal(r.violations[clear], expected[clear])
     assert r.ok == (not r.violations.any())
+
+
+@settings(max_examples=100, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(_cases(), st.sampled_from([0.0, 0.1, 0.6]))
+def test_property_segment_violations_are_the_reports(case, req_cells):
+    """The report-free per-segment verdict (the relaxation's inner loop) is the full
+    check's ``violations``, for the occupancy, geometry and combined checkers."""
+    occ, cell, origin, pts, _exact = case
+    oc = OccupancyChecker(occ, cell=cell, origin=origin, horizon=3 * cell)
+    rects = [Rectangle((origin[0] + (i - 0.5) * cell, origin[1] + (j - 0.5) * cell),
+                       (origin[0] + (i + 0.5) * cell, origin[1] + (j + 0.5) * cell))
+             for j, i in zip(*np.nonzero(occ), strict=True)][:3]
+    gc = GeometryChecker(rects + [Circle(tuple(pts[0] + cell), 0.4 * cell)])
+    req = req_cells * cell
+    for checker in (oc, gc, CombinedChecker([oc, gc])):
+        np.testing.assert_array_equal(checker.segment_violations(pts, req),
+                                      checker.check(pts, req).violations)
 
 
 @settings(max_examples=60, deadline=None)

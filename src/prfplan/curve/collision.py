@@ -65,6 +65,11 @@ class Checker(Protocol):
         """True if some point itself is in collision (a proof for any curve through it)."""
         ...
 
+    def segment_violations(self, points: np.ndarray, required: float) -> np.ndarray:
+        """Per segment, trusted input: True where it is not clear at ``required`` (the
+        ``violations`` of :meth:`check` at zero deviation, without building the report)."""
+        ...
+
     def segment_distances(self, points) -> tuple[np.ndarray, np.ndarray | None]:
         """Per-segment distance (m) to the nearest obstacle, and what it is (or None)."""
         ...
@@ -352,6 +357,14 @@ class GeometryChecker:
             return bool(np.any(self.distance(points) < required))
         return any(bool(np.any(ob.contains(points))) for ob in self.obstacles)
 
+    def segment_violations(self, points: np.ndarray, required: float) -> np.ndarray:
+        """Per segment: ``distance < required`` (or, at 0, meeting an interior)."""
+        dist, _which = self.segment_distances(points)
+        violations = np.asarray(dist, float) < required
+        if required == 0:
+            violations |= np.asarray(self.meets_interior(points), bool)
+        return violations
+
     def verdict(self, points: np.ndarray, required: float, deviation: float) -> tuple[bool, float]:
         """``(ok, certified clearance m)`` of :meth:`check` for a scalar ``deviation``,
         trusted input (the planner's inner loop).
@@ -427,6 +440,10 @@ class CombinedChecker:
 
     def collides_at(self, points: np.ndarray, required: float) -> bool:
         return any(c.collides_at(points, required) for c in self.checkers)
+
+    def segment_violations(self, points: np.ndarray, required: float) -> np.ndarray:
+        return np.logical_or.reduce([np.asarray(c.segment_violations(points, required), bool)
+                                     for c in self.checkers])
 
     def segment_distances(self, points) -> tuple[np.ndarray, None]:
         results = [c.segment_distances(points) for c in self.checkers]

@@ -588,6 +588,18 @@ class OccupancyChecker:
             return bool(np.any(dist < required))
         return bool(np.any(inside))
 
+    def segment_violations(self, points: np.ndarray, required: float) -> np.ndarray:
+        """Per segment, trusted input: True where it is not clear at ``required`` (m); the
+        ``violations`` of :meth:`check` at zero deviation, without the report."""
+        if len(points) < 2:
+            return np.asarray(self.check(points, required).violations, bool)
+        a = np.ascontiguousarray(points[:-1])
+        b = np.ascontiguousarray(points[1:])
+        dist, _cell, inside = self._run(a, b, max(self.horizon, required + self.cell),
+                                        required == 0)
+        violations = dist < required
+        return violations | inside if required == 0 else violations
+
     def verdict(self, points: np.ndarray, required: float, deviation: float) -> tuple[bool, float]:
         """``(ok, certified clearance m)`` of :meth:`check`, without validation or report.
 

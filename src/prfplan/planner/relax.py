@@ -61,7 +61,7 @@ class SmoothFit:
 
 def _violations(checker: Checker, points: np.ndarray, required: float) -> np.ndarray:
     """Per segment of ``points`` (S, 2): True where it is not certified at ``required``."""
-    return np.asarray(checker.check(points, required).violations, bool)
+    return np.asarray(checker.segment_violations(points, required), bool)
 
 
 def visible(world: PlanningWorld, a: np.ndarray, b: np.ndarray,
