@@ -108,6 +108,7 @@ def assert_smooth_plan(grid, result, start, goal, radius: float = 0.0) -> None:
     assert gaps.max() <= 0.25 * grid.cell * (1 + 1e-9)
     assert_collision_free(grid, result, radius)
     assert_g1(result)
+    assert m["corners"] == 0
     assert m["max_curvature"] >= dense_curvature(result)
     assert m["pieces"] == len(result.pieces)
     assert m["curve_length"] == pytest.approx(
@@ -223,12 +224,14 @@ def test_movingai_smooth_is_certified_and_mostly_shorter():
 
 
 @needs_maps
-def test_movingai_smooth_with_robot_radius():
+@pytest.mark.parametrize("legs", ["manhattan", "optimal"])
+def test_movingai_smooth_with_robot_radius(legs):
+    """Robot radius 0.3 cell: every smooth curve keeps its clearance (shapely boxes)."""
     robot_radius = 0.3
     done = 0
     for _name, grid, start, goal in _queries(1):
         robot = Robot(radius=robot_radius * grid.cell, margin=0.0)
-        result = plan(grid, start, goal, curve="smooth", robot=robot)
+        result = plan(grid, start, goal, curve="smooth", robot=robot, legs=legs)
         if result.status != "ok":  # the grown map may close the query
             continue
         if result.metrics["curve"] == "smooth":
