@@ -14,6 +14,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
+from prfplan.cli import serve
 from prfplan.cli.args import (
     EXIT_FAILED,
     EXIT_OK,
@@ -632,4 +633,6 @@ COMMANDS = (
             "replanning)", _simulate_arguments, run_simulate),
     Command("demo", "regenerate the paper's figures into a directory", _demo_arguments, run_demo),
     Command("bench", "speed and quality benchmarks", _bench_arguments, run_bench),
+    Command("serve", "the browser playground and its JSON API", serve.serve_arguments,
+            serve.run_serve),
 )

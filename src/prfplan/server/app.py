@@ -7,6 +7,7 @@ Endpoints (``docs/PLAYGROUND.md`` has the details)::
     GET  /api/examples/{name}   one example as scenario JSON
     POST /api/plan              plan a scenario          -> the `prfplan plan --json` object
     POST /api/simulate          simulate a scenario      -> the `prfplan simulate --json` object
+    POST /api/vprf              fault nodes, V-PRF pages and sorted vector of a small scenario
     POST /api/map               read a map (upload or bundled) for drawing
     GET  /openapi.json, /docs   the OpenAPI schema and an offline page that lists it
 
@@ -48,6 +49,7 @@ from prfplan.server.work import (
     plan_export,
     simulation_document,
     simulation_export,
+    vprf_document,
 )
 
 STATIC = Path(str(resources.files("prfplan") / "server" / "static"))
@@ -183,10 +185,12 @@ def create_app(limits: Limits | None = None, warm: bool = True) -> FastAPI:
                    start: str | None = Query(None, description="X,Y[,YAW] (m, rad)"),
                    goal: str | None = Query(None, description="X,Y[,YAW] (m, rad)"),
                    trajectory: bool = False,
+                   pieces: bool = Query(False, description="add each curve piece's control "
+                                        "points: pieces [[[x, y], ...], ...]"),
                    format: Format = "json") -> Response:
         data = await read_json(request, limits)
         query = PlanQuery(method, objective, moves, curve, legs, max_candidates, start, goal,
-                          trajectory)
+                          trajectory, pieces)
         outcome = await off_loop(lambda: compute_plan(data, query, limits))
         if format == "json":
             return JSONResponse(plan_document(outcome))
@@ -211,6 +215,12 @@ def create_app(limits: Limits | None = None, warm: bool = True) -> FastAPI:
         if format == "json":
             return JSONResponse(simulation_document(result, plans))
         return _download(simulation_export(result, format), format, "simulation")
+
+    @app.post("/api/vprf", summary="OB-PRF fault nodes and the V-PRF of a small scenario",
+              openapi_extra=_SCENARIO_BODY)
+    async def vprf(request: Request) -> dict[str, Any]:
+        data = await read_json(request, limits)
+        return await off_loop(lambda: vprf_document(data, limits))
 
     @app.post("/api/map", summary="Read a map (uploaded or bundled) for drawing")
     async def read_map(request: Request) -> dict[str, Any]:

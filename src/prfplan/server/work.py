@@ -229,6 +229,7 @@ class PlanQuery:
     start: str | None = None
     goal: str | None = None
     trajectory: bool = False
+    pieces: bool = False
 
 
 def parse_pose(text: str | None, name: str) -> tuple[tuple[float, float] | None, float | None]:
@@ -267,6 +268,7 @@ class PlanOutcome:
     plan: Any
     scenario: Scenario
     trajectory: Any
+    pieces: bool = False
 
 
 def compute_plan(data: Any, query: PlanQuery, limits: Limits) -> PlanOutcome:
@@ -281,16 +283,20 @@ def compute_plan(data: Any, query: PlanQuery, limits: Limits) -> PlanOutcome:
     trajectory = None
     if result.ok and query.trajectory:
         trajectory = result.trajectory(scenario.robot)
-    return PlanOutcome(result, scenario, trajectory)
+    return PlanOutcome(result, scenario, trajectory, query.pieces)
 
 
 def plan_document(outcome: PlanOutcome) -> dict[str, Any]:
-    """The ``prfplan plan --json`` document (with ``trajectory`` when one was asked for)."""
+    """The ``prfplan plan --json`` document, with ``trajectory`` when one was asked for and
+    ``pieces`` (each curve piece's control points ``[[x, y], ...]``) when asked."""
     from prfplan.io import to_jsonable
 
     document = outcome.plan.to_json()
     if outcome.trajectory is not None:
         document["trajectory"] = outcome.trajectory.to_json()
+    if outcome.pieces:
+        document["pieces"] = [np.asarray(p.control, float).tolist()
+                              for p in outcome.plan.pieces]
     return to_jsonable(document)
 
 
@@ -400,3 +406,54 @@ def _describe_map(name: str, omap: OccupancyMap) -> dict[str, Any]:
             "unknown_is_blocked": omap.unknown_is_blocked,
             "cells": base64.b64encode(cells.tobytes()).decode("ascii")}
 
+
+
+# ============================================================================ V-PRF
+#: Grids with at most this many monotone paths get their V-PRF pages and sorted vector.
+VPRF_MAX_PATHS = 5_000
+#: Grids with at most this many nodes get their fault nodes listed.
+FAULTS_MAX_NODES = 40_000
+#: Best paths of the sorted vector drawn by the page.
+VPRF_TOP_PATHS = 5
+
+
+def vprf_document(data: Any, limits: Limits) -> dict[str, Any]:
+    """OB-PRF and V-PRF of a small scenario (obstacles grown by the robot's clearance):
+    ``{"faults": [[x, y], ...], "vprf": {"m", "n", "pages", "sorted"} | null,
+    "paths": [[[x, y], ...], ...] (the best few), "note"}``.  The V-PRF is that of the
+    box from the start node to the goal node (the paper's single leg), as
+    ``prfplan vprf --json`` gives it, for at most :data:`VPRF_MAX_PATHS` paths."""
+    from prfplan.engine import moves_to_nodes, path_count
+    from prfplan.grid import frame_for
+    from prfplan.io import to_jsonable
+    from prfplan.grid.obprf import grid_from_scenario
+    from prfplan.ranking import sorted_paths, vprf_json
+
+    body = parse_body(data, limits)
+    with map_folder(body, limits) as folder:
+        scenario = build_scenario(body, folder, limits)
+    out: dict[str, Any] = {"faults": [], "vprf": None, "paths": [], "note": ""}
+    nodes = (scenario.grid.m + 1) * (scenario.grid.n + 1)
+    if scenario.map is not None or nodes > FAULTS_MAX_NODES:
+        out["note"] = "no OB-PRF / V-PRF view for maps or grids above " \
+                      f"{FAULTS_MAX_NODES:,} nodes"
+        return out
+    grid = grid_from_scenario(scenario)
+    out["faults"] = grid.node_xy(np.argwhere(grid.fault)[:, ::-1]).tolist()
+    route = scenario.route  # the first leg of a mission
+    a, b = (scenario.grid.nearest_node(p, k) for p, k in ((route[0], "start"),
+                                                          (route[1], "goal")))
+    frame = frame_for(a, b)
+    count = path_count(frame.m, frame.n)
+    if count > VPRF_MAX_PATHS:
+        out["note"] = (f"V-PRF shown for at most {VPRF_MAX_PATHS:,} paths; the box from the "
+                       f"start node to the goal node has {count:,}")
+        return out
+    lattice = frame.lattice(grid)
+    out["vprf"] = vprf_json(lattice, max_paths=VPRF_MAX_PATHS)
+    vector = sorted_paths(lattice)
+    moves = vector.moves()[:VPRF_TOP_PATHS]
+    out["paths"] = [grid.node_xy(frame.to_grid(moves_to_nodes(mv))).tolist() for mv in moves]
+    out["note"] = (f"the box from node {list(a)} to node {list(b)}: {count:,} monotone "
+                   f"paths, {len(out['vprf']['sorted']):,} feasible")
+    return to_jsonable(out)
