@@ -127,11 +127,35 @@ async def read_json(request: Request, limits: Limits) -> Any:
         raise InputError("request body: expected JSON, found nesting too deep") from None
 
 
+class OffLoop:
+    """Runs a request's work in a worker thread, so that the event loop keeps serving: at
+    most ``limits.workers`` at a time, given up (:class:`Timeout`) after
+    ``limits.max_seconds`` including the wait for a worker.  A thread cannot be killed: a
+    plan given up on finishes in the background; a simulation stops at its next camera
+    frame (its ``cancel`` event is set)."""
+
+    def __init__(self, limits: Limits) -> None:
+        self.limits = limits
+        self._limiter: anyio.CapacityLimiter | None = None
+
+    async def __call__(self, work: Callable[[], T], cancel: threading.Event | None = None) -> T:
+        if self._limiter is None:  # made inside the event loop, on first use
+            self._limiter = anyio.CapacityLimiter(self.limits.workers)
+        try:
+            with anyio.fail_after(self.limits.max_seconds):
+                return await anyio.to_thread.run_sync(work, abandon_on_cancel=True,
+                                                      limiter=self._limiter)
+        except TimeoutError:
+            if cancel is not None:
+                cancel.set()
+            raise Timeout(f"request: expected work done within {self.limits.max_seconds:g} s "
+                          "(the server's limit), found it still running") from None
+
+
 def create_app(limits: Limits | None = None, warm: bool = True) -> FastAPI:
     """The playground application; ``warm`` compiles the numba kernels at start-up (on a
     cold cache) so that the first plan is not slowed down by compilation."""
     limits = limits or Limits()
-    state: dict[str, Any] = {}
 
     @asynccontextmanager
     async def lifespan(_app: FastAPI) -> AsyncIterator[None]:
@@ -142,28 +166,17 @@ def create_app(limits: Limits | None = None, warm: bool = True) -> FastAPI:
     app = FastAPI(title="prfplan playground", summary="Plan and simulate in the browser",
                   docs_url=None, redoc_url=None, lifespan=lifespan)
     app.state.limits = limits
-
-    def limiter() -> anyio.CapacityLimiter:
-        if "limiter" not in state:
-            state["limiter"] = anyio.CapacityLimiter(limits.workers)
-        return state["limiter"]
-
-    async def off_loop(work: Callable[[], T], cancel: threading.Event | None = None) -> T:
-        """``work()`` in a worker thread (the event loop keeps serving), at most
-        ``limits.workers`` at a time, given up after ``limits.max_seconds``."""
-        try:
-            with anyio.fail_after(limits.max_seconds):
-                return await anyio.to_thread.run_sync(work, abandon_on_cancel=True,
-                                                      limiter=limiter())
-        except TimeoutError:
-            if cancel is not None:
-                cancel.set()
-            raise Timeout(f"request: expected work done within {limits.max_seconds:g} s "
-                          "(the server's limit), found it still running") from None
-
+    off_loop = OffLoop(limits)
     _add_error_handlers(app)
     _add_pages(app)
+    _add_examples(app)
+    _add_plan(app, off_loop)
+    _add_simulate(app, off_loop)
+    _add_views(app, off_loop)
+    return app
 
+
+def _add_examples(app: FastAPI) -> None:
     @app.get("/api/examples", summary="The bundled examples")
     async def examples() -> list[dict[str, Any]]:
         return list_examples()
@@ -171,6 +184,10 @@ def create_app(limits: Limits | None = None, warm: bool = True) -> FastAPI:
     @app.get("/api/examples/{name}", summary="One bundled example as scenario JSON")
     async def example(name: str) -> dict[str, Any]:
         return example_document(name)
+
+
+def _add_plan(app: FastAPI, off_loop: OffLoop) -> None:
+    limits = off_loop.limits
 
     @app.post("/api/plan", summary="Plan a scenario (the `prfplan plan --json` object)",
               openapi_extra=_SCENARIO_BODY)
@@ -196,6 +213,10 @@ def create_app(limits: Limits | None = None, warm: bool = True) -> FastAPI:
             return JSONResponse(plan_document(outcome))
         return _download(plan_export(outcome, format), format, "plan")
 
+
+def _add_simulate(app: FastAPI, off_loop: OffLoop) -> None:
+    limits = off_loop.limits
+
     @app.post("/api/simulate", summary="Simulate a scenario (the `prfplan simulate --json` "
               "object)", openapi_extra=_SCENARIO_BODY)
     async def simulate(request: Request,
@@ -216,6 +237,10 @@ def create_app(limits: Limits | None = None, warm: bool = True) -> FastAPI:
             return JSONResponse(simulation_document(result, plans))
         return _download(simulation_export(result, format), format, "simulation")
 
+
+def _add_views(app: FastAPI, off_loop: OffLoop) -> None:
+    limits = off_loop.limits
+
     @app.post("/api/vprf", summary="OB-PRF fault nodes and the V-PRF of a small scenario",
               openapi_extra=_SCENARIO_BODY)
     async def vprf(request: Request) -> dict[str, Any]:
@@ -226,8 +251,6 @@ def create_app(limits: Limits | None = None, warm: bool = True) -> FastAPI:
     async def read_map(request: Request) -> dict[str, Any]:
         data = await read_json(request, limits)
         return await off_loop(lambda: map_document(data, limits))
-
-    return app
 
 
 def _download(text: str, fmt: str, stem: str) -> Response:

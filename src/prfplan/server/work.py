@@ -425,8 +425,8 @@ def vprf_document(data: Any, limits: Limits) -> dict[str, Any]:
     ``prfplan vprf --json`` gives it, for at most :data:`VPRF_MAX_PATHS` paths."""
     from prfplan.engine import moves_to_nodes, path_count
     from prfplan.grid import frame_for
-    from prfplan.io import to_jsonable
     from prfplan.grid.obprf import grid_from_scenario
+    from prfplan.io import to_jsonable
     from prfplan.ranking import sorted_paths, vprf_json
 
     body = parse_body(data, limits)
