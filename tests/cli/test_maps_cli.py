@@ -12,6 +12,7 @@ import numpy as np
 import pytest
 
 import prfplan
+from prfplan.cli.commands import COMMANDS
 from prfplan.cli.main import build_parser, main
 from prfplan.world.maps import load_movingai_scen
 
@@ -173,7 +174,7 @@ def _help_texts() -> list[str]:
 
 def test_help_is_self_contained():
     texts = _help_texts()
-    assert len(texts) == 8
+    assert len(texts) == 1 + len(COMMANDS) >= 9  # the top level and every command
     for text in texts:
         assert "SPEC" not in text
     plan_help = next(t for t in texts if "--scen" in t and "--legs" in t)

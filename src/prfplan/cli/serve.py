@@ -24,8 +24,8 @@ def _require_extra() -> None:
 
     missing = [m for m in ("fastapi", "uvicorn") if importlib.util.find_spec(m) is None]
     if missing:
-        raise InputError(f"serve: expected {' and '.join(missing)} installed "
-                         "(pip install 'prfplan[serve]'), found none")
+        raise InputError("serve: expected the serve extra (pip install 'prfplan[serve]'), "
+                         f"found {', '.join(missing)} missing")
 
 
 def _bind(host: str, port: int) -> socket.socket:

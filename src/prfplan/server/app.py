@@ -163,8 +163,10 @@ def create_app(limits: Limits | None = None, warm: bool = True) -> FastAPI:
             await anyio.to_thread.run_sync(_warm_kernels)
         yield
 
+    from prfplan import __version__
+
     app = FastAPI(title="prfplan playground", summary="Plan and simulate in the browser",
-                  docs_url=None, redoc_url=None, lifespan=lifespan)
+                  version=__version__, docs_url=None, redoc_url=None, lifespan=lifespan)
     app.state.limits = limits
     off_loop = OffLoop(limits)
     _add_error_handlers(app)
