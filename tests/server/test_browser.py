@@ -128,3 +128,15 @@ def test_drawn_obstacle_changes_the_plan(page):
     status_is(page, "^ok: ")
     feasible = page.evaluate("state.plan.metrics.feasible_paths")
     assert 0 < feasible < 35  # the paths through the grown circle are gone
+
+
+def test_an_uploaded_ros_map_plans(page):
+    maps = EXAMPLES / "maps"
+    page.set_input_files("#upload", [str(maps / "small_lab.yaml"), str(maps / "small_lab.pgm")])
+    status_is(page, "^uploaded small_lab.yaml \\(120 x 80 cells\\)")
+    assert page.evaluate("state.map.cells.length") == 120 * 80
+    page.click("[data-testid=plan-button]")
+    status_is(page, "^ok: ")
+    plan = page.evaluate("state.plan")
+    assert plan["status"] == "ok"
+    assert plan["curve"][0] == page.evaluate("state.scenario.start")

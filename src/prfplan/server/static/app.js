@@ -32,7 +32,8 @@ function fmt(v, unit) {
   if (v === null || v === undefined) return "–";
   if (typeof v === "number") {
     if (!isFinite(v)) return "inf";
-    const s = Math.abs(v) >= 1000 ? v.toFixed(0) : Number(v.toPrecision(4)).toString();
+    const a = Math.abs(v);
+    const s = a >= 1e7 ? v.toExponential(3) : a >= 1000 ? v.toFixed(0) : Number(v.toPrecision(4)).toString();
     return unit ? s + " " + unit : s;
   }
   if (typeof v === "boolean") return v ? "yes" : "no";
@@ -179,7 +180,7 @@ function drawGrid(ctx) {
   ctx.fillStyle = "#ffffff";
   ctx.fillRect(a[0], a[1], (view.box.x1 - view.box.x0) * view.s, (view.box.y1 - view.box.y0) * view.s);
   if (state.map) drawMap(ctx);
-  if (!state.layers.grid || step < 5) return;
+  if (!state.layers.grid || step < (state.map ? 10 : 5)) return;
   ctx.strokeStyle = COLORS.grid; ctx.lineWidth = 1;
   ctx.beginPath();
   for (let i = 0; i <= g.m; i++) {
@@ -317,11 +318,16 @@ function drawSimulation(ctx) {
   const cam = robot.camera || {};
   const q = px([pose[0], pose[1]]);
   if (state.layers.camera) {
+    ctx.save();
+    const lo = px([view.box.x0, view.box.y1]);
+    ctx.beginPath(); ctx.rect(lo[0], lo[1], (view.box.x1 - view.box.x0) * view.s, (view.box.y1 - view.box.y0) * view.s);
+    ctx.clip();
     const fov = ((cam.fov_deg === undefined ? 60 : cam.fov_deg) * Math.PI) / 180;
     const range = (cam.range === undefined ? 2 : cam.range) * view.s;
     ctx.beginPath(); ctx.moveTo(q[0], q[1]);
     ctx.arc(q[0], q[1], range, -pose[2] - fov / 2, -pose[2] + fov / 2);
     ctx.closePath(); ctx.fillStyle = COLORS.cone; ctx.fill();
+    ctx.restore();
   }
   const r = Math.max(4, (robot.radius === undefined ? 0.15 : robot.radius) * view.s);
   ctx.beginPath(); ctx.arc(q[0], q[1], r, 0, 2 * Math.PI);
@@ -557,18 +563,61 @@ function readBase64(file) {
   });
 }
 
-function freeNear(map, corner) {
-  const order = [];
-  const stride = Math.max(1, Math.floor(Math.max(map.width, map.height) / 200));
-  for (let j = 0; j < map.height; j += stride) for (let i = 0; i < map.width; i += stride) {
-    if (map.cells[j * map.width + i] === 0) order.push([i, j]);
+function clearCells(map, radius) {
+  // Chessboard distance (in cells) from each cell to the nearest blocked one (two passes),
+  // then the cells at least `radius` (m) from any blocked square.
+  const w = map.width, h = map.height, big = w + h;
+  const d = new Int32Array(w * h);
+  for (let k = 0; k < w * h; k++) d[k] = map.cells[k] === 0 ? big : 0;
+  for (let j = 0; j < h; j++) for (let i = 0; i < w; i++) {
+    const k = j * w + i;
+    if (!d[k]) continue;
+    let v = d[k];
+    if (i > 0) v = Math.min(v, d[k - 1] + 1);
+    if (j > 0) {
+      v = Math.min(v, d[k - w] + 1);
+      if (i > 0) v = Math.min(v, d[k - w - 1] + 1);
+      if (i < w - 1) v = Math.min(v, d[k - w + 1] + 1);
+    }
+    d[k] = v;
   }
+  for (let j = h - 1; j >= 0; j--) for (let i = w - 1; i >= 0; i--) {
+    const k = j * w + i;
+    if (!d[k]) continue;
+    let v = d[k];
+    if (i < w - 1) v = Math.min(v, d[k + 1] + 1);
+    if (j < h - 1) {
+      v = Math.min(v, d[k + w] + 1);
+      if (i < w - 1) v = Math.min(v, d[k + w + 1] + 1);
+      if (i > 0) v = Math.min(v, d[k + w - 1] + 1);
+    }
+    d[k] = v;
+  }
+  const need = Math.ceil(radius / map.resolution + 0.5) + 1;  // a little more than radius
+  return (k) => d[k] >= need;
+}
+
+function freeNear(map, corner, radius) {
+  const clear = clearCells(map, radius);
   let best = null, bestD = Infinity;
-  for (const [i, j] of order) {
-    const d = (i - corner[0]) ** 2 + (j - corner[1]) ** 2;
-    if (d < bestD) { bestD = d; best = [i, j]; }
+  for (let j = 0; j < map.height; j++) for (let i = 0; i < map.width; i++) {
+    if (!clear(j * map.width + i)) continue;
+    const dd = (i - corner[0]) ** 2 + (j - corner[1]) ** 2;
+    if (dd < bestD) { bestD = dd; best = [i, j]; }
   }
   return best && [round3(map.origin[0] + best[0] * map.resolution), round3(map.origin[1] + best[1] * map.resolution)];
+}
+
+function showUploaded(name) {
+  const select = $("example");
+  let option = select.querySelector("option[value='']");
+  if (!option) {
+    option = document.createElement("option");
+    option.value = "";
+    select.prepend(option);
+  }
+  option.textContent = "(uploaded) " + name;
+  select.value = "";
 }
 
 async function uploadMap(fileList) {
@@ -580,11 +629,13 @@ async function uploadMap(fileList) {
   setStatus("reading " + main + "…", "busy");
   try {
     const map = await loadMap(main, files);
-    const start = freeNear(map, [0, 0]), goal = freeNear(map, [map.width - 1, map.height - 1]);
-    if (!start || !goal) throw new Error(main + ": no free cell to start from");
+    const robot = { radius: Math.max(0, Number($("radius").value) || 0), margin: Math.max(0, Number($("margin").value) || 0) };
+    const radius = robot.radius + robot.margin;
+    const start = freeNear(map, [0, 0], radius), goal = freeNear(map, [map.width - 1, map.height - 1], radius);
+    if (!start || !goal) throw new Error(main + ": no free cell " + radius + " m from the obstacles");
     state.map = map; state.files = files; state.poly = [];
-    state.scenario = { name: main.replace(/\.[^.]+$/, ""), map: main, start, goal,
-      robot: { radius: Math.max(0, Number($("radius").value) || 0), margin: Math.max(0, Number($("margin").value) || 0) } };
+    state.scenario = { name: main.replace(/\.[^.]+$/, ""), map: main, start, goal, robot };
+    showUploaded(main);
     fitView(); invalidate();
     setStatus("uploaded " + main + " (" + map.width + " x " + map.height + " cells): press Plan", "");
   } catch (err) {

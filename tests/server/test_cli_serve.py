@@ -1,0 +1,23 @@
+"""``prfplan serve``'s own errors: one line, exit 2, before anything is started."""
+
+from __future__ import annotations
+
+import importlib.util
+
+from prfplan.cli import serve
+from prfplan.cli.main import main
+
+
+def test_a_missing_extra_is_one_line(monkeypatch, capsys):
+    real = importlib.util.find_spec
+    monkeypatch.setattr(serve.importlib.util, "find_spec",
+                        lambda name: None if name == "uvicorn" else real(name))
+    assert main(["serve", "--port", "0"]) == 2
+    assert capsys.readouterr().err == (
+        "prfplan: error: serve: expected the serve extra (pip install 'prfplan[serve]'), "
+        "found uvicorn missing\n")
+
+
+def test_a_bad_port_is_one_line(capsys):
+    assert main(["serve", "--port", "70000"]) == 2
+    assert capsys.readouterr().err == "prfplan: error: --port: expected 0..65535, found 70000\n"
