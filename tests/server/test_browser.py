@@ -8,6 +8,7 @@ import json
 import shutil
 from pathlib import Path
 
+import numpy as np
 import pytest
 import yaml
 
@@ -128,6 +129,28 @@ def test_drawn_obstacle_changes_the_plan(page):
     status_is(page, "^ok: ")
     feasible = page.evaluate("state.plan.metrics.feasible_paths")
     assert 0 < feasible < 35  # the paths through the grown circle are gone
+
+    def at(x: float, y: float) -> tuple[float, float]:
+        u, v = page.evaluate(f"px([{x}, {y}])")
+        return box["x"] + u, box["y"] + v
+
+    page.click("[data-tool=rectangle]")
+    page.mouse.move(*at(0.6, 2.2))
+    page.mouse.down()
+    page.mouse.move(*at(1.4, 2.8), steps=4)
+    page.mouse.up()
+    page.click("[data-tool=polygon]")
+    for x, y in ((2.6, 0.4), (3.4, 0.4), (3.0, 1.0)):
+        page.mouse.click(*at(x, y))
+    page.mouse.dblclick(*at(3.0, 1.0))
+    shapes = page.evaluate("state.scenario.obstacles")
+    assert [o["type"] for o in shapes] == ["circle", "rectangle", "polygon"]
+    assert shapes[1]["min"] == pytest.approx([0.6, 2.2], abs=0.02)
+    np.testing.assert_allclose(shapes[2]["points"], [[2.6, 0.4], [3.4, 0.4], [3.0, 1.0]],
+                               atol=0.02)
+    page.click("[data-testid=plan-button]")
+    status_is(page, "^ok: ")
+    assert page.evaluate("state.plan.metrics.feasible_paths") < feasible
 
 
 def test_an_uploaded_ros_map_plans(page):

@@ -803,7 +803,9 @@ function onDown(ev) {
   if (tool === "circle" || tool === "rectangle") { state.drag = { kind: tool, from: p }; return; }
   if (tool === "polygon") {
     if (state.poly.length >= 3 && Math.hypot(state.poly[0][0] - p[0], state.poly[0][1] - p[1]) * view.s < 9) { closePolygon(); return; }
-    state.poly.push(p); draw(); return;
+    const last = state.poly[state.poly.length - 1];
+    if (!last || Math.hypot(last[0] - p[0], last[1] - p[1]) * view.s > 3) state.poly.push(p);
+    draw(); return;
   }
   if (tool === "erase") {
     const k = hitObstacle(p);
@@ -887,7 +889,10 @@ async function start() {
   canvas.addEventListener("pointermove", onMove);
   canvas.addEventListener("pointerup", onUp);
   canvas.addEventListener("dblclick", () => { if (state.tool === "polygon") closePolygon(); });
-  window.addEventListener("keydown", (ev) => { if (ev.key === "Escape") { state.poly = []; state.drag = null; draw(); } });
+  window.addEventListener("keydown", (ev) => {
+    if (ev.key === "Escape") { state.poly = []; state.drag = null; draw(); }
+    if (ev.key === "Enter" && state.tool === "polygon") closePolygon();
+  });
   new ResizeObserver(() => { fitView(); draw(); }).observe(canvas);
   try {
     state.examples = await api("/api/examples");
