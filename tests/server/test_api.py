@@ -9,7 +9,6 @@ import tracemalloc
 import warnings
 from pathlib import Path
 
-import numpy as np
 import pytest
 import yaml
 
@@ -67,24 +66,25 @@ def test_an_example_is_its_yaml_as_json(client):
 
 
 # ---------------------------------------------------------------------- plan
+TIMING = {"plan_seconds", "search_seconds", "wall_seconds", "real_time_factor"}
+
+
+def without_timing(document: dict) -> dict:
+    return {**document, "metrics": {k: v for k, v in document["metrics"].items()
+                                    if k not in TIMING}}
+
+
 def test_plan_returns_the_cli_object(client, tmp_path):
     out = tmp_path / "plan.json"
     assert cli(["plan", str(EXAMPLES / "two_obstacles.yaml"), "--json", str(out)]) == 0
     expected = json.loads(out.read_text())
-    got = client.post("/api/plan", json=example("two_obstacles")).json()
-    assert set(got) == set(expected)
-    assert got["status"] == expected["status"] == "ok"
-    assert got["engine"] == expected["engine"]
-    assert got["nodes"] == expected["nodes"]
-    np.testing.assert_allclose(got["curve"], expected["curve"], atol=1e-8)
-    timing = {"plan_seconds", "search_seconds"}
+    answer = client.post("/api/plan", json=example("two_obstacles"))
+    assert answer.headers["content-type"] == "application/json"
+    got = answer.json()
+    assert got["status"] == "ok" and set(got) == {"status", "engine", "nodes", "curve",
+                                                  "metrics"}
     assert set(got["metrics"]) == set(expected["metrics"])
-    for key in set(expected["metrics"]) - timing - {"name"}:
-        value = expected["metrics"][key]
-        if isinstance(value, float):
-            assert got["metrics"][key] == pytest.approx(value, abs=1e-8), key
-        else:
-            assert got["metrics"][key] == value, key
+    assert without_timing(got) == without_timing(expected)  # the same numbers, to 1e-9
 
 
 def test_plan_options_are_the_cli_options(client, tmp_path):
@@ -267,9 +267,8 @@ def test_simulate_returns_the_cli_object(client, tmp_path):
     assert cli(["simulate", str(EXAMPLES / "hidden_obstacle.yaml"), "--json", str(out)]) == 0
     expected = json.loads(out.read_text())
     got = client.post("/api/simulate", json=example("hidden_obstacle")).json()
-    assert set(got) == set(expected) and got["status"] == expected["status"] == "reached"
-    assert [e["kind"] for e in got["events"]] == [e["kind"] for e in expected["events"]]
-    np.testing.assert_allclose(got["trajectory"]["x"], expected["trajectory"]["x"], atol=1e-6)
+    assert got["status"] == expected["status"] == "reached"
+    assert without_timing(got) == without_timing(expected)
     with_plans = client.post("/api/simulate?plans=true", json=example("hidden_obstacle"))
     plans = with_plans.json()["plans"]
     assert len(plans) == got["metrics"]["plans"] and plans[0]["t"] == 0.0

@@ -35,6 +35,7 @@ from fastapi.staticfiles import StaticFiles
 from starlette.exceptions import HTTPException as StarletteHTTPException
 
 from prfplan.errors import InputError, LimitError, PrfError
+from prfplan.io import compact_json
 from prfplan.server.limits import Limits, check_body_size
 from prfplan.server.work import (
     NotFound,
@@ -212,7 +213,7 @@ def _add_plan(app: FastAPI, off_loop: OffLoop) -> None:
                           trajectory, pieces)
         outcome = await off_loop(lambda: compute_plan(data, query, limits))
         if format == "json":
-            return JSONResponse(plan_document(outcome))
+            return _cli_json(plan_document(outcome))
         return _download(plan_export(outcome, format), format, "plan")
 
 
@@ -236,7 +237,7 @@ def _add_simulate(app: FastAPI, off_loop: OffLoop) -> None:
         result = await off_loop(lambda: compute_simulation(data, query, limits, cancel),
                                 cancel)
         if format == "json":
-            return JSONResponse(simulation_document(result, plans))
+            return _cli_json(simulation_document(result, plans))
         return _download(simulation_export(result, format), format, "simulation")
 
 
@@ -253,6 +254,11 @@ def _add_views(app: FastAPI, off_loop: OffLoop) -> None:
     async def read_map(request: Request) -> dict[str, Any]:
         data = await read_json(request, limits)
         return await off_loop(lambda: map_document(data, limits))
+
+
+def _cli_json(document: dict[str, Any]) -> Response:
+    """``document`` as the CLI's ``--json`` writes it (floats rounded to 1e-9)."""
+    return Response(compact_json(document), media_type="application/json")
 
 
 def _download(text: str, fmt: str, stem: str) -> Response:
