@@ -5,7 +5,6 @@ used) against a running ``prfplan serve``."""
 from __future__ import annotations
 
 import json
-import shutil
 from pathlib import Path
 
 import numpy as np
@@ -102,8 +101,6 @@ def test_pick_plan_simulate_download(page, live_server, http, tmp_path):
     shot = tmp_path / "playground.png"
     page.screenshot(path=str(shot))
     assert shot.stat().st_size > 20_000
-    keep = Path("/tmp/prfplan-playground-test.png")
-    shutil.copy(shot, keep)  # for a person to look at
 
 
 def test_drawn_obstacle_changes_the_plan(page):
