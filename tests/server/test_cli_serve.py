@@ -21,3 +21,21 @@ def test_a_missing_extra_is_one_line(monkeypatch, capsys):
 def test_a_bad_port_is_one_line(capsys):
     assert main(["serve", "--port", "70000"]) == 2
     assert capsys.readouterr().err == "prfplan: error: --port: expected 0..65535, found 70000\n"
+
+
+def test_bind_listens_or_names_the_taken_port():
+    from prfplan.errors import InputError
+
+    sock = serve._bind("127.0.0.1", 0)
+    try:
+        port = sock.getsockname()[1]
+        assert port > 0
+        try:
+            serve._bind("127.0.0.1", port)
+        except InputError as exc:
+            assert str(exc).startswith(f"--port: expected a free port on 127.0.0.1, found "
+                                       f"{port} in use")
+        else:
+            raise AssertionError("a second bind on a listening port succeeded")
+    finally:
+        sock.close()
