@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import importlib.util
 
+import pytest
+
 from prfplan.cli import serve
 from prfplan.cli.main import main
 
@@ -30,12 +32,8 @@ def test_bind_listens_or_names_the_taken_port():
     try:
         port = sock.getsockname()[1]
         assert port > 0
-        try:
+        with pytest.raises(InputError, match=f"^--port: expected a free port on 127.0.0.1, "
+                           f"found {port} in use"):
             serve._bind("127.0.0.1", port)
-        except InputError as exc:
-            assert str(exc).startswith(f"--port: expected a free port on 127.0.0.1, found "
-                                       f"{port} in use")
-        else:
-            raise AssertionError("a second bind on a listening port succeeded")
     finally:
         sock.close()
