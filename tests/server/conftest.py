@@ -43,20 +43,21 @@ def http():
 
 
 @pytest.fixture(scope="session")
-def live_server():
+def live_server(tmp_path_factory):
     """Base URL of ``python -m prfplan.cli.main serve --port P`` (stopped at the end)."""
     port = free_port()
     env = dict(os.environ, PYTHONPATH=os.pathsep.join(
         [str(SRC), *filter(None, [os.environ.get("PYTHONPATH")])]))
+    log_path = tmp_path_factory.mktemp("serve") / "serve.log"
+    log = log_path.open("w")  # a file, not a pipe: a full pipe would stall the server
     proc = subprocess.Popen([sys.executable, "-m", "prfplan.cli.main", "serve", "--port",
-                             str(port)], env=env, stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, text=True)
+                             str(port)], env=env, stdout=log, stderr=subprocess.STDOUT)
     base = f"http://127.0.0.1:{port}"
     deadline = time.monotonic() + 120  # a cold numba cache compiles first (~20-40 s)
     try:
         while True:
             if proc.poll() is not None:
-                raise RuntimeError(f"prfplan serve exited: {proc.stderr.read()}")
+                raise RuntimeError(f"prfplan serve exited: {log_path.read_text()}")
             try:
                 status, _ = request(base + "/api/examples", timeout=2)
                 if status == 200:
@@ -70,7 +71,8 @@ def live_server():
     finally:
         proc.terminate()
         try:
-            proc.communicate(timeout=10)
+            proc.wait(timeout=10)
         except subprocess.TimeoutExpired:  # pragma: no cover
             proc.kill()
-            proc.communicate()
+            proc.wait()
+        log.close()

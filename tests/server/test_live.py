@@ -88,7 +88,7 @@ def test_pages_are_served_without_a_cdn(live_server, http, path):
         assert "<script" in text and "https://" not in text and "http://" not in text
 
 
-def test_cli_module_is_importable_without_fastapi_on_the_path():
+def test_the_cli_does_not_import_fastapi():
     """``prfplan --help`` (which imports the serve command) does not import FastAPI."""
     code = ("import sys; import prfplan.cli.main as m; m.build_parser(); "
             "print('fastapi' in sys.modules, 'uvicorn' in sys.modules)")
