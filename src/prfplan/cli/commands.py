@@ -23,6 +23,7 @@ from prfplan.cli.args import (
     pose,
     split_pose,
 )
+from prfplan.cli.batch import batch_arguments, run_batch_command, run_bench_batch
 
 
 @dataclass(frozen=True)
@@ -540,10 +541,11 @@ def run_demo(args) -> int:
 
 # ---------------------------------------------------------------------- bench
 def _bench_arguments(p: argparse.ArgumentParser) -> None:
-    p.add_argument("suite", choices=["core", "suite"],
+    p.add_argument("suite", choices=["core", "suite", "batch"],
                    help="core: the package's speed and accuracy targets, measured now; "
                    "suite: prfplan vs A*, Theta*, RRT* on random grids and the shared maps "
-                   "(needs the [bench] extra)")
+                   "(needs the [bench] extra); batch: prfplan batch queries/s on 1 and 2 "
+                   "workers (--maps, --scen-sample rows per .scen, --repeats)")
     p.add_argument("--json", metavar="OUT", default=None, help="core: write the figures as JSON")
     p.add_argument("--quick", action="store_true", help="fewer cases and repeats")
     p.add_argument("--out", default="bench-output", metavar="DIR",
@@ -596,6 +598,8 @@ def _suite_cases(args) -> list:
 
 
 def run_bench(args) -> int:
+    if args.suite == "batch":
+        return run_bench_batch(args)
     if args.suite == "core":
         from prfplan.bench.core import run_core
 
@@ -632,4 +636,6 @@ COMMANDS = (
             "replanning)", _simulate_arguments, run_simulate),
     Command("demo", "regenerate the paper's figures into a directory", _demo_arguments, run_demo),
     Command("bench", "speed and quality benchmarks", _bench_arguments, run_bench),
+    Command("batch", "plan many queries (.scen / CSV) on Dask into a Parquet store",
+            batch_arguments, run_batch_command),
 )

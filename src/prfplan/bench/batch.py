@@ -1,0 +1,96 @@
+"""``prfplan bench batch``: batch throughput (queries per second) on 1 and 2 workers.
+
+The same query set (the first ``per_file`` rows of every MovingAI ``.scen`` file of the
+maps folder) is planned by :func:`prfplan.batch.run_batch` on a ``LocalCluster`` of 1
+worker, then of 2 workers, each run into a fresh results store.  A run's time is from the
+first task submitted to the last part written: the cluster start and the workers' warm-up
+(kernels loaded, maps loaded) are not in it, the Dask scheduling, transfer of the queries
+and results and the Parquet writing are.  The ratio ``qps(2) / qps(1)`` is the speed-up
+(target >= 1.7 on 2 free cores); the figure is only as good as the cores are free.
+"""
+
+from __future__ import annotations
+
+import os
+import statistics
+import tempfile
+from collections.abc import Callable, Sequence
+from pathlib import Path
+from typing import Any
+
+from prfplan.errors import InputError
+
+__all__ = ["format_batch_bench", "run_batch_bench"]
+
+DEFAULT_MAPS = Path("..") / "shared" / "maps" / "movingai"
+
+
+def _scen_files(maps_dir: str | os.PathLike | None) -> list[Path]:
+    folder = Path(maps_dir) if maps_dir is not None else DEFAULT_MAPS
+    movingai = folder / "movingai"
+    if movingai.is_dir():
+        folder = movingai
+    files = sorted(folder.glob("*.scen")) if folder.is_dir() else []
+    if not files:
+        raise InputError(f"--maps: expected a folder with MovingAI .scen files (and their "
+                         f"maps), found none in {folder}")
+    return files
+
+
+def _runs(queries: Sequence[Any], workers: int, repeats: int, settings: Any) -> list[Any]:
+    from prfplan.batch import run_batch
+    from prfplan.batch.runner import dask_client
+
+    runs = []
+    with dask_client(workers) as client, tempfile.TemporaryDirectory() as tmp:
+        for k in range(repeats):
+            runs.append(run_batch(queries, str(Path(tmp) / f"run{k}.parquet"), settings,
+                                  client=client))
+    return runs
+
+
+def run_batch_bench(maps_dir: str | os.PathLike | None = None, per_file: int = 50,
+                    workers: Sequence[int] = (1, 2), repeats: int = 3,
+                    log: Callable[[str], None] = print) -> dict[str, Any]:
+    """Queries per second for each worker count (median of ``repeats`` runs) and the
+    ratio of the largest count to 1 worker; ``cpus``/``load_average`` say how free the
+    machine was."""
+    from prfplan.batch import PlanSettings, read_queries
+
+    files = _scen_files(maps_dir)
+    queries = read_queries(files, limit=per_file)
+    settings = PlanSettings()
+    figures: dict[str, Any] = {
+        "queries": len(queries), "files": [f.name for f in files], "repeats": repeats,
+        "cpus": os.cpu_count(), "load_average_before": list(os.getloadavg()), "workers": {},
+    }
+    for n in workers:
+        log(f"bench batch: {len(queries)} queries on {n} worker(s), {repeats} run(s) ...")
+        runs = _runs(queries, n, repeats, settings)
+        if any(r.failed or r.planned != len(queries) for r in runs):
+            raise RuntimeError(f"bench batch: a run on {n} worker(s) lost queries")
+        rates = [r.queries_per_second for r in runs]
+        figures["workers"][str(n)] = {"queries_per_second": statistics.median(rates),
+                                      "runs_queries_per_second": rates,
+                                      "seconds": [r.seconds for r in runs]}
+    base = figures["workers"][str(workers[0])]["queries_per_second"]
+    top = figures["workers"][str(workers[-1])]["queries_per_second"]
+    figures["ratio"] = top / base if base > 0 else None
+    figures["load_average_after"] = list(os.getloadavg())
+    return figures
+
+
+def format_batch_bench(figures: dict[str, Any]) -> str:
+    lines = [f"batch throughput: {figures['queries']} queries from "
+             f"{len(figures['files'])} .scen files, median of {figures['repeats']} run(s)"]
+    for n, f in figures["workers"].items():
+        lines.append(f"  {n} worker(s): {f['queries_per_second']:8.1f} queries/s")
+    ratio = figures.get("ratio")
+    counts = list(figures["workers"])
+    shown = "-" if ratio is None else f"{ratio:.2f}x"
+    lines.append(f"  ratio {counts[-1]} / {counts[0]} workers: {shown} "
+                 "(target >= 1.7x on 2 free cores)")
+    lines.append(f"  cpus {figures['cpus']}, load average before "
+                 f"{figures['load_average_before'][0]:.2f}, after "
+                 f"{figures['load_average_after'][0]:.2f} (a busy machine depresses the ratio)")
+    return "\n".join(lines)
