@@ -19,7 +19,8 @@ __all__ = ["distribution_figure"]
 def _per_map(table: dict[str, list]) -> list[tuple[str, np.ndarray]]:
     paths = np.array(table["map_path"], dtype=object)
     names = dict(zip(table["map_path"], table["map"], strict=True))
-    return [(names[p], paths == p) for p in dict.fromkeys(table["map_path"])]
+    order = sorted(set(table["map_path"]), key=lambda p: (names[p], p))
+    return [(names[p], paths == p) for p in order]
 
 
 def _values(table: dict[str, list], name: str) -> np.ndarray:

@@ -26,6 +26,9 @@ __all__ = ["BatchRun", "run_batch"]
 
 #: store settings format (kept in ``_batch.json``)
 STORE_FORMAT = 1
+#: seconds to reach a ``--scheduler``, then to wait for its first worker
+CONNECT_SECONDS = 5
+WORKER_WAIT_SECONDS = 60.0
 
 
 @dataclass(frozen=True)
@@ -62,11 +65,17 @@ def dask_client(workers: int | None = None, scheduler: str | None = None) -> Ite
 
     if scheduler is not None:
         try:
-            client = Client(scheduler, timeout="10s")
+            client = Client(scheduler, timeout=f"{CONNECT_SECONDS}s")
         except (OSError, TimeoutError, ValueError) as exc:
             raise InputError(f"--scheduler: expected a reachable Dask scheduler, found none "
                              f"at {scheduler} ({' '.join(str(exc).split())})") from None
         with client:
+            try:
+                client.wait_for_workers(1, timeout=WORKER_WAIT_SECONDS)
+            except TimeoutError:
+                raise InputError(f"--scheduler: expected at least one worker at {scheduler}, "
+                                 f"found none after {WORKER_WAIT_SECONDS:g} s (start one with "
+                                 f"'dask worker {scheduler}')") from None
             yield client
         return
     if workers is None or workers < 1:

@@ -77,11 +77,11 @@ def _one(name: str, table: dict[str, list], rows: np.ndarray) -> MapSummary:
 
 
 def summarize(table: dict[str, list]) -> list[MapSummary]:
-    """Per map (by ``map_path``, named by ``map``, in first-appearance order), then
+    """Per map (by ``map_path``, named by ``map``, sorted by name then path), then
     :data:`ALL_MAPS`; ``table`` maps column names to lists (``pyarrow.Table.to_pydict()``)."""
     paths = list(table["map_path"])
     names = dict(zip(paths, table["map"], strict=True))
-    order = list(dict.fromkeys(paths))
+    order = sorted(set(paths), key=lambda p: (names[p], p))
     where = np.array(paths, dtype=object)
     out = [_one(names[p], table, where == p) for p in order]
     if len(order) != 1:

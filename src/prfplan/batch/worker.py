@@ -6,10 +6,12 @@ modification time and size, so an edited file is reloaded), at most :data:`MAP_C
 maps at a time.  A query that raises inside the planner becomes a row with status
 ``error`` and its one-line message; nothing a query does stops the chunk.
 
-Test hook (for the tests only, documented in ``docs/BATCH.md``): when the environment
-variable :data:`KILL_ONCE_ENV` names a file that does not exist yet, the first chunk to
-start creates it (atomically, ``O_EXCL``) and kills its own worker process, so that a test
-sees Dask replace the worker and retry the chunk.  Unset, it does nothing.
+Test hooks (for the tests only, documented in ``docs/BATCH.md``; unset, they do nothing):
+when the environment variable :data:`KILL_ONCE_ENV` names a file that does not exist yet,
+the first chunk to start creates it (atomically, ``O_EXCL``) and kills its own worker
+process, so that a test sees Dask replace the worker and retry the chunk;
+:data:`DELAY_ENV` (seconds) makes every chunk sleep that long first, so that a test can
+interrupt a run half way.
 """
 
 from __future__ import annotations
@@ -28,10 +30,13 @@ import numpy as np
 
 from prfplan.batch.queries import Query
 
-__all__ = ["KILL_ONCE_ENV", "ChunkResult", "PlanSettings", "plan_chunk", "prepare_worker"]
+__all__ = ["DELAY_ENV", "KILL_ONCE_ENV", "ChunkResult", "PlanSettings", "plan_chunk",
+           "prepare_worker"]
 
 #: test hook: a marker file path; see the module docstring
 KILL_ONCE_ENV = "PRFPLAN_BATCH_TEST_KILL_ONCE"
+#: test hook: seconds every chunk sleeps before planning; see the module docstring
+DELAY_ENV = "PRFPLAN_BATCH_TEST_CHUNK_DELAY"
 #: maps kept per worker process
 MAP_CACHE_SIZE = 8
 
@@ -131,7 +136,10 @@ def prepare_worker(map_paths: Sequence[str] = ()) -> dict[str, Any]:
     return {"worker": _worker_name(), "map_loads": loads}
 
 
-def _test_kill_hook() -> None:
+def _test_hooks() -> None:
+    delay = os.environ.get(DELAY_ENV)
+    if delay:
+        time.sleep(float(delay))
     marker = os.environ.get(KILL_ONCE_ENV)
     if not marker:
         return
@@ -198,7 +206,7 @@ def _plan_query(entry: _LoadedMap, q: Query, settings: PlanSettings, row: dict) 
 
 def plan_chunk(chunk: Sequence[Query], settings: PlanSettings) -> ChunkResult:
     """Plan every query of ``chunk`` (one map) with ``settings``; one row per query."""
-    _test_kill_hook()
+    _test_hooks()
     worker = _worker_name()
     rows = [_row(q, settings.radius if q.radius is None else q.radius, worker) for q in chunk]
     if not chunk:

@@ -1,0 +1,126 @@
+"""The results store (whole parts, resume keys, settings), a chunk planned in-process,
+the summary figures and the plot."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+pytest.importorskip("pyarrow")
+
+import pyarrow.parquet as pq  # noqa: E402
+
+from prfplan.batch import COLUMNS, PlanSettings, ResultStore, summarize, summary_csv  # noqa: E402
+from prfplan.batch.queries import Query, read_queries  # noqa: E402
+from prfplan.batch.summary import format_summary, ratios  # noqa: E402
+from prfplan.batch.worker import _MAPS, plan_chunk  # noqa: E402
+from prfplan.errors import InputError  # noqa: E402
+
+MAP = "type octile\nheight 4\nwidth 6\nmap\n......\n.@@...\n......\n......\n"
+
+
+def _row(source: str, index: int, **values) -> dict:
+    row = dict.fromkeys(name for name, _ in COLUMNS)
+    row.update({"map": "m.map", "map_path": "/maps/m.map", "source": source, "index": index,
+                "sx": 0.0, "sy": 0.0, "gx": 1.0, "gy": 1.0, "status": "ok", "radius": 0.0})
+    row.update(values)
+    return row
+
+
+def test_parts_are_whole_and_keys_resume(tmp_path):
+    store = ResultStore(tmp_path / "r.parquet")
+    store.open({"format": 1, "radius": None})
+    assert store.done_keys() == set()
+    store.write_part([_row("a.scen", 0), _row("a.scen", 1)])
+    store.write_part([_row("b.csv", 0, status="error", error="InputError: x")])
+    (store.path / ".part-123.parquet.abc.tmp").write_bytes(b"half a file")  # a killed write
+    assert store.done_keys() == {("a.scen", 0), ("a.scen", 1), ("b.csv", 0)}
+    table = pq.read_table(store.path)  # the directory is one dataset for pyarrow
+    assert table.num_rows == 3 and table.column_names == [name for name, _ in COLUMNS]
+    ResultStore(store.path).open({"format": 1, "radius": None})  # resume: same settings
+    assert not list(store.path.glob(".part-*.tmp"))  # the leftover temp file is removed
+
+
+def test_resume_with_other_settings_or_over_a_file_is_refused(tmp_path):
+    store = ResultStore(tmp_path / "r.parquet")
+    store.open({"format": 1, "radius": None, "objective": "vertices"})
+    with pytest.raises(InputError, match=r"other values of objective, radius \(stored: "
+                       r"objective='vertices', radius=None\)"):
+        store.open({"format": 1, "radius": 0.2, "objective": "length"})
+    (tmp_path / "file.parquet").write_bytes(b"x")
+    with pytest.raises(InputError, match="expected a results directory"):
+        ResultStore(tmp_path / "file.parquet").open({})
+    with pytest.raises(InputError, match="existing directory"):
+        ResultStore(tmp_path / "no" / "r.parquet").open({})
+
+
+def test_a_chunk_loads_its_map_once_and_records_errors(tmp_path):
+    (tmp_path / "tiny.map").write_text(MAP)
+    (tmp_path / "q.csv").write_text("map,sx,sy,gx,gy\ntiny.map,0,0,5,3\ntiny.map,-4,0,5,3\n"
+                                    "tiny.map,0,3,5,0\ntiny.map,1,2,5,3\n")
+    queries = read_queries([tmp_path / "q.csv"])
+    _MAPS.clear()
+    first = plan_chunk(queries[:2], PlanSettings(exact_max_cells=100))
+    second = plan_chunk(queries[2:], PlanSettings(exact_max_cells=100))
+    assert (first.map_loads, second.map_loads) == (1, 0)  # cached in this process
+    rows = first.rows + second.rows
+    assert [r["status"] for r in rows] == ["ok", "error", "ok", "invalid_start"]
+    assert rows[1]["error"].startswith("InputError: start: expected a point inside the grid")
+    assert rows[3]["error"] is None  # a plan that fails is a status, not an error
+    ok = rows[0]
+    # the tiny map's optimum from (0, 0) to (5, 3) is a straight line: nothing blocks it
+    assert ok["exact"] == pytest.approx(math.hypot(5, 3))
+    assert ok["curve_length"] >= ok["exact"] - 1e-9
+    assert ok["legs"] >= 1 and ok["plan_seconds"] > 0
+
+
+def test_a_map_that_fails_to_load_is_every_rows_error(tmp_path):
+    (tmp_path / "broken.map").write_text("type octile\nheight 4\nwidth six\nmap\n")
+    query = Query(str(tmp_path / "broken.map"), "q.csv", 0, (0.0, 0.0), (1.0, 1.0))
+    result = plan_chunk([query, Query(query.map, "q.csv", 1, (0.0, 0.0), (1.0, 0.0))],
+                        PlanSettings())
+    assert [r["status"] for r in result.rows] == ["error", "error"]
+    assert "broken.map" in result.rows[0]["error"] and "\n" not in result.rows[0]["error"]
+
+
+def test_ratios_and_summary():
+    np.testing.assert_allclose(ratios(np.array([2.0, 1.0, np.nan, 0.0, 3.0]),
+                                      np.array([1.0, 0.0, 1.0, 0.0, np.nan])), [2.0, 1.0])
+    lengths = [1.0, 1.1, 1.2, 1.3, None]
+    table = {name: [] for name, _ in COLUMNS}
+    for k, length in enumerate(lengths):
+        row = _row("a.scen", k, curve_length=length, optimal=1.0, exact=None if k else 0.5,
+                   plan_seconds=0.01 * (k + 1), status="ok" if length else "error")
+        for name in table:
+            table[name].append(row[name])
+    table["map_path"][-1], table["map"][-1] = "/maps/n.map", "n.map"
+    (m, n, everything) = summarize(table)
+    assert (m.map, m.queries, m.ok, m.errors, m.success_rate) == ("m.map", 4, 4, 0, 1.0)
+    assert m.optimal_ratio_median == pytest.approx(1.15)
+    assert m.optimal_ratio_p90 == pytest.approx(np.quantile([1.0, 1.1, 1.2, 1.3], 0.9))
+    assert m.exact_ratio_median == pytest.approx(2.0)
+    assert m.plan_seconds_median == pytest.approx(0.025)
+    assert (n.queries, n.ok, n.errors, n.success_rate, n.optimal_ratio_median) == \
+        (1, 0, 1, 0.0, None)
+    assert (everything.map, everything.queries, everything.ok) == ("(all)", 5, 4)
+    text = format_summary([m, n, everything])
+    assert text.splitlines()[1].split()[:5] == ["m.map", "4", "4", "0", "100.0%"]
+    csv_lines = summary_csv([m, n]).splitlines()
+    assert csv_lines[0].startswith("map,queries,ok,errors,success_rate,optimal_ratio_median")
+    assert csv_lines[2].startswith("n.map,1,0,1,0.0,,")
+
+
+def test_distribution_figure_has_a_panel_per_measure():
+    from prfplan.batch.plot import distribution_figure
+
+    table = {name: [] for name, _ in COLUMNS}
+    for k in range(6):
+        row = _row("a.scen", k, curve_length=1.0 + 0.1 * k, optimal=1.0, plan_seconds=0.01)
+        for name in table:
+            table[name].append(row[name])
+    fig = distribution_figure(table)
+    assert [ax.get_title() for ax in fig.axes] == ["curve length / .scen optimum", "plan time"]
+    table["exact"] = [0.9] * 6
+    assert len(distribution_figure(table).axes) == 3
