@@ -19,7 +19,7 @@ from typing import Any
 
 from prfplan.batch.queries import Query, group_by_map
 from prfplan.batch.store import ResultStore
-from prfplan.batch.worker import PlanSettings, plan_chunk, prepare_worker
+from prfplan.batch.worker import MAP_CACHE_SIZE, PlanSettings, plan_chunk, prepare_worker
 from prfplan.errors import InputError
 
 __all__ = ["BatchRun", "run_batch"]
@@ -91,8 +91,10 @@ def store_settings(settings: PlanSettings) -> dict[str, Any]:
 
 
 def _prepare(client: Any, maps: Sequence[str]) -> tuple[int, int]:
-    """Warm every worker and load the maps there; ``(workers, map loads)``."""
-    replies = client.run(prepare_worker, list(maps))
+    """Warm every worker and load the maps there (when they fit in its cache);
+    ``(workers, map loads)``."""
+    preload = list(maps) if len(maps) <= MAP_CACHE_SIZE else []
+    replies = client.run(prepare_worker, preload)
     if not replies:
         raise InputError("--scheduler: expected a cluster with at least one worker, found "
                          "none")

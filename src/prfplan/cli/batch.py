@@ -103,10 +103,13 @@ def _report(args, run) -> None:
     rows = summarize(table) if table["map"] else []
     if rows:
         print(format_summary(rows))
-    where = f"on {run.workers} worker(s) " if run.planned else ""
-    _note(f"prfplan batch: {run.planned} queries planned {where}in {run.seconds:.1f} s "
-          f"({run.queries_per_second:.1f} queries/s), {run.skipped} already in {args.out}, "
-          f"{len(table['map'])} rows stored")
+    if run.planned:
+        _note(f"prfplan batch: {run.planned} queries planned on {run.workers} worker(s) in "
+              f"{run.seconds:.1f} s ({run.queries_per_second:.1f} queries/s), {run.skipped} "
+              f"already in {args.out}; {len(table['map'])} rows stored")
+    else:
+        _note(f"prfplan batch: nothing to plan: {run.skipped} of the {run.total} queries "
+              f"already in {args.out}; {len(table['map'])} rows stored")
     if args.summary:
         from prfplan.io import atomic_write_text
 
