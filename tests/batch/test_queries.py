@@ -113,3 +113,15 @@ def test_chunks_hold_one_map_each(files):
     assert len(chunks) == 4  # 4 queries on other.map -> 2 chunks, 3 on tiny.map -> 2
     with pytest.raises(InputError, match="--chunk-size"):
         group_by_map(queries, 0)
+
+
+def test_importing_the_package_loads_neither_dask_nor_pyarrow():
+    import subprocess
+    import sys
+
+    code = ("import sys, prfplan.batch, prfplan.cli.batch; "
+            "print(sorted(m for m in ('distributed', 'dask', 'pyarrow', 'matplotlib') "
+            "if m in sys.modules))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         check=True).stdout
+    assert out.strip() == "[]"
