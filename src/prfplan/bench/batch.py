@@ -2,15 +2,17 @@
 
 The same query set (the first ``per_file`` rows of every MovingAI ``.scen`` file of the
 maps folder) is planned by :func:`prfplan.batch.run_batch` on a ``LocalCluster`` of 1
-worker, then of 2 workers, each run into a fresh results store.  A run's time is from the
-first task submitted to the last part written: the cluster start and the workers' warm-up
-(kernels loaded, maps loaded) are not in it, the Dask scheduling, transfer of the queries
-and results and the Parquet writing are.  The ratio ``qps(2) / qps(1)`` is the speed-up
-(target >= 1.7 on 2 free cores); the figure is only as good as the cores are free.
+worker and on one of 2 workers, taking turns, each run into a fresh results store.  A
+run's time is from the first task submitted to the last part written: the cluster start
+and the workers' warm-up (kernels loaded, maps loaded) are not in it, the Dask
+scheduling, transfer of the queries and results and the Parquet writing are.  The ratio
+``qps(2) / qps(1)`` is the speed-up (target >= 1.7 on 2 free cores); the figure is only
+as good as the cores are free.
 """
 
 from __future__ import annotations
 
+import contextlib
 import os
 import statistics
 import tempfile
@@ -37,15 +39,24 @@ def _scen_files(maps_dir: str | os.PathLike | None) -> list[Path]:
     return files
 
 
-def _runs(queries: Sequence[Any], workers: int, repeats: int, settings: Any) -> list[Any]:
+def _interleaved_runs(queries: Sequence[Any], workers: Sequence[int], repeats: int,
+                      settings: Any) -> dict[int, list[Any]]:
+    """``repeats`` runs per worker count, the counts taking turns (1, 2, 1, 2, ...) on
+    clusters that all stay up, so that a change of the machine's load hits them alike."""
     from prfplan.batch import run_batch
     from prfplan.batch.runner import dask_client
 
-    runs = []
-    with dask_client(workers) as client, tempfile.TemporaryDirectory() as tmp:
+    runs: dict[int, list[Any]] = {n: [] for n in workers}
+    with contextlib.ExitStack() as stack:
+        tmp = Path(stack.enter_context(tempfile.TemporaryDirectory()))
+        clients = {n: stack.enter_context(dask_client(n)) for n in workers}
         for k in range(repeats):
-            runs.append(run_batch(queries, str(Path(tmp) / f"run{k}.parquet"), settings,
-                                  client=client))
+            for n in workers:
+                run = run_batch(queries, str(tmp / f"w{n}-run{k}.parquet"), settings,
+                                client=clients[n])
+                if run.failed or run.planned != len(queries):
+                    raise RuntimeError(f"bench batch: a run on {n} worker(s) lost queries")
+                runs[n].append(run)
     return runs
 
 
@@ -53,26 +64,24 @@ def run_batch_bench(maps_dir: str | os.PathLike | None = None, per_file: int = 5
                     workers: Sequence[int] = (1, 2), repeats: int = 3,
                     log: Callable[[str], None] = print) -> dict[str, Any]:
     """Queries per second for each worker count (median of ``repeats`` runs) and the
-    ratio of the largest count to 1 worker; ``cpus``/``load_average`` say how free the
-    machine was."""
+    ratio of the largest count to the first; ``cpus`` / ``load_average_*`` say how free
+    the machine was."""
     from prfplan.batch import PlanSettings, read_queries
 
     files = _scen_files(maps_dir)
     queries = read_queries(files, limit=per_file)
-    settings = PlanSettings()
     figures: dict[str, Any] = {
         "queries": len(queries), "files": [f.name for f in files], "repeats": repeats,
         "cpus": os.cpu_count(), "load_average_before": list(os.getloadavg()), "workers": {},
     }
+    log(f"bench batch: {len(queries)} queries, {repeats} run(s) each on "
+        f"{' and '.join(map(str, workers))} worker(s), taking turns ...")
+    runs = _interleaved_runs(queries, workers, repeats, PlanSettings())
     for n in workers:
-        log(f"bench batch: {len(queries)} queries on {n} worker(s), {repeats} run(s) ...")
-        runs = _runs(queries, n, repeats, settings)
-        if any(r.failed or r.planned != len(queries) for r in runs):
-            raise RuntimeError(f"bench batch: a run on {n} worker(s) lost queries")
-        rates = [r.queries_per_second for r in runs]
+        rates = [r.queries_per_second for r in runs[n]]
         figures["workers"][str(n)] = {"queries_per_second": statistics.median(rates),
                                       "runs_queries_per_second": rates,
-                                      "seconds": [r.seconds for r in runs]}
+                                      "seconds": [r.seconds for r in runs[n]]}
     base = figures["workers"][str(workers[0])]["queries_per_second"]
     top = figures["workers"][str(workers[-1])]["queries_per_second"]
     figures["ratio"] = top / base if base > 0 else None

@@ -80,10 +80,11 @@ def _check_paths(args) -> None:
     for flag, path in (("--summary", args.summary), ("--plot", args.plot)):
         if path and not Path(path).resolve().parent.is_dir():
             raise InputError(f"{flag}: expected a path in an existing directory, found {path}")
-    if args.objective is not None:
-        from prfplan.planner.objectives import get_objective
+    from prfplan.planner.objectives import OBJECTIVES
 
-        get_objective(args.objective)  # an unknown name: one line, before any work
+    if args.objective not in OBJECTIVES:  # before any work
+        raise InputError(f"--objective: expected one of {', '.join(sorted(OBJECTIVES))}, "
+                         f"found {args.objective!r}")
     if args.radius is not None and not args.radius >= 0:
         raise InputError(f"--radius: expected a number >= 0 (m), found {args.radius}")
 
