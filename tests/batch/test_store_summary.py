@@ -124,3 +124,18 @@ def test_distribution_figure_has_a_panel_per_measure():
     assert [ax.get_title() for ax in fig.axes] == ["curve length / .scen optimum", "plan time"]
     table["exact"] = [0.9] * 6
     assert len(distribution_figure(table).axes) == 3
+
+
+def test_bench_batch_report_and_bad_maps_folder(tmp_path):
+    from prfplan.bench.batch import _scen_files, format_batch_bench
+
+    with pytest.raises(InputError, match=r"--maps: expected a folder with MovingAI \.scen "
+                       r"files"):
+        _scen_files(tmp_path)
+    figures = {"queries": 300, "files": ["a.scen", "b.scen"], "repeats": 3, "cpus": 2,
+               "load_average_before": [0.5, 0, 0], "load_average_after": [1.5, 0, 0],
+               "workers": {"1": {"queries_per_second": 100.0},
+                           "2": {"queries_per_second": 180.0}}, "ratio": 1.8}
+    text = format_batch_bench(figures)
+    assert "1 worker(s):    100.0 queries/s" in text
+    assert "ratio 2 / 1 workers: 1.80x" in text and "load average before 0.50" in text

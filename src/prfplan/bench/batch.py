@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import contextlib
 import os
+import resource
 import statistics
 import tempfile
 from collections.abc import Callable, Sequence
@@ -39,24 +40,39 @@ def _scen_files(maps_dir: str | os.PathLike | None) -> list[Path]:
     return files
 
 
+def _cpu_seconds() -> float:
+    """CPU seconds (user + system) this worker process has used so far."""
+    usage = resource.getrusage(resource.RUSAGE_SELF)
+    return usage.ru_utime + usage.ru_stime
+
+
+def _timed_run(queries: Sequence[Any], out: Path, settings: Any, client: Any) -> dict[str, Any]:
+    from prfplan.batch import run_batch
+
+    before = client.run(_cpu_seconds)
+    run = run_batch(queries, str(out), settings, client=client)
+    after = client.run(_cpu_seconds)
+    if run.failed or run.planned != len(queries):
+        raise RuntimeError(f"bench batch: a run on {run.workers} worker(s) lost queries")
+    cpu = sum(after[w] - before[w] for w in after if w in before)
+    return {"queries_per_second": run.queries_per_second, "seconds": run.seconds,
+            "worker_cpu_seconds": cpu, "cores_used": cpu / run.seconds if run.seconds else 0.0}
+
+
 def _interleaved_runs(queries: Sequence[Any], workers: Sequence[int], repeats: int,
-                      settings: Any) -> dict[int, list[Any]]:
+                      settings: Any) -> dict[int, list[dict[str, Any]]]:
     """``repeats`` runs per worker count, the counts taking turns (1, 2, 1, 2, ...) on
     clusters that all stay up, so that a change of the machine's load hits them alike."""
-    from prfplan.batch import run_batch
     from prfplan.batch.runner import dask_client
 
-    runs: dict[int, list[Any]] = {n: [] for n in workers}
+    runs: dict[int, list[dict[str, Any]]] = {n: [] for n in workers}
     with contextlib.ExitStack() as stack:
         tmp = Path(stack.enter_context(tempfile.TemporaryDirectory()))
         clients = {n: stack.enter_context(dask_client(n)) for n in workers}
         for k in range(repeats):
             for n in workers:
-                run = run_batch(queries, str(tmp / f"w{n}-run{k}.parquet"), settings,
-                                client=clients[n])
-                if run.failed or run.planned != len(queries):
-                    raise RuntimeError(f"bench batch: a run on {n} worker(s) lost queries")
-                runs[n].append(run)
+                runs[n].append(_timed_run(queries, tmp / f"w{n}-run{k}.parquet", settings,
+                                          clients[n]))
     return runs
 
 
@@ -65,7 +81,9 @@ def run_batch_bench(maps_dir: str | os.PathLike | None = None, per_file: int = 5
                     log: Callable[[str], None] = print) -> dict[str, Any]:
     """Queries per second for each worker count (median of ``repeats`` runs) and the
     ratio of the largest count to the first; ``cpus`` / ``load_average_*`` say how free
-    the machine was."""
+    the machine was, and per count ``cores_used`` (the workers' CPU seconds during a run
+    over its wall time) how many cores the workers actually got: on 2 free cores, 1 and 2.
+    """
     from prfplan.batch import PlanSettings, read_queries
 
     files = _scen_files(maps_dir)
@@ -78,10 +96,13 @@ def run_batch_bench(maps_dir: str | os.PathLike | None = None, per_file: int = 5
         f"{' and '.join(map(str, workers))} worker(s), taking turns ...")
     runs = _interleaved_runs(queries, workers, repeats, PlanSettings())
     for n in workers:
-        rates = [r.queries_per_second for r in runs[n]]
-        figures["workers"][str(n)] = {"queries_per_second": statistics.median(rates),
-                                      "runs_queries_per_second": rates,
-                                      "seconds": [r.seconds for r in runs[n]]}
+        rates = [r["queries_per_second"] for r in runs[n]]
+        figures["workers"][str(n)] = {
+            "queries_per_second": statistics.median(rates),
+            "cores_used": statistics.median(r["cores_used"] for r in runs[n]),
+            "queries_per_cpu_second": statistics.median(
+                len(queries) / r["worker_cpu_seconds"] for r in runs[n]),
+            "runs": runs[n]}
     base = figures["workers"][str(workers[0])]["queries_per_second"]
     top = figures["workers"][str(workers[-1])]["queries_per_second"]
     figures["ratio"] = top / base if base > 0 else None
@@ -93,7 +114,10 @@ def format_batch_bench(figures: dict[str, Any]) -> str:
     lines = [f"batch throughput: {figures['queries']} queries from "
              f"{len(figures['files'])} .scen files, median of {figures['repeats']} run(s)"]
     for n, f in figures["workers"].items():
-        lines.append(f"  {n} worker(s): {f['queries_per_second']:8.1f} queries/s")
+        extra = (f"   (the workers got {f['cores_used']:.2f} cores; "
+                 f"{f['queries_per_cpu_second']:.1f} queries per CPU second)"
+                 if "cores_used" in f else "")
+        lines.append(f"  {n} worker(s): {f['queries_per_second']:8.1f} queries/s{extra}")
     ratio = figures.get("ratio")
     counts = list(figures["workers"])
     shown = "-" if ratio is None else f"{ratio:.2f}x"
