@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import argparse
 import os
+import signal
 import sys
 from pathlib import Path
 
@@ -124,6 +125,10 @@ def _report(args, run) -> None:
         _note(f"wrote {args.plot}")
 
 
+def _stop_on_sigterm(signum, frame) -> None:
+    raise SystemExit(128 + signum)  # unwinds: the local cluster is closed, no part is half
+
+
 def run_batch_command(args) -> int:
     from prfplan.batch import read_queries, run_batch
     from prfplan.progress import progress_bar
@@ -131,10 +136,14 @@ def run_batch_command(args) -> int:
     _check_paths(args)
     queries = read_queries(args.queries, args.maps, args.limit)
     workers = None if args.scheduler else (args.workers or os.cpu_count() or 1)
-    with progress_bar("planning", total=len(queries)) as bar:
-        run = run_batch(queries, args.out, _settings(args), workers=workers,
-                        scheduler=args.scheduler, chunk_size=args.chunk_size,
-                        retries=args.retries, progress=bar.update)
+    previous = signal.signal(signal.SIGTERM, _stop_on_sigterm)
+    try:
+        with progress_bar("planning", total=len(queries)) as bar:
+            run = run_batch(queries, args.out, _settings(args), workers=workers,
+                            scheduler=args.scheduler, chunk_size=args.chunk_size,
+                            retries=args.retries, progress=bar.update)
+    finally:
+        signal.signal(signal.SIGTERM, previous)
     _report(args, run)
     for message in run.failed:
         _note(f"prfplan: batch: not planned (re-run to retry): {message}")
