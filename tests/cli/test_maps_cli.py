@@ -173,7 +173,7 @@ def _help_texts() -> list[str]:
 
 def test_help_is_self_contained():
     texts = _help_texts()
-    assert len(texts) == 8
+    assert len(texts) == 9
     for text in texts:
         assert "SPEC" not in text
     plan_help = next(t for t in texts if "--scen" in t and "--legs" in t)
