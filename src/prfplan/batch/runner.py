@@ -94,7 +94,11 @@ def _prepare(client: Any, maps: Sequence[str]) -> tuple[int, int]:
     """Warm every worker and load the maps there (when they fit in its cache);
     ``(workers, map loads)``."""
     preload = list(maps) if len(maps) <= MAP_CACHE_SIZE else []
-    replies = client.run(prepare_worker, preload)
+    try:
+        replies = client.run(prepare_worker, preload)
+    except ImportError as exc:
+        raise InputError(f"workers: expected prfplan and its [batch] extra installed on "
+                         f"every worker, found {type(exc).__name__}: {exc}") from None
     if not replies:
         raise InputError("--scheduler: expected a cluster with at least one worker, found "
                          "none")
