@@ -3,8 +3,9 @@
 The same query set (the first ``per_file`` rows of every MovingAI ``.scen`` file of the
 maps folder) is planned by :func:`prfplan.batch.run_batch` on a ``LocalCluster`` of 1
 worker and on one of 2 workers, taking turns, each run into a fresh results store.  A
-run's time is from the first task submitted to the last part written: the cluster start
-and the workers' warm-up (kernels loaded, maps loaded) are not in it, the Dask
+run's time is from the first task submitted to the last part written: the cluster start,
+the workers' warm-up (kernels loaded, maps loaded) and one untimed run per cluster (the
+first plans of a process load further kernels) are not in it, the Dask
 scheduling, transfer of the queries and results and the Parquet writing are.  The ratio
 ``qps(2) / qps(1)`` is the speed-up (target >= 1.7 on 2 free cores); the figure is only
 as good as the cores are free.
@@ -69,6 +70,8 @@ def _interleaved_runs(queries: Sequence[Any], workers: Sequence[int], repeats: i
     with contextlib.ExitStack() as stack:
         tmp = Path(stack.enter_context(tempfile.TemporaryDirectory()))
         clients = {n: stack.enter_context(dask_client(n)) for n in workers}
+        for n in workers:  # untimed: the first plans of a process load more kernels
+            _timed_run(queries, tmp / f"w{n}-warm.parquet", settings, clients[n])
         for k in range(repeats):
             for n in workers:
                 runs[n].append(_timed_run(queries, tmp / f"w{n}-run{k}.parquet", settings,

@@ -155,7 +155,7 @@ def run_bench_batch(args) -> int:
     from prfplan.bench.batch import format_batch_bench, run_batch_bench
 
     figures = run_batch_bench(maps_dir=args.maps, per_file=25 if args.quick else args.scen_sample,
-                              repeats=1 if args.quick else min(args.repeats, 3), log=_note)
+                              repeats=1 if args.quick else args.repeats, log=_note)
     print(format_batch_bench(figures))
     if args.json:
         from prfplan.io import atomic_write_compact_json
