@@ -159,3 +159,26 @@ def test_killed_half_way_then_resumed(scheduler, tmp_path):
     rows = _rows(out)
     assert len(rows) == len(set(rows)) == 20
     assert set(first) <= set(rows)
+
+
+def test_a_chunk_that_fails_every_retry_is_reported_and_planned_next_time(tmp_path,
+                                                                          monkeypatch):
+    """A task that raises outside any query (here: a bad test-hook value) is re-run
+    ``retries`` times, then reported; nothing is stored for it, and the next run plans it.
+    (An in-process cluster: the hook reads this process's environment.)"""
+    from distributed import Client, LocalCluster
+
+    queries = read_queries([SCENS[0]], limit=4)
+    out = tmp_path / "r.parquet"
+    with LocalCluster(n_workers=1, threads_per_worker=1, processes=False,
+                      dashboard_address=None) as cluster, Client(cluster) as client:
+        monkeypatch.setenv(DELAY_ENV, "not-a-number")
+        run = run_batch(queries, str(out), PlanSettings(), client=client, chunk_size=2,
+                        retries=1)
+        assert (run.planned, len(run.failed)) == (0, 2)
+        assert "ValueError" in run.failed[0] and "room-32-32-4.map" in run.failed[0]
+        assert list(out.glob("part-*")) == []
+        monkeypatch.delenv(DELAY_ENV)
+        again = run_batch(queries, str(out), PlanSettings(), client=client, chunk_size=2)
+    assert (again.planned, again.failed) == (4, ())
+    assert sorted(_rows(out)) == sorted(q.key for q in queries)
