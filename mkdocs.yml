@@ -21,6 +21,7 @@ nav:
   - Simulation: SIMULATION.md
   - Exports to ROS / Foxglove: exports.md
   - Playground (prfplan serve): PLAYGROUND.md
+  - Batch on Dask: BATCH.md
   - Benchmarks: benchmarks.md
   - Architecture: ARCHITECTURE.md
   - API reference: api.md

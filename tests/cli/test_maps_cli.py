@@ -174,7 +174,7 @@ def _help_texts() -> list[str]:
 
 def test_help_is_self_contained():
     texts = _help_texts()
-    assert len(texts) == 1 + len(COMMANDS) >= 9  # the top level and every command
+    assert len(texts) == 1 + len(COMMANDS) >= 10  # the top level and every command
     for text in texts:
         assert "SPEC" not in text
     plan_help = next(t for t in texts if "--scen" in t and "--legs" in t)
