@@ -39,6 +39,10 @@ class ConfigError(InputError):
         super().__init__(f"{prefix}expected {expected}, found {_show(found)}")
 
 
+class ConfigLimitError(ConfigError, LimitError):
+    """A file, or a value in it, beyond a documented limit (size, nesting, cells, legs ...)."""
+
+
 def _show(value: object) -> str:
     text = value if isinstance(value, str) else repr(value)
     return text if len(text) <= 80 else text[:77] + "..."

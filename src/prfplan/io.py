@@ -1,11 +1,20 @@
-"""Whole-or-nothing file output: write to a temporary sibling, then rename over the target."""
+"""Whole-or-nothing file output (write to a temporary sibling, then rename over the target),
+safe file input (regular files only, size-limited, never blocking) and the adjustable limits.
+
+Limits are module constants of the modules that use them; an environment variable
+``PRFPLAN_<NAME>`` (a positive integer or number) overrides one at call time
+(:func:`limit`), e.g. ``PRFPLAN_MAX_CELLS=100000000 prfplan plan big.yaml``.
+"""
 
 from __future__ import annotations
 
 import contextlib
+import errno
 import json
 import math
 import os
+import signal
+import stat
 import tempfile
 from collections.abc import Iterator
 from pathlib import Path
@@ -13,20 +22,156 @@ from typing import Any, BinaryIO
 
 import numpy as np
 
-from prfplan.errors import InputError
+from prfplan.errors import ConfigError, ConfigLimitError, InputError
+
+#: the signals during which a temporary file is created (a handler that raises, as the CLI
+#: installs for SIGTERM and Python for SIGINT, then runs inside the writer's cleanup)
+_DEFERRED_SIGNALS = {signal.SIGINT, signal.SIGTERM}
+
+
+def limit(name: str, default: float) -> float:
+    """The limit ``name`` (e.g. ``MAX_CELLS``): the environment variable ``PRFPLAN_<name>``
+    when set (a finite number > 0), else ``default``; :class:`InputError` naming the
+    variable when it is set to anything else."""
+    text = os.environ.get(f"PRFPLAN_{name}")
+    if text is None or not text.strip():
+        return default
+    try:
+        value = float(text)
+    except ValueError:
+        value = math.nan
+    if not (math.isfinite(value) and value > 0):
+        raise InputError(f"PRFPLAN_{name}: expected a finite number > 0 (a limit), "
+                         f"found {text[:40]!r}")
+    return int(value) if isinstance(default, int) and value == int(value) else value
+
+
+_KINDS = ((stat.S_ISDIR, "a directory"), (stat.S_ISCHR, "a character device"),
+          (stat.S_ISBLK, "a block device"), (stat.S_ISFIFO, "a FIFO (named pipe)"),
+          (stat.S_ISSOCK, "a socket"))
+
+
+def file_kind(mode: int) -> str:
+    """What a ``st_mode`` is, in words (``a regular file``, ``a character device``, ...)."""
+    for test, words in _KINDS:
+        if test(mode):
+            return words
+    return "a regular file" if stat.S_ISREG(mode) else "a special file"
+
+
+def _stat_problem(exc: OSError) -> tuple[str, str]:
+    """``(expected, found)`` for a failed ``stat``/``open`` of an input file."""
+    if exc.errno == errno.ENOENT:
+        return "an existing file", "no such file"
+    if exc.errno == errno.ELOOP:
+        return "a file", "a symbolic link loop"
+    if exc.errno == errno.EACCES:
+        return "a readable file", "permission denied"
+    if exc.errno == errno.ENOTDIR:
+        return "an existing file", "a path through something that is not a directory"
+    return "a readable file", exc.strerror or type(exc).__name__
+
+
+def read_regular_file(path: str | os.PathLike, max_bytes: int, *, file: str | None = None,
+                      key: str | None = None) -> bytes:
+    """The bytes of the regular file ``path``, at most ``max_bytes`` of them.
+
+    Devices (``/dev/zero``), FIFOs, sockets and directories are refused from ``os.stat``
+    before opening (and the file is opened non-blocking and checked again, so a FIFO
+    swapped in never blocks); a symbolic link loop, a missing or unreadable file or a file
+    larger than ``max_bytes`` is a one-line :class:`ConfigError` (``file``: the name used
+    in messages, default ``path``; ``key``: the key that named the file)."""
+    name = str(path) if file is None else file
+    try:
+        info = os.stat(path)
+        _require_regular(name, key, info, max_bytes)
+        fd = os.open(path, os.O_RDONLY | os.O_NONBLOCK | getattr(os, "O_CLOEXEC", 0)
+                     | getattr(os, "O_NOCTTY", 0))
+    except OSError as exc:
+        raise ConfigError(name, key, *_stat_problem(exc)) from None
+    try:
+        _require_regular(name, key, os.fstat(fd), max_bytes)
+        chunks, size = [], 0
+        while size <= max_bytes:
+            chunk = os.read(fd, min(1 << 20, max_bytes + 1 - size))
+            if not chunk:
+                break
+            chunks.append(chunk)
+            size += len(chunk)
+    except OSError as exc:
+        raise ConfigError(name, key, *_stat_problem(exc)) from None
+    finally:
+        os.close(fd)
+    if size > max_bytes:  # grew while being read
+        raise ConfigLimitError(name, key, f"a file of at most {max_bytes} bytes",
+                               "a larger file")
+    return b"".join(chunks)
+
+
+def _require_regular(name: str, key: str | None, info: os.stat_result, max_bytes: int) -> None:
+    if not stat.S_ISREG(info.st_mode):
+        raise ConfigError(name, key, "a regular file", file_kind(info.st_mode))
+    if info.st_size > max_bytes:
+        raise ConfigLimitError(name, key, f"a file of at most {max_bytes} bytes",
+                               f"{info.st_size} bytes")
+
+
+def check_output_path(path: str | os.PathLike, name: str | None = None) -> Path:
+    """``path`` as a :class:`Path` when a file can be written there whole: a new path or an
+    existing regular file, in an existing, writable directory.  Anything else (a device such
+    as ``/dev/full``, a FIFO, a directory, a symbolic link loop, a missing folder) is a
+    one-line :class:`InputError` naming ``name`` (default: the path) -- before any work."""
+    target = Path(path)
+    label = f"{name}: " if name else ""
+    directory = target.parent if str(target.parent) else Path(".")
+    if not directory.is_dir():
+        raise InputError(f"{label}{target}: expected an existing directory {directory}, "
+                         "found none")
+    try:
+        info = os.stat(target)
+    except FileNotFoundError:
+        info = None
+    except OSError as exc:
+        raise InputError(f"{label}{target}: expected a regular file or a new path, found "
+                         f"{_stat_problem(exc)[1]}") from None
+    if info is not None and not stat.S_ISREG(info.st_mode):
+        raise InputError(f"{label}{target}: expected a regular file or a new path, found "
+                         f"{file_kind(info.st_mode)}")
+    if not os.access(directory, os.W_OK | os.X_OK):
+        raise InputError(f"{label}{target}: expected a writable directory {directory}, found "
+                         "no write permission")
+    return target
+
+
+def _hold_signals() -> Any:
+    """Block SIGINT/SIGTERM in this thread; returns the mask to restore (None: no masks)."""
+    mask = getattr(signal, "pthread_sigmask", None)
+    return None if mask is None else mask(signal.SIG_BLOCK, _DEFERRED_SIGNALS)
+
+
+def _release_signals(old: Any) -> None:
+    """Restore the mask of :func:`_hold_signals`; a held signal is delivered now."""
+    if old is not None:
+        signal.pthread_sigmask(signal.SIG_SETMASK, old)
 
 
 @contextlib.contextmanager
 def atomic_writer(path: str | os.PathLike) -> Iterator[BinaryIO]:
     """Open a temporary file beside ``path`` for binary writing; on success it is synced
     and renamed onto ``path`` (readers see the old file or the whole new one); on any
-    error it is removed and the target is left untouched."""
-    target = Path(path)
+    error, and on SIGINT or SIGTERM in the CLI, it is removed and the target is left
+    untouched.  A target that exists and is not a regular file (a device, a FIFO) is
+    refused (:func:`check_output_path`), so a device stays a device."""
+    target = check_output_path(path)
     directory = target.parent if str(target.parent) else Path(".")
-    if not directory.is_dir():
-        raise InputError(f"{target}: expected an existing directory {directory}, found none")
-    fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=directory)
+    held = _hold_signals()  # no signal between creating the file and arming the cleanup
     try:
+        fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=directory)
+    except BaseException:
+        _release_signals(held)
+        raise
+    try:
+        _release_signals(held)
         with os.fdopen(fd, "wb") as handle:
             yield handle
             handle.flush()

@@ -6,13 +6,12 @@ from __future__ import annotations
 from collections.abc import Callable
 from pathlib import Path
 
-import yaml
-
 from prfplan.errors import ConfigError
 from prfplan.world.maps.image import load_image_map
 from prfplan.world.maps.movingai import load_movingai_map
 from prfplan.world.maps.occupancy import OccupancyMap
 from prfplan.world.maps.ros import load_ros_map
+from prfplan.world.safeload import load_yaml
 
 MAP_LOADERS: dict[str, Callable[..., OccupancyMap]] = {
     ".yaml": load_ros_map,
@@ -53,7 +52,7 @@ def is_map_path(path) -> bool:
 
 def _is_ros_map_yaml(path: Path) -> bool:
     try:
-        data = yaml.safe_load(path.read_text())
-    except (OSError, yaml.YAMLError, UnicodeDecodeError):
+        data = load_yaml(path)  # the safe loader: regular files only, size/depth/alias limits
+    except ConfigError:
         return False  # let the scenario loader report the problem precisely
     return isinstance(data, dict) and "image" in data and "resolution" in data

@@ -4,13 +4,13 @@ map_server's channel-average shade, and :func:`load_image_map` (dark = occupied)
 from __future__ import annotations
 
 import re
+from io import BytesIO
 from pathlib import Path
 
 import numpy as np
 
 from prfplan.errors import ConfigError
 from prfplan.world.maps.occupancy import (
-    MAX_CELLS,
     OccupancyMap,
     _check_size,
     _one_line,
@@ -20,7 +20,7 @@ from prfplan.world.maps.occupancy import (
 _PGM_TOKEN = re.compile(rb"(?:\s|#[^\n\r]*)*([^\s#]+)")
 
 
-def _parse_pgm(path: Path, data: bytes, max_cells: int) -> tuple[np.ndarray, int]:
+def _parse_pgm(path: Path, data: bytes, max_cells: int | None) -> tuple[np.ndarray, int]:
     """Decode a PGM (``P5`` binary 8/16-bit or ``P2`` ASCII) -> ``(array [H, W] top row
     first, maxval)``.  The header is validated (and the size limit checked) first."""
     file = str(path)
@@ -88,24 +88,21 @@ def _parse_pgm(path: Path, data: bytes, max_cells: int) -> tuple[np.ndarray, int
     return pixels.reshape(height, width), maxval
 
 
-def _load_image(path: Path, max_cells: int) -> tuple[np.ndarray, np.ndarray | None, int]:
+def _load_image(path: Path, max_cells: int | None) -> tuple[np.ndarray, np.ndarray | None, int]:
     """``(colour [H, W, C] top row first, alpha [H, W] or None, maxval)`` of an image file.
 
     PGM is parsed here (header checked before allocation); anything else goes through Pillow
     (``Image.open`` reads only the header, so the size is checked before decoding)."""
     file = str(path)
-    if not path.is_file():
-        raise ConfigError(file, None, "an existing image file", "no such file")
-    with open(path, "rb") as fh:
-        head = fh.read(2)
-    if path.suffix.lower() == ".pgm" or head in (b"P2", b"P5"):
-        pixels, maxval = _parse_pgm(path, _read_bytes(file, None, path), max_cells)
+    data = _read_bytes(file, None, path)  # a regular file of at most MAX_MAP_BYTES
+    if path.suffix.lower() == ".pgm" or data[:2] in (b"P2", b"P5"):
+        pixels, maxval = _parse_pgm(path, data, max_cells)
         return pixels[:, :, None], None, maxval
 
     from PIL import Image, UnidentifiedImageError
 
     try:
-        with Image.open(path) as im:
+        with Image.open(BytesIO(data)) as im:
             width, height = im.size
             _check_size(file, "image width x height", width, height, max_cells)
             im.load()
@@ -159,7 +156,7 @@ def load_image_map(
     threshold: float = 0.5,
     *,
     negate: bool = False,
-    max_cells: int = MAX_CELLS,
+    max_cells: int | None = None,
 ) -> OccupancyMap:
     """A plain image as a map: **dark = occupied**.
 

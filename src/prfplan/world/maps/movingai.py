@@ -10,7 +10,7 @@ from pathlib import Path
 import numpy as np
 
 from prfplan.errors import ConfigError
-from prfplan.world.maps.occupancy import MAX_CELLS, OccupancyMap, _check_size, _read_text
+from prfplan.world.maps.occupancy import OccupancyMap, _check_size, _read_text
 
 MOVINGAI_FREE = ".G"
 MOVINGAI_BLOCKED = "@OTSW"  # per issue 3: "@ O T S W blocked, . G free"
@@ -65,7 +65,7 @@ def _movingai_header(file: str, lines: list[str]) -> tuple[dict[str, str], int]:
                 file,
                 f"line {n}",
                 "a header line 'type octile', 'height H', 'width W' or 'map'",
-                line,
+                f"a line of {len(line)} characters (not a MovingAI header)",
             )
     for key in ("type", "height", "width", "map"):
         if key not in header:
@@ -75,7 +75,7 @@ def _movingai_header(file: str, lines: list[str]) -> tuple[dict[str, str], int]:
     return header, n
 
 
-def _movingai_dims(file: str, header: dict[str, str], max_cells: int) -> tuple[int, int]:
+def _movingai_dims(file: str, header: dict[str, str], max_cells: int | None) -> tuple[int, int]:
     dims = {}
     for key in ("height", "width"):
         if not header[key].isdigit():
@@ -115,7 +115,7 @@ def _movingai_rows(file: str, rows: list[str], first: int, width: int) -> np.nda
     return occupied
 
 
-def load_movingai_map(path: str | os.PathLike, *, max_cells: int = MAX_CELLS) -> OccupancyMap:
+def load_movingai_map(path: str | os.PathLike, *, max_cells: int | None = None) -> OccupancyMap:
     """Load a MovingAI ``.map``: ``type octile`` / ``height H`` / ``width W`` / ``map`` then
     ``H`` rows of ``W`` characters, ``.``/``G`` free, ``@ O T S W`` blocked.  The file's first
     row is the top; it becomes row ``H - 1``.  Resolution 1, origin ``(0, 0)``."""
@@ -165,10 +165,11 @@ def _scen_entry(file: str, lineno: int, line: str, map: OccupancyMap | None) -> 
             file,
             f"line {lineno}",
             "integers bucket width height sx sy gx gy and a number length",
-            line.strip(),
+            "other fields",
         ) from None
     if not math.isfinite(optimal) or optimal < 0:
-        raise ConfigError(file, f"line {lineno}: optimal_length", "a finite number >= 0", fields[8])
+        raise ConfigError(file, f"line {lineno}: optimal_length", "a finite number >= 0",
+                          fields[8][:30])
     if width < 1 or height < 1:
         raise ConfigError(
             file, f"line {lineno}: width x height", "positive integers", f"{width} x {height}"
@@ -219,7 +220,8 @@ def load_movingai_scen(
         raise ConfigError(file, "version", "a 'version 1' header line", "an empty file")
     head = lines[first].split()
     if len(head) != 2 or head[0].lower() != "version" or head[1] not in ("1", "1.0"):
-        raise ConfigError(file, "line 1", "a 'version 1' header line", lines[first].strip())
+        raise ConfigError(file, f"line {first + 1}", "a 'version 1' header line",
+                          f"a line of {len(lines[first].strip())} characters")
     return [
         _scen_entry(file, k + 1, lines[k].rstrip("\r\n"), grid_map)
         for k in range(first + 1, len(lines))

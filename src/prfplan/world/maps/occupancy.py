@@ -9,9 +9,22 @@ from pathlib import Path
 
 import numpy as np
 
-from prfplan.errors import ConfigError, LimitError
+from prfplan.errors import ConfigError, ConfigLimitError, LimitError
+from prfplan.io import limit, read_regular_file
+from prfplan.world.safeload import current
 
-MAX_CELLS = 50_000_000  # default limit on width * height of any loaded map
+#: default limit on width * height of any loaded map, and on the nodes of a scenario's grid
+#: (environment override: ``PRFPLAN_MAX_CELLS``)
+MAX_CELLS = 50_000_000
+#: bytes: the largest map file read (MovingAI ``.map``/``.scen``, PGM/PNG/JPEG image;
+#: environment override ``PRFPLAN_MAX_MAP_BYTES``)
+MAX_MAP_BYTES = 256 * 1024 * 1024
+
+
+def max_cells_now(max_cells: int | None) -> int:
+    """``max_cells``, or when None the cell limit in force (``PRFPLAN_MAX_CELLS`` or
+    :data:`MAX_CELLS`)."""
+    return int(limit("MAX_CELLS", MAX_CELLS)) if max_cells is None else max_cells
 
 
 class MapSizeError(ConfigError, LimitError):
@@ -72,7 +85,21 @@ class OccupancyMap:
         if len(origin) != 2 or not all(math.isfinite(v) for v in origin):
             raise ConfigError(self.source, "origin", "two finite numbers (m)", self.origin)
         object.__setattr__(self, "origin", origin)
+        self._check_limits()
         object.__setattr__(self, "unknown_is_blocked", bool(self.unknown_is_blocked))
+
+    def _check_limits(self) -> None:
+        """Resolution and extent within :data:`~prfplan.world.safeload.MIN_CELL` and
+        :data:`~prfplan.world.safeload.MAX_COORDINATE` (so that no two nodes collapse)."""
+        min_cell, top = current("MIN_CELL"), current("MAX_COORDINATE")
+        if self.resolution < min_cell:
+            raise ConfigLimitError(self.source, "resolution", f"at least {min_cell:g} m/cell "
+                                   "(PRFPLAN_MIN_CELL)", f"{self.resolution:g}")
+        x0, x1, y0, y1 = self.extent
+        if not max(abs(x0), abs(x1), abs(y0), abs(y1)) <= top:
+            raise ConfigLimitError(self.source, "origin", f"a map within {top:g} m of (0, 0) "
+                                   "(PRFPLAN_MAX_COORDINATE)",
+                                   f"x {x0:g} .. {x1:g}, y {y0:g} .. {y1:g}")
 
     # ------------------------------------------------------------------ shape & geometry
     @property
@@ -135,7 +162,8 @@ def _one_line(text: object) -> str:
     return " ".join(str(text).split())
 
 
-def _check_size(file: str, key: str, width: int, height: int, max_cells: int) -> None:
+def _check_size(file: str, key: str, width: int, height: int, max_cells: int | None) -> None:
+    max_cells = max_cells_now(max_cells)
     if width < 1 or height < 1:
         raise ConfigError(file, key, "width and height >= 1", f"{width} x {height}")
     if width * height > max_cells:
@@ -148,12 +176,10 @@ def _check_size(file: str, key: str, width: int, height: int, max_cells: int) ->
 
 
 def _read_bytes(file: str, key: str | None, path: Path) -> bytes:
-    try:
-        return path.read_bytes()
-    except FileNotFoundError:
-        raise ConfigError(file, key, "an existing file", f"no such file {str(path)!r}") from None
-    except OSError as exc:
-        raise ConfigError(file, key, "a readable file", _one_line(exc)) from None
+    """The bytes of the map file ``path``: a regular file of at most :data:`MAX_MAP_BYTES`
+    (no device, FIFO or symlink loop; :func:`prfplan.io.read_regular_file`)."""
+    return read_regular_file(path, int(limit("MAX_MAP_BYTES", MAX_MAP_BYTES)),
+                             file=file if path == Path(file) else str(path), key=key)
 
 
 def _read_text(path: Path) -> str:

@@ -9,11 +9,11 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-import yaml
 
 from prfplan.errors import ConfigError
 from prfplan.world.maps.image import _load_image, _shade
-from prfplan.world.maps.occupancy import MAX_CELLS, OccupancyMap, _one_line, _read_text
+from prfplan.world.maps.occupancy import OccupancyMap
+from prfplan.world.safeload import load_yaml
 
 YAW_TOLERANCE = 1e-9  # rad: |yaw| above this is a rotated map (rejected)
 
@@ -44,10 +44,7 @@ REQUIRED_KEYS = ("image", "resolution", "origin", "negate", "occupied_thresh", "
 
 def _read_ros_yaml(ypath: Path) -> dict:
     file = str(ypath)
-    try:
-        doc = yaml.safe_load(_read_text(ypath))
-    except yaml.YAMLError as exc:
-        raise ConfigError(file, None, "valid YAML", _one_line(exc)) from None
+    doc = load_yaml(ypath, file=file)  # regular file, size, depth and alias limits
     if not isinstance(doc, dict):
         raise ConfigError(file, None, "a mapping of map_server keys", type(doc).__name__)
     for key in REQUIRED_KEYS:
@@ -151,7 +148,7 @@ def load_ros_map(
     yaml_path: str | os.PathLike,
     unknown_is_blocked: bool = True,
     *,
-    max_cells: int = MAX_CELLS,
+    max_cells: int | None = None,
 ) -> OccupancyMap:
     """Load a ROS map_server map (YAML + PGM/PNG image) with map_server's semantics.
 

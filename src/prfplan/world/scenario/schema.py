@@ -11,15 +11,16 @@ from __future__ import annotations
 
 import difflib
 import math
-import re
 from pathlib import Path
 from typing import NoReturn
 
 import yaml
 
-from prfplan.errors import ConfigError, InputError
-from prfplan.world.maps import OccupancyMap, load_map
+from prfplan.errors import ConfigError, ConfigLimitError, InputError
+from prfplan.io import limit
+from prfplan.world.maps import MAX_CELLS, OccupancyMap, load_map
 from prfplan.world.obstacles import OBSTACLE_TYPES, Circle, Obstacle, Polygon, Rectangle
+from prfplan.world.safeload import current, parse_yaml, read_text_file
 from prfplan.world.scenario.model import (
     NODE_TOLERANCE,
     Camera,
@@ -29,42 +30,6 @@ from prfplan.world.scenario.model import (
     Robot,
     Scenario,
 )
-
-
-# ============================================================================ YAML loading
-class _Duplicate(Exception):
-    def __init__(self, key, line, first):
-        self.key, self.line, self.first = key, line, first
-
-
-class _Loader(yaml.SafeLoader):
-    """Safe loader that rejects duplicate keys and reads ``1e-3`` as a float (YAML 1.2)."""
-
-    def construct_mapping(self, node, deep=False):
-        if isinstance(node, yaml.MappingNode):
-            seen: dict = {}
-            for key_node, _ in node.value:
-                if key_node.tag == "tag:yaml.org,2002:merge":
-                    continue
-                key = self.construct_object(key_node, deep=deep)
-                try:
-                    if key in seen:
-                        raise _Duplicate(key, key_node.start_mark.line + 1, seen[key])
-                    seen[key] = key_node.start_mark.line + 1
-                except TypeError:  # unhashable key: let yaml complain
-                    pass
-        return super().construct_mapping(node, deep=deep)
-
-
-_Loader.yaml_implicit_resolvers = {
-    k: list(v) for k, v in yaml.SafeLoader.yaml_implicit_resolvers.items()
-}
-_Loader.add_implicit_resolver(
-    "tag:yaml.org,2002:float",
-    re.compile(r"^[-+]?(?:[0-9][0-9_]*)(?:\.[0-9_]*)?[eE][-+]?[0-9]+$"),
-    list("-+0123456789"),
-)
-_Loader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _Loader.construct_mapping)
 
 _MISSING = object()
 
@@ -78,22 +43,51 @@ def describe(value) -> str:
     if isinstance(value, bool):
         return f"{str(value).lower()} (a boolean)"
     if isinstance(value, str):
+        if len(value) > 40:
+            return f"a string of {len(value)} characters"
         return f"{value!r} (a string)"
-    if isinstance(value, float):
-        if math.isnan(value):
-            return "nan"
-        if math.isinf(value):
-            return "inf" if value > 0 else "-inf"
-        return repr(value)
-    if isinstance(value, int):
-        return repr(value)
+    if isinstance(value, (int, float)):
+        return _number_text(value)
     if isinstance(value, dict):
         keys = ", ".join(str(k) for k in value)
         return f"a mapping with keys {{{keys}}}" if value else "an empty mapping"
     if isinstance(value, list):
+        if _size(value, 16) > 16:
+            return f"a list of {len(value)}"
         text = yaml.safe_dump(value, default_flow_style=True, width=10_000).strip()
         return f"{text} (a list of {len(value)})"
     return repr(value)
+
+
+def _number_text(value: float) -> str:
+    if isinstance(value, float) and math.isnan(value):
+        return "nan"
+    if isinstance(value, float) and math.isinf(value):
+        return "inf" if value > 0 else "-inf"
+    text = repr(value)
+    return text if len(text) <= 40 else f"an integer of {len(text)} digits"
+
+
+def _size(value, budget: int) -> int:
+    """Scalars in ``value`` (lists walked, counting stops past ``budget``; a mapping or a
+    long string counts as too many), so that found values are quoted only when small."""
+    if isinstance(value, list):
+        total = 0
+        for v in value:
+            total += _size(v, budget - total)
+            if total > budget:
+                break
+        return total
+    if isinstance(value, dict) or (isinstance(value, str) and len(value) > 20):
+        return budget + 1
+    return 1
+
+
+def _top_level(value) -> str:
+    """A whole document that is not a mapping, described without quoting its text."""
+    if isinstance(value, str):
+        return f"a string of {len(value)} characters (not a scenario)"
+    return f"{describe(value)} (not a scenario)"
 
 
 class _Checker:
@@ -115,8 +109,8 @@ class _Checker:
                 sub = f"{key}.{k}" if key else str(k)
                 close = difflib.get_close_matches(str(k), allowed, n=1)
                 hint = f" (did you mean {close[0]!r}?)" if close else ""
-                raise ConfigError(self.file, sub, f"one of the keys {', '.join(allowed)}{hint}",
-                                  f"unknown key {k!r}")
+                raise ConfigError(self.file, sub[:80], f"one of the keys {', '.join(allowed)}"
+                                  f"{hint}", f"unknown key {describe(k)}")
         for k in required:
             if k not in data:
                 self.fail(f"{key}.{k}" if key else k, self._expect_required(key, k), _MISSING)
@@ -194,7 +188,27 @@ class _Checker:
                     f"size {axis} a whole number (>= 1) of cells of {cell:g} m (within 1e-9)",
                     f"{s:g} / {cell:g} = {k:.12g} cells",
                 )
+        self.grid_limits(origin, (size[0], size[1]), cell)
         return GridSpec(origin, (size[0], size[1]), cell)
+
+    def grid_limits(self, origin: Point, size: Point, cell: float, key: str = "grid") -> None:
+        """The grid's cell, coordinates and node count within the documented limits."""
+        min_cell = current("MIN_CELL")
+        if cell < min_cell:
+            raise ConfigLimitError(self.file, f"{key}.cell", f"a cell of at least {min_cell:g} m "
+                                   "(PRFPLAN_MIN_CELL)", f"{cell:g}")
+        top = current("MAX_COORDINATE")
+        for axis, o, s in (("x", origin[0], size[0]), ("y", origin[1], size[1])):
+            if not max(abs(o), abs(o + s)) <= top:
+                raise ConfigLimitError(self.file, f"{key}.origin", f"{axis} from {-top:g} to "
+                                       f"{top:g} m across the grid (PRFPLAN_MAX_COORDINATE)",
+                                       f"{o:g} .. {o + s:g}")
+        cols, rows = round(size[0] / cell) + 1, round(size[1] / cell) + 1
+        most = limit("MAX_CELLS", MAX_CELLS)
+        if cols * rows > most:
+            raise ConfigLimitError(self.file, f"{key}.cell", f"at most {most:.0f} grid nodes "
+                                   "(PRFPLAN_MAX_CELLS)",
+                                   f"{cols} x {rows} = {cols * rows} nodes")
 
     def node(self, value, key: str, grid: GridSpec) -> Point:
         p = self.point(value, key)
@@ -305,6 +319,10 @@ class _Checker:
         raw = data["waypoints"]
         if not isinstance(raw, list) or len(raw) < 2:
             self.fail("mission.waypoints", "a list of >= 2 waypoints [[x, y], ...] (m)", raw)
+        if len(raw) > current("MAX_MISSION_LEGS") + 1:
+            raise ConfigLimitError(self.file, "mission.waypoints", f"at most "
+                                   f"{current('MAX_MISSION_LEGS') + 1:.0f} waypoints "
+                                   "(PRFPLAN_MAX_MISSION_LEGS)", f"{len(raw)}")
         wps = [self.node(p, f"mission.waypoints[{k}]", grid) for k, p in enumerate(raw)]
         for k in range(1, len(wps)):
             if wps[k] == wps[k - 1]:
@@ -313,6 +331,11 @@ class _Checker:
         repeat = data.get("repeat", 1)
         if isinstance(repeat, bool) or not isinstance(repeat, int) or repeat < 1:
             self.fail("mission.repeat", "an integer >= 1", repeat)
+        most = current("MAX_MISSION_LEGS")
+        if repeat * len(wps) - 1 > most:  # no Mission.visits built for a huge repeat
+            raise ConfigLimitError(self.file, "mission.repeat", f"at most {most:.0f} legs "
+                                   "(waypoints x repeat, PRFPLAN_MAX_MISSION_LEGS)",
+                                   f"{len(wps)} waypoints x {repeat}")
         return Mission(tuple(wps), repeat)
 
     def map_path(self, value) -> Path:
@@ -322,7 +345,11 @@ class _Checker:
         path = Path(value).expanduser()
         if not path.is_absolute():
             path = self.base_dir / path
-        path = path.resolve()
+        try:
+            path = path.resolve()
+        except (OSError, RuntimeError):  # RuntimeError: a symlink loop before Python 3.13
+            raise ConfigError(self.file, "map", "a map file (relative to the scenario file)",
+                              f"{describe(value)}: a symbolic link loop") from None
         if not path.is_file():
             raise ConfigError(self.file, "map", "an existing map file (relative to the scenario "
                                                 "file)", f"{value!r} (no file at {path})")
@@ -379,6 +406,16 @@ class _Checker:
         if not isinstance(raw_obs, list):
             self.fail("obstacles", "a list of obstacles [{type: circle|rectangle|polygon, ...}]",
                       raw_obs)
+        most = current("MAX_OBSTACLES")
+        if len(raw_obs) > most:
+            raise ConfigLimitError(self.file, "obstacles", f"at most {most:.0f} obstacles "
+                                   "(PRFPLAN_MAX_OBSTACLES)", f"{len(raw_obs)}")
+        vertices = sum(len(o["points"]) for o in raw_obs
+                       if isinstance(o, dict) and isinstance(o.get("points"), list))
+        most = current("MAX_VERTICES")
+        if vertices > most:
+            raise ConfigLimitError(self.file, "obstacles", f"at most {most:.0f} polygon "
+                                   "vertices in all (PRFPLAN_MAX_VERTICES)", f"{vertices}")
         return tuple(self.obstacle(o, f"obstacles[{k}]") for k, o in enumerate(raw_obs))
 
     def scenario(self, data: object, source: Path | None) -> Scenario:
@@ -388,7 +425,8 @@ class _Checker:
             self.fail("top level", "a mapping of scenario keys (" + ", ".join(top) + ")",
                       "an empty document")
         if not isinstance(data, dict):
-            self.fail("top level", "a mapping of scenario keys (" + ", ".join(top) + ")", data)
+            raise ConfigError(self.file, "top level", "a mapping of scenario keys ("
+                              + ", ".join(top) + ")", _top_level(data))
         self.mapping(data, "", top)
         name = self.name(data, source)
         grid, map_path, occupancy = self.world(data)
@@ -418,31 +456,11 @@ def scenario_from_dict(data, file: str | Path | None = None,
 
 
 def load_scenario(path: str | Path) -> Scenario:
-    """Load and validate the scenario YAML file at ``path``."""
+    """Load and validate the scenario YAML file at ``path`` (a regular file of at most
+    :data:`~prfplan.world.safeload.MAX_YAML_BYTES`, read by the safe loader of
+    :mod:`prfplan.world.safeload`)."""
     path = Path(path)
     file = str(path)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise ConfigError(file, None, "an existing scenario file", "no such file") from None
-    except IsADirectoryError:
-        raise ConfigError(file, None, "a scenario file", "a directory") from None
-    except UnicodeDecodeError as exc:
-        raise ConfigError(file, None, "a UTF-8 text file", f"undecodable bytes ({exc.reason} "
-                                                           f"at byte {exc.start})") from None
-    except OSError as exc:
-        raise ConfigError(file, None, "a readable scenario file", exc.strerror or str(exc)) \
-            from None
-    try:
-        data = yaml.load(text, Loader=_Loader)  # noqa: S506 - a SafeLoader subclass
-    except _Duplicate as dup:
-        raise ConfigError(file, f"line {dup.line}", "unique keys in each mapping",
-                          f"duplicate key {dup.key!r} (first at line {dup.first})") from None
-    except yaml.MarkedYAMLError as exc:
-        mark = exc.problem_mark or exc.context_mark
-        where = f"line {mark.line + 1}, column {mark.column + 1}" if mark else None
-        problem = exc.problem or exc.context or "unparsable text"
-        raise ConfigError(file, where, "valid YAML", problem) from None
-    except yaml.YAMLError as exc:
-        raise ConfigError(file, None, "valid YAML", str(exc).replace("\n", " ")) from None
+    text = read_text_file(path, int(current("MAX_YAML_BYTES")), file=file)
+    data = parse_yaml(text, file)
     return scenario_from_dict(data, file=path, base_dir=path.parent)

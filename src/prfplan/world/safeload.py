@@ -1,0 +1,186 @@
+"""Safe input: the one YAML loader (scenarios and ROS map YAML alike) and the world's limits.
+
+Every YAML file prfplan reads goes through :func:`load_yaml`: a regular file only (no
+device, FIFO or directory; :func:`prfplan.io.read_regular_file`), at most
+:data:`MAX_YAML_BYTES`, UTF-8, parsed by a safe loader (no Python tags) that rejects
+duplicate keys, reads ``1e-3`` as a float (YAML 1.2), and stops at :data:`MAX_YAML_DEPTH`
+levels of nesting and :data:`MAX_YAML_NODES` nodes *with aliases expanded* (a
+"billion laughs" document is refused after reading a few hundred bytes of it, before
+anything walks it).  Problems are one-line :class:`prfplan.errors.ConfigError` s naming
+the file and the line; they never quote the file's text.
+
+Each limit is a module constant; the environment variable ``PRFPLAN_<NAME>`` overrides it
+at call time (:func:`prfplan.io.limit`).  The limits on what a scenario may ask for live
+here too (:data:`MAX_COORDINATE`, :data:`MIN_CELL`, :data:`MAX_MISSION_LEGS`,
+:data:`MAX_OBSTACLES`, :data:`MAX_VERTICES`); the cell limit of grids and maps is
+:data:`prfplan.world.maps.MAX_CELLS`.
+"""
+
+from __future__ import annotations
+
+import os
+import re
+from pathlib import Path
+
+import yaml
+
+from prfplan.errors import ConfigError, ConfigLimitError
+from prfplan.io import limit, read_regular_file
+
+#: bytes: the largest YAML file read (scenario or ROS map YAML)
+MAX_YAML_BYTES = 4 * 1024 * 1024
+#: levels of nested lists/mappings in a YAML document
+MAX_YAML_DEPTH = 64
+#: nodes of a YAML document, every alias counted as the whole node it names
+MAX_YAML_NODES = 1_000_000
+#: m: the largest |x| or |y| of a grid or map (beyond it, 1e-9 m is below float resolution)
+MAX_COORDINATE = 1e7
+#: m: the smallest grid cell or map resolution
+MIN_CELL = 1e-6
+#: legs of a mission (waypoints x repeat)
+MAX_MISSION_LEGS = 1000
+#: obstacles in a scenario
+MAX_OBSTACLES = 5000
+#: polygon vertices in a scenario, all polygons together
+MAX_VERTICES = 20_000
+
+
+def current(name: str) -> float:
+    """The limit ``name`` of this module (e.g. ``"MAX_YAML_DEPTH"``) as it applies now:
+    ``PRFPLAN_<name>`` from the environment when set, else the module constant."""
+    return limit(name, globals()[name])
+
+
+class _Duplicate(Exception):
+    def __init__(self, key, line, first):
+        self.key, self.line, self.first = key, line, first
+
+
+class _TooMuch(Exception):
+    """A document beyond a limit: ``key`` (the limit's name), expected / found, line."""
+
+    def __init__(self, key: str, expected: str, found: str, line: int):
+        self.key, self.expected, self.found, self.line = key, expected, found, line
+
+
+class _Loader(yaml.SafeLoader):
+    """Safe loader that rejects duplicate keys, reads ``1e-3`` as a float (YAML 1.2) and
+    counts depth and (alias-expanded) nodes while composing."""
+
+    def __init__(self, stream):
+        super().__init__(stream)
+        self._depth = 0
+        self._nodes = 0
+        self._sizes: dict[str, int] = {}
+        self._max_depth = int(current("MAX_YAML_DEPTH"))
+        self._max_nodes = int(current("MAX_YAML_NODES"))
+
+    def _count(self, nodes: int, event) -> None:
+        self._nodes += nodes
+        if self._nodes > self._max_nodes:
+            raise _TooMuch("MAX_YAML_NODES", f"at most {self._max_nodes} YAML nodes with "
+                           "aliases expanded (PRFPLAN_MAX_YAML_NODES)",
+                           "more (an alias bomb or a huge document)", event.start_mark.line)
+
+    def compose_node(self, parent, index):
+        event = self.peek_event()
+        if isinstance(event, yaml.AliasEvent):
+            size = self._sizes.get(event.anchor)
+            if size is None and event.anchor in self.anchors:
+                raise _TooMuch("alias", "no alias inside the node it names",
+                               f"a recursive alias *{event.anchor[:40]}", event.start_mark.line)
+            self._count(size or 1, event)
+            return super().compose_node(parent, index)
+        start = self._nodes
+        self._count(1, event)
+        self._depth += 1
+        if self._depth > self._max_depth:
+            raise _TooMuch("MAX_YAML_DEPTH", f"at most {self._max_depth} levels of nesting "
+                           "(PRFPLAN_MAX_YAML_DEPTH)", "deeper nesting", event.start_mark.line)
+        try:
+            node = super().compose_node(parent, index)
+        finally:
+            self._depth -= 1
+        if event.anchor is not None:
+            self._sizes[event.anchor] = self._nodes - start
+        return node
+
+    def construct_mapping(self, node, deep=False):
+        if isinstance(node, yaml.MappingNode):
+            seen: dict = {}
+            for key_node, _ in node.value:
+                if key_node.tag == "tag:yaml.org,2002:merge":
+                    continue
+                key = self.construct_object(key_node, deep=deep)
+                try:
+                    if key in seen:
+                        raise _Duplicate(key, key_node.start_mark.line + 1, seen[key])
+                    seen[key] = key_node.start_mark.line + 1
+                except TypeError:  # unhashable key: let yaml complain
+                    pass
+        return super().construct_mapping(node, deep=deep)
+
+
+_Loader.yaml_implicit_resolvers = {
+    k: list(v) for k, v in yaml.SafeLoader.yaml_implicit_resolvers.items()
+}
+_Loader.add_implicit_resolver(
+    "tag:yaml.org,2002:float",
+    re.compile(r"^[-+]?(?:[0-9][0-9_]*)(?:\.[0-9_]*)?[eE][-+]?[0-9]+$"),
+    list("-+0123456789"),
+)
+_Loader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _Loader.construct_mapping)
+
+
+def _short(text: object, width: int = 60) -> str:
+    one = " ".join(str(text).split())
+    return one if len(one) <= width else one[: width - 3] + "..."
+
+
+def parse_yaml(text: str, file: str | None = None) -> object:
+    """The data of one YAML document ``text`` (read from ``file``, for messages), loaded
+    safely within the limits of this module; one-line :class:`ConfigError` otherwise."""
+    loader = _Loader(text)
+    try:
+        return loader.get_single_data()
+    except _Duplicate as dup:
+        raise ConfigError(file, f"line {dup.line}", "unique keys in each mapping",
+                          f"duplicate key {_short(repr(dup.key), 40)} (first at line "
+                          f"{dup.first})") from None
+    except _TooMuch as big:
+        raise ConfigLimitError(file, f"line {big.line + 1}", big.expected, big.found) from None
+    except yaml.MarkedYAMLError as exc:
+        mark = exc.problem_mark or exc.context_mark
+        where = f"line {mark.line + 1}, column {mark.column + 1}" if mark else None
+        problem = exc.problem or exc.context or "unparsable text"
+        raise ConfigError(file, where, "valid YAML", _short(problem)) from None
+    except yaml.YAMLError as exc:
+        raise ConfigError(file, None, "valid YAML", _short(exc)) from None
+    except RecursionError:  # pragma: no cover - MAX_YAML_DEPTH stops it first
+        raise ConfigLimitError(file, None, "less deeply nested YAML", "too deep") from None
+    except (ValueError, OverflowError) as exc:  # e.g. an integer of 5000 digits
+        raise ConfigError(file, None, "valid YAML values", _short(exc)) from None
+    finally:
+        loader.dispose()
+
+
+def read_text_file(path: str | os.PathLike, max_bytes: int, *, file: str | None = None,
+                   key: str | None = None) -> str:
+    """The UTF-8 text of the regular file ``path`` (at most ``max_bytes``; see
+    :func:`prfplan.io.read_regular_file`); undecodable bytes are a one-line
+    :class:`ConfigError` naming the byte offset."""
+    name = str(path) if file is None else file
+    data = read_regular_file(path, max_bytes, file=name, key=key)
+    try:
+        return data.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise ConfigError(name, key, "a UTF-8 text file",
+                          f"undecodable bytes ({exc.reason} at byte {exc.start})") from None
+
+
+def load_yaml(path: str | os.PathLike, *, file: str | None = None) -> object:
+    """The data of the YAML file ``path`` (at most :data:`MAX_YAML_BYTES`), loaded by
+    :func:`parse_yaml`; ``file`` names it in messages (default ``path``)."""
+    name = str(Path(path)) if file is None else file
+    text = read_text_file(path, int(current("MAX_YAML_BYTES")), file=name)
+    return parse_yaml(text, name)
