@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
 import time
 from collections.abc import Callable
@@ -17,10 +18,23 @@ from pathlib import Path
 from prfplan.cli.args import (
     EXIT_FAILED,
     EXIT_OK,
+    MAX_BEZIER_ORDER,
+    MAX_CANDIDATES,
+    MAX_DT,
+    MAX_FPS,
+    MAX_LATTICE_SEGMENTS,
+    MAX_RADIUS,
+    MAX_SIM_STEPS,
+    MAX_SPEEDUP,
+    MIN_DT,
     fault_node,
+    int_in,
     non_negative_int,
+    number_in,
     point,
     pose,
+    positive_int,
+    record_output,
     split_pose,
 )
 
@@ -38,6 +52,7 @@ def _note(text: str) -> None:
 
 
 def _wrote(path: Path, existed: bool) -> None:
+    record_output(path, existed)  # removed again if a later output fails
     _note(f"wrote {path}" + (" (replaced the existing file)" if existed else ""))
 
 
@@ -74,7 +89,15 @@ def _lattice_arguments(p: argparse.ArgumentParser) -> None:
 
 
 def _lattice(args):
+    from prfplan.errors import LimitError
     from prfplan.grid import Lattice
+    from prfplan.io import limit
+    from prfplan.world.maps import MAX_CELLS
+
+    cells = limit("MAX_CELLS", MAX_CELLS)
+    if args.m + args.n > MAX_LATTICE_SEGMENTS or (args.m + 1) * (args.n + 1) > cells:
+        raise LimitError(f"M N: expected M + N <= {MAX_LATTICE_SEGMENTS} and (M+1)(N+1) <= "
+                         f"{cells:.0f} nodes (PRFPLAN_MAX_CELLS), found {args.m} {args.n}")
 
     return Lattice.with_faults(args.m, args.n, args.fault)
 
@@ -139,6 +162,11 @@ def _bezier_arguments(p: argparse.ArgumentParser) -> None:
 
 def run_bezier_matrix(args) -> int:
     from prfplan.curve.bezier_matrix import bezier_matrix, bezier_matrix_paper
+    from prfplan.errors import LimitError
+
+    if args.order > MAX_BEZIER_ORDER:
+        raise LimitError(f"N: expected an order <= {MAX_BEZIER_ORDER} (exact integers grow as "
+                         f"N^2 digits), found {args.order}")
 
     matrix = bezier_matrix_paper(args.order)
     if matrix != bezier_matrix(args.order):  # pragma: no cover - proven equal in the tests
@@ -167,7 +195,8 @@ def _plan_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--goal", type=pose, default=None, metavar="X,Y[,YAW]",
                    help="goal (m) anywhere in free space, optional arrival heading YAW "
                    "(rad); overrides the scenario's, required for a map")
-    p.add_argument("--radius", type=float, default=None, metavar="M",
+    p.add_argument("--radius", type=number_in(0.0, MAX_RADIUS, "m", low_open=False),
+                   default=None, metavar="M",
                    help="robot radius + margin (m) for a map (default: a point robot)")
     p.add_argument("--unknown-free", action="store_true",
                    help="ROS maps: treat unknown cells as free (default: blocked)")
@@ -175,7 +204,8 @@ def _plan_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--plot", metavar="OUT.png", default=None, help="write a picture of the plan")
     p.add_argument("--method", choices=["auto", "enumerate", "dp"], default="auto",
                    help="candidate search: enumeration (paper), dynamic programming, or auto")
-    p.add_argument("--max-candidates", type=int, default=None, metavar="K",
+    p.add_argument("--max-candidates", type=int_in(1, MAX_CANDIDATES),
+                   default=None, metavar="K",
                    help="sorted paths tried as one curve before splitting (default 8 when "
                    "enumerating, 2 with DP)")
     p.add_argument("--objective", default="vertices", metavar="NAME",
@@ -210,13 +240,72 @@ def _export_arguments(p: argparse.ArgumentParser, nav_help: str, mcap_help: str)
 
 
 def _check_output_paths(args, flags: tuple[tuple[str, str], ...]) -> None:
-    """Refuse, before any work, an output path whose folder does not exist."""
+    """Refuse, before any work, every output that could not be written whole: a missing or
+    read-only folder, an existing target that is not a regular file (``/dev/full``, a FIFO,
+    a directory), a picture or animation format that cannot be written, two outputs at one
+    path, an output over the input."""
     from prfplan.errors import InputError
+    from prfplan.io import check_output_path
 
+    inputs = {os.path.realpath(p) for p in (getattr(args, "scenario", None),
+                                            getattr(args, "scen", None)) if p}
+    seen: dict[str, str] = {}
     for flag, attr in flags:
         path = getattr(args, attr, None)
-        if path and path != "-" and not Path(path).resolve().parent.is_dir():
-            raise InputError(f"{flag}: expected a path in an existing directory, found {path}")
+        if not path or path == "-":
+            continue
+        check_output_path(path, flag)
+        where = os.path.realpath(path)
+        if where in inputs:
+            raise InputError(f"{flag}: expected an output path other than the input file, "
+                             f"found {path}")
+        if where in seen:
+            raise InputError(f"{flag}: expected a path other than the one of {seen[where]}, "
+                             f"found {path}")
+        seen[where] = flag
+        _check_format(flag, path)
+
+
+def _check_format(flag: str, path: str) -> None:
+    """The picture (``--plot``: a format matplotlib writes) or animation (``--gif``: .gif,
+    ``--mp4``: .mp4 with imageio-ffmpeg installed) format of an output, before any work."""
+    from prfplan.errors import InputError
+
+    suffix = Path(path).suffix.lower()
+    if flag in ("--gif", "--mp4") and suffix != "." + flag[2:]:
+        raise InputError(f"{flag}: expected a file ending in .{flag[2:]}, found {path}")
+    if flag == "--mp4":
+        import importlib.util
+
+        if importlib.util.find_spec("imageio_ffmpeg") is None:
+            raise InputError("--mp4: expected imageio-ffmpeg installed (it bundles ffmpeg), "
+                             "found it missing")
+    if flag == "--plot":
+        from matplotlib.backend_bases import FigureCanvasBase
+
+        formats = FigureCanvasBase.get_supported_filetypes()
+        if suffix[1:] not in formats:
+            raise InputError(f"--plot: expected a picture file ending in one of "
+                             f"{', '.join('.' + k for k in sorted(formats))}, found {path}")
+
+
+def _step_guard(dt: float, progress: Callable[..., object]) -> Callable[[float, float], None]:
+    """``progress`` for :func:`prfplan.sim.simulate` that first refuses a run of more than
+    :data:`~prfplan.cli.args.MAX_SIM_STEPS` control steps (``t_max / dt``, env
+    ``PRFPLAN_MAX_SIM_STEPS``), before the loop does any work."""
+    from prfplan.errors import LimitError
+    from prfplan.io import limit
+
+    most = limit("MAX_SIM_STEPS", MAX_SIM_STEPS)
+
+    def report(t: float, t_max: float) -> None:
+        if t_max / dt > most:
+            raise LimitError(f"--dt: expected at most {most:.0f} control steps (t_max / dt, "
+                             f"PRFPLAN_MAX_SIM_STEPS), found {t_max:g} s / {dt:g} s = "
+                             f"{t_max / dt:.0f}")
+        progress(t, t_max)
+
+    return report
 
 
 def _write_exports(args, result, trajectory=None) -> None:
@@ -363,10 +452,14 @@ def _simulate_arguments(p: argparse.ArgumentParser) -> None:
     group = p.add_mutually_exclusive_group()
     group.add_argument("--gif", metavar="OUT.gif", default=None, help="write an animated GIF")
     group.add_argument("--mp4", metavar="OUT.mp4", default=None, help="write an MP4 video")
-    p.add_argument("--fps", type=float, default=20.0, help="animation frames per second")
-    p.add_argument("--speedup", type=float, default=1.0,
-                   help="simulated seconds per animation second (default 1)")
-    p.add_argument("--dt", type=float, default=0.02, help="control period (s, default 0.02)")
+    p.add_argument("--fps", type=number_in(0.0, MAX_FPS, "frames/s"), default=20.0,
+                   help=f"animation frames per second, in (0, {MAX_FPS:g}] (default 20)")
+    p.add_argument("--speedup", type=number_in(0.0, MAX_SPEEDUP, "s per s"), default=1.0,
+                   help=f"simulated seconds per animation second, in (0, {MAX_SPEEDUP:g}] "
+                   "(default 1)")
+    p.add_argument("--dt", type=number_in(MIN_DT, MAX_DT, "s", low_open=False), default=0.02,
+                   help=f"control period (s) in [{MIN_DT:g}, {MAX_DT:g}] (default 0.02; at "
+                   f"most {MAX_SIM_STEPS} steps, PRFPLAN_MAX_SIM_STEPS)")
     p.add_argument("--controller", default="kanayama", metavar="NAME",
                    help="tracking controller: kanayama (default) or pure_pursuit")
     p.add_argument("--no-camera", action="store_true",
@@ -381,14 +474,9 @@ def _simulate_arguments(p: argparse.ArgumentParser) -> None:
 
 
 def run_simulate(args) -> int:
+    _check_output_paths(args, _EXPORT_FLAGS + (("--json", "json"), ("--plot", "plot"),
+                                               ("--gif", "gif"), ("--mp4", "mp4")))
     scenario = _simulate_scenario(args)
-    for flag, path in (("--gif", args.gif), ("--mp4", args.mp4), ("--plot", args.plot),
-                       ("--json", args.json)):
-        if path and path != "-" and not Path(path).resolve().parent.is_dir():
-            from prfplan.errors import InputError
-
-            raise InputError(f"{flag}: expected a path in an existing directory, found {path}")
-    _check_output_paths(args, _EXPORT_FLAGS)
     from prfplan.progress import progress_bar
 
     with progress_bar("simulating", enabled=not args.bug2) as bar:
@@ -400,7 +488,8 @@ def run_simulate(args) -> int:
             from prfplan.sim import simulate
 
             result = simulate(scenario, dt=args.dt, controller=args.controller,
-                              camera=not args.no_camera, progress=bar.update)
+                              camera=not args.no_camera,
+                              progress=_step_guard(args.dt, bar.update))
     if args.json:
         _write_json(args.json, result.to_json())
     _write_exports(args, result)
@@ -481,7 +570,8 @@ def _simulate_map_arguments(p: argparse.ArgumentParser) -> None:
                    help="start (m); overrides the scenario's, required for a map")
     p.add_argument("--goal", type=point, default=None, metavar="X,Y",
                    help="goal (m); overrides the scenario's, required for a map")
-    p.add_argument("--radius", type=float, default=None, metavar="M",
+    p.add_argument("--radius", type=number_in(0.0, MAX_RADIUS, "m", low_open=False),
+                   default=None, metavar="M",
                    help="robot radius + margin (m) for a map (default: a point robot)")
 
 
@@ -554,13 +644,14 @@ def _bench_arguments(p: argparse.ArgumentParser) -> None:
                    help="suite: obstacle densities (default 0.1,0.2,0.3)")
     p.add_argument("--maps", default=None, metavar="DIR",
                    help="suite: map folder (default ../shared/maps if present)")
-    p.add_argument("--scen-sample", type=int, default=50, metavar="K",
+    p.add_argument("--scen-sample", type=positive_int, default=50, metavar="K",
                    help="suite: .scen rows per MovingAI map (default 50)")
     p.add_argument("--kinds", default=None, metavar="LIST",
                    help="suite: case kinds to run, from random,movingai,ros (default all)")
     p.add_argument("--planners", default=None, metavar="LIST",
                    help="suite: planners to run (default: every installed peer)")
-    p.add_argument("--repeats", type=int, default=5, metavar="R", help="suite: repeats (median)")
+    p.add_argument("--repeats", type=positive_int, default=5, metavar="R",
+                   help="suite: repeats (median)")
     p.add_argument("--seed", type=int, default=0, help="suite: random-grid seed")
 
 
@@ -596,6 +687,7 @@ def _suite_cases(args) -> list:
 
 
 def run_bench(args) -> int:
+    _check_output_paths(args, (("--json", "json"),))
     if args.suite == "core":
         from prfplan.bench.core import run_core
 

@@ -7,11 +7,25 @@ non-zero exit status (2 for misuse, 1 for a plan that failed); never a traceback
 from __future__ import annotations
 
 import argparse
+import signal
 import sys
+import threading
 
 from prfplan.cli import commands
-from prfplan.cli.args import EXIT_OK, EXIT_USAGE, OneLineParser
+from prfplan.cli.args import EXIT_OK, EXIT_USAGE, OneLineParser, outputs_whole_or_none
 from prfplan.errors import PrfError
+
+#: exit status after SIGTERM (128 + 15, as a shell reports a terminated process)
+EXIT_TERMINATED = 128 + signal.SIGTERM
+
+
+class Terminated(BaseException):
+    """Raised by the CLI's SIGTERM handler, so that cleanup (temporary files, outputs of
+    the interrupted command) runs as it does for Ctrl-C."""
+
+
+def _on_sigterm(signum, frame) -> None:
+    raise Terminated(signum)
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -40,10 +54,23 @@ def _version() -> str:
 
 
 def main(argv: list[str] | None = None) -> int:
+    """Run the command line ``argv`` (default ``sys.argv[1:]``); returns the exit status.
+    While it runs, SIGTERM raises :class:`Terminated` (restored afterwards)."""
     parser = build_parser()
     args = parser.parse_args(argv)
+    in_main = threading.current_thread() is threading.main_thread()
+    previous = signal.signal(signal.SIGTERM, _on_sigterm) if in_main else None
     try:
-        return int(args.handler(args) or EXIT_OK)
+        return _run(args)
+    finally:
+        if in_main:
+            signal.signal(signal.SIGTERM, signal.SIG_DFL if previous is None else previous)
+
+
+def _run(args: argparse.Namespace) -> int:
+    try:
+        with outputs_whole_or_none():
+            return int(args.handler(args) or EXIT_OK)
     except PrfError as exc:
         print(f"prfplan: error: {exc}", file=sys.stderr)
         return EXIT_USAGE
@@ -57,6 +84,12 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("prfplan: interrupted", file=sys.stderr)
         return 130
+    except Terminated:
+        print("prfplan: terminated", file=sys.stderr)
+        return EXIT_TERMINATED
+    except RecursionError:  # pragma: no cover - the YAML depth limit stops it first
+        print("prfplan: error: input nested too deeply", file=sys.stderr)
+        return EXIT_USAGE
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -21,6 +21,7 @@ from __future__ import annotations
 import os
 import re
 from pathlib import Path
+from typing import Any
 
 import yaml
 
@@ -32,7 +33,7 @@ MAX_YAML_BYTES = 4 * 1024 * 1024
 #: levels of nested lists/mappings in a YAML document
 MAX_YAML_DEPTH = 64
 #: nodes of a YAML document, every alias counted as the whole node it names
-MAX_YAML_NODES = 1_000_000
+MAX_YAML_NODES = 250_000
 #: m: the largest |x| or |y| of a grid or map (beyond it, 1e-9 m is below float resolution)
 MAX_COORDINATE = 1e7
 #: m: the smallest grid cell or map resolution
@@ -57,53 +58,28 @@ class _Duplicate(Exception):
 
 
 class _TooMuch(Exception):
-    """A document beyond a limit: ``key`` (the limit's name), expected / found, line."""
+    """A document beyond a limit: expected / found, at 0-based ``line``."""
 
-    def __init__(self, key: str, expected: str, found: str, line: int):
-        self.key, self.expected, self.found, self.line = key, expected, found, line
+    def __init__(self, expected: str, found: str, line: int):
+        self.expected, self.found, self.line = expected, found, line
 
 
-class _Loader(yaml.SafeLoader):
-    """Safe loader that rejects duplicate keys, reads ``1e-3`` as a float (YAML 1.2) and
-    counts depth and (alias-expanded) nodes while composing."""
+class _Resolver(yaml.resolver.Resolver):
+    """YAML 1.1 implicit tags, plus ``1e-3`` (no dot) read as a float as in YAML 1.2."""
 
-    def __init__(self, stream):
-        super().__init__(stream)
-        self._depth = 0
-        self._nodes = 0
-        self._sizes: dict[str, int] = {}
-        self._max_depth = int(current("MAX_YAML_DEPTH"))
-        self._max_nodes = int(current("MAX_YAML_NODES"))
 
-    def _count(self, nodes: int, event) -> None:
-        self._nodes += nodes
-        if self._nodes > self._max_nodes:
-            raise _TooMuch("MAX_YAML_NODES", f"at most {self._max_nodes} YAML nodes with "
-                           "aliases expanded (PRFPLAN_MAX_YAML_NODES)",
-                           "more (an alias bomb or a huge document)", event.start_mark.line)
+_Resolver.yaml_implicit_resolvers = {
+    k: list(v) for k, v in yaml.resolver.Resolver.yaml_implicit_resolvers.items()
+}
+_Resolver.add_implicit_resolver(
+    "tag:yaml.org,2002:float",
+    re.compile(r"^[-+]?(?:[0-9][0-9_]*)(?:\.[0-9_]*)?[eE][-+]?[0-9]+$"),
+    list("-+0123456789"),
+)
 
-    def compose_node(self, parent, index):
-        event = self.peek_event()
-        if isinstance(event, yaml.AliasEvent):
-            size = self._sizes.get(event.anchor)
-            if size is None and event.anchor in self.anchors:
-                raise _TooMuch("alias", "no alias inside the node it names",
-                               f"a recursive alias *{event.anchor[:40]}", event.start_mark.line)
-            self._count(size or 1, event)
-            return super().compose_node(parent, index)
-        start = self._nodes
-        self._count(1, event)
-        self._depth += 1
-        if self._depth > self._max_depth:
-            raise _TooMuch("MAX_YAML_DEPTH", f"at most {self._max_depth} levels of nesting "
-                           "(PRFPLAN_MAX_YAML_DEPTH)", "deeper nesting", event.start_mark.line)
-        try:
-            node = super().compose_node(parent, index)
-        finally:
-            self._depth -= 1
-        if event.anchor is not None:
-            self._sizes[event.anchor] = self._nodes - start
-        return node
+
+class _Constructor(yaml.constructor.SafeConstructor):
+    """The safe constructor (plain data only, no Python tags) that rejects duplicate keys."""
 
     def construct_mapping(self, node, deep=False):
         if isinstance(node, yaml.MappingNode):
@@ -121,18 +97,93 @@ class _Loader(yaml.SafeLoader):
         return super().construct_mapping(node, deep=deep)
 
 
-_Loader.yaml_implicit_resolvers = {
-    k: list(v) for k, v in yaml.SafeLoader.yaml_implicit_resolvers.items()
-}
-_Loader.add_implicit_resolver(
-    "tag:yaml.org,2002:float",
-    re.compile(r"^[-+]?(?:[0-9][0-9_]*)(?:\.[0-9_]*)?[eE][-+]?[0-9]+$"),
-    list("-+0123456789"),
-)
-_Loader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _Loader.construct_mapping)
+_Constructor.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG,  # type: ignore[type-var]
+                             _Constructor.construct_mapping)
+
+# libyaml's parser (C) when PyYAML was built with it, else PyYAML's own (pure Python)
+_Parser: Any = None
+try:
+    from yaml._yaml import CParser
+
+    _Parser = CParser
+except ImportError:  # pragma: no cover
+    pass
+
+if _Parser is not None:
+    class _FastLoader(_Parser, _Constructor, _Resolver):
+        """libyaml parses and composes; :class:`_Constructor` builds the data."""
+
+        def __init__(self, stream):
+            _Parser.__init__(self, stream)
+            _Constructor.__init__(self)
+            _Resolver.__init__(self)
+else:  # pragma: no cover - PyYAML without libyaml
+    class _FastLoader(yaml.reader.Reader, yaml.scanner.Scanner,  # type: ignore[no-redef]
+                      yaml.parser.Parser, yaml.composer.Composer, _Constructor, _Resolver):
+        """PyYAML's pure-Python parser and composer with :class:`_Constructor`."""
+
+        def __init__(self, stream):
+            yaml.reader.Reader.__init__(self, stream)
+            yaml.scanner.Scanner.__init__(self)
+            yaml.parser.Parser.__init__(self)
+            yaml.composer.Composer.__init__(self)
+            _Constructor.__init__(self)
+            _Resolver.__init__(self)
 
 
-def _short(text: object, width: int = 60) -> str:
+def _line(event) -> int:
+    return event.start_mark.line if event.start_mark is not None else 0
+
+
+def _events(text: str):
+    """The parse events of ``text`` (libyaml when present; the parser is not recursive)."""
+    parser = _Parser(text) if _Parser is not None else yaml.SafeLoader(text)
+    try:
+        while True:
+            event = parser.get_event()
+            if event is None or isinstance(event, yaml.StreamEndEvent):
+                return
+            yield event
+    finally:
+        if hasattr(parser, "dispose"):
+            parser.dispose()
+
+
+def _check_limits(text: str) -> None:
+    """Refuse, from the parse events alone (nothing is built), nesting deeper than
+    :data:`MAX_YAML_DEPTH`, more than :data:`MAX_YAML_NODES` nodes with every alias counted
+    as the node it names, and an alias inside the node it names."""
+    max_depth, max_nodes = int(current("MAX_YAML_DEPTH")), int(current("MAX_YAML_NODES"))
+    nodes = 0
+    sizes: dict[str, int] = {}
+    stack: list[tuple[str | None, int]] = []  # open collections: (anchor, nodes before)
+    for event in _events(text):
+        if isinstance(event, yaml.CollectionStartEvent):
+            stack.append((event.anchor, nodes))
+            nodes += 1
+            if len(stack) > max_depth:
+                raise _TooMuch(f"at most {max_depth} levels of nesting (PRFPLAN_MAX_YAML_DEPTH)",
+                               "deeper nesting", _line(event))
+        elif isinstance(event, yaml.CollectionEndEvent):
+            anchor, before = stack.pop()
+            if anchor is not None:
+                sizes[anchor] = nodes - before
+        elif isinstance(event, yaml.ScalarEvent):
+            nodes += 1
+            if event.anchor is not None:
+                sizes[event.anchor] = 1
+        elif isinstance(event, yaml.AliasEvent):
+            if event.anchor not in sizes and any(a == event.anchor for a, _ in stack):
+                raise _TooMuch("no alias inside the node it names", "a recursive alias",
+                               _line(event))
+            nodes += sizes.get(event.anchor or "", 1)  # undefined: the composer reports it
+        if nodes > max_nodes:
+            raise _TooMuch(f"at most {max_nodes} YAML nodes with aliases expanded "
+                           "(PRFPLAN_MAX_YAML_NODES)", "more (an alias bomb or a huge document)",
+                           _line(event))
+
+
+def _short(text: object, width: int = 80) -> str:
     one = " ".join(str(text).split())
     return one if len(one) <= width else one[: width - 3] + "..."
 
@@ -140,8 +191,10 @@ def _short(text: object, width: int = 60) -> str:
 def parse_yaml(text: str, file: str | None = None) -> object:
     """The data of one YAML document ``text`` (read from ``file``, for messages), loaded
     safely within the limits of this module; one-line :class:`ConfigError` otherwise."""
-    loader = _Loader(text)
+    loader = None
     try:
+        _check_limits(text)
+        loader = _FastLoader(text)
         return loader.get_single_data()
     except _Duplicate as dup:
         raise ConfigError(file, f"line {dup.line}", "unique keys in each mapping",
@@ -161,7 +214,8 @@ def parse_yaml(text: str, file: str | None = None) -> object:
     except (ValueError, OverflowError) as exc:  # e.g. an integer of 5000 digits
         raise ConfigError(file, None, "valid YAML values", _short(exc)) from None
     finally:
-        loader.dispose()
+        if loader is not None:
+            loader.dispose()
 
 
 def read_text_file(path: str | os.PathLike, max_bytes: int, *, file: str | None = None,
