@@ -33,7 +33,7 @@ MAX_YAML_BYTES = 4 * 1024 * 1024
 #: levels of nested lists/mappings in a YAML document
 MAX_YAML_DEPTH = 64
 #: nodes of a YAML document, every alias counted as the whole node it names
-MAX_YAML_NODES = 250_000
+MAX_YAML_NODES = 200_000
 #: m: the largest |x| or |y| of a grid or map (beyond it, 1e-9 m is below float resolution)
 MAX_COORDINATE = 1e7
 #: m: the smallest grid cell or map resolution
@@ -230,6 +230,35 @@ def read_text_file(path: str | os.PathLike, max_bytes: int, *, file: str | None 
     except UnicodeDecodeError as exc:
         raise ConfigError(name, key, "a UTF-8 text file",
                           f"undecodable bytes ({exc.reason} at byte {exc.start})") from None
+
+
+def has_top_level_keys(path: str | os.PathLike, keys: tuple[str, ...]) -> bool:
+    """Whether the YAML file ``path`` is a mapping with every one of ``keys`` at its top
+    level, read from the parse events only (nothing is built: fast even for a large
+    scenario); False for anything unreadable or beyond the limits."""
+    try:
+        text = read_text_file(path, int(current("MAX_YAML_BYTES")))
+        _check_limits(text)
+        wanted = set(keys)
+        stack: list[list[bool]] = []  # open collections: [is a mapping, next node is a key]
+        for event in _events(text):
+            parent = stack[-1] if stack else None
+            is_key = parent is not None and parent[0] and parent[1]
+            if isinstance(event, (yaml.ScalarEvent, yaml.AliasEvent,
+                                  yaml.CollectionStartEvent)) and parent is not None \
+                    and parent[0]:
+                parent[1] = not parent[1]
+            if is_key and len(stack) == 1 and isinstance(event, yaml.ScalarEvent):
+                wanted.discard(event.value)
+                if not wanted:
+                    return True
+            if isinstance(event, yaml.CollectionStartEvent):
+                stack.append([isinstance(event, yaml.MappingStartEvent), True])
+            elif isinstance(event, yaml.CollectionEndEvent):
+                stack.pop()
+    except (ConfigError, _TooMuch, yaml.YAMLError):
+        return False
+    return False
 
 
 def load_yaml(path: str | os.PathLike, *, file: str | None = None) -> object:

@@ -11,7 +11,7 @@ from prfplan.world.maps.image import load_image_map
 from prfplan.world.maps.movingai import load_movingai_map
 from prfplan.world.maps.occupancy import OccupancyMap
 from prfplan.world.maps.ros import load_ros_map
-from prfplan.world.safeload import load_yaml
+from prfplan.world.safeload import has_top_level_keys
 
 MAP_LOADERS: dict[str, Callable[..., OccupancyMap]] = {
     ".yaml": load_ros_map,
@@ -51,8 +51,6 @@ def is_map_path(path) -> bool:
 
 
 def _is_ros_map_yaml(path: Path) -> bool:
-    try:
-        data = load_yaml(path)  # the safe loader: regular files only, size/depth/alias limits
-    except ConfigError:
-        return False  # let the scenario loader report the problem precisely
-    return isinstance(data, dict) and "image" in data and "resolution" in data
+    # from the parse events only (safe loader limits; a problem is left for the scenario
+    # loader to report precisely)
+    return has_top_level_keys(path, ("image", "resolution"))
