@@ -20,6 +20,7 @@ nav:
   - Scenarios: scenarios.md
   - Simulation: SIMULATION.md
   - Exports to ROS / Foxglove: exports.md
+  - Limits and safety: limits.md
   - Benchmarks: benchmarks.md
   - Architecture: ARCHITECTURE.md
   - API reference: api.md
