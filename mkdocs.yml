@@ -20,9 +20,9 @@ nav:
   - Scenarios: scenarios.md
   - Simulation: SIMULATION.md
   - Exports to ROS / Foxglove: exports.md
-  - Limits and safety: limits.md
   - Benchmarks: benchmarks.md
   - Architecture: ARCHITECTURE.md
+  - Limits and safety: limits.md
   - API reference: api.md
   - Changelog: changelog.md
 

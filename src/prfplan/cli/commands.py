@@ -687,9 +687,10 @@ def _suite_cases(args) -> list:
 
 
 def run_bench(args) -> int:
-    _check_output_paths(args, (("--json", "json"),))
     if args.suite == "core":
         from prfplan.bench.core import run_core
+
+        _check_output_paths(args, (("--json", "json"),))
 
         figures = run_core(quick=args.quick, log=_note)
         if args.json:
