@@ -330,3 +330,56 @@ def test_sigterm_restored_after_main(capsys):
     assert main(["bezier-matrix", "2"]) == 0
     assert signal.getsignal(signal.SIGTERM) is before
     capsys.readouterr()
+
+
+# ---------------------------------------------------------------------------- the pieces
+def test_limits_adjustable_by_environment(tmp_path, monkeypatch, capsys):
+    """Each limit is a module constant that ``PRFPLAN_<NAME>`` overrides for one run; a
+    bad override is itself one line."""
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "ok.yaml").write_text(OK)  # 5 x 4 = 20 nodes
+    monkeypatch.setenv("PRFPLAN_MAX_CELLS", "19")
+    assert run_main(["plan", "ok.yaml"]) == 2
+    assert "at most 19 grid nodes" in _assert_one_line(capsys.readouterr().err)
+    monkeypatch.setenv("PRFPLAN_MAX_CELLS", "20")
+    assert run_main(["plan", "ok.yaml"]) == 0
+    capsys.readouterr()
+    monkeypatch.setenv("PRFPLAN_MAX_CELLS", "lots")
+    assert run_main(["plan", "ok.yaml"]) == 2
+    assert "PRFPLAN_MAX_CELLS: expected a finite number > 0" in _assert_one_line(
+        capsys.readouterr().err)
+
+
+def test_atomic_writer_cleans_up_on_sigterm(tmp_path):
+    """A SIGTERM handler that raises (as the CLI installs) runs the writer's cleanup: no
+    temporary file, no target."""
+    from prfplan.cli.main import Terminated, _on_sigterm
+    from prfplan.io import atomic_writer
+
+    previous = signal.signal(signal.SIGTERM, _on_sigterm)
+    try:
+        with pytest.raises(Terminated), atomic_writer(tmp_path / "out.bin") as fh:
+            fh.write(b"half")
+            os.kill(os.getpid(), signal.SIGTERM)
+            time.sleep(1)  # the handler raises here, at the latest
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_read_regular_file_refuses_what_is_not_a_file(tmp_path):
+    from prfplan.errors import ConfigError, LimitError
+    from prfplan.io import read_regular_file
+
+    (tmp_path / "f.txt").write_bytes(b"12345")
+    assert read_regular_file(tmp_path / "f.txt", 5) == b"12345"
+    with pytest.raises(LimitError, match="at most 4 bytes"):
+        read_regular_file(tmp_path / "f.txt", 4)
+    os.mkfifo(tmp_path / "fifo")
+    os.symlink("loop", tmp_path / "loop")
+    for name, found in (("fifo", "FIFO"), ("loop", "symbolic link loop"), (".", "directory"),
+                        ("missing", "no such file")):
+        with pytest.raises(ConfigError, match=found):
+            read_regular_file(tmp_path / name, 100)
+    with pytest.raises(ConfigError, match="character device"):
+        read_regular_file("/dev/zero", 100)
