@@ -7,7 +7,8 @@ valid, gives a clean plan outcome (exit 0 or 1, its outputs written).  Most prop
 ``prfplan.cli.main.main`` in-process (fast); one batch runs generated cases in a child
 process under 2 GB of address space and 10 s of CPU per case, so a regression that eats
 memory or time fails instead of hanging.  The profile is bounded and reproducible
-(``derandomize``); ``PRFPLAN_FUZZ_EXAMPLES=N`` runs N examples per property instead.
+(``derandomize``); ``PRFPLAN_FUZZ_EXAMPLES=N`` runs N examples per property instead, and
+``PRFPLAN_FUZZ_RANDOM=1`` draws new ones each run.
 """
 
 from __future__ import annotations
@@ -29,7 +30,8 @@ from hypothesis import strategies as st
 from prfplan.cli.main import main
 
 EXAMPLES = int(os.environ.get("PRFPLAN_FUZZ_EXAMPLES", "25"))
-FUZZ = settings(max_examples=EXAMPLES, deadline=None, derandomize=True, database=None,
+FIXED = not os.environ.get("PRFPLAN_FUZZ_RANDOM")  # set it to explore new examples
+FUZZ = settings(max_examples=EXAMPLES, deadline=None, derandomize=FIXED, database=None,
                 suppress_health_check=[HealthCheck.too_slow,
                                        HealthCheck.function_scoped_fixture])
 SRC = Path(__file__).resolve().parents[2] / "src"
@@ -313,7 +315,7 @@ def test_generated_cases_bounded_in_memory_and_cpu(tmp_path):
     the defaults themselves must keep each case under 2 GB and 10 s of CPU)."""
     cases: list[dict] = []
 
-    @settings(max_examples=max(8, EXAMPLES // 2), deadline=None, derandomize=True,
+    @settings(max_examples=max(8, EXAMPLES // 2), deadline=None, derandomize=FIXED,
               database=None)
     @given(st.one_of(hostile_yaml(), hostile_scenarios().map(yaml.safe_dump)))
     def collect(text):

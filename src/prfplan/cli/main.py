@@ -24,6 +24,14 @@ class Terminated(BaseException):
     the interrupted command) runs as it does for Ctrl-C."""
 
 
+def one_line(text: str) -> str:
+    """``text`` with every non-printable character (a newline, a control character from a
+    file) escaped, so that an error is always ONE line."""
+    if text.isprintable():
+        return text
+    return "".join(ch if ch.isprintable() else repr(ch)[1:-1] for ch in text)
+
+
 def _on_sigterm(signum, frame) -> None:
     raise Terminated(signum)
 
@@ -72,14 +80,14 @@ def _run(args: argparse.Namespace) -> int:
         with outputs_whole_or_none():
             return int(args.handler(args) or EXIT_OK)
     except PrfError as exc:
-        print(f"prfplan: error: {exc}", file=sys.stderr)
+        print(f"prfplan: error: {one_line(str(exc))}", file=sys.stderr)
         return EXIT_USAGE
     except BrokenPipeError:  # pragma: no cover - e.g. `prfplan paths 10 10 | head`
         sys.stderr.close()
         return EXIT_OK
     except OSError as exc:
         name = f"{exc.filename}: " if getattr(exc, "filename", None) else ""
-        print(f"prfplan: error: {name}{exc.strerror or exc}", file=sys.stderr)
+        print(f"prfplan: error: {one_line(name + str(exc.strerror or exc))}", file=sys.stderr)
         return EXIT_USAGE
     except KeyboardInterrupt:
         print("prfplan: interrupted", file=sys.stderr)

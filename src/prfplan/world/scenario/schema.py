@@ -49,14 +49,25 @@ def describe(value) -> str:
     if isinstance(value, (int, float)):
         return _number_text(value)
     if isinstance(value, dict):
-        keys = ", ".join(str(k) for k in value)
-        return f"a mapping with keys {{{keys}}}" if value else "an empty mapping"
+        shown = [_key_text(k) for k in list(value)[:6]]
+        more = ", ..." if len(value) > 6 else ""
+        return f"a mapping with keys {{{', '.join(shown)}{more}}}" if value else \
+            "an empty mapping"
     if isinstance(value, list):
         if _size(value, 16) > 16:
             return f"a list of {len(value)}"
         text = yaml.safe_dump(value, default_flow_style=True, width=10_000).strip()
         return f"{text} (a list of {len(value)})"
     return repr(value)
+
+
+def _key_text(key) -> str:
+    """A mapping key for a message: plain words as they are, anything else quoted and
+    escaped (no control characters), at most 30 characters."""
+    text = str(key)
+    if not (text.isidentifier() or text.replace("_", "").isalnum()):
+        text = repr(key)
+    return text if len(text) <= 30 else text[:27] + "..."
 
 
 def _number_text(value: float) -> str:
