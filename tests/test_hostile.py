@@ -324,6 +324,37 @@ def test_sigterm_mid_run_leaves_no_temp_or_output(tmp_path):
     assert sorted(p.name for p in tmp_path.iterdir()) == ["ok.yaml"]
 
 
+def test_sigterm_at_any_moment_leaves_whole_outputs_or_none(tmp_path):
+    """The campaign's trials: SIGTERM at several moments of ``plan --json --plot`` (start-up,
+    planning, writing).  Each run either finished (both outputs whole) or was terminated
+    (exit 143, no output and no hidden temporary file)."""
+    runs = []
+    for k, delay in enumerate((0.3, 1.0, 1.8, 2.6, 3.4)):
+        d = tmp_path / f"trial{k}"
+        d.mkdir()
+        (d / "ok.yaml").write_text(OK)
+        runs.append((d, delay, _spawn(["-m", "prfplan.cli.main", "plan", "ok.yaml", "--json",
+                                       "p.json", "--plot", "p.png"], d)))
+    start = time.monotonic()
+    for _, delay, proc in sorted(runs, key=lambda r: r[1]):
+        time.sleep(max(0.0, start + delay - time.monotonic()))
+        if proc.poll() is None:
+            proc.send_signal(signal.SIGTERM)
+    for d, delay, proc in runs:
+        _, err = proc.communicate(timeout=120)
+        assert "Traceback" not in err, err
+        assert _hidden(d) == [], (delay, err)
+        names = sorted(p.name for p in d.iterdir())
+        if proc.returncode == 0:
+            assert names == ["ok.yaml", "p.json", "p.png"], (delay, err)
+            assert json.loads((d / "p.json").read_text())["status"] == "ok"
+        else:
+            # 143: handled by the CLI; -15: killed while Python was still starting, before
+            # main() installed its handler (nothing had been written yet)
+            assert proc.returncode in (128 + signal.SIGTERM, -signal.SIGTERM), (delay, err)
+            assert names == ["ok.yaml"], (delay, err)
+
+
 def test_sigterm_restored_after_main(capsys):
     """The CLI's SIGTERM handler is installed only while ``main`` runs."""
     before = signal.getsignal(signal.SIGTERM)
