@@ -24,6 +24,7 @@ nav:
   - Batch on Dask: BATCH.md
   - Benchmarks: benchmarks.md
   - Architecture: ARCHITECTURE.md
+  - Limits and safety: limits.md
   - API reference: api.md
   - Changelog: changelog.md
 

@@ -6,13 +6,12 @@ from __future__ import annotations
 from collections.abc import Callable
 from pathlib import Path
 
-import yaml
-
 from prfplan.errors import ConfigError
 from prfplan.world.maps.image import load_image_map
 from prfplan.world.maps.movingai import load_movingai_map
 from prfplan.world.maps.occupancy import OccupancyMap
 from prfplan.world.maps.ros import load_ros_map
+from prfplan.world.safeload import has_top_level_keys
 
 MAP_LOADERS: dict[str, Callable[..., OccupancyMap]] = {
     ".yaml": load_ros_map,
@@ -52,8 +51,6 @@ def is_map_path(path) -> bool:
 
 
 def _is_ros_map_yaml(path: Path) -> bool:
-    try:
-        data = yaml.safe_load(path.read_text())
-    except (OSError, yaml.YAMLError, UnicodeDecodeError):
-        return False  # let the scenario loader report the problem precisely
-    return isinstance(data, dict) and "image" in data and "resolution" in data
+    # from the parse events only (safe loader limits; a problem is left for the scenario
+    # loader to report precisely)
+    return has_top_level_keys(path, ("image", "resolution"))
