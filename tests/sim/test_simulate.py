@@ -62,8 +62,9 @@ def kinds(result):
     return [e.kind for e in result.events]
 
 
+# the dynamic-world examples (dyn_*) are checked against the true motion in test_dynamic.py
 EXAMPLES = sorted(p.stem for p in example_path("free_4x3").parent.glob("*.yaml")
-                  if p.stem != "spec_example")
+                  if p.stem != "spec_example" and not p.stem.startswith("dyn_"))
 
 
 @pytest.mark.parametrize("name", EXAMPLES)

@@ -136,7 +136,7 @@ BAD = [
     ("grid: {size: [4, 3], cell: 1\nstart: [0, 0]\n", "line 2, column 6", "valid YAML", "','"),
     ("- 1\n- 2\n", "top level", "a mapping of scenario keys", "[1, 2]"),
     ("", "top level", "a mapping", "empty"),
-    (MINIMAL + "robots: {}\n", "robots", "one of the keys name, grid", "unknown key 'robots'"),
+    (MINIMAL + "robotz: {}\n", "robotz", "one of the keys name, grid", "unknown key 'robotz'"),
     (MINIMAL + "robot: {wheel_radus: 1}\n", "robot.wheel_radus", "did you mean 'wheel_radius'",
      "unknown key"),
     (MINIMAL + "robot: {camera: {fov: 1}}\n", "robot.camera.fov", "fov_deg, range", "'fov'"),

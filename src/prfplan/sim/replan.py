@@ -68,37 +68,45 @@ class KnownWorldPlanner:
             self.occupancy = scenario.occupancy
             if self.occupancy is None:
                 self.occupancy = load_map(scenario.map)
-        self._cache: dict[tuple[Node, Node, frozenset[int]], np.ndarray | None] = {}
-        self._worlds: dict[frozenset[int], Any] = {}
+        self._cache: dict[tuple[Node, Node, frozenset[int], tuple], np.ndarray | None] = {}
+        self._worlds: dict[tuple[frozenset[int], tuple], Any] = {}
         self.seconds = 0.0
         self.calls = 0
 
-    def known_scenario(self, known: frozenset[int], goal: tuple[float, float]) -> Scenario:
-        """The scenario with only the ``known`` obstacles (untimed, not hidden)."""
-        obs = [replace(self.world.obstacles[k], hidden=False, appear_at=None, vanish_at=None)
-               for k in sorted(known)]
+    def known_scenario(self, known: frozenset[int], goal: tuple[float, float],
+                       extra: tuple = ()) -> Scenario:
+        """The scenario with only the ``known`` obstacles (untimed, not hidden, where they
+        are at ``t = 0``) and the static shapes ``extra``."""
+        obs = [replace(self.world.obstacles[k], hidden=False, appear_at=None, vanish_at=None,
+                       motion=None) for k in sorted(known)]
+        obs += [replace(o, hidden=False, appear_at=None, vanish_at=None, motion=None)
+                for o in extra]
         sc = self.scenario
         return Scenario(name=sc.name, grid=sc.grid, start=goal, goal=goal, robot=sc.robot,
                         obstacles=tuple(obs), map=sc.map, occupancy=self.occupancy)
 
-    def planning_world(self, known: frozenset[int], goal: tuple[float, float]) -> Any:
+    def planning_world(self, known: frozenset[int], goal: tuple[float, float],
+                       extra: tuple = ()) -> Any:
         """The planner's world of :meth:`known_scenario` (the last one is cached)."""
-        if known not in self._worlds:
+        key = (known, extra)
+        if key not in self._worlds:
             self._worlds.clear()
-            self._worlds[known] = world_from_scenario(self.known_scenario(known, goal))
-        return self._worlds[known]
+            self._worlds[key] = world_from_scenario(self.known_scenario(known, goal, extra))
+        return self._worlds[key]
 
-    def curve(self, known: frozenset[int], node: Node, goal_node: Node) -> np.ndarray | None:
-        """The planner's curve from ``node`` to ``goal_node`` on the known obstacles, or
-        ``None`` (plan failed)."""
-        key = (node, goal_node, known)
+    def curve(self, known: frozenset[int], node: Node, goal_node: Node,
+              extra: tuple = ()) -> np.ndarray | None:
+        """The planner's curve from ``node`` to ``goal_node`` on the known obstacles (and
+        the static shapes ``extra``), or ``None`` (plan failed)."""
+        key = (node, goal_node, known, extra)
         if key in self._cache:
             return self._cache[key]
         grid = self.scenario.grid
         start_xy = grid.node_xy(*node)
         goal_xy = grid.node_xy(*goal_node)
         t0 = time.perf_counter()
-        result = plan(self.known_scenario(known, goal_xy), start_xy, goal_xy, **self.options)
+        result = plan(self.known_scenario(known, goal_xy, extra), start_xy, goal_xy,
+                      **self.options)
         self.seconds += time.perf_counter() - t0
         self.calls += 1
         curve = np.asarray(result.curve, float) if result.ok else None
@@ -108,13 +116,14 @@ class KnownWorldPlanner:
         return curve
 
     def from_pose(self, known: frozenset[int], pose: tuple[float, float, float],
-                  goal_node: Node) -> PlannedPath | None:
-        """The fastest path from ``pose`` (x, y, theta) to ``goal_node`` (module doc)."""
+                  goal_node: Node, extra: tuple = ()) -> PlannedPath | None:
+        """The fastest path from ``pose`` (x, y, theta) to ``goal_node`` (module doc),
+        also avoiding the static shapes ``extra`` (e.g. a moving obstacle's course)."""
         x, y, th = pose
         p = np.array([x, y], float)
-        pw = self.planning_world(known, self.scenario.grid.node_xy(*goal_node))
+        pw = self.planning_world(known, self.scenario.grid.node_xy(*goal_node), extra)
         starts = self._start_nodes(pw, self._nearby_nodes(pw.grid.fault, x, y), p)
-        return self._fastest(known, starts, p, th, goal_node)
+        return self._fastest(known, starts, p, th, goal_node, extra)
 
     def _nearby_nodes(self, fault: np.ndarray, x: float, y: float) -> list[Node]:
         """Free grid nodes up to two cells around ``(x, y)``, the nearest first."""
@@ -150,13 +159,13 @@ class KnownWorldPlanner:
         return valid
 
     def _fastest(self, known: frozenset[int], starts: list[tuple[Node, bool]], p: np.ndarray,
-                 th: float, goal_node: Node) -> PlannedPath | None:
+                 th: float, goal_node: Node, extra: tuple = ()) -> PlannedPath | None:
         best: PlannedPath | None = None
         tried = 0
         for n, snap in starts:
             if tried >= REPLAN_CANDIDATES:
                 break
-            curve = self.curve(known, n, goal_node)
+            curve = self.curve(known, n, goal_node, extra)
             if curve is None:
                 continue
             tried += 1

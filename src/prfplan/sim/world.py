@@ -12,6 +12,9 @@ always present; a blocked cell is the square of side ``cell`` centred on its nod
   obstacle or blocked square (``inf`` when there is none).  This is the *independent*
   collision check of a driven trace: it uses the true geometry (circles analytically,
   rectangles analytically, polygons by their edges), never the planner's grid.
+* Moving obstacles (``motion``, or :meth:`DynamicWorld.set_motion` for other robots) are
+  shifted to where they are at ``t`` in every query; :meth:`DynamicWorld.distance_along`
+  gives each point its own time (a driven trace against the true motion).
 * :meth:`DynamicWorld.raycast` -- exact first hits of rays: analytic ray-circle and
   ray-segment intersections, vectorised in numpy over all rays x all edges (obstacles and
   blocked squares far from the origin are culled by their bounding boxes first).
@@ -24,7 +27,7 @@ square of the occupancy map.
 
 from __future__ import annotations
 
-from collections.abc import Iterable
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass
 from typing import Any
 
@@ -119,6 +122,104 @@ class DynamicWorld:
         self._poly_slots = np.array([k for k, s in enumerate(shapes) if isinstance(s, Polygon)],
                                     np.int64)
         self._shapes = shapes
+        # moving slots: an offset function of time each (obstacle motion, or set later)
+        self._offset_fns: dict[int, Callable[[float], Any]] = {
+            k: ob.motion.offset for k, ob in enumerate(obs) if ob.motion is not None}
+        self._velocity_fns: dict[int, Callable[[float], Any]] = {
+            k: ob.motion.velocity_at for k, ob in enumerate(obs) if ob.motion is not None}
+        if self._offset_fns:
+            self._dynamic = True
+
+    # ------------------------------------------------------------------ motion
+    @property
+    def moving(self) -> tuple[int, ...]:
+        """Indices of the obstacles that move."""
+        return tuple(sorted(self._offset_fns))
+
+    def set_motion(self, index: int, offset: Callable[[float], Any],
+                   velocity: Callable[[float], Any]) -> None:
+        """Make obstacle ``index`` move: ``offset(t)`` its shift (m) and ``velocity(t)``
+        (m/s) at time ``t`` (s) -- e.g. another robot whose course is only known as it
+        drives."""
+        self._offset_fns[int(index)] = offset
+        self._velocity_fns[int(index)] = velocity
+        self._dynamic = True
+
+    def offset(self, index: int, t: float) -> np.ndarray:
+        """``(2,)`` shift (m) of obstacle ``index`` at time ``t`` (s)."""
+        fn = self._offset_fns.get(int(index))
+        return np.zeros(2) if fn is None else np.asarray(fn(float(t)), float).reshape(2)
+
+    def velocity(self, index: int, t: float) -> np.ndarray:
+        """``(2,)`` velocity (m/s) of obstacle ``index`` at time ``t`` (s)."""
+        fn = self._velocity_fns.get(int(index))
+        return np.zeros(2) if fn is None else np.asarray(fn(float(t)), float).reshape(2)
+
+    def shape_at(self, index: int, t: float) -> Any:
+        """The static shape of obstacle ``index`` where it is at time ``t`` (s)."""
+        ob = self.obstacles[index]
+        if int(index) not in self._offset_fns:
+            return ob
+        dx, dy = self.offset(index, t)
+        return ob.shifted(float(dx), float(dy))
+
+    def _slot_offsets(self, t: float) -> np.ndarray | None:
+        """``(S, 2)`` shift of every slot at ``t`` (None: nothing moves)."""
+        if not self._offset_fns:
+            return None
+        off = np.zeros((self._n_slots, 2))
+        for k in self._offset_fns:
+            off[k] = self.offset(k, t)
+        return off
+
+    def distance_along(self, points: Any, times: Any) -> tuple[np.ndarray, np.ndarray]:
+        """Exact distance (m) from each point ``(N, 2)`` at its own time ``times (N,)`` (s)
+        to the nearest obstacle active then (moved to where it is then) or blocked square;
+        and the nearest one's index (``-1`` none, ``-2`` a blocked square)."""
+        pts = as_points(points)
+        ts = np.asarray(times, float).reshape(-1)
+        best = np.full(len(pts), np.inf)
+        arg = np.full(len(pts), HIT_NONE, np.int64)
+        if len(pts) == 0:
+            return best, arg
+        if self.squares:
+            best = np.min(np.stack([sq.distance(pts) for sq in self.squares]), axis=0) \
+                if len(self.squares) < 64 else self._squares_distance(pts)
+            arg = np.where(np.isfinite(best), HIT_MAP, HIT_NONE).astype(np.int64)
+        for k, ob in enumerate(self.obstacles):
+            act = (self._appear[k] <= ts) & (ts < self._vanish[k])
+            if not act.any():
+                continue
+            q = pts
+            fn = self._offset_fns.get(k)
+            if fn is not None:
+                q = pts - self._offsets_at(k, ts)
+            d = np.where(act, ob.distance(q), np.inf)
+            better = d < best
+            best = np.where(better, d, best)
+            arg = np.where(better, k, arg)
+        return best, arg
+
+    def _offsets_at(self, k: int, ts: np.ndarray) -> np.ndarray:
+        ob = self.obstacles[k]
+        fn = self._offset_fns[k]
+        if ob.motion is not None and fn == ob.motion.offset:
+            return np.asarray(ob.motion.offset(ts), float).reshape(-1, 2)
+        return np.array([np.asarray(fn(float(t)), float).reshape(2) for t in ts])
+
+    def _squares_distance(self, pts: np.ndarray) -> np.ndarray:
+        lo = self._bbox[len(self.obstacles):, :2]
+        hi = self._bbox[len(self.obstacles):, 2:]
+        best = np.full(len(pts), np.inf)
+        step = max(1, _CHUNK // max(len(lo), 1))
+        for s in range(0, len(pts), step):
+            p = pts[s:s + step]
+            dx = np.maximum(np.maximum(lo[None, :, 0] - p[:, None, 0],
+                                       p[:, None, 0] - hi[None, :, 0]), 0.0)
+            dy = np.maximum(np.maximum(lo[None, :, 1] - p[:, None, 1],
+                                       p[:, None, 1] - hi[None, :, 1]), 0.0)
+            best[s:s + step] = np.hypot(dx, dy).min(axis=1)
+        return best
 
     # ------------------------------------------------------------------ construction
     @classmethod
@@ -138,7 +239,7 @@ class DynamicWorld:
 
     @property
     def is_dynamic(self) -> bool:
-        """True if some obstacle appears or vanishes at some time."""
+        """True if some obstacle appears, vanishes or moves."""
         return self._dynamic
 
     # ------------------------------------------------------------------ time
@@ -151,17 +252,29 @@ class DynamicWorld:
         """Indices of the obstacles present at time ``t`` (s)."""
         return tuple(int(k) for k in np.flatnonzero(self.active_mask(t)))
 
-    def defer_appearances(self, t0: float, t1: float, center: Any,
-                          radius: float) -> list[int]:
+    def defer_appearances(self, t0: float, t1: float, center: Any, radius: float,
+                          scheduled: dict[int, float] | None = None,
+                          max_delay: float = np.inf, goal: Any = None) -> list[int]:
         """Postpone, to half a window after ``t1``, each obstacle due to appear in
         ``(t0, t1]`` that would appear within ``radius`` (m) of ``center``: things do not
-        materialise on top of the robot; they appear once it has moved clear.  Returns the
-        deferred indices."""
+        materialise on top of the robot; they appear once it has moved clear -- but not
+        more than ``max_delay`` s after their ``scheduled`` time (obstacle -> s, the first
+        scheduled time of those already postponed), nor when it would also land within
+        ``radius`` of ``goal`` (the robot's destination: it would never be clear of it).
+        Returns the postponed indices."""
         due = np.flatnonzero((self._appear > t0) & (self._appear <= t1))
         deferred = []
         point = np.asarray(center, float).reshape(1, 2)
+        scheduled = scheduled or {}
         for k in due.tolist():
-            if float(self.obstacles[k].distance(point)[0]) < radius:
+            first = scheduled.get(k, float(self._appear[k]))
+            if t1 - first >= max_delay:
+                continue
+            shape = self.shape_at(k, t1)
+            if goal is not None and float(shape.distance(
+                    np.asarray(goal, float).reshape(1, 2))[0]) < radius:
+                continue
+            if float(shape.distance(point)[0]) < radius:
                 self._appear[k] = t1 + 0.5 * (t1 - t0)
                 deferred.append(k)
         return deferred
@@ -192,6 +305,7 @@ class DynamicWorld:
         best = np.full(n, np.inf)
         arg = np.full(n, -1, np.int64)
         act = self._slot_active(t)
+        off = self._slot_offsets(t)
 
         if n == 0:
             return (best, arg) if which else best
@@ -199,6 +313,8 @@ class DynamicWorld:
         if len(cs):
             sel = act[self._circ_slots]
             c, r = self._circ_c[sel], self._circ_r[sel]
+            if off is not None:
+                c = c + off[cs]
             step = max(1, _CHUNK // len(cs))
             for s in range(0, n, step):
                 p = pts[s:s + step]
@@ -215,6 +331,8 @@ class DynamicWorld:
             rs = self._rect_slots[sel]
             if len(rs):
                 lo, hi = self._rect_lo[sel], self._rect_hi[sel]
+                if off is not None:
+                    lo, hi = lo + off[rs], hi + off[rs]
                 step = max(1, _CHUNK // len(rs))
                 for s in range(0, n, step):
                     p = pts[s:s + step]
@@ -231,21 +349,23 @@ class DynamicWorld:
                     arg[s:s + step] = np.where(better, self._slot_hit[rs[k]], a)
         for k in self._poly_slots:
             if act[k]:
-                d = self._shapes[k].distance(pts)
+                d = self._shapes[k].distance(pts if off is None else pts - off[k])
                 better = d < best
                 best = np.where(better, d, best)
                 arg = np.where(better, self._slot_hit[k], arg)
         return (best, arg) if which else best
 
     # ------------------------------------------------------------------ rays
-    def _slot_ranges(self, origin, angles, max_range: float, slot_mask: np.ndarray):
-        """First-hit distance of every ray with every selected slot near the origin.
+    def _slot_ranges(self, origin, angles, max_range: float, slot_mask: np.ndarray,
+                     off: np.ndarray | None = None):
+        """First-hit distance of every ray with every selected slot near the origin (slots
+        shifted by ``off`` (S, 2) when given).
 
         Returns ``(slots (S',), D (K, S'))``; ``D = inf`` where the ray misses the slot
         within ``max_range``, ``0`` where the origin lies inside it."""
         ox, oy = float(origin[0]), float(origin[1])
         R = float(max_range)
-        bb = self._bbox
+        bb = self._bbox if off is None else self._bbox + np.hstack([off, off])
         near = slot_mask & (bb[:, 0] <= ox + R) & (bb[:, 2] >= ox - R) & \
             (bb[:, 1] <= oy + R) & (bb[:, 3] >= oy - R)
         slots = np.flatnonzero(near)
@@ -260,6 +380,8 @@ class DynamicWorld:
         if len(circ):
             ci = np.searchsorted(self._circ_slots, circ)
             cx, cy, cr = self._circ_c[ci, 0], self._circ_c[ci, 1], self._circ_r[ci]
+            if off is not None:
+                cx, cy = cx + off[circ, 0], cy + off[circ, 1]
             fx, fy = ox - cx, oy - cy
             cc = fx * fx + fy * fy - cr * cr  # < 0: origin inside
             b = dx[:, None] * fx[None] + dy[:, None] * fy[None]
@@ -275,6 +397,8 @@ class DynamicWorld:
             idx = np.flatnonzero(emask)
             E = self._edges[idx]
             eslot = self._edge_slot[idx]
+            if off is not None:
+                E = E + np.hstack([off[eslot], off[eslot]])
             ax, ay = E[:, 0] - ox, E[:, 1] - oy
             ex, ey = E[:, 2] - E[:, 0], E[:, 3] - E[:, 1]
             denom = dx[:, None] * ey[None] - dy[:, None] * ex[None]  # d x e
@@ -302,12 +426,13 @@ class DynamicWorld:
             pslots = eslot[starts]
             # origin inside a rectangle / polygon -> 0
             inside = np.zeros(len(pslots), bool)
-            lo, hi = self._bbox[pslots, :2], self._bbox[pslots, 2:]
+            lo, hi = bb[pslots, :2], bb[pslots, 2:]
             inb = (lo[:, 0] < ox) & (ox < hi[:, 0]) & (lo[:, 1] < oy) & (oy < hi[:, 1])
             for q in np.flatnonzero(inb):
                 shape = self._shapes[pslots[q]]
+                sx, sy = (0.0, 0.0) if off is None else off[pslots[q]]
                 inside[q] = True if isinstance(shape, Rectangle) else \
-                    bool(shape.contains(np.array([[ox, oy]]))[0])
+                    bool(shape.contains(np.array([[ox - sx, oy - sy]]))[0])
             per[:, inside] = 0.0
             D[:, col[pslots]] = per
         return slots, D
@@ -325,7 +450,7 @@ class DynamicWorld:
         R = float(max_range)
         if not (np.isfinite(R) and R > 0):
             raise InputError(f"max_range: expected a finite number > 0 (m), found {max_range!r}")
-        slots, D = self._slot_ranges(o, ang, R, self._slot_active(t))
+        slots, D = self._slot_ranges(o, ang, R, self._slot_active(t), self._slot_offsets(t))
         return self._first(slots, D, R)
 
     def _first(self, slots, D, R):
@@ -346,12 +471,13 @@ class DynamicWorld:
         ang = np.asarray(angles, float).reshape(-1)
         R = float(max_range)
         act = self._slot_active(t)
+        off = self._slot_offsets(t)
         J = len(self.obstacles)
         if J == 0 or act[:J].all():
-            slots, D = self._slot_ranges(o, ang, R, act)
+            slots, D = self._slot_ranges(o, ang, R, act, off)
             r, h = self._first(slots, D, R)
             return r, h, np.zeros(0, np.int64)
-        slots, D = self._slot_ranges(o, ang, R, np.ones(self._n_slots, bool))
+        slots, D = self._slot_ranges(o, ang, R, np.ones(self._n_slots, bool), off)
         is_act = act[slots]
         r, h = self._first(slots[is_act], D[:, is_act], R)
         inact = slots[~is_act]

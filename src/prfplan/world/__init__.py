@@ -13,6 +13,7 @@ from prfplan.world.maps import (
 from prfplan.world.obstacles import (
     OBSTACLE_TYPES,
     Circle,
+    Motion,
     Obstacle,
     Polygon,
     Rectangle,
@@ -49,5 +50,6 @@ __all__ = [
     "Scenario",
     "load_scenario",
     "scenario_from_dict",
+    "Motion",
     "select_obstacles",
 ]

@@ -5,6 +5,9 @@ Every obstacle is a frozen dataclass with
 * ``hidden`` -- unknown to the map until the robot's camera sees it;
 * ``appear_at`` / ``vanish_at`` -- seconds; the obstacle exists for
   ``appear_at <= t < vanish_at`` (``None`` = since forever / for ever);
+* ``motion`` -- an optional :class:`Motion` (a constant velocity or a patrol along
+  waypoints); the geometry as written is the shape at ``t = 0`` (at the first waypoint),
+  :meth:`at` gives the static shape at time ``t``;
 * exact geometry queries on ``(N, 2)`` point arrays and segment arrays:
   :meth:`distance` (0 inside), :meth:`segment_distance`, :meth:`contains` (open
   interior), :meth:`segment_meets_interior`.
@@ -19,7 +22,7 @@ for points and axis-aligned segments and shapely for other segments; polygons us
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from functools import cached_property
 
 import numpy as np
@@ -74,12 +77,121 @@ def _time(value, name: str) -> float | None:
     return v
 
 
+# ----------------------------------------------------------------------------- motion
+@dataclass(frozen=True)
+class Motion:
+    """How an obstacle moves, a function of absolute time ``t`` (s) from 0 (SPEC section 7),
+    whether or not the obstacle exists yet.
+
+    Either ``velocity`` (vx, vy) m/s -- the shape is shifted by ``v * t`` -- or
+    ``waypoints`` (>= 2 points, m) with ``speed`` > 0 m/s: the shape as written sits at the
+    first waypoint; at time ``t`` it is shifted by ``p(t) - waypoints[0]`` where ``p(t)``
+    moves along the waypoints at ``speed`` and, with ``loop``, from the last back to the
+    first and round again (otherwise it stops at the last one).
+    """
+
+    velocity: tuple[float, float] | None = None
+    waypoints: tuple[tuple[float, float], ...] | None = None
+    speed: float | None = None
+    loop: bool = False
+    _legs: np.ndarray = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self):
+        if (self.velocity is None) == (self.waypoints is None):
+            raise InputError("motion: expected either velocity or waypoints (with speed), "
+                             f"found {self!r}")
+        if self.velocity is not None:
+            object.__setattr__(self, "velocity", finite_point(self.velocity, "velocity"))
+            if self.speed is not None or self.loop:
+                raise InputError("motion: expected speed and loop only with waypoints, "
+                                 f"found speed={self.speed!r}, loop={self.loop!r}")
+            object.__setattr__(self, "_legs", np.zeros((0, 5)))
+            return
+        assert self.waypoints is not None
+        wps = tuple(finite_point(p, f"waypoints[{k}]") for k, p in enumerate(self.waypoints))
+        if len(wps) < 2:
+            raise InputError(f"waypoints: expected at least 2 points, found {len(wps)}")
+        object.__setattr__(self, "waypoints", wps)
+        object.__setattr__(self, "speed", positive_metres(self.speed, "speed"))
+        if not isinstance(self.loop, (bool, np.bool_)):
+            raise InputError(f"loop: expected true or false, found {self.loop!r}")
+        object.__setattr__(self, "loop", bool(self.loop))
+        pts = np.asarray(wps + ((wps[0],) if self.loop else ()), float)
+        d = np.diff(pts, axis=0)
+        length = np.hypot(d[:, 0], d[:, 1])
+        if not np.all(length > 0):
+            raise InputError("waypoints: expected consecutive waypoints to differ, found "
+                             f"{[list(p) for p in wps]}")
+        s0 = np.concatenate([[0.0], np.cumsum(length)[:-1]])
+        # per leg: start arc length, length, start point (relative to waypoints[0])
+        legs = np.column_stack([s0, length, pts[:-1] - pts[0]])
+        object.__setattr__(self, "_legs", legs)
+
+    @property
+    def length(self) -> float:
+        """Path length (m) of one pass over the waypoints (a closed loop with ``loop``)."""
+        return float(self._legs[-1, 0] + self._legs[-1, 1]) if len(self._legs) else 0.0
+
+    def offset(self, t) -> np.ndarray:
+        """Shift (m) of the shape at time(s) ``t`` (s): ``(2,)`` for a scalar, ``(N, 2)``
+        for an array of times."""
+        ts = np.asarray(t, float)
+        flat = ts.reshape(-1)
+        if self.velocity is not None:
+            out = flat[:, None] * np.asarray(self.velocity)[None, :]
+        else:
+            out = self._along(flat)
+        return out[0] if ts.ndim == 0 else out
+
+    def _along(self, ts: np.ndarray) -> np.ndarray:
+        legs, total = self._legs, self.length
+        assert self.speed is not None
+        s = np.maximum(ts, 0.0) * self.speed
+        s = np.mod(s, total) if self.loop else np.minimum(s, total)
+        k = np.clip(np.searchsorted(legs[:, 0], s, side="right") - 1, 0, len(legs) - 1)
+        f = (s - legs[k, 0]) / legs[k, 1]
+        start = legs[k, 2:4]
+        nxt = np.vstack([legs[1:, 2:4], [legs[-1, 2:4] + self._last_dir()]])[k]
+        return start + f[:, None] * (nxt - start)
+
+    def _last_dir(self) -> np.ndarray:
+        assert self.waypoints is not None
+        w = np.asarray(self.waypoints, float)
+        end = w[0] if self.loop else w[-1]
+        return end - w[-2 if not self.loop else -1]
+
+    def velocity_at(self, t: float) -> tuple[float, float]:
+        """Velocity (m/s) at time ``t`` (s): zero once a non-looping patrol has stopped."""
+        if self.velocity is not None:
+            return (float(self.velocity[0]), float(self.velocity[1]))
+        assert self.speed is not None
+        s = max(float(t), 0.0) * self.speed
+        if not self.loop and s >= self.length:
+            return (0.0, 0.0)
+        if self.loop:
+            s = s % self.length
+        legs = self._legs
+        k = int(np.clip(np.searchsorted(legs[:, 0], s, side="right") - 1, 0, len(legs) - 1))
+        a = legs[k, 2:4]
+        b = legs[k + 1, 2:4] if k + 1 < len(legs) else a + self._last_dir()
+        u = (b - a) / legs[k, 1]
+        return (float(u[0] * self.speed), float(u[1] * self.speed))
+
+    def to_dict(self) -> dict:
+        if self.velocity is not None:
+            return {"velocity": list(self.velocity)}
+        assert self.waypoints is not None
+        return {"waypoints": [list(p) for p in self.waypoints], "speed": self.speed,
+                "loop": self.loop}
+
+
 class _Common:
     """Behaviour shared by all obstacle shapes (timing, visibility, shapely helpers)."""
 
     hidden: bool
     appear_at: float | None
     vanish_at: float | None
+    motion: Motion | None
     geometry: shapely.Geometry  # provided by each shape
 
     def _check_common(self) -> None:
@@ -94,6 +206,35 @@ class _Common:
             )
         object.__setattr__(self, "appear_at", appear)
         object.__setattr__(self, "vanish_at", vanish)
+        if self.motion is not None and not isinstance(self.motion, Motion):
+            raise InputError(f"motion: expected a Motion or None, found {self.motion!r}")
+
+    @property
+    def moving(self) -> bool:
+        """True if the obstacle has a :class:`Motion`."""
+        return self.motion is not None
+
+    def offset_at(self, t: float) -> tuple[float, float]:
+        """Shift (m) of the shape at time ``t`` (s); ``(0, 0)`` without motion."""
+        if self.motion is None:
+            return (0.0, 0.0)
+        o = self.motion.offset(float(t))
+        return (float(o[0]), float(o[1]))
+
+    def velocity_at(self, t: float) -> tuple[float, float]:
+        """Velocity (m/s) at time ``t`` (s); ``(0, 0)`` without motion."""
+        return (0.0, 0.0) if self.motion is None else self.motion.velocity_at(t)
+
+    def shifted(self, dx: float, dy: float):
+        """The shape moved by ``(dx, dy)`` m, without motion (each shape defines it)."""
+        raise NotImplementedError
+
+    def at(self, t: float):
+        """The static shape where this obstacle is at time ``t`` (s): moved, no motion."""
+        if self.motion is None:
+            return self
+        dx, dy = self.offset_at(t)
+        return self.shifted(dx, dy)
 
     def active_at(self, t: float) -> bool:
         """True if the obstacle exists at time ``t`` (s): ``appear_at <= t < vanish_at``."""
@@ -114,6 +255,8 @@ class _Common:
             out["appear_at"] = self.appear_at
         if self.vanish_at is not None:
             out["vanish_at"] = self.vanish_at
+        if self.motion is not None:
+            out["motion"] = self.motion.to_dict()
         return out
 
     # shapely fall-backs (exact for polygonal geometry) -----------------------------
@@ -156,6 +299,7 @@ class Circle(_Common):
     hidden: bool = False
     appear_at: float | None = None
     vanish_at: float | None = None
+    motion: Motion | None = None
 
     kind = "circle"
 
@@ -203,6 +347,10 @@ class Circle(_Common):
         """True where segment ``a[k]``-``b[k]`` enters the open disk."""
         return self._segment_center_distance(a, b) < self.radius
 
+    def shifted(self, dx: float, dy: float) -> Circle:
+        """This disk moved by ``(dx, dy)`` m, without motion."""
+        return replace(self, center=(self.center[0] + dx, self.center[1] + dy), motion=None)
+
     def to_dict(self) -> dict:
         return {"type": "circle", "center": list(self.center), "radius": self.radius,
                 **self._common_dict()}
@@ -217,6 +365,7 @@ class Rectangle(_Common):
     hidden: bool = False
     appear_at: float | None = None
     vanish_at: float | None = None
+    motion: Motion | None = None
 
     kind = "rectangle"
 
@@ -286,6 +435,11 @@ class Rectangle(_Common):
             out[~axis] = self._shapely_segment_meets_interior(a[~axis], b[~axis])
         return out
 
+    def shifted(self, dx: float, dy: float) -> Rectangle:
+        """This rectangle moved by ``(dx, dy)`` m, without motion."""
+        return replace(self, min=(self.min[0] + dx, self.min[1] + dy),
+                       max=(self.max[0] + dx, self.max[1] + dy), motion=None)
+
     def to_dict(self) -> dict:
         return {"type": "rectangle", "min": list(self.min), "max": list(self.max),
                 **self._common_dict()}
@@ -299,6 +453,7 @@ class Polygon(_Common):
     hidden: bool = False
     appear_at: float | None = None
     vanish_at: float | None = None
+    motion: Motion | None = None
 
     kind = "polygon"
 
@@ -375,6 +530,11 @@ class Polygon(_Common):
     def segment_meets_interior(self, a, b) -> np.ndarray:
         a, b = _segments(a, b)
         return self._shapely_segment_meets_interior(a, b)
+
+    def shifted(self, dx: float, dy: float) -> Polygon:
+        """This polygon moved by ``(dx, dy)`` m, without motion."""
+        return replace(self, points=tuple((x + dx, y + dy) for x, y in self.points),
+                       motion=None)
 
     def to_dict(self) -> dict:
         return {"type": "polygon", "points": [list(p) for p in self.points],

@@ -15,7 +15,9 @@ A start, goal or waypoint *inside* an obstacle is not a load error (the planner 
 from prfplan.world.scenario.model import (
     NODE_TOLERANCE,
     Camera,
+    FleetRobot,
     GridSpec,
+    Lidar,
     Mission,
     Point,
     Robot,
@@ -26,7 +28,9 @@ from prfplan.world.scenario.schema import describe, load_scenario, scenario_from
 __all__ = [
     "NODE_TOLERANCE",
     "Camera",
+    "FleetRobot",
     "GridSpec",
+    "Lidar",
     "Mission",
     "Point",
     "Robot",

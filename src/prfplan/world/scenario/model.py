@@ -134,6 +134,39 @@ class Camera:
 
 
 @dataclass(frozen=True)
+class Lidar:
+    """A 2D scanning range finder (SPEC section 7): ``range`` > 0 m, ``beams`` >= 1 spread
+    over ``fov_deg`` in (0, 360] degrees centred on the heading, a scan every
+    ``1 / rate_hz`` s, Gaussian range noise ``noise_std`` >= 0 m and a probability
+    ``dropout`` in [0, 1) that a beam returns nothing (both drawn from the scenario's
+    ``seed``)."""
+
+    range: float = 4.0
+    beams: int = 360
+    fov_deg: float = 360.0
+    rate_hz: float = 10.0
+    noise_std: float = 0.0
+    dropout: float = 0.0
+
+    def __post_init__(self):
+        object.__setattr__(self, "range", finite_number(self.range, "range", minimum=0.0))
+        if isinstance(self.beams, bool) or not isinstance(self.beams, int) or self.beams < 1:
+            raise InputError(f"beams: expected an integer >= 1, found {self.beams!r}")
+        object.__setattr__(self, "fov_deg",
+                           finite_number(self.fov_deg, "fov_deg", minimum=0.0, maximum=360.0))
+        object.__setattr__(self, "rate_hz", finite_number(self.rate_hz, "rate_hz", minimum=0.0))
+        object.__setattr__(self, "noise_std", finite_number(self.noise_std, "noise_std",
+                                                            minimum=0.0, open_min=False))
+        object.__setattr__(self, "dropout", finite_number(self.dropout, "dropout", minimum=0.0,
+                                                          open_min=False, maximum=0.999))
+
+    @property
+    def period(self) -> float:
+        """Time between scans (s)."""
+        return 1.0 / self.rate_hz
+
+
+@dataclass(frozen=True)
 class Robot:
     """A differential-drive robot.  Lengths in m, wheel speed rad/s, acceleration rad/s^2."""
 
@@ -143,7 +176,9 @@ class Robot:
     wheel_radius: float = 0.05
     max_wheel_speed: float = 10.0
     max_wheel_accel: float = 20.0
-    camera: Camera = field(default_factory=Camera)
+    camera: Camera | None = field(default_factory=Camera)
+    lidar: Lidar | None = None
+    stop_within_sensing: bool = False
 
     def __post_init__(self):
         for name in ("radius", "margin"):
@@ -151,8 +186,13 @@ class Robot:
                                                    open_min=False))
         for name in ("track", "wheel_radius", "max_wheel_speed", "max_wheel_accel"):
             object.__setattr__(self, name, finite_number(getattr(self, name), name, minimum=0.0))
-        if not isinstance(self.camera, Camera):
-            raise InputError(f"camera: expected a Camera, found {self.camera!r}")
+        if self.camera is not None and not isinstance(self.camera, Camera):
+            raise InputError(f"camera: expected a Camera or None, found {self.camera!r}")
+        if self.lidar is not None and not isinstance(self.lidar, Lidar):
+            raise InputError(f"lidar: expected a Lidar or None, found {self.lidar!r}")
+        if not isinstance(self.stop_within_sensing, bool):
+            raise InputError(f"stop_within_sensing: expected true or false, found "
+                             f"{self.stop_within_sensing!r}")
 
     @classmethod
     def point(cls) -> Robot:
@@ -214,6 +254,34 @@ class Mission:
 
 
 @dataclass(frozen=True)
+class FleetRobot:
+    """One robot of a ``robots:`` list: its ``name``, its route (``start`` and ``goal``, or
+    a ``mission``) and its ``robot`` (drive, size, sensors)."""
+
+    name: str
+    start: Point | None = None
+    goal: Point | None = None
+    mission: Mission | None = None
+    robot: Robot = field(default_factory=Robot)
+
+    def __post_init__(self):
+        if not isinstance(self.name, str) or not self.name:
+            raise InputError(f"name: expected a non-empty string, found {self.name!r}")
+        if not isinstance(self.robot, Robot):
+            raise InputError(f"robot: expected a Robot, found {self.robot!r}")
+        if (self.mission is None) == (self.start is None or self.goal is None):
+            raise InputError(f"robots.{self.name}: expected start and goal, or a mission")
+
+    @property
+    def route(self) -> tuple[Point, ...]:
+        """Points visited in order."""
+        if self.mission is not None:
+            return self.mission.visits
+        assert self.start is not None and self.goal is not None
+        return (self.start, self.goal)
+
+
+@dataclass(frozen=True)
 class Scenario:
     """A planning / simulation scenario (SPEC section 3).
 
@@ -237,6 +305,8 @@ class Scenario:
     occupancy: OccupancyMap | None = field(default=None, repr=False, compare=False)
     start_heading: float | None = None
     goal_heading: float | None = None
+    seed: int | None = None
+    robots: tuple[FleetRobot, ...] = ()
 
     def __post_init__(self):
         if not isinstance(self.grid, GridSpec):
@@ -261,10 +331,27 @@ class Scenario:
             for k, p in enumerate(self.mission.waypoints):
                 self.grid.node_of(p, f"mission.waypoints[{k}]")
         self._check_headings()
+        self._check_fleet()
         if self.map is not None:
             object.__setattr__(self, "map", Path(self.map))
         if self.source is not None:
             object.__setattr__(self, "source", Path(self.source))
+
+    def _check_fleet(self) -> None:
+        """``seed`` an integer or None; ``robots`` distinct names, routes in the grid."""
+        if self.seed is not None and (isinstance(self.seed, bool)
+                                      or not isinstance(self.seed, int)):
+            raise InputError(f"seed: expected an integer, found {self.seed!r}")
+        robots = tuple(self.robots)
+        names = [r.name for r in robots]
+        if len(set(names)) != len(names):
+            raise InputError(f"robots: expected distinct names, found {names}")
+        for r in robots:
+            if not isinstance(r, FleetRobot):
+                raise InputError(f"robots: expected FleetRobot entries, found {r!r}")
+            for k, p in enumerate(r.route):
+                self.grid.inside(p, f"robots.{r.name}.route[{k}]")
+        object.__setattr__(self, "robots", robots)
 
     def _check_headings(self) -> None:
         """``start_heading`` / ``goal_heading``: finite angles (rad), only with start/goal."""

@@ -13,17 +13,26 @@ import difflib
 import math
 import re
 from pathlib import Path
-from typing import NoReturn
+from typing import Any, NoReturn
 
 import yaml
 
 from prfplan.errors import ConfigError, InputError
 from prfplan.world.maps import OccupancyMap, load_map
-from prfplan.world.obstacles import OBSTACLE_TYPES, Circle, Obstacle, Polygon, Rectangle
+from prfplan.world.obstacles import (
+    OBSTACLE_TYPES,
+    Circle,
+    Motion,
+    Obstacle,
+    Polygon,
+    Rectangle,
+)
 from prfplan.world.scenario.model import (
     NODE_TOLERANCE,
     Camera,
+    FleetRobot,
     GridSpec,
+    Lidar,
     Mission,
     Point,
     Robot,
@@ -233,11 +242,12 @@ class _Checker:
         if data is None:
             return Robot()
         keys = ("radius", "margin", "track", "wheel_radius", "max_wheel_speed",
-                "max_wheel_accel", "camera")
+                "max_wheel_accel", "camera", "lidar", "stop_within_sensing")
         self.mapping(data, "robot", keys)
+        extra = self.robot_sensing(data)
         units = {"radius": "m", "margin": "m", "track": "m", "wheel_radius": "m",
                  "max_wheel_speed": "rad/s", "max_wheel_accel": "rad/s^2"}
-        kwargs: dict[str, float] = {}
+        kwargs: dict[str, Any] = {}
         for k, unit in units.items():
             if k in data:
                 zero_ok = k in ("radius", "margin")
@@ -252,8 +262,61 @@ class _Checker:
             if "range" in cam:
                 ck["range"] = self.number(cam["range"], "robot.camera.range", minimum=0.0,
                                           unit="m")
-            return Robot(**kwargs, camera=Camera(**ck))
-        return Robot(**kwargs)  # type: ignore[arg-type]
+            return Robot(**kwargs, camera=Camera(**ck), **extra)
+        if "camera" in data:  # camera: null turns the camera off
+            return Robot(**kwargs, camera=None, **extra)
+        return Robot(**kwargs, **extra)
+
+    def robot_sensing(self, data: dict) -> dict:
+        """``lidar`` and ``stop_within_sensing`` of a robot section (SPEC section 7)."""
+        out: dict = {}
+        if "stop_within_sensing" in data:
+            out["stop_within_sensing"] = self.boolean(data["stop_within_sensing"],
+                                                      "robot.stop_within_sensing")
+        if data.get("lidar") is None:
+            return out
+        keys = ("range", "beams", "fov_deg", "rate_hz", "noise_std", "dropout")
+        raw = self.mapping(data["lidar"], "robot.lidar", keys)
+        kw: dict = {}
+        limits = {"range": (0.0, True, None, "m"), "fov_deg": (0.0, True, 360.0, "degrees"),
+                  "rate_hz": (0.0, True, None, "Hz"), "noise_std": (0.0, False, None, "m"),
+                  "dropout": (0.0, False, 0.999, "probability")}
+        for k, (lo, open_lo, hi, unit) in limits.items():
+            if k in raw:
+                kw[k] = self.number(raw[k], f"robot.lidar.{k}", minimum=lo, open_min=open_lo,
+                                    maximum=hi, unit=unit)
+        if "beams" in raw:
+            beams = raw["beams"]
+            if isinstance(beams, bool) or not isinstance(beams, int) or not 1 <= beams <= 100_000:
+                self.fail("robot.lidar.beams", "an integer in [1, 100000]", beams)
+            kw["beams"] = beams
+        out["lidar"] = Lidar(**kw)
+        return out
+
+    def motion(self, data, key: str) -> Motion:
+        """An obstacle's ``motion``: ``{velocity}`` or ``{waypoints, speed, loop}``."""
+        if not isinstance(data, dict) or ("velocity" in data) == ("waypoints" in data):
+            self.fail(key, "a mapping {velocity: [vx, vy]} or {waypoints: [[x, y], ...], "
+                           "speed, loop}", data)
+        if "velocity" in data:
+            self.mapping(data, key, ("velocity",))
+            return Motion(velocity=self.point(data["velocity"], f"{key}.velocity",
+                                              "[vx, vy] (m/s)"))
+        self.mapping(data, key, ("waypoints", "speed", "loop"), ("waypoints", "speed"))
+        raw = data["waypoints"]
+        if not isinstance(raw, list) or len(raw) < 2:
+            self.fail(f"{key}.waypoints", "a list of >= 2 points [[x, y], ...] (m)", raw)
+        wps = tuple(self.point(p, f"{key}.waypoints[{k}]") for k, p in enumerate(raw))
+        for k in range(1, len(wps)):
+            if wps[k] == wps[k - 1]:
+                self.fail(f"{key}.waypoints[{k}]", "a point different from the previous one",
+                          raw[k])
+        if data.get("loop") and wps[-1] == wps[0]:
+            self.fail(f"{key}.waypoints", "a last point different from the first with loop "
+                                          "(the loop closes itself)", raw)
+        speed = self.number(data["speed"], f"{key}.speed", minimum=0.0, unit="m/s")
+        loop = self.boolean(data.get("loop", False), f"{key}.loop")
+        return Motion(waypoints=wps, speed=speed, loop=loop)
 
     def obstacle(self, data, key: str):
         common = ("type", "hidden", "appear_at", "vanish_at")
@@ -267,7 +330,7 @@ class _Checker:
         if not isinstance(kind, str) or kind not in OBSTACLE_TYPES:
             self.fail(f"{key}.type", "one of circle, rectangle, polygon", kind)
         own = shape_keys[kind]
-        self.mapping(data, key, common + own, own)
+        self.mapping(data, key, common + own + ("motion",), own)
         kw: dict = {
             "hidden": self.boolean(data.get("hidden", False), f"{key}.hidden"),
             "appear_at": self.time(data.get("appear_at"), f"{key}.appear_at"),
@@ -277,6 +340,8 @@ class _Checker:
                 and not kw["appear_at"] < kw["vanish_at"]:
             self.fail(f"{key}.vanish_at", f"a time after appear_at = {kw['appear_at']:g} s",
                       data["vanish_at"])
+        if data.get("motion") is not None:
+            kw["motion"] = self.motion(data["motion"], f"{key}.motion")
         if kind == "circle":
             center = self.point(data["center"], f"{key}.center")
             radius = self.number(data["radius"], f"{key}.radius", minimum=0.0, unit="m")
@@ -383,7 +448,7 @@ class _Checker:
 
     def scenario(self, data: object, source: Path | None) -> Scenario:
         top = ("name", "grid", "start", "goal", "start_heading", "goal_heading", "robot",
-               "obstacles", "mission", "map")
+               "obstacles", "mission", "map", "seed", "robots")
         if data is None:
             self.fail("top level", "a mapping of scenario keys (" + ", ".join(top) + ")",
                       "an empty document")
@@ -392,14 +457,50 @@ class _Checker:
         self.mapping(data, "", top)
         name = self.name(data, source)
         grid, map_path, occupancy = self.world(data)
-        start, goal, mission = self.route(data, grid)
+        seed = self.seed(data.get("seed"))
+        fleet = self.fleet(data, grid) if "robots" in data else ()
+        if fleet:
+            first = fleet[0]
+            start, goal, mission, robot = first.start, first.goal, first.mission, first.robot
+        else:
+            start, goal, mission = self.route(data, grid)
+            robot = self.robot(data.get("robot"))
         start_heading, goal_heading = self.headings(data)
-        robot = self.robot(data.get("robot"))
         obstacles = self.obstacles(data.get("obstacles"))
         return Scenario(name=name, grid=grid, start=start, goal=goal, robot=robot,
                         obstacles=obstacles, mission=mission, map=map_path, source=source,
                         occupancy=occupancy, start_heading=start_heading,
-                        goal_heading=goal_heading)
+                        goal_heading=goal_heading, seed=seed, robots=fleet)
+
+    def seed(self, value) -> int | None:
+        if value is None:
+            return None
+        if isinstance(value, bool) or not isinstance(value, int) or value < 0:
+            self.fail("seed", "an integer >= 0", value)
+        return value
+
+    def fleet(self, data: dict, grid: GridSpec) -> tuple[FleetRobot, ...]:
+        """``robots:`` (instead of robot/start/goal/mission): names, routes, robots."""
+        for k in ("robot", "start", "goal", "mission", "start_heading", "goal_heading"):
+            if k in data:
+                self.fail(k, "no top-level robot/start/goal/mission/headings with robots: "
+                             "(give them per robot)", data[k])
+        raw = data["robots"]
+        if not isinstance(raw, list) or not raw:
+            self.fail("robots", "a non-empty list of robots [{name, start, goal | mission, "
+                                "robot}]", raw)
+        out: list[FleetRobot] = []
+        for index, entry in enumerate(raw):
+            key = f"robots[{index}]"
+            self.mapping(entry, key, ("name", "start", "goal", "mission", "robot"))
+            name = entry.get("name", f"r{index + 1}")
+            if not isinstance(name, str) or not name or name in {r.name for r in out}:
+                self.fail(f"{key}.name", "a non-empty string, distinct from the other robots'",
+                          name)
+            start, goal, mission = self.route(entry, grid)
+            robot = self.robot(entry.get("robot"))
+            out.append(FleetRobot(name, start, goal, mission, robot))
+        return tuple(out)
 
 
 def scenario_from_dict(data, file: str | Path | None = None,

@@ -1,0 +1,106 @@
+"""Prediction for moving obstacles: the robot's timed path against where the obstacles
+will be (issue 10).
+
+The robot knows a moving obstacle's present shape and velocity (tracked obstacles while
+they exist, hidden ones once sensed) and extrapolates it at constant velocity:
+``shape(t + tau) = shape(t) + v(t) * tau``.  The robot's own future is the time
+parameterisation of its current path (:func:`timed_path`).  :func:`first_conflict` is the
+earliest ``tau`` within the horizon at which the robot's circle would come closer than the
+required clearance (plus ``growth * tau``, for the extrapolation's growing error) to a
+predicted obstacle.  :func:`swept_shapes` is a moving obstacle's predicted course as
+static shapes (what a replan "around" it avoids).  All lengths m, times s.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, replace
+from typing import Any
+
+import numpy as np
+
+from prfplan.trajectory.profile import Profile
+from prfplan.world.obstacles import Circle, Rectangle
+
+__all__ = ["HORIZON", "STEP", "Mover", "first_conflict", "swept_shapes", "timed_path"]
+
+#: how far ahead (s) the robot predicts
+HORIZON = 4.0
+#: sampling step (s) of the prediction
+STEP = 0.05
+
+
+@dataclass(frozen=True)
+class Mover:
+    """A moving obstacle as the robot knows it: its ``index``, present static ``shape``
+    and ``velocity`` (vx, vy) m/s."""
+
+    index: int
+    shape: Any
+    velocity: tuple[float, float]
+
+
+def taus(horizon: float = HORIZON, step: float = STEP) -> np.ndarray:
+    """Prediction times ``0, step, ..., horizon`` (s)."""
+    return np.arange(0.0, horizon + 0.5 * step, step)
+
+
+def timed_path(profile: Profile | None, t_ref: float, pose_xy: Any,
+               tau: np.ndarray) -> np.ndarray:
+    """``(K, 2)`` where the robot will be at ``tau`` (s) from now: along ``profile`` from
+    its time ``t_ref`` (s) on (resting at its end), or standing at ``pose_xy``."""
+    if profile is None or profile.xy is None:
+        return np.tile(np.asarray(pose_xy, float).reshape(1, 2), (len(tau), 1))
+    ts = t_ref + tau
+    x = np.interp(ts, profile.t, profile.xy[:, 0])
+    y = np.interp(ts, profile.t, profile.xy[:, 1])
+    return np.column_stack([x, y])
+
+
+def first_conflict(xy: np.ndarray, tau: np.ndarray, movers: list[Mover], required: float,
+                   growth: float = 0.0) -> tuple[float, int] | None:
+    """``(tau, index)`` of the earliest predicted contact closer than ``required +
+    growth * tau`` (m) between the robot at ``xy[k]`` and a mover at ``tau[k]``, or None."""
+    best: tuple[float, int] | None = None
+    need = required + growth * tau
+    for m in movers:
+        vx, vy = m.velocity
+        q = xy - np.column_stack([vx * tau, vy * tau])
+        bad = np.flatnonzero(m.shape.distance(q) < need)
+        if len(bad) and (best is None or tau[bad[0]] < best[0]):
+            best = (float(tau[bad[0]]), m.index)
+    return best
+
+
+def inflated(shape: Any, by: float) -> Any:
+    """``shape`` grown by ``by`` (m): a circle's radius, a rectangle's sides; a polygon
+    becomes its bounding box grown (conservative)."""
+    if by <= 0:
+        return shape
+    if isinstance(shape, Circle):
+        return replace(shape, radius=shape.radius + by)
+    x0, y0, x1, y1 = shape.bounds
+    return Rectangle((x0 - by, y0 - by), (x1 + by, y1 + by))
+
+
+def swept_shapes(mover: Mover, until: float, avoid_xy: Any = None,
+                 keep_out: float = 0.0, max_shapes: int = 24, growth: float = 0.0,
+                 pad: float = 0.0) -> list[Any]:
+    """The mover's predicted course over ``[0, until]`` s as static shapes, spaced at most
+    half the shape's smaller side apart, each grown by ``pad + growth * tau`` (m); shapes
+    within ``keep_out`` (m) of ``avoid_xy`` (the robot) are left out so that the robot's
+    start stays free."""
+    x0, y0, x1, y1 = mover.shape.bounds
+    size = max(min(x1 - x0, y1 - y0), 1e-3)
+    speed = math.hypot(*mover.velocity)
+    n = 1 if speed * until <= 1e-9 else int(math.ceil(speed * until / (0.5 * size))) + 1
+    n = max(1, min(n, max_shapes))
+    out = []
+    p = None if avoid_xy is None else np.asarray(avoid_xy, float).reshape(1, 2)
+    for tau in np.linspace(0.0, until, n):
+        s = inflated(mover.shape.shifted(mover.velocity[0] * tau, mover.velocity[1] * tau),
+                     pad + growth * tau)
+        if p is not None and float(s.distance(p)[0]) < keep_out:
+            continue
+        out.append(s)
+    return out
