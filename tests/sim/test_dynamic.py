@@ -3,6 +3,7 @@ appearances, lidar -- each run checked against the TRUE motion (tests/sim/truth.
 
 from __future__ import annotations
 
+import json
 import math
 from pathlib import Path
 
@@ -169,3 +170,39 @@ def test_stop_within_sensing_caps_speed_so_the_robot_can_stop_in_what_it_saw():
     assert safe.status == "reached" and safe.metrics["collisions"] == 0
     a, d = 0.2, 0.5 - 0.2
     assert np.max(np.abs(safe.trajectory["v"])) <= math.sqrt(2 * a * d) + 1e-9
+
+
+def test_cli_t_max_limits_the_run_and_bad_values_are_one_line(tmp_path, capsys):
+    from prfplan.cli.main import main
+
+    out = tmp_path / "sim.json"
+    code = main(["simulate", str(example_path("dyn_oncoming")), "--t-max", "3",
+                 "--json", str(out)])
+    doc = json.loads(out.read_text())
+    assert code != 0 and doc["status"] == "timeout"
+    assert doc["trajectory"]["t"][-1] <= 3.0 + 1e-9
+    capsys.readouterr()
+    assert main(["simulate", str(example_path("dyn_oncoming")), "--t-max", "0"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "--t-max" in err[0]
+
+
+def test_a_vanished_door_opens_a_shortcut_and_the_robot_takes_it():
+    result, _, gap = run_checked("shortcut")
+    assert result.status == "reached" and gap > 0
+    short = [e for e in result.events_of("replan") if e.data["reason"] == "shortcut"]
+    assert len(short) == 1 and short[0].t >= 2.0 and short[0].data["saves"] > 2.0
+    # it went through the door (x = 3 crossed above the remaining wall piece at y < 1)
+    tr = result.trajectory
+    k = int(np.argmin(np.abs(tr["x"] - 3.0)))
+    assert tr["y"][k] > 1.2
+
+
+def test_a_marginal_shortcut_is_not_taken():
+    # the same door, but the way round is barely longer: no replan for it (hysteresis)
+    sc = load_scenario(scenario_path("shortcut"))
+    door, low = sc.obstacles
+    near = Rectangle((2.8, 3.0), (3.2, 4.0), vanish_at=2.0)
+    result = simulate(Scenario("marginal", sc.grid, sc.start, sc.goal, sc.robot, (near,)))
+    assert result.status == "reached"
+    assert not [e for e in result.events_of("replan") if e.data["reason"] == "shortcut"]

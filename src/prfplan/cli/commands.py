@@ -367,6 +367,8 @@ def _simulate_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--speedup", type=float, default=1.0,
                    help="simulated seconds per animation second (default 1)")
     p.add_argument("--dt", type=float, default=0.02, help="control period (s, default 0.02)")
+    p.add_argument("--t-max", type=float, default=None, metavar="S",
+                   help="time limit (s of simulated time; default 5 x the planned time + 30)")
     p.add_argument("--controller", default="kanayama", metavar="NAME",
                    help="tracking controller: kanayama (default) or pure_pursuit")
     p.add_argument("--no-camera", action="store_true",
@@ -381,6 +383,10 @@ def _simulate_arguments(p: argparse.ArgumentParser) -> None:
 
 
 def run_simulate(args) -> int:
+    if args.t_max is not None and not (0 < args.t_max < float("inf")):
+        from prfplan.errors import InputError
+
+        raise InputError(f"--t-max: expected a time > 0 (s), found {args.t_max}")
     scenario = _simulate_scenario(args)
     for flag, path in (("--gif", args.gif), ("--mp4", args.mp4), ("--plot", args.plot),
                        ("--json", args.json)):
@@ -395,12 +401,13 @@ def run_simulate(args) -> int:
         if args.bug2:
             from prfplan.sim.bug2 import simulate_bug2
 
-            result = simulate_bug2(scenario, dt=args.dt)
+            result = simulate_bug2(scenario, dt=args.dt, t_max=args.t_max)
         else:
             from prfplan.sim import simulate
 
             result = simulate(scenario, dt=args.dt, controller=args.controller,
-                              camera=not args.no_camera, progress=bar.update)
+                              camera=not args.no_camera, progress=bar.update,
+                              t_max=args.t_max)
     if args.json:
         _write_json(args.json, result.to_json())
     _write_exports(args, result)
