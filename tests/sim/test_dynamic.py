@@ -24,7 +24,7 @@ from prfplan.world.scenario import (
     scenario_from_dict,
 )
 
-from .truth import min_gap, raw_scenario, true_offset
+from .truth import min_gap, raw_scenario, robots_min_gap, true_offset
 
 DONE_WHEN = ["dyn_crossing_walker", "dyn_patrol_corridor", "dyn_lidar_hidden",
              "goal_opens", "dyn_oncoming"]
@@ -206,3 +206,28 @@ def test_a_marginal_shortcut_is_not_taken():
     result = simulate(Scenario("marginal", sc.grid, sc.start, sc.goal, sc.robot, (near,)))
     assert result.status == "reached"
     assert not [e for e in result.events_of("replan") if e.data["reason"] == "shortcut"]
+
+
+def test_two_robots_swapping_ends_both_reach_without_contact():
+    path = example_path("dyn_swap_ends")
+    result = simulate(load_scenario(path))
+    doc = result.to_json()
+    assert doc["status"] == "reached" and set(doc["robots"]) == {"r1", "r2"}
+    raw = raw_scenario(path)
+    radii = {}
+    for name, entry in doc["robots"].items():
+        assert entry["status"] == "reached"
+        assert set(entry) == {"status", "trajectory", "events", "metrics"}
+        radius = result.robots[name].scenario.robot.radius
+        radii[name] = radius
+        assert min_gap(raw, entry["trajectory"], entry["events"], radius) > 0
+        end = raw["robots"][[r["name"] for r in raw["robots"]].index(name)]["goal"]
+        tr = entry["trajectory"]
+        assert math.hypot(tr["x"][-1] - end[0], tr["y"][-1] - end[1]) < 0.03
+    gap = robots_min_gap({n: e["trajectory"] for n, e in doc["robots"].items()}, radii)
+    assert gap > 0.0
+    assert doc["metrics"]["robot_clearance"] == pytest.approx(gap, abs=1e-9)
+    # each saw the other and dealt with it as a moving obstacle
+    for entry in doc["robots"].values():
+        assert any(e["kind"] == "detected" and e["obstacle"] == 1 for e in entry["events"])
+        assert any(e["kind"] in ("waiting", "replan") for e in entry["events"])

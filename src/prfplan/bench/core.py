@@ -19,6 +19,7 @@ TARGETS = {
     "plan_2000_peak_mb": 300.0,
     "plan_geometry_1000_ms": 100.0,  # SPEC section 4: obstacles given as geometry
     "sim_real_time_factor": 100.0,  # camera on, 20 x 20 m world, 50 obstacles, issue 4
+    "dynamic_real_time_factor": 100.0,  # 10 moving obstacles, 360-beam lidar, 2 robots (#10)
     "startup_ratio": 2.0,  # `prfplan plan` wall / bare `import numpy, shapely, numba, yaml`
 }
 
@@ -29,7 +30,7 @@ def run_core(quick: bool = False, log: Callable[[str], None] = print) -> dict:
     from prfplan.bench.dp import bench_dp
     from prfplan.bench.enumeration import bench_enumeration
     from prfplan.bench.plan import bench_geometry_plan, bench_whole_plan
-    from prfplan.bench.sim import bench_sim
+    from prfplan.bench.sim import bench_dynamic, bench_sim
     from prfplan.bench.startup import bench_startup
 
     log("enumeration (16x16, streamed chunks) ...")
@@ -51,6 +52,8 @@ def run_core(quick: bool = False, log: Callable[[str], None] = print) -> dict:
     log("simulation (20 x 20 m, 50 obstacles, camera on / off) ...")
     sim = bench_sim(repeats=1 if quick else 3)
     on, off = sim["camera_on"], sim["camera_off"]
+    log("dynamic simulation (10 moving obstacles, 360-beam lidar, two robots) ...")
+    dyn = bench_dynamic(repeats=1 if quick else 3)
     log("start-up: `prfplan plan examples/two_obstacles.yaml` vs bare imports ...")
     startup = bench_startup(repeats=3 if quick else 5, cold=not quick)
     rows = [
@@ -93,6 +96,10 @@ def run_core(quick: bool = False, log: Callable[[str], None] = print) -> dict:
                  on["real_time_factor"] >= TARGETS["sim_real_time_factor"],
                  f"{on['status']}, {on['replans']} replans; camera off "
                  f"{off['real_time_factor']:.0f}x"))
+    rows.append(("dynamic sim real-time factor, warm", dyn["real_time_factor"],
+                 f">= {TARGETS['dynamic_real_time_factor']:.0f}",
+                 dyn["real_time_factor"] >= TARGETS["dynamic_real_time_factor"],
+                 f"{dyn['status']}, {dyn['sim_seconds']:.0f} s simulated, 2 robots"))
     cold = startup["cold_seconds"]
     rows.append(("start-up `prfplan plan`, warm cache, s", startup["plan_seconds"],
                  f"<= {TARGETS['startup_ratio']:.0f}x imports",
@@ -104,7 +111,8 @@ def run_core(quick: bool = False, log: Callable[[str], None] = print) -> dict:
                      f"stable: {row['stable_max_abs_error']:.1e}"))
     _log_table(rows, log, quick)
     return {"quick": quick, "enumeration": enum, "bezier": bez, "dp": dp,
-            "plan": plans + [grown], "geometry_plan": geometry, "sim": sim, "startup": startup,
+            "plan": plans + [grown], "geometry_plan": geometry, "sim": sim, "dynamic": dyn,
+            "startup": startup,
             "targets": TARGETS,
             "met": {name: ok for name, _v, _t, ok, _b in rows if ok is not None}}
 

@@ -13,6 +13,7 @@ import time
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 from prfplan.cli.args import (
     EXIT_FAILED,
@@ -397,6 +398,7 @@ def run_simulate(args) -> int:
     _check_output_paths(args, _EXPORT_FLAGS)
     from prfplan.progress import progress_bar
 
+    result: Any
     with progress_bar("simulating", enabled=not args.bug2) as bar:
         if args.bug2:
             from prfplan.sim.bug2 import simulate_bug2

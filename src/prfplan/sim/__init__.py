@@ -4,7 +4,9 @@ Modules, bottom up (each imports only those before it): :mod:`~prfplan.sim.world
 true dynamic world), :mod:`~prfplan.sim.camera` (camera and knowledge),
 :mod:`~prfplan.sim.result` (run status, events, results), :mod:`~prfplan.sim.controller`
 (references, controllers, open track loop), :mod:`~prfplan.sim.replan` (planning on the
-known world from a pose), :mod:`~prfplan.sim.simulate` (the closed loop) and
+known world from a pose), :mod:`~prfplan.sim.simulate` (the closed loop),
+:mod:`~prfplan.sim.fleet` (several robots; its :func:`simulate` is the package's, for one
+robot or a fleet) and
 :mod:`~prfplan.sim.bug2` (the Bug2 baseline).  The robot model lives in
 :mod:`prfplan.robot` (re-exported here).
 """
@@ -20,8 +22,8 @@ from prfplan.sim.controller import (
     make_controller,
     track,
 )
+from prfplan.sim.fleet import FleetResult, simulate, simulate_fleet
 from prfplan.sim.result import RunStatus, SimEvent, SimResult
-from prfplan.sim.simulate import simulate
 from prfplan.sim.world import HIT_MAP, HIT_NONE, DynamicWorld, WorldEvent
 
 __all__ = [
@@ -33,6 +35,7 @@ __all__ = [
     "Controller",
     "DiffDrive",
     "DynamicWorld",
+    "FleetResult",
     "Knowledge",
     "Observation",
     "Pose",
@@ -46,6 +49,7 @@ __all__ = [
     "make_controller",
     "observe",
     "simulate",
+    "simulate_fleet",
     "step",
     "track",
     "unicycle_step",

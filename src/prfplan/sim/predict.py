@@ -32,12 +32,19 @@ STEP = 0.05
 
 @dataclass(frozen=True)
 class Mover:
-    """A moving obstacle as the robot knows it: its ``index``, present static ``shape``
-    and ``velocity`` (vx, vy) m/s."""
+    """A moving obstacle as the robot knows it: its ``index``, its ``base`` shape (as
+    written) and present ``offset`` (m) from it -- the shape now is ``base`` shifted by
+    ``offset`` -- and its ``velocity`` (vx, vy) m/s."""
 
     index: int
-    shape: Any
+    base: Any
+    offset: tuple[float, float]
     velocity: tuple[float, float]
+
+    @property
+    def shape(self) -> Any:
+        """The present static shape."""
+        return self.base.shifted(*self.offset)
 
 
 def taus(horizon: float = HORIZON, step: float = STEP) -> np.ndarray:
@@ -58,15 +65,18 @@ def timed_path(profile: Profile | None, t_ref: float, pose_xy: Any,
 
 
 def first_conflict(xy: np.ndarray, tau: np.ndarray, movers: list[Mover], required: float,
-                   growth: float = 0.0) -> tuple[float, int] | None:
+                   growth: float = 0.0, cap: float = math.inf) -> tuple[float, int] | None:
     """``(tau, index)`` of the earliest predicted contact closer than ``required +
-    growth * tau`` (m) between the robot at ``xy[k]`` and a mover at ``tau[k]``, or None."""
+    min(growth * tau, cap)`` (m) between the robot at ``xy[k]`` and a mover at
+    ``tau[k]``, or None."""
     best: tuple[float, int] | None = None
-    need = required + growth * tau
+    need = required + np.minimum(growth * tau, cap)
     for m in movers:
-        vx, vy = m.velocity
-        q = xy - np.column_stack([vx * tau, vy * tau])
-        bad = np.flatnonzero(m.shape.distance(q) < need)
+        (vx, vy), (ox, oy) = m.velocity, m.offset
+        q = np.empty_like(xy)
+        q[:, 0] = xy[:, 0] - ox - vx * tau
+        q[:, 1] = xy[:, 1] - oy - vy * tau
+        bad = np.flatnonzero(m.base.distance(q) < need)
         if len(bad) and (best is None or tau[bad[0]] < best[0]):
             best = (float(tau[bad[0]]), m.index)
     return best
@@ -90,7 +100,8 @@ def swept_shapes(mover: Mover, until: float, avoid_xy: Any = None,
     half the shape's smaller side apart, each grown by ``pad + growth * tau`` (m); shapes
     within ``keep_out`` (m) of ``avoid_xy`` (the robot) are left out so that the robot's
     start stays free."""
-    x0, y0, x1, y1 = mover.shape.bounds
+    shape = mover.shape
+    x0, y0, x1, y1 = shape.bounds
     size = max(min(x1 - x0, y1 - y0), 1e-3)
     speed = math.hypot(*mover.velocity)
     n = 1 if speed * until <= 1e-9 else int(math.ceil(speed * until / (0.5 * size))) + 1
@@ -98,7 +109,7 @@ def swept_shapes(mover: Mover, until: float, avoid_xy: Any = None,
     out = []
     p = None if avoid_xy is None else np.asarray(avoid_xy, float).reshape(1, 2)
     for tau in np.linspace(0.0, until, n):
-        s = inflated(mover.shape.shifted(mover.velocity[0] * tau, mover.velocity[1] * tau),
+        s = inflated(shape.shifted(mover.velocity[0] * tau, mover.velocity[1] * tau),
                      pad + growth * tau)
         if p is not None and float(s.distance(p)[0]) < keep_out:
             continue

@@ -96,10 +96,13 @@ DEFER_MAX = 30.0
 #: a route opened by a vanished obstacle is taken when its time is below this share of the
 #: rest of the current route's (minus the time to stop and start again, minus 0.5 s)
 SHORTCUT_GAIN = 0.8
+#: while waiting, the way around is weighed again this often (s)
+WAIT_REVIEW = 1.0
 #: look-ahead (s) when deciding between going, waiting and a way around
 DECIDE_HORIZON = 2.0 * HORIZON
-#: growth (m per s of look-ahead) of the clearance kept from predicted obstacles
+#: growth (m per s of look-ahead) of the clearance kept from predicted obstacles, and its cap
 GROWTH = 0.05
+GROWTH_CAP = 0.15
 
 _TRAJ_KEYS = ("t", "x", "y", "theta", "v", "omega", "wl", "wr")
 _ROW_KEYS = _TRAJ_KEYS[:6]
@@ -533,12 +536,16 @@ class _Run:
         they exist, hidden ones once sensed (and while they exist)."""
         if not self.movers:
             return []
-        active = self.world.active_mask(t)
+        world = self.world
+        active = world.active_mask(t)
+        known = self.knowledge.known
         out = []
         for k in sorted(self.movers):
-            if active[k] and (not self.world.obstacles[k].hidden or k in self.knowledge.known):
-                v = self.world.velocity(k, t)
-                out.append(Mover(k, self.world.shape_at(k, t), (float(v[0]), float(v[1]))))
+            if active[k] and (not world.obstacles[k].hidden or k in known):
+                v = world.velocity(k, t)
+                o = world.offset(k, t)
+                out.append(Mover(k, world.obstacles[k], (float(o[0]), float(o[1])),
+                                 (float(v[0]), float(v[1]))))
         return out
 
     def conflict(self, profile: Profile | None, t_ref: float, movers: list[Mover],
@@ -546,7 +553,7 @@ class _Run:
         xy = timed_path(profile, t_ref, self.pose[:2], tau)
         if t_ref >= 0.0:
             xy[0] = self.pose[:2]
-        return first_conflict(xy, tau, movers, self.robot.clearance, GROWTH)
+        return first_conflict(xy, tau, movers, self.robot.clearance, GROWTH, GROWTH_CAP)
 
     def watch_movers(self, t: float) -> None:
         """While tracking: brake when the rest of the timed path meets a known moving
@@ -574,14 +581,16 @@ class _Run:
             waiting = False  # standing is no longer safe: weigh the way around again
         delay = None
         for d in np.arange(0.0, HORIZON + 1e-9, 0.25):
-            if self.conflict(go.profile, -float(d), movers, tau) is None:
+            # stand d s, then drive: looked at over d + DECIDE_HORIZON s
+            ahead = tau if d == 0.0 else taus(DECIDE_HORIZON + float(d))
+            if self.conflict(go.profile, -float(d), movers, ahead) is None:
                 delay = float(d)
                 break
         if delay == 0.0:
             self.set_out(go, t, "moving", choice="go", **self.pending_data())
             return True
-        if waiting:
-            return True  # keep waiting; the route around was weighed when it stopped
+        if waiting and t - (self.waiting_since or t) < WAIT_REVIEW:
+            return True  # keep waiting; the way around is weighed again every WAIT_REVIEW s
         around = self.around(t, go, movers, tau)
         wait_cost = math.inf if delay is None else delay + go.plan_time
         if around is not None and around.plan_time < wait_cost:
@@ -592,11 +601,12 @@ class _Run:
             # standing is not safe either: take the way and keep watching
             self.set_out(go, t, "moving", choice="go", **self.pending_data())
             return True
+        if self.mode != "wait":
+            self.event(t, "waiting", x=self.pose[0], y=self.pose[1],
+                       expected=None if delay is None else delay, **self.pending_data())
         self.mode = "wait"
         self.ctrl = None
         self.waiting_since = t
-        self.event(t, "waiting", x=self.pose[0], y=self.pose[1],
-                   expected=None if delay is None else delay, **self.pending_data())
         return True
 
     def pending_data(self) -> dict[str, Any]:
@@ -612,7 +622,7 @@ class _Run:
             hit = self.conflict(go.profile, 0.0, [m], tau)
             if hit is not None:
                 extra += swept_shapes(m, DECIDE_HORIZON, self.pose[:2], keep_out,
-                                      growth=GROWTH, pad=0.05)
+                                      pad=GROWTH_CAP + 0.05)
         if not extra:
             return None
         path = self.planner.from_pose(self.static_known(), self.pose, self.route[self.leg],

@@ -129,6 +129,7 @@ class DynamicWorld:
             k: ob.motion.velocity_at for k, ob in enumerate(obs) if ob.motion is not None}
         if self._offset_fns:
             self._dynamic = True
+        self._off_cache: tuple[float, np.ndarray] | None = None
 
     # ------------------------------------------------------------------ motion
     @property
@@ -144,11 +145,12 @@ class DynamicWorld:
         self._offset_fns[int(index)] = offset
         self._velocity_fns[int(index)] = velocity
         self._dynamic = True
+        self._off_cache = None
 
     def offset(self, index: int, t: float) -> np.ndarray:
         """``(2,)`` shift (m) of obstacle ``index`` at time ``t`` (s)."""
-        fn = self._offset_fns.get(int(index))
-        return np.zeros(2) if fn is None else np.asarray(fn(float(t)), float).reshape(2)
+        off = self._slot_offsets(t)
+        return np.zeros(2) if off is None else off[int(index)]
 
     def velocity(self, index: int, t: float) -> np.ndarray:
         """``(2,)`` velocity (m/s) of obstacle ``index`` at time ``t`` (s)."""
@@ -164,12 +166,18 @@ class DynamicWorld:
         return ob.shifted(float(dx), float(dy))
 
     def _slot_offsets(self, t: float) -> np.ndarray | None:
-        """``(S, 2)`` shift of every slot at ``t`` (None: nothing moves)."""
+        """``(S, 2)`` shift of every slot at ``t`` (None: nothing moves; the last time's
+        shifts are kept, several queries ask for the same time)."""
         if not self._offset_fns:
             return None
+        t = float(t)
+        cached = self._off_cache
+        if cached is not None and cached[0] == t:
+            return cached[1]
         off = np.zeros((self._n_slots, 2))
-        for k in self._offset_fns:
-            off[k] = self.offset(k, t)
+        for k, fn in self._offset_fns.items():
+            off[k] = fn(t)
+        self._off_cache = (t, off)
         return off
 
     def distance_along(self, points: Any, times: Any) -> tuple[np.ndarray, np.ndarray]:
@@ -202,9 +210,10 @@ class DynamicWorld:
 
     def _offsets_at(self, k: int, ts: np.ndarray) -> np.ndarray:
         ob = self.obstacles[k]
-        fn = self._offset_fns[k]
-        if ob.motion is not None and fn == ob.motion.offset:
-            return np.asarray(ob.motion.offset(ts), float).reshape(-1, 2)
+        fn: Any = self._offset_fns[k]
+        if (ob.motion is not None and fn == ob.motion.offset) or getattr(fn, "vectorized",
+                                                                         False):
+            return np.asarray(fn(ts), dtype=float).reshape(-1, 2)
         return np.array([np.asarray(fn(float(t)), float).reshape(2) for t in ts])
 
     def _squares_distance(self, pts: np.ndarray) -> np.ndarray:

@@ -21,6 +21,7 @@ for points and axis-aligned segments and shapely for other segments; polygons us
 
 from __future__ import annotations
 
+import bisect
 import math
 from dataclasses import dataclass, field, replace
 from functools import cached_property
@@ -127,7 +128,7 @@ class Motion:
         legs = np.column_stack([s0, length, pts[:-1] - pts[0]])
         object.__setattr__(self, "_legs", legs)
 
-    @property
+    @cached_property
     def length(self) -> float:
         """Path length (m) of one pass over the waypoints (a closed loop with ``loop``)."""
         return float(self._legs[-1, 0] + self._legs[-1, 1]) if len(self._legs) else 0.0
@@ -135,6 +136,8 @@ class Motion:
     def offset(self, t) -> np.ndarray:
         """Shift (m) of the shape at time(s) ``t`` (s): ``(2,)`` for a scalar, ``(N, 2)``
         for an array of times."""
+        if isinstance(t, (int, float)):
+            return np.array(self._offset_scalar(float(t)))
         ts = np.asarray(t, float)
         flat = ts.reshape(-1)
         if self.velocity is not None:
@@ -142,6 +145,35 @@ class Motion:
         else:
             out = self._along(flat)
         return out[0] if ts.ndim == 0 else out
+
+    def _offset_scalar(self, t: float) -> tuple[float, float]:
+        """:meth:`offset` of one time, in plain floats (the simulator's hot path)."""
+        if self.velocity is not None:
+            return (self.velocity[0] * t, self.velocity[1] * t)
+        assert self.speed is not None
+        legs = self._leg_list
+        total = self.length
+        s = max(t, 0.0) * self.speed
+        s = s % total if self.loop else min(s, total)
+        k = max(0, min(bisect.bisect_right(self._leg_starts, s) - 1, len(legs) - 1))
+        s0, length, ax, ay, bx, by = legs[k]
+        f = (s - s0) / length
+        return (ax + f * (bx - ax), ay + f * (by - ay))
+
+    @cached_property
+    def _leg_list(self) -> list[tuple[float, float, float, float, float, float]]:
+        legs = self._legs
+        out = []
+        for k in range(len(legs)):
+            a = legs[k, 2:4]
+            b = legs[k + 1, 2:4] if k + 1 < len(legs) else a + self._last_dir()
+            out.append((float(legs[k, 0]), float(legs[k, 1]), float(a[0]), float(a[1]),
+                        float(b[0]), float(b[1])))
+        return out
+
+    @cached_property
+    def _leg_starts(self) -> list[float]:
+        return [float(v) for v in self._legs[:, 0]]
 
     def _along(self, ts: np.ndarray) -> np.ndarray:
         legs, total = self._legs, self.length
@@ -165,17 +197,17 @@ class Motion:
         if self.velocity is not None:
             return (float(self.velocity[0]), float(self.velocity[1]))
         assert self.speed is not None
+        total = self.length
         s = max(float(t), 0.0) * self.speed
-        if not self.loop and s >= self.length:
+        if not self.loop and s >= total:
             return (0.0, 0.0)
         if self.loop:
-            s = s % self.length
-        legs = self._legs
-        k = int(np.clip(np.searchsorted(legs[:, 0], s, side="right") - 1, 0, len(legs) - 1))
-        a = legs[k, 2:4]
-        b = legs[k + 1, 2:4] if k + 1 < len(legs) else a + self._last_dir()
-        u = (b - a) / legs[k, 1]
-        return (float(u[0] * self.speed), float(u[1] * self.speed))
+            s = s % total
+        legs = self._leg_list
+        k = max(0, min(bisect.bisect_right(self._leg_starts, s) - 1, len(legs) - 1))
+        _s0, length, ax, ay, bx, by = legs[k]
+        f = self.speed / length
+        return ((bx - ax) * f, (by - ay) * f)
 
     def to_dict(self) -> dict:
         if self.velocity is not None:
