@@ -345,3 +345,49 @@ def test_bad_arguments(tmp_path):
 
 def test_registry():
     assert set(ANIMATION_WRITERS) == {".gif", ".mp4"}
+
+
+# ------------------------------------------------------------------------- issue 10
+def _moving_result():
+    from prfplan.sim import simulate
+    from prfplan.world import Motion
+
+    grid = GridSpec((0.0, 0.0), (4.0, 2.0), 0.5)
+    walker = Circle((3.0, -1.0), 0.2, motion=Motion(velocity=(0.0, 0.25)))
+    return simulate(Scenario("walker", grid, (0.0, 1.0), (4.0, 1.0), Robot(), (walker,)))
+
+
+def test_scene_moves_a_moving_obstacle_to_where_it_is():
+    result = _moving_result()
+    scene = panim.AnimationScene(result, dpi=60, title=None)
+    patch = scene.obstacle_artists[0][0]
+    for t in (0.0, 4.0):
+        scene.render(t)
+        # the patch's centre in data coordinates is the true centre at t
+        to_data = scene.ax.transData.inverted()
+        outline = to_data.transform(patch.get_transform().transform(
+            patch.get_path().vertices))
+        lo, hi = outline.min(axis=0), outline.max(axis=0)
+        assert (lo + hi) / 2 == pytest.approx((3.0, -1.0 + 0.25 * t), abs=1e-6)
+
+
+def test_summary_draws_a_moving_obstacle_course_and_a_fleet_of_robots(tmp_path):
+    from prfplan.demo import example_path
+    from prfplan.sim import simulate
+
+    fig = simulation_figure(_moving_result())
+    (course,) = by_gid(fig, "obstacle_course")
+    ys = course.get_ydata()
+    assert ys[0] == pytest.approx(-1.0) and ys[-1] > 0.0
+    fleet = simulate(example_path("dyn_swap_ends"))
+    fig = simulation_figure(fleet)
+    assert by_gid(fig, "trace_r2") and by_gid(fig, "robot_r2")
+    end = fleet.robots["r2"].trajectory
+    assert by_gid(fig, "robot_r2")[0].center == pytest.approx((end["x"][-1], end["y"][-1]))
+    scene = panim.AnimationScene(fleet, dpi=60, title=None)
+    scene.render(5.0)
+    (body,) = [b for _, _, b in scene.other_artists]
+    x, y, _ = panim.interp_pose(panim.read_trajectory(fleet.robots["r2"]), 5.0)
+    assert body.center == pytest.approx((x, y))
+    out = write_animation(fleet, tmp_path / "fleet.gif", fps=4, speedup=4, progress=False)
+    assert Image.open(out).n_frames > 2

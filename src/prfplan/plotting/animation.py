@@ -23,6 +23,7 @@ from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 from matplotlib.patches import Circle, Patch, Wedge
 from matplotlib.patches import Polygon as PolygonPatch
+from matplotlib.transforms import Affine2D
 
 from prfplan.errors import InputError
 from prfplan.plotting import style as st
@@ -33,6 +34,7 @@ from prfplan.plotting.simbase import (
     C_ROBOT,
     C_TRACE,
     FLASH_SECONDS,
+    FLEET_COLOURS,
     SimWorld,
     collision_points,
     draw_context,
@@ -41,11 +43,13 @@ from prfplan.plotting.simbase import (
     interp_pose,
     is_active,
     known_since,
+    motion_offset,
     positive_number,
     read_detections,
     read_events,
     read_plans,
     read_trajectory,
+    split_fleet,
 )
 from prfplan.plotting.writers import ANIMATION_WRITERS
 from prfplan.progress import ProgressBar
@@ -109,6 +113,10 @@ class AnimationScene:
     """One figure whose artists are updated in place; ``render(t)`` depends on ``t`` only."""
 
     def __init__(self, result, dpi: int, title: str | None):
+        fleet_status = str(getattr(result, "status", "?"))
+        fleet_name = getattr(getattr(result, "scenario", None), "name", None)
+        result, others = split_fleet(result)
+        self.others = [(name, read_trajectory(r)) for name, r in others]
         self.tr = read_trajectory(result)
         self.plans = read_plans(result)
         self.det = read_detections(result)
@@ -116,11 +124,15 @@ class AnimationScene:
         self.world = w = SimWorld(result)
         self.known = known_since(w.obstacles, self.det, events)
         self.replan_t = np.array(sorted(t for t, k, _ in events if k == "replan"))
-        self.status = str(getattr(result, "status", "?"))
+        self.status = fleet_status
         self.t0 = float(self.tr["t"][0]) if len(self.tr["t"]) else 0.0
         self.t1 = float(self.tr["t"][-1]) if len(self.tr["t"]) else 0.0
+        for _, otr in self.others:
+            if len(otr["t"]):
+                self.t1 = max(self.t1, float(otr["t"][-1]))
         xy = np.column_stack([self.tr["x"], self.tr["y"]])
-        limits = w.bounds([xy] + [c for _, c in self.plans])
+        extra = [np.column_stack([o["x"], o["y"]]) for _, o in self.others]
+        limits = w.bounds([xy] + extra + [c for _, c in self.plans])
         fig, ax, self.size = _even_figure(limits[1] - limits[0], limits[3] - limits[2], dpi)
         self.fig, self.ax = fig, ax
         draw_context(ax, w, lattice_nodes=False)
@@ -175,12 +187,23 @@ class AnimationScene:
                                     edgecolor="white", lw=0.6, zorder=8.6)
         self.heading.set_gid("robot_heading")
         ax.add_patch(self.heading)
+        self.other_artists = []
+        for k, (name, otr) in enumerate(self.others):
+            colour = FLEET_COLOURS[k % len(FLEET_COLOURS)]
+            (line,) = ax.plot([], [], "-", color=colour, lw=2.0, zorder=5)
+            line.set_gid(f"trace_{name}")
+            body = Circle((0, 0), r, facecolor=to_rgba(colour, 0.55), edgecolor=colour,
+                          lw=1.4, zorder=8.5)
+            body.set_gid(f"robot_{name}")
+            ax.add_patch(body)
+            self.other_artists.append((otr, line, body))
 
         finish_axes(ax, limits)
         ax.set_xlabel("x [m]", fontsize=st.FONT_SMALL)
         ax.set_ylabel("y [m]", fontsize=st.FONT_SMALL)
         if title is None:
-            title = f"Simulation{f' - {w.name}' if w.name else ''}"
+            name = fleet_name if others and fleet_name else w.name
+            title = f"Simulation{f' - {name}' if name else ''}"
         ax.set_title(title, fontsize=st.FONT, loc="left", pad=17)
         self.clock = ax.annotate("", (0.0, 1.0), xycoords="axes fraction", xytext=(0, 4),
                                  textcoords="offset points", ha="left", va="bottom",
@@ -197,6 +220,9 @@ class AnimationScene:
         if len(self.det):
             handles.append(Line2D([], [], marker="x", color=C_DETECT, mew=2, ls="none",
                                   label="detected"))
+        for k, (name, _) in enumerate(self.others):
+            handles.append(Line2D([], [], color=FLEET_COLOURS[k % len(FLEET_COLOURS)], lw=2,
+                                  label=name))
         fig.legend(handles=handles, loc="lower center", ncol=len(handles), frameon=False,
                    fontsize=st.FONT_SMALL - 0.5, handlelength=1.6, columnspacing=1.0,
                    bbox_to_anchor=(0.5, 0.0))
@@ -225,11 +251,15 @@ class AnimationScene:
         known = self.known.get(i, math.inf) <= t
         return ("known" if known else "unknown", flash)
 
-    def render(self, t_rel: float) -> np.ndarray:
-        """RGB uint8 ``(H, W, 3)`` of the scene at simulated time ``t0 + t_rel``."""
-        t = self.t0 + t_rel
+    def _render_obstacles(self, t: float) -> None:
+        """Obstacle artists at time ``t``: style by state, moving ones where they are."""
         for i, ob in enumerate(self.world.obstacles):
             state = self._obstacle_style(i, ob, t)
+            shift = motion_offset(ob, t)
+            if shift is not None:  # a moving obstacle: drawn where it is at t
+                move = Affine2D().translate(*shift) + self.ax.transData
+                for a in self.obstacle_artists[i]:
+                    a.set_transform(move)
             if state == self._ob_state[i]:
                 continue
             self._ob_state[i] = state
@@ -246,6 +276,20 @@ class AnimationScene:
                 a.set_linestyle(style["ls"])
                 a.set_linewidth(2.6 if state[1] else style["lw"])
 
+    def _render_others(self, t: float) -> None:
+        """The other robots of a fleet at time ``t``: trace so far and body."""
+        for otr, line, body in self.other_artists:
+            if len(otr["t"]) == 0:
+                continue
+            m = int(np.searchsorted(otr["t"], t, side="right"))
+            ox, oy, _ = interp_pose(otr, t)
+            line.set_data(np.append(otr["x"][:m], ox), np.append(otr["y"][:m], oy))
+            body.set_center((ox, oy))
+
+    def render(self, t_rel: float) -> np.ndarray:
+        """RGB uint8 ``(H, W, 3)`` of the scene at simulated time ``t0 + t_rel``."""
+        t = self.t0 + t_rel
+        self._render_obstacles(t)
         k = int(np.searchsorted([p[0] for p in self.plans], t, side="right")) - 1
         if k != self._plan_shown:
             self._plan_shown = k
@@ -279,6 +323,7 @@ class AnimationScene:
             half = 0.5 * self.world.fov_deg
             self.cone.set_theta1(math.degrees(th) - half)
             self.cone.set_theta2(math.degrees(th) + half)
+        self._render_others(t)
         v = float(np.interp(t, tr["t"], tr["v"])) if len(tr["t"]) else 0.0
         reps = int(np.count_nonzero(self.replan_t <= t))
         end = f"  {self.status}" if t >= self.t1 - 1e-12 else ""

@@ -110,6 +110,29 @@ def is_active(ob, t: float) -> bool:
     return (a is None or t >= a) and (v is None or t < v)
 
 
+def motion_offset(ob, t: float) -> tuple[float, float] | None:
+    """Shift (m) of a moving obstacle at time ``t`` (its ``offset_at``), None if it does
+    not move."""
+    if getattr(ob, "motion", None) is None:
+        return None
+    f = getattr(ob, "offset_at", None)
+    return None if not callable(f) else tuple(float(v) for v in f(t))  # type: ignore[return-value]
+
+
+def split_fleet(result) -> tuple[object, list[tuple[str, object]]]:
+    """``(primary, others)``: a fleet result's first robot and ``(name, result)`` of the
+    rest; ``(result, [])`` for one robot."""
+    robots = getattr(result, "robots", None)
+    if not isinstance(robots, Mapping) or not robots:
+        return result, []
+    items = list(robots.items())
+    return items[0][1], items[1:]
+
+
+#: colours of the second, third, ... robot of a fleet
+FLEET_COLOURS = ("#6a4c93", "#1982c4", "#8ac926", "#ff595e", "#ffca3a")
+
+
 def is_timed(ob) -> bool:
     return getattr(ob, "appear_at", None) is not None or getattr(ob, "vanish_at", None) \
         is not None

@@ -21,6 +21,7 @@ from prfplan.plotting.simbase import (
     C_DETECT,
     C_REPLAN,
     C_ROBOT,
+    FLEET_COLOURS,
     MAX_TRACE_SEGMENTS,
     SPEED_CMAP,
     STATUS_COLOUR,
@@ -33,10 +34,12 @@ from prfplan.plotting.simbase import (
     is_timed,
     known_since,
     metrics_text,
+    motion_offset,
     read_detections,
     read_events,
     read_plans,
     read_trajectory,
+    split_fleet,
 )
 
 __all__ = ["simulation_figure"]
@@ -90,42 +93,101 @@ def simulation_figure(result: Any, title: str | None = None) -> Figure:
     start / goal / waypoints and the robot footprint and heading at the end.  A box beside
     the map lists status, time, distance, replans, min clearance and cross-track max.
     """
+    whole = result
+    result, others = split_fleet(result)
     tr = read_trajectory(result)
     plans = read_plans(result)
     det = read_detections(result)
     events = read_events(result)
     world = SimWorld(result)
     xy = np.column_stack([tr["x"], tr["y"]])
-    limits = world.bounds([xy] + [c for _, c in plans])
+    other_tr = [(name, read_trajectory(r), SimWorld(r)) for name, r in others]
+    extra = [np.column_stack([o["x"], o["y"]]) for _, o, _ in other_tr]
+    limits = world.bounds([xy] + extra + [c for _, c in plans])
     fig, ax, cax, side = _summary_layout(limits[1] - limits[0], limits[3] - limits[2])
     draw_context(ax, world)
     known = known_since(world.obstacles, det, events)
     replan_times = [t for t, kind, _ in events if kind == "replan"]
     handles: list[Any] = []
     handles += _draw_obstacles(ax, world, known)
+    t_end = max([float(tr["t"][-1]) if len(tr["t"]) else 0.0]
+                + [float(o["t"][-1]) for _, o, _ in other_tr if len(o["t"])])
+    handles += _draw_motions(ax, world, t_end)
     handles += _draw_plans(ax, plans, replan_times)
     handles += _draw_trace(ax, fig, cax, tr, xy)
     handles += _draw_markers(ax, tr, det, replan_times, collision_points(events, tr))
     draw_route(ax, world)
     handles += _draw_robot_at_end(ax, world, tr, limits)
+    handles += _draw_other_robots(ax, other_tr)
     handles += [Line2D([], [], marker="o", color=st.C_START, ls="none", ms=8, label="start"),
                 Line2D([], [], marker="s", color=st.C_GOAL, ls="none", ms=8, label="goal")]
 
     finish_axes(ax, limits)
     ax.set_xlabel("x [m]", fontsize=st.FONT)
     ax.set_ylabel("y [m]", fontsize=st.FONT)
-    status = str(getattr(result, "status", "?"))
+    status = str(getattr(whole, "status", "?"))
+    name = getattr(getattr(whole, "scenario", None), "name", None) or world.name
     if title is None:
-        title = f"Simulation{f' - {world.name}' if world.name else ''}: {status}"
+        title = f"Simulation{f' - {name}' if name else ''}: {status}"
     ax.set_title(title, fontsize=st.FONT_TITLE)
     side.legend(handles=handles, fontsize=st.FONT_SMALL, frameon=False, loc="upper left",
                 borderaxespad=0.0)
-    box = side.text(0.0, 0.0, metrics_text(result), transform=side.transAxes, ha="left",
+    box = side.text(0.0, 0.0, metrics_text(whole), transform=side.transAxes, ha="left",
                     va="bottom", fontsize=st.FONT_SMALL, family="monospace",
                     bbox=dict(boxstyle="round,pad=0.5", facecolor="#f6f7f9",
                               edgecolor=STATUS_COLOUR.get(status, "#c4cad1"), lw=1.4))
     box.set_gid("metrics")
     return fig
+
+
+def _draw_motions(ax: Axes, world: SimWorld, t_end: float) -> list[Any]:
+    """Each moving obstacle's course over the run (dotted, its centre) and its shape where
+    it was at the end (outlined)."""
+    ts = np.linspace(0.0, max(t_end, 1e-9), 200)
+    drawn = False
+    for ob in world.obstacles:
+        if motion_offset(ob, 0.0) is None:
+            continue
+        x0, y0, x1, y1 = ob.bounds
+        cx, cy = 0.5 * (x0 + x1), 0.5 * (y0 + y1)
+        path = np.array([motion_offset(ob, float(t)) for t in ts]) + (cx, cy)
+        (line,) = ax.plot(path[:, 0], path[:, 1], ":", color=st.C_OBST_EDGE, lw=1.3,
+                          zorder=2.5)
+        line.set_gid("obstacle_course")
+        end = ob.at(t_end)
+        for a in st.draw_obstacles(ax, [end]):
+            if hasattr(a, "set_facecolor"):
+                a.set_facecolor("none")
+                a.set_linestyle("-.")
+                a.set_gid("obstacle_at_end")
+        drawn = True
+    if not drawn:
+        return []
+    return [Line2D([], [], ls=":", color=st.C_OBST_EDGE, label="moving: course"),
+            Patch(facecolor="none", edgecolor=st.C_OBST_EDGE, ls="-.", label="moving: at end")]
+
+
+def _draw_other_robots(ax: Axes, others: list[tuple[str, dict, SimWorld]]) -> list[Any]:
+    """The other robots of a fleet: their traces, start / goal and body at the end."""
+    handles: list[Any] = []
+    for k, (name, tr, w) in enumerate(others):
+        colour = FLEET_COLOURS[k % len(FLEET_COLOURS)]
+        if len(tr["t"]) == 0:
+            continue
+        (line,) = ax.plot(tr["x"], tr["y"], "-", color=colour, lw=2.0, zorder=5)
+        line.set_gid(f"trace_{name}")
+        if len(w.route) >= 2:
+            (s,) = ax.plot(*w.route[0], "o", color=colour, ms=8, zorder=8)
+            (g,) = ax.plot(*w.route[-1], "s", color=colour, ms=8, mfc="white", mew=2,
+                           zorder=8)
+            s.set_gid(f"start_{name}")
+            g.set_gid(f"goal_{name}")
+        body = Circle((float(tr["x"][-1]), float(tr["y"][-1])), max(w.radius, 0.02),
+                      facecolor=to_rgba(colour, 0.5), edgecolor=colour, zorder=8.5)
+        body.set_gid(f"robot_{name}")
+        ax.add_patch(body)
+        handles.append(Line2D([], [], color=colour, lw=2, label=f"robot {name}"))
+    return handles
 
 
 def _style_obstacle(arts: list[Any], hidden: bool, timed: bool, seen: float | None,
