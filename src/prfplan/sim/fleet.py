@@ -133,12 +133,13 @@ class _Offset:
             return (x - self.x0, y - self.y0)
         rows = self.track.run.rows
         ts = np.asarray(t, float)
-        rt = np.asarray(rows["t"])
-        if len(rt) == 0 or ts.max() > rt[-1]:
+        n = len(rows["t"])
+        tail = max(0, n - len(ts) - 2)  # the times asked for are recent: search the tail
+        rt = np.asarray(rows["t"][tail:])
+        if len(rt) == 0 or ts.max() > rt[-1] or (tail and ts.min() < rt[0]):
             return np.array([self(float(v)) for v in ts]).reshape(-1, 2)
-        k = np.searchsorted(rt, ts + 1e-12, side="right") - 1
-        k = np.maximum(k, 0)
-        xs, ys = np.asarray(rows["x"])[k], np.asarray(rows["y"])[k]
+        k = np.maximum(np.searchsorted(rt, ts + 1e-12, side="right") - 1, 0)
+        xs, ys = np.asarray(rows["x"][tail:])[k], np.asarray(rows["y"][tail:])[k]
         return np.column_stack([xs - self.x0, ys - self.y0])
 
 

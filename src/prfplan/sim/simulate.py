@@ -96,6 +96,8 @@ DEFER_MAX = 30.0
 #: a route opened by a vanished obstacle is taken when its time is below this share of the
 #: rest of the current route's (minus the time to stop and start again, minus 0.5 s)
 SHORTCUT_GAIN = 0.8
+#: the delays (s) weighed for waiting: 0, WAIT_STEP, ... up to HORIZON
+WAIT_STEP = 0.5
 #: while waiting, the way around is weighed again this often (s)
 WAIT_REVIEW = 1.0
 #: look-ahead (s) when deciding between going, waiting and a way around
@@ -580,7 +582,7 @@ class _Run:
         if waiting and self.conflict(None, 0.0, movers, tau) is not None:
             waiting = False  # standing is no longer safe: weigh the way around again
         delay = None
-        for d in np.arange(0.0, HORIZON + 1e-9, 0.25):
+        for d in np.arange(0.0, HORIZON + 1e-9, WAIT_STEP):
             # stand d s, then drive: looked at over d + DECIDE_HORIZON s
             ahead = tau if d == 0.0 else taus(DECIDE_HORIZON + float(d))
             if self.conflict(go.profile, -float(d), movers, ahead) is None:
