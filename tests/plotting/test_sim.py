@@ -391,3 +391,22 @@ def test_summary_draws_a_moving_obstacle_course_and_a_fleet_of_robots(tmp_path):
     assert body.center == pytest.approx((x, y))
     out = write_animation(fleet, tmp_path / "fleet.gif", fps=4, speedup=4, progress=False)
     assert Image.open(out).n_frames > 2
+
+
+def test_summary_notes_deferred_appearances_and_the_clock_counts_waypoints():
+    from prfplan.demo import example_path
+    from prfplan.sim import simulate
+
+    run = simulate(example_path("spec_example"))
+    fig = simulation_figure(run)
+    labels = [t.get_text() for t in by_gid(fig, "obstacle_label")]
+    appeared = run.events_of("appeared")[0].t
+    assert any(f"appeared {appeared:.3g} s (deferred from 5 s)" in x for x in labels)
+    mission = simulate(example_path("mission_store"))
+    scene = panim.AnimationScene(mission, dpi=60, title=None)
+    legs = len(mission.scenario.route) - 1
+    first = mission.events_of("waypoint")[0].t
+    scene.render(first - 0.5)
+    assert f"waypoint 0/{legs}" in scene.clock.get_text()
+    scene.render(first + 0.01)
+    assert f"waypoint 1/{legs}" in scene.clock.get_text()

@@ -124,6 +124,8 @@ class AnimationScene:
         self.world = w = SimWorld(result)
         self.known = known_since(w.obstacles, self.det, events)
         self.replan_t = np.array(sorted(t for t, k, _ in events if k == "replan"))
+        # waypoint counter of missions (legs done / legs)
+        self.waypoint_t = np.array(sorted(t for t, k, _ in events if k == "waypoint"))
         self.status = fleet_status
         self.t0 = float(self.tr["t"][0]) if len(self.tr["t"]) else 0.0
         self.t1 = float(self.tr["t"][-1]) if len(self.tr["t"]) else 0.0
@@ -327,8 +329,11 @@ class AnimationScene:
         v = float(np.interp(t, tr["t"], tr["v"])) if len(tr["t"]) else 0.0
         reps = int(np.count_nonzero(self.replan_t <= t))
         end = f"  {self.status}" if t >= self.t1 - 1e-12 else ""
+        legs = len(self.world.route) - 1
+        lap = f"   waypoint {int(np.count_nonzero(self.waypoint_t <= t))}/{legs}" \
+            if legs > 1 else ""
         self.clock.set_text(f"t = {t - self.t0:.{self._digits}f} s   v = {v:4.2f} m/s   "
-                            f"replans {reps}{end}")
+                            f"replans {reps}{lap}{end}")
         canvas = self.fig.canvas
         canvas.restore_region(self.background)
         for a in self.dynamic:

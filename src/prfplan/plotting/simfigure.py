@@ -109,7 +109,7 @@ def simulation_figure(result: Any, title: str | None = None) -> Figure:
     known = known_since(world.obstacles, det, events)
     replan_times = [t for t, kind, _ in events if kind == "replan"]
     handles: list[Any] = []
-    handles += _draw_obstacles(ax, world, known)
+    handles += _draw_obstacles(ax, world, known, events)
     t_end = max([float(tr["t"][-1]) if len(tr["t"]) else 0.0]
                 + [float(o["t"][-1]) for _, o, _ in other_tr if len(o["t"])])
     handles += _draw_motions(ax, world, t_end)
@@ -212,9 +212,27 @@ def _style_obstacle(arts: list[Any], hidden: bool, timed: bool, seen: float | No
             kinds.add("obstacle")
 
 
-def _draw_obstacles(ax: Axes, world: SimWorld, known: dict[int, float]) -> list[Any]:
-    """The obstacles (styled by what the robot knew when) and their legend handles."""
+def _world_times(events) -> dict[int, list[str]]:
+    """Per obstacle, notes of what happened when: ``appeared 9.99 s (deferred from 5 s)``,
+    ``vanished 6 s``."""
+    notes: dict[int, list[str]] = {}
+    for t, kind, data in events:
+        k = data.get("obstacle")
+        if not isinstance(k, int) or kind not in ("appeared", "vanished"):
+            continue
+        text = f"{kind} {t:.3g} s"
+        if kind == "appeared" and "scheduled" in data:
+            text += f" (deferred from {float(data['scheduled']):.3g} s)"
+        notes.setdefault(k, []).append(text)
+    return notes
+
+
+def _draw_obstacles(ax: Axes, world: SimWorld, known: dict[int, float],
+                    events: list | None = None) -> list[Any]:
+    """The obstacles (styled by what the robot knew when), what happened to them when
+    (appeared / vanished / deferred, from ``events``) and their legend handles."""
     kinds: set[str] = set()
+    happened = _world_times(events or [])
     for i, ob in enumerate(world.obstacles):
         hidden = bool(getattr(ob, "hidden", False))
         timed = is_timed(ob)
@@ -225,6 +243,7 @@ def _draw_obstacles(ax: Axes, world: SimWorld, known: dict[int, float]) -> list[
             notes.append(_interval(ob))
         if hidden:
             notes.append("never seen" if seen is None else f"seen {seen:.3g} s")
+        notes += happened.get(i, [])
         if notes:
             _label_at(ax, ob, ", ".join(notes), st.C_OBST_EDGE)
     if world.occupancy is not None:
