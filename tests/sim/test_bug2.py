@@ -71,7 +71,7 @@ def test_free_space_straight_line():
     ideal = 4.0 / v_max + v_max / a_max  # trapezoid: cruise + the two acceleration phases
     assert ideal - 0.05 <= r.metrics["time"] <= ideal + 0.5
     assert r.metrics["distance"] == pytest.approx(4.0, abs=0.02)
-    assert [e.kind for e in r.events] == ["reached"]
+    assert [e.kind for e in r.events] == ["waypoint", "reached"]  # as PRF's simulator
 
 
 @pytest.mark.parametrize("side", ["left", "right"])
@@ -142,8 +142,10 @@ def test_two_obstacles_example_and_mission():
     r = simulate_bug2(ms)
     assert r.status == "reached"
     _check_trace(r, ms)
-    assert [e.kind for e in r.events if e.kind in ("waypoint", "reached")] == \
-        ["waypoint", "waypoint", "reached"]
+    # aligned with PRF's simulator: a waypoint event (with its index) per leg, then reached
+    marks = [e for e in r.events if e.kind in ("waypoint", "reached")]
+    assert [e.kind for e in marks] == ["waypoint", "waypoint", "waypoint", "reached"]
+    assert [e.data["index"] for e in marks[:3]] == [1, 2, 3]
     # A B A B: ends at B, went round the circle three times
     assert math.hypot(r.trajectory["x"][-1] - 4.0, r.trajectory["y"][-1]) < 0.02
     assert r.metrics["hits"] == 3 and r.metrics["straight_distance"] == pytest.approx(12.0)

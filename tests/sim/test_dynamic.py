@@ -18,6 +18,7 @@ from prfplan.world.obstacles import Circle, Motion, Rectangle
 from prfplan.world.scenario import (
     Camera,
     GridSpec,
+    Lidar,
     Robot,
     Scenario,
     load_scenario,
@@ -231,3 +232,15 @@ def test_two_robots_swapping_ends_both_reach_without_contact():
     for entry in doc["robots"].values():
         assert any(e["kind"] == "detected" and e["obstacle"] == 1 for e in entry["events"])
         assert any(e["kind"] in ("waiting", "replan") for e in entry["events"])
+
+
+def test_bug2_runs_a_lidar_only_robot_with_its_lidar_range():
+    from prfplan.sim.bug2 import simulate_bug2
+
+    grid = GridSpec((0.0, 0.0), (4.0, 2.0), 0.5)
+    robot = Robot(camera=None, lidar=Lidar(range=1.5, beams=90))
+    sc = Scenario("bug2-lidar", grid, (0.0, 1.0), (4.0, 1.0), robot,
+                  (Circle((2.0, 1.0), 0.3, hidden=True),))
+    result = simulate_bug2(sc)
+    assert result.status == "reached"
+    assert [e.data["index"] for e in result.events_of("waypoint")] == [1]

@@ -198,6 +198,14 @@ def _gap(hx: np.ndarray, hy: np.ndarray, a: np.ndarray, b: np.ndarray) -> float:
 
 
 # ------------------------------------------------------------------ the run's constants
+def _robot_sensor_range(robot: Any) -> float:
+    """The robot's sensing range (m): its camera's, else its lidar's, else 2 m."""
+    for sensor in (getattr(robot, "camera", None), getattr(robot, "lidar", None)):
+        if sensor is not None:
+            return float(sensor.range)
+    return 2.0
+
+
 @dataclass(frozen=True)
 class _Limits:
     """Lengths (m), speeds (m/s) and the sensor ring derived from the robot and the
@@ -230,7 +238,7 @@ class _Limits:
         hit_len = max(brake_dist + p.buffer + d_follow - width, 0.0)
         # the hit happens ~ brake_dist + buffer farther out than the followed offset curve
         loop_r = brake_dist + 2.0 * p.buffer if p.loop_radius is None else p.loop_radius
-        sensor_range = float(robot.camera.range) if p.sensor_range is None else p.sensor_range
+        sensor_range = _robot_sensor_range(robot) if p.sensor_range is None else p.sensor_range
         return cls(
             radius=float(robot.radius), clear=clear, v_max=v_max,
             a_brake=p.brake * drive.a_max, v_follow=p.follow_speed * v_max,
@@ -544,9 +552,13 @@ class _Bug2Run:
     def arrive(self, t: float, ml: _MLine) -> bool:
         """At rest at the leg's goal: ``reached`` (True) or on to the next leg."""
         last = self.leg == self.legs - 1
-        self.event(t, "reached" if last else "waypoint", x=self.x, y=self.y, leg=self.leg,
+        # as PRF's simulator: a waypoint event at every leg's end (index = leg number from
+        # 1), then reached at the last
+        self.event(t, "waypoint", index=self.leg + 1, x=self.x, y=self.y, leg=self.leg,
                    goal=[self.bx, self.by], error=ml.d_goal)
         if last:
+            self.event(t, "reached", x=self.x, y=self.y, leg=self.leg,
+                       goal=[self.bx, self.by], error=ml.d_goal)
             self.status = RunStatus.REACHED
             return True
         self.leg += 1
