@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 import shapely
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
 from prfplan.grid.lattice import Grid
@@ -108,6 +108,9 @@ def polygonal_world(draw):
 @settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(polygonal_world(), coord, coord, st.floats(0.5, 12))
 def test_raycast_matches_shapely_brute_force(shapes, ox, oy, max_range):
+    # an origin on (within 1e-9 m of) a boundary is a float tie shapely and the raycast
+    # may break differently (e.g. 2e-16 m from a vertex): not what this test compares
+    assume(all(s.geometry.exterior.distance(shapely.Point(ox, oy)) > 1e-9 for s in shapes))
     w = DynamicWorld(shapes)
     # an irrational offset keeps rays off exact vertex grazes (float ties of 1e-17 m)
     angles = np.linspace(-math.pi, math.pi, 37) + 0.0123456789

@@ -373,7 +373,8 @@ def _simulate_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--controller", default="kanayama", metavar="NAME",
                    help="tracking controller: kanayama (default) or pure_pursuit")
     p.add_argument("--no-camera", action="store_true",
-                   help="drive blind: hidden obstacles stay unknown")
+                   help="turn the camera off (hidden obstacles stay unknown unless the "
+                   "robot has a lidar)")
     p.add_argument("--bug2", action="store_true",
                    help="drive the Bug2 baseline (sensor-based) instead of PRF")
     _export_arguments(p, nav_help="the driven path as ROS 2 nav_msgs/msg/Path YAML (poses "
