@@ -116,14 +116,16 @@ class KnownWorldPlanner:
         return curve
 
     def from_pose(self, known: frozenset[int], pose: tuple[float, float, float],
-                  goal_node: Node, extra: tuple = ()) -> PlannedPath | None:
+                  goal_node: Node, extra: tuple = (),
+                  candidates: int = REPLAN_CANDIDATES) -> PlannedPath | None:
         """The fastest path from ``pose`` (x, y, theta) to ``goal_node`` (module doc),
-        also avoiding the static shapes ``extra`` (e.g. a moving obstacle's course)."""
+        also avoiding the static shapes ``extra`` (e.g. a moving obstacle's course),
+        planned from up to ``candidates`` nearby nodes."""
         x, y, th = pose
         p = np.array([x, y], float)
         pw = self.planning_world(known, self.scenario.grid.node_xy(*goal_node), extra)
         starts = self._start_nodes(pw, self._nearby_nodes(pw.grid.fault, x, y), p)
-        return self._fastest(known, starts, p, th, goal_node, extra)
+        return self._fastest(known, starts, p, th, goal_node, extra, candidates)
 
     def _nearby_nodes(self, fault: np.ndarray, x: float, y: float) -> list[Node]:
         """Free grid nodes up to two cells around ``(x, y)``, the nearest first."""
@@ -159,11 +161,12 @@ class KnownWorldPlanner:
         return valid
 
     def _fastest(self, known: frozenset[int], starts: list[tuple[Node, bool]], p: np.ndarray,
-                 th: float, goal_node: Node, extra: tuple = ()) -> PlannedPath | None:
+                 th: float, goal_node: Node, extra: tuple = (),
+                 candidates: int = REPLAN_CANDIDATES) -> PlannedPath | None:
         best: PlannedPath | None = None
         tried = 0
         for n, snap in starts:
-            if tried >= REPLAN_CANDIDATES:
+            if tried >= candidates:
                 break
             curve = self.curve(known, n, goal_node, extra)
             if curve is None:

@@ -300,6 +300,7 @@ class _Run:
         self.status = RunStatus.TIMEOUT
         self.done = False
         self._compile_timer: _CompileClock | None = None
+        self._go_memo: tuple[tuple, PlannedPath | None] | None = None
         # worlds that can open a way later (vanishing or moving obstacles): retry no_path
         self.can_retry = bool(self.movers) or any(
             o.vanish_at is not None for o in self.world.obstacles)
@@ -574,7 +575,12 @@ class _Run:
         """At rest, a moving obstacle in the way: go now if the way is clear, else the
         sooner of waiting (``waiting`` event: stand until the way is clear) and a replan
         around the obstacle's predicted course.  False: no path at all (retry)."""
-        go = self.planner.from_pose(self.static_known(), self.pose, self.route[self.leg])
+        key = (self.pose, self.static_known(), self.leg)
+        if self._go_memo is not None and self._go_memo[0] == key:
+            go = self._go_memo[1]  # standing still: the same way as a frame ago
+        else:
+            go = self.planner.from_pose(key[1], self.pose, self.route[self.leg])
+            self._go_memo = (key, go)
         if go is None:
             return self.plan_from(self.pose, t, "moving")
         movers = self.known_movers(t)
@@ -628,7 +634,7 @@ class _Run:
         if not extra:
             return None
         path = self.planner.from_pose(self.static_known(), self.pose, self.route[self.leg],
-                                      tuple(extra))
+                                      tuple(extra), candidates=1)
         if path is None or self.conflict(path.profile, 0.0, movers, tau) is not None:
             return None
         return path
