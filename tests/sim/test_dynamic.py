@@ -244,3 +244,23 @@ def test_bug2_runs_a_lidar_only_robot_with_its_lidar_range():
     result = simulate_bug2(sc)
     assert result.status == "reached"
     assert [e.data["index"] for e in result.events_of("waypoint")] == [1]
+
+
+def test_distance_along_matches_shapes_moved_one_by_one():
+    from prfplan.world.obstacles import Polygon
+
+    rng = np.random.default_rng(3)
+    obs = (Circle((1.0, 1.0), 0.3, motion=Motion(velocity=(0.2, 0.1))),
+           Rectangle((2.0, 0.0), (2.5, 0.4), appear_at=1.0,
+                     motion=Motion(waypoints=((2.0, 0.0), (2.0, 2.0)), speed=0.4, loop=True)),
+           Polygon(((3.0, 3.0), (3.6, 3.1), (3.2, 3.7)), vanish_at=4.0),
+           Circle((0.0, 3.0), 0.2))
+    world = DynamicWorld(obs)
+    pts = rng.uniform(-0.5, 4.5, (40, 2))
+    ts = rng.uniform(0.0, 8.0, 40)
+    d, which = world.distance_along(pts, ts)
+    for p, t, dk, wk in zip(pts, ts, d, which, strict=True):
+        here = [(float(ob.at(t).distance(p)[0]), k) for k, ob in enumerate(obs)
+                if ob.active_at(t)]
+        best = min(here)
+        assert dk == pytest.approx(best[0], abs=1e-12) and wk == best[1]

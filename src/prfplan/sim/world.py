@@ -194,25 +194,47 @@ class DynamicWorld:
             best = np.min(np.stack([sq.distance(pts) for sq in self.squares]), axis=0) \
                 if len(self.squares) < 64 else self._squares_distance(pts)
             arg = np.where(np.isfinite(best), HIT_MAP, HIT_NONE).astype(np.int64)
-        for k, ob in enumerate(self.obstacles):
-            act = (self._appear[k] <= ts) & (ts < self._vanish[k])
-            if not act.any():
-                continue
-            q = pts
-            fn = self._offset_fns.get(k)
-            if fn is not None:
-                q = pts - self._offsets_at(k, ts)
-            d = np.where(act, ob.distance(q), np.inf)
-            better = d < best
-            best = np.where(better, d, best)
-            arg = np.where(better, k, arg)
+        J = len(self.obstacles)
+        if J == 0:
+            return best, arg
+        act = (self._appear[:, None] <= ts[None, :]) & (ts[None, :] < self._vanish[:, None])
+        off = np.zeros((J, len(pts), 2))
+        for k in self._offset_fns:
+            if k < J and act[k].any():
+                off[k] = self._offsets_at(k, ts)
+        D = np.full((J, len(pts)), np.inf)
+        circ = self._circ_slots[self._circ_slots < J]
+        if len(circ):  # all circles at once: centre distance minus radius
+            c = self._circ_c[:len(circ)][:, None, :] + off[circ]
+            D[circ] = np.maximum(np.hypot(pts[None, :, 0] - c[..., 0], pts[None, :, 1]
+                                          - c[..., 1]) - self._circ_r[:len(circ), None], 0.0)
+        rect = self._rect_slots[self._rect_slots < J]
+        if len(rect):  # all rectangles at once
+            lo = self._bbox[rect, None, :2] + off[rect]
+            hi = self._bbox[rect, None, 2:] + off[rect]
+            dx = np.maximum(np.maximum(lo[..., 0] - pts[None, :, 0], pts[None, :, 0]
+                                       - hi[..., 0]), 0.0)
+            dy = np.maximum(np.maximum(lo[..., 1] - pts[None, :, 1], pts[None, :, 1]
+                                       - hi[..., 1]), 0.0)
+            D[rect] = np.hypot(dx, dy)
+        for k in self._poly_slots[self._poly_slots < J]:
+            D[k] = self.obstacles[k].distance(pts - off[k])
+        D = np.where(act, D, np.inf)
+        k = np.argmin(D, axis=0)
+        dk = D[k, np.arange(len(pts))]
+        better = dk < best
+        best = np.where(better, dk, best)
+        arg = np.where(better, k, arg).astype(np.int64)
         return best, arg
 
     def _offsets_at(self, k: int, ts: np.ndarray) -> np.ndarray:
         ob = self.obstacles[k]
         fn: Any = self._offset_fns[k]
-        if (ob.motion is not None and fn == ob.motion.offset) or getattr(fn, "vectorized",
-                                                                         False):
+        if ob.motion is not None and fn == ob.motion.offset:
+            if len(ts) <= 16:  # a few rows (one frame): the scalar path is faster
+                return np.array([ob.motion._offset_scalar(float(t)) for t in ts])
+            return np.asarray(fn(ts), dtype=float).reshape(-1, 2)
+        if getattr(fn, "vectorized", False):
             return np.asarray(fn(ts), dtype=float).reshape(-1, 2)
         return np.array([np.asarray(fn(float(t)), float).reshape(2) for t in ts])
 
