@@ -71,8 +71,17 @@ def first_conflict(xy: np.ndarray, tau: np.ndarray, movers: list[Mover], require
     ``tau[k]``, or None."""
     best: tuple[float, int] | None = None
     need = required + np.minimum(growth * tau, cap)
+    reach = float(need.max()) if len(need) else required
+    lo, hi = xy.min(axis=0) - reach, xy.max(axis=0) + reach
+    T = float(tau[-1]) if len(tau) else 0.0
     for m in movers:
         (vx, vy), (ox, oy) = m.velocity, m.offset
+        # cull: the box swept by the mover's shape over the horizon misses the path's box
+        x0, y0, x1, y1 = m.base.bounds
+        x0, x1 = x0 + ox + min(0.0, vx * T), x1 + ox + max(0.0, vx * T)
+        y0, y1 = y0 + oy + min(0.0, vy * T), y1 + oy + max(0.0, vy * T)
+        if x0 > hi[0] or x1 < lo[0] or y0 > hi[1] or y1 < lo[1]:
+            continue
         q = np.empty_like(xy)
         q[:, 0] = xy[:, 0] - ox - vx * tau
         q[:, 1] = xy[:, 1] - oy - vy * tau
