@@ -34,6 +34,8 @@ MAX_LATTICE_SEGMENTS = 10_000
 MAX_BEZIER_ORDER = 400
 #: ``simulate``: control steps (t_max / dt) at most this (env ``PRFPLAN_MAX_SIM_STEPS``)
 MAX_SIM_STEPS = 2_000_000
+#: s: ``simulate --t-max`` in (0, MAX_T_MAX] (the steps t_max / dt are capped as well)
+MAX_T_MAX = 1e6
 
 
 _NUMBER = r"-?(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?"

@@ -14,6 +14,7 @@ import time
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 from prfplan.cli import serve
 from prfplan.cli.args import (
@@ -27,6 +28,7 @@ from prfplan.cli.args import (
     MAX_RADIUS,
     MAX_SIM_STEPS,
     MAX_SPEEDUP,
+    MAX_T_MAX,
     MIN_DT,
     fault_node,
     int_in,
@@ -462,10 +464,14 @@ def _simulate_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--dt", type=number_in(MIN_DT, MAX_DT, "s", low_open=False), default=0.02,
                    help=f"control period (s) in [{MIN_DT:g}, {MAX_DT:g}] (default 0.02; at "
                    f"most {MAX_SIM_STEPS} steps, PRFPLAN_MAX_SIM_STEPS)")
+    p.add_argument("--t-max", type=number_in(0.0, MAX_T_MAX, "s"), default=None, metavar="S",
+                   help="time limit (s of simulated time; default 5 x the planned time + 30; "
+                   f"at most {MAX_T_MAX:g})")
     p.add_argument("--controller", default="kanayama", metavar="NAME",
                    help="tracking controller: kanayama (default) or pure_pursuit")
     p.add_argument("--no-camera", action="store_true",
-                   help="drive blind: hidden obstacles stay unknown")
+                   help="turn the camera off (hidden obstacles stay unknown unless the "
+                   "robot has a lidar)")
     p.add_argument("--bug2", action="store_true",
                    help="drive the Bug2 baseline (sensor-based) instead of PRF")
     _export_arguments(p, nav_help="the driven path as ROS 2 nav_msgs/msg/Path YAML (poses "
@@ -481,17 +487,19 @@ def run_simulate(args) -> int:
     scenario = _simulate_scenario(args)
     from prfplan.progress import progress_bar
 
+    result: Any
     with progress_bar("simulating", enabled=not args.bug2) as bar:
         if args.bug2:
             from prfplan.sim.bug2 import simulate_bug2
 
-            result = simulate_bug2(scenario, dt=args.dt)
+            result = simulate_bug2(scenario, dt=args.dt, t_max=args.t_max,
+                                   progress=_step_guard(args.dt, lambda t, t_max: None))
         else:
             from prfplan.sim import simulate
 
             result = simulate(scenario, dt=args.dt, controller=args.controller,
                               camera=not args.no_camera,
-                              progress=_step_guard(args.dt, bar.update))
+                              progress=_step_guard(args.dt, bar.update), t_max=args.t_max)
     if args.json:
         _write_json(args.json, result.to_json())
     _write_exports(args, result)

@@ -77,6 +77,7 @@ from __future__ import annotations
 
 import math
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field, fields, replace
 from typing import Any
 
@@ -198,6 +199,14 @@ def _gap(hx: np.ndarray, hy: np.ndarray, a: np.ndarray, b: np.ndarray) -> float:
 
 
 # ------------------------------------------------------------------ the run's constants
+def _robot_sensor_range(robot: Any) -> float:
+    """The robot's sensing range (m): its camera's, else its lidar's, else 2 m."""
+    for sensor in (getattr(robot, "camera", None), getattr(robot, "lidar", None)):
+        if sensor is not None:
+            return float(sensor.range)
+    return 2.0
+
+
 @dataclass(frozen=True)
 class _Limits:
     """Lengths (m), speeds (m/s) and the sensor ring derived from the robot and the
@@ -230,7 +239,7 @@ class _Limits:
         hit_len = max(brake_dist + p.buffer + d_follow - width, 0.0)
         # the hit happens ~ brake_dist + buffer farther out than the followed offset curve
         loop_r = brake_dist + 2.0 * p.buffer if p.loop_radius is None else p.loop_radius
-        sensor_range = float(robot.camera.range) if p.sensor_range is None else p.sensor_range
+        sensor_range = _robot_sensor_range(robot) if p.sensor_range is None else p.sensor_range
         return cls(
             radius=float(robot.radius), clear=clear, v_max=v_max,
             a_brake=p.brake * drive.a_max, v_follow=p.follow_speed * v_max,
@@ -294,7 +303,8 @@ def _time_limit(scenario: Any, t_max: object, legs: int, v_follow: float) -> flo
 # ------------------------------------------------------------------ simulation
 def simulate_bug2(scenario: Any, *, dt: float = 0.02, t_max: float | None = None,
                   side: str = "left", params: Bug2Params | None = None,
-                  world: DynamicWorld | None = None) -> SimResult:
+                  world: DynamicWorld | None = None,
+                  progress: Callable[[float, float], object] | None = None) -> SimResult:
     """Drive ``scenario``'s robot along its route with Bug2 (see the module docstring).
 
     ``dt`` control step (s, the PRF simulator's rate); ``t_max`` time limit (s; default
@@ -308,7 +318,7 @@ def simulate_bug2(scenario: Any, *, dt: float = 0.02, t_max: float | None = None
     dt, p = _check_arguments(side, dt, params)
     if world is None:
         world = DynamicWorld.from_scenario(scenario)
-    return _Bug2Run(scenario, world, dt, t_max, side, p, wall0).run()
+    return _Bug2Run(scenario, world, dt, t_max, side, p, wall0).run(progress)
 
 
 class _Bug2Run:
@@ -371,10 +381,13 @@ class _Bug2Run:
         self.rows.append((t, self.x, self.y, self.th, self.v_prev, self.w_prev))
 
     # ------------------------------------------------------------------ the loop
-    def run(self) -> SimResult:
+    def run(self, progress: Callable[[float, float], object] | None = None) -> SimResult:
         n_max = int(math.ceil(self.t_max / self.dt))
+        per_second = max(1, int(round(1.0 / self.dt)))
         for i in range(n_max + 1):
             t = i * self.dt
+            if progress is not None and i % per_second == 0:
+                progress(t, self.t_max)
             if i > 0:
                 self.world_events(t)
             if self.collided(t):
@@ -544,9 +557,13 @@ class _Bug2Run:
     def arrive(self, t: float, ml: _MLine) -> bool:
         """At rest at the leg's goal: ``reached`` (True) or on to the next leg."""
         last = self.leg == self.legs - 1
-        self.event(t, "reached" if last else "waypoint", x=self.x, y=self.y, leg=self.leg,
+        # as PRF's simulator: a waypoint event at every leg's end (index = leg number from
+        # 1), then reached at the last
+        self.event(t, "waypoint", index=self.leg + 1, x=self.x, y=self.y, leg=self.leg,
                    goal=[self.bx, self.by], error=ml.d_goal)
         if last:
+            self.event(t, "reached", x=self.x, y=self.y, leg=self.leg,
+                       goal=[self.bx, self.by], error=ml.d_goal)
             self.status = RunStatus.REACHED
             return True
         self.leg += 1
