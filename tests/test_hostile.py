@@ -356,7 +356,13 @@ def test_sigterm_at_any_moment_leaves_whole_outputs_or_none(tmp_path):
             # 143: handled by the CLI; -15: killed while Python was still starting, before
             # main() installed its handler (nothing had been written yet)
             assert proc.returncode in (128 + signal.SIGTERM, -signal.SIGTERM), (delay, err)
-            assert names == ["ok.yaml"], (delay, err)
+            if "terminated" not in err and names == ["ok.yaml", "p.json", "p.png"]:
+                # the command had finished, both outputs whole, when the signal came
+                # (after main() restored the default handler, during interpreter exit)
+                assert proc.returncode == -signal.SIGTERM, (delay, err)
+                assert json.loads((d / "p.json").read_text())["status"] == "ok"
+            else:
+                assert names == ["ok.yaml"], (delay, err)
 
 
 def test_sigterm_restored_after_main(capsys):

@@ -183,7 +183,9 @@ def test_cli_t_max_limits_the_run_and_bad_values_are_one_line(tmp_path, capsys):
     assert code != 0 and doc["status"] == "timeout"
     assert doc["trajectory"]["t"][-1] <= 3.0 + 1e-9
     capsys.readouterr()
-    assert main(["simulate", str(example_path("dyn_oncoming")), "--t-max", "0"]) == 2
+    with pytest.raises(SystemExit) as refused:  # the parser checks the range
+        main(["simulate", str(example_path("dyn_oncoming")), "--t-max", "0"])
+    assert refused.value.code == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "--t-max" in err[0]
 
