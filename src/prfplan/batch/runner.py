@@ -80,8 +80,14 @@ def dask_client(workers: int | None = None, scheduler: str | None = None) -> Ite
         return
     if workers is None or workers < 1:
         raise InputError(f"--workers: expected an integer >= 1, found {workers}")
-    with LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                      dashboard_address=None, silence_logs=logging.ERROR) as cluster, \
+    import dask
+
+    # Chunks are independent and similar: send them to the workers eagerly instead of
+    # holding them on the scheduler (its default), so no worker idles for a round trip
+    # between two chunks.
+    with dask.config.set({"distributed.scheduler.worker-saturation": "inf"}), \
+            LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
+                         dashboard_address=None, silence_logs=logging.ERROR) as cluster, \
             Client(cluster) as client:
         yield client
 
