@@ -219,8 +219,64 @@ def _csr_graph(grid: Grid) -> csr_matrix:
     return csr_matrix((data, indices[:nnz], indptr), shape=(N, N))
 
 
+@njit(cache=True, nogil=True)
+def _bfs_kernel(fault, br, bu, sid):  # pragma: no cover - compiled
+    """FIFO breadth-first search of the 4-connected free-node graph from node id ``sid``.
+
+    Neighbours are visited in increasing id order (down, left, right, up), exactly the
+    row order of :func:`_csr_arrays`, so ``(order, predecessors)`` equal those of
+    :func:`scipy.sparse.csgraph.breadth_first_order` on :func:`_csr_graph` (``-9999``
+    where unreached and at the root), without building the graph.
+    """
+    H, W = fault.shape
+    N = H * W
+    pred = np.full(N, _NULL_PRED, np.int32)
+    seen = np.zeros(N, np.bool_)
+    order = np.empty(N, np.int32)
+    order[0] = sid
+    seen[sid] = True
+    head, tail = 0, 1
+    while head < tail:
+        v = order[head]
+        head += 1
+        j, i = v // W, v % W
+        if j > 0 and not bu[j - 1, i] and not fault[j - 1, i] and not seen[v - W]:
+            seen[v - W] = True
+            pred[v - W] = v
+            order[tail] = v - W
+            tail += 1
+        if i > 0 and not br[j, i - 1] and not fault[j, i - 1] and not seen[v - 1]:
+            seen[v - 1] = True
+            pred[v - 1] = v
+            order[tail] = v - 1
+            tail += 1
+        if i < W - 1 and not br[j, i] and not fault[j, i + 1] and not seen[v + 1]:
+            seen[v + 1] = True
+            pred[v + 1] = v
+            order[tail] = v + 1
+            tail += 1
+        if j < H - 1 and not bu[j, i] and not fault[j + 1, i] and not seen[v + W]:
+            seen[v + W] = True
+            pred[v + W] = v
+            order[tail] = v + W
+            tail += 1
+    return order[:tail].copy(), pred
+
+
+#: scipy's marker of "no predecessor" (unreached node, or the root)
+_NULL_PRED = -9999
+
+
 def _bfs(grid: Grid, s: Node) -> tuple[np.ndarray, np.ndarray]:
-    """BFS ``(order, predecessors)`` from free node ``s`` over :func:`_csr_graph`."""
+    """BFS ``(order, predecessors)`` from free node ``s`` over the graph of
+    :func:`_csr_graph` (one compiled pass, :func:`_bfs_kernel`; the same arrays as
+    :func:`_bfs_scipy`)."""
+    sid = s[1] * (grid.m + 1) + s[0]
+    return _bfs_kernel(grid.fault, grid.blocked_right, grid.blocked_up, sid)
+
+
+def _bfs_scipy(grid: Grid, s: Node) -> tuple[np.ndarray, np.ndarray]:
+    """The reference of :func:`_bfs`: scipy's BFS over :func:`_csr_graph`."""
     sid = s[1] * (grid.m + 1) + s[0]
     return breadth_first_order(_csr_graph(grid), sid, directed=True, return_predecessors=True)
 

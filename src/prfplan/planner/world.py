@@ -17,6 +17,7 @@ import numpy as np
 from prfplan.curve.collision import Checker, CombinedChecker, GeometryChecker
 from prfplan.curve.occupancy import OccupancyChecker
 from prfplan.errors import InputError
+from prfplan.grid.cache import GRID_CACHE
 from prfplan.grid.inflate import grid_from_occupancy_map, inflate
 from prfplan.grid.lattice import Grid
 from prfplan.grid.obprf import grid_from_obstacles, grid_from_scenario
@@ -93,17 +94,30 @@ def world_from_grid(grid: Grid, route: Sequence[Point], robot: Robot | None = No
     """A grid source: occupied cells (or, without them, fault nodes) are the geometry.
 
     ``robot`` (a :class:`~prfplan.world.scenario.Robot`) grows the occupied cells by its
-    radius + margin when the grid was not grown already (``grid.clearance == 0``).
+    radius + margin when the grid was not grown already (``grid.clearance == 0``).  The
+    planning grid and its checker are built once per grid content and robot clearance
+    (:data:`prfplan.grid.cache.GRID_CACHE`) and shared by later calls.
     """
     route = tuple(route)
+    clearance = 0.0
+    if grid.occupied is not None and robot is not None and robot.clearance > 0 \
+            and grid.clearance == 0:
+        clearance = float(robot.clearance)
+    planning, checker, required = GRID_CACHE.get(grid, ("world", clearance),
+                                                 lambda: _grid_geometry(grid, clearance))
+    return PlanningWorld(planning, checker, required, route, name, robot, True)
+
+
+def _grid_geometry(grid: Grid, clearance: float) -> tuple[Grid, Checker, float]:
+    """``(planning grid, checker, required clearance m)`` of a grid source, the occupied
+    cells grown by ``clearance`` (m) when it is positive."""
     if grid.occupied is None:
         bare = _fault_squares_grid(grid)
-        return PlanningWorld(bare, GeometryChecker([bare]), 0.0, route, name, robot, True)
-    required = grid.clearance
-    if robot is not None and robot.clearance > 0 and grid.clearance == 0:
-        grid = _grown(grid, robot.clearance)
-        required = robot.clearance
-    return PlanningWorld(grid, OccupancyChecker(grid), required, route, name, robot, True)
+        return bare, GeometryChecker([bare]), 0.0
+    if clearance > 0:
+        grown = _grown(grid, clearance)
+        return grown, OccupancyChecker(grown), clearance
+    return grid, OccupancyChecker(grid), grid.clearance
 
 
 def _grown(grid: Grid, clearance: float) -> Grid:
