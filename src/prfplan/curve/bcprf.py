@@ -12,12 +12,24 @@ polygon (straight segments along free lattice edges, a turn in place at the corn
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Callable
 from dataclasses import dataclass
 
+import numba
 import numpy as np
 
-from prfplan.curve.bezier import _GL_W, _GL_X, BezierCurve, speed_curvature
+from prfplan import jit
+from prfplan.curve.bezier import (
+    _GL_W,
+    _GL_X,
+    PARALLEL_SAMPLES,
+    WINDOW_TOL,
+    BezierCurve,
+    _eval_kernel,
+    _speed_curvature_kernel,
+    speed_curvature,
+)
 
 #: verdict(points (S, 2), deviation m) -> (ok, certified minimum clearance m): what a
 #: :class:`~prfplan.curve.collision.Checker` answers at a fixed required clearance
@@ -56,6 +68,22 @@ def certification_samples(control: np.ndarray, tolerance: float,
     within ``tolerance`` (m).  Consecutive samples are also at most ``max_spacing`` (m)
     apart, since ``|B'| <= N max_k |P[k+1] - P[k]|``.
     """
+    if _compiled():
+        return _sampling_kernel(np.asarray(control, dtype=float), float(tolerance),
+                                float(max_spacing))
+    return _certification_samples_numpy(control, tolerance, max_spacing)
+
+
+def _compiled() -> bool:
+    """True once numba is set up in the process (:mod:`prfplan.jit`): from then on the
+    compiled kernels below give the same numbers as the numpy expressions they replace
+    (the numpy bodies stay for the pure-Python start of a process)."""
+    return bool(jit._compiled_in_use)
+
+
+def _certification_samples_numpy(control: np.ndarray, tolerance: float,
+                                 max_spacing: float) -> tuple[int, float]:
+    """:func:`certification_samples` in numpy (before numba is set up)."""
     degree = len(control) - 1
     if degree < 1:
         return 1, 0.0
@@ -73,6 +101,53 @@ def certification_samples(control: np.ndarray, tolerance: float,
     return intervals + 1, h * h / 8.0 * bound
 
 
+
+@numba.njit(cache=True, nogil=True)
+def _sampling_kernel(P, tolerance, max_spacing):  # pragma: no cover - compiled
+    """:func:`_certification_samples_numpy` in one compiled pass (the same operations)."""
+    degree = P.shape[0] - 1
+    if degree < 1:
+        return 1, 0.0
+    speed = 0.0
+    for k in range(degree):
+        v = np.hypot(P[k + 1, 0] - P[k, 0], P[k + 1, 1] - P[k, 1])
+        if v > speed:
+            speed = v
+    speed = degree * speed
+    intervals = 1 if not np.isfinite(max_spacing) else int(np.ceil(speed / max_spacing))
+    bound = 0.0
+    if degree >= 2:
+        worst = 0.0
+        for k in range(degree - 1):
+            ax = (P[k + 2, 0] - P[k + 1, 0]) - (P[k + 1, 0] - P[k, 0])
+            ay = (P[k + 2, 1] - P[k + 1, 1]) - (P[k + 1, 1] - P[k, 1])
+            v = np.hypot(ax, ay)
+            if v > worst:
+                worst = v
+        bound = (degree * (degree - 1)) * worst
+        if bound > 0.0:
+            intervals = max(intervals, 8, int(np.ceil(np.sqrt(bound / (8.0 * tolerance)))))
+    intervals = max(intervals, 1)
+    h = 1.0 / intervals
+    return intervals + 1, h * h / 8.0 * bound
+
+
+@functools.lru_cache(maxsize=4096)
+def _unit_parameters(samples: int) -> np.ndarray:
+    """``np.linspace(0, 1, samples)``, built once per count (callers never write to it)."""
+    return np.linspace(0.0, 1.0, samples)
+
+
+def _trusted_curve(control: np.ndarray) -> BezierCurve:
+    """``BezierCurve(control)`` for control points built here from finite (K, 2) float64
+    node coordinates: the same read-only copy, without re-validating it."""
+    P = np.array(control, dtype=float, order="C", copy=True)
+    P.setflags(write=False)
+    curve = object.__new__(BezierCurve)
+    object.__setattr__(curve, "control", P)
+    return curve
+
+
 #: reject(points (S, 2)) -> True if a point of the curve itself is in collision
 Rejecter = Callable[[np.ndarray], bool]
 
@@ -88,10 +163,10 @@ def certify_piece(curve: BezierCurve, checker: Verdict, tolerance: float,
     """
     samples, deviation = certification_samples(curve.control, tolerance, max_spacing)
     if reject is not None and samples > 64:
-        coarse = curve.evaluate_unchecked(np.linspace(0.0, 1.0, min(samples, 32 + curve.degree)))
+        coarse = curve.evaluate_unchecked(_unit_parameters(min(samples, 32 + curve.degree)))
         if reject(coarse):
             return False, -np.inf, coarse
-    points = curve.evaluate_unchecked(np.linspace(0.0, 1.0, samples))
+    points = curve.evaluate_unchecked(_unit_parameters(samples))
     ok, clearance = checker(points, deviation)
     return ok, clearance, points
 
@@ -134,7 +209,7 @@ def fit_curve(
     stack: list[tuple[np.ndarray, int]] = [(control, 0)]
     while stack:
         points, depth = stack.pop()
-        curve = BezierCurve(points)
+        curve = _trusted_curve(points)
         ok, clearance, samples = certify_piece(curve, checker, tolerance, max_spacing, reject)
         if ok or len(points) <= 2 or not split:
             accepted.append(curve)
@@ -147,7 +222,7 @@ def fit_curve(
             for a, b in zip(points[:-1], points[1:], strict=True):
                 if np.allclose(a, b):
                     continue
-                segment = BezierCurve(np.vstack((a, b)))
+                segment = _trusted_curve(np.vstack((a, b)))
                 seg_ok, seg_clearance, seg_samples = certify_piece(segment, checker, tolerance,
                                                                    max_spacing)
                 fallback.append(len(accepted))
@@ -195,6 +270,9 @@ def piece_metrics(piece: BezierCurve) -> tuple[float, float]:
         return float(np.hypot(*(piece.control[-1] - piece.control[0]))), 0.0
     N = piece.degree
     panels = max(4, (N + 1) // 2)
+    if _compiled() and panels * len(_GL_X) < PARALLEL_SAMPLES:
+        length, kappa = _piece_metrics_kernel(piece.control, panels, _GL_X, _GL_W)
+        return float(length), float(kappa)
     edges = np.linspace(0.0, 1.0, panels + 1)
     nodes = (edges[:-1, None] + (1.0 / panels) * _GL_X[None, :]).reshape(-1)
     weights = np.tile(_GL_W / panels, panels)
@@ -204,6 +282,36 @@ def piece_metrics(piece: BezierCurve) -> tuple[float, float]:
     return float(length), float(kappa)
 
 
+@numba.njit(cache=True, nogil=True)
+def _piece_metrics_kernel(P, panels, glx, glw):  # pragma: no cover - compiled
+    """:func:`piece_metrics` of a piece of degree >= 2 in one compiled call: the same
+    nodes, weights and hodographs, evaluated by the same kernels."""
+    N = P.shape[0] - 1
+    G = glx.shape[0]
+    step = 1.0 / panels  # np.linspace(0, 1, panels + 1): edge p is p * step (p < panels)
+    width = 1.0 / panels
+    nodes = np.empty(panels * G)
+    weights = np.empty(panels * G)
+    for p in range(panels):
+        edge = p * step
+        for k in range(G):
+            nodes[p * G + k] = edge + width * glx[k]
+            weights[p * G + k] = glw[k] / panels
+    d1 = np.empty((N, 2))
+    for k in range(N):
+        for c in range(2):
+            d1[k, c] = N * (P[k + 1, c] - P[k, c])
+    d2 = np.empty((N - 1, 2))
+    for k in range(N - 1):
+        for c in range(2):
+            d2[k, c] = (N - 1) * (d1[k + 1, c] - d1[k, c])
+    v1 = np.empty((nodes.shape[0], 2))
+    v2 = np.empty((nodes.shape[0], 2))
+    _eval_kernel(d1, nodes, WINDOW_TOL, v1)
+    _eval_kernel(d2, nodes, WINDOW_TOL, v2)
+    return _speed_curvature_kernel(v1, v2, weights)
+
+
 #: a join whose unit tangents differ by more than this (rad) is a corner (G1 broken)
 CORNER_RADIANS = 1e-6
 
@@ -211,10 +319,10 @@ CORNER_RADIANS = 1e-6
 def _end_direction(control: np.ndarray, at_start: bool) -> np.ndarray | None:
     """Unit tangent of a Bezier control polygon (K, 2) at its start or end: the first
     non-degenerate control-polygon edge from that end (``None`` if all points coincide)."""
-    edges = np.diff(control, axis=0)
-    if not at_start:
-        edges = -edges[::-1]
-    for edge in edges:
+    last = len(control) - 1
+    for k in range(last):  # edges from that end, computed only as far as needed
+        edge = control[k + 1] - control[k] if at_start \
+            else -(control[last - k] - control[last - k - 1])
         norm = float(np.hypot(edge[0], edge[1]))
         if norm > 1e-12:
             return edge / norm if at_start else -edge / norm
