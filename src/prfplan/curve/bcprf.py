@@ -163,12 +163,31 @@ def certify_piece(curve: BezierCurve, checker: Verdict, tolerance: float,
     """
     samples, deviation = certification_samples(curve.control, tolerance, max_spacing)
     if reject is not None and samples > 64:
-        coarse = curve.evaluate_unchecked(_unit_parameters(min(samples, 32 + curve.degree)))
+        ts = _unit_parameters(min(samples, 32 + curve.degree))
+        probe = _probe(curve, ts)
+        if probe is not None and reject(probe):
+            return False, -np.inf, probe
+        coarse = curve.evaluate_unchecked(ts)
         if reject(coarse):
             return False, -np.inf, coarse
     points = curve.evaluate_unchecked(_unit_parameters(samples))
     ok, clearance = checker(points, deviation)
     return ok, clearance, points
+
+
+#: every this many coarse parameters, a probe point is tested before the coarse set
+PROBE_STRIDE = 16
+
+
+def _probe(curve: BezierCurve, ts: np.ndarray) -> np.ndarray | None:
+    """The curve at every :data:`PROBE_STRIDE`-th of the coarse parameters ``ts`` (None
+    when the coarse set is small).  Each point equals the coarse point at that parameter
+    bit for bit (the same compiled serial kernel, evaluated point by point), so a probe
+    point in collision rejects the piece exactly as the coarse set would, at a fraction
+    of the cost: the doomed whole-curve attempts of a big grid end here."""
+    if not _compiled() or len(ts) >= PARALLEL_SAMPLES or len(ts) < 4 * PROBE_STRIDE:
+        return None
+    return curve.evaluate_unchecked(np.ascontiguousarray(ts[::PROBE_STRIDE]))
 
 
 def _split_edge(control: np.ndarray) -> int:
