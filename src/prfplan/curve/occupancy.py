@@ -398,6 +398,22 @@ def _query_all(a, b, occ, sat, ox, oy, c, h, outside, want_inside):  # pragma: n
 
 
 @numba.njit(cache=True, nogil=True)
+def _any_collision(p, occ, sat, ox, oy, c, h, outside, required):  # pragma: no cover
+    """Is some point of ``p`` (S, 2) closer than ``required`` to the blocked region (for
+    ``required == 0``: in its interior)?  Stops at the first one.  ``h`` (m) caps the
+    distance search: ``required`` itself (a distance below it is found exactly below any
+    cap at least that large), or for ``required == 0`` anything above the tolerance
+    ``_TOL * c`` that the interior test compares the distance with."""
+    want_inside = required == 0.0
+    for s in range(p.shape[0]):
+        d, _ci, ins = _query(p[s, 0], p[s, 1], p[s, 0], p[s, 1], occ, sat, ox, oy, c, h,
+                             outside, want_inside)
+        if (ins if want_inside else d < required):
+            return True
+    return False
+
+
+@numba.njit(cache=True, nogil=True)
 def _closest_on_segment(ax, ay, bx, by, x0, y0, x1, y1):  # pragma: no cover - compiled
     """A point of the segment closest to the closed box."""
     ex = bx - ax
@@ -580,7 +596,23 @@ class OccupancyChecker:
     def collides_at(self, points: np.ndarray, required: float) -> bool:
         """True if some point itself is in collision (closer than ``required`` m, or for
         ``required == 0`` in the interior of the blocked region): a proof of collision for
-        any curve through these points.  Trusted input, as :meth:`verdict`."""
+        any curve through these points.  Trusted input, as :meth:`verdict`.
+
+        Only "closer than ``required``" (or "within the tolerance of a blocked cell", which
+        the interior test needs) matters, so the distance search stops at that radius
+        instead of the horizon, and at the first point in collision: the same answer as
+        :meth:`_collides_at_reference` for less work."""
+        if self.empty:
+            return False
+        pts = np.ascontiguousarray(points, dtype=float)
+        h = float(required) if required > 0 else 0.25 * self.cell
+        return bool(_any_collision(pts, self.occupied, self._sat, self.origin[0],
+                                   self.origin[1], self.cell, h, self.outside_blocked,
+                                   float(required)))
+
+    def _collides_at_reference(self, points: np.ndarray, required: float) -> bool:
+        """:meth:`collides_at` by the full distance query of every point (the reference
+        the tests compare it with)."""
         pts = np.ascontiguousarray(points)
         dist, _cell, inside = self._run(pts, pts, max(self.horizon, required + self.cell),
                                         required == 0)
