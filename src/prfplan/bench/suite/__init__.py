@@ -48,7 +48,9 @@ The summary (``summary``: per case and planner; ``overall``: per planner over ev
 has median / p90 / worst of length / exact (``exact_ratio_*``), the octile ratios
 (``length_ratio_median`` / ``_max``), the share of queries shorter than astar-los, median and
 p90 of max curvature x cell, total corners and the median per-query time ratio against
-pyastar2d (``time_vs_pyastar2d_median``; whole query = timed query + per-query setup).
+pyastar2d (``time_vs_pyastar2d_median``; whole query = timed query + per-query setup)
+and the summed time over the same queries divided by pyastar2d's
+(``time_vs_pyastar2d_summed``, the small-map speed target).
 :func:`format_summary` renders both as one text table (``prfplan bench suite`` prints it).
 
 Independent collision re-check (``collision_free``, ``recheck_min_distance``): every

@@ -48,10 +48,13 @@ def _quality(solved: list[dict], astar: dict) -> dict:
     kappa = [r["max_curvature_cells"] for r in solved if r.get("max_curvature_cells") is not None]
     corners = [r["corners"] for r in solved if r.get("corners") is not None]
     rel = []
+    both = [0.0, 0.0]  # summed whole-query times of this planner / pyastar2d, same queries
     for r in solved:
         t, ta = _query_time(r), astar.get((r["case"], r["query"]))
         if t is not None and ta:
             rel.append(t / ta)
+            both[0] += t
+            both[1] += ta
     return {
         "exact_ratio_median": _median(exact), "exact_ratio_p90": _p90(exact),
         "exact_ratio_worst": max(exact) if exact else None, "exact_queries": len(exact),
@@ -59,6 +62,7 @@ def _quality(solved: list[dict], astar: dict) -> dict:
         "max_curvature_cells_median": _median(kappa), "max_curvature_cells_p90": _p90(kappa),
         "corners_total": sum(corners) if corners else None,
         "time_vs_pyastar2d_median": _median(rel),
+        "time_vs_pyastar2d_summed": both[0] / both[1] if rel else None,
     }
 
 
@@ -144,6 +148,7 @@ _TABLE = (  # header, key, format, scale
     ("k*cell p90", "max_curvature_cells_p90", ".3f", 1.0),
     ("time med ms", "time_median_s", ".2f", 1e3),
     ("t/pyastar2d", "time_vs_pyastar2d_median", ".1f", 1.0),
+    ("sum t/pyastar2d", "time_vs_pyastar2d_summed", ".1f", 1.0),
 )
 
 
@@ -151,7 +156,8 @@ def format_summary(summary: list[dict], overall: list[dict], hide=()) -> str:
     """The summary as one text table: a row per (case, planner), then per planner over all
     cases (``all``).  Length ratios against the exact Euclidean optimum (headline) and the
     octile optimum; ``<astar-los %``: share of solved queries shorter than astar-los;
-    ``k*cell``: max curvature x cell; ``t/pyastar2d``: median per-query time ratio.
+    ``k*cell``: max curvature x cell; ``t/pyastar2d``: median per-query time ratio;
+    ``sum t/pyastar2d``: summed time over the same queries, divided (the small-map target).
     Planners in ``hide`` (e.g. the missing peers) get no rows."""
     head = ["case", "planner", "solved"] + [t[0] for t in _TABLE]
     rows = []
