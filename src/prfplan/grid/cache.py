@@ -29,7 +29,7 @@ from prfplan.grid.lattice import Grid
 T = TypeVar("T")
 
 #: how many ``(grid, key)`` entries :data:`GRID_CACHE` keeps (least recently used dropped)
-DEFAULT_MAX_ENTRIES = 8
+DEFAULT_MAX_ENTRIES = 4
 
 
 def _array_digest(h: hashlib.blake2b, array: np.ndarray | None) -> None:

@@ -93,6 +93,12 @@ def plan(source: Source, start: Point | None = None, goal: Point | None = None, 
 
     Bad arguments (an unknown option, a wrong value, a start off the grid) raise
     :class:`prfplan.errors.InputError`.
+
+    For a Grid or map source, what depends on the grid alone (the grid grown by the robot's
+    clearance and its collision checker) is built once per grid content and robot
+    clearance and reused by later calls (:data:`prfplan.grid.cache.GRID_CACHE`, a small
+    thread-safe LRU; ``GRID_CACHE.clear()`` empties it); a cached call returns the same
+    plan as a fresh one.
     """
     t_begin = time.perf_counter()
     if unknown:
