@@ -166,3 +166,29 @@ def test_exact_reference_skipped_on_large_grids():
     small = Case("small", "random", occ[:8, :8], [{"start": (0, 0), "goal": (3, 2)}])
     (q,) = _queries(small, Grid.from_occupancy(occ[:8, :8]), occ[:8, :8])
     assert q["exact_length"] == pytest.approx(math.hypot(3, 2)) and q["exact_note"] is None
+
+
+def test_random_cases_connectivity_and_any_sizes():
+    from prfplan.bench.suite.cases import default_cases
+
+    def random_only(**options):
+        return [c for c in default_cases((20,), (0.2,), any_sizes=(30,), scen_sample=1,
+                                         **options) if c.kind == "random"]
+
+    four, eight = random_only(), random_only(random_diagonal=True)
+    assert [c.name for c in four] == ["random-20-20", "random-30-20-any"] == \
+        [c.name for c in eight]
+    assert [c.diagonal for c in four] == [False, False]
+    assert [c.diagonal for c in eight] == [True, True]
+
+
+@pytest.mark.parametrize("argv, fragment", [
+    (["--sizes", "99999"], "--sizes: expected sizes in [2, 5000]"),
+    (["--any-sizes", "1"], "--any-sizes: expected sizes in [2, 5000]"),
+    (["--densities", "1.5"], "--densities: expected densities in [0, 1)"),
+])
+def test_suite_sizes_and_densities_are_checked(argv, fragment, capsys):
+    from prfplan.cli.main import main
+
+    assert main(["bench", "suite", *argv]) == 2
+    assert fragment in capsys.readouterr().err

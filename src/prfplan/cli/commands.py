@@ -664,6 +664,16 @@ def _bench_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--repeats", type=positive_int, default=5, metavar="R",
                    help="suite: repeats (median)")
     p.add_argument("--seed", type=int, default=0, help="suite: random-grid seed")
+    p.add_argument("--any-sizes", default="100,300", metavar="LIST",
+                   help="suite: sizes of the unconstrained random grids ('-any', no monotone "
+                   "path guaranteed), at the highest density (default 100,300)")
+    p.add_argument("--random-connectivity", type=int, choices=(4, 8), default=4,
+                   help="suite: the grid peers search the random grids 4-connected (the "
+                   "paper's lattice, default) or 8-connected (the speed targets)")
+
+
+#: ``bench suite --sizes`` / ``--any-sizes``: a random grid is at most this many cells a side
+MAX_BENCH_SIZE = 5000
 
 
 def _number_list(text: str, name: str, kind):
@@ -685,9 +695,19 @@ def _suite_cases(args) -> list:
     if args.quick:
         cases = quick_cases(args.maps)
     else:
-        cases = default_cases(_number_list(args.sizes, "--sizes", int),
-                              _number_list(args.densities, "--densities", float), args.seed,
-                              args.maps, args.scen_sample)
+        sizes = _number_list(args.sizes, "--sizes", int)
+        any_sizes = _number_list(args.any_sizes, "--any-sizes", int)
+        densities = _number_list(args.densities, "--densities", float)
+        for flag, values in (("--sizes", sizes), ("--any-sizes", any_sizes)):
+            if not all(2 <= v <= MAX_BENCH_SIZE for v in values):
+                raise InputError(f"{flag}: expected sizes in [2, {MAX_BENCH_SIZE}], found "
+                                 f"{','.join(map(str, values))}")
+        if not all(0.0 <= d < 1.0 for d in densities):
+            raise InputError(f"--densities: expected densities in [0, 1), found "
+                             f"{','.join(map(str, densities))}")
+        cases = default_cases(sizes, densities, args.seed, args.maps, args.scen_sample,
+                              any_sizes=any_sizes,
+                              random_diagonal=args.random_connectivity == 8)
     if args.kinds is not None:
         kinds = {k.strip() for k in args.kinds.split(",") if k.strip()}
         if not kinds <= {"random", "movingai", "ros"}:

@@ -63,11 +63,14 @@ def random_occupancy(size: int, density: float, seed: int = 0, monotone: bool = 
     return occ
 
 
-def random_case(size: int, density: float, seed: int = 0, monotone: bool = True) -> Case:
+def random_case(size: int, density: float, seed: int = 0, monotone: bool = True,
+                diagonal: bool = False) -> Case:
+    """Corner to corner on a seeded random grid; ``diagonal``: the grid peers search it
+    8-connected (the speed targets' pyastar2d), else 4-connected (the paper's lattice)."""
     occ = random_occupancy(size, density, seed, monotone)
     name = f"random-{size}-{round(density * 100)}{'' if monotone else '-any'}"
     q = {"start": (0, 0), "goal": (size - 1, size - 1)}
-    return Case(name, "random", occ, [q], diagonal=False,
+    return Case(name, "random", occ, [q], diagonal=diagonal,
                 info={"density": density, "seed": seed, "monotone_case": monotone})
 
 
@@ -170,13 +173,16 @@ DEFAULT_DENSITIES = (0.1, 0.2, 0.3)
 
 def default_cases(sizes=DEFAULT_SIZES, densities=DEFAULT_DENSITIES, seed: int = 0,
                   maps_dir=None, scen_sample: int | None = 50, ros_pairs: int = 5,
-                  any_sizes=(100, 300)) -> list[Case]:
+                  any_sizes=(100, 300), random_diagonal: bool = False) -> list[Case]:
     """The issue's suite: monotone random grids of every size x density, unconstrained
     random grids (``-any``, no monotone path guaranteed) of ``any_sizes`` at the highest
-    density, every MovingAI scenario file (``scen_sample`` rows each) and every ROS map."""
-    cases = [random_case(s, d, seed) for s in sizes for d in densities]
+    density, every MovingAI scenario file (``scen_sample`` rows each) and every ROS map.
+    ``random_diagonal``: grid peers search the random grids 8-connected."""
+    cases = [random_case(s, d, seed, diagonal=random_diagonal) for s in sizes
+             for d in densities]
     if densities:
-        cases += [random_case(s, max(densities), seed, monotone=False) for s in any_sizes]
+        cases += [random_case(s, max(densities), seed, monotone=False,
+                              diagonal=random_diagonal) for s in any_sizes]
     cases += movingai_cases(maps_dir, scen_sample)
     cases += ros_cases(maps_dir, ros_pairs, seed)
     return cases
