@@ -32,6 +32,7 @@ from prfplan.curve.bezier import BezierCurve
 from prfplan.curve.collision import Checker
 from prfplan.curve.smooth import smooth_route
 from prfplan.errors import InputError
+from prfplan.planner.optimal import exact_reference
 from prfplan.planner.world import PlanningWorld
 
 #: slack of the smooth curve outside each relaxed vertex: ``tolerance + cell / this``
@@ -168,12 +169,47 @@ def relax(world: PlanningWorld, nodes: np.ndarray, margin: float = 0.0) -> np.nd
     return tighten(world, shortcut(world, P, margin), margin)
 
 
+def taut_route(world: PlanningWorld, nodes: np.ndarray) -> np.ndarray | None:
+    """The exact shortest path from ``nodes[0]`` to ``nodes[-1]`` among the grid's fault
+    squares with the diagonal pinches closed (:func:`prfplan.planner.optimal.exact_reference`),
+    for a point robot only; ``None`` otherwise."""
+    if world.required != 0.0:
+        return None
+    ref = exact_reference(world.grid)
+    if ref is None:
+        return None
+    nodes = np.asarray(nodes, float)
+    try:
+        path = ref.path(nodes[0], nodes[-1])
+    except InputError:
+        return None
+    if not path.found or len(path.points) < 2:
+        return None
+    points = np.array(path.points, float)
+    points[0], points[-1] = nodes[0], nodes[-1]
+    return points
+
+
+_FAILED = SmoothFit((), np.empty((0, 2)), False, -np.inf, np.inf, np.inf, False)
+
+
 def smooth_pair(world: PlanningWorld, nodes: np.ndarray, tolerance: float, spacing: float,
                 min_turn_radius: float) -> SmoothFit:
     """The certified smooth curve over one pair's PRF nodes (from ``nodes[0]`` exactly to
     ``nodes[-1]``).  A route it cannot smooth (a U-turn) gives ``ok=False``."""
     margin = tolerance + world.grid.cell / SLACK_CELL_FRACTION
-    route = relax(world, nodes, margin)
+    taut = taut_route(world, nodes)
+    if taut is not None:
+        fit = fit_route(world, taut, tolerance, spacing, min_turn_radius, margin)
+        if fit.ok:
+            return fit
+    return fit_route(world, relax(world, nodes, margin), tolerance, spacing, min_turn_radius,
+                     margin)
+
+
+def fit_route(world: PlanningWorld, route: np.ndarray, tolerance: float, spacing: float,
+              min_turn_radius: float, margin: float) -> SmoothFit:
+    """The certified smooth curve around the polyline ``route`` (slack ``margin`` m)."""
     samples: dict[bytes, np.ndarray] = {}
 
     def certify(piece: BezierCurve) -> tuple[bool, float]:
@@ -190,10 +226,10 @@ def smooth_pair(world: PlanningWorld, nodes: np.ndarray, tolerance: float, spaci
         curve = smooth_route(route, certify, min_turn_radius=min_turn_radius, slack=margin,
                              max_repairs=MAX_REPAIRS, locate=locate)
     except InputError:
-        return SmoothFit((), np.empty((0, 2)), False, -np.inf, np.inf, np.inf, False)
+        return _FAILED
     if any(p.control.tobytes() not in samples for p in curve.pieces):
         # no layout settled: the route itself came back, never certified
-        return SmoothFit((), np.empty((0, 2)), False, -np.inf, np.inf, np.inf, False)
+        return _FAILED
     chunks = [samples[p.control.tobytes()] for p in curve.pieces]
     kappa = max((piece_metrics(p)[1] for p in curve.pieces), default=0.0)
     return SmoothFit(curve.pieces, join_samples(chunks), curve.ok, curve.min_clearance,
