@@ -169,11 +169,34 @@ def relax(world: PlanningWorld, nodes: np.ndarray, margin: float = 0.0) -> np.nd
     return tighten(world, shortcut(world, P, margin), margin)
 
 
+def point_robot_on_squares(world: PlanningWorld) -> bool:
+    """A point robot (required clearance 0) among exactly the grid's blocked squares?"""
+    return world.occupancy_only and world.required == 0.0
+
+
+def square_corner(world: PlanningWorld, point: np.ndarray) -> np.ndarray:
+    """The blocked-square corner nearest to ``point`` (m), or ``point`` itself when no
+    blocked square meets that corner.  A curve that cuts into a square near a corner the
+    taut route touches gets that corner back as its repair vertex (the point where the
+    curve meets the square says little about the side to pass it on)."""
+    grid = world.grid
+    origin = np.asarray(grid.origin, float)
+    k = np.floor((point - origin) / grid.cell).astype(int)  # corner between nodes k, k + 1
+    occ = np.asarray(grid.occupied if grid.occupied is not None else grid.fault, bool)
+    h, w = occ.shape
+    around = [occ[j, i] for i in (k[0], k[0] + 1) for j in (k[1], k[1] + 1)
+              if 0 <= i < w and 0 <= j < h]
+    corner = origin + (k + 0.5) * grid.cell
+    if any(around) and float(np.hypot(*(corner - point))) <= 0.5 * grid.cell:
+        return corner
+    return point
+
+
 def taut_route(world: PlanningWorld, nodes: np.ndarray) -> np.ndarray | None:
     """The exact shortest path from ``nodes[0]`` to ``nodes[-1]`` among the grid's fault
     squares with the diagonal pinches closed (:func:`prfplan.planner.optimal.exact_reference`),
-    for a point robot only; ``None`` otherwise."""
-    if world.required != 0.0:
+    for a point robot among the grid's squares only; ``None`` otherwise."""
+    if not point_robot_on_squares(world):
         return None
     ref = exact_reference(world.grid)
     if ref is None:
@@ -220,7 +243,9 @@ def fit_route(world: PlanningWorld, route: np.ndarray, tolerance: float, spacing
     def locate(points: np.ndarray) -> np.ndarray | None:
         report = world.checker.check(points, world.required)
         point = np.asarray(report.worst_point, float)
-        return point if np.all(np.isfinite(point)) else None
+        if not np.all(np.isfinite(point)):
+            return None
+        return square_corner(world, point) if point_robot_on_squares(world) else point
 
     try:
         curve = smooth_route(route, certify, min_turn_radius=min_turn_radius, slack=margin,
