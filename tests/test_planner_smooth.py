@@ -238,3 +238,85 @@ def test_movingai_smooth_with_robot_radius(legs):
             assert_smooth_plan(grid, result, start, goal, radius=robot_radius * grid.cell)
             done += 1
     assert done >= 3
+
+
+# ------------------------------------------------------------------------------ pinches
+
+
+def _exact_length(grid, start, goal) -> float:
+    from prfplan.grid.exact import ExactReference
+
+    ref = ExactReference(np.asarray(grid.occupied, bool), grid.cell, grid.origin)
+    return ref.path(start, goal).length
+
+
+def _passes_exactly(result, point) -> bool:
+    """Does a straight piece of the curve end exactly at ``point``, the next one start
+    there, both straight?"""
+    pieces = result.pieces
+    return any(np.array_equal(p.end, point) and p.degree == 1 and q.degree == 1
+               for p, q in zip(pieces[:-1], pieces[1:], strict=True))
+
+
+# column 4 blocked below row 4, column 5 from row 4 up to row 6: the two walls touch at
+# one corner only, (4.5, 3.5); the lattice (and the pinch-closed optimum) go round the top
+PINCH = ["..........",
+         ".....@....",
+         ".....@....",
+         ".....@....",
+         "....@.....",
+         "....@.....",
+         "....@.....",
+         "....@....."]
+
+
+@pytest.mark.parametrize("legs", ["optimal", "manhattan"])
+def test_point_robot_passes_a_diagonal_pinch_straight(legs, tmp_path):
+    grid = small_grid(PINCH, tmp_path)
+    pinch = grid.node_xy([(4, 3)])[0] + 0.5 * grid.cell
+    assert grid.occupied[3, 4] and grid.occupied[4, 5]
+    assert not grid.occupied[3, 5] and not grid.occupied[4, 4]
+    start, goal = grid.node_xy([(1, 1)])[0], grid.node_xy([(8, 5)])[0]
+    result = plan(grid, start, goal, curve="smooth", legs=legs)
+    assert_smooth_plan(grid, result, start, goal)
+    assert _passes_exactly(result, pinch)
+    exact = _exact_length(grid, start, goal)
+    assert result.metrics["curve_length"] <= 1.05 * exact
+    assert result.metrics["max_curvature"] * grid.cell <= 2.0
+
+
+def test_robot_with_radius_never_uses_a_pinch(tmp_path):
+    grid = small_grid(PINCH, tmp_path)
+    robot = Robot(radius=0.3 * grid.cell, margin=0.0)
+    start, goal = grid.node_xy([(1, 1)])[0], grid.node_xy([(8, 5)])[0]
+    result = plan(grid, start, goal, curve="smooth", legs="optimal", robot=robot)
+    assert result.status == "ok"
+    if result.metrics["curve"] == "smooth":
+        assert_smooth_plan(grid, result, start, goal, radius=0.3 * grid.cell)
+    # round the top: much longer than through the pinch
+    assert result.metrics["curve_length"] > 1.3 * _exact_length(grid, start, goal)
+
+
+@needs_maps
+def test_movingai_pinch_case_is_near_optimal():
+    """random-32-32-20 (24, 5) -> (12, 12): the optimum leaves the goal through the pinch
+    at (12.5, 11.5); the curve passes it straight (was 1.20x the optimum going round)."""
+    omap = load_movingai_map(MAPS / "random-32-32-20.map")
+    grid = grid_from_occupancy_map(omap)
+    start, goal = grid.node_xy([(24, 5)])[0], grid.node_xy([(12, 12)])[0]
+    result = plan(grid, start, goal, curve="smooth", legs="optimal")
+    assert_smooth_plan(grid, result, start, goal)
+    assert _passes_exactly(result, np.array([12.5, 11.5]) * grid.cell)
+    assert result.metrics["curve_length"] <= 1.05 * _exact_length(grid, start, goal)
+
+
+@needs_maps
+def test_movingai_maze_curves_are_near_optimal():
+    """maze-32-32-2: 1-2 cell corridors, the curves were up to 1.09x the optimum."""
+    omap = load_movingai_map(MAPS / "maze-32-32-2.map")
+    grid = grid_from_occupancy_map(omap)
+    for a, b in [((16, 14), (8, 12)), ((28, 2), (20, 6)), ((1, 29), (13, 15))]:
+        start, goal = grid.node_xy([a])[0], grid.node_xy([b])[0]
+        result = plan(grid, start, goal, curve="smooth", legs="optimal")
+        assert_smooth_plan(grid, result, start, goal)
+        assert result.metrics["curve_length"] <= 1.04 * _exact_length(grid, start, goal), (a, b)

@@ -362,3 +362,49 @@ def test_max_curvature_is_never_below_dense_samples(phi, radius):
                                if p.degree > 1]))
     assert c.max_curvature >= k.max()
     assert c.max_curvature <= k.max() * (1 + 1e-6)
+
+
+# --------------------------------------------------------------------------- fixed points
+
+
+def test_fixed_points_stay_and_the_curve_runs_straight_through_them():
+    # a gate along y = 0 from (3, 0) to (4, 0), its middle (3.5, 0) a collinear fixed point
+    route = np.array([[0, 2], [3, 0], [3.5, 0], [4, 0], [7, 2]], float)
+    c = smooth_route(route, always, min_turn_radius=1.0, slack=0.1, fixed=[1, 2, 3])
+    assert c.ok
+    np.testing.assert_array_equal(c.vertices, route)  # nothing pushed or dropped
+    ends = [k for k, p in enumerate(c.pieces) if np.array_equal(p.end, [3.5, 0.0])]
+    assert len(ends) == 1
+    k = ends[0]
+    before, after = c.pieces[k], c.pieces[k + 1]
+    assert before.degree == 1 and after.degree == 1
+    assert before.control[:, 1].tolist() == [0.0, 0.0]  # exactly on the gate's line
+    assert after.control[:, 1].tolist() == [0.0, 0.0]
+    assert np.array_equal(after.start, [3.5, 0.0])
+    assert_g1(c)
+    assert np.isfinite(c.max_curvature)
+    assert c.max_curvature >= float(np.abs(dense_curvature(c)).max())
+
+
+def test_unfixed_collinear_point_is_dropped_and_the_route_pushed():
+    route = np.array([[0, 2], [3, 0], [3.5, 0], [4, 0], [7, 2]], float)
+    c = smooth_route(route, always, min_turn_radius=1.0, slack=0.1)
+    assert len(c.vertices) == 4
+    assert c.vertices[1, 1] < 0.0  # pushed outside the turn
+
+
+def test_fixed_vertex_gets_no_slack_when_repaired():
+    # an obstacle inside the turn at the fixed vertex: only its blend may shrink
+    square = box(4.6, 0.2, 5.0, 0.6)
+    route = np.array([[0, 0], [5, 0], [5, 5]], float)
+    c = smooth_route(route, shapely_certify(square), min_turn_radius=2.0, slack=0.05,
+                     locate=corner_locate(square), fixed=[1])
+    np.testing.assert_array_equal(c.vertices[1], [5.0, 0.0])
+    if c.ok:
+        assert not LineString(dense_points(c)).intersects(square.buffer(-1e-9))
+
+
+@pytest.mark.parametrize("fixed", [[0], [2], [5], [[1]], ["a"]])
+def test_fixed_indices_are_interior(fixed):
+    with pytest.raises(InputError):
+        smooth_route(turn_route(30), always, min_turn_radius=1.0, slack=0.1, fixed=fixed)

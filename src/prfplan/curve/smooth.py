@@ -267,6 +267,7 @@ class _State:
     scale: np.ndarray  # (K-2,) blend size factor (1 = as large as the radius asks)
     tries: np.ndarray  # (K-2,) repairs done at each vertex
     V: np.ndarray  # (K, 2) warm start of the pushed vertices
+    fixed: np.ndarray  # (K-2,) bool: never pushed, given slack or dropped
 
 
 @dataclass(frozen=True)
@@ -278,8 +279,9 @@ class _Layout:
     kmax: np.ndarray  # (K-2,) K(phi) of each blend
 
 
-def _geometry(V: np.ndarray, R: float, scale: np.ndarray):
-    """Directions, turn angles, blend sizes of the polyline ``V``."""
+def _geometry(V: np.ndarray, R: float, scale: np.ndarray, fixed: np.ndarray):
+    """Directions, turn angles, blend sizes of the polyline ``V`` (no blend at a fixed
+    vertex that does not turn: it lies on a straight run)."""
     seg = np.diff(V, axis=0)
     L = np.hypot(seg[:, 0], seg[:, 1])
     u = seg / np.where(L > 0, L, 1.0)[:, None]
@@ -287,7 +289,7 @@ def _geometry(V: np.ndarray, R: float, scale: np.ndarray):
     cross = a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]
     phi = np.arctan2(np.abs(cross), np.einsum("ij,ij->i", a, b))
     K, E = tabulated_blend_factors(phi)
-    need = K * R
+    need = np.where(fixed & (phi < _COLLINEAR), 0.0, K * R)
     want = np.concatenate(([0.0], need * scale, [0.0]))
     left = L[:-1] - np.minimum(want[:-2], 0.5 * L[:-1])
     right = L[1:] - np.minimum(want[2:], 0.5 * L[1:])
@@ -307,12 +309,14 @@ def _push(W: np.ndarray, u: np.ndarray, phi: np.ndarray, K: np.ndarray, E: np.nd
     for i in np.flatnonzero(st.slack * K > d * (1.0 - 1e-12)):  # slack beyond the radius
         p[i] = d[i] * _numeric_push(float(phi[i]), float(st.slack[i] / d[i])) if d[i] > 0 \
             else st.slack[i]
+    p[st.fixed] = 0.0
     return W[1:-1] + p[:, None] * n
 
 
 def _bad_turns(st: _State, cross: np.ndarray, phi: np.ndarray) -> np.ndarray:
     """Interior vertices (0-based among them) whose turn flipped side or reversed."""
-    return np.flatnonzero((st.sigma * cross < -1e-12) | (phi > math.pi - _UTURN))
+    flipped = (st.sigma * cross < -1e-12) & ~st.fixed  # a fixed vertex may turn either way
+    return np.flatnonzero(flipped | (phi > math.pi - _UTURN))
 
 
 def _layout(st: _State, R: float, tol: float) -> _Layout | tuple[np.ndarray, np.ndarray]:
@@ -321,7 +325,7 @@ def _layout(st: _State, R: float, tol: float) -> _Layout | tuple[np.ndarray, np.
     and of those, the nearly straight ones (:func:`_gentle_flips`)."""
     V = st.V.copy()
     for it in range(200):
-        u, cross, phi, K, E, need, d = _geometry(V, R, st.scale)
+        u, cross, phi, K, E, need, d = _geometry(V, R, st.scale, st.fixed)
         bad = _bad_turns(st, cross, phi)
         if bad.size:
             return bad, _gentle_flips(st, bad, cross)
@@ -332,7 +336,7 @@ def _layout(st: _State, R: float, tol: float) -> _Layout | tuple[np.ndarray, np.
             return np.arange(len(st.slack)), np.zeros(0, int)
         if step.size == 0 or np.abs(step).max() <= tol:
             break
-    u, cross, phi, K, E, need, d = _geometry(V, R, st.scale)
+    u, cross, phi, K, E, need, d = _geometry(V, R, st.scale, st.fixed)
     bad = _bad_turns(st, cross, phi)
     return (bad, _gentle_flips(st, bad, cross)) if bad.size else _Layout(V, u, d, need, K)
 
@@ -372,7 +376,7 @@ def _settle(st: _State, R: float, tol: float) -> _Layout | None:
             near = np.unique(np.clip(np.concatenate((bad - 1, bad, bad + 1)), 0,
                                      len(st.slack) - 1))
             st.scale[near] *= 0.5
-            st.slack[near] *= 0.5
+            st.slack[near] *= 0.5  # a fixed vertex's slack stays 0
         st.V = st.W.copy()
     return None
 
@@ -380,7 +384,7 @@ def _settle(st: _State, R: float, tol: float) -> _Layout | None:
 def _drop_vertices(st: _State, interior: list[int]) -> None:
     """Remove interior vertices (0-based among the interior ones) from the state."""
     st.W = np.delete(st.W, [v + 1 for v in interior], axis=0)
-    for name in ("sigma", "slack", "scale", "tries"):
+    for name in ("sigma", "slack", "scale", "tries", "fixed"):
         setattr(st, name, np.delete(getattr(st, name), interior))
 
 
@@ -403,6 +407,8 @@ def _build(lay: _Layout, eps: float) -> tuple[list[np.ndarray], list[tuple[int, 
             controls += [B[i], E[i]]
             owners += [(1, i + 1), (1, i + 1)]
             start = E[i, 3]
+        elif np.hypot(*(end - start)) > eps:  # a vertex without a blend (a fixed one)
+            start = end
     if owners and owners[-1][0] == 1:
         controls[-1] = controls[-1].copy()
         controls[-1][3] = V[-1]
@@ -415,8 +421,10 @@ def _build(lay: _Layout, eps: float) -> tuple[list[np.ndarray], list[tuple[int, 
 # --------------------------------------------------------------------------- input
 
 
-def _clean(route) -> np.ndarray:
-    """Validated route with repeated and collinear points dropped; U-turns raise."""
+def _clean(route, fixed=None) -> tuple[np.ndarray, np.ndarray]:
+    """Validated route with repeated and collinear points dropped (a fixed point is kept
+    and passes its flag to the point it repeats); U-turns raise.  Returns the points and
+    their ``fixed`` flags ``(K,)`` (start and goal False)."""
     try:
         P = np.array(route, dtype=float)
     except (TypeError, ValueError) as exc:
@@ -424,19 +432,12 @@ def _clean(route) -> np.ndarray:
     require(P.ndim == 2 and P.shape[1:] == (2,) and P.shape[0] >= 2, "route",
             "shape (K, 2) with K >= 2", getattr(P, "shape", P))
     require(bool(np.all(np.isfinite(P))), "route", "finite values", "NaN or inf")
+    F = _fixed_flags(fixed, len(P))
     eps = 1e-12 * max(1.0, float(np.abs(P).max()))
     while True:
-        keep = np.concatenate(([True], np.hypot(*np.diff(P, axis=0).T) > eps))
-        if not keep[-1]:  # keep the goal itself, drop the point it repeats
-            j = int(np.flatnonzero(keep)[-1])
-            if j == 0:
-                raise InputError("route: expected distinct start and goal, found one point")
-            keep[j], keep[-1] = False, True
-        P = P[keep]
-        if len(P) < 2:
-            raise InputError("route: expected distinct start and goal, found one point")
+        P, F = _drop_repeats(P, F, eps)
         if len(P) == 2:
-            return P
+            return P, F
         seg = np.diff(P, axis=0)
         u = seg / np.hypot(seg[:, 0], seg[:, 1])[:, None]
         a, b = u[:-1], u[1:]
@@ -446,10 +447,46 @@ def _clean(route) -> np.ndarray:
         if bad.size:
             raise InputError(f"route: expected no U-turns, found one at point {bad[0] + 1} "
                              f"{P[bad[0] + 1].tolist()}")
-        flat = np.flatnonzero(phi < _COLLINEAR)
+        flat = np.flatnonzero((phi < _COLLINEAR) & ~F[1:-1])
         if flat.size == 0:
-            return P
-        P = np.delete(P, flat[0] + 1, axis=0)
+            return P, F
+        P, F = np.delete(P, flat[0] + 1, axis=0), np.delete(F, flat[0] + 1)
+
+
+def _fixed_flags(fixed, k: int) -> np.ndarray:
+    """``(k,)`` bool flags from the indices ``fixed`` of interior route points."""
+    F = np.zeros(k, bool)
+    if fixed is None:
+        return F
+    idx = np.asarray(fixed)
+    require(idx.ndim == 1 and (idx.size == 0 or np.issubdtype(idx.dtype, np.integer)),
+            "fixed", "a sequence of route indices", fixed)
+    require(bool(np.all((idx > 0) & (idx < k - 1))), "fixed",
+            f"interior route indices (1 to {k - 2})", idx.tolist())
+    F[idx] = True
+    return F
+
+
+def _drop_repeats(P: np.ndarray, F: np.ndarray, eps: float) -> tuple[np.ndarray, np.ndarray]:
+    """``P`` without points repeating their predecessor (the goal and fixed points kept)."""
+    keep = np.ones(len(P), bool)
+    flags = F.copy()
+    last = 0
+    for k in range(1, len(P)):
+        if np.hypot(*(P[k] - P[last])) > eps:
+            last = k
+            continue
+        if k == len(P) - 1 or (flags[k] and last > 0):  # keep the later one
+            keep[last] = False
+            flags[k] = flags[k] or flags[last]
+            last = k
+        else:
+            keep[k] = False
+            flags[last] = flags[last] or flags[k]
+    if keep.sum() < 2 or not keep[0]:
+        raise InputError("route: expected distinct start and goal, found one point")
+    flags[0] = flags[-1] = False
+    return P[keep], flags[keep]
 
 
 # --------------------------------------------------------------------------- repair
@@ -484,7 +521,7 @@ def _adjust_vertex(v: int, inside: bool | None, st: _State, base: float) -> None
     k = v - 1
     if inside is None:
         inside = st.tries[k] % 2 == 0
-    if inside:
+    if inside and not st.fixed[k]:
         st.slack[k] = 2.0 * st.slack[k] + base
     else:
         st.scale[k] *= 0.5
@@ -511,7 +548,7 @@ def _repair(failed: list[int], owners: list[tuple[int, int]], pieces: list[Bezie
             st: _State, lay: _Layout, locate: Locate | None, base: float) -> _State:
     """A new state with local repairs for the failing pieces."""
     st = _State(st.W.copy(), st.sigma.copy(), st.slack.copy(), st.scale.copy(),
-                st.tries.copy(), lay.V.copy())
+                st.tries.copy(), lay.V.copy(), st.fixed.copy())
     inserts: dict[int, tuple[int, np.ndarray, float]] = {}
     adjusted: set[int] = set()
     K = len(st.W)
@@ -538,6 +575,7 @@ def _repair(failed: list[int], owners: list[tuple[int, int]], pieces: list[Bezie
         st.slack = np.insert(st.slack, i, base)
         st.scale = np.insert(st.scale, i, 1.0)
         st.tries = np.insert(st.tries, i, 0)
+        st.fixed = np.insert(st.fixed, i, False)
     return st
 
 
@@ -575,27 +613,33 @@ def _result(controls: list[np.ndarray], verdicts: list[tuple[bool, float]], lay:
 
 
 def smooth_route(route, certify: Certify, *, min_turn_radius: float, slack: float,
-                 max_repairs: int = 8, locate: Locate | None = None) -> SmoothCurve:
+                 max_repairs: int = 8, locate: Locate | None = None,
+                 fixed=None) -> SmoothCurve:
     """G2 curve from ``route[0]`` to ``route[-1]`` around the route polyline (see module).
 
     ``route`` ``(K, 2)`` (m, K >= 2); ``certify(piece) -> (ok, clearance m)``;
     ``min_turn_radius`` (m) asked of every blend; ``slack`` (m) the curve keeps outside
     each original interior vertex; ``max_repairs``: re-certification rounds after the
     first; ``locate(points (S, 2)) -> obstacle point (2,) or None`` (optional) says where
-    a failing piece collides, to choose the repair.  Repeated and collinear route points
-    are dropped; a U-turn raises :class:`InputError`.  Failure (no certified curve) is a
+    a failing piece collides, to choose the repair.  ``fixed`` (optional): indices of
+    interior route points that stay where they are (never pushed, given slack or
+    dropped; their blends may only shrink), e.g. to make the curve run straight along a
+    given line: between two fixed points, and along collinear fixed points, it is a
+    straight segment.  Repeated and collinear route points are dropped; a U-turn raises
+    :class:`InputError`.  Failure (no certified curve) is a
     result with ``ok=False``.
     """
     R = non_negative_metres(min_turn_radius, "min_turn_radius")
     s = non_negative_metres(slack, "slack")
     require(isinstance(max_repairs, (int, np.integer)) and not isinstance(max_repairs, bool)
             and max_repairs >= 0, "max_repairs", "an integer >= 0", max_repairs)
-    W = _clean(route)
+    W, F = _clean(route, fixed)
     scale = max(1.0, float(np.abs(W).max()))
     n = len(W) - 2
     seg = np.diff(W, axis=0)
     sigma = np.sign(seg[:-1, 0] * seg[1:, 1] - seg[:-1, 1] * seg[1:, 0])
-    st = _State(W, sigma, np.full(n, s), np.ones(n), np.zeros(n, int), W.copy())
+    st = _State(W, sigma, np.where(F[1:-1], 0.0, s), np.ones(n), np.zeros(n, int), W.copy(),
+                F[1:-1].copy())
     cache: dict[bytes, tuple[bool, float]] = {}
     base = max(s, 1e-6 * scale)
     last: SmoothCurve | None = None

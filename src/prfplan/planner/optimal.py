@@ -32,20 +32,22 @@ from collections import OrderedDict
 from dataclasses import dataclass, replace
 
 import numpy as np
+from scipy import ndimage
 
 from prfplan.grid.exact import ExactReference
 from prfplan.grid.lattice import Grid
 from prfplan.grid.route import monotone_path_exists, plan_legs
 from prfplan.planner.defaults import CORRIDOR_CELLS, CORRIDOR_MAX_CELLS, EXACT_LEGS_MAX_NODES
 
-__all__ = ["clear_cache", "exact_reference", "optimal_legs", "pinch_closed", "snap_candidates",
-           "snap_vertex"]
+__all__ = ["clear_cache", "exact_reference", "obstacle_points", "open_reference", "optimal_legs",
+           "pinch_closed", "snap_candidates", "snap_vertex"]
 
 Node = tuple[int, int]
 
 #: How many grids keep their :class:`ExactReference` (least recently used dropped first).
 CACHE_SIZE = 8
 _CACHE: OrderedDict[tuple, ExactReference] = OrderedDict()
+_POINTS: OrderedDict[tuple, np.ndarray] = OrderedDict()
 
 
 def _grid_key(grid: Grid) -> tuple:
@@ -76,6 +78,45 @@ def exact_reference(grid: Grid) -> ExactReference | None:
     return ref
 
 
+def obstacle_points(grid: Grid) -> np.ndarray:
+    """One point ``(C, 2)`` (m, a fault square's centre) in each obstacle: each group of
+    fault squares joined by edges or corners (8-connected), as a route that cannot pass
+    diagonal pinches sees them; cached per grid content like :func:`exact_reference`."""
+    key = _grid_key(grid)
+    points = _POINTS.get(key)
+    if points is None:
+        labels, count = ndimage.label(np.asarray(grid.fault, bool), np.ones((3, 3), int))
+        flat = labels.ravel()
+        _, first = np.unique(flat, return_index=True)
+        first = first[flat[first] > 0]
+        jj, ii = np.unravel_index(first, labels.shape)
+        points = grid.node_xy(np.column_stack((ii, jj))) if count else np.zeros((0, 2))
+        _POINTS[key] = points
+        while len(_POINTS) > CACHE_SIZE:
+            _POINTS.popitem(last=False)
+    else:
+        _POINTS.move_to_end(key)
+    return points
+
+
+def open_reference(grid: Grid) -> ExactReference | None:
+    """The :class:`ExactReference` of ``grid``'s fault squares as they are (a point may pass
+    the shared corner of two diagonally touching squares), ``None`` above
+    :data:`EXACT_LEGS_MAX_NODES` nodes; cached like :func:`exact_reference`."""
+    if (grid.m + 1) * (grid.n + 1) > EXACT_LEGS_MAX_NODES:
+        return None
+    key = ("open", *_grid_key(grid))
+    ref = _CACHE.get(key)
+    if ref is None:
+        ref = ExactReference(np.asarray(grid.fault, bool), grid.cell, grid.origin)
+        _CACHE[key] = ref
+        while len(_CACHE) > CACHE_SIZE:
+            _CACHE.popitem(last=False)
+    else:
+        _CACHE.move_to_end(key)
+    return ref
+
+
 def pinch_closed(fault: np.ndarray) -> np.ndarray:
     """``fault`` ``[j, i]`` at twice the resolution with every diagonal pinch closed.
 
@@ -94,8 +135,9 @@ def pinch_closed(fault: np.ndarray) -> np.ndarray:
 
 
 def clear_cache() -> None:
-    """Forget the cached exact references."""
+    """Forget the cached exact references and obstacle points."""
     _CACHE.clear()
+    _POINTS.clear()
 
 
 def _unit(v: np.ndarray) -> np.ndarray:

@@ -32,7 +32,7 @@ from prfplan.curve.bezier import BezierCurve
 from prfplan.curve.collision import Checker
 from prfplan.curve.smooth import smooth_route
 from prfplan.errors import InputError
-from prfplan.planner.optimal import exact_reference
+from prfplan.planner.optimal import exact_reference, obstacle_points, open_reference
 from prfplan.planner.world import PlanningWorld
 
 #: slack of the smooth curve outside each relaxed vertex: ``tolerance + cell / this``
@@ -44,6 +44,12 @@ SUBDIVIDE_CELLS = 2.0
 BISECTIONS = 10
 #: repair rounds allowed to :func:`smooth_route`
 MAX_REPAIRS = 12
+#: loop vertices x obstacle points per winding-number batch (memory bound)
+WINDING_CHUNK = 200_000
+#: half-length (cells) of the straight piece through a pinch, at most
+GATE_CELLS = 0.5
+#: least |component| of a pinch gate's unit direction (keeps it inside the free cone)
+GATE_MIN_COMPONENT = 0.2
 
 
 @dataclass(frozen=True, eq=False)
@@ -169,6 +175,125 @@ def relax(world: PlanningWorld, nodes: np.ndarray, margin: float = 0.0) -> np.nd
     return tighten(world, shortcut(world, P, margin), margin)
 
 
+def _length(P: np.ndarray) -> float:
+    return float(np.hypot(*np.diff(P, axis=0).T).sum())
+
+
+def _lattice_points(p: np.ndarray, q: np.ndarray) -> np.ndarray:
+    """Square corners ``(n, 2)`` (integer corner coordinates, see :func:`pinch_gates`)
+    on the segment ``p -> q`` (corner coordinates), ends included, in travel order."""
+    d = q - p
+    axis = 0 if abs(d[0]) >= abs(d[1]) else 1
+    if d[axis] == 0:
+        return np.zeros((0, 2))
+    lo, hi = sorted((p[axis], q[axis]))
+    ticks = np.arange(np.ceil(lo - 1e-9), np.floor(hi + 1e-9) + 1)
+    t = (ticks - p[axis]) / d[axis]
+    pts = p + t[:, None] * d
+    on = np.all(np.abs(pts - np.round(pts)) <= 1e-9, axis=1)
+    pts = np.round(pts[on])
+    return pts[np.argsort(t[on])]
+
+
+def _pinch_sign(occ: np.ndarray, a: int, b: int) -> tuple[int, int] | None:
+    """At square corner ``(a, b)``: ``(sx, sy)`` with the free quadrants ``(sx, sy)`` and
+    ``(-sx, -sy)`` when the other two are blocked (a diagonal pinch), else ``None``."""
+    h, w = occ.shape
+
+    def blocked(i: int, j: int) -> bool:
+        return not (0 <= i < w and 0 <= j < h) or bool(occ[j, i])
+
+    ll, lr, ul, ur = blocked(a - 1, b - 1), blocked(a, b - 1), blocked(a - 1, b), blocked(a, b)
+    if ll and ur and not lr and not ul:
+        return 1, -1
+    if lr and ul and not ll and not ur:
+        return 1, 1
+    return None
+
+
+def _gate_direction(sign: tuple[int, int], d_in: np.ndarray, d_out: np.ndarray) -> np.ndarray:
+    """Unit direction through a pinch: the mean of the path's directions, pushed strictly
+    inside the free cone (every component at least :data:`GATE_MIN_COMPONENT`)."""
+    s = np.asarray(sign, float)
+    mean = d_in + d_out
+    if float(mean @ s) < 0:
+        s = -s
+    u = s * np.maximum(s * mean / max(float(np.hypot(*mean)), 1e-300), GATE_MIN_COMPONENT)
+    return u / float(np.hypot(*u))
+
+
+def _unit(v: np.ndarray) -> np.ndarray:
+    return v / max(float(np.hypot(*v)), 1e-300)
+
+
+def pinch_gates(world: PlanningWorld, path: np.ndarray
+                ) -> list[tuple[np.ndarray, list[int]]] | None:
+    """Split an exact shortest path ``path`` ``(K, 2)`` (m) at the diagonal pinches it
+    passes into routes for :func:`smooth_route`, each with its fixed points.
+
+    At a pinch ``P`` (two blocked squares touching at one corner only) the curve must run
+    straight: the route before it ends ``..., P - l u, P - l u / 2, P`` and the one after
+    it starts ``P, P + l u / 2, P + l u, ...`` with those points fixed, ``u`` the gate
+    direction (:func:`_gate_direction`) and ``l`` at most :data:`GATE_CELLS` cells (and
+    0.4 of the path's distance to its neighbouring points).  The straight pieces end at
+    ``P`` exactly, computed as the checker computes square corners, so they only touch the
+    two squares.  ``None`` when the path passes no pinch."""
+    grid = world.grid
+    cell = float(grid.cell)
+    origin = np.asarray(grid.origin, float)
+    occ = np.asarray(grid.fault, bool)
+    q = (path - origin) / cell + 0.5  # square corners at integers
+    stops: list[tuple[int, np.ndarray, tuple[int, int]]] = []  # (segment, corner, sign)
+    for k in range(len(q) - 1):
+        for c in _lattice_points(q[k], q[k + 1]):
+            if k > 0 and np.array_equal(c, np.round(q[k])) and stops \
+                    and np.array_equal(stops[-1][1], c):
+                continue
+            sign = _pinch_sign(occ, int(c[0]), int(c[1]))
+            if sign is not None and not any(np.array_equal(c, s[1]) for s in stops):
+                stops.append((k, c, sign))
+    if not stops:
+        return None
+    return _gate_routes(path, q, stops, origin, cell)
+
+
+def _gate_routes(path: np.ndarray, q: np.ndarray, stops, origin: np.ndarray,
+                 cell: float) -> list[tuple[np.ndarray, list[int]]]:
+    """The routes of :func:`pinch_gates` from its pinch ``stops``."""
+    # the path's points with the pinches among them: (point m, is it a pinch, sign)
+    points: list[tuple[np.ndarray, tuple[int, int] | None]] = [(path[0], None)]
+    for k in range(len(path) - 1):
+        inner = [s for s in stops if s[0] == k]
+        for _, c, sign in inner:
+            P = origin + (c - 0.5) * cell  # exactly as the checker computes corners
+            if np.allclose(P, points[-1][0], rtol=0.0, atol=1e-9 * cell):
+                points[-1] = (P, sign)
+            else:
+                points.append((P, sign))
+        end = path[k + 1]
+        if not np.allclose(end, points[-1][0], rtol=0.0, atol=1e-9 * cell):
+            points.append((end, None))
+    routes: list[tuple[np.ndarray, list[int]]] = []
+    current: list[np.ndarray] = [points[0][0]]
+    fixed: list[int] = []
+    for k in range(1, len(points)):
+        P, sign = points[k]
+        if sign is None:
+            current.append(P)
+            continue
+        nxt = points[k + 1][0]
+        prev = points[k - 1][0]
+        u = _gate_direction(sign, _unit(P - prev), _unit(nxt - P))
+        ell = min(GATE_CELLS * cell, 0.4 * float(np.hypot(*(P - prev))),
+                  0.4 * float(np.hypot(*(nxt - P))))
+        fixed += [len(current), len(current) + 1]
+        current += [P - ell * u, P - 0.5 * ell * u, P]
+        routes.append((np.array(current), fixed))
+        current, fixed = [P, P + 0.5 * ell * u, P + ell * u], [1, 2]
+    routes.append((np.array(current), fixed))
+    return routes
+
+
 def point_robot_on_squares(world: PlanningWorld) -> bool:
     """A point robot (required clearance 0) among exactly the grid's blocked squares?"""
     return world.occupancy_only and world.required == 0.0
@@ -210,7 +335,27 @@ def taut_route(world: PlanningWorld, nodes: np.ndarray) -> np.ndarray | None:
         return None
     points = np.array(path.points, float)
     points[0], points[-1] = nodes[0], nodes[-1]
-    return points
+    return points if same_way_round(world, nodes, points) else None
+
+
+def same_way_round(world: PlanningWorld, route: np.ndarray, other: np.ndarray) -> bool:
+    """Do polylines ``route`` and ``other`` (same ends, both in free space) pass every
+    obstacle on the same side?  (The loop ``route`` + ``other`` reversed winds around no
+    :func:`~prfplan.planner.optimal.obstacle_points` point: the two are homotopic when
+    diagonal pinches count as closed.)"""
+    centres = obstacle_points(world.grid)
+    if len(centres) == 0:
+        return True
+    loop = np.vstack((route, other[::-1]))
+    step = max(1, WINDING_CHUNK // len(loop))
+    for k in range(0, len(centres), step):  # (chunk, M, 2) at a time: bounded memory
+        v = loop[None, :, :] - centres[k:k + step, None, :]
+        a, b = v[:, :-1], v[:, 1:]
+        cross = a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
+        dot = np.einsum("cmk,cmk->cm", a, b)
+        if np.any(np.abs(np.arctan2(cross, dot).sum(axis=1)) >= np.pi):  # |winding| >= 1/2
+            return False
+    return True
 
 
 _FAILED = SmoothFit((), np.empty((0, 2)), False, -np.inf, np.inf, np.inf, False)
@@ -224,15 +369,45 @@ def smooth_pair(world: PlanningWorld, nodes: np.ndarray, tolerance: float, spaci
     taut = taut_route(world, nodes)
     if taut is not None:
         fit = fit_route(world, taut, tolerance, spacing, min_turn_radius, margin)
-        if fit.ok:
-            return fit
+        gated = _through_pinches(world, nodes, taut, tolerance, spacing, min_turn_radius,
+                                 margin)
+        fits = [f for f in (fit, gated) if f is not None and f.ok]
+        if fits:
+            return min(fits, key=lambda f: f.length)
     return fit_route(world, relax(world, nodes, margin), tolerance, spacing, min_turn_radius,
                      margin)
 
 
+def _through_pinches(world: PlanningWorld, nodes: np.ndarray, taut: np.ndarray,
+                     tolerance: float, spacing: float, min_turn_radius: float,
+                     margin: float) -> SmoothFit | None:
+    """The smooth curve along the exact shortest path *through* the diagonal pinches it
+    passes (:func:`pinch_gates`), when that path is shorter than ``taut`` (the path with
+    the pinches closed); ``None`` when it is not, or without an exact reference."""
+    ref = open_reference(world.grid)
+    if ref is None:
+        return None
+    nodes = np.asarray(nodes, float)
+    try:
+        path = ref.path(nodes[0], nodes[-1])
+    except InputError:
+        return None
+    if not path.found or path.length >= _length(taut) - 1e-9 * world.grid.cell:
+        return None
+    points = np.array(path.points, float)
+    points[0], points[-1] = nodes[0], nodes[-1]
+    routes = pinch_gates(world, points)
+    if routes is None:
+        return None
+    fits = [fit_route(world, r, tolerance, spacing, min_turn_radius, margin, fixed)
+            for r, fixed in routes]
+    return join_fits(fits) if all(f.ok for f in fits) else None
+
+
 def fit_route(world: PlanningWorld, route: np.ndarray, tolerance: float, spacing: float,
-              min_turn_radius: float, margin: float) -> SmoothFit:
-    """The certified smooth curve around the polyline ``route`` (slack ``margin`` m)."""
+              min_turn_radius: float, margin: float, fixed=None) -> SmoothFit:
+    """The certified smooth curve around the polyline ``route`` (slack ``margin`` m;
+    ``fixed``: indices of route points that stay put, see :func:`smooth_route`)."""
     samples: dict[bytes, np.ndarray] = {}
 
     def certify(piece: BezierCurve) -> tuple[bool, float]:
@@ -249,7 +424,7 @@ def fit_route(world: PlanningWorld, route: np.ndarray, tolerance: float, spacing
 
     try:
         curve = smooth_route(route, certify, min_turn_radius=min_turn_radius, slack=margin,
-                             max_repairs=MAX_REPAIRS, locate=locate)
+                             max_repairs=MAX_REPAIRS, locate=locate, fixed=fixed)
     except InputError:
         return _FAILED
     if any(p.control.tobytes() not in samples for p in curve.pieces):
