@@ -277,3 +277,28 @@ def test_corners_are_reported_with_unbounded_curvature():
     assert result.ok and result.metrics["corners"] >= 1
     assert result.metrics["max_curvature"] == float("inf")
     assert to_jsonable(result.to_json())["metrics"]["max_curvature"] is None  # JSON: null
+
+
+def test_exact_route_is_used_only_on_the_prf_routes_side_of_each_obstacle():
+    from prfplan.planner.optimal import obstacle_points
+    from prfplan.planner.relax import same_way_round, taut_route
+    from prfplan.planner.world import world_from_grid
+
+    grid, start, goal = wall_grid()
+    points = obstacle_points(grid)
+    assert points.shape == (1, 2)  # the one wall
+    assert grid.occupied[int(points[0, 1]), int(points[0, 0])]
+    world = world_from_grid(grid, [tuple(start), tuple(goal)])
+    exact = exact_reference(grid).path(start, goal).points  # over the wall's top end
+    below = np.array([start, [8.0, 1.0], [11.0, 1.0], goal])  # round its bottom end
+    above = np.array([start, [9.0, 10.0], [11.0, 10.0], goal])
+    assert not same_way_round(world, below, exact)
+    assert same_way_round(world, above, exact)
+    assert taut_route(world, below) is None
+    route = taut_route(world, above)
+    assert route is not None and np.array_equal(route[0], start)
+    assert np.array_equal(route[-1], goal)
+    # a robot with clearance never gets the exact route
+    robot_world = world_from_grid(grid, [tuple(start), tuple(goal)],
+                                  Robot(radius=0.3, margin=0.0))
+    assert taut_route(robot_world, above) is None

@@ -18,6 +18,20 @@ sequence, per pair of consecutive route points, is
    margin beyond the required clearance, so the polygon never threads a zero-width
    pinch (two blocked squares meeting at a corner) that a smooth curve could not pass.
 
+For a point robot among exactly the grid's blocked squares (``world.occupancy_only``,
+required clearance 0) the polygon of steps 1-2 is replaced, when possible, by the exact
+Euclidean shortest path (:func:`taut_route`: the pinch-closed exact reference of
+:mod:`prfplan.planner.optimal`), used only when it passes every obstacle on the same
+side as the PRF route (:func:`same_way_round`), so the curve still follows the route.
+Where the exact path with the pinches *open* is shorter (it passes diagonal pinches),
+it is split at each pinch (:func:`pinch_gates`) and the curve runs through the pinch
+on a straight piece ending exactly at the shared corner (fixed route points of
+:func:`~prfplan.curve.smooth.smooth_route`; the blends sit before and after it); the
+shorter certified of the two curves is kept.  When neither certifies, the relaxed
+polygon is used as before.  A point robot's failing pieces are located at the
+blocked-square corner they cut (:func:`square_corner`), so the repair puts back the
+touched corner on the right side.  A robot with clearance > 0 always uses steps 1-3.
+
 All checks are vectorised: the checkers take many segments per call.
 """
 
