@@ -408,3 +408,15 @@ def test_fixed_vertex_gets_no_slack_when_repaired():
 def test_fixed_indices_are_interior(fixed):
     with pytest.raises(InputError):
         smooth_route(turn_route(30), always, min_turn_radius=1.0, slack=0.1, fixed=fixed)
+
+
+def test_diverging_pushes_give_smaller_blends_not_a_far_curve():
+    # a near U-turn into a very short last segment (found by hypothesis): the pushes ran
+    # away (vertices ~1e7 m off), the end tangents then broke G1
+    route = np.array([[0.0, 0.0], [0.0, 17.12851913], [-8.22398467, 19.5], [0.0, 0.0],
+                      [0.0, 0.16992188]])
+    c = smooth_route(route, always, min_turn_radius=1.0, slack=0.1875)
+    assert np.abs(c.vertices).max() <= 10.0 * 19.5
+    assert np.all(np.isfinite(c.vertices))
+    assert_g1(c, 1e-6)
+    assert np.array_equal(c.pieces[-1].end, route[-1])

@@ -332,13 +332,20 @@ def _layout(st: _State, R: float, tol: float) -> _Layout | tuple[np.ndarray, np.
         inner = _push(st.W, u, phi, K, E, d, st)
         step = inner - V[1:-1]
         V[1:-1] += step if it < 30 else 0.5 * step
-        if not np.all(np.isfinite(V)):
+        if not np.all(np.isfinite(V)) or np.abs(V - st.W).max() > _far(st.W):
+            # diverging pushes (tiny blends between near U-turns): smaller blends and slack
             return np.arange(len(st.slack)), np.zeros(0, int)
         if step.size == 0 or np.abs(step).max() <= tol:
             break
     u, cross, phi, K, E, need, d = _geometry(V, R, st.scale, st.fixed)
     bad = _bad_turns(st, cross, phi)
     return (bad, _gentle_flips(st, bad, cross)) if bad.size else _Layout(V, u, d, need, K)
+
+
+def _far(W: np.ndarray) -> float:
+    """How far (m) a pushed vertex may move from its route point: ten times the route's
+    extent (a push is at most a few blend sizes, each at most a segment long)."""
+    return 10.0 * max(float(np.ptp(W, axis=0).max()), 1e-300)
 
 
 def _gentle_flips(st: _State, bad: np.ndarray, cross: np.ndarray) -> np.ndarray:
