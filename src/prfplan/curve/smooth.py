@@ -23,7 +23,9 @@ goal end gives its whole segment); then the largest blend that fits is used and
 radius of curvature, the push that puts the curve exactly ``slack`` from ``W``), and the
 directions / blends / pushes are iterated to a fixed point, so the curve passes ``slack``
 outside every original vertex (an obstacle corner for a taut route).  Start and goal never
-move.
+move, nor do the route points given as ``fixed`` (no push, no slack, never dropped; a fixed
+point that does not turn gets no blend, so the curve runs straight through it, e.g. through
+the zero-width pinch between two squares touching at a corner).
 
 Certification and repair.  Every piece is passed to ``certify(piece) -> (ok, clearance m)``
 (results cached by control points).  Failing pieces are repaired locally and the curve is
