@@ -13,16 +13,21 @@ static shapes (what a replan "around" it avoids).  All lengths m, times s.
 
 from __future__ import annotations
 
+import functools
 import math
+from collections.abc import Iterator
 from dataclasses import dataclass, replace
 from typing import Any
 
 import numpy as np
 
+from prfplan.jit import kernel_for
+from prfplan.sim.kernels import KIND_CIRCLE, KIND_EDGES, KIND_OTHER, conflict_kernel
 from prfplan.trajectory.profile import Profile
 from prfplan.world.obstacles import Circle, Rectangle
 
-__all__ = ["HORIZON", "STEP", "Mover", "first_conflict", "swept_shapes", "timed_path"]
+__all__ = ["HORIZON", "STEP", "Mover", "MoverSet", "first_conflict", "swept_shapes", "taus",
+           "timed_path"]
 
 #: how far ahead (s) the robot predicts
 HORIZON = 4.0
@@ -47,9 +52,12 @@ class Mover:
         return self.base.shifted(*self.offset)
 
 
+@functools.lru_cache(maxsize=64)
 def taus(horizon: float = HORIZON, step: float = STEP) -> np.ndarray:
-    """Prediction times ``0, step, ..., horizon`` (s)."""
-    return np.arange(0.0, horizon + 0.5 * step, step)
+    """Prediction times ``0, step, ..., horizon`` (s); read-only, shared."""
+    out = np.arange(0.0, horizon + 0.5 * step, step)
+    out.setflags(write=False)
+    return out
 
 
 def timed_path(profile: Profile | None, t_ref: float, pose_xy: Any,
@@ -59,36 +67,91 @@ def timed_path(profile: Profile | None, t_ref: float, pose_xy: Any,
     if profile is None or profile.xy is None:
         return np.tile(np.asarray(pose_xy, float).reshape(1, 2), (len(tau), 1))
     ts = t_ref + tau
-    x = np.interp(ts, profile.t, profile.xy[:, 0])
-    y = np.interp(ts, profile.t, profile.xy[:, 1])
-    return np.column_stack([x, y])
+    out = np.empty((len(tau), 2))
+    out[:, 0] = np.interp(ts, profile.t, profile.xy[:, 0])
+    out[:, 1] = np.interp(ts, profile.t, profile.xy[:, 1])
+    return out
 
 
-def first_conflict(xy: np.ndarray, tau: np.ndarray, movers: list[Mover], required: float,
+@dataclass(frozen=True, eq=False)
+class MoverSet:
+    """Movers packed once for :func:`first_conflict` (the kernel's arrays): ``movers`` in
+    order, per mover its kind, base geometry (circle ``cx, cy, r``; rectangle bounds),
+    offset and velocity."""
+
+    movers: tuple[Mover, ...]
+    kind: np.ndarray
+    geom: np.ndarray
+    off: np.ndarray
+    vel: np.ndarray
+
+    @classmethod
+    def of(cls, movers: Any) -> MoverSet:
+        if isinstance(movers, MoverSet):
+            return movers
+        ms = tuple(movers)
+        n = len(ms)
+        kind = np.full(n, KIND_OTHER, np.int64)
+        geom = np.zeros((n, 4))
+        for i, m in enumerate(ms):
+            if isinstance(m.base, Circle):
+                kind[i] = KIND_CIRCLE
+                geom[i] = (m.base.center[0], m.base.center[1], m.base.radius, 0.0)
+            elif isinstance(m.base, Rectangle):
+                kind[i] = KIND_EDGES
+                geom[i] = m.base.bounds
+        off = np.array([m.offset for m in ms], float).reshape(n, 2)
+        vel = np.array([m.velocity for m in ms], float).reshape(n, 2)
+        return cls(ms, kind, geom, off, vel)
+
+    def __len__(self) -> int:
+        return len(self.movers)
+
+    def __iter__(self) -> Iterator[Mover]:
+        return iter(self.movers)
+
+
+def first_conflict(xy: np.ndarray, tau: np.ndarray, movers: Any, required: float,
                    growth: float = 0.0, cap: float = math.inf) -> tuple[float, int] | None:
     """``(tau, index)`` of the earliest predicted contact closer than ``required +
     min(growth * tau, cap)`` (m) between the robot at ``xy[k]`` and a mover at
-    ``tau[k]``, or None."""
-    best: tuple[float, int] | None = None
+    ``tau[k]``, or None; ``movers`` a list of :class:`Mover` or a :class:`MoverSet`
+    (ties: the first in order)."""
+    ms = MoverSet.of(movers)
+    if len(ms) == 0 or len(tau) == 0:
+        return None
     need = required + np.minimum(growth * tau, cap)
-    reach = float(need.max()) if len(need) else required
+    reach = float(need.max())
     lo, hi = xy.min(axis=0) - reach, xy.max(axis=0) + reach
-    T = float(tau[-1]) if len(tau) else 0.0
-    for m in movers:
-        (vx, vy), (ox, oy) = m.velocity, m.offset
-        # cull: the box swept by the mover's shape over the horizon misses the path's box
-        x0, y0, x1, y1 = m.base.bounds
-        x0, x1 = x0 + ox + min(0.0, vx * T), x1 + ox + max(0.0, vx * T)
-        y0, y1 = y0 + oy + min(0.0, vy * T), y1 + oy + max(0.0, vy * T)
-        if x0 > hi[0] or x1 < lo[0] or y0 > hi[1] or y1 < lo[1]:
-            continue
-        q = np.empty_like(xy)
-        q[:, 0] = xy[:, 0] - ox - vx * tau
-        q[:, 1] = xy[:, 1] - oy - vy * tau
-        bad = np.flatnonzero(m.base.distance(q) < need)
-        if len(bad) and (best is None or tau[bad[0]] < best[0]):
-            best = (float(tau[bad[0]]), m.index)
-    return best
+    first = np.empty(len(ms), np.int64)
+    kernel_for(conflict_kernel, len(ms) * len(tau))(
+        np.ascontiguousarray(xy, float), np.ascontiguousarray(tau, float), need,
+        float(lo[0]), float(lo[1]), float(hi[0]), float(hi[1]), ms.kind, ms.geom, ms.off,
+        ms.vel, first)
+    for j in np.flatnonzero(ms.kind == KIND_OTHER).tolist():  # polygons: in numpy
+        first[j] = _first_other(xy, tau, need, lo, hi, ms.movers[j])
+    hit = np.flatnonzero(first >= 0)
+    if len(hit) == 0:
+        return None
+    i = int(hit[np.argmin(first[hit])])  # the earliest sample; ties: the first mover
+    return float(tau[first[i]]), ms.movers[i].index
+
+
+def _first_other(xy: np.ndarray, tau: np.ndarray, need: np.ndarray, lo: np.ndarray,
+                 hi: np.ndarray, m: Mover) -> int:
+    """:func:`conflict_kernel` for one mover of another shape (a polygon), in numpy."""
+    (vx, vy), (ox, oy) = m.velocity, m.offset
+    T = float(tau[-1])
+    x0, y0, x1, y1 = m.base.bounds
+    x0, x1 = x0 + ox + min(0.0, vx * T), x1 + ox + max(0.0, vx * T)
+    y0, y1 = y0 + oy + min(0.0, vy * T), y1 + oy + max(0.0, vy * T)
+    if x0 > hi[0] or x1 < lo[0] or y0 > hi[1] or y1 < lo[1]:
+        return -1
+    q = np.empty_like(xy)
+    q[:, 0] = xy[:, 0] - ox - vx * tau
+    q[:, 1] = xy[:, 1] - oy - vy * tau
+    bad = np.flatnonzero(m.base.distance(q) < need)
+    return int(bad[0]) if len(bad) else -1
 
 
 def inflated(shape: Any, by: float) -> Any:

@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import math
 import time
+from collections.abc import Iterable, Iterator
 from dataclasses import dataclass, replace
 from typing import Any
 
@@ -30,12 +31,14 @@ from prfplan.trajectory.profile import Profile, velocity_profile
 from prfplan.world.maps import load_map
 from prfplan.world.scenario import Scenario
 
-__all__ = ["REPLAN_CANDIDATES", "SNAP", "KnownWorldPlanner", "PlannedPath"]
+__all__ = ["REPLAN_CANDIDATES", "SNAP", "WORLDS_KEPT", "KnownWorldPlanner", "PlannedPath"]
 
 #: how many nearby nodes a replan from an off-node pose plans from (the nearest first)
 REPLAN_CANDIDATES = 3
 #: a node closer than this (m) to the robot is used as the plan start without a segment
 SNAP = 0.05
+#: planning worlds kept (by knowledge and extra shapes), the least recently used dropped
+WORLDS_KEPT = 4
 
 Node = tuple[int, int]
 
@@ -87,12 +90,16 @@ class KnownWorldPlanner:
 
     def planning_world(self, known: frozenset[int], goal: tuple[float, float],
                        extra: tuple = ()) -> Any:
-        """The planner's world of :meth:`known_scenario` (the last one is cached)."""
+        """The planner's world of :meth:`known_scenario` (the last :data:`WORLDS_KEPT`
+        are kept: a decision weighs the known world and one with a mover's course)."""
         key = (known, extra)
-        if key not in self._worlds:
-            self._worlds.clear()
-            self._worlds[key] = world_from_scenario(self.known_scenario(known, goal, extra))
-        return self._worlds[key]
+        pw = self._worlds.pop(key, None)
+        if pw is None:
+            pw = world_from_scenario(self.known_scenario(known, goal, extra))
+            while len(self._worlds) >= WORLDS_KEPT:
+                del self._worlds[next(iter(self._worlds))]  # the least recently used
+        self._worlds[key] = pw
+        return pw
 
     def curve(self, known: frozenset[int], node: Node, goal_node: Node,
               extra: tuple = ()) -> np.ndarray | None:
@@ -139,28 +146,32 @@ class KnownWorldPlanner:
                                              grid.node_xy(*n)[1] - y), n))
         return nodes
 
-    def _start_nodes(self, pw: Any, nodes: list[Node], p: np.ndarray) -> list[tuple[Node, bool]]:
+    def _start_nodes(self, pw: Any, nodes: list[Node],
+                     p: np.ndarray) -> Iterator[tuple[Node, bool]]:
         """``(node, snap)`` of the nodes the robot can drive to straight (at the strictest
-        clearance level that admits one); only the snapped node when it stands on one."""
+        clearance level that admits one), nearest first; only the snapped node when it
+        stands on one.  Lazy: a plan needs only the first few."""
         grid = self.scenario.grid
         robot = self.scenario.robot
         levels = (robot.clearance, robot.radius + 0.5 * robot.margin, robot.radius)
-        valid: list[tuple[Node, bool]] = []
         for level in levels:
+            found = False
             for n in nodes:
                 q = np.asarray(grid.node_xy(*n))
                 d = float(np.hypot(*(q - p)))
                 if d <= SNAP:
-                    valid.append((n, True))
+                    if not found:  # the robot stands on a node: plan from it
+                        yield n, True
+                        return
+                    yield n, True
                 elif pw.checker.check(np.vstack([p, q]), level).ok:
-                    valid.append((n, False))
-            if valid:
-                break
-        if valid and valid[0][1]:
-            valid = valid[:1]  # the robot stands on a node: plan from it
-        return valid
+                    found = True
+                    yield n, False
+            if found:
+                return
 
-    def _fastest(self, known: frozenset[int], starts: list[tuple[Node, bool]], p: np.ndarray,
+    def _fastest(self, known: frozenset[int], starts: Iterable[tuple[Node, bool]],
+                 p: np.ndarray,
                  th: float, goal_node: Node, extra: tuple = (),
                  candidates: int = REPLAN_CANDIDATES) -> PlannedPath | None:
         best: PlannedPath | None = None

@@ -64,7 +64,15 @@ from prfplan.errors import InputError
 from prfplan.robot.model import DiffDrive, arc_step
 from prfplan.sim.camera import Camera, Knowledge
 from prfplan.sim.controller import Controller, Reference, cross_track_error, make_controller
-from prfplan.sim.predict import HORIZON, Mover, first_conflict, swept_shapes, taus, timed_path
+from prfplan.sim.predict import (
+    HORIZON,
+    Mover,
+    MoverSet,
+    first_conflict,
+    swept_shapes,
+    taus,
+    timed_path,
+)
 from prfplan.sim.replan import REPLAN_CANDIDATES, SNAP, KnownWorldPlanner, PlannedPath
 from prfplan.sim.result import RunStatus, SimEvent, SimResult
 from prfplan.sim.sensors import CameraSensor, Sensor, sensors_of
@@ -301,6 +309,8 @@ class _Run:
         self.done = False
         self._compile_timer: _CompileClock | None = None
         self._go_memo: tuple[tuple, PlannedPath | None] | None = None
+        self._movers_memo: tuple[tuple, MoverSet] | None = None
+        self._around_memo: tuple[float, tuple] | None = None  # (t, key): no way around
         # worlds that can open a way later (vanishing or moving obstacles): retry no_path
         self.can_retry = bool(self.movers) or any(
             o.vanish_at is not None for o in self.world.obstacles)
@@ -465,7 +475,7 @@ class _Run:
         event with the ``scheduled`` time), at most :data:`DEFER_MAX` s, and not at all
         when it would also cover the robot's goal (it could never get clear) -- then it
         appears where the robot is, and the collision is reported."""
-        if not self.world.is_dynamic:
+        if not self.world.is_dynamic or t - self.dt >= self.world.last_change:
             return
         speed = abs(self.prev[0])
         reach = (self.robot.clearance + speed * (self.cam_every + 1) * self.dt
@@ -534,24 +544,29 @@ class _Run:
         return bool(forgotten)
 
     # ------------------------------------------------------------------ moving obstacles
-    def known_movers(self, t: float) -> list[Mover]:
+    def known_movers(self, t: float) -> MoverSet:
         """The moving obstacles the robot knows at ``t``: tracked ones (not hidden) while
-        they exist, hidden ones once sensed (and while they exist)."""
-        if not self.movers:
-            return []
-        world = self.world
-        active = world.active_mask(t)
-        known = self.knowledge.known
+        they exist, hidden ones once sensed (and while they exist); packed once per time
+        and knowledge (a frame's check and decision ask for the same)."""
+        key = (t, self.knowledge.known)
+        if self._movers_memo is not None and self._movers_memo[0] == key:
+            return self._movers_memo[1]
         out = []
-        for k in sorted(self.movers):
-            if active[k] and (not world.obstacles[k].hidden or k in known):
-                v = world.velocity(k, t)
-                o = world.offset(k, t)
-                out.append(Mover(k, world.obstacles[k], (float(o[0]), float(o[1])),
-                                 (float(v[0]), float(v[1]))))
-        return out
+        if self.movers:
+            world = self.world
+            active = world.active_mask(t)
+            known = self.knowledge.known
+            for k in sorted(self.movers):
+                if active[k] and (not world.obstacles[k].hidden or k in known):
+                    v = world.velocity(k, t)
+                    o = world.offset(k, t)
+                    out.append(Mover(k, world.obstacles[k], (float(o[0]), float(o[1])),
+                                     (float(v[0]), float(v[1]))))
+        packed = MoverSet.of(out)
+        self._movers_memo = (key, packed)
+        return packed
 
-    def conflict(self, profile: Profile | None, t_ref: float, movers: list[Mover],
+    def conflict(self, profile: Profile | None, t_ref: float, movers: MoverSet | list[Mover],
                  tau: np.ndarray) -> tuple[float, int] | None:
         xy = timed_path(profile, t_ref, self.pose[:2], tau)
         if t_ref >= 0.0:
@@ -620,23 +635,31 @@ class _Run:
     def pending_data(self) -> dict[str, Any]:
         return {k: v for k, v in self.pending.items() if k != "reason"}
 
-    def around(self, t: float, go: PlannedPath, movers: list[Mover],
+    def around(self, t: float, go: PlannedPath, movers: MoverSet,
                tau: np.ndarray) -> PlannedPath | None:
         """A path avoiding the predicted course of the movers in ``go``'s way, if it is
-        itself clear of them within the horizon."""
+        itself clear of them within the horizon.  When there was none for the same movers
+        less than :data:`WAIT_REVIEW` s ago, it is not weighed again yet (None)."""
+        in_way = [m for m in movers if self.conflict(go.profile, 0.0, [m], tau) is not None]
+        if not in_way:
+            return None
+        key = (self.leg, self.static_known(), frozenset(m.index for m in in_way))
+        memo = self._around_memo
+        if memo is not None and memo[1] == key and t - memo[0] < WAIT_REVIEW - 1e-9:
+            return None  # no way around these movers a moment ago: weighed again later
         extra: list[Any] = []
         keep_out = self.robot.clearance + self.grid.cell
-        for m in movers:
-            hit = self.conflict(go.profile, 0.0, [m], tau)
-            if hit is not None:
-                extra += swept_shapes(m, DECIDE_HORIZON, self.pose[:2], keep_out,
-                                      pad=GROWTH_CAP + 0.05)
-        if not extra:
-            return None
-        path = self.planner.from_pose(self.static_known(), self.pose, self.route[self.leg],
-                                      tuple(extra), candidates=1)
+        for m in in_way:
+            extra += swept_shapes(m, DECIDE_HORIZON, self.pose[:2], keep_out,
+                                  pad=GROWTH_CAP + 0.05)
+        path = None
+        if extra:
+            path = self.planner.from_pose(self.static_known(), self.pose,
+                                          self.route[self.leg], tuple(extra), candidates=1)
         if path is None or self.conflict(path.profile, 0.0, movers, tau) is not None:
+            self._around_memo = (t, key)
             return None
+        self._around_memo = None
         return path
 
     def consider_shortcut(self, t: float) -> None:

@@ -37,6 +37,16 @@ from prfplan.curve.collision import obstacles_from_occupancy
 from prfplan.errors import InputError
 from prfplan.grid.inflate import grid_from_occupancy_map
 from prfplan.grid.lattice import Grid
+from prfplan.jit import kernel_for
+from prfplan.sim.kernels import (
+    KIND_CIRCLE,
+    KIND_EDGES,
+    KIND_OTHER,
+    motion_offsets_kernel,
+    nearest_kernel,
+    pack_motions,
+    raycast_kernel,
+)
 from prfplan.world.maps import load_map
 from prfplan.world.obstacles import Circle, Polygon, Rectangle, as_points
 
@@ -122,6 +132,22 @@ class DynamicWorld:
         self._poly_slots = np.array([k for k, s in enumerate(shapes) if isinstance(s, Polygon)],
                                     np.int64)
         self._shapes = shapes
+        # the compiled kernels' view: per slot its kind, geometry and range of edges
+        self._kind = np.array([KIND_CIRCLE if isinstance(s, Circle) else KIND_EDGES
+                               for s in shapes], np.int64)
+        self._geom = np.zeros((S, 4))
+        for k, s in enumerate(shapes):
+            self._geom[k] = (*s.center, s.radius, 0.0) if isinstance(s, Circle) else s.bounds
+        counts = np.bincount(self._edge_slot, minlength=S) if S else np.zeros(0, np.int64)
+        self._e1 = np.cumsum(counts).astype(np.int64)
+        self._e0 = (self._e1 - counts).astype(np.int64)
+        self._is_rect = np.array([isinstance(s, Rectangle) for s in shapes], bool)
+        # obstacles only (the trace check): polygons are measured in Python
+        self._ob_kind = np.array([KIND_OTHER if isinstance(o, Polygon) else self._kind[k]
+                                  for k, o in enumerate(obs)], np.int64)
+        self._zero_off = np.zeros((S, 2))
+        self._zero_off.setflags(write=False)
+        self._ray_work = 0  # (ray, shape) pairs cast so far: the kernels' size (jit.py)
         # moving slots: an offset function of time each (obstacle motion, or set later)
         self._offset_fns: dict[int, Callable[[float], Any]] = {
             k: ob.motion.offset for k, ob in enumerate(obs) if ob.motion is not None}
@@ -130,6 +156,22 @@ class DynamicWorld:
         if self._offset_fns:
             self._dynamic = True
         self._off_cache: tuple[float, np.ndarray] | None = None
+        self._act_cache: tuple[float, np.ndarray] | None = None
+        times = np.concatenate([self._appear, self._vanish])
+        times = times[np.isfinite(times)]
+        #: the last appear / vanish instant (s): nothing changes after it
+        self._last_change = float(times.max()) if len(times) else -np.inf
+        self._pack_motions()
+
+    def _pack_motions(self) -> None:
+        """The obstacles moved by their own :class:`Motion`, packed for the kernel; the
+        others that move (:meth:`set_motion`) are asked in Python."""
+        own = [(k, self.obstacles[k].motion) for k, fn in sorted(self._offset_fns.items())
+               if k < len(self.obstacles) and self.obstacles[k].motion is not None
+               and fn == self.obstacles[k].motion.offset]
+        self._motion_pack = pack_motions(own)
+        self._py_movers = tuple(k for k in sorted(self._offset_fns)
+                                if k not in {j for j, _ in own})
 
     # ------------------------------------------------------------------ motion
     @property
@@ -146,6 +188,7 @@ class DynamicWorld:
         self._velocity_fns[int(index)] = velocity
         self._dynamic = True
         self._off_cache = None
+        self._pack_motions()
 
     def offset(self, index: int, t: float) -> np.ndarray:
         """``(2,)`` shift (m) of obstacle ``index`` at time ``t`` (s)."""
@@ -174,10 +217,26 @@ class DynamicWorld:
         cached = self._off_cache
         if cached is not None and cached[0] == t:
             return cached[1]
-        off = np.zeros((self._n_slots, 2))
-        for k, fn in self._offset_fns.items():
-            off[k] = fn(t)
+        off = self._offsets_table(np.array([t]), self._n_slots)[:, 0, :]
         self._off_cache = (t, off)
+        return off
+
+    def _offsets_table(self, ts: np.ndarray, rows: int) -> np.ndarray:
+        """``(rows, N, 2)`` shift of obstacles / slots ``0..rows-1`` at times ``ts (N,)``
+        (zero for those that do not move)."""
+        off = np.zeros((rows, len(ts), 2))
+        pack = self._motion_pack
+        if len(pack[0]):
+            kernel_for(motion_offsets_kernel, len(pack[0]) * len(ts))(ts, *pack, off)
+        for k in self._py_movers:
+            if k < rows:
+                fn: Any = self._offset_fns[k]
+                if len(ts) == 1:
+                    off[k, 0] = np.asarray(fn(float(ts[0])), float).reshape(2)
+                elif getattr(fn, "vectorized", False):
+                    off[k] = np.asarray(fn(ts), dtype=float).reshape(-1, 2)
+                else:
+                    off[k] = [np.asarray(fn(float(t)), float).reshape(2) for t in ts]
         return off
 
     def distance_along(self, points: Any, times: Any) -> tuple[np.ndarray, np.ndarray]:
@@ -197,46 +256,17 @@ class DynamicWorld:
         J = len(self.obstacles)
         if J == 0:
             return best, arg
-        act = (self._appear[:, None] <= ts[None, :]) & (ts[None, :] < self._vanish[:, None])
-        off = np.zeros((J, len(pts), 2))
-        for k in self._offset_fns:
-            if k < J and act[k].any():
-                off[k] = self._offsets_at(k, ts)
-        D = np.full((J, len(pts)), np.inf)
-        circ = self._circ_slots[self._circ_slots < J]
-        if len(circ):  # all circles at once: centre distance minus radius
-            c = self._circ_c[:len(circ)][:, None, :] + off[circ]
-            D[circ] = np.maximum(np.hypot(pts[None, :, 0] - c[..., 0], pts[None, :, 1]
-                                          - c[..., 1]) - self._circ_r[:len(circ), None], 0.0)
-        rect = self._rect_slots[self._rect_slots < J]
-        if len(rect):  # all rectangles at once
-            lo = self._bbox[rect, None, :2] + off[rect]
-            hi = self._bbox[rect, None, 2:] + off[rect]
-            dx = np.maximum(np.maximum(lo[..., 0] - pts[None, :, 0], pts[None, :, 0]
-                                       - hi[..., 0]), 0.0)
-            dy = np.maximum(np.maximum(lo[..., 1] - pts[None, :, 1], pts[None, :, 1]
-                                       - hi[..., 1]), 0.0)
-            D[rect] = np.hypot(dx, dy)
-        for k in self._poly_slots[self._poly_slots < J]:
-            D[k] = self.obstacles[k].distance(pts - off[k])
-        D = np.where(act, D, np.inf)
-        k = np.argmin(D, axis=0)
-        dk = D[k, np.arange(len(pts))]
-        better = dk < best
-        best = np.where(better, dk, best)
-        arg = np.where(better, k, arg).astype(np.int64)
+        off = self._offsets_table(ts, J)
+        for k in self._poly_slots[self._poly_slots < J]:  # polygons here, the rest compiled
+            d = self.obstacles[k].distance(pts - off[k])
+            d = np.where((self._appear[k] <= ts) & (ts < self._vanish[k]), d, np.inf)
+            better = d < best
+            best = np.where(better, d, best)
+            arg = np.where(better, k, arg).astype(np.int64)
+        kernel_for(nearest_kernel, J * len(pts))(
+            np.ascontiguousarray(pts[:, 0]), np.ascontiguousarray(pts[:, 1]), ts,
+            self._appear, self._vanish, self._ob_kind, self._geom, off, best, arg)
         return best, arg
-
-    def _offsets_at(self, k: int, ts: np.ndarray) -> np.ndarray:
-        ob = self.obstacles[k]
-        fn: Any = self._offset_fns[k]
-        if ob.motion is not None and fn == ob.motion.offset:
-            if len(ts) <= 16:  # a few rows (one frame): the scalar path is faster
-                return np.array([ob.motion._offset_scalar(float(t)) for t in ts])
-            return np.asarray(fn(ts), dtype=float).reshape(-1, 2)
-        if getattr(fn, "vectorized", False):
-            return np.asarray(fn(ts), dtype=float).reshape(-1, 2)
-        return np.array([np.asarray(fn(float(t)), float).reshape(2) for t in ts])
 
     def _squares_distance(self, pts: np.ndarray) -> np.ndarray:
         lo = self._bbox[len(self.obstacles):, :2]
@@ -269,6 +299,12 @@ class DynamicWorld:
         return len(self.obstacles)
 
     @property
+    def last_change(self) -> float:
+        """The last appear / vanish instant (s; ``-inf`` when there is none): no obstacle
+        appears or vanishes after it."""
+        return self._last_change
+
+    @property
     def is_dynamic(self) -> bool:
         """True if some obstacle appears, vanishes or moves."""
         return self._dynamic
@@ -293,8 +329,10 @@ class DynamicWorld:
         scheduled time of those already postponed), nor when it would also land within
         ``radius`` of ``goal`` (the robot's destination: it would never be clear of it).
         Returns the postponed indices."""
+        if t0 >= self._last_change:
+            return []
         due = np.flatnonzero((self._appear > t0) & (self._appear <= t1))
-        deferred = []
+        deferred: list[int] = []
         point = np.asarray(center, float).reshape(1, 2)
         scheduled = scheduled or {}
         for k in due.tolist():
@@ -307,6 +345,8 @@ class DynamicWorld:
                 continue
             if float(shape.distance(point)[0]) < radius:
                 self._appear[k] = t1 + 0.5 * (t1 - t0)
+                self._act_cache = None
+                self._last_change = max(self._last_change, float(self._appear[k]))
                 deferred.append(k)
         return deferred
 
@@ -314,7 +354,9 @@ class DynamicWorld:
         """Appear / vanish events with ``t0 < t <= t1``, in time order (ties: appear first,
         then by index)."""
         t0, t1 = float(t0), float(t1)
-        out = []
+        out: list[WorldEvent] = []
+        if t0 >= self._last_change:
+            return out
         for kind, times in (("appeared", self._appear), ("vanished", self._vanish)):
             for k in np.flatnonzero((times > t0) & (times <= t1)):
                 out.append(WorldEvent(float(times[k]), kind, int(k)))
@@ -322,8 +364,16 @@ class DynamicWorld:
         return out
 
     def _slot_active(self, t: float) -> np.ndarray:
+        """``(S,)`` bool: slot present at ``t`` (the last time's mask is kept; a deferral
+        drops it)."""
+        t = float(t)
+        cached = self._act_cache
+        if cached is not None and cached[0] == t:
+            return cached[1]
         mask = np.ones(self._n_slots, bool)
         mask[: len(self.obstacles)] = self.active_mask(t)
+        mask.setflags(write=False)
+        self._act_cache = (t, mask)
         return mask
 
     # ------------------------------------------------------------------ distance
@@ -387,86 +437,38 @@ class DynamicWorld:
         return (best, arg) if which else best
 
     # ------------------------------------------------------------------ rays
-    def _slot_ranges(self, origin, angles, max_range: float, slot_mask: np.ndarray,
-                     off: np.ndarray | None = None):
-        """First-hit distance of every ray with every selected slot near the origin (slots
-        shifted by ``off`` (S, 2) when given).
+    def _cast(self, origin: np.ndarray, angles: np.ndarray, max_range: float, t: float,
+              through: bool) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """First hits of the rays against the geometry active at ``t`` (compiled,
+        :func:`prfplan.sim.kernels.raycast_kernel`), and, with ``through``, the inactive
+        obstacles some ray reaches before its first hit."""
+        args = self.raycast_args(origin, angles, max_range, t, through)
+        self._ray_work += len(angles) * max(self._n_slots, 1)
+        kernel_for(raycast_kernel, self._ray_work)(*args)
+        return args[-3], args[-2], np.flatnonzero(args[-1])
 
-        Returns ``(slots (S',), D (K, S'))``; ``D = inf`` where the ray misses the slot
-        within ``max_range``, ``0`` where the origin lies inside it."""
+    def raycast_args(self, origin: Any, angles: np.ndarray, max_range: float, t: float,
+                     through: bool) -> tuple:
+        """The arguments of :func:`prfplan.sim.kernels.raycast_kernel` for these rays at
+        ``t``, its outputs (ranges, hits, seen) last."""
         ox, oy = float(origin[0]), float(origin[1])
-        R = float(max_range)
-        bb = self._bbox if off is None else self._bbox + np.hstack([off, off])
-        near = slot_mask & (bb[:, 0] <= ox + R) & (bb[:, 2] >= ox - R) & \
-            (bb[:, 1] <= oy + R) & (bb[:, 3] >= oy - R)
-        slots = np.flatnonzero(near)
+        act = self._slot_active(t)
+        off = self._slot_offsets(t)
+        off = self._zero_off if off is None else off
+        S = self._n_slots
+        J = len(self.obstacles)
+        through = bool(through) and J > 0 and not bool(act[:J].all())
+        inside = np.zeros(S, bool)  # the origin inside a polygon (rectangles: the kernel)
+        for s in self._poly_slots.tolist():
+            x0, y0, x1, y1 = self._bbox[s]
+            px, py = ox - off[s, 0], oy - off[s, 1]
+            if x0 < px < x1 and y0 < py < y1:
+                inside[s] = bool(self._shapes[s].contains(np.array([[px, py]]))[0])
         K = len(angles)
-        D = np.full((K, len(slots)), np.inf)
-        if len(slots) == 0:
-            return slots, D
-        dx, dy = np.cos(angles), np.sin(angles)
-        col = np.full(self._n_slots, -1, np.int64)
-        col[slots] = np.arange(len(slots))
-        circ = slots[self._is_circle[slots]]
-        if len(circ):
-            ci = np.searchsorted(self._circ_slots, circ)
-            cx, cy, cr = self._circ_c[ci, 0], self._circ_c[ci, 1], self._circ_r[ci]
-            if off is not None:
-                cx, cy = cx + off[circ, 0], cy + off[circ, 1]
-            fx, fy = ox - cx, oy - cy
-            cc = fx * fx + fy * fy - cr * cr  # < 0: origin inside
-            b = dx[:, None] * fx[None] + dy[:, None] * fy[None]
-            disc = b * b - cc[None]
-            with np.errstate(invalid="ignore"):
-                r = -b - np.sqrt(disc)
-            r = np.where((disc >= 0.0) & (r >= 0.0), r, np.inf)
-            r = np.where(cc[None] <= 0.0, 0.0, r)
-            D[:, col[circ]] = np.where(r <= R, r, np.inf)
-        poly = slots[~self._is_circle[slots]]
-        if len(poly):
-            emask = near[self._edge_slot] & ~self._is_circle[self._edge_slot]
-            idx = np.flatnonzero(emask)
-            E = self._edges[idx]
-            eslot = self._edge_slot[idx]
-            if off is not None:
-                E = E + np.hstack([off[eslot], off[eslot]])
-            ax, ay = E[:, 0] - ox, E[:, 1] - oy
-            ex, ey = E[:, 2] - E[:, 0], E[:, 3] - E[:, 1]
-            denom = dx[:, None] * ey[None] - dy[:, None] * ex[None]  # d x e
-            wxe = ax * ey - ay * ex  # w x e
-            wxd = ax[None] * dy[:, None] - ay[None] * dx[:, None]  # w x d
-            with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-                r = wxe[None] / denom
-                s = wxd / denom
-            ok = (denom != 0.0) & (r >= 0.0) & (s >= 0.0) & (s <= 1.0) & (r <= R)
-            r = np.where(ok, r, np.inf)
-            # a ray running along an edge (collinear) first meets its nearer end, or the
-            # origin itself when the origin lies on the edge
-            col_ = (denom == 0.0) & (wxd == 0.0)
-            if col_.any():
-                kk, ee = np.nonzero(col_)
-                ta = ax[ee] * dx[kk] + ay[ee] * dy[kk]
-                tb = (ax[ee] + ex[ee]) * dx[kk] + (ay[ee] + ey[ee]) * dy[kk]
-                lo_, hi_ = np.minimum(ta, tb), np.maximum(ta, tb)
-                rc = np.where(lo_ <= 0.0, np.where(hi_ >= 0.0, 0.0, np.inf), lo_)
-                rc = np.where(rc <= R, rc, np.inf)
-                r[kk, ee] = np.minimum(r[kk, ee], rc)
-            # edges of one slot are contiguous: reduce per slot
-            starts = np.flatnonzero(np.concatenate([[True], eslot[1:] != eslot[:-1]]))
-            per = np.minimum.reduceat(r, starts, axis=1)
-            pslots = eslot[starts]
-            # origin inside a rectangle / polygon -> 0
-            inside = np.zeros(len(pslots), bool)
-            lo, hi = bb[pslots, :2], bb[pslots, 2:]
-            inb = (lo[:, 0] < ox) & (ox < hi[:, 0]) & (lo[:, 1] < oy) & (oy < hi[:, 1])
-            for q in np.flatnonzero(inb):
-                shape = self._shapes[pslots[q]]
-                sx, sy = (0.0, 0.0) if off is None else off[pslots[q]]
-                inside[q] = True if isinstance(shape, Rectangle) else \
-                    bool(shape.contains(np.array([[ox - sx, oy - sy]]))[0])
-            per[:, inside] = 0.0
-            D[:, col[pslots]] = per
-        return slots, D
+        return (ox, oy, np.cos(angles), np.sin(angles), float(max_range), act, through,
+                self._kind, self._geom, self._bbox, self._is_rect, inside, self._e0, self._e1,
+                self._edges, off, self._slot_hit, np.empty(K), np.empty(K, np.int64),
+                np.zeros(S, bool))
 
     def raycast(self, origin: Any, angles: Any, max_range: float,
                 t: float) -> tuple[np.ndarray, np.ndarray]:
@@ -481,17 +483,8 @@ class DynamicWorld:
         R = float(max_range)
         if not (np.isfinite(R) and R > 0):
             raise InputError(f"max_range: expected a finite number > 0 (m), found {max_range!r}")
-        slots, D = self._slot_ranges(o, ang, R, self._slot_active(t), self._slot_offsets(t))
-        return self._first(slots, D, R)
-
-    def _first(self, slots, D, R):
-        K = D.shape[0]
-        if D.shape[1] == 0:
-            return np.full(K, R), np.full(K, HIT_NONE, np.int64)
-        k = np.argmin(D, axis=1)
-        r = D[np.arange(K), k]
-        hit = np.where(np.isfinite(r), self._slot_hit[slots[k]], HIT_NONE)
-        return np.where(np.isfinite(r), r, R), hit.astype(np.int64)
+        ranges, hit, _ = self._cast(o, ang, R, t, through=False)
+        return ranges, hit
 
     def raycast_all(self, origin: Any, angles: Any, max_range: float,
                     t: float) -> tuple[np.ndarray, np.ndarray, Any]:
@@ -500,19 +493,4 @@ class DynamicWorld:
         ``seen_through`` is a sorted int array of inactive obstacle indices."""
         o = np.asarray(origin, float).reshape(-1)
         ang = np.asarray(angles, float).reshape(-1)
-        R = float(max_range)
-        act = self._slot_active(t)
-        off = self._slot_offsets(t)
-        J = len(self.obstacles)
-        if J == 0 or act[:J].all():
-            slots, D = self._slot_ranges(o, ang, R, act, off)
-            r, h = self._first(slots, D, R)
-            return r, h, np.zeros(0, np.int64)
-        slots, D = self._slot_ranges(o, ang, R, np.ones(self._n_slots, bool), off)
-        is_act = act[slots]
-        r, h = self._first(slots[is_act], D[:, is_act], R)
-        inact = slots[~is_act]
-        Di = D[:, ~is_act]
-        seen = inact[np.any(Di < r[:, None], axis=0)] if len(inact) else inact
-        return r, h, np.sort(seen).astype(np.int64)
-
+        return self._cast(o, ang, float(max_range), t, through=True)
