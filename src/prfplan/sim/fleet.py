@@ -131,16 +131,23 @@ class _Offset:
         if np.ndim(t) == 0:
             x, y = self.track.position(float(t))
             return (x - self.x0, y - self.y0)
-        rows = self.track.run.rows
-        ts = np.asarray(t, float)
+        run = self.track.run
+        rows = run.rows
+        ts = np.asarray(t, float).reshape(-1)
         n = len(rows["t"])
         tail = max(0, n - len(ts) - 2)  # the times asked for are recent: search the tail
         rt = np.asarray(rows["t"][tail:])
-        if len(rt) == 0 or ts.max() > rt[-1] or (tail and ts.min() < rt[0]):
+        if len(rt) == 0 or len(ts) == 0 or (tail and ts.min() < rt[0]):
             return np.array([self(float(v)) for v in ts]).reshape(-1, 2)
-        k = np.maximum(np.searchsorted(rt, ts + 1e-12, side="right") - 1, 0)
-        xs, ys = np.asarray(rows["x"][tail:])[k], np.asarray(rows["y"][tail:])[k]
-        return np.column_stack([xs - self.x0, ys - self.y0])
+        k = np.searchsorted(rt, ts + 1e-12, side="right") - 1
+        kk = np.maximum(k, 0)
+        out = np.column_stack([np.asarray(rows["x"][tail:])[kk] - self.x0,
+                               np.asarray(rows["y"][tail:])[kk] - self.y0])
+        # as position(): before the log, or past its last row while driving: where it is
+        now = (k < 0) | ((k == len(rt) - 1) & (ts > rt[-1]) & (not run.done))
+        if now.any():
+            out[now] = (run.pose[0] - self.x0, run.pose[1] - self.y0)
+        return out
 
 
 def simulate_fleet(scenario: Scenario | str | Path, *, dt: float = 0.02,

@@ -17,7 +17,7 @@ each the same arithmetic as the vectorised numpy it replaced, one ray / point at
 * :func:`motion_offsets_kernel` -- the shift at given times of every obstacle moving by
   a :class:`prfplan.world.obstacles.Motion` (constant velocity, or along waypoints at a
   speed, looping or stopping), packed by :func:`pack_motions`; the formula of
-  ``Motion.offset`` for one time.
+  ``Motion.offset`` for one time (:func:`motion_velocities_kernel`: ``Motion.velocity_at``).
 
 The callers (:mod:`prfplan.sim.world`) choose the Python body for small work through
 :func:`prfplan.jit.kernel_for`.  Lengths m, times s, angles rad.
@@ -37,6 +37,7 @@ __all__ = [
     "KIND_OTHER",
     "conflict_kernel",
     "motion_offsets_kernel",
+    "motion_velocities_kernel",
     "nearest_kernel",
     "pack_motions",
     "raycast_kernel",
@@ -250,6 +251,37 @@ def motion_offsets_kernel(ts, rows, mkind, mpar, l0, l1, legs, off):  # pragma: 
             f = (s - legs[k, 0]) / legs[k, 1]
             off[j, n, 0] = legs[k, 2] + f * (legs[k, 4] - legs[k, 2])
             off[j, n, 1] = legs[k, 3] + f * (legs[k, 5] - legs[k, 3])
+
+
+@numba.njit(cache=True, nogil=True, boundscheck=False)
+def motion_velocities_kernel(t, rows, mkind, mpar, l0, l1, legs, vel):  # pragma: no cover
+    """``vel[rows[q]]`` = the velocity (m/s) at ``t`` of the obstacle packed as motion
+    ``q``: ``v`` (kind 0), along its current leg at its speed, or 0 once a patrol that
+    does not loop has stopped (``Motion.velocity_at``)."""
+    for q in range(len(rows)):
+        j = rows[q]
+        if mkind[q] == 0:
+            vel[j, 0] = mpar[q, 0]
+            vel[j, 1] = mpar[q, 1]
+            continue
+        speed = mpar[q, 2]
+        total = mpar[q, 4]
+        s = max(t, 0.0) * speed
+        if mpar[q, 3] == 0.0 and s >= total:
+            vel[j, 0] = 0.0
+            vel[j, 1] = 0.0
+            continue
+        if mpar[q, 3] != 0.0:
+            s = s % total
+        k = l0[q]
+        for i in range(l0[q] + 1, l1[q]):
+            if legs[i, 0] <= s:
+                k = i
+            else:
+                break
+        f = speed / legs[k, 1]
+        vel[j, 0] = (legs[k, 4] - legs[k, 2]) * f
+        vel[j, 1] = (legs[k, 5] - legs[k, 3]) * f
 
 
 def pack_motions(motions: list[tuple[int, Any]]) -> tuple[np.ndarray, ...]:

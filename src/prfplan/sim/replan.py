@@ -19,12 +19,12 @@ from __future__ import annotations
 import math
 import time
 from collections.abc import Iterable, Iterator
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, fields, replace
 from typing import Any
 
 import numpy as np
 
-from prfplan.planner import plan, world_from_scenario
+from prfplan.planner import PlanOptions, plan, plan_world, world_from_scenario
 from prfplan.robot.model import DiffDrive
 from prfplan.sim.world import DynamicWorld
 from prfplan.trajectory.profile import Profile, velocity_profile
@@ -41,6 +41,7 @@ SNAP = 0.05
 WORLDS_KEPT = 4
 
 Node = tuple[int, int]
+_OPTION_FIELDS = frozenset(f.name for f in fields(PlanOptions))
 
 
 @dataclass(frozen=True, eq=False)
@@ -71,6 +72,10 @@ class KnownWorldPlanner:
             self.occupancy = scenario.occupancy
             if self.occupancy is None:
                 self.occupancy = load_map(scenario.map)
+        #: the options as :class:`PlanOptions` when they are only those (then a plan reuses
+        #: the planning world, as :func:`plan` would build it); None: through :func:`plan`
+        self._options = PlanOptions(**self.options) if set(self.options) <= _OPTION_FIELDS \
+            else None
         self._cache: dict[tuple[Node, Node, frozenset[int], tuple], np.ndarray | None] = {}
         self._worlds: dict[tuple[frozenset[int], tuple], Any] = {}
         self.seconds = 0.0
@@ -112,8 +117,13 @@ class KnownWorldPlanner:
         start_xy = grid.node_xy(*node)
         goal_xy = grid.node_xy(*goal_node)
         t0 = time.perf_counter()
-        result = plan(self.known_scenario(known, goal_xy, extra), start_xy, goal_xy,
-                      **self.options)
+        if self._options is None:  # options plan() alone reads (or refuses)
+            result = plan(self.known_scenario(known, goal_xy, extra), start_xy, goal_xy,
+                          **self.options)
+        else:  # the same call on the planning world already built (no second grid)
+            pw = self.planning_world(known, goal_xy, extra)
+            result = plan_world(replace(pw, route=(start_xy, goal_xy), start_heading=None,
+                                        goal_heading=None), self._options, t0)
         self.seconds += time.perf_counter() - t0
         self.calls += 1
         curve = np.asarray(result.curve, float) if result.ok else None

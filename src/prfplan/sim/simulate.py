@@ -551,18 +551,20 @@ class _Run:
         key = (t, self.knowledge.known)
         if self._movers_memo is not None and self._movers_memo[0] == key:
             return self._movers_memo[1]
-        out = []
-        if self.movers:
-            world = self.world
-            active = world.active_mask(t)
-            known = self.knowledge.known
-            for k in sorted(self.movers):
-                if active[k] and (not world.obstacles[k].hidden or k in known):
-                    v = world.velocity(k, t)
-                    o = world.offset(k, t)
-                    out.append(Mover(k, world.obstacles[k], (float(o[0]), float(o[1])),
-                                     (float(v[0]), float(v[1]))))
-        packed = MoverSet.of(out)
+        world = self.world
+        active = world.active_mask(t)
+        known = self.knowledge.known
+        idx = [k for k in sorted(self.movers)
+               if active[k] and (not world.obstacles[k].hidden or k in known)]
+        if idx:
+            off, vel = world.motion_state(t)
+            kind, geom = world.kernel_shapes()
+            o, v = off[idx], vel[idx]
+            movers = tuple(Mover(k, world.obstacles[k], (float(o[i, 0]), float(o[i, 1])),
+                                 (float(v[i, 0]), float(v[i, 1]))) for i, k in enumerate(idx))
+            packed = MoverSet(movers, kind[idx], geom[idx], o, v)
+        else:
+            packed = MoverSet.of(())
         self._movers_memo = (key, packed)
         return packed
 

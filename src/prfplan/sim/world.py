@@ -43,6 +43,7 @@ from prfplan.sim.kernels import (
     KIND_EDGES,
     KIND_OTHER,
     motion_offsets_kernel,
+    motion_velocities_kernel,
     nearest_kernel,
     pack_motions,
     raycast_kernel,
@@ -156,6 +157,7 @@ class DynamicWorld:
         if self._offset_fns:
             self._dynamic = True
         self._off_cache: tuple[float, np.ndarray] | None = None
+        self._vel_cache: tuple[float, np.ndarray] | None = None
         self._act_cache: tuple[float, np.ndarray] | None = None
         times = np.concatenate([self._appear, self._vanish])
         times = times[np.isfinite(times)]
@@ -188,6 +190,7 @@ class DynamicWorld:
         self._velocity_fns[int(index)] = velocity
         self._dynamic = True
         self._off_cache = None
+        self._vel_cache = None
         self._pack_motions()
 
     def offset(self, index: int, t: float) -> np.ndarray:
@@ -199,6 +202,36 @@ class DynamicWorld:
         """``(2,)`` velocity (m/s) of obstacle ``index`` at time ``t`` (s)."""
         fn = self._velocity_fns.get(int(index))
         return np.zeros(2) if fn is None else np.asarray(fn(float(t)), float).reshape(2)
+
+    def velocities(self, t: float) -> np.ndarray:
+        """``(J, 2)`` velocity (m/s) of every obstacle at ``t`` (s), zero for those that do
+        not move (read-only; the last time's are kept)."""
+        t = float(t)
+        cached = self._vel_cache
+        if cached is not None and cached[0] == t:
+            return cached[1]
+        vel = np.zeros((len(self.obstacles), 2))
+        pack = self._motion_pack
+        if len(pack[0]):
+            kernel_for(motion_velocities_kernel, len(pack[0]))(t, *pack, vel)
+        for k in self._py_movers:
+            if k < len(self.obstacles):
+                vel[k] = np.asarray(self._velocity_fns[k](t), float).reshape(2)
+        vel.setflags(write=False)
+        self._vel_cache = (t, vel)
+        return vel
+
+    def motion_state(self, t: float) -> tuple[np.ndarray, np.ndarray]:
+        """``(offsets (J, 2) m, velocities (J, 2) m/s)`` of the obstacles at ``t`` (s)."""
+        off = self._slot_offsets(t)
+        J = len(self.obstacles)
+        return (np.zeros((J, 2)) if off is None else off[:J]), self.velocities(t)
+
+    def kernel_shapes(self) -> tuple[np.ndarray, np.ndarray]:
+        """``(kind (J,), geometry (J, 4))`` of the obstacles as the kernels read them
+        (:mod:`prfplan.sim.kernels`: a circle's ``cx, cy, r``, a rectangle's bounds;
+        polygons are :data:`~prfplan.sim.kernels.KIND_OTHER`)."""
+        return self._ob_kind, self._geom[:len(self.obstacles)]
 
     def shape_at(self, index: int, t: float) -> Any:
         """The static shape of obstacle ``index`` where it is at time ``t`` (s)."""
