@@ -202,3 +202,32 @@ def test_only_the_path_ahead_of_the_robot_counts_as_blocked():
     assert 2.9 - 1e-9 <= path[prog, 0] <= 2.95 + 1e-9  # the segment under the robot
     assert not rest_of_path_blocked(path, prog, (3.0, 0.0), behind, 0.1)
     assert rest_of_path_blocked(path, prog, (3.0, 0.0), ahead, 0.1)
+
+
+def _leaving_angle(points: np.ndarray) -> float:
+    """Direction (rad) in which a path leaves its first point."""
+    d = np.diff(points, axis=0)
+    k = int(np.flatnonzero(np.hypot(d[:, 0], d[:, 1]) > 1e-9)[0])
+    return math.atan2(d[k, 1], d[k, 0])
+
+
+@pytest.mark.parametrize("name", ["hidden_obstacle", "dyn_oncoming"])
+def test_a_replan_leaves_tangent_to_the_heading(name):
+    # SPEC section 7: a replan starts from the pose, heading included
+    result = simulate(load_scenario(example_path(name)))
+    assert result.status == "reached"
+    replans = result.events_of("replan")
+    met = [e for e in replans if e.data.get("heading_met")]
+    assert met, [e.data for e in replans]
+    for e in met:
+        t, points = result.plans[e.data["plan"]]
+        assert t == e.t
+        assert np.allclose(points[0], (e.data["x"], e.data["y"]), atol=1e-9)
+        gap = math.remainder(_leaving_angle(points) - e.data["theta"], 2 * math.pi)
+        assert abs(gap) < math.radians(1.0), (e.t, math.degrees(gap))
+    # no turn on the spot where the new curve begins: the heading holds as it sets out
+    tr = result.trajectory
+    for e in met:
+        k = int(np.searchsorted(tr["t"], e.t))
+        turn = np.remainder(tr["theta"][k:k + 15] - e.data["theta"] + math.pi, 2 * math.pi)
+        assert np.all(np.abs(turn - math.pi) < math.radians(5.0)), e.t

@@ -54,6 +54,9 @@ class PlannedPath:
     node: Node
     plan_time: float
     profile: Profile | None
+    #: planned from the pose with its heading: whether the curve leaves tangent to it
+    #: (None: planned from a node, :meth:`KnownWorldPlanner.from_pose` without heading)
+    heading_met: bool | None = None
 
 
 class KnownWorldPlanner:
@@ -76,7 +79,7 @@ class KnownWorldPlanner:
         #: the planning world, as :func:`plan` would build it); None: through :func:`plan`
         self._options = PlanOptions(**self.options) if set(self.options) <= _OPTION_FIELDS \
             else None
-        self._cache: dict[tuple[Node, Node, frozenset[int], tuple], np.ndarray | None] = {}
+        self._cache: dict[tuple, Any] = {}  # curves by node, paths by pose
         self._worlds: dict[tuple[frozenset[int], tuple], Any] = {}
         self.seconds = 0.0
         self.calls = 0
@@ -134,15 +137,60 @@ class KnownWorldPlanner:
 
     def from_pose(self, known: frozenset[int], pose: tuple[float, float, float],
                   goal_node: Node, extra: tuple = (),
-                  candidates: int = REPLAN_CANDIDATES) -> PlannedPath | None:
+                  candidates: int = REPLAN_CANDIDATES,
+                  heading: bool = False) -> PlannedPath | None:
         """The fastest path from ``pose`` (x, y, theta) to ``goal_node`` (module doc),
         also avoiding the static shapes ``extra`` (e.g. a moving obstacle's course),
-        planned from up to ``candidates`` nearby nodes."""
+        planned from up to ``candidates`` nearby nodes.
+
+        With ``heading`` (a replan, SPEC section 7) the planner first plans from the pose
+        itself with ``start_heading`` = the robot's heading, so that the curve leaves
+        tangent to it (``heading_met`` says whether it could; the curve starts at the
+        pose either way); only when that plan fails are the nodes around tried."""
         x, y, th = pose
         p = np.array([x, y], float)
+        if heading and self._options is not None:
+            path = self._from_pose_heading(known, pose, goal_node, extra)
+            if path is not None:
+                return path
         pw = self.planning_world(known, self.scenario.grid.node_xy(*goal_node), extra)
         starts = self._start_nodes(pw, self._nearby_nodes(pw.grid.fault, x, y), p)
         return self._fastest(known, starts, p, th, goal_node, extra, candidates)
+
+    def _from_pose_heading(self, known: frozenset[int], pose: tuple[float, float, float],
+                           goal_node: Node, extra: tuple) -> PlannedPath | None:
+        """The planner's curve from the pose (x, y) leaving along its heading, or None."""
+        x, y, th = (float(v) for v in pose)
+        key = ((x, y, th), goal_node, known, extra)
+        if key in self._cache:
+            cached = self._cache[key]
+            return cached if isinstance(cached, PlannedPath) or cached is None else None
+        grid = self.scenario.grid
+        (x0, y0), c = grid.origin, grid.cell
+        if not (x0 <= x <= x0 + grid.m * c and y0 <= y <= y0 + grid.n * c):
+            return None  # just past the border (an overshoot): the nodes around it
+        goal_xy = grid.node_xy(*goal_node)
+        t0 = time.perf_counter()
+        pw = self.planning_world(known, goal_xy, extra)
+        assert self._options is not None
+        result = plan_world(replace(pw, route=((x, y), goal_xy), start_heading=th,
+                                    goal_heading=None), self._options, t0)
+        self.seconds += time.perf_counter() - t0
+        self.calls += 1
+        path = None
+        if result.ok and len(result.curve) > 1:
+            pts = np.asarray(result.curve, float).copy()
+            pts[0] = (x, y)
+            nx, ny = result.metrics.start_node or (x, y)
+            node = (int(round((nx - grid.origin[0]) / grid.cell)),
+                    int(round((ny - grid.origin[1]) / grid.cell)))
+            prof = velocity_profile(pts, self.drive, start_heading=th)
+            path = PlannedPath(pts, node, prof.total_time, prof,
+                               bool(result.metrics.heading_met))
+        if len(self._cache) > 256:
+            self._cache.clear()
+        self._cache[key] = path
+        return path
 
     def _nearby_nodes(self, fault: np.ndarray, x: float, y: float) -> list[Node]:
         """Free grid nodes up to two cells around ``(x, y)``, the nearest first."""

@@ -348,6 +348,8 @@ class _Run:
         pose = self.pose
         if reason != "leg":
             self.replans += 1
+            if path.heading_met is not None:
+                data["heading_met"] = path.heading_met
             self.event(t, "replan", reason=reason, x=pose[0], y=pose[1], theta=pose[2],
                        node=list(path.node), plan=len(self.plans), **data)
         self.start_path(path, t)
@@ -360,7 +362,8 @@ class _Run:
         command applied in the previous step (the new controller's acceleration limit
         starts from it).  No path: a ``no_path`` event; in a world that can still open a
         way (vanishing or moving obstacles) the robot stands and retries (``retry``)."""
-        path = self.planner.from_pose(self.static_known(), pose, self.route[self.leg])
+        path = self.planner.from_pose(self.static_known(), pose, self.route[self.leg],
+                                      heading=True)
         if path is None:
             if self.mode != "retry":
                 self.event(t, "no_path", goal=self.goal_xy(), reason=reason, x=pose[0],
@@ -596,7 +599,8 @@ class _Run:
         if self._go_memo is not None and self._go_memo[0] == key:
             go = self._go_memo[1]  # standing still: the same way as a frame ago
         else:
-            go = self.planner.from_pose(key[1], self.pose, self.route[self.leg])
+            go = self.planner.from_pose(key[1], self.pose, self.route[self.leg],
+                                        heading=True)
             self._go_memo = (key, go)
         if go is None:
             return self.plan_from(self.pose, t, "moving")
@@ -657,7 +661,8 @@ class _Run:
         path = None
         if extra:
             path = self.planner.from_pose(self.static_known(), self.pose,
-                                          self.route[self.leg], tuple(extra), candidates=1)
+                                          self.route[self.leg], tuple(extra), candidates=1,
+                                          heading=True)
         if path is None or self.conflict(path.profile, 0.0, movers, tau) is not None:
             self._around_memo = (t, key)
             return None
@@ -670,7 +675,8 @@ class _Run:
         if self.profile is None:
             return
         rest = self.profile.total_time - (t - self.t_ref0)
-        path = self.planner.from_pose(self.static_known(), self.pose, self.route[self.leg])
+        path = self.planner.from_pose(self.static_known(), self.pose, self.route[self.leg],
+                                      heading=True)
         v = abs(self.prev[0])
         stop = v / max(self.drive.a_max, 1e-12)
         if path is not None and path.plan_time + 2.0 * stop < SHORTCUT_GAIN * rest - 0.5:
