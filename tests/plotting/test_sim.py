@@ -410,3 +410,36 @@ def test_summary_notes_deferred_appearances_and_the_clock_counts_waypoints():
     assert f"waypoint 0/{legs}" in scene.clock.get_text()
     scene.render(first + 0.01)
     assert f"waypoint 1/{legs}" in scene.clock.get_text()
+
+
+def test_lidar_scan_is_drawn_in_the_summary_and_every_frame():
+    from prfplan.demo import example_path
+    from prfplan.sim import simulate
+    from prfplan.world.scenario import load_scenario
+
+    res = simulate(load_scenario(example_path("dyn_lidar_hidden")))
+    fig = simulation_figure(res)
+    (hits,) = by_gid(fig, "lidar_hits")
+    (seen,) = by_gid(fig, "lidar_seen")
+    xs, ys = hits.get_data()
+    assert len(xs) > 10
+    # the hit points lie on obstacles where they are at the end of the run
+    world = panim.LidarView(res).world
+    t_end = float(res.trajectory["t"][-1])
+    d = world.distance(np.column_stack([xs, ys]), t_end)
+    assert np.all(d < 1e-6)
+    assert len(seen.get_xy()) >= 360
+    scene = panim.AnimationScene(res, 60, None)
+    counts = []
+    for t in (1.0, 6.0, 12.0):
+        scene.render(t)
+        fx, fy = scene.lidar_hits.get_data()
+        counts.append(len(fx))
+        if len(fx):
+            x, y, _ = panim.interp_pose(scene.tr, t)
+            reach = np.hypot(np.asarray(fx) - x, np.asarray(fy) - y)
+            assert np.all(reach <= scene.lidar.sensor.range + 1e-9)
+    assert max(counts) > 0 and len(set(counts)) > 1  # the scan follows the robot
+    # a robot without a lidar draws none
+    assert not by_gid(simulation_figure(simulate(load_scenario(
+        example_path("hidden_obstacle")))), "lidar_hits")

@@ -31,10 +31,12 @@ from prfplan.plotting.simbase import (
     C_CAMERA,
     C_DETECT,
     C_FLASH,
+    C_LIDAR,
     C_ROBOT,
     C_TRACE,
     FLASH_SECONDS,
     FLEET_COLOURS,
+    LidarView,
     SimWorld,
     collision_points,
     draw_context,
@@ -172,6 +174,7 @@ class AnimationScene:
                               0.3), edgecolor=to_rgba("#b08900", 0.7), lw=0.8, zorder=1.5)
             self.cone.set_gid("camera")
             ax.add_patch(self.cone)
+        self._add_lidar(result)
         self.clear = None
         if w.margin > 0 and w.radius > 0:
             self.clear = Circle((0, 0), w.radius + w.margin, facecolor="none",
@@ -212,22 +215,7 @@ class AnimationScene:
                                  fontsize=st.FONT_SMALL, family="monospace",
                                  annotation_clip=False)
         self.clock.set_gid("clock")
-        handles = [Patch(facecolor=st.C_OBST, edgecolor=st.C_OBST_EDGE, label="known"),
-                   Patch(**{**_UNKNOWN, "label": "unknown"}),
-                   Line2D([], [], color=st.C_CURVE, lw=2, label="plan"),
-                   Line2D([], [], color=C_TRACE, lw=2.4, label="driven")]
-        if self.cone is not None:
-            handles.append(Patch(facecolor=to_rgba(C_CAMERA, 0.4), edgecolor="#b08900",
-                                 label="camera"))
-        if len(self.det):
-            handles.append(Line2D([], [], marker="x", color=C_DETECT, mew=2, ls="none",
-                                  label="detected"))
-        for k, (name, _) in enumerate(self.others):
-            handles.append(Line2D([], [], color=FLEET_COLOURS[k % len(FLEET_COLOURS)], lw=2,
-                                  label=name))
-        fig.legend(handles=handles, loc="lower center", ncol=len(handles), frameon=False,
-                   fontsize=st.FONT_SMALL - 0.5, handlelength=1.6, columnspacing=1.0,
-                   bbox_to_anchor=(0.5, 0.0))
+        self._legend(fig)
         self._plan_shown: int | None = None
         self._digits = 2
         # blitting: the lattice, occupancy map, axes, title and legend are drawn once
@@ -241,6 +229,43 @@ class AnimationScene:
             a.set_animated(True)
         fig.canvas.draw()
         self.background = fig.canvas.copy_from_bbox(fig.bbox)
+
+    def _add_lidar(self, result) -> None:
+        """The lidar scan of each frame (when the robot has one): the area it sees free
+        and its hit points."""
+        self.lidar = LidarView(result)
+        self.lidar_seen = self.lidar_hits = None
+        if not self.lidar.available:
+            return
+        self.lidar_seen = PolygonPatch(np.zeros((3, 2)), closed=True,
+                                       facecolor=to_rgba(C_LIDAR, 0.07),
+                                       edgecolor=to_rgba(C_LIDAR, 0.3), lw=0.6, zorder=1.6)
+        self.lidar_seen.set_gid("lidar_seen")
+        self.ax.add_patch(self.lidar_seen)
+        (self.lidar_hits,) = self.ax.plot([], [], ".", color=C_LIDAR, ms=2.5, ls="none",
+                                          zorder=7.4)
+        self.lidar_hits.set_gid("lidar_hits")
+
+    def _legend(self, fig) -> None:
+        handles = [Patch(facecolor=st.C_OBST, edgecolor=st.C_OBST_EDGE, label="known"),
+                   Patch(**{**_UNKNOWN, "label": "unknown"}),
+                   Line2D([], [], color=st.C_CURVE, lw=2, label="plan"),
+                   Line2D([], [], color=C_TRACE, lw=2.4, label="driven")]
+        if self.cone is not None:
+            handles.append(Patch(facecolor=to_rgba(C_CAMERA, 0.4), edgecolor="#b08900",
+                                 label="camera"))
+        if self.lidar_hits is not None:
+            handles.append(Line2D([], [], marker=".", color=C_LIDAR, ls="none",
+                                  label="lidar"))
+        if len(self.det):
+            handles.append(Line2D([], [], marker="x", color=C_DETECT, mew=2, ls="none",
+                                  label="detected"))
+        for k, (name, _) in enumerate(self.others):
+            handles.append(Line2D([], [], color=FLEET_COLOURS[k % len(FLEET_COLOURS)], lw=2,
+                                  label=name))
+        fig.legend(handles=handles, loc="lower center", ncol=len(handles), frameon=False,
+                   fontsize=st.FONT_SMALL - 0.5, handlelength=1.6, columnspacing=1.0,
+                   bbox_to_anchor=(0.5, 0.0))
 
     def _obstacle_style(self, i: int, ob, t: float):
         if not is_active(ob, t):
@@ -325,6 +350,11 @@ class AnimationScene:
             half = 0.5 * self.world.fov_deg
             self.cone.set_theta1(math.degrees(th) - half)
             self.cone.set_theta2(math.degrees(th) + half)
+        if self.lidar_hits is not None and self.lidar_seen is not None:
+            ends, hit = self.lidar.scan(x, y, th, min(t, self.t1))
+            self.lidar_seen.set_xy(ends if self.lidar.full_circle else np.vstack([[x, y],
+                                                                                 ends]))
+            self.lidar_hits.set_data(ends[hit, 0], ends[hit, 1])
         self._render_others(t)
         v = float(np.interp(t, tr["t"], tr["v"])) if len(tr["t"]) else 0.0
         reps = int(np.count_nonzero(self.replan_t <= t))

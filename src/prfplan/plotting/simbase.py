@@ -293,3 +293,38 @@ def positive_number(v, name: str) -> float:
         raise InputError(f"{name}: expected a finite number > 0, found {v!r}")
     return float(v)
 
+
+
+C_LIDAR = "#7b2cbf"
+
+
+class LidarView:
+    """The robot's lidar scan for the pictures: the beams of ``result.scenario``'s
+    ``robot.lidar`` cast in the true world (:class:`prfplan.sim.world.DynamicWorld`) from
+    a pose at a time -- the ideal scan (no noise or dropout; other robots of a fleet are
+    not in it).  ``available`` is False without a lidar (or a scenario)."""
+
+    def __init__(self, result) -> None:
+        sc = getattr(result, "scenario", None)
+        cfg = getattr(getattr(sc, "robot", None), "lidar", None)
+        self.available = False
+        if cfg is None or not hasattr(sc, "obstacles"):
+            return
+        from prfplan.sim.sensors import LidarSensor
+        from prfplan.sim.world import DynamicWorld
+
+        try:
+            self.world = DynamicWorld.from_scenario(sc)
+            self.sensor = LidarSensor.from_config(cfg, np.random.default_rng(0))
+        except (InputError, AttributeError, TypeError, ValueError):
+            return
+        self.available = True
+        self.full_circle = float(cfg.fov_deg) >= 360.0
+
+    def scan(self, x: float, y: float, th: float, t: float) -> tuple[np.ndarray, np.ndarray]:
+        """``(ends (K, 2), hit (K,) bool)``: each beam's end point (its first hit, or its
+        range) from pose ``(x, y, th)`` at time ``t`` (s)."""
+        angles = th + self.sensor.offsets
+        ranges, hits = self.world.raycast((x, y), angles, self.sensor.range, t)
+        ends = np.column_stack([x + ranges * np.cos(angles), y + ranges * np.sin(angles)])
+        return ends, hits != -1

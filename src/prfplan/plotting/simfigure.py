@@ -15,16 +15,19 @@ from matplotlib.colors import Normalize, to_rgba
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 from matplotlib.patches import Circle, Patch
+from matplotlib.patches import Polygon as PolygonPatch
 
 from prfplan.plotting import style as st
 from prfplan.plotting.simbase import (
     C_DETECT,
+    C_LIDAR,
     C_REPLAN,
     C_ROBOT,
     FLEET_COLOURS,
     MAX_TRACE_SEGMENTS,
     SPEED_CMAP,
     STATUS_COLOUR,
+    LidarView,
     SimWorld,
     collision_points,
     draw_context,
@@ -117,6 +120,7 @@ def simulation_figure(result: Any, title: str | None = None) -> Figure:
     handles += _draw_trace(ax, fig, cax, tr, xy)
     handles += _draw_markers(ax, tr, det, replan_times, collision_points(events, tr))
     draw_route(ax, world)
+    handles += _draw_lidar_at_end(ax, result, tr)
     handles += _draw_robot_at_end(ax, world, tr, limits)
     handles += _draw_other_robots(ax, other_tr)
     handles += [Line2D([], [], marker="o", color=st.C_START, ls="none", ms=8, label="start"),
@@ -344,6 +348,25 @@ def _draw_markers(ax: Axes, tr: dict[str, np.ndarray], det: np.ndarray,
         cm.set_gid("collisions")
         handles.append(cm)
     return handles
+
+
+def _draw_lidar_at_end(ax: Axes, result: Any, tr: dict[str, np.ndarray]) -> list[Any]:
+    """The lidar's scan from the last pose (if the robot has one): the area it sees free
+    (translucent) and its hit points."""
+    lidar = LidarView(result)
+    if not lidar.available or not len(tr["x"]):
+        return []
+    x, y, th, t = (float(tr[k][-1]) for k in ("x", "y", "theta", "t"))
+    ends, hit = lidar.scan(x, y, th, t)
+    outline = ends if lidar.full_circle else np.vstack([[x, y], ends])
+    seen = PolygonPatch(outline, closed=True, facecolor=to_rgba(C_LIDAR, 0.08),
+                        edgecolor=to_rgba(C_LIDAR, 0.35), lw=0.6, zorder=1.6)
+    seen.set_gid("lidar_seen")
+    ax.add_patch(seen)
+    (pts,) = ax.plot(ends[hit, 0], ends[hit, 1], ".", color=C_LIDAR, ms=3.0, ls="none",
+                     zorder=7.4, label="lidar hits (at end)")
+    pts.set_gid("lidar_hits")
+    return [pts]
 
 
 def _draw_robot_at_end(ax: Axes, world: SimWorld, tr: dict[str, np.ndarray],
