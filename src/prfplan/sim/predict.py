@@ -26,8 +26,8 @@ from prfplan.sim.kernels import KIND_CIRCLE, KIND_EDGES, KIND_OTHER, conflict_ke
 from prfplan.trajectory.profile import Profile
 from prfplan.world.obstacles import Circle, Rectangle
 
-__all__ = ["HORIZON", "STEP", "Mover", "MoverSet", "first_conflict", "swept_shapes", "taus",
-           "timed_path"]
+__all__ = ["HORIZON", "STEP", "Mover", "MoverSet", "first_conflict", "mover_conflicts",
+           "swept_shapes", "taus", "timed_path"]
 
 #: how far ahead (s) the robot predicts
 HORIZON = 4.0
@@ -120,6 +120,21 @@ def first_conflict(xy: np.ndarray, tau: np.ndarray, movers: Any, required: float
     ms = MoverSet.of(movers)
     if len(ms) == 0 or len(tau) == 0:
         return None
+    first = mover_conflicts(xy, tau, ms, required, growth, cap)
+    hit = np.flatnonzero(first >= 0)
+    if len(hit) == 0:
+        return None
+    i = int(hit[np.argmin(first[hit])])  # the earliest sample; ties: the first mover
+    return float(tau[first[i]]), ms.movers[i].index
+
+
+def mover_conflicts(xy: np.ndarray, tau: np.ndarray, movers: Any, required: float,
+                    growth: float = 0.0, cap: float = math.inf) -> np.ndarray:
+    """``(M,)`` per mover (in order) the first sample of a predicted contact as in
+    :func:`first_conflict`, or -1."""
+    ms = MoverSet.of(movers)
+    if len(ms) == 0 or len(tau) == 0:
+        return np.full(len(ms), -1, np.int64)
     need = required + np.minimum(growth * tau, cap)
     reach = float(need.max())
     lo, hi = xy.min(axis=0) - reach, xy.max(axis=0) + reach
@@ -130,11 +145,7 @@ def first_conflict(xy: np.ndarray, tau: np.ndarray, movers: Any, required: float
         ms.vel, first)
     for j in np.flatnonzero(ms.kind == KIND_OTHER).tolist():  # polygons: in numpy
         first[j] = _first_other(xy, tau, need, lo, hi, ms.movers[j])
-    hit = np.flatnonzero(first >= 0)
-    if len(hit) == 0:
-        return None
-    i = int(hit[np.argmin(first[hit])])  # the earliest sample; ties: the first mover
-    return float(tau[first[i]]), ms.movers[i].index
+    return first
 
 
 def _first_other(xy: np.ndarray, tau: np.ndarray, need: np.ndarray, lo: np.ndarray,

@@ -69,6 +69,7 @@ from prfplan.sim.predict import (
     Mover,
     MoverSet,
     first_conflict,
+    mover_conflicts,
     swept_shapes,
     taus,
     timed_path,
@@ -646,7 +647,10 @@ class _Run:
         """A path avoiding the predicted course of the movers in ``go``'s way, if it is
         itself clear of them within the horizon.  When there was none for the same movers
         less than :data:`WAIT_REVIEW` s ago, it is not weighed again yet (None)."""
-        in_way = [m for m in movers if self.conflict(go.profile, 0.0, [m], tau) is not None]
+        xy = timed_path(go.profile, 0.0, self.pose[:2], tau)
+        xy[0] = self.pose[:2]
+        first = mover_conflicts(xy, tau, movers, self.robot.clearance, GROWTH, GROWTH_CAP)
+        in_way = [m for m, k in zip(movers, first.tolist(), strict=True) if k >= 0]
         if not in_way:
             return None
         key = (self.leg, self.static_known(), frozenset(m.index for m in in_way))
