@@ -18,26 +18,30 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass, replace
+from collections.abc import Iterable, Iterator
+from dataclasses import dataclass, fields, replace
 from typing import Any
 
 import numpy as np
 
-from prfplan.planner import plan, world_from_scenario
+from prfplan.planner import PlanOptions, plan, plan_world, world_from_scenario
 from prfplan.robot.model import DiffDrive
 from prfplan.sim.world import DynamicWorld
 from prfplan.trajectory.profile import Profile, velocity_profile
 from prfplan.world.maps import load_map
 from prfplan.world.scenario import Scenario
 
-__all__ = ["REPLAN_CANDIDATES", "SNAP", "KnownWorldPlanner", "PlannedPath"]
+__all__ = ["REPLAN_CANDIDATES", "SNAP", "WORLDS_KEPT", "KnownWorldPlanner", "PlannedPath"]
 
 #: how many nearby nodes a replan from an off-node pose plans from (the nearest first)
 REPLAN_CANDIDATES = 3
 #: a node closer than this (m) to the robot is used as the plan start without a segment
 SNAP = 0.05
+#: planning worlds kept (by knowledge and extra shapes), the least recently used dropped
+WORLDS_KEPT = 4
 
 Node = tuple[int, int]
+_OPTION_FIELDS = frozenset(f.name for f in fields(PlanOptions))
 
 
 @dataclass(frozen=True, eq=False)
@@ -50,6 +54,9 @@ class PlannedPath:
     node: Node
     plan_time: float
     profile: Profile | None
+    #: planned from the pose with its heading: whether the curve leaves tangent to it
+    #: (None: planned from a node, :meth:`KnownWorldPlanner.from_pose` without heading)
+    heading_met: bool | None = None
 
 
 class KnownWorldPlanner:
@@ -68,7 +75,11 @@ class KnownWorldPlanner:
             self.occupancy = scenario.occupancy
             if self.occupancy is None:
                 self.occupancy = load_map(scenario.map)
-        self._cache: dict[tuple[Node, Node, frozenset[int], tuple], np.ndarray | None] = {}
+        #: the options as :class:`PlanOptions` when they are only those (then a plan reuses
+        #: the planning world, as :func:`plan` would build it); None: through :func:`plan`
+        self._options = PlanOptions(**self.options) if set(self.options) <= _OPTION_FIELDS \
+            else None
+        self._cache: dict[tuple, Any] = {}  # curves by node, paths by pose
         self._worlds: dict[tuple[frozenset[int], tuple], Any] = {}
         self.seconds = 0.0
         self.calls = 0
@@ -87,12 +98,16 @@ class KnownWorldPlanner:
 
     def planning_world(self, known: frozenset[int], goal: tuple[float, float],
                        extra: tuple = ()) -> Any:
-        """The planner's world of :meth:`known_scenario` (the last one is cached)."""
+        """The planner's world of :meth:`known_scenario` (the last :data:`WORLDS_KEPT`
+        are kept: a decision weighs the known world and one with a mover's course)."""
         key = (known, extra)
-        if key not in self._worlds:
-            self._worlds.clear()
-            self._worlds[key] = world_from_scenario(self.known_scenario(known, goal, extra))
-        return self._worlds[key]
+        pw = self._worlds.pop(key, None)
+        if pw is None:
+            pw = world_from_scenario(self.known_scenario(known, goal, extra))
+            while len(self._worlds) >= WORLDS_KEPT:
+                del self._worlds[next(iter(self._worlds))]  # the least recently used
+        self._worlds[key] = pw
+        return pw
 
     def curve(self, known: frozenset[int], node: Node, goal_node: Node,
               extra: tuple = ()) -> np.ndarray | None:
@@ -105,8 +120,13 @@ class KnownWorldPlanner:
         start_xy = grid.node_xy(*node)
         goal_xy = grid.node_xy(*goal_node)
         t0 = time.perf_counter()
-        result = plan(self.known_scenario(known, goal_xy, extra), start_xy, goal_xy,
-                      **self.options)
+        if self._options is None:  # options plan() alone reads (or refuses)
+            result = plan(self.known_scenario(known, goal_xy, extra), start_xy, goal_xy,
+                          **self.options)
+        else:  # the same call on the planning world already built (no second grid)
+            pw = self.planning_world(known, goal_xy, extra)
+            result = plan_world(replace(pw, route=(start_xy, goal_xy), start_heading=None,
+                                        goal_heading=None), self._options, t0)
         self.seconds += time.perf_counter() - t0
         self.calls += 1
         curve = np.asarray(result.curve, float) if result.ok else None
@@ -117,15 +137,60 @@ class KnownWorldPlanner:
 
     def from_pose(self, known: frozenset[int], pose: tuple[float, float, float],
                   goal_node: Node, extra: tuple = (),
-                  candidates: int = REPLAN_CANDIDATES) -> PlannedPath | None:
+                  candidates: int = REPLAN_CANDIDATES,
+                  heading: bool = False) -> PlannedPath | None:
         """The fastest path from ``pose`` (x, y, theta) to ``goal_node`` (module doc),
         also avoiding the static shapes ``extra`` (e.g. a moving obstacle's course),
-        planned from up to ``candidates`` nearby nodes."""
+        planned from up to ``candidates`` nearby nodes.
+
+        With ``heading`` (a replan, SPEC section 7) the planner first plans from the pose
+        itself with ``start_heading`` = the robot's heading, so that the curve leaves
+        tangent to it (``heading_met`` says whether it could; the curve starts at the
+        pose either way); only when that plan fails are the nodes around tried."""
         x, y, th = pose
         p = np.array([x, y], float)
+        if heading and self._options is not None:
+            path = self._from_pose_heading(known, pose, goal_node, extra)
+            if path is not None:
+                return path
         pw = self.planning_world(known, self.scenario.grid.node_xy(*goal_node), extra)
         starts = self._start_nodes(pw, self._nearby_nodes(pw.grid.fault, x, y), p)
         return self._fastest(known, starts, p, th, goal_node, extra, candidates)
+
+    def _from_pose_heading(self, known: frozenset[int], pose: tuple[float, float, float],
+                           goal_node: Node, extra: tuple) -> PlannedPath | None:
+        """The planner's curve from the pose (x, y) leaving along its heading, or None."""
+        x, y, th = (float(v) for v in pose)
+        key = ((x, y, th), goal_node, known, extra)
+        if key in self._cache:
+            cached = self._cache[key]
+            return cached if isinstance(cached, PlannedPath) or cached is None else None
+        grid = self.scenario.grid
+        (x0, y0), c = grid.origin, grid.cell
+        if not (x0 <= x <= x0 + grid.m * c and y0 <= y <= y0 + grid.n * c):
+            return None  # just past the border (an overshoot): the nodes around it
+        goal_xy = grid.node_xy(*goal_node)
+        t0 = time.perf_counter()
+        pw = self.planning_world(known, goal_xy, extra)
+        assert self._options is not None
+        result = plan_world(replace(pw, route=((x, y), goal_xy), start_heading=th,
+                                    goal_heading=None), self._options, t0)
+        self.seconds += time.perf_counter() - t0
+        self.calls += 1
+        path = None
+        if result.ok and len(result.curve) > 1:
+            pts = np.asarray(result.curve, float).copy()
+            pts[0] = (x, y)
+            nx, ny = result.metrics.start_node or (x, y)
+            node = (int(round((nx - grid.origin[0]) / grid.cell)),
+                    int(round((ny - grid.origin[1]) / grid.cell)))
+            prof = velocity_profile(pts, self.drive, start_heading=th)
+            path = PlannedPath(pts, node, prof.total_time, prof,
+                               bool(result.metrics.heading_met))
+        if len(self._cache) > 256:
+            self._cache.clear()
+        self._cache[key] = path
+        return path
 
     def _nearby_nodes(self, fault: np.ndarray, x: float, y: float) -> list[Node]:
         """Free grid nodes up to two cells around ``(x, y)``, the nearest first."""
@@ -139,28 +204,32 @@ class KnownWorldPlanner:
                                              grid.node_xy(*n)[1] - y), n))
         return nodes
 
-    def _start_nodes(self, pw: Any, nodes: list[Node], p: np.ndarray) -> list[tuple[Node, bool]]:
+    def _start_nodes(self, pw: Any, nodes: list[Node],
+                     p: np.ndarray) -> Iterator[tuple[Node, bool]]:
         """``(node, snap)`` of the nodes the robot can drive to straight (at the strictest
-        clearance level that admits one); only the snapped node when it stands on one."""
+        clearance level that admits one), nearest first; only the snapped node when it
+        stands on one.  Lazy: a plan needs only the first few."""
         grid = self.scenario.grid
         robot = self.scenario.robot
         levels = (robot.clearance, robot.radius + 0.5 * robot.margin, robot.radius)
-        valid: list[tuple[Node, bool]] = []
         for level in levels:
+            found = False
             for n in nodes:
                 q = np.asarray(grid.node_xy(*n))
                 d = float(np.hypot(*(q - p)))
                 if d <= SNAP:
-                    valid.append((n, True))
+                    if not found:  # the robot stands on a node: plan from it
+                        yield n, True
+                        return
+                    yield n, True
                 elif pw.checker.check(np.vstack([p, q]), level).ok:
-                    valid.append((n, False))
-            if valid:
-                break
-        if valid and valid[0][1]:
-            valid = valid[:1]  # the robot stands on a node: plan from it
-        return valid
+                    found = True
+                    yield n, False
+            if found:
+                return
 
-    def _fastest(self, known: frozenset[int], starts: list[tuple[Node, bool]], p: np.ndarray,
+    def _fastest(self, known: frozenset[int], starts: Iterable[tuple[Node, bool]],
+                 p: np.ndarray,
                  th: float, goal_node: Node, extra: tuple = (),
                  candidates: int = REPLAN_CANDIDATES) -> PlannedPath | None:
         best: PlannedPath | None = None

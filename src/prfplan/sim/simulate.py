@@ -64,7 +64,16 @@ from prfplan.errors import InputError
 from prfplan.robot.model import DiffDrive, arc_step
 from prfplan.sim.camera import Camera, Knowledge
 from prfplan.sim.controller import Controller, Reference, cross_track_error, make_controller
-from prfplan.sim.predict import HORIZON, Mover, first_conflict, swept_shapes, taus, timed_path
+from prfplan.sim.predict import (
+    HORIZON,
+    Mover,
+    MoverSet,
+    first_conflict,
+    mover_conflicts,
+    swept_shapes,
+    taus,
+    timed_path,
+)
 from prfplan.sim.replan import REPLAN_CANDIDATES, SNAP, KnownWorldPlanner, PlannedPath
 from prfplan.sim.result import RunStatus, SimEvent, SimResult
 from prfplan.sim.sensors import CameraSensor, Sensor, sensors_of
@@ -301,6 +310,8 @@ class _Run:
         self.done = False
         self._compile_timer: _CompileClock | None = None
         self._go_memo: tuple[tuple, PlannedPath | None] | None = None
+        self._movers_memo: tuple[tuple, MoverSet] | None = None
+        self._around_memo: tuple[float, tuple] | None = None  # (t, key): no way around
         # worlds that can open a way later (vanishing or moving obstacles): retry no_path
         self.can_retry = bool(self.movers) or any(
             o.vanish_at is not None for o in self.world.obstacles)
@@ -338,6 +349,8 @@ class _Run:
         pose = self.pose
         if reason != "leg":
             self.replans += 1
+            if path.heading_met is not None:
+                data["heading_met"] = path.heading_met
             self.event(t, "replan", reason=reason, x=pose[0], y=pose[1], theta=pose[2],
                        node=list(path.node), plan=len(self.plans), **data)
         self.start_path(path, t)
@@ -350,7 +363,8 @@ class _Run:
         command applied in the previous step (the new controller's acceleration limit
         starts from it).  No path: a ``no_path`` event; in a world that can still open a
         way (vanishing or moving obstacles) the robot stands and retries (``retry``)."""
-        path = self.planner.from_pose(self.static_known(), pose, self.route[self.leg])
+        path = self.planner.from_pose(self.static_known(), pose, self.route[self.leg],
+                                      heading=True)
         if path is None:
             if self.mode != "retry":
                 self.event(t, "no_path", goal=self.goal_xy(), reason=reason, x=pose[0],
@@ -465,7 +479,7 @@ class _Run:
         event with the ``scheduled`` time), at most :data:`DEFER_MAX` s, and not at all
         when it would also cover the robot's goal (it could never get clear) -- then it
         appears where the robot is, and the collision is reported."""
-        if not self.world.is_dynamic:
+        if not self.world.is_dynamic or t - self.dt >= self.world.last_change:
             return
         speed = abs(self.prev[0])
         reach = (self.robot.clearance + speed * (self.cam_every + 1) * self.dt
@@ -534,24 +548,31 @@ class _Run:
         return bool(forgotten)
 
     # ------------------------------------------------------------------ moving obstacles
-    def known_movers(self, t: float) -> list[Mover]:
+    def known_movers(self, t: float) -> MoverSet:
         """The moving obstacles the robot knows at ``t``: tracked ones (not hidden) while
-        they exist, hidden ones once sensed (and while they exist)."""
-        if not self.movers:
-            return []
+        they exist, hidden ones once sensed (and while they exist); packed once per time
+        and knowledge (a frame's check and decision ask for the same)."""
+        key = (t, self.knowledge.known)
+        if self._movers_memo is not None and self._movers_memo[0] == key:
+            return self._movers_memo[1]
         world = self.world
         active = world.active_mask(t)
         known = self.knowledge.known
-        out = []
-        for k in sorted(self.movers):
-            if active[k] and (not world.obstacles[k].hidden or k in known):
-                v = world.velocity(k, t)
-                o = world.offset(k, t)
-                out.append(Mover(k, world.obstacles[k], (float(o[0]), float(o[1])),
-                                 (float(v[0]), float(v[1]))))
-        return out
+        idx = [k for k in sorted(self.movers)
+               if active[k] and (not world.obstacles[k].hidden or k in known)]
+        if idx:
+            off, vel = world.motion_state(t)
+            kind, geom = world.kernel_shapes()
+            o, v = off[idx], vel[idx]
+            movers = tuple(Mover(k, world.obstacles[k], (float(o[i, 0]), float(o[i, 1])),
+                                 (float(v[i, 0]), float(v[i, 1]))) for i, k in enumerate(idx))
+            packed = MoverSet(movers, kind[idx], geom[idx], o, v)
+        else:
+            packed = MoverSet.of(())
+        self._movers_memo = (key, packed)
+        return packed
 
-    def conflict(self, profile: Profile | None, t_ref: float, movers: list[Mover],
+    def conflict(self, profile: Profile | None, t_ref: float, movers: MoverSet | list[Mover],
                  tau: np.ndarray) -> tuple[float, int] | None:
         xy = timed_path(profile, t_ref, self.pose[:2], tau)
         if t_ref >= 0.0:
@@ -579,7 +600,8 @@ class _Run:
         if self._go_memo is not None and self._go_memo[0] == key:
             go = self._go_memo[1]  # standing still: the same way as a frame ago
         else:
-            go = self.planner.from_pose(key[1], self.pose, self.route[self.leg])
+            go = self.planner.from_pose(key[1], self.pose, self.route[self.leg],
+                                        heading=True)
             self._go_memo = (key, go)
         if go is None:
             return self.plan_from(self.pose, t, "moving")
@@ -620,23 +642,35 @@ class _Run:
     def pending_data(self) -> dict[str, Any]:
         return {k: v for k, v in self.pending.items() if k != "reason"}
 
-    def around(self, t: float, go: PlannedPath, movers: list[Mover],
+    def around(self, t: float, go: PlannedPath, movers: MoverSet,
                tau: np.ndarray) -> PlannedPath | None:
         """A path avoiding the predicted course of the movers in ``go``'s way, if it is
-        itself clear of them within the horizon."""
+        itself clear of them within the horizon.  When there was none for the same movers
+        less than :data:`WAIT_REVIEW` s ago, it is not weighed again yet (None)."""
+        xy = timed_path(go.profile, 0.0, self.pose[:2], tau)
+        xy[0] = self.pose[:2]
+        first = mover_conflicts(xy, tau, movers, self.robot.clearance, GROWTH, GROWTH_CAP)
+        in_way = [m for m, k in zip(movers, first.tolist(), strict=True) if k >= 0]
+        if not in_way:
+            return None
+        key = (self.leg, self.static_known(), frozenset(m.index for m in in_way))
+        memo = self._around_memo
+        if memo is not None and memo[1] == key and t - memo[0] < WAIT_REVIEW - 1e-9:
+            return None  # no way around these movers a moment ago: weighed again later
         extra: list[Any] = []
         keep_out = self.robot.clearance + self.grid.cell
-        for m in movers:
-            hit = self.conflict(go.profile, 0.0, [m], tau)
-            if hit is not None:
-                extra += swept_shapes(m, DECIDE_HORIZON, self.pose[:2], keep_out,
-                                      pad=GROWTH_CAP + 0.05)
-        if not extra:
-            return None
-        path = self.planner.from_pose(self.static_known(), self.pose, self.route[self.leg],
-                                      tuple(extra), candidates=1)
+        for m in in_way:
+            extra += swept_shapes(m, DECIDE_HORIZON, self.pose[:2], keep_out,
+                                  pad=GROWTH_CAP + 0.05)
+        path = None
+        if extra:
+            path = self.planner.from_pose(self.static_known(), self.pose,
+                                          self.route[self.leg], tuple(extra), candidates=1,
+                                          heading=True)
         if path is None or self.conflict(path.profile, 0.0, movers, tau) is not None:
+            self._around_memo = (t, key)
             return None
+        self._around_memo = None
         return path
 
     def consider_shortcut(self, t: float) -> None:
@@ -645,7 +679,8 @@ class _Run:
         if self.profile is None:
             return
         rest = self.profile.total_time - (t - self.t_ref0)
-        path = self.planner.from_pose(self.static_known(), self.pose, self.route[self.leg])
+        path = self.planner.from_pose(self.static_known(), self.pose, self.route[self.leg],
+                                      heading=True)
         v = abs(self.prev[0])
         stop = v / max(self.drive.a_max, 1e-12)
         if path is not None and path.plan_time + 2.0 * stop < SHORTCUT_GAIN * rest - 0.5:
