@@ -29,7 +29,9 @@ from __future__ import annotations
 import hashlib
 import math
 from collections import OrderedDict
+from collections.abc import Callable
 from dataclasses import dataclass, replace
+from typing import Any
 
 import numpy as np
 from scipy import ndimage
@@ -58,45 +60,43 @@ def _grid_key(grid: Grid) -> tuple:
     return (fault.shape, grid.cell, grid.origin, digest)
 
 
+def _cached(cache: OrderedDict, key: tuple, build: Callable[[], Any]) -> Any:
+    """``cache[key]``, built by ``build()`` on a miss; least recently used entries beyond
+    :data:`CACHE_SIZE` are dropped."""
+    value = cache.get(key)
+    if value is None:
+        value = cache[key] = build()
+        while len(cache) > CACHE_SIZE:
+            cache.popitem(last=False)
+    else:
+        cache.move_to_end(key)
+    return value
+
+
 def exact_reference(grid: Grid) -> ExactReference | None:
     """The :class:`ExactReference` of ``grid``'s fault squares (``None`` above
     :data:`EXACT_LEGS_MAX_NODES` nodes), built once per grid content and kept in a small
     module-level LRU cache of :data:`CACHE_SIZE` grids shared by all ``plan()`` calls."""
     if (grid.m + 1) * (grid.n + 1) > EXACT_LEGS_MAX_NODES:
         return None
-    key = _grid_key(grid)
-    ref = _CACHE.get(key)
-    if ref is None:
-        half = 0.5 * grid.cell  # pinch_closed doubles the resolution
-        ref = ExactReference(pinch_closed(np.asarray(grid.fault, bool)), half,
-                             np.asarray(grid.origin) - 0.5 * half)
-        _CACHE[key] = ref
-        while len(_CACHE) > CACHE_SIZE:
-            _CACHE.popitem(last=False)
-    else:
-        _CACHE.move_to_end(key)
-    return ref
+    half = 0.5 * grid.cell  # pinch_closed doubles the resolution
+    return _cached(_CACHE, _grid_key(grid), lambda: ExactReference(
+        pinch_closed(np.asarray(grid.fault, bool)), half, np.asarray(grid.origin) - 0.5 * half))
 
 
 def obstacle_points(grid: Grid) -> np.ndarray:
     """One point ``(C, 2)`` (m, a fault square's centre) in each obstacle: each group of
     fault squares joined by edges or corners (8-connected), as a route that cannot pass
     diagonal pinches sees them; cached per grid content like :func:`exact_reference`."""
-    key = _grid_key(grid)
-    points = _POINTS.get(key)
-    if points is None:
+    def build() -> np.ndarray:
         labels, count = ndimage.label(np.asarray(grid.fault, bool), np.ones((3, 3), int))
         flat = labels.ravel()
         _, first = np.unique(flat, return_index=True)
         first = first[flat[first] > 0]
         jj, ii = np.unravel_index(first, labels.shape)
-        points = grid.node_xy(np.column_stack((ii, jj))) if count else np.zeros((0, 2))
-        _POINTS[key] = points
-        while len(_POINTS) > CACHE_SIZE:
-            _POINTS.popitem(last=False)
-    else:
-        _POINTS.move_to_end(key)
-    return points
+        return grid.node_xy(np.column_stack((ii, jj))) if count else np.zeros((0, 2))
+
+    return _cached(_POINTS, _grid_key(grid), build)
 
 
 def open_reference(grid: Grid) -> ExactReference | None:
@@ -105,16 +105,8 @@ def open_reference(grid: Grid) -> ExactReference | None:
     :data:`EXACT_LEGS_MAX_NODES` nodes; cached like :func:`exact_reference`."""
     if (grid.m + 1) * (grid.n + 1) > EXACT_LEGS_MAX_NODES:
         return None
-    key = ("open", *_grid_key(grid))
-    ref = _CACHE.get(key)
-    if ref is None:
-        ref = ExactReference(np.asarray(grid.fault, bool), grid.cell, grid.origin)
-        _CACHE[key] = ref
-        while len(_CACHE) > CACHE_SIZE:
-            _CACHE.popitem(last=False)
-    else:
-        _CACHE.move_to_end(key)
-    return ref
+    return _cached(_CACHE, ("open", *_grid_key(grid)),
+                   lambda: ExactReference(np.asarray(grid.fault, bool), grid.cell, grid.origin))
 
 
 def pinch_closed(fault: np.ndarray) -> np.ndarray:

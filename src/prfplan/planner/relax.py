@@ -46,6 +46,7 @@ from prfplan.curve.bezier import BezierCurve
 from prfplan.curve.collision import Checker
 from prfplan.curve.smooth import smooth_route
 from prfplan.errors import InputError
+from prfplan.grid.exact import ExactPath, ExactReference
 from prfplan.planner.optimal import exact_reference, obstacle_points, open_reference
 from prfplan.planner.world import PlanningWorld
 
@@ -340,16 +341,24 @@ def taut_route(world: PlanningWorld, nodes: np.ndarray) -> np.ndarray | None:
     ref = exact_reference(world.grid)
     if ref is None:
         return None
+    path = _exact_path(ref, nodes)
+    if path is None:
+        return None
+    nodes = np.asarray(nodes, float)
+    points = np.array(path.points, float)
+    points[0], points[-1] = nodes[0], nodes[-1]
+    return points if same_way_round(world, nodes, points) else None
+
+
+def _exact_path(ref: ExactReference, nodes: np.ndarray) -> ExactPath | None:
+    """``ref``'s shortest path from ``nodes[0]`` to ``nodes[-1]`` (``None`` when the ends
+    are refused or unreachable)."""
     nodes = np.asarray(nodes, float)
     try:
         path = ref.path(nodes[0], nodes[-1])
     except InputError:
         return None
-    if not path.found or len(path.points) < 2:
-        return None
-    points = np.array(path.points, float)
-    points[0], points[-1] = nodes[0], nodes[-1]
-    return points if same_way_round(world, nodes, points) else None
+    return path if path.found and len(path.points) >= 2 else None
 
 
 def same_way_round(world: PlanningWorld, route: np.ndarray, other: np.ndarray) -> bool:
@@ -401,13 +410,10 @@ def _through_pinches(world: PlanningWorld, nodes: np.ndarray, taut: np.ndarray,
     ref = open_reference(world.grid)
     if ref is None:
         return None
+    path = _exact_path(ref, nodes)
+    if path is None or path.length >= _length(taut) - 1e-9 * world.grid.cell:
+        return None
     nodes = np.asarray(nodes, float)
-    try:
-        path = ref.path(nodes[0], nodes[-1])
-    except InputError:
-        return None
-    if not path.found or path.length >= _length(taut) - 1e-9 * world.grid.cell:
-        return None
     points = np.array(path.points, float)
     points[0], points[-1] = nodes[0], nodes[-1]
     routes = pinch_gates(world, points)
