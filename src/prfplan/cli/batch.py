@@ -12,7 +12,7 @@ import signal
 import sys
 from pathlib import Path
 
-from prfplan.cli.args import EXIT_FAILED, EXIT_OK, non_negative_int
+from prfplan.cli.args import EXIT_FAILED, EXIT_OK, non_negative_int, positive_int
 
 #: maps of at most this many cells get the exact optimum with --exact (default)
 EXACT_MAX_CELLS = 70_000
@@ -20,13 +20,6 @@ EXACT_MAX_CELLS = 70_000
 
 def _note(text: str) -> None:
     print(text, file=sys.stderr)
-
-
-def _positive_int(text: str) -> int:
-    value = non_negative_int(text)
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"expected an integer >= 1, found {text!r}")
-    return value
 
 
 def batch_arguments(p: argparse.ArgumentParser) -> None:
@@ -37,7 +30,7 @@ def batch_arguments(p: argparse.ArgumentParser) -> None:
                    help="results directory (a Parquet dataset, one part per chunk); "
                    "re-running with the same --out plans only the queries not yet in it")
     where = p.add_mutually_exclusive_group()
-    where.add_argument("--workers", type=_positive_int, default=None, metavar="N",
+    where.add_argument("--workers", type=positive_int, default=None, metavar="N",
                        help="worker processes of a local Dask cluster (default: the number "
                        "of CPUs)")
     where.add_argument("--scheduler", default=None, metavar="ADDRESS",
@@ -63,9 +56,9 @@ def batch_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--exact-max-cells", type=non_negative_int, default=EXACT_MAX_CELLS,
                    metavar="C", help=f"with --exact: largest map (cells, default "
                    f"{EXACT_MAX_CELLS:,})")
-    p.add_argument("--chunk-size", type=_positive_int, default=25, metavar="K",
+    p.add_argument("--chunk-size", type=positive_int, default=25, metavar="K",
                    help="queries per task, all on one map (default 25)")
-    p.add_argument("--limit", type=_positive_int, default=None, metavar="L",
+    p.add_argument("--limit", type=positive_int, default=None, metavar="L",
                    help="only the first L queries of each file")
     p.add_argument("--retries", type=non_negative_int, default=2, metavar="R",
                    help="re-runs of a task that raised (default 2)")
