@@ -7,11 +7,11 @@ examples, the tutorial notebook's inputs, the version and the changelog are chec
 
 from __future__ import annotations
 
-import heapq
 import importlib
 import json
 import math
 import re
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -21,6 +21,9 @@ import yaml
 import prfplan
 from prfplan.grid.exact import ExactReference
 from prfplan.world.maps import load_movingai_scen
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from oracles import octile_length  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 DOCS = ROOT / "docs"
@@ -135,35 +138,6 @@ def test_warehouse_map_is_the_drawing_flipped():
     assert (occupancy.occupied == drawn[::-1]).all()
 
 
-def _octile_optimum(blocked_top_first: np.ndarray, start, goal) -> float:
-    """MovingAI's optimum in the file's own frame: 8-connected, diagonal sqrt 2, no corner
-    cutting (Dijkstra, independent of the package)."""
-    h, w = blocked_top_first.shape
-
-    def free(x, y):
-        return 0 <= x < w and 0 <= y < h and not blocked_top_first[y, x]
-
-    best = {start: 0.0}
-    queue = [(0.0, start)]
-    while queue:
-        d, (x, y) = heapq.heappop(queue)
-        if (x, y) == goal:
-            return d
-        if d > best[(x, y)]:
-            continue
-        for dx in (-1, 0, 1):
-            for dy in (-1, 0, 1):
-                if (dx, dy) == (0, 0) or not free(x + dx, y + dy):
-                    continue
-                if dx and dy and not (free(x + dx, y) and free(x, y + dy)):
-                    continue
-                nd = d + (math.sqrt(2.0) if dx and dy else 1.0)
-                if nd < best.get((x + dx, y + dy), math.inf):
-                    best[(x + dx, y + dy)] = nd
-                    heapq.heappush(queue, (nd, (x + dx, y + dy)))
-    return math.inf
-
-
 def test_warehouse_scen_rows_are_octile_optima_in_the_y_down_frame():
     occupancy = prfplan.load_map(EXAMPLES / "warehouse.map")
     drawn = np.array([[c != "." for c in r]
@@ -175,6 +149,6 @@ def test_warehouse_scen_rows_are_octile_optima_in_the_y_down_frame():
         (sx, sy), (gx, gy) = q.start_movingai, q.goal_movingai
         assert not drawn[sy, sx] and not drawn[gy, gx]  # free in the file's own (y-down) frame
         assert q.start == (sx, 29 - sy) and q.goal == (gx, 29 - gy)
-        octile = _octile_optimum(drawn, q.start_movingai, q.goal_movingai)
+        octile = octile_length(drawn, q.start_movingai, q.goal_movingai)
         assert math.isclose(octile, q.optimal_length, abs_tol=1e-6)
         assert exact.path(q.start, q.goal).length <= q.optimal_length + 1e-9

@@ -2,8 +2,7 @@
 
 from __future__ import annotations
 
-import heapq
-import math
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -22,6 +21,9 @@ from prfplan.world.maps import (
     load_movingai_scen,
     load_ros_map,
 )
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+from oracles import octile_length  # noqa: E402
 
 MAPS = Path(__file__).resolve().parents[2] / ".." / "shared" / "maps"
 
@@ -406,31 +408,6 @@ MOVINGAI_MANIFEST = [
 ]
 
 
-def octile_length(free: np.ndarray, start, goal) -> float:
-    """Dijkstra, 8-connected, diagonal sqrt(2), no corner cutting (MovingAI's rule)."""
-    h, w = free.shape
-    dist = {start: 0.0}
-    heap = [(0.0, start)]
-    while heap:
-        d, (i, j) = heapq.heappop(heap)
-        if (i, j) == goal:
-            return d
-        if d > dist[(i, j)]:
-            continue
-        for di in (-1, 0, 1):
-            for dj in (-1, 0, 1):
-                a, b = i + di, j + dj
-                if (di, dj) == (0, 0) or not (0 <= a < w and 0 <= b < h) or not free[b, a]:
-                    continue
-                if di and dj and not (free[j, a] and free[b, i]):
-                    continue
-                nd = d + (math.sqrt(2) if di and dj else 1.0)
-                if nd < dist.get((a, b), math.inf):
-                    dist[(a, b)] = nd
-                    heapq.heappush(heap, (nd, (a, b)))
-    return math.inf
-
-
 @pytest.mark.parametrize("name, scen, W, H, passable, rows, buckets", MOVINGAI_MANIFEST)
 def test_shared_movingai(name, scen, W, H, passable, rows, buckets):
     m = load_map(shared(f"movingai/{name}.map"))
@@ -444,9 +421,9 @@ def test_shared_movingai(name, scen, W, H, passable, rows, buckets):
         assert not m.occupied[e.start[1], e.start[0]], e
         assert not m.occupied[e.goal[1], e.goal[0]], e
     if W * H <= 32 * 32:  # recompute a few optimal lengths on our (flipped) frame
-        free = ~m.occupied
         for e in entries[:: max(1, len(entries) // 6)]:
-            assert octile_length(free, e.start, e.goal) == pytest.approx(e.optimal_length, abs=1e-3)
+            assert octile_length(m.occupied, e.start, e.goal) == pytest.approx(
+                e.optimal_length, abs=1e-3)
 
 
 def test_shared_t_cells_are_blocked():
