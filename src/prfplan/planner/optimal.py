@@ -26,16 +26,13 @@ handled (:func:`optimal_legs` returns ``None`` above it, or when no exact path e
 
 from __future__ import annotations
 
-import hashlib
 import math
-from collections import OrderedDict
-from collections.abc import Callable
 from dataclasses import dataclass, replace
-from typing import Any
 
 import numpy as np
 from scipy import ndimage
 
+from prfplan.grid.cache import GridCache
 from prfplan.grid.exact import ExactReference
 from prfplan.grid.lattice import Grid
 from prfplan.grid.route import monotone_path_exists, plan_legs
@@ -46,41 +43,22 @@ __all__ = ["clear_cache", "exact_reference", "obstacle_points", "open_reference"
 
 Node = tuple[int, int]
 
-#: How many grids keep their :class:`ExactReference` (least recently used dropped first).
+#: How many grids keep their exact references and obstacle points (least recently used
+#: dropped first).
 CACHE_SIZE = 8
-_CACHE: OrderedDict[tuple, ExactReference] = OrderedDict()
-_POINTS: OrderedDict[tuple, np.ndarray] = OrderedDict()
-
-
-def _grid_key(grid: Grid) -> tuple:
-    """The cache key: the fault squares' content (worlds rebuild their grid each call,
-    e.g. when growing a robot's clearance, so object identity would rarely hit)."""
-    fault = np.ascontiguousarray(grid.fault)
-    digest = hashlib.blake2b(np.packbits(fault).tobytes(), digest_size=16).hexdigest()
-    return (fault.shape, grid.cell, grid.origin, digest)
-
-
-def _cached(cache: OrderedDict, key: tuple, build: Callable[[], Any]) -> Any:
-    """``cache[key]``, built by ``build()`` on a miss; least recently used entries beyond
-    :data:`CACHE_SIZE` are dropped."""
-    value = cache.get(key)
-    if value is None:
-        value = cache[key] = build()
-        while len(cache) > CACHE_SIZE:
-            cache.popitem(last=False)
-    else:
-        cache.move_to_end(key)
-    return value
+#: per grid content: ``"closed"`` / ``"open"`` exact references and ``"points"``
+_CACHE = GridCache(max_entries=3 * CACHE_SIZE)
 
 
 def exact_reference(grid: Grid) -> ExactReference | None:
     """The :class:`ExactReference` of ``grid``'s fault squares (``None`` above
     :data:`EXACT_LEGS_MAX_NODES` nodes), built once per grid content and kept in a small
-    module-level LRU cache of :data:`CACHE_SIZE` grids shared by all ``plan()`` calls."""
+    thread-safe LRU (:class:`~prfplan.grid.cache.GridCache`) of :data:`CACHE_SIZE` grids
+    shared by all ``plan()`` calls."""
     if (grid.m + 1) * (grid.n + 1) > EXACT_LEGS_MAX_NODES:
         return None
     half = 0.5 * grid.cell  # pinch_closed doubles the resolution
-    return _cached(_CACHE, _grid_key(grid), lambda: ExactReference(
+    return _CACHE.get(grid, "closed", lambda: ExactReference(
         pinch_closed(np.asarray(grid.fault, bool)), half, np.asarray(grid.origin) - 0.5 * half))
 
 
@@ -96,7 +74,7 @@ def obstacle_points(grid: Grid) -> np.ndarray:
         jj, ii = np.unravel_index(first, labels.shape)
         return grid.node_xy(np.column_stack((ii, jj))) if count else np.zeros((0, 2))
 
-    return _cached(_POINTS, _grid_key(grid), build)
+    return _CACHE.get(grid, "points", build)
 
 
 def open_reference(grid: Grid) -> ExactReference | None:
@@ -105,8 +83,8 @@ def open_reference(grid: Grid) -> ExactReference | None:
     :data:`EXACT_LEGS_MAX_NODES` nodes; cached like :func:`exact_reference`."""
     if (grid.m + 1) * (grid.n + 1) > EXACT_LEGS_MAX_NODES:
         return None
-    return _cached(_CACHE, ("open", *_grid_key(grid)),
-                   lambda: ExactReference(np.asarray(grid.fault, bool), grid.cell, grid.origin))
+    return _CACHE.get(grid, "open", lambda: ExactReference(np.asarray(grid.fault, bool),
+                                                            grid.cell, grid.origin))
 
 
 def pinch_closed(fault: np.ndarray) -> np.ndarray:
@@ -129,7 +107,6 @@ def pinch_closed(fault: np.ndarray) -> np.ndarray:
 def clear_cache() -> None:
     """Forget the cached exact references and obstacle points."""
     _CACHE.clear()
-    _POINTS.clear()
 
 
 def _unit(v: np.ndarray) -> np.ndarray:
