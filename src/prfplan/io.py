@@ -51,6 +51,22 @@ _KINDS = ((stat.S_ISDIR, "a directory"), (stat.S_ISCHR, "a character device"),
           (stat.S_ISSOCK, "a socket"))
 
 
+POSE_EXPECTED = "X,Y or X,Y,YAW (finite numbers: m, m, rad)"
+
+
+def parse_pose(text: str) -> tuple[tuple[float, float], float | None]:
+    """``"X,Y"`` (m) or ``"X,Y,YAW"`` (m, m, rad) as ``((x, y), yaw or None)``; a
+    ``ValueError`` saying what was expected and found otherwise (callers add the name)."""
+    parts = text.split(",")
+    try:
+        values = [float(v) for v in parts] if len(parts) in (2, 3) else []
+    except ValueError:
+        values = []
+    if not values or not all(math.isfinite(v) for v in values):
+        raise ValueError(f"expected {POSE_EXPECTED}, found {text!r}")
+    return (values[0], values[1]), (values[2] if len(values) == 3 else None)
+
+
 def file_kind(mode: int) -> str:
     """What a ``st_mode`` is, in words (``a regular file``, ``a character device``, ...)."""
     for test, words in _KINDS:

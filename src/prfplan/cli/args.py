@@ -14,6 +14,8 @@ import re
 from collections.abc import Iterator
 from pathlib import Path
 
+from prfplan.io import parse_pose
+
 EXIT_OK, EXIT_FAILED, EXIT_USAGE = 0, 1, 2
 
 # Ranges of the numeric options (docs/scenarios.md, "Limits and safety").
@@ -89,19 +91,11 @@ def point(text: str) -> tuple[float, float]:
 def pose(text: str) -> tuple[float, float] | tuple[float, float, float]:
     """Parse ``X,Y`` (m) or ``X,Y,YAW`` (m, m, rad) into ``(x, y)`` or ``(x, y, yaw)``;
     negative numbers need no ``=`` (``--start -1.5,-0.5,-1.57``)."""
-    parts = text.split(",")
     try:
-        if len(parts) not in (2, 3):
-            raise ValueError
-        values = [float(v) for v in parts]
-        if not all(math.isfinite(v) for v in values):
-            raise ValueError
-    except ValueError:
-        raise argparse.ArgumentTypeError(
-            f"expected X,Y or X,Y,YAW (finite numbers: m, m, rad), found {text!r}") from None
-    if len(values) == 2:
-        return values[0], values[1]
-    return values[0], values[1], values[2]
+        (x, y), yaw = parse_pose(text)
+    except ValueError as exc:
+        raise argparse.ArgumentTypeError(str(exc)) from None
+    return (x, y) if yaw is None else (x, y, yaw)
 
 
 def split_pose(value: tuple[float, ...] | None) -> tuple[tuple[float, float] | None,

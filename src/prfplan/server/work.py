@@ -28,6 +28,7 @@ import numpy as np
 import yaml
 
 from prfplan.errors import InputError, LimitError
+from prfplan.io import parse_pose
 from prfplan.server.limits import Limits, check_nodes
 from prfplan.world.maps import MAP_LOADERS, OccupancyMap, load_map
 from prfplan.world.scenario import Scenario, scenario_from_dict
@@ -232,18 +233,14 @@ class PlanQuery:
     pieces: bool = False
 
 
-def parse_pose(text: str | None, name: str) -> tuple[tuple[float, float] | None, float | None]:
-    """``"X,Y"`` (m) or ``"X,Y,YAW"`` (m, m, rad) as ``((x, y), yaw or None)``."""
+def _pose(text: str | None, name: str) -> tuple[tuple[float, float] | None, float | None]:
+    """The query's ``X,Y[,YAW]`` (:func:`prfplan.io.parse_pose`); ``None``: the scenario's."""
     if text is None:
         return None, None
     try:
-        values = [float(v) for v in text.split(",")]
-        if len(values) not in (2, 3) or not all(math.isfinite(v) for v in values):
-            raise ValueError
-    except ValueError:
-        raise InputError(f"{name}: expected X,Y or X,Y,YAW (finite numbers: m, m, rad), "
-                         f"found {text!r}") from None
-    return (values[0], values[1]), (values[2] if len(values) == 3 else None)
+        return parse_pose(text)
+    except ValueError as exc:
+        raise InputError(f"{name}: {exc}") from None
 
 
 def plan_options(query: PlanQuery) -> tuple[dict[str, Any], Any, Any]:
@@ -252,8 +249,8 @@ def plan_options(query: PlanQuery) -> tuple[dict[str, Any], Any, Any]:
     options: dict[str, Any] = dict(method=query.method, max_candidates=query.max_candidates,
                                    objective=query.objective, curve=query.curve,
                                    moves=query.moves, legs=query.legs)
-    (start, start_heading), (goal, goal_heading) = (parse_pose(query.start, "start"),
-                                                    parse_pose(query.goal, "goal"))
+    (start, start_heading), (goal, goal_heading) = (_pose(query.start, "start"),
+                                                    _pose(query.goal, "goal"))
     if start_heading is not None:
         options["start_heading"] = start_heading
     if goal_heading is not None:
@@ -338,7 +335,7 @@ def compute_simulation(data: Any, query: SimulateQuery, limits: Limits,
     from prfplan.sim import simulate
 
     body = parse_body(data, limits)
-    (start, _), (goal, _) = parse_pose(query.start, "start"), parse_pose(query.goal, "goal")
+    (start, _), (goal, _) = _pose(query.start, "start"), _pose(query.goal, "goal")
     if (start is None) != (goal is None):
         raise InputError(f"start/goal: expected both or neither for a scenario, found "
                          f"start={query.start}, goal={query.goal}")
