@@ -169,6 +169,10 @@ IN_PROCESS = [
     ("polygon_vertices_20010", ["plan", "vertices.yaml", "--json", "out.json"],
      "polygon vertices"),
     ("paths_huge_lattice", ["paths", "30000", "30000"], "M + N"),
+    ("batch_summary_dev_full", ["batch", "q.csv", "--out", "r.parquet", "--summary",
+                                "/dev/full"], "character device"),
+    ("batch_radius_inf", ["batch", "q.csv", "--out", "r.parquet", "--radius", "inf"],
+     "--radius"),
     ("bezier_matrix_huge", ["bezier-matrix", "100000"], "order"),
 ]
 

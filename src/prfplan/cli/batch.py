@@ -10,9 +10,15 @@ import argparse
 import os
 import signal
 import sys
-from pathlib import Path
 
-from prfplan.cli.args import EXIT_FAILED, EXIT_OK, non_negative_int, positive_int
+from prfplan.cli.args import (
+    EXIT_FAILED,
+    EXIT_OK,
+    MAX_RADIUS,
+    non_negative_int,
+    number_in,
+    positive_int,
+)
 
 #: maps of at most this many cells get the exact optimum with --exact (default)
 EXACT_MAX_CELLS = 70_000
@@ -38,7 +44,8 @@ def batch_arguments(p: argparse.ArgumentParser) -> None:
                        "'dask scheduler' and 'dask worker ADDRESS')")
     p.add_argument("--maps", default=None, metavar="DIR",
                    help="folder of the maps named in the query files (default: beside them)")
-    p.add_argument("--radius", type=float, default=None, metavar="R",
+    p.add_argument("--radius", type=number_in(0.0, MAX_RADIUS, "m", low_open=False),
+                   default=None, metavar="R",
                    help="robot radius + margin (m) for rows without their own "
                    "(default: a point robot)")
     p.add_argument("--objective", default="vertices", metavar="NAME",
@@ -70,17 +77,16 @@ def batch_arguments(p: argparse.ArgumentParser) -> None:
 
 def _check_paths(args) -> None:
     from prfplan.errors import InputError
+    from prfplan.io import check_output_path
 
     for flag, path in (("--summary", args.summary), ("--plot", args.plot)):
-        if path and not Path(path).resolve().parent.is_dir():
-            raise InputError(f"{flag}: expected a path in an existing directory, found {path}")
+        if path:  # a new path or a regular file in a writable folder (never a device)
+            check_output_path(path, flag)
     from prfplan.planner.objectives import OBJECTIVES
 
     if args.objective not in OBJECTIVES:  # before any work
         raise InputError(f"--objective: expected one of {', '.join(sorted(OBJECTIVES))}, "
                          f"found {args.objective!r}")
-    if args.radius is not None and not args.radius >= 0:
-        raise InputError(f"--radius: expected a number >= 0 (m), found {args.radius}")
 
 
 def _settings(args):
