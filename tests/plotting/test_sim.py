@@ -72,6 +72,17 @@ def make_result(duration: float = 2.0, dt: float = 0.02, occupancy=None, scenari
 
 
 # ------------------------------------------------------------------------- summary
+def test_first_plan_is_never_labelled_a_replan():
+    """A replan at t = 0 (something seen at once) follows the first plan at the same
+    instant: the first curve is still the plan, the second the replan."""
+    res = make_result()
+    events = (SimpleNamespace(t=0.0, kind="replan", data={}),) + tuple(res.events)
+    res.plans = ((0.0, res.plans[0][1]), (0.0, res.plans[1][1]))
+    res.events = events
+    labels = [p.get_label() for p in by_gid(simulation_figure(res), "plan_curve")]
+    assert labels == ["plan at 0 s", "replan at 0 s"]
+
+
 def test_summary_figure_artist_data(tmp_path):
     res = make_result()
     fig = simulation_figure(res)

@@ -276,7 +276,8 @@ def _draw_plans(ax: Axes, plans: list[tuple[float, np.ndarray]],
         first = k == 0
         colour = st.C_CURVE if first else alt[(k - 1) % len(alt)]
         # later plans are replans (an obstacle blocked the way) or the next mission leg
-        is_replan = any(abs(t - rt) <= 1e-6 for rt in replan_times)
+        # (the first plan never is, even when a replan follows at the same instant)
+        is_replan = not first and any(abs(t - rt) <= 1e-6 for rt in replan_times)
         label = f"replan at {t:.3g} s" if is_replan else f"plan at {t:.3g} s"
         # thin, above the (thicker) driven trace so both stay visible
         (ln,) = ax.plot(c[:, 0], c[:, 1], ls="-" if first else (0, (4, 2.5)), color=colour,
