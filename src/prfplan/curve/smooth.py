@@ -45,8 +45,8 @@ from dataclasses import dataclass
 from functools import cache
 
 import numpy as np
-import numpy.polynomial.polynomial as npp
 
+from prfplan.curve._push_kernel import numeric_push
 from prfplan.curve.bezier import BezierCurve
 from prfplan.errors import InputError, non_negative_metres, require
 
@@ -206,54 +206,17 @@ def tabulated_blend_factors(phi) -> tuple[np.ndarray, np.ndarray]:
             SPIRAL_Q * np.sin(0.5 * phi))
 
 
-def _distance_to_half(X: np.ndarray, P: np.ndarray, a: np.ndarray) -> float:
-    """Distance from ``X`` (2,) to the cubic ``P`` (4, 2) and its tangent ray ``P[0] - s a``.
-
-    The cubic's nearest point is a root in [0, 1] of the quintic ``(B(t) - X) . B'(t)``
-    or an end point."""
-    M = np.array([[1, 0, 0, 0], [-3, 3, 0, 0], [3, -6, 3, 0], [-1, 3, -3, 1]], float)
-    c = M @ P  # power-basis coefficients (4, 2)
-    c0 = c.copy()
-    c0[0] -= X
-    dc = c[1:] * np.arange(1, 4)[:, None]
-    poly = npp.polymul(c0[:, 0], dc[:, 0]) + npp.polymul(c0[:, 1], dc[:, 1])
-    roots = npp.polyroots(poly)
-    t = roots.real[(np.abs(roots.imag) <= 1e-9) & (roots.real >= 0.0) & (roots.real <= 1.0)]
-    t = np.concatenate((t, [0.0, 1.0]))
-    Y = npp.polyval(t, c0).T  # (m, 2)
-    best = float(np.hypot(Y[:, 0], Y[:, 1]).min())
-    r = X - P[0]
-    along = max(0.0, -float(np.dot(r, a)))  # the ray runs backwards along a
-    return min(best, float(np.hypot(*(r + along * a))))
-
-
 def _numeric_push(phi: float, slack: float) -> float:
     """Push ``p`` (units of ``d``) with distance(``W' + p n_in``, blend) = ``slack`` (units
     of ``d``), for a slack beyond the blend's radius of curvature (where the apex is no
     longer the nearest point).
 
     By symmetry only the first spiral and its tangent ray matter; the distance is exact
-    (a quintic's roots) and the push is its root by Brent's method, bracketed by doubling
-    and nudged by 1e-12 to the clearing side."""
-    a = np.array([1.0, 0.0])
-    b = np.array([math.cos(phi), math.sin(phi)])
-    B, _ = blend_controls(np.zeros((1, 2)), a[None], b[None], np.ones(1))
-    n_in = (b - a) / np.hypot(*(b - a))
-    lo = SPIRAL_Q * math.sin(0.5 * phi)
-
-    def gap(p: float) -> float:
-        return _distance_to_half(p * n_in, B[0], a) - slack
-
-    hi = lo + slack
-    while gap(hi) < 0.0:
-        hi = lo + 2.0 * (hi - lo)
-    if gap(lo) >= 0.0:
-        return lo
-    # scipy.optimize costs ~0.2 s to import and only this rare case (slack larger than the
-    # blend's radius of curvature) needs it, so it is imported here, not at start-up.
-    from scipy.optimize import brentq
-
-    return float(brentq(gap, lo, hi, xtol=1e-14, rtol=4 * np.finfo(float).eps)) * (1 + 1e-12)
+    (a quintic's roots) and the push its root (compiled, :mod:`prfplan.curve._push_kernel`)."""
+    a = np.array([[1.0, 0.0]])
+    b = np.array([[math.cos(phi), math.sin(phi)]])
+    B, _ = blend_controls(np.zeros((1, 2)), a, b, np.ones(1))
+    return numeric_push(B[0], phi, SPIRAL_Q * math.sin(0.5 * phi), slack)
 
 
 # --------------------------------------------------------------------------- layout
