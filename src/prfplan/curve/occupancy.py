@@ -289,8 +289,10 @@ def _clip(p, e, q0, q1, t0, t1):  # pragma: no cover - compiled
 
 @numba.njit(cache=True, nogil=True)
 def _query(ax, ay, bx, by, occ, sat, ox, oy, c, h,  # noqa: C901 numba hot loop
-           outside, want_inside):  # pragma: no cover - compiled
-    """(distance clamped to h, nearest cell flat index or -1, meets interior) of a segment."""
+           outside, want_inside, stop):  # pragma: no cover - compiled
+    """(distance clamped to h, nearest cell flat index or -1, meets interior) of a segment;
+    the search ends as soon as a distance below ``stop`` (m) is found (a yes/no question
+    needs no more: the distance returned is then some distance below ``stop``)."""
     rows, cols = occ.shape
     best = h
     bcell = -1
@@ -336,7 +338,7 @@ def _query(ax, ay, bx, by, occ, sat, ox, oy, c, h,  # noqa: C901 numba hot loop
         cj1 = _cell_index((max(pay, pby) - oy) / c, jlo_cap, jhi_cap)
         k = 0
         while best > 0.0:
-            if (k - 1) * c - tol >= best:
+            if (k - 1) * c - tol >= best or best < stop:
                 break
             ilo = ci0 - k
             ihi = ci1 + k
@@ -357,7 +359,7 @@ def _query(ax, ay, bx, by, occ, sat, ox, oy, c, h,  # noqa: C901 numba hot loop
                 best, bcell = _strip(ax, ay, bx, by, occ, sat, ox, oy, c, ihi, ihi, jlo + 1,
                                      jhi - 1, best, bcell)
             k += 1
-        if best == 0.0 and not want_inside:
+        if (best == 0.0 or best < stop) and not want_inside:
             break
     inside = False
     if want_inside and best <= tol:
@@ -383,14 +385,14 @@ def _query(ax, ay, bx, by, occ, sat, ox, oy, c, h,  # noqa: C901 numba hot loop
 
 
 @numba.njit(cache=True, nogil=True)
-def _query_all(a, b, occ, sat, ox, oy, c, h, outside, want_inside):  # pragma: no cover
+def _query_all(a, b, occ, sat, ox, oy, c, h, outside, want_inside, stop):  # pragma: no cover
     k = a.shape[0]
     dist = np.empty(k)
     cell = np.empty(k, np.int64)
     inside = np.zeros(k, np.bool_)
     for s in range(k):
         d, ci, ins = _query(a[s, 0], a[s, 1], b[s, 0], b[s, 1], occ, sat, ox, oy, c, h,
-                            outside, want_inside)
+                            outside, want_inside, stop)
         dist[s] = d
         cell[s] = ci
         inside[s] = ins
@@ -407,7 +409,7 @@ def _any_collision(p, occ, sat, ox, oy, c, h, outside, required):  # pragma: no 
     want_inside = required == 0.0
     for s in range(p.shape[0]):
         d, _ci, ins = _query(p[s, 0], p[s, 1], p[s, 0], p[s, 1], occ, sat, ox, oy, c, h,
-                             outside, want_inside)
+                             outside, want_inside, -1.0 if want_inside else required)
         if (ins if want_inside else d < required):
             return True
     return False
@@ -535,10 +537,10 @@ class OccupancyChecker:
             raise InputError(f"horizon: expected a finite number > 0 (m), found {horizon!r}")
         return h
 
-    def _run(self, a, b, h: float, want_inside: bool):
+    def _run(self, a, b, h: float, want_inside: bool, stop: float = -1.0):
         dist, cell, inside = _query_all(a, b, self.occupied, self._sat, self.origin[0],
                                         self.origin[1], self.cell, float(h),
-                                        self.outside_blocked, want_inside)
+                                        self.outside_blocked, want_inside, float(stop))
         if self.empty:
             dist[:] = np.inf
         return dist, cell, inside
@@ -627,10 +629,11 @@ class OccupancyChecker:
             return np.asarray(self.check(points, required).violations, bool)
         a = np.ascontiguousarray(points[:-1])
         b = np.ascontiguousarray(points[1:])
-        dist, _cell, inside = self._run(a, b, max(self.horizon, required + self.cell),
-                                        required == 0)
-        violations = dist < required
-        return violations | inside if required == 0 else violations
+        if required > 0:  # yes/no: distances need only be exact up to ``required``
+            dist, _cell, _inside = self._run(a, b, required + self.cell, False, required)
+            return dist < required
+        dist, _cell, inside = self._run(a, b, max(self.horizon, self.cell), True)
+        return (dist < required) | inside
 
     def verdict(self, points: np.ndarray, required: float, deviation: float) -> tuple[bool, float]:
         """``(ok, certified clearance m)`` of :meth:`check`, without validation or report.
