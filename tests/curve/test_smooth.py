@@ -420,3 +420,27 @@ def test_diverging_pushes_give_smaller_blends_not_a_far_curve():
     assert np.all(np.isfinite(c.vertices))
     assert_g1(c, 1e-6)
     assert np.array_equal(c.pieces[-1].end, route[-1])
+
+
+@settings(max_examples=40)
+@given(phi=st.floats(0.05, 3.0), slack=st.floats(0.05, 30.0))
+def test_numeric_push_puts_the_blend_exactly_slack_away(phi: float, slack: float):
+    """The compiled push (prfplan.curve._push_kernel) against shapely's distance from the
+    pushed vertex to a densely sampled first spiral and its tangent ray."""
+    from prfplan.curve._push_kernel import numeric_push
+    from prfplan.curve.smooth import SPIRAL_Q
+
+    a, b = np.array([1.0, 0.0]), np.array([math.cos(phi), math.sin(phi)])
+    B, _ = blend_controls(np.zeros((1, 2)), a[None], b[None], np.ones(1))
+    lo = SPIRAL_Q * math.sin(0.5 * phi)
+    p = numeric_push(B[0], phi, lo, slack)
+    n_in = (b - a) / np.linalg.norm(b - a)
+    spiral = BezierCurve(B[0]).evaluate(DENSE)
+    ray = np.array([B[0, 0] - 1e3 * a, B[0, 0]])
+    where = Point(*(p * n_in))
+    distance = min(where.distance(LineString(spiral)), where.distance(LineString(ray)))
+    assert p >= lo
+    if p > lo:  # the push is the root: exactly ``slack`` away (sampling error ~1e-8)
+        assert distance == pytest.approx(slack, rel=1e-6, abs=1e-7)
+    else:  # the apex push already clears the slack
+        assert distance >= slack - 1e-7

@@ -251,3 +251,17 @@ def test_movingai_bounds(name):
         assert r.length >= math.dist(s, g) - 1e-9
         if k < 3:
             check_polyline(r, m.blocked, s, g, m.resolution, m.origin)
+
+
+def test_repeated_queries_are_answered_from_the_memo_and_read_only():
+    occ = np.zeros((6, 8), bool)
+    occ[1:5, 3] = True
+    ref = ExactReference(occ)
+    first = ref.path((0.0, 2.0), (7.0, 2.0))
+    again = ref.path((0.0, 2.0), (7.0, 2.0))
+    assert again is first
+    assert not first.points.flags.writeable
+    other = ref.path((0.0, 2.0), (7.0, 3.0))
+    assert other is not first and other.length != first.length
+    fresh = ExactReference(occ).path((0.0, 2.0), (7.0, 2.0))
+    assert fresh.length == first.length and np.array_equal(fresh.points, first.points)

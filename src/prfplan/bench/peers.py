@@ -26,8 +26,9 @@ Peers whose package is missing are still listed with ``available = False`` and a
                           exact Euclidean optimum).
 ``prfplan-dp``            the raw DP :func:`prfplan.engine.dp.best_path` on the lattice of
                           the start/goal box (monotone paths only, no curve).
-``pyastar2d``             A* in C++ (pyastar2d), 4- or 8-connected (8: corner cutting allowed
-                          by pyastar2d, diagonal cost = cell weight).
+``pyastar2d``             A* in C++ (pyastar2d's ``astar_path``, the whole public call),
+                          4- or 8-connected (8: corner cutting allowed by pyastar2d,
+                          diagonal cost = cell weight).
 ``pathfinding``           A* in pure Python (``pathfinding``), 4-connected or 8-connected
                           without corner cutting (``DiagonalMovement.only_when_no_obstacle``).
 ``pmp-astar``             python-motion-planning A* (8-connected, no corner cutting unless
@@ -254,19 +255,19 @@ def _prepare_dp(occ, diagonal, grid=None, **_):
 
 # ------------------------------------------------------------------------------ pyastar2d
 class _PyAstarSolver:
+    """pyastar2d's public ``astar_path`` call, as a user makes it: the timed query includes
+    its checks and its copy of the weights (the peer's whole call, like ``plan()``)."""
+
     def __init__(self, occ: np.ndarray, diagonal: bool):
         import pyastar2d
 
-        self._astar = pyastar2d.astar.astar  # the C++ entry point (no per-call flatten/copy)
-        self.h, self.w = occ.shape
-        self.weights = np.where(occ, np.inf, 1.0).astype(np.float32).ravel()
+        self._astar_path = pyastar2d.astar_path
+        self.weights = np.where(occ, np.inf, 1.0).astype(np.float32)  # [row, col]
         self.diagonal = diagonal
-        self._heuristic = int(pyastar2d.Heuristic.DEFAULT)
 
     def __call__(self, start, goal):
         (si, sj), (gi, gj) = _cells(start, goal)
-        path = self._astar(self.weights, self.h, self.w, sj * self.w + si, gj * self.w + gi,
-                           self.diagonal, self._heuristic)
+        path = self._astar_path(self.weights, (sj, si), (gj, gi), allow_diagonal=self.diagonal)
         if path is None:
             return None
         path = np.asarray(path)  # rows of (row, col)

@@ -40,6 +40,8 @@ from prfplan.errors import InputError, require
 __all__ = ["ExactPath", "ExactReference", "exact_shortest_path"]
 
 BINS = 1024  # angular shadow bins per expansion
+#: Answers of :meth:`ExactReference.path` kept per map (the memo is emptied when full).
+RECENT_QUERIES = 64
 SPAN_EPS = 1e-9  # rad: shadows are shrunk by this much (conservative)
 TWO_PI = 2.0 * math.pi
 
@@ -510,6 +512,9 @@ class ExactReference:
         # internal cell coordinates are shifted by one.
         self._walled = np.pad(self.occupied, 1, constant_values=True)
         self._vid, self._vx, self._vy, self._pats = _vertices(self._walled, _TABLE)
+        # the last answers: one plan asks for the same pair several times (legs, taut
+        # route, pinch check); dict operations are atomic, so threads may share it
+        self._recent: dict[tuple[float, float, float, float], ExactPath] = {}
 
     @property
     def vertex_count(self) -> int:
@@ -544,6 +549,16 @@ class ExactReference:
         gx, gy = self._to_cells(_point(goal, "goal"), "goal")
         if (sx, sy) == (gx, gy):
             return ExactPath(0.0, np.array([start, goal], dtype=float).reshape(2, 2))
+        key = (sx, sy, gx, gy)
+        found = self._recent.get(key)
+        if found is None:
+            found = self._search(sx, sy, gx, gy)
+            if len(self._recent) >= RECENT_QUERIES:
+                self._recent.clear()
+            self._recent[key] = found
+        return found
+
+    def _search(self, sx: float, sy: float, gx: float, gy: float) -> ExactPath:
         length, parent, px, py = _search(
             self._walled, self._vid, self._vx, self._vy, self._pats,
             sx + 1.0, sy + 1.0, gx + 1.0, gy + 1.0, BINS,
@@ -555,6 +570,7 @@ class ExactReference:
             chain.append(int(parent[chain[-1]]))
         cells = np.column_stack((px[chain[::-1]], py[chain[::-1]]))
         points = self.origin + (cells - 1.5) * self.cell
+        points.flags.writeable = False  # answers are shared by the memo of recent queries
         return ExactPath(float(length) * self.cell, points)
 
 

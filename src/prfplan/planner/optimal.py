@@ -191,21 +191,25 @@ def _corridor_mask(shape: tuple[int, int], segments, width: float) -> np.ndarray
     return allowed
 
 
-def _corridor_grid(grid: Grid, hop: _Hop) -> Grid:
-    """``grid`` with the nodes outside ``hop``'s corridor made faults."""
+def _corridor_grid(grid: Grid, hop: _Hop, built: dict[_Hop, Grid]) -> Grid:
+    """``grid`` with the nodes outside ``hop``'s corridor made faults (``built``: the
+    corridor grids of this plan so far, by hop)."""
     if hop.width is None:
         return grid
-    allowed = _corridor_mask(grid.fault.shape, hop.segments, hop.width)
-    return replace(grid, fault=grid.fault | ~allowed)
+    found = built.get(hop)
+    if found is None:
+        allowed = _corridor_mask(grid.fault.shape, hop.segments, hop.width)
+        found = built[hop] = replace(grid, fault=grid.fault | ~allowed)
+    return found
 
 
-def _hops(grid: Grid, a: Node, b: Node) -> list[_Hop] | None:
+def _hops(grid: Grid, a: Node, b: Node, built: dict[_Hop, Grid]) -> list[_Hop] | None:
     """The hop ``a -> b`` in the narrowest corridor holding a monotone path, else in the
     full grid, else the Manhattan route legs of ``a -> b`` (``None``: unreachable)."""
     width = CORRIDOR_CELLS
     while width <= CORRIDOR_MAX_CELLS:
         hop = _Hop(a, b, ((a, b),), width)
-        if monotone_path_exists(_corridor_grid(grid, hop), a, b):
+        if monotone_path_exists(_corridor_grid(grid, hop, built), a, b):
             return [hop]
         width *= 2
     pairs = plan_legs(grid, a, b)
@@ -214,14 +218,14 @@ def _hops(grid: Grid, a: Node, b: Node) -> list[_Hop] | None:
     return [_Hop(p, q, ((p, q),), None) for p, q in pairs]
 
 
-def _merged(grid: Grid, first: _Hop, second: _Hop) -> _Hop | None:
+def _merged(grid: Grid, first: _Hop, second: _Hop, built: dict[_Hop, Grid]) -> _Hop | None:
     """``first`` and ``second`` as one hop when both have corridors and the union of
     them holds a monotone path, else ``None``."""
     if first.width is None or second.width is None:
         return None
     hop = _Hop(first.start, second.goal, first.segments + second.segments,
                max(first.width, second.width))
-    if monotone_path_exists(_corridor_grid(grid, hop), hop.start, hop.goal):
+    if monotone_path_exists(_corridor_grid(grid, hop, built), hop.start, hop.goal):
         return hop
     return None
 
@@ -238,17 +242,18 @@ def optimal_legs(grid: Grid, start: Node, goal: Node) -> list[tuple[Node, Node, 
     nodes = _snapped_nodes(grid, ref, start, goal)
     if nodes is None:
         return None
+    built: dict[_Hop, Grid] = {}
     hops: list[_Hop] = []
     for a, b in zip(nodes[:-1], nodes[1:], strict=True):
-        more = _hops(grid, a, b)
+        more = _hops(grid, a, b, built)
         if more is None:
             return None
         hops.extend(more)
     legs: list[_Hop] = [hops[0]]
     for hop in hops[1:]:
-        merged = _merged(grid, legs[-1], hop)
+        merged = _merged(grid, legs[-1], hop, built)
         if merged is None:
             legs.append(hop)
         else:
             legs[-1] = merged
-    return [(hop.start, hop.goal, _corridor_grid(grid, hop)) for hop in legs]
+    return [(hop.start, hop.goal, _corridor_grid(grid, hop, built)) for hop in legs]
