@@ -22,20 +22,22 @@ surviving candidate must keep the path taut (it turns around an obstacle at the 
 tangent at the candidate, and is then confirmed by an exact line-of-sight walk (integer /
 half-integer coordinates are decided exactly by cross products).  Internally coordinates are in
 cells with the map's lower-left corner at ``(0, 0)``.  :class:`ExactReference` precomputes the
-per-map data once; ``exact_shortest_path`` is a thin wrapper.  Only ``radius == 0`` (a point
-robot) is implemented.
+per-map data once; ``exact_shortest_path`` is a thin wrapper.  A disc robot of radius below
+half a cell is answered by :mod:`prfplan.grid.exact_disc` (the tangent graph of the corner
+circles).
 """
 
 from __future__ import annotations
 
 import heapq
 import math
-from dataclasses import dataclass, field
 
 import numpy as np
 from numba import njit
 
 from prfplan.errors import InputError, require
+from prfplan.grid.exact_disc import DiscReference
+from prfplan.grid.exact_path import ExactPath
 
 __all__ = ["ExactPath", "ExactReference", "exact_shortest_path"]
 
@@ -44,19 +46,6 @@ BINS = 1024  # angular shadow bins per expansion
 RECENT_QUERIES = 64
 SPAN_EPS = 1e-9  # rad: shadows are shrunk by this much (conservative)
 TWO_PI = 2.0 * math.pi
-
-
-@dataclass(frozen=True)
-class ExactPath:
-    """``length`` (m, ``math.inf`` if unreachable) and ``points`` ``(K, 2)`` world ``(x, y)``
-    from start to goal (``(0, 2)`` when unreachable)."""
-
-    length: float
-    points: np.ndarray = field(repr=False)
-
-    @property
-    def found(self) -> bool:
-        return math.isfinite(self.length)
 
 
 # ------------------------------------------------------------------------- local geometry
@@ -515,6 +504,18 @@ class ExactReference:
         # the last answers: one plan asks for the same pair several times (legs, taut
         # route, pinch check); dict operations are atomic, so threads may share it
         self._recent: dict[tuple[float, float, float, float], ExactPath] = {}
+        self._discs: dict[float, DiscReference] = {}
+
+    def disc(self, radius: float) -> DiscReference:
+        """The :class:`~prfplan.grid.exact_disc.DiscReference` of this map for ``radius``
+        (m, in ``(0, cell / 2)``), built on first use and kept."""
+        found = self._discs.get(radius)
+        if found is None:
+            found = DiscReference(self.occupied, self.cell,
+                                  (float(self.origin[0]), float(self.origin[1])),
+                                  float(radius))
+            self._discs[radius] = found
+        return found
 
     @property
     def vertex_count(self) -> int:
@@ -543,8 +544,11 @@ class ExactReference:
         return f"x {x0:g}..{x0 + w * self.cell:g}, y {y0:g}..{y0 + h * self.cell:g}"
 
     def path(self, start, goal, *, radius: float = 0.0) -> ExactPath:
-        """Shortest path from world ``start`` to ``goal`` (m); see the module docstring."""
-        require(radius == 0, "radius", "0 (only a point robot is implemented)", radius)
+        """Shortest path from world ``start`` to ``goal`` (m); see the module docstring.
+        ``radius`` (m) in ``(0, cell / 2)``: a disc robot's centre path instead
+        (:class:`prfplan.grid.exact_disc.DiscReference`, built once per radius)."""
+        if radius != 0:
+            return self.disc(radius).path(start, goal)
         sx, sy = self._to_cells(_point(start, "start"), "start")
         gx, gy = self._to_cells(_point(goal, "goal"), "goal")
         if (sx, sy) == (gx, gy):

@@ -1,0 +1,327 @@
+"""The exact reference optimum for a disc robot: shortest path of a disc among grid squares.
+
+What.  The same world as :mod:`prfplan.grid.exact` (``occupied[row = y, col = x]`` blocked
+cells, closed squares of side ``cell`` m, everything outside the map rectangle blocked), and a
+disc robot of radius ``radius`` (m) with ``0 < radius < cell / 2``: its centre must keep a
+distance of at least ``radius`` from every blocked square and from the outside.  Such a centre
+path is a chain of straight segments and circular arcs of radius ``radius`` around the convex
+corners of the blocked region (a lattice point with exactly one blocked cell among the four
+around it; the arc lies in the diagonally opposite quadrant, inside a free cell).
+
+Method.  The tangent graph: nodes are start, goal and the tangent points on those corner arcs;
+edges are the straight tangents (start / goal to a circle, and the four common tangents of two
+circles) whose both ends lie on the arcs and whose segment keeps the clearance (a compiled
+walk over the cells near the segment, exact segment-to-square distances), and the arcs between
+consecutive nodes on one corner circle.  Every graph path is a feasible centre path and the
+shortest centre path is one of them, so Dijkstra (scipy) gives the optimum.  Below half a
+cell an arc cannot come nearer than ``radius`` to any square but its own, which is why larger
+radii are refused (the grown squares then merge and arcs can be cut).  Clearances are checked
+with a relative tolerance of :data:`CLEARANCE_RTOL` (tangent segments touch the grown squares).
+The circle-to-circle tangents are built once per map (:class:`DiscReference`); at most
+:data:`MAX_CIRCLES` corners are accepted, since the build is quadratic in them.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+from numba import njit
+from scipy.sparse import coo_matrix
+from scipy.sparse.csgraph import dijkstra
+
+from prfplan.errors import InputError, require
+from prfplan.grid.exact_path import ExactPath
+
+__all__ = ["CLEARANCE_RTOL", "MAX_CIRCLES", "DiscReference"]
+
+#: Relative slack of the clearance test (a tangent touches a grown square exactly).
+CLEARANCE_RTOL = 1e-9
+#: Corner circles accepted per map (the circle-to-circle tangents are quadratic in them).
+MAX_CIRCLES = 2000
+#: Points per quarter arc in the returned polyline.
+ARC_POINTS = 16
+
+# the quadrant (start angle of the 90-degree arc) facing away from the one blocked cell,
+# indexed by which of the four cells around the corner is blocked: LL, LR, UL, UR
+_ARC_START = np.array([0.0, 0.5 * math.pi, 1.5 * math.pi, math.pi])
+
+
+@njit(cache=True, nogil=True)
+def _box_distance(ax, ay, bx, by, x0, y0):  # pragma: no cover - compiled
+    """Distance from segment a-b to the unit square [x0, x0 + 1] x [y0, y0 + 1]."""
+    x1 = x0 + 1.0
+    y1 = y0 + 1.0
+    # does the segment meet the square? (Liang-Barsky clip)
+    t0, t1 = 0.0, 1.0
+    ex, ey = bx - ax, by - ay
+    meets = True
+    for p, e, lo, hi in ((ax, ex, x0, x1), (ay, ey, y0, y1)):
+        if e == 0.0:
+            if p < lo or p > hi:
+                meets = False
+        else:
+            ta, tb = (lo - p) / e, (hi - p) / e
+            if ta > tb:
+                ta, tb = tb, ta
+            t0, t1 = max(t0, ta), min(t1, tb)
+    if meets and t0 <= t1:
+        return 0.0
+    best = math.inf
+    for px, py in ((ax, ay), (bx, by)):  # segment ends to the square
+        dx = max(x0 - px, 0.0, px - x1)
+        dy = max(y0 - py, 0.0, py - y1)
+        best = min(best, math.hypot(dx, dy))
+    dd = ex * ex + ey * ey
+    if dd > 0.0:
+        for cx, cy in ((x0, y0), (x1, y0), (x0, y1), (x1, y1)):  # square corners to it
+            t = min(max(((cx - ax) * ex + (cy - ay) * ey) / dd, 0.0), 1.0)
+            best = min(best, math.hypot(cx - ax - t * ex, cy - ay - t * ey))
+    return best
+
+
+@njit(cache=True, nogil=True)
+def _clear(occ, ax, ay, bx, by, r):  # pragma: no cover - compiled
+    """Does segment a-b (cell coordinates of the padded map) keep distance >= r (< 1) from
+    every blocked cell?  Walks the cells within one cell of the segment, column by column
+    (or row by row, along its longer axis)."""
+    h, w = occ.shape
+    steep = abs(by - ay) > abs(bx - ax)
+    if steep:  # walk rows: swap the axes
+        ax, ay, bx, by = ay, ax, by, bx
+    if ax > bx:
+        ax, ay, bx, by = bx, by, ax, ay
+    slope = (by - ay) / (bx - ax) if bx > ax else 0.0
+    for i in range(int(math.floor(ax)) - 1, int(math.floor(bx)) + 2):
+        xa = min(max(float(i) - 1.0, ax), bx)
+        xb = min(max(float(i) + 2.0, ax), bx)
+        ya, yb = ay + slope * (xa - ax), ay + slope * (xb - ax)
+        for j in range(int(math.floor(min(ya, yb))) - 1, int(math.floor(max(ya, yb))) + 2):
+            row, col = (i, j) if steep else (j, i)
+            if 0 <= row < h and 0 <= col < w and occ[row, col]:
+                x0, y0 = (float(j), float(i)) if steep else (float(i), float(j))
+                if steep:
+                    d = _box_distance(ay, ax, by, bx, x0, y0)
+                else:
+                    d = _box_distance(ax, ay, bx, by, x0, y0)
+                if d < r:
+                    return False
+    return True
+
+
+@njit(cache=True, nogil=True)
+def _clear_all(occ, seg, r):  # pragma: no cover - compiled
+    out = np.empty(seg.shape[0], np.bool_)
+    for k in range(seg.shape[0]):
+        out[k] = _clear(occ, seg[k, 0], seg[k, 1], seg[k, 2], seg[k, 3], r)
+    return out
+
+
+def _on_arc(theta: np.ndarray, start: np.ndarray) -> np.ndarray:
+    """Is angle ``theta`` (rad) on the quarter arc ``[start, start + pi/2]``? (tolerant)"""
+    rel = np.mod(theta - start, 2.0 * math.pi)
+    return (rel <= 0.5 * math.pi + 1e-12) | (rel >= 2.0 * math.pi - 1e-12)
+
+
+@dataclass(frozen=True)
+class _Tangents:
+    """Straight candidate edges: ends ``(n, 2)`` each, circles (-1: start/goal), angles."""
+
+    a: np.ndarray
+    b: np.ndarray
+    circle_a: np.ndarray
+    circle_b: np.ndarray
+    angle_a: np.ndarray
+    angle_b: np.ndarray
+
+
+def _point_tangents(p: np.ndarray, centres: np.ndarray, starts: np.ndarray, r: float
+                    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """From point ``p`` to every circle: tangent points ``(2V, 2)``, circle ids, angles
+    (those on the circles' arcs only)."""
+    d = p[None, :] - centres
+    dist = np.hypot(d[:, 0], d[:, 1])
+    ok = dist > r
+    base = np.arctan2(d[:, 1], d[:, 0])
+    alpha = np.arccos(np.clip(r / np.where(ok, dist, 1.0), -1.0, 1.0))
+    ids = np.concatenate((np.arange(len(centres)), np.arange(len(centres))))
+    theta = np.concatenate((base + alpha, base - alpha))
+    keep = np.concatenate((ok, ok)) & _on_arc(theta, starts[ids])
+    ids, theta = ids[keep], theta[keep]
+    points = centres[ids] + r * np.column_stack((np.cos(theta), np.sin(theta)))
+    return points, ids, theta
+
+
+def _circle_tangents(centres: np.ndarray, starts: np.ndarray, r: float) -> _Tangents:
+    """The common tangents of every pair of circles whose both ends lie on the arcs."""
+    i, j = np.triu_indices(len(centres), 1)
+    d = centres[j] - centres[i]
+    dist = np.hypot(d[:, 0], d[:, 1])
+    base = np.arctan2(d[:, 1], d[:, 0])
+    parts = []
+    for side in (1.0, -1.0):  # outer tangents: both ends at base +- pi/2
+        th = base + side * 0.5 * math.pi
+        parts.append((i, j, th, th))
+    inner = dist > 2.0 * r
+    beta = np.arccos(np.clip(2.0 * r / np.where(inner, dist, 1.0), -1.0, 1.0))
+    for side in (1.0, -1.0):  # inner tangents cross between the circles
+        parts.append((i[inner], j[inner], (base + side * beta)[inner],
+                      (base + math.pi + side * beta)[inner]))
+    ci = np.concatenate([p[0] for p in parts])
+    cj = np.concatenate([p[1] for p in parts])
+    ta = np.concatenate([p[2] for p in parts])
+    tb = np.concatenate([p[3] for p in parts])
+    keep = _on_arc(ta, starts[ci]) & _on_arc(tb, starts[cj])
+    ci, cj, ta, tb = ci[keep], cj[keep], ta[keep], tb[keep]
+    a = centres[ci] + r * np.column_stack((np.cos(ta), np.sin(ta)))
+    b = centres[cj] + r * np.column_stack((np.cos(tb), np.sin(tb)))
+    return _Tangents(a, b, ci, cj, ta, tb)
+
+
+@dataclass(frozen=True, eq=False)
+class DiscReference:
+    """Per-map tangent graph of a disc robot (module docstring); :meth:`path` answers
+    queries.  ``occupied[y, x]`` bool, ``cell`` m, ``origin`` the centre of cell (0, 0),
+    ``radius`` m in ``(0, cell / 2)``."""
+
+    occupied: np.ndarray = field(repr=False)
+    cell: float
+    origin: tuple[float, float]
+    radius: float
+    _walled: np.ndarray = field(init=False, repr=False)
+    _centres: np.ndarray = field(init=False, repr=False)
+    _starts: np.ndarray = field(init=False, repr=False)
+    _edges: _Tangents = field(init=False, repr=False)
+
+    def __post_init__(self) -> None:
+        occ = np.asarray(self.occupied, bool)
+        require(occ.ndim == 2 and occ.size > 0, "occupied", "a non-empty 2-D array [y, x]",
+                f"shape {occ.shape}")
+        require(math.isfinite(self.cell) and self.cell > 0, "cell", "a finite number > 0 (m)",
+                self.cell)
+        r = self.radius / self.cell
+        require(math.isfinite(r) and 0.0 < r < 0.5, "radius",
+                f"a number in (0, {0.5 * self.cell:g}) m (half a cell)", self.radius)
+        walled = np.pad(occ, 1, constant_values=True)
+        blocked = np.stack((walled[:-1, :-1], walled[:-1, 1:], walled[1:, :-1], walled[1:, 1:]))
+        single = blocked.sum(axis=0) == 1  # [q, p]: the corner (p + 1, q + 1) of the padded map
+        q, p = np.nonzero(single)
+        a, b = p + 1, q + 1
+        if len(a) > MAX_CIRCLES:
+            raise InputError(f"occupied: expected at most {MAX_CIRCLES} convex corners for the "
+                             f"disc reference, found {len(a)}")
+        which = np.argmax(blocked[:, q, p], axis=0)
+        centres = np.column_stack((a, b)).astype(float)
+        starts = _ARC_START[which]
+        tangents = _circle_tangents(centres, starts, r)
+        seg = np.ascontiguousarray(np.hstack((tangents.a, tangents.b)))
+        ok = _clear_all(walled, seg, r * (1.0 - CLEARANCE_RTOL)) if len(seg) else \
+            np.zeros(0, bool)
+        kept = _Tangents(*(np.asarray(x)[ok] for x in (
+            tangents.a, tangents.b, tangents.circle_a, tangents.circle_b, tangents.angle_a,
+            tangents.angle_b)))
+        object.__setattr__(self, "occupied", occ)
+        object.__setattr__(self, "_walled", walled)
+        object.__setattr__(self, "_centres", centres)
+        object.__setattr__(self, "_starts", starts)
+        object.__setattr__(self, "_edges", kept)
+
+    @property
+    def circle_count(self) -> int:
+        return int(len(self._centres))
+
+    def _to_cells(self, p, name: str) -> np.ndarray:
+        try:
+            q = np.asarray(p, dtype=float).reshape(2)
+        except (TypeError, ValueError):
+            raise InputError(f"{name}: expected a point (x, y) in metres, found {p!r}") from None
+        require(bool(np.all(np.isfinite(q))), name, "finite coordinates (m)", tuple(q))
+        return (q - np.asarray(self.origin, float)) / self.cell + 1.5  # padded cell coords
+
+    def _free(self, u: np.ndarray) -> bool:
+        r = self.radius / self.cell * (1.0 - CLEARANCE_RTOL)
+        return bool(_clear_all(self._walled, np.array([[u[0], u[1], u[0], u[1]]]), r)[0])
+
+    def path(self, start, goal) -> ExactPath:
+        """Shortest centre path from world ``start`` to ``goal`` (m); ``length`` inf when
+        an end is too near an obstacle (or outside the map) or the goal is unreachable."""
+        s, g = self._to_cells(start, "start"), self._to_cells(goal, "goal")
+        if not (self._free(s) and self._free(g)):
+            return ExactPath(math.inf, np.zeros((0, 2)))
+        r = self.radius / self.cell
+        e = self._edges
+        ps, cs, ts = _point_tangents(s, self._centres, self._starts, r)
+        pg, cg, tg = _point_tangents(g, self._centres, self._starts, r)
+        # straight edges: circle-circle (map), start-circle, goal-circle, start-goal
+        a = np.vstack((e.a, np.repeat(s[None], len(ps), 0), np.repeat(g[None], len(pg), 0),
+                       s[None]))
+        b = np.vstack((e.b, ps, pg, g[None]))
+        n_map = len(e.a)
+        fresh = np.ascontiguousarray(np.hstack((a[n_map:], b[n_map:])))
+        ok = np.concatenate((np.ones(n_map, bool),
+                             _clear_all(self._walled, fresh, r * (1.0 - CLEARANCE_RTOL))))
+        # node ids: 0 start, 1 goal, then one node per end of a straight edge on a circle
+        m = len(a)
+        circle_a = np.concatenate((e.circle_a, np.full(len(ps) + len(pg) + 1, -1)))
+        circle_b = np.concatenate((e.circle_b, cs, cg, [-1]))
+        angle_a = np.concatenate((e.angle_a, np.zeros(len(ps) + len(pg) + 1)))
+        angle_b = np.concatenate((e.angle_b, ts, tg, [0.0]))
+        node_a = np.concatenate((2 + np.arange(n_map), np.zeros(len(ps), int),
+                                 np.ones(len(pg), int), [0]))
+        node_b = 2 + m + np.arange(m)
+        node_b[-1] = 1  # the start-goal edge ends at the goal
+        keep = ok
+        u, v = node_a[keep], node_b[keep]
+        w = np.hypot(*(b[keep] - a[keep]).T)
+        # arcs: consecutive nodes (by angle from the arc's start) on each circle
+        on_circle = np.concatenate((np.flatnonzero(keep & (circle_a >= 0)),
+                                    m + np.flatnonzero(keep & (circle_b >= 0))))
+        ids = np.concatenate((node_a, node_b))[on_circle]
+        circ = np.concatenate((circle_a, circle_b))[on_circle]
+        ang = np.concatenate((angle_a, angle_b))[on_circle]
+        rel = np.mod(ang - self._starts[circ] + 1e-12, 2.0 * math.pi) - 1e-12
+        order = np.lexsort((rel, circ))
+        ids, circ, rel = ids[order], circ[order], rel[order]
+        same = circ[1:] == circ[:-1]
+        u = np.concatenate((u, ids[:-1][same]))
+        v = np.concatenate((v, ids[1:][same]))
+        w = np.concatenate((w, r * np.maximum(np.diff(rel)[same], 0.0)))
+        n_nodes = 2 + 2 * m
+        graph = coo_matrix((w + 1e-300, (u, v)), shape=(n_nodes, n_nodes)).tocsr()
+        dist, pred = dijkstra(graph, directed=False, indices=0, return_predecessors=True)
+        if not math.isfinite(dist[1]):
+            return ExactPath(math.inf, np.zeros((0, 2)))
+        where = np.zeros((n_nodes, 2))
+        where[0], where[1] = s, g
+        where[node_a[node_a >= 2]] = a[node_a >= 2]
+        where[node_b[node_b >= 2]] = b[node_b >= 2]
+        node_circle = np.full(n_nodes, -1)
+        node_angle = np.zeros(n_nodes)
+        node_circle[node_a[node_a >= 2]] = circle_a[node_a >= 2]
+        node_angle[node_a[node_a >= 2]] = angle_a[node_a >= 2]
+        node_circle[node_b[node_b >= 2]] = circle_b[node_b >= 2]
+        node_angle[node_b[node_b >= 2]] = angle_b[node_b >= 2]
+        chain = [1]
+        while chain[-1] != 0:
+            chain.append(int(pred[chain[-1]]))
+        chain.reverse()
+        points = [where[0]]
+        for p, q in zip(chain[:-1], chain[1:], strict=True):
+            c = node_circle[p]
+            if c >= 0 and c == node_circle[q] and not np.allclose(where[p], where[q], atol=0):
+                points.extend(self._arc(c, node_angle[p], node_angle[q], r)[1:])
+            else:
+                points.append(where[q])
+        cells = np.asarray(points, float)
+        world = np.asarray(self.origin, float) + (cells - 1.5) * self.cell
+        world[0], world[-1] = np.asarray(start, float), np.asarray(goal, float)
+        return ExactPath(float(dist[1]) * self.cell, world)
+
+    def _arc(self, c: int, t0: float, t1: float, r: float) -> list[np.ndarray]:
+        start = self._starts[c]
+        a0 = np.mod(t0 - start + 1e-12, 2.0 * math.pi) - 1e-12
+        a1 = np.mod(t1 - start + 1e-12, 2.0 * math.pi) - 1e-12
+        n = max(2, int(math.ceil(abs(a1 - a0) / (0.5 * math.pi) * ARC_POINTS)) + 1)
+        th = start + np.linspace(a0, a1, n)
+        return list(self._centres[c] + r * np.column_stack((np.cos(th), np.sin(th))))

@@ -1,0 +1,131 @@
+"""The disc robot's exact reference (prfplan.grid.exact_disc) against brute force."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+import shapely
+from scipy.sparse import csr_matrix
+from scipy.sparse.csgraph import dijkstra
+from shapely.geometry import LineString, Point, box
+
+from prfplan.errors import InputError
+from prfplan.grid.exact import ExactReference
+from prfplan.grid.exact_disc import ARC_POINTS, DiscReference
+
+SAMPLES = 24  # points per quarter arc in the brute force
+
+
+def _blocked(occ: np.ndarray):
+    """Blocked squares and the outside (a frame one cell thick), world metres, cell 1 m,
+    cell (0, 0) centred on the origin."""
+    h, w = occ.shape
+    squares = [box(i - 0.5, j - 0.5, i + 0.5, j + 0.5)
+               for j, i in zip(*np.nonzero(occ), strict=True)]
+    frame = box(-1.5, -1.5, w + 0.5, h + 0.5).difference(box(-0.5, -0.5, w - 0.5, h - 0.5))
+    return shapely.union_all(squares + [frame])
+
+
+def _brute_force(occ: np.ndarray, r: float, start, goal) -> float:
+    """Dijkstra over start, goal and SAMPLES + 1 points on each convex corner's quarter arc,
+    on a circle of radius r / cos(step / 2) so that the chords between samples keep r;
+    edges: every pair whose segment keeps r from the blocked region (shapely).  A feasible
+    path, so never shorter than the optimum, and longer by the sampling error only."""
+    region = _blocked(occ)
+    h, w = occ.shape
+    pad = np.pad(occ, 1, constant_values=True)
+    step = 0.5 * math.pi / SAMPLES
+    rr = r / math.cos(0.5 * step)
+    nodes = [np.asarray(start, float), np.asarray(goal, float)]
+    for b in range(h + 1):
+        for a in range(w + 1):
+            cells = (pad[b, a], pad[b, a + 1], pad[b + 1, a], pad[b + 1, a + 1])  # LL LR UL UR
+            if sum(cells) != 1:
+                continue
+            begin = (0.0, 0.5, 1.5, 1.0)[cells.index(True)] * math.pi
+            corner = np.array([a - 0.5, b - 0.5])
+            for t in begin + step * np.arange(SAMPLES + 1):
+                nodes.append(corner + rr * np.array([math.cos(t), math.sin(t)]))
+    P = np.array(nodes)
+    n = len(P)
+    rows, cols = np.triu_indices(n, 1)
+    lines = shapely.linestrings(np.stack((P[rows], P[cols]), axis=1))
+    shapely.prepare(region)
+    keep = shapely.distance(lines, region) >= r - 1e-9
+    rows, cols = rows[keep], cols[keep]
+    weights = np.hypot(*(P[cols] - P[rows]).T) + 1e-300
+    graph = csr_matrix((weights, (rows, cols)), shape=(n, n))
+    return float(dijkstra(graph, directed=False, indices=0)[1])
+
+
+CASES = [  # (seed, radius cells)
+    (1, 0.1), (2, 0.3), (3, 0.45), (4, 0.3), (5, 0.2), (6, 0.4),
+]
+
+
+@pytest.mark.parametrize(("seed", "r"), CASES)
+def test_disc_reference_equals_brute_force_on_random_maps(seed: int, r: float):
+    rng = np.random.default_rng(seed)
+    occ = rng.random((6, 7)) < 0.25
+    free = np.argwhere(~occ)
+    ref = DiscReference(occ, 1.0, (0.0, 0.0), r)
+    region = _blocked(occ)
+    checked = 0
+    for _ in range(12):
+        (sj, si), (gj, gi) = free[rng.choice(len(free), 2, replace=False)]
+        s, g = (float(si), float(sj)), (float(gi), float(gj))
+        if Point(s).distance(region) < r or Point(g).distance(region) < r:
+            continue
+        exact = ref.path(s, g)
+        brute = _brute_force(occ, r, s, g)
+        if not math.isfinite(brute):
+            assert not exact.found
+            continue
+        checked += 1
+        assert exact.length <= brute + 1e-9
+        assert brute <= exact.length * (1 + 2e-3) + 1e-9
+        # the returned polyline starts and ends at the query and keeps the clearance
+        assert np.array_equal(exact.points[0], s) and np.array_equal(exact.points[-1], g)
+        sagitta = r * (1 - math.cos(0.25 * math.pi / ARC_POINTS))  # chords of the arcs
+        assert LineString(exact.points).distance(region) >= r - sagitta - 1e-9
+        # never shorter than the point robot's optimum
+        assert exact.length >= ExactReference(occ).path(s, g).length - 1e-9
+    assert checked >= 3
+
+
+def test_a_wall_is_passed_around_its_corner_arcs():
+    occ = np.zeros((5, 7), bool)
+    occ[1:4, 3] = True  # wall x in [2.5, 3.5], y in [0.5, 3.5]; passages 1 cell high
+    p = DiscReference(occ, 1.0, (0.0, 0.0), 0.3).path((0.0, 2.0), (6.0, 2.0))
+    d = math.hypot(2.5, 1.5)  # start to the corner (2.5, 0.5)
+    tangent = math.sqrt(d * d - 0.09)
+    arc = 0.3 * (1.5 * math.pi - (math.atan2(1.5, -2.5) + math.acos(0.3 / d)))
+    assert p.length == pytest.approx(2 * (tangent + arc) + 1.0, rel=1e-12)
+
+
+def test_narrow_gap_closes_and_ends_near_walls_are_unreachable():
+    occ = np.zeros((3, 5), bool)
+    occ[0, 2] = occ[2, 2] = True  # one free cell between: 1 m wide gap
+    ref = DiscReference(occ, 1.0, (0.0, 0.0), 0.45)
+    assert ref.path((0.0, 1.0), (4.0, 1.0)).found  # 0.9 m disc passes a 1 m gap
+    assert not ref.path((0.0, -0.1), (4.0, 1.0)).found  # 0.4 from the border: too close
+    diagonal = np.zeros((2, 2), bool)
+    diagonal[0, 0] = diagonal[1, 1] = True  # only a zero-width pinch joins the free cells
+    assert not DiscReference(diagonal, 1.0, (0.0, 0.0), 0.1).path((1.0, 0.0), (0.0, 1.0)).found
+
+
+def test_metric_maps_scale_with_cell_and_origin():
+    occ = np.zeros((5, 7), bool)
+    occ[1:4, 3] = True
+    unit = DiscReference(occ, 1.0, (0.0, 0.0), 0.3).path((0.0, 1.5), (6.0, 1.0))
+    metric = DiscReference(occ, 0.05, (-2.0, 1.0), 0.015).path((-2.0, 1.075), (-1.7, 1.05))
+    assert metric.length == pytest.approx(0.05 * unit.length, rel=1e-12)
+    assert np.allclose(metric.points, (-2.0, 1.0) + 0.05 * unit.points, atol=1e-12)
+
+
+@pytest.mark.parametrize("radius", [0.0, 0.5, -0.1, math.nan])
+def test_radius_outside_half_a_cell_is_refused(radius: float):
+    with pytest.raises(InputError, match="radius"):
+        DiscReference(np.zeros((3, 3), bool), 1.0, (0.0, 0.0), radius)
