@@ -24,6 +24,8 @@ from prfplan.bench.suite import (
     recheck,
     run_suite,
 )
+from prfplan.errors import InputError
+from prfplan.grid.exact import ExactReference
 
 FAST = ["prfplan", "prfplan-smooth", "prfplan-optimal", "prfplan-dp", "pyastar2d", "astar-los",
         "pathfinding"]
@@ -192,3 +194,32 @@ def test_suite_sizes_and_densities_are_checked(argv, fragment, capsys):
 
     assert main(["bench", "suite", *argv]) == 2
     assert fragment in capsys.readouterr().err
+
+
+def test_suite_with_a_disc_robot_compares_with_the_disc_optimum(tmp_path, tiny_maps):
+    cases = [random_case(12, 0.2, seed=3)] + movingai_cases(tiny_maps, scen_sample=1)
+    doc = run_suite(cases=cases, repeats=1, out_dir=tmp_path / "out", plot=False,
+                    planners=["prfplan", "prfplan-optimal", "astar-los"], radius=0.3,
+                    show_progress=False)
+    assert doc["meta"]["robot_radius_cells"] == 0.3
+    by = {}
+    for r in doc["records"]:
+        by.setdefault(r["planner"], []).append(r)
+    assert all(r["status"] == "skipped" and "point planner" in r["error"]
+               for r in by["astar-los"])
+    for name in ("prfplan", "prfplan-optimal"):
+        for r in by[name]:
+            assert r["success"] and r["collision_free"]
+            assert r["recheck_min_distance"] is None or r["recheck_min_distance"] >= 0.3 - 1e-6
+            # the disc's optimum: longer than the point's, never longer than the curve
+            point = ExactReference(cases[0].occupied if r["case"] == cases[0].name
+                                   else cases[1].occupied).path(r["start"], r["goal"]).length
+            assert r["exact_length"] >= point - 1e-9
+            assert r["length_ratio_exact"] >= 1 - 1e-9
+            assert r["shorter_than_astar_los"] is None  # a point path is no fair comparison
+
+
+def test_suite_radius_is_checked(tmp_path):
+    with pytest.raises(InputError, match="radius"):
+        run_suite(cases=[random_case(8, 0.1)], out_dir=tmp_path, radius=-1.0, plot=False,
+                  show_progress=False)

@@ -670,6 +670,11 @@ def _bench_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--random-connectivity", type=int, choices=(4, 8), default=4,
                    help="suite: the grid peers search the random grids 4-connected (the "
                    "paper's lattice, default) or 8-connected (the speed targets)")
+    p.add_argument("--robot-radius", type=number_in(0.0, 100.0, "cells", low_open=False),
+                   default=0.0, metavar="R",
+                   help="suite: a disc robot of R cells for the prfplan curve planners, "
+                   "compared with the disc's exact optimum (R < 0.5) and re-checked at that "
+                   "clearance; the point planners are skipped (default 0: a point robot)")
 
 
 #: ``bench suite --sizes`` / ``--any-sizes``: a random grid is at most this many cells a side
@@ -734,7 +739,7 @@ def run_bench(args) -> int:
     cases = _suite_cases(args)
     planners = None if args.planners is None else [p for p in args.planners.split(",") if p]
     doc = run_suite(cases, repeats=args.repeats, out_dir=args.out, planners=planners,
-                    quick=args.quick, maps_dir=args.maps)
+                    quick=args.quick, maps_dir=args.maps, radius=args.robot_radius)
     from prfplan.bench.suite import format_summary
 
     missing = doc.get("meta", {}).get("missing", {})

@@ -71,6 +71,7 @@ per-query preparation (``query_setup_s``: prfplan-dp's lattice slice) are record
 from __future__ import annotations
 
 import json
+import math
 import os
 import platform
 import time
@@ -131,7 +132,7 @@ def run_suite(cases: Iterable[Case] | None = None, repeats: int = 5, out_dir="be
               planners: Iterable[str] | None = None, time_cap: float = 1.0,
               max_queries: int | None = None, ompl_budget: float = 0.5,
               peer_limits: bool = True, show_progress: bool = True, plot: bool = True,
-              quick: bool = False, maps_dir=None) -> dict:
+              quick: bool = False, maps_dir=None, radius: float = 0.0) -> dict:
     """Run the benchmark; write ``results.json``, ``results.csv``, ``results.png`` into
     ``out_dir`` (atomically) and return the JSON document as a dict.
 
@@ -142,7 +143,14 @@ def run_suite(cases: Iterable[Case] | None = None, repeats: int = 5, out_dir="be
     ``planners``: peer names (default: every available peer; missing ones are recorded as
     skipped).  ``max_queries``: per case and planner.  ``ompl_budget`` (s): RRT* time.
     ``peer_limits``: apply the slow peers' ``max_cells`` / ``max_queries``.
+    ``radius`` (cells, >= 0): a disc robot of that radius for the prfplan curve planners
+    (the point planners are skipped), compared with the disc's exact optimum
+    (:class:`prfplan.grid.exact_disc.DiscReference`, below half a cell) and re-checked at
+    that clearance.
     """
+    radius = float(radius)
+    if not (math.isfinite(radius) and radius >= 0):
+        raise InputError(f"radius: expected a finite number >= 0 (cells), found {radius!r}")
     t_start = time.time()
     if cases is None:
         cases = quick_cases(maps_dir) if quick else default_cases(maps_dir=maps_dir)
@@ -171,7 +179,7 @@ def run_suite(cases: Iterable[Case] | None = None, repeats: int = 5, out_dir="be
     try:
         for case in cases:
             records += _run_case(case, runnable, repeats, time_cap, max_queries, ompl_budget,
-                                 prog, peer_limits)
+                                 prog, peer_limits, radius)
             for name, why in missing.items():
                 rec = dict.fromkeys(RECORD_KEYS)
                 h, w = case.occupied.shape
@@ -197,6 +205,7 @@ def run_suite(cases: Iterable[Case] | None = None, repeats: int = 5, out_dir="be
             "missing": missing,
             "repeats": repeats, "time_cap_s": time_cap, "ompl_budget_s": ompl_budget,
             "max_queries": max_queries, "peer_limits": peer_limits,
+            "robot_radius_cells": radius,
             "units": "lengths, clearances in cells; curvature in 1/cell; times in s",
         },
         "cases": [c.describe() for c in cases],

@@ -24,6 +24,7 @@ from prfplan.grid.exact import ExactReference
 from prfplan.grid.frames import frame_for
 from prfplan.grid.lattice import Grid
 from prfplan.progress import progress_bar
+from prfplan.world.scenario import Robot
 
 RECORD_KEYS = (
     "case", "kind", "map", "width", "height", "density", "seed", "monotone_case",
@@ -71,13 +72,16 @@ class _Progress:
         self._bar.close()
 
 
-def _queries(case: Case, grid: Grid, occ: np.ndarray) -> list[dict]:
-    """The case's queries with connectivity, the octile reference and monotone existence."""
+def _queries(case: Case, grid: Grid, occ: np.ndarray, radius: float = 0.0) -> list[dict]:
+    """The case's queries with connectivity, the octile reference, the exact optimum (of a
+    disc of ``radius`` cells when > 0) and monotone existence."""
     labels = _components(occ)
     ref = _OctileReference(occ) if case.cells <= 400_000 else None
     exact, exact_note = None, None
     if case.cells > EXACT_MAX_CELLS:
         exact_note = f"skipped: {case.cells} cells > {EXACT_MAX_CELLS} (exact search too slow)"
+    elif radius >= 0.5:
+        exact_note = "no exact reference for a radius of half a cell or more"
     else:
         exact = ExactReference(occ)  # one per map
     queries = []
@@ -88,7 +92,9 @@ def _queries(case: Case, grid: Grid, occ: np.ndarray) -> list[dict]:
         opt = q.get("optimal_length", ref_len)
         ex_len, note = None, exact_note
         if exact is not None and connected:
-            ex_len = exact.path(s, g).length
+            ex_len = exact.path(s, g, radius=radius).length
+            if not math.isfinite(ex_len):
+                ex_len, note = None, "unreachable for the disc robot"
         elif exact is not None:
             note = "not connected"
         queries.append({**q, "query": k, "start": s, "goal": g, "connected": connected,
@@ -113,13 +119,17 @@ def _chosen_queries(case: Case, queries: list[dict], name: str, max_queries: int
     return chosen, None
 
 
-def _prepare(name: str, occ: np.ndarray, grid: Grid, diagonal: bool, ompl_budget: float
-             ) -> tuple[object, float | None, str | None]:
-    """``(solver, setup seconds, None)`` or ``(None, None, why)`` if the setup failed."""
+def _prepare(name: str, occ: np.ndarray, grid: Grid, diagonal: bool, ompl_budget: float,
+             radius: float = 0.0) -> tuple[object, float | None, str | None]:
+    """``(solver, setup seconds, None)`` or ``(None, None, why)`` if the setup failed;
+    ``radius`` (cells): the prfplan curve planners plan for a disc robot that size."""
     peer = PEERS[name]
     try:
         t0 = time.perf_counter()
-        if name in PRF_PLANNERS:
+        if radius > 0:
+            robot = Robot(radius=radius * float(grid.cell), margin=0.0)
+            solver = peer.prepare(occ, grid=grid, plan_options={"robot": robot})
+        elif name in PRF_PLANNERS:
             solver = peer.prepare(occ, grid=grid)
         elif name == "ompl-rrtstar":
             solver = peer.prepare(occ, budget=ompl_budget)
@@ -156,12 +166,12 @@ def _record(base: dict, q: dict, name: str, diagonal: bool, setup_s: float | Non
 
 def _run_case(case: Case, planners: list[str], repeats: int, time_cap: float,
               max_queries: int | None, ompl_budget: float, prog: _Progress,
-              peer_limits: bool) -> list[dict]:
+              peer_limits: bool, radius: float = 0.0) -> list[dict]:
     occ = np.ascontiguousarray(case.occupied, dtype=bool)
     h, w = occ.shape
     grid = case.grid if case.grid is not None else Grid.from_occupancy(occ)
     cell, origin = float(grid.cell), tuple(grid.origin)
-    queries = _queries(case, grid, occ)
+    queries = _queries(case, grid, occ, radius)
     base = {
         "case": case.name, "kind": case.kind, "map": case.info.get("map"),
         "width": w, "height": h, "density": case.info.get("density"),
@@ -172,8 +182,11 @@ def _run_case(case: Case, planners: list[str], repeats: int, time_cap: float,
         chosen, skip_reason = _chosen_queries(case, queries, name, max_queries, peer_limits)
         diagonal = case.diagonal if name not in PRF_PLANNERS else False
         solver, setup_s = None, None
+        if skip_reason is None and radius > 0 and name not in CURVE_PLANNERS:
+            skip_reason = "skipped: a point planner (the robot radius asks for clearance)"
         if skip_reason is None:
-            solver, setup_s, skip_reason = _prepare(name, occ, grid, diagonal, ompl_budget)
+            solver, setup_s, skip_reason = _prepare(name, occ, grid, diagonal, ompl_budget,
+                                                    radius)
         for q in chosen:
             rec = _record(base, q, name, diagonal, setup_s)
             if skip_reason is not None:
@@ -184,13 +197,14 @@ def _run_case(case: Case, planners: list[str], repeats: int, time_cap: float,
                 break
             try:
                 _measure(rec, name, PEERS[name], solver, q, occ, cell, origin, repeats,
-                         time_cap)
+                         time_cap, radius)
             except Exception as exc:  # noqa: BLE001
                 rec["status"], rec["error"] = "error", f"{type(exc).__name__}: {exc}"
                 rec["success"] = False
             records.append(rec)
             prog.step(f"{case.name} {name}")
-    _compare_astar_los(records, occ)
+    if radius == 0:  # A* + line of sight is a point robot's path
+        _compare_astar_los(records, occ)
     return records
 
 
@@ -214,7 +228,8 @@ def _compare_astar_los(records: list[dict], occ: np.ndarray) -> None:
             r["shorter_than_astar_los"] = bool(r["curve_length"] < los[q] - 1e-9)
 
 
-def _measure(rec, name, peer, solver, q, occ, cell, origin, repeats, time_cap) -> None:
+def _measure(rec, name, peer, solver, q, occ, cell, origin, repeats, time_cap,
+             radius: float = 0.0) -> None:
     s, g = q["start"], q["goal"]
     hook = getattr(solver, "prepare_query", None)
     if hook is not None:
@@ -246,8 +261,9 @@ def _measure(rec, name, peer, solver, q, occ, cell, origin, repeats, time_cap) -
             ends = bool(np.hypot(*(check_pts[0] - s)) <= 1e-6
                         and np.hypot(*(check_pts[-1] - g)) <= 1e-6)
             rec["endpoints_ok"] = bool(rec["endpoints_ok"] and ends)
-        rc = recheck(occ, check_pts)
-        rec["collision_free"] = rc["collision_free"]
+        rc = recheck(occ, check_pts, band=3 + int(math.ceil(radius)))
+        near = rc["min_distance"] is not None and rc["min_distance"] < radius - 1e-6
+        rec["collision_free"] = bool(rc["collision_free"] and not near)
         rec["recheck_min_distance"] = rc["min_distance"]
     length = rec["curve_length"] if curve else rec["path_length"]
     rec["length_ratio"] = _ratio(length, q.get("optimal_length"))
