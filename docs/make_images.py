@@ -20,7 +20,8 @@ def main() -> None:
                                        origin=occupancy.origin)
     query = load_movingai_scen(ROOT / "examples" / "warehouse.scen", occupancy)[0]
     for curve in ("bezier", "smooth"):
-        result = prfplan.plan(MAP, start=query.start, goal=query.goal, curve=curve)
+        result = prfplan.plan(MAP, start=query.start, goal=query.goal, curve=curve,
+                              legs="manhattan")  # the pictures compare curves on PRF legs
         save_figure(plan_view(result, grid), OUT / f"warehouse_{curve}.png", dpi=80)
 
 

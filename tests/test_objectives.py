@@ -8,6 +8,7 @@ import pytest
 import prfplan
 from prfplan.curve import GeometryChecker
 from prfplan.errors import InputError
+from prfplan.planner.defaults import PAPER_PIPELINE
 from prfplan.planner.objectives import OBJECTIVES, get_objective
 from prfplan.world import Circle, Rectangle
 from prfplan.world.scenario import GridSpec, Robot, Scenario
@@ -42,8 +43,8 @@ def test_vertices_is_the_paper_default():
 
 def test_clearance_objective_maximises_the_bottleneck():
     sc = scenario(OBSTACLES)
-    base = prfplan.plan(sc)
-    safe = prfplan.plan(sc, objective="clearance")
+    base = prfplan.plan(sc, **PAPER_PIPELINE)
+    safe = prfplan.plan(sc, objective="clearance", **PAPER_PIPELINE)
     assert safe.status == "ok"
     assert node_clearance_min(safe, OBSTACLES) >= node_clearance_min(base, OBSTACLES) - 1e-12
     # brute force over every feasible path: none keeps a larger minimum node clearance

@@ -11,6 +11,7 @@ from hypothesis import strategies as st
 from prfplan.errors import InputError
 from prfplan.grid import Grid
 from prfplan.planner import plan
+from prfplan.planner.defaults import PAPER_PIPELINE
 from prfplan.world.obstacles import Circle, Rectangle
 from prfplan.world.scenario import GridSpec, Robot, Scenario
 
@@ -42,7 +43,7 @@ def dense_curve(result) -> np.ndarray:
 
 
 def test_free_grid_picks_the_max_vertex_staircase():
-    result = plan(scenario())
+    result = plan(scenario(), **PAPER_PIPELINE)
     assert result.status == "ok"
     assert result.engine == (2, 2, 2)
     assert result.metrics["vertices"] == 6
@@ -291,13 +292,13 @@ def test_default_tolerance_is_a_twentieth_cell_at_most_a_centimetre(cell):
                   robot=Robot(radius=0.1 * cell, margin=0.0))
     tolerance = min(cell / 20, 0.01)
     # coarse output spacing: the tolerance alone sets the certification samples
-    default = plan(sc, sample_spacing=cell)
-    explicit = plan(sc, tolerance=tolerance, sample_spacing=cell)
+    default = plan(sc, sample_spacing=cell, **PAPER_PIPELINE)
+    explicit = plan(sc, tolerance=tolerance, sample_spacing=cell, **PAPER_PIPELINE)
     assert default.status == explicit.status == "ok"
     np.testing.assert_array_equal(default.curve, explicit.curve)
     assert default.metrics["min_clearance"] == explicit.metrics["min_clearance"]
     for factor in (0.5, 2.0):  # so the equality above pins the default
-        other = plan(sc, tolerance=factor * tolerance, sample_spacing=cell)
+        other = plan(sc, tolerance=factor * tolerance, sample_spacing=cell, **PAPER_PIPELINE)
         assert other.status == "ok" and len(other.curve) != len(default.curve)
 
 
@@ -344,7 +345,7 @@ def test_multinomial_count_beyond_int64_has_its_log10():
 
     free = Scenario("free", GridSpec.from_segments(40, 40, 0.1), (0.0, 0.0), (4.0, 4.0),
                     Robot(radius=0.01, margin=0.0), ())
-    result = plan(free, moves="multinomial")
+    result = plan(free, moves="multinomial", **PAPER_PIPELINE)
     delannoy = sum(comb(40, k) * comb(80 - k, 40) for k in range(41))
     assert result.ok and result.metrics["feasible_paths"] == delannoy
     assert result.metrics["feasible_paths_log10"] == pytest.approx(log10(delannoy))

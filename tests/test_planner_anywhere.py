@@ -15,6 +15,7 @@ from hypothesis import strategies as st
 from prfplan.errors import InputError
 from prfplan.grid import Grid
 from prfplan.planner import plan
+from prfplan.planner.defaults import PAPER_PIPELINE
 from prfplan.world.obstacles import Circle, Rectangle
 from prfplan.world.scenario import GridSpec, Robot, Scenario
 
@@ -191,7 +192,7 @@ def test_node_inputs_plan_exactly_as_before():
     occ[2, 2:4] = True
     grid = Grid.from_occupancy(occ, cell=0.5, origin=(-1.975, -0.975))
     start, goal = (-1.975, -0.975), (-1.975 + 5 * 0.5, -0.975 + 4 * 0.5)
-    result = plan(grid, start, goal)
+    result = plan(grid, start, goal, **PAPER_PIPELINE)
     assert result.ok
     assert result.metrics["start_node"] == pytest.approx(start)
     assert result.metrics["goal_node"] == pytest.approx(goal)

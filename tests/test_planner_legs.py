@@ -15,7 +15,7 @@ from prfplan.grid.lattice import Grid
 from prfplan.grid.route import monotone_path_exists
 from prfplan.io import to_jsonable
 from prfplan.planner import plan
-from prfplan.planner.defaults import EXACT_LEGS_MAX_NODES
+from prfplan.planner.defaults import AUTO_MAX_NODES, EXACT_LEGS_MAX_NODES, PAPER_PIPELINE
 from prfplan.planner.optimal import (
     clear_cache,
     exact_reference,
@@ -69,8 +69,12 @@ def assert_point_collision_free(grid: Grid, result) -> None:
 # ------------------------------------------------------------------------------ options
 
 
-def test_legs_option_is_validated_and_defaults_to_manhattan():
-    assert PlanOptions().legs == "manhattan"
+def test_legs_option_is_validated_and_defaults_to_auto():
+    assert PlanOptions().legs == "auto" and PlanOptions().curve == "auto"
+    assert PlanOptions().for_grid(AUTO_MAX_NODES) == PlanOptions(curve="smooth", legs="optimal")
+    assert PlanOptions().for_grid(AUTO_MAX_NODES + 1) == PlanOptions(**PAPER_PIPELINE)
+    chosen = PlanOptions(curve="bspline", legs="manhattan")
+    assert chosen.for_grid(10) is chosen  # only auto is resolved
     assert PlanOptions(legs="optimal").legs == "optimal"
     for bad in ("euclidean", "", None, 1):
         with pytest.raises(InputError, match="legs"):
@@ -84,9 +88,9 @@ def test_legs_from_is_the_last_metric():
     default = plan(grid, start, goal)
     assert list(default.metrics)[-5:] == ["legs_from", "start_node", "goal_node",
                                           "heading_met", "corners"]  # fields are appended
-    assert default.metrics["legs_from"] == "manhattan"
-    assert default.to_json()["metrics"]["legs_from"] == "manhattan"
-    assert plan(grid, start, goal, legs="optimal").metrics["legs_from"] == "optimal"
+    assert default.metrics["legs_from"] == "optimal"  # auto, on a small grid
+    assert default.to_json()["metrics"]["legs_from"] == "optimal"
+    assert plan(grid, start, goal, legs="manhattan").metrics["legs_from"] == "manhattan"
 
 
 # ------------------------------------------------------------------------------ geometry
@@ -151,7 +155,7 @@ def test_optimal_legs_chain_and_each_has_a_monotone_path_in_its_corridor():
 @pytest.mark.parametrize("curve", ["smooth", "bezier"])
 def test_wall_with_far_gap_optimal_is_clearly_shorter(curve):
     grid, start, goal = wall_grid()
-    manhattan = plan(grid, start, goal, curve=curve)
+    manhattan = plan(grid, start, goal, curve=curve, legs="manhattan")
     optimal = plan(grid, start, goal, curve=curve, legs="optimal")
     assert manhattan.status == optimal.status == "ok"
     assert optimal.metrics["legs_from"] == "optimal"
@@ -257,10 +261,16 @@ def test_cli_plan_legs_flag(tmp_path, capsys):
     argv = ["plan", str(path), "--start", "8,9", "--goal", "19,2", "--json", str(out)]
     assert main([*argv, "--legs", "optimal", "--curve", "smooth"]) == 0
     optimal = json.loads(out.read_text())["metrics"]
-    assert main(argv) == 0
+    assert main([*argv, "--paper"]) == 0
     manhattan = json.loads(out.read_text())["metrics"]
+    assert main(argv) == 0
+    default = json.loads(out.read_text())["metrics"]
     capsys.readouterr()
     assert optimal["legs_from"] == "optimal" and manhattan["legs_from"] == "manhattan"
+    assert manhattan["curve"] == "bezier" and optimal["curve"] == "smooth"
+    assert default == {**optimal, **{k: default[k] for k in default if "seconds" in k}}
+    assert main([*argv, "--paper", "--curve", "smooth"]) == 2  # one line, no traceback
+    assert "--paper" in capsys.readouterr().err
     with pytest.raises(SystemExit):
         main([*argv, "--legs", "euclid"])
     capsys.readouterr()
@@ -273,7 +283,7 @@ def test_corners_are_reported_with_unbounded_curvature():
     tangent jump and ``max_curvature`` is unbounded (it reported the pieces' 1.41 before)."""
     grid = grid_from_occupancy_map(load_movingai_map(MAPS / "room-32-32-4.map"))
     result = plan(grid, tuple(grid.node_xy((9, 22))), tuple(grid.node_xy((25, 2))),
-                  robot=Robot(radius=0.0, margin=0.0), moves="multinomial")
+                  robot=Robot(radius=0.0, margin=0.0), moves="multinomial", **PAPER_PIPELINE)
     assert result.ok and result.metrics["corners"] >= 1
     assert result.metrics["max_curvature"] == float("inf")
     assert to_jsonable(result.to_json())["metrics"]["max_curvature"] is None  # JSON: null

@@ -55,7 +55,7 @@ def run_demo(out: Path, log: Callable[[str], None] = print, animations: bool = T
     from prfplan.engine import engine_to_moves, moves_to_str, node_vectors, path_count
     from prfplan.grid import Lattice, frame_for
     from prfplan.grid.obprf import grid_from_scenario
-    from prfplan.planner import plan
+    from prfplan.planner import PAPER_PIPELINE, plan
     from prfplan.plotting import (
         bernstein_figure,
         grid_figure,
@@ -128,7 +128,7 @@ def run_demo(out: Path, log: Callable[[str], None] = print, animations: bool = T
          "fig13c_vprf_bar.png", "Fig. 13(c) V-PRF bar")
 
     # Fig. 14: BC-PRF, the robot's curve.
-    result = plan(scenario)
+    result = plan(scenario, curve=PAPER_PIPELINE["curve"], legs=PAPER_PIPELINE["legs"])
     save(plan_view(result, scenario), "fig14_bcprf.png", "Fig. 14 BC-PRF curve")
 
     simulations = run_simulation_cases(out, save, log, animations)
@@ -212,7 +212,7 @@ VARIANTS: tuple[tuple[str, str, str], ...] = (
 def compare_curve_types(log) -> list[dict]:
     """The paper's future work against BC-PRF on Figs. 15-20: a cubic B-spline over the same
     nodes, and multinomial (diagonal) moves -- length, max |curvature|, traversal time."""
-    from prfplan.planner import plan
+    from prfplan.planner import PAPER_PIPELINE, plan
     from prfplan.robot.model import DiffDrive
     from prfplan.trajectory.profile import traversal_time
     from prfplan.world.scenario import load_scenario
@@ -223,7 +223,7 @@ def compare_curve_types(log) -> list[dict]:
         drive = DiffDrive.from_robot(scenario.robot)
         row: dict[str, Any] = {"case": name}
         for label, curve, moves in VARIANTS:
-            result = plan(scenario, curve=curve, moves=moves)
+            result = plan(scenario, curve=curve, moves=moves, legs=PAPER_PIPELINE["legs"])
             m = result.metrics
             row[label] = {"status": result.status, "curve": m["curve"],
                           "length": m["curve_length"], "max_curvature": m["max_curvature"],

@@ -105,6 +105,8 @@ def test_pick_plan_simulate_download(page, live_server, http, tmp_path):
 
 def test_drawn_obstacle_changes_the_plan(page):
     pick(page, "free_4x3")
+    page.select_option("#curve", "bezier")  # the paper's pipeline: its 35 paths
+    page.select_option("#legs", "manhattan")
     page.click("[data-testid=plan-button]")
     status_is(page, "^ok: ")
     assert "feasible paths\t35" in page.inner_text("[data-testid=metrics]")

@@ -19,9 +19,12 @@ Peers whose package is missing are still listed with ``available = False`` and a
 ``reason``; nothing here raises on import.  Peers:
 
 ========================  =================================================================
-``prfplan``               ``prfplan.plan()`` end to end (OB-PRF -> DP -> BC-PRF verified
-                          curve); ``solver.last_plan`` keeps the :class:`~prfplan.Plan`.
-``prfplan-smooth``        the same with ``curve="smooth"`` (G1/G2 blends, planner option).
+``prfplan``               ``prfplan.plan()`` end to end with its defaults (``auto``: smooth
+                          curves on optimal legs up to 300,000 nodes, the paper's pipeline
+                          above); ``solver.last_plan`` keeps the :class:`~prfplan.Plan`.
+``prfplan-paper``         the paper's pipeline (OB-PRF -> DP -> BC-PRF verified curve,
+                          ``curve="bezier", legs="manhattan"``).
+``prfplan-smooth``        ``curve="smooth"`` on the paper's Manhattan legs (G2 blends).
 ``prfplan-optimal``       ``curve="smooth"`` with ``legs="optimal"`` (legs cut along the
                           exact Euclidean optimum).
 ``prfplan-dp``            the raw DP :func:`prfplan.engine.dp.best_path` on the lattice of
@@ -178,13 +181,18 @@ def _prepare_prfplan(occ, diagonal, grid=None, plan_options=None):
     return solver
 
 
+def _prepare_prfplan_paper(occ, diagonal, grid=None, plan_options=None):
+    return _prepare_prfplan(occ, diagonal, grid, {**(plan_options or {}), "curve": "bezier",
+                                                  "legs": "manhattan"})
+
+
 def _prepare_prfplan_optimal(occ, diagonal, grid=None, plan_options=None):
     return _prepare_prfplan_smooth(occ, diagonal, grid, {**(plan_options or {}),
                                                         "legs": "optimal"})
 
 
 def _prepare_prfplan_smooth(occ, diagonal, grid=None, plan_options=None):
-    options = {**(plan_options or {}), "curve": "smooth"}
+    options = {"legs": "manhattan", **(plan_options or {}), "curve": "smooth"}
     solver = _PrfplanSolver(occ, diagonal, grid, options)
     _warm_prfplan()
     if not _WARM["smooth"]:  # JIT of the smooth-curve kernels is not a query cost
@@ -401,8 +409,12 @@ def _prepare_ompl(occ, diagonal, budget: float = 0.5, **_):
 # ------------------------------------------------------------------------------ registry
 def _registry() -> dict[str, Peer]:
     peers = [
-        Peer("prfplan", "BC-PRF (DP + verified Bezier curve)", "prfplan", "prfplan.planner",
-             _prepare_prfplan, language="python+numba", curve=True),
+        Peer("prfplan", "prfplan.plan() defaults (auto: smooth on optimal legs up to "
+             "300k nodes, else BC-PRF)", "prfplan", "prfplan.planner", _prepare_prfplan,
+             language="python+numba", curve=True),
+        Peer("prfplan-paper", "BC-PRF, the paper's pipeline (DP + verified Bezier curve)",
+             "prfplan", "prfplan.planner", _prepare_prfplan_paper, language="python+numba",
+             curve=True),
         Peer("prfplan-smooth", "BC-PRF, smooth curve (curve='smooth')", "prfplan",
              "prfplan.planner", _prepare_prfplan_smooth, language="python+numba",
              curve=True),

@@ -216,12 +216,16 @@ def _plan_arguments(p: argparse.ArgumentParser) -> None:
                    help="vertices (paper, default), clearance, length, time or genetic")
     p.add_argument("--moves", default="binomial", choices=["binomial", "multinomial"],
                    help="binomial: Up/Right (the paper, default); multinomial: also diagonal")
-    p.add_argument("--curve", default="bezier", choices=["bezier", "bspline", "smooth"],
-                   help="bezier (BC-PRF, the paper, default), bspline (cubic B-spline) or "
-                   "smooth (relaxed control points, G2 spiral blends)")
-    p.add_argument("--legs", default="manhattan", choices=["manhattan", "optimal"],
-                   help="monotone legs along a 4-connected shortest route (manhattan, "
-                   "default) or along the exact Euclidean optimum (optimal)")
+    p.add_argument("--curve", default="auto", choices=["auto", "bezier", "bspline", "smooth"],
+                   help="auto (default: smooth on grids up to 300,000 nodes, else bezier), "
+                   "bezier (BC-PRF, the paper), bspline (cubic B-spline) or smooth (relaxed "
+                   "control points, G2 spiral blends)")
+    p.add_argument("--legs", default="auto", choices=["auto", "manhattan", "optimal"],
+                   help="auto (default: optimal on grids up to 300,000 nodes, else "
+                   "manhattan), manhattan (monotone legs along a 4-connected shortest route, "
+                   "the paper) or optimal (along the exact Euclidean optimum)")
+    p.add_argument("--paper", action="store_true",
+                   help="the paper's own pipeline: --curve bezier --legs manhattan")
     _scen_arguments(p)
     _export_arguments(p, nav_help="the curve as ROS 2 nav_msgs/msg/Path YAML",
                       mcap_help="ROS 2 messages: /plan (nav_msgs/msg/Path)")
@@ -365,6 +369,20 @@ def _warm_kernels() -> float:
     return seconds + time.perf_counter() - t0
 
 
+def _pipeline(args) -> tuple[str, str]:
+    """``(curve, legs)`` from ``--curve`` / ``--legs`` / ``--paper``."""
+    from prfplan.errors import InputError
+    from prfplan.planner import PAPER_PIPELINE
+
+    if not args.paper:
+        return args.curve, args.legs
+    if (args.curve, args.legs) != ("auto", "auto"):
+        raise InputError(f"--paper: expected alone (it means --curve "
+                         f"{PAPER_PIPELINE['curve']} --legs {PAPER_PIPELINE['legs']}), found "
+                         f"with --curve {args.curve} --legs {args.legs}")
+    return PAPER_PIPELINE["curve"], PAPER_PIPELINE["legs"]
+
+
 def run_plan(args) -> int:
     from prfplan.engine.codes import short_engine
     from prfplan.engine.count import short_count
@@ -372,9 +390,9 @@ def run_plan(args) -> int:
     from prfplan.world.scenario import Robot, load_scenario
 
     _check_output_paths(args, _EXPORT_FLAGS + (("--json", "json"), ("--plot", "plot")))
+    curve, legs = _pipeline(args)
     options = dict(method=args.method, max_candidates=args.max_candidates,
-                   objective=args.objective, curve=args.curve, moves=args.moves,
-                   legs=args.legs)
+                   objective=args.objective, curve=curve, moves=args.moves, legs=legs)
     _apply_scen(args)  # --scen/--index set --start/--goal
     (start, start_heading), (goal, goal_heading) = split_pose(args.start), split_pose(args.goal)
     if start_heading is not None:

@@ -18,6 +18,7 @@ points), :mod:`~prfplan.planner.planning` (:func:`plan`) and
 """
 
 from prfplan.planner.defaults import (
+    AUTO_MAX_NODES,
     CHUNK_EDGES,
     CURVE_TYPES,
     DP_CANDIDATES,
@@ -26,6 +27,7 @@ from prfplan.planner.defaults import (
     EXACT_COUNT_MAX_NODES,
     METHODS,
     MOVE_SETS,
+    PAPER_PIPELINE,
     default_spacing,
     default_tolerance,
 )
@@ -43,6 +45,7 @@ from prfplan.planner.world import (
 )
 
 __all__ = [
+    "AUTO_MAX_NODES",
     "CHUNK_EDGES",
     "CURVE_TYPES",
     "DP_CANDIDATES",
@@ -51,6 +54,7 @@ __all__ = [
     "EXACT_COUNT_MAX_NODES",
     "METHODS",
     "MOVE_SETS",
+    "PAPER_PIPELINE",
     "Candidate",
     "Leg",
     "Plan",

@@ -10,9 +10,16 @@ ENUMERATION_THRESHOLD = 200_000
 EXACT_COUNT_MAX_NODES = 250_000
 
 METHODS = ("auto", "enumerate", "dp")
-CURVE_TYPES = ("bezier", "bspline", "smooth")
+CURVE_TYPES = ("auto", "bezier", "bspline", "smooth")
 MOVE_SETS = ("binomial", "multinomial")
-LEG_SOURCES = ("manhattan", "optimal")
+LEG_SOURCES = ("auto", "manhattan", "optimal")
+#: ``curve="auto"`` / ``legs="auto"`` (the defaults) mean ``smooth`` / ``optimal`` on grids
+#: of at most this many nodes (where the exact optimum is fast) and the paper's ``bezier``
+#: / ``manhattan`` above it.
+AUTO_MAX_NODES = 300_000
+#: The paper's own pipeline (one monotone leg where one exists, the V-PRF choice, one
+#: Bezier per leg split only to clear obstacles): the options that select it.
+PAPER_PIPELINE = {"curve": "bezier", "legs": "manhattan"}
 #: ``legs="optimal"`` computes the exact Euclidean optimum (:class:`prfplan.grid.exact.
 #: ExactReference`) only on grids of at most this many nodes (fast up to 256 x 256, very
 #: slow on 1000 x 1000 random grids); larger grids plan Manhattan legs

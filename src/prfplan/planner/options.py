@@ -2,12 +2,13 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
 from prfplan.errors import require
 from prfplan.planner.defaults import (
+    AUTO_MAX_NODES,
     CURVE_TYPES,
     DP_CANDIDATES,
     ENUMERATED_CANDIDATES,
@@ -39,7 +40,9 @@ class PlanOptions:
     * ``moves``: ``binomial`` (Up/Right, the paper) or ``multinomial`` (Up/Right and a
       diagonal, the paper's future work: shortest polyline first -- most diagonals -- then
       most vertices, then lexicographic; see :mod:`prfplan.engine.multinomial`).
-    * ``curve``: ``bezier`` (BC-PRF, the paper), ``bspline`` (uniform cubic B-spline
+    * ``curve``: ``auto`` (default: ``smooth`` on grids of at most
+      :data:`~prfplan.planner.defaults.AUTO_MAX_NODES` nodes, else ``bezier``),
+      ``bezier`` (BC-PRF, the paper), ``bspline`` (uniform cubic B-spline
       over the same nodes; where a span would collide, the leg falls back to BC-PRF) or
       ``smooth`` (the PRF nodes shortcut by line of sight and tightened towards the taut
       path, then joined by G2 spiral blends, :mod:`prfplan.planner.relax`; when that
@@ -50,8 +53,11 @@ class PlanOptions:
       reported by ``metrics.turn_radius_met``.  Ignored by the other curve types.
     * ``objective``: a name in :data:`prfplan.planner.objectives.OBJECTIVES` (default
       ``vertices``, the paper's criterion).
-    * ``legs``: how a pair of route points is cut into monotone legs.  ``manhattan``
-      (default): one leg when a monotone path exists, else legs along a 4-connected
+    * ``legs``: how a pair of route points is cut into monotone legs.  ``auto``
+      (default): ``optimal`` on grids of at most
+      :data:`~prfplan.planner.defaults.AUTO_MAX_NODES` nodes, else ``manhattan``.
+      ``manhattan`` (the paper): one leg when a monotone path exists, else legs along a
+      4-connected
       shortest route (:func:`prfplan.grid.route.plan_legs`).  ``optimal``: legs between
       the vertices of the exact Euclidean shortest path (:mod:`prfplan.planner.optimal`),
       each searched in a corridor around its segment; used on grids of at most
@@ -70,10 +76,10 @@ class PlanOptions:
     count_paths: bool | str = "auto"
     objective: str = "vertices"
     route: bool = True
-    curve: str = "bezier"
+    curve: str = "auto"
     moves: str = "binomial"
     min_turn_radius: float | None = None
-    legs: str = "manhattan"
+    legs: str = "auto"
 
     def __post_init__(self) -> None:
         require(self.method in METHODS, "method", f"one of {list(METHODS)}", self.method)
@@ -95,6 +101,17 @@ class PlanOptions:
                 "min_turn_radius", "a number > 0 (m) or None", self.min_turn_radius)
         require(self.moves in MOVE_SETS, "moves", f"one of {list(MOVE_SETS)}", self.moves)
         require(self.legs in LEG_SOURCES, "legs", f"one of {list(LEG_SOURCES)}", self.legs)
+
+    def for_grid(self, nodes: int) -> PlanOptions:
+        """These options with ``auto`` curve and legs resolved for a grid of ``nodes`` nodes:
+        ``smooth`` / ``optimal`` up to :data:`~prfplan.planner.defaults.AUTO_MAX_NODES`,
+        the paper's ``bezier`` / ``manhattan`` above."""
+        if "auto" not in (self.curve, self.legs):
+            return self
+        small = nodes <= AUTO_MAX_NODES
+        curve = ("smooth" if small else "bezier") if self.curve == "auto" else self.curve
+        legs = ("optimal" if small else "manhattan") if self.legs == "auto" else self.legs
+        return replace(self, curve=curve, legs=legs)
 
     def tolerance_for(self, cell: float) -> float:
         """The chord tolerance (m) used on a grid of ``cell`` m."""

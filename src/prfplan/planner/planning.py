@@ -33,10 +33,10 @@ def plan(source: Source, start: Point | None = None, goal: Point | None = None, 
          count_paths: bool | str = "auto",
          objective: str = "vertices",
          route: bool = True,
-         curve: str = "bezier",
+         curve: str = "auto",
          moves: str = "binomial",
          min_turn_radius: float | None = None,
-         legs: str = "manhattan",
+         legs: str = "auto",
          start_heading: float | None = None,
          goal_heading: float | None = None,
          **unknown: NoReturn) -> Plan:
@@ -72,6 +72,11 @@ def plan(source: Source, start: Point | None = None, goal: Point | None = None, 
     * ``objective``: ``vertices`` (the paper's criterion), ``clearance``, ``length``,
       ``time`` or ``genetic`` (:data:`prfplan.planner.objectives.OBJECTIVES`).
     * ``route``: when no monotone path exists, plan several monotone legs along a route.
+    * ``curve`` and ``legs`` default to ``auto``: ``smooth`` curves on ``optimal`` legs
+      on grids of at most :data:`~prfplan.planner.defaults.AUTO_MAX_NODES` nodes (the
+      shortest smooth paths), the paper's pipeline (``curve="bezier", legs="manhattan"``,
+      :data:`~prfplan.planner.defaults.PAPER_PIPELINE`) above it; ``metrics.curve`` and
+      ``metrics.legs_from`` say what was used.
     * ``curve``: ``bezier`` (BC-PRF), ``bspline`` (uniform cubic B-spline, falling back
       to BC-PRF where a span would collide) or ``smooth`` (the PRF nodes shortcut and
       tightened towards the taut path, then G2 spiral blends, see
@@ -82,7 +87,7 @@ def plan(source: Source, start: Point | None = None, goal: Point | None = None, 
       cell); ``metrics.turn_radius_met`` says whether every blend honours it.
     * ``moves``: ``binomial`` (Up/Right) or ``multinomial`` (Up/Right/Diagonal).
     * ``legs``: how each pair of route points is cut into monotone legs: ``manhattan``
-      (default: one leg when a monotone path exists, else legs along a 4-connected
+      (the paper: one leg when a monotone path exists, else legs along a 4-connected
       shortest route) or ``optimal`` (legs between the snapped vertices of the exact
       Euclidean shortest path among the fault squares, each searched in a corridor around
       its segment and merged while a monotone path remains, see
@@ -119,6 +124,7 @@ def plan_world(world: PlanningWorld, options: PlanOptions,
     call began, for ``plan_seconds``)."""
     t_begin = time.perf_counter() if t_begin is None else t_begin
     grid = world.grid
+    options = options.for_grid(int(grid.fault.size))
     tolerance, spacing = options.tolerance_for(grid.cell), options.spacing_for(grid.cell)
     names = [f"waypoint {k}" for k in range(1, len(world.route) - 1)]
     inner = [grid.node_of(p, name) for p, name in zip(world.route[1:-1], names, strict=True)]

@@ -199,8 +199,8 @@ def _add_plan(app: FastAPI, off_loop: OffLoop) -> None:
                    objective: str = Query("vertices", description="vertices, clearance, "
                                           "length, time or genetic"),
                    moves: Literal["binomial", "multinomial"] = "binomial",
-                   curve: Literal["bezier", "bspline", "smooth"] = "bezier",
-                   legs: Literal["manhattan", "optimal"] = "manhattan",
+                   curve: Literal["auto", "bezier", "bspline", "smooth"] = "auto",
+                   legs: Literal["auto", "manhattan", "optimal"] = "auto",
                    max_candidates: int | None = None,
                    start: str | None = Query(None, description="X,Y[,YAW] (m, rad)"),
                    goal: str | None = Query(None, description="X,Y[,YAW] (m, rad)"),

@@ -224,8 +224,8 @@ class PlanQuery:
     method: str = "auto"
     objective: str = "vertices"
     moves: str = "binomial"
-    curve: str = "bezier"
-    legs: str = "manhattan"
+    curve: str = "auto"
+    legs: str = "auto"
     max_candidates: int | None = None
     start: str | None = None
     goal: str | None = None

@@ -24,7 +24,7 @@ from typing import Any
 
 import numpy as np
 
-from prfplan.planner import PlanOptions, plan, plan_world, world_from_scenario
+from prfplan.planner import PAPER_PIPELINE, PlanOptions, plan, plan_world, world_from_scenario
 from prfplan.robot.model import DiffDrive
 from prfplan.sim.world import DynamicWorld
 from prfplan.trajectory.profile import Profile, velocity_profile
@@ -69,7 +69,9 @@ class KnownWorldPlanner:
         self.scenario = scenario
         self.world = world
         self.drive = drive
-        self.options = dict(options)
+        # replans use the paper's pipeline unless the options say otherwise (fast, and the
+        # PRF-vs-Bug2 comparisons are the paper's)
+        self.options = {**PAPER_PIPELINE, **options}
         self.occupancy = None
         if scenario.map is not None:
             self.occupancy = scenario.occupancy

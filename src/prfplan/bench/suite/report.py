@@ -106,7 +106,7 @@ def _summarize(records: list[dict]) -> list[dict]:
         free = [r["collision_free"] for r in solved if r["collision_free"] is not None]
         t_med = statistics.median(times) if times else None
         speed = None
-        if (planner in ("prfplan-dp", "prfplan") and rs[0]["kind"] == "random"
+        if (planner in ("prfplan-dp", "prfplan", "prfplan-paper") and rs[0]["kind"] == "random"
                 and astar_times.get(case) and t_med):
             speed = astar_times[case] / t_med
         out.append({
