@@ -13,10 +13,6 @@ METHODS = ("auto", "enumerate", "dp")
 CURVE_TYPES = ("auto", "bezier", "bspline", "smooth")
 MOVE_SETS = ("binomial", "multinomial")
 LEG_SOURCES = ("auto", "manhattan", "optimal")
-#: ``curve="auto"`` / ``legs="auto"`` (the defaults) mean ``smooth`` / ``optimal`` on grids
-#: of at most this many nodes (where the exact optimum is fast) and the paper's ``bezier``
-#: / ``manhattan`` above it.
-AUTO_MAX_NODES = 300_000
 #: The paper's own pipeline (one monotone leg where one exists, the V-PRF choice, one
 #: Bezier per leg split only to clear obstacles): the options that select it.
 PAPER_PIPELINE = {"curve": "bezier", "legs": "manhattan"}
@@ -25,6 +21,10 @@ PAPER_PIPELINE = {"curve": "bezier", "legs": "manhattan"}
 #: slow on 1000 x 1000 random grids); larger grids plan Manhattan legs
 #: (``metrics.legs_from == "manhattan"``).
 EXACT_LEGS_MAX_NODES = 300_000
+#: ``curve="auto"`` / ``legs="auto"`` (the defaults) mean ``smooth`` / ``optimal`` on grids
+#: of at most this many nodes (where the exact optimum is used) and the paper's ``bezier``
+#: / ``manhattan`` above it.
+AUTO_MAX_NODES = EXACT_LEGS_MAX_NODES
 #: Half-width (cells) of the corridor around an optimal leg's segment; doubled while the
 #: corridor holds no monotone path, up to ``CORRIDOR_MAX_CELLS``, then the full box.
 CORRIDOR_CELLS = 2.0
