@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+from collections.abc import Mapping
+from types import MappingProxyType
+
 #: Grids with at most this many monotone paths are enumerated (the paper's method);
 #: larger ones are searched by dynamic programming (same answers, never all paths).
 ENUMERATION_THRESHOLD = 200_000
@@ -15,7 +18,7 @@ MOVE_SETS = ("binomial", "multinomial")
 LEG_SOURCES = ("auto", "manhattan", "optimal")
 #: The paper's own pipeline (one monotone leg where one exists, the V-PRF choice, one
 #: Bezier per leg split only to clear obstacles): the options that select it.
-PAPER_PIPELINE = {"curve": "bezier", "legs": "manhattan"}
+PAPER_PIPELINE: Mapping[str, str] = MappingProxyType({"curve": "bezier", "legs": "manhattan"})
 #: ``legs="optimal"`` computes the exact Euclidean optimum (:class:`prfplan.grid.exact.
 #: ExactReference`) only on grids of at most this many nodes (fast up to 256 x 256, very
 #: slow on 1000 x 1000 random grids); larger grids plan Manhattan legs
