@@ -43,7 +43,9 @@ class CurveFit:
     ``pieces``: Bezier pieces in order (each ends where the next starts);
     ``polyline_pieces``: indices of pieces that fell back to their control polygon;
     ``ok``: every piece certified collision-free; ``min_clearance``: certified lower
-    bound (m) of the distance from the curve to the nearest obstacle.
+    bound (m) of the distance from the curve to the nearest obstacle; ``shapes``: per
+    piece :func:`piece_metrics` (arc length m, max |curvature| 1/m) when the fit computed
+    them already (empty: not computed).
     """
 
     pieces: tuple[BezierCurve, ...]
@@ -52,6 +54,7 @@ class CurveFit:
     polyline_pieces: tuple[int, ...] = ()
     samples: tuple[np.ndarray, ...] = ()  # per piece: the certified points (S_i, 2)
     kind: str = "bezier"  # the curve type that produced the pieces
+    shapes: tuple[tuple[float, float], ...] = ()
 
     @property
     def splits(self) -> int:

@@ -6,6 +6,8 @@ import numpy as np
 
 from prfplan.curve.bcprf import CurveFit, fit_curve
 from prfplan.curve.bspline import fit_bspline
+from prfplan.curve.fused import fit_curve_occupancy
+from prfplan.curve.occupancy import OccupancyChecker
 from prfplan.engine import moves_to_nodes
 from prfplan.engine.multinomial import multinomial_moves_to_nodes
 from prfplan.grid.frames import Frame
@@ -34,6 +36,10 @@ def fit_control(world: PlanningWorld, control: np.ndarray, options: PlanOptions,
         fit = fit_bspline(control, world.verdict, tolerance, spacing, world.collides_at)
         if fit.ok or not split:
             return fit
+    if type(world.checker) is OccupancyChecker:  # the same fit, certified in one call
+        return fit_curve_occupancy(control, world.checker, world.required, tolerance,
+                                   split=split and options.split, max_spacing=spacing,
+                                   chunk_edges=CHUNK_EDGES if split else None)
     return fit_curve(control, world.verdict, tolerance, split=split and options.split,
                      max_spacing=spacing, chunk_edges=CHUNK_EDGES if split else None,
                      reject=world.collides_at)

@@ -235,7 +235,7 @@ def _metrics(world: PlanningWorld, options: PlanOptions, status: PlanStatus,
     fits = [f for r in results for f in r.fits]
     searches = [s for r in results for s in r.searches]
     chosen = [c for r in results for c in r.candidates]
-    shape = [piece_metrics(p) for p in pieces] if ok else []
+    shape = _piece_shapes(pieces, fits) if ok else []
     corners = corner_count(pieces) if ok else 0
     methods = sorted({s.method for s in searches})
     return PlanMetrics(
@@ -266,6 +266,13 @@ def _metrics(world: PlanningWorld, options: PlanOptions, status: PlanStatus,
         legs_from=_legs_from(results),
         corners=corners,
     )
+
+
+def _piece_shapes(pieces: list, fits: list) -> list[tuple[float, float]]:
+    """:func:`piece_metrics` of each piece, read from the fit that computed it already
+    (:attr:`CurveFit.shapes`, e.g. the fused certification) else computed here."""
+    known = {id(p): shape for f in fits for p, shape in zip(f.pieces, f.shapes, strict=False)}
+    return [known[id(p)] if id(p) in known else piece_metrics(p) for p in pieces]
 
 
 def _max_curvature(piece_maxima: list[float], corners: int) -> float:

@@ -1,0 +1,339 @@
+"""BC-PRF certification of a whole leg in one compiled call, for an occupancy checker.
+
+:func:`fit_curve_occupancy` returns exactly what :func:`prfplan.curve.bcprf.fit_curve`
+returns for the verdict ``checker.verdict(points, required, deviation)`` and the
+rejecter ``checker.collides_at(points, required)`` of an
+:class:`~prfplan.curve.occupancy.OccupancyChecker` -- the same pieces, splits, sample
+points, clearances and flags, bit for bit -- but the split recursion runs inside one numba
+kernel instead of one Python round trip (curve object, sampling, probe, coarse and fine
+evaluation, checker query) per piece.  The kernel calls the very kernels the Python path
+uses (:func:`~prfplan.curve.bcprf._sampling_kernel`, the serial Bezier evaluation
+:func:`~prfplan.curve.bezier._eval_kernel`, whose planar parallel twin gives the same
+numbers, and the checker's segment query), in the same order.
+
+It also computes, in the same call, each piece's ``(arc length m, max |curvature| 1/m)``
+(:func:`~prfplan.curve.bcprf.piece_metrics`, the same numbers) when every piece was
+certified: :attr:`CurveFit.shapes`, which the planner's metrics read instead of
+recomputing them.
+
+Before numba is set up in the process (:mod:`prfplan.jit`: small problems run the kernels'
+Python bodies) the Python path is used, so the numbers never depend on which ran.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba
+import numpy as np
+
+from prfplan.curve.bcprf import (
+    PROBE_STRIDE,
+    CurveFit,
+    _compiled,
+    _piece_metrics_kernel,
+    _sampling_kernel,
+    fit_curve,
+)
+from prfplan.curve.bezier import (
+    _GL_W,
+    _GL_X,
+    PARALLEL_SAMPLES,
+    WINDOW_TOL,
+    BezierCurve,
+    _eval_kernel,
+)
+from prfplan.curve.occupancy import OccupancyChecker, _any_collision, _query
+
+__all__ = ["fit_curve_occupancy"]
+
+# --------------------------------------------------------------------------- kernels
+
+
+@numba.njit(cache=True, nogil=True)
+def _unit_grid(samples):  # pragma: no cover - compiled
+    """``np.linspace(0, 1, samples)`` (the same numbers: ``k * (1 / (samples - 1))``, the
+    last exactly 1)."""
+    ts = np.empty(samples)
+    if samples == 1:
+        ts[0] = 0.0
+        return ts
+    step = 1.0 / (samples - 1)
+    for k in range(samples):
+        ts[k] = k * step
+    ts[samples - 1] = 1.0
+    return ts
+
+
+@numba.njit(cache=True, nogil=True)
+def _evaluate(P, ts):  # pragma: no cover - compiled
+    out = np.empty((ts.shape[0], 2))
+    if ts.shape[0]:
+        _eval_kernel(P, ts, WINDOW_TOL, out)
+    return out
+
+
+@numba.njit(cache=True, nogil=True)
+def _collides(pts, occ, sat, ox, oy, c, outside, empty, required):  # pragma: no cover
+    """:meth:`OccupancyChecker.collides_at`."""
+    if empty:
+        return False
+    h = required if required > 0 else 0.25 * c
+    return _any_collision(pts, occ, sat, ox, oy, c, h, outside, required)
+
+
+@numba.njit(cache=True, nogil=True)
+def _verdict(pts, deviation, occ, sat, ox, oy, c, horizon, outside, empty,
+             required):  # pragma: no cover - compiled
+    """:meth:`OccupancyChecker.verdict`: ``(ok, certified clearance m)``."""
+    h = max(horizon, required + deviation + c)
+    want_inside = required == 0.0
+    best = math.inf
+    inside = False
+    for s in range(pts.shape[0] - 1):
+        d, _ci, ins = _query(pts[s, 0], pts[s, 1], pts[s + 1, 0], pts[s + 1, 1], occ, sat,
+                             ox, oy, c, h, outside, want_inside, -1.0)
+        if d < best:
+            best = d
+        inside = inside or ins
+    if empty:
+        best = math.inf
+    clearance = best - deviation
+    ok = clearance >= required and not (required == 0.0 and inside)
+    return ok, clearance
+
+
+@numba.njit(cache=True, nogil=True)
+def _certify(P, tolerance, max_spacing, reject, occ, sat, ox, oy, c, horizon, outside,
+             empty, required):  # pragma: no cover - compiled
+    """:func:`prfplan.curve.bcprf.certify_piece` (with the compiled probe):
+    ``(ok, clearance m or -inf, sample points)``."""
+    samples, deviation = _sampling_kernel(P, tolerance, max_spacing)
+    degree = P.shape[0] - 1
+    if reject and samples > 64:
+        coarse_n = min(samples, 32 + degree)
+        ts = _unit_grid(coarse_n)
+        if coarse_n < PARALLEL_SAMPLES and coarse_n >= 4 * PROBE_STRIDE:
+            probe = _evaluate(P, ts[::PROBE_STRIDE].copy())
+            if _collides(probe, occ, sat, ox, oy, c, outside, empty, required):
+                return False, -math.inf, probe
+        coarse = _evaluate(P, ts)
+        if _collides(coarse, occ, sat, ox, oy, c, outside, empty, required):
+            return False, -math.inf, coarse
+    points = _evaluate(P, _unit_grid(samples))
+    ok, clearance = _verdict(points, deviation, occ, sat, ox, oy, c, horizon, outside,
+                             empty, required)
+    return ok, clearance, points
+
+
+@numba.njit(cache=True, nogil=True)
+def _split_edge_kernel(P):  # pragma: no cover - compiled
+    """:func:`prfplan.curve.bcprf._split_edge`."""
+    edges = P.shape[0] - 1
+    if edges == 2:
+        a = np.hypot(P[1, 0] - P[0, 0], P[1, 1] - P[0, 1])
+        b = np.hypot(P[2, 0] - P[1, 0], P[2, 1] - P[1, 1])
+        return 1 if b > a else 0
+    return edges // 2
+
+
+@numba.njit(cache=True, nogil=True)
+def _allclose(a0, a1, b0, b1):  # pragma: no cover - compiled
+    """``np.allclose(a, b)`` of two finite points (rtol 1e-5, atol 1e-8)."""
+    return abs(a0 - b0) <= 1e-8 + 1e-5 * abs(b0) and abs(a1 - b1) <= 1e-8 + 1e-5 * abs(b1)
+
+
+@numba.njit(cache=True, nogil=True)
+def _halves(P, e):  # pragma: no cover - compiled
+    """The control polygon cut at the midpoint of edge ``e``: ``(left, right)``."""
+    k = P.shape[0]
+    left = np.empty((e + 2, 2))
+    right = np.empty((k - e, 2))
+    for r in range(e + 1):
+        left[r, 0] = P[r, 0]
+        left[r, 1] = P[r, 1]
+    mx = 0.5 * (P[e, 0] + P[e + 1, 0])
+    my = 0.5 * (P[e, 1] + P[e + 1, 1])
+    left[e + 1, 0] = mx
+    left[e + 1, 1] = my
+    right[0, 0] = mx
+    right[0, 1] = my
+    for r in range(e + 1, k):
+        right[r - e, 0] = P[r, 0]
+        right[r - e, 1] = P[r, 1]
+    return left, right
+
+
+@numba.njit(cache=True, nogil=True)
+def _round_half_even(v):  # pragma: no cover - compiled
+    """``np.round(v)`` of a finite float below 2**52: the nearest integer, ties to even."""
+    f = math.floor(v)
+    rest = v - f  # exact
+    if rest > 0.5 or (rest == 0.5 and f % 2.0 == 1.0):
+        return int(f) + 1
+    return int(f)
+
+
+@numba.njit(cache=True, nogil=True)
+def _push_chunks(P, edges, stack, depth_stack):  # pragma: no cover - compiled
+    """Push :func:`prfplan.curve.bcprf._chunks` of ``P`` at depth 1, the first on top."""
+    total = P.shape[0] - 1
+    count = int(math.ceil(total / edges))
+    step = total / count  # np.linspace(0, total, count + 1)[i] == i * step for i < count
+    cuts = np.empty(max(count - 1, 0), np.int64)
+    for i in range(1, count):
+        cuts[i - 1] = _round_half_even(i * step)
+    chunks = []
+    first = P[0].copy()
+    nxt = 1
+    for k in cuts:
+        mid = 0.5 * (P[k] + P[k + 1])
+        piece = np.empty((k + 1 - nxt + 2, 2))
+        piece[0] = first
+        piece[1:-1] = P[nxt:k + 1]
+        piece[-1] = mid
+        chunks.append(piece)
+        first = mid
+        nxt = k + 1
+    last = np.empty((P.shape[0] - nxt + 1, 2))
+    last[0] = first
+    last[1:] = P[nxt:]
+    chunks.append(last)
+    for r in range(len(chunks) - 1, -1, -1):
+        stack.append(chunks[r])
+        depth_stack.append(1)
+
+
+@numba.njit(cache=True, nogil=True)
+def _fit_kernel(P, occ, sat, ox, oy, c, horizon, outside, empty, required, tolerance,
+                max_spacing, max_depth, split, reject, chunk_edges,
+                glx, glw):  # noqa: C901 - one compiled loop; pragma: no cover
+    """The loop of :func:`prfplan.curve.bcprf.fit_curve` over the control polygon ``P``
+    (``chunk_edges`` 0: None).
+
+    Returns ``(controls, control offsets, samples, sample offsets, ok, clearance,
+    fallback, lengths, kappas)``: the accepted pieces' control points and certified
+    samples, concatenated; per piece its verdict, clearance and whether it is a fallback
+    segment; ``lengths`` / ``kappas``: :func:`piece_metrics` of every piece when all were
+    certified (else empty).
+    """
+    stack = [P.copy()]
+    depth_stack = [0]
+    pieces = [P[:0].copy()]
+    samples = [P[:0].copy()]
+    oks = [True]
+    clearances = [0.0]
+    fallback = [False]
+    for out in (pieces, samples):
+        out.pop()
+    oks.pop()
+    clearances.pop()
+    fallback.pop()
+    all_ok = True
+    while len(stack):
+        P = stack.pop()
+        depth = depth_stack.pop()
+        ok, clearance, pts = _certify(P, tolerance, max_spacing, reject, occ, sat, ox, oy, c,
+                                      horizon, outside, empty, required)
+        if ok or P.shape[0] <= 2 or not split:
+            pieces.append(P)
+            samples.append(pts)
+            oks.append(ok)
+            clearances.append(clearance)
+            fallback.append(False)
+            all_ok = all_ok and ok
+            continue
+        if depth >= max_depth:
+            for r in range(P.shape[0] - 1):
+                if _allclose(P[r, 0], P[r, 1], P[r + 1, 0], P[r + 1, 1]):
+                    continue
+                segment = P[r:r + 2].copy()
+                seg_ok, seg_clearance, seg_pts = _certify(
+                    segment, tolerance, max_spacing, False, occ, sat, ox, oy, c, horizon,
+                    outside, empty, required)
+                pieces.append(segment)
+                samples.append(seg_pts)
+                oks.append(seg_ok)
+                clearances.append(seg_clearance)
+                fallback.append(True)
+                all_ok = all_ok and seg_ok
+            continue
+        if chunk_edges > 0 and depth == 0 and P.shape[0] - 1 > 2 * chunk_edges:
+            _push_chunks(P, chunk_edges, stack, depth_stack)
+            continue
+        left, right = _halves(P, _split_edge_kernel(P))
+        stack.append(right)
+        depth_stack.append(depth + 1)
+        stack.append(left)
+        depth_stack.append(depth + 1)
+    count = len(pieces) if all_ok else 0
+    lengths = np.empty(count)
+    kappas = np.empty(count)
+    for k in range(count):
+        lengths[k], kappas[k] = _shape(pieces[k], glx, glw)
+    control_flat, control_off = _concatenate(pieces)
+    sample_flat, sample_off = _concatenate(samples)
+    return (control_flat, control_off, sample_flat, sample_off, np.array(oks),
+            np.array(clearances), np.array(fallback), lengths, kappas)
+
+
+@numba.njit(cache=True, nogil=True)
+def _concatenate(arrays):  # pragma: no cover - compiled
+    """``(rows of all arrays (R, 2), offsets (len + 1,))``."""
+    off = np.zeros(len(arrays) + 1, np.int64)
+    for k in range(len(arrays)):
+        off[k + 1] = off[k] + arrays[k].shape[0]
+    out = np.empty((off[-1], 2))
+    for k in range(len(arrays)):
+        out[off[k]:off[k + 1]] = arrays[k]
+    return out, off
+
+
+@numba.njit(cache=True, nogil=True)
+def _shape(P, glx, glw):  # pragma: no cover - compiled
+    """:func:`prfplan.curve.bcprf.piece_metrics` of control points ``P``."""
+    N = P.shape[0] - 1
+    if N <= 1:
+        return np.hypot(P[N, 0] - P[0, 0], P[N, 1] - P[0, 1]), 0.0
+    return _piece_metrics_kernel(P, max(4, (N + 1) // 2), glx, glw)
+
+
+# --------------------------------------------------------------------------- API
+
+
+def _frozen_curve(control: np.ndarray) -> BezierCurve:
+    """A :class:`BezierCurve` over a read-only finite (K, 2) float64 C-contiguous array
+    made here (not copied or validated again)."""
+    curve = object.__new__(BezierCurve)
+    object.__setattr__(curve, "control", control)
+    return curve
+
+
+def fit_curve_occupancy(control: np.ndarray, checker: OccupancyChecker, required: float,
+                        tolerance: float, max_depth: int = 40, split: bool = True,
+                        max_spacing: float = np.inf, chunk_edges: int | None = None,
+                        reject: bool = True) -> CurveFit:
+    """:func:`prfplan.curve.bcprf.fit_curve` of ``control`` (K >= 2, 2) finite node
+    coordinates with ``checker.verdict(.., required, ..)`` and (``reject``)
+    ``checker.collides_at(.., required)``, certified in one compiled call; also fills
+    :attr:`CurveFit.shapes` when every piece was certified.  Trusted input: ``required``,
+    ``tolerance`` (> 0) and ``max_spacing`` finite or inf, in m."""
+    P = np.array(control, dtype=float, order="C", copy=True)
+    if not _compiled() or P.ndim != 2 or P.shape[0] < 2 or P.shape[1] != 2:
+        return fit_curve(P, lambda pts, dev: checker.verdict(pts, required, dev), tolerance,
+                         max_depth, split, max_spacing, chunk_edges,
+                         (lambda pts: checker.collides_at(pts, required)) if reject else None)
+    controls, control_off, points, point_off, oks, clearances, fallback, lengths, kappas = \
+        _fit_kernel(P, checker.occupied, checker._sat, checker.origin[0], checker.origin[1],
+                    checker.cell, checker.horizon, checker.outside_blocked, checker.empty,
+                    float(required), float(tolerance), float(max_spacing), int(max_depth),
+                    bool(split), bool(reject), int(chunk_edges or 0), _GL_X, _GL_W)
+    controls.setflags(write=False)
+    bounds = control_off.tolist()
+    curves = tuple(_frozen_curve(controls[a:b]) for a, b in zip(bounds[:-1], bounds[1:],
+                                                                   strict=True))
+    cuts = point_off.tolist()
+    samples = tuple(points[a:b] for a, b in zip(cuts[:-1], cuts[1:], strict=True))
+    shapes = tuple(zip(lengths.tolist(), kappas.tolist(), strict=True))
+    return CurveFit(curves, bool(oks.all()), float(min(clearances.tolist())),
+                    tuple(np.flatnonzero(fallback).tolist()), samples, shapes=shapes)

@@ -1,0 +1,122 @@
+"""The fused compiled certification (:mod:`prfplan.curve.fused`) equals the Python path
+(:func:`prfplan.curve.bcprf.fit_curve` with the checker's verdict) bit for bit."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from numba.typed import List
+
+from prfplan import jit
+from prfplan.curve.bcprf import fit_curve, piece_metrics
+from prfplan.curve.bezier import WINDOW_TOL, BezierCurve, _eval_kernel, _eval_kernel_2d_parallel
+from prfplan.curve.fused import _unit_grid, fit_curve_occupancy
+from prfplan.curve.occupancy import OccupancyChecker
+from prfplan.engine import moves_to_nodes
+
+
+@pytest.fixture(autouse=True, scope="module")
+def _compiled():
+    jit.use_compiled()  # the fused path runs once numba is set up (as after any big plan)
+
+
+def _python_fit(control, checker, required, tolerance, **kw):
+    reject = kw.pop("reject", True)
+    return fit_curve(control, lambda p, d: checker.verdict(p, required, d), tolerance,
+                     reject=(lambda p: checker.collides_at(p, required)) if reject else None,
+                     **kw)
+
+
+def _assert_same(a, b):
+    assert len(a.pieces) == len(b.pieces)
+    for p, q in zip(a.pieces, b.pieces, strict=True):
+        assert p.control.shape == q.control.shape
+        assert np.array_equal(p.control, q.control)
+    for p, q in zip(a.samples, b.samples, strict=True):
+        assert p.shape == q.shape and np.array_equal(p, q)
+    assert a.ok == b.ok
+    assert a.polyline_pieces == b.polyline_pieces
+    assert np.float64(a.min_clearance).tobytes() == np.float64(b.min_clearance).tobytes()
+
+
+def _random_leg(rng, size):
+    """A monotone staircase through a random grid, the cells under it cleared."""
+    moves = rng.permutation(np.repeat(np.array([0, 1], np.uint8), size - 1))
+    nodes = moves_to_nodes(moves)
+    occ = rng.random((size, size)) < rng.uniform(0.05, 0.35)
+    occ[nodes[:, 1], nodes[:, 0]] = False
+    return nodes.astype(float), occ
+
+
+@pytest.mark.parametrize("seed", range(24))
+def test_fused_fit_equals_python_path(seed):
+    rng = np.random.default_rng(seed)
+    size = int(rng.integers(4, 90))
+    nodes, occ = _random_leg(rng, size)
+    cell = float(rng.choice([1.0, 0.05, 0.3]))
+    origin = rng.uniform(-5, 5, 2)
+    control = origin + cell * nodes
+    checker = OccupancyChecker(occ, cell=cell, origin=origin,
+                               outside_blocked=bool(rng.integers(0, 2)))
+    required = float(rng.choice([0.0, 0.0, 0.2 * cell, 0.45 * cell]))
+    tolerance = min(cell / 20, 0.01)
+    kw = dict(max_spacing=cell / 4, split=bool(rng.integers(0, 4)),
+              chunk_edges=int(rng.choice([4, 32])) if rng.integers(0, 2) else None,
+              max_depth=int(rng.choice([2, 5, 40])), reject=bool(rng.integers(0, 3)))
+    fused = fit_curve_occupancy(control, checker, required, tolerance, **kw)
+    python = _python_fit(control, checker, required, tolerance, **kw)
+    _assert_same(fused, python)
+    if fused.ok:
+        assert len(fused.shapes) == len(fused.pieces)
+        for piece, shape in zip(fused.pieces, fused.shapes, strict=True):
+            assert shape == piece_metrics(piece)
+    else:
+        assert fused.shapes == ()
+
+
+def test_fused_fit_on_an_empty_map_and_a_big_leg():
+    rng = np.random.default_rng(7)
+    nodes, occ = _random_leg(rng, 400)  # degree ~800: parallel-size evaluations
+    for grid in (occ, np.zeros_like(occ)):
+        checker = OccupancyChecker(grid)
+        fused = fit_curve_occupancy(nodes, checker, 0.0, 0.01, max_spacing=0.25,
+                                    chunk_edges=32)
+        _assert_same(fused, _python_fit(nodes, checker, 0.0, 0.01, max_spacing=0.25,
+                                        chunk_edges=32))
+    assert fused.ok and len(fused.pieces) == 1  # the empty map certifies the whole curve
+    assert fused.shapes[0] == piece_metrics(fused.pieces[0])
+
+
+def test_unit_grid_is_linspace():
+    for n in [1, 2, 3, 7, 64, 65, 100, 999, 4096, 12345]:
+        assert np.array_equal(_unit_grid(n), np.linspace(0.0, 1.0, n))
+
+
+@pytest.mark.parametrize("degree", [3, 50, 900])
+def test_serial_and_parallel_evaluation_agree(degree):
+    rng = np.random.default_rng(degree)
+    P = np.cumsum(rng.random((degree + 1, 2)), axis=0)
+    ts = np.linspace(0.0, 1.0, 5000)
+    serial, parallel = np.empty((ts.size, 2)), np.empty((ts.size, 2))
+    _eval_kernel(P, ts, WINDOW_TOL, serial)
+    _eval_kernel_2d_parallel(P, ts, WINDOW_TOL, parallel)
+    assert np.array_equal(serial, parallel)
+    assert np.array_equal(BezierCurve(P).evaluate_unchecked(ts), serial)
+
+
+def test_compiled_chunks_equal_python_chunks():
+    from prfplan.curve.bcprf import _chunks
+    from prfplan.curve.fused import _push_chunks, _round_half_even
+
+    for v in [0.5, 1.5, 2.5, 2.4999999999999996, 3.5000000000000004, 7.0, 1e6 + 0.5]:
+        assert _round_half_even(v) == int(np.round(v))
+    rng = np.random.default_rng(3)
+    for total in list(range(3, 140)) + [1999, 2000, 4001]:
+        P = rng.random((total + 1, 2))
+        for edges in (1, 2, 5, 32, 33):
+            stack, depths = List([P[:1].copy()]), List([0])
+            _push_chunks(P, edges, stack, depths)
+            expected = _chunks(P, edges)
+            assert len(stack) - 1 == len(expected) and list(depths)[1:] == [1] * len(expected)
+            for got, want in zip(reversed(list(stack)[1:]), expected, strict=True):
+                assert np.array_equal(got, want)
