@@ -120,3 +120,35 @@ def test_compiled_chunks_equal_python_chunks():
             assert len(stack) - 1 == len(expected) and list(depths)[1:] == [1] * len(expected)
             for got, want in zip(reversed(list(stack)[1:]), expected, strict=True):
                 assert np.array_equal(got, want)
+
+
+@pytest.mark.parametrize("seed", range(12))
+def test_compiled_verdict_and_rejecter_equal_the_checker(seed):
+    """The skips of :func:`prfplan.curve.fused._far` never change an answer: random walks
+    of short steps over random maps, across the map's rim too."""
+    from prfplan.curve.fused import _collides, _verdict
+
+    rng = np.random.default_rng(100 + seed)
+    rows, cols = rng.integers(3, 40, size=2)
+    occ = rng.random((rows, cols)) < rng.uniform(0.0, 0.5)
+    cell = float(rng.choice([1.0, 0.05]))
+    origin = rng.uniform(-3, 3, 2)
+    checker = OccupancyChecker(occ, cell=cell, origin=origin,
+                               outside_blocked=bool(rng.integers(0, 2)))
+    args = (checker.occupied, checker._sat, checker.origin[0], checker.origin[1], cell,
+            checker.horizon, checker.outside_blocked, checker.empty)
+    for _ in range(40):
+        start = origin + cell * rng.uniform(-2, [cols + 1, rows + 1])
+        steps = rng.normal(0, 0.15 * cell, size=(int(rng.integers(2, 60)), 2))
+        pts = np.ascontiguousarray(start + np.cumsum(steps, axis=0))
+        if rng.integers(0, 3) == 0:  # a point on a cell boundary or corner
+            pts[0] = origin + cell * (np.round(pts[0] / cell - origin / cell) + 0.5)
+        required = float(rng.choice([0.0, 0.0, 0.1 * cell, 0.6 * cell]))
+        deviation = float(rng.choice([0.0, 1e-3 * cell]))
+        want = checker.verdict(pts, required, deviation)
+        got = _verdict(pts, deviation, *args, required, False)
+        assert got[0] == want[0]
+        assert np.float64(got[1]).tobytes() == np.float64(want[1]).tobytes()
+        assert _verdict(pts, deviation, *args, required, True)[0] == want[0]
+        assert _collides(pts, *args[:5], args[6], args[7], required) == \
+            checker.collides_at(pts, required)

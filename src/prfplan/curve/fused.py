@@ -43,7 +43,7 @@ from prfplan.curve.bezier import (
     BezierCurve,
     _eval_kernel,
 )
-from prfplan.curve.occupancy import OccupancyChecker, _any_collision, _query
+from prfplan.curve.occupancy import _TOL, OccupancyChecker, _cell_index, _query
 
 __all__ = ["fit_curve_occupancy"]
 
@@ -74,28 +74,86 @@ def _evaluate(P, ts):  # pragma: no cover - compiled
 
 
 @numba.njit(cache=True, nogil=True)
+def _far(ax, ay, bx, by, r, sat, ox, oy, c, outside):  # pragma: no cover - compiled
+    """True when no blocked square (nor, ``outside``, the outside region) comes within
+    ``r`` (m) of the bounding box of the segment ``a``-``b``: one summed-area lookup over
+    the cells meeting the box grown by ``r`` (and a margin of 1e-9 cell for rounding).
+    Every blocked square is then farther than ``r`` from the segment (in L-inf, hence in
+    Euclidean distance), so its exact query can only give more than ``r``."""
+    rows = sat.shape[0] - 1
+    cols = sat.shape[1] - 1
+    g = r + 1e-9 * c
+    x0 = (min(ax, bx) - g - ox) / c
+    x1 = (max(ax, bx) + g - ox) / c
+    y0 = (min(ay, by) - g - oy) / c
+    y1 = (max(ay, by) + g - oy) / c
+    if outside and (x0 <= -0.5 or y0 <= -0.5 or x1 >= cols - 0.5 or y1 >= rows - 0.5):
+        return False
+    i0 = _cell_index(x0, 0, cols - 1)
+    i1 = _cell_index(x1, 0, cols - 1)
+    j0 = _cell_index(y0, 0, rows - 1)
+    j1 = _cell_index(y1, 0, rows - 1)
+    if x1 < -0.5 or y1 < -0.5 or x0 > cols - 0.5 or y0 > rows - 0.5:
+        return True  # the grown box misses the map: no square comes near
+    return sat[j1 + 1, i1 + 1] - sat[j0, i1 + 1] - sat[j1 + 1, i0] + sat[j0, i0] == 0
+
+
+@numba.njit(cache=True, nogil=True)
 def _collides(pts, occ, sat, ox, oy, c, outside, empty, required):  # pragma: no cover
-    """:meth:`OccupancyChecker.collides_at`."""
+    """:meth:`OccupancyChecker.collides_at`: is some point closer than ``required`` (for
+    ``required == 0``: in the interior of the blocked region)?  A point :func:`_far` from
+    every blocked square by more than that (and than the interior test's tolerance) is
+    skipped: the checker's own query would find it clear too."""
     if empty:
         return False
     h = required if required > 0 else 0.25 * c
-    return _any_collision(pts, occ, sat, ox, oy, c, h, outside, required)
+    want_inside = required == 0.0
+    r = max(required, 2.0 * _TOL * c)
+    for s in range(pts.shape[0]):
+        px = pts[s, 0]
+        py = pts[s, 1]
+        if _far(px, py, px, py, r, sat, ox, oy, c, outside):
+            continue
+        d, _ci, ins = _query(px, py, px, py, occ, sat, ox, oy, c, h, outside, want_inside,
+                             -1.0 if want_inside else required)
+        if (ins if want_inside else d < required):
+            return True
+    return False
 
 
 @numba.njit(cache=True, nogil=True)
 def _verdict(pts, deviation, occ, sat, ox, oy, c, horizon, outside, empty,
-             required):  # pragma: no cover - compiled
-    """:meth:`OccupancyChecker.verdict`: ``(ok, certified clearance m)``."""
+             required, decide_only):  # pragma: no cover - compiled
+    """:meth:`OccupancyChecker.verdict`: ``(ok, certified clearance m)``.
+
+    With ``decide_only`` only ``ok`` counts (the caller drops the clearance of a rejected
+    piece): the search stops at the first segment that proves a collision, and then
+    returns a clearance below ``required`` that is not the least one.
+
+    The clearance is the least segment distance (each clamped to the horizon ``h``): a
+    segment :func:`_far` by more than the least distance found so far (which starts at
+    ``h``) cannot lower it, and (farther than the interior test's tolerance too) meets no
+    interior, so its query is skipped -- the same minimum and verdict."""
     h = max(horizon, required + deviation + c)
     want_inside = required == 0.0
-    best = math.inf
+    best = h
+    floor = 2.0 * _TOL * c
     inside = False
+    stop = required + deviation if decide_only and not empty else -1.0
     for s in range(pts.shape[0] - 1):
-        d, _ci, ins = _query(pts[s, 0], pts[s, 1], pts[s + 1, 0], pts[s + 1, 1], occ, sat,
-                             ox, oy, c, h, outside, want_inside, -1.0)
+        ax = pts[s, 0]
+        ay = pts[s, 1]
+        bx = pts[s + 1, 0]
+        by = pts[s + 1, 1]
+        if _far(ax, ay, bx, by, max(best, floor), sat, ox, oy, c, outside):
+            continue
+        d, _ci, ins = _query(ax, ay, bx, by, occ, sat, ox, oy, c, h, outside, want_inside,
+                             stop)
         if d < best:
             best = d
         inside = inside or ins
+        if stop >= 0.0 and (d < stop or (want_inside and ins)):
+            return False, best - deviation  # a collision: ``ok`` is False whatever follows
     if empty:
         best = math.inf
     clearance = best - deviation
@@ -105,9 +163,10 @@ def _verdict(pts, deviation, occ, sat, ox, oy, c, horizon, outside, empty,
 
 @numba.njit(cache=True, nogil=True)
 def _certify(P, tolerance, max_spacing, reject, occ, sat, ox, oy, c, horizon, outside,
-             empty, required):  # pragma: no cover - compiled
+             empty, required, decide_only):  # pragma: no cover - compiled
     """:func:`prfplan.curve.bcprf.certify_piece` (with the compiled probe):
-    ``(ok, clearance m or -inf, sample points)``."""
+    ``(ok, clearance m or -inf, sample points)``; ``decide_only``: see :func:`_verdict`
+    (for a piece that is split when rejected)."""
     samples, deviation = _sampling_kernel(P, tolerance, max_spacing)
     degree = P.shape[0] - 1
     if reject and samples > 64:
@@ -122,7 +181,7 @@ def _certify(P, tolerance, max_spacing, reject, occ, sat, ox, oy, c, horizon, ou
             return False, -math.inf, coarse
     points = _evaluate(P, _unit_grid(samples))
     ok, clearance = _verdict(points, deviation, occ, sat, ox, oy, c, horizon, outside,
-                             empty, required)
+                             empty, required, decide_only)
     return ok, clearance, points
 
 
@@ -234,7 +293,8 @@ def _fit_kernel(P, occ, sat, ox, oy, c, horizon, outside, empty, required, toler
         P = stack.pop()
         depth = depth_stack.pop()
         ok, clearance, pts = _certify(P, tolerance, max_spacing, reject, occ, sat, ox, oy, c,
-                                      horizon, outside, empty, required)
+                                      horizon, outside, empty, required,
+                                      split and P.shape[0] > 2)
         if ok or P.shape[0] <= 2 or not split:
             pieces.append(P)
             samples.append(pts)
@@ -250,7 +310,7 @@ def _fit_kernel(P, occ, sat, ox, oy, c, horizon, outside, empty, required, toler
                 segment = P[r:r + 2].copy()
                 seg_ok, seg_clearance, seg_pts = _certify(
                     segment, tolerance, max_spacing, False, occ, sat, ox, oy, c, horizon,
-                    outside, empty, required)
+                    outside, empty, required, False)
                 pieces.append(segment)
                 samples.append(seg_pts)
                 oks.append(seg_ok)
