@@ -152,3 +152,31 @@ def test_compiled_verdict_and_rejecter_equal_the_checker(seed):
         assert _verdict(pts, deviation, *args, required, True)[0] == want[0]
         assert _collides(pts, *args[:5], args[6], args[7], required) == \
             checker.collides_at(pts, required)
+
+
+def test_corner_count_equals_the_join_by_join_count():
+    from prfplan.curve.bcprf import _corner_count_reference, corner_count
+
+    rng = np.random.default_rng(11)
+    for _ in range(300):
+        pieces, point = [], rng.normal(size=2)
+        heading = rng.uniform(0, 2 * np.pi)
+        for _k in range(int(rng.integers(1, 12))):
+            kind = rng.integers(0, 4)
+            # the join turns by about 1e-6 rad (the threshold), by a corner, or not at all
+            heading += [0.0, 1e-6 * rng.uniform(0.5, 1.5), rng.normal(), 0.0][kind]
+            d = np.array([np.cos(heading), np.sin(heading)])
+            ctrl = [point, point + rng.uniform(0.1, 2) * d]
+            ctrl += list(ctrl[-1] + np.cumsum(rng.normal(size=(int(rng.integers(0, 4)), 2)),
+                                              axis=0))
+            if kind == 3:
+                ctrl = [point, point]  # degenerate: no direction
+            else:
+                end_d = ctrl[-1] - ctrl[-2]
+                heading = np.arctan2(end_d[1], end_d[0])
+            point = ctrl[-1]
+            pieces.append(BezierCurve(np.array(ctrl)))
+        assert corner_count(pieces) == _corner_count_reference(pieces)
+    A, B = rng.normal(size=(5000, 2)), rng.normal(size=(5000, 2))
+    stacked = np.matmul(A[:, None, :], B[:, :, None]).reshape(-1)
+    assert np.array_equal(stacked, [a @ b for a, b in zip(A, B, strict=True)])

@@ -354,7 +354,59 @@ def _end_direction(control: np.ndarray, at_start: bool) -> np.ndarray | None:
 def corner_count(pieces) -> int:
     """Joins between consecutive pieces where the curve's direction jumps by more than
     :data:`CORNER_RADIANS`: 0 for a G1 curve.  (A corner has unbounded curvature, so a
-    plan with corners reports ``max_curvature = inf``.)"""
+    plan with corners reports ``max_curvature = inf``.)
+
+    Once numba is set up, the end tangents of all pieces come from one compiled pass and
+    the turns from whole-array numpy operations (the same numbers as
+    :func:`_corner_count_reference`, which does it join by join: the dot products by the
+    same numpy dot routine, see the tests)."""
+    if len(pieces) < 2:
+        return 0
+    if not _compiled():
+        return _corner_count_reference(pieces)
+    controls = [p.control for p in pieces]
+    offsets = np.zeros(len(controls) + 1, np.int64)
+    np.cumsum([len(c) for c in controls], out=offsets[1:])
+    first, last, valid = _end_directions_kernel(np.concatenate(controls), offsets)
+    a, b = last[:-1], first[1:]
+    dot = np.matmul(a[:, None, :], b[:, :, None]).reshape(-1)  # per row: a @ b
+    turn = np.abs(np.arctan2(a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0], dot))
+    return int(np.count_nonzero((turn > CORNER_RADIANS) & valid[:-1] & valid[1:]))
+
+
+@numba.njit(cache=True, nogil=True)
+def _end_directions_kernel(flat, offsets):  # pragma: no cover - compiled
+    """Per piece ``flat[offsets[k]:offsets[k + 1]]``: :func:`_end_direction` at its start
+    and at its end (the same operations), and whether both exist."""
+    count = offsets.shape[0] - 1
+    first = np.zeros((count, 2))
+    last = np.zeros((count, 2))
+    valid = np.zeros(count, np.bool_)
+    for p in range(count):
+        lo = offsets[p]
+        hi = offsets[p + 1] - 1
+        for k in range(lo, hi):
+            ex = flat[k + 1, 0] - flat[k, 0]
+            ey = flat[k + 1, 1] - flat[k, 1]
+            norm = np.hypot(ex, ey)
+            if norm > 1e-12:
+                first[p, 0] = ex / norm
+                first[p, 1] = ey / norm
+                valid[p] = True
+                break
+        for k in range(hi, lo, -1):
+            ex = flat[k, 0] - flat[k - 1, 0]
+            ey = flat[k, 1] - flat[k - 1, 1]
+            norm = np.hypot(ex, ey)
+            if norm > 1e-12:
+                last[p, 0] = ex / norm
+                last[p, 1] = ey / norm
+                break
+    return first, last, valid
+
+
+def _corner_count_reference(pieces) -> int:
+    """:func:`corner_count` join by join (the Python path)."""
     corners = 0
     for before, after in zip(pieces[:-1], pieces[1:], strict=True):
         a = _end_direction(before.control, at_start=False)

@@ -129,7 +129,7 @@ def moves_to_engine(moves) -> tuple[int, ...]:
     """Engine ``(i_n, ..., i_1)`` of a move sequence (0/1 array, list or ``"0110101"``)."""
     a = as_moves(moves)
     ups = np.flatnonzero(a == MOVE_UP)
-    return tuple(int(v) for v in np.diff(ups, prepend=-1))
+    return tuple(np.diff(ups, prepend=-1).tolist())  # Python ints
 
 
 def up_positions(moves) -> np.ndarray:

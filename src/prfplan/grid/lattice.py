@@ -37,6 +37,8 @@ def _frozen_bool(array, name: str, shape: tuple[int, int]) -> np.ndarray:
     a = np.asarray(array)
     if a.shape != shape:
         raise InputError(f"{name}: expected shape {shape} (rows=y, cols=x), found {a.shape}")
+    if a.dtype == np.bool_ and a.flags.c_contiguous and not a.flags.writeable:
+        return a  # e.g. a frame's view of a Grid's frozen array: no copy
     a = np.array(a, dtype=bool, copy=True)
     a.setflags(write=False)
     return a
