@@ -9,7 +9,12 @@ kernel instead of one Python round trip (curve object, sampling, probe, coarse a
 evaluation, checker query) per piece.  The kernel calls the very kernels the Python path
 uses (:func:`~prfplan.curve.bcprf._sampling_kernel`, the serial Bezier evaluation
 :func:`~prfplan.curve.bezier._eval_kernel`, whose planar parallel twin gives the same
-numbers, and the checker's segment query), in the same order.
+numbers, and the checker's segment query), in the same order.  Two shortcuts skip work
+whose outcome is already known, so they change no answer (the tests compare every field):
+a segment or point with no blocked cell near its bounding box (one summed-area lookup,
+:func:`_far`) cannot lower the least distance found so far nor touch the interior, so its
+exact query is skipped; and a piece that is split when rejected stops checking at the first
+segment that proves a collision (its clearance is thrown away).
 
 It also computes, in the same call, each piece's ``(arc length m, max |curvature| 1/m)``
 (:func:`~prfplan.curve.bcprf.piece_metrics`, the same numbers) when every piece was
