@@ -607,13 +607,18 @@ class _Run:
             return self.plan_from(self.pose, t, "moving")
         movers = self.known_movers(t)
         tau = taus(DECIDE_HORIZON)
-        if waiting and self.conflict(None, 0.0, movers, tau) is not None:
+        stand = self.conflict(None, 0.0, movers, tau)
+        if waiting and stand is not None:
             waiting = False  # standing is no longer safe: weigh the way around again
         delay = None
+        go_hit = None
         for d in np.arange(0.0, HORIZON + 1e-9, WAIT_STEP):
             # stand d s, then drive: looked at over d + DECIDE_HORIZON s
             ahead = tau if d == 0.0 else taus(DECIDE_HORIZON + float(d))
-            if self.conflict(go.profile, -float(d), movers, ahead) is None:
+            hit = self.conflict(go.profile, -float(d), movers, ahead)
+            if d == 0.0:
+                go_hit = hit
+            if hit is None:
                 delay = float(d)
                 break
         if delay == 0.0:
@@ -626,9 +631,11 @@ class _Run:
         if around is not None and around.plan_time < wait_cost:
             self.set_out(around, t, "moving", choice="around", **self.pending_data())
             return True
-        if delay is None and around is None and \
-                self.conflict(None, 0.0, movers, tau) is not None:
-            # standing is not safe either: take the way and keep watching
+        if delay is None and around is None and stand is not None and \
+                (go_hit is None or go_hit[0] > stand[0] + WAIT_STEP):
+            # standing is not safe either, and going puts the contact off: take the way and
+            # keep watching (when going meets the obstacle no later than standing would,
+            # the robot stands: setting out only to brake again a frame later gains nothing)
             self.set_out(go, t, "moving", choice="go", **self.pending_data())
             return True
         if self.mode != "wait":
