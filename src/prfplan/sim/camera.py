@@ -28,7 +28,7 @@ from prfplan.errors import InputError
 from prfplan.robot.model import wrap_angle
 from prfplan.sim.world import DynamicWorld
 
-__all__ = ["Camera", "Knowledge", "Observation", "observe"]
+__all__ = ["Camera", "Knowledge", "Observation", "observe", "visible_of"]
 
 
 @dataclass(frozen=True)
@@ -137,9 +137,16 @@ def observe(camera: Camera, pose: Any, world: DynamicWorld, t: float) -> Observa
     x, y, th = (float(v) for v in pose)
     angles = camera.angles(th)
     ranges, hits, seen = world.raycast_all((x, y), angles, camera.range, t)
-    visible = frozenset(int(h) for h in np.unique(hits) if h >= 0)
-    return Observation(visible, frozenset(int(k) for k in seen), float(t), (x, y, th),
+    return Observation(visible_of(hits), frozenset(int(k) for k in seen), float(t), (x, y, th),
                        angles, ranges, hits)
+
+
+def visible_of(hits: np.ndarray) -> frozenset[int]:
+    """The obstacle indices (>= 0) among a scan's per-ray ``hits``."""
+    hit = hits[hits >= 0]
+    if len(hit) == 0:
+        return frozenset()
+    return frozenset(np.flatnonzero(np.bincount(hit)).tolist())
 
 
 @dataclass(frozen=True)

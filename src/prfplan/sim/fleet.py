@@ -40,6 +40,8 @@ from prfplan.world.scenario import Scenario, load_scenario
 __all__ = ["FleetResult", "simulate", "simulate_fleet"]
 
 _WORST = (RunStatus.COLLISION, RunStatus.NO_PATH, RunStatus.TIMEOUT)
+#: up to this many times, a robot's offsets are looked up one by one (bisect)
+_FEW = 16
 
 
 @dataclass(frozen=True, eq=False)
@@ -134,6 +136,12 @@ class _Offset:
         run = self.track.run
         rows = run.rows
         ts = np.asarray(t, float).reshape(-1)
+        if len(ts) <= _FEW:  # a frame's rows: position() per time beats numpy's overhead
+            out = np.empty((len(ts), 2))
+            for i, v in enumerate(ts.tolist()):
+                x, y = self.track.position(v)
+                out[i, 0], out[i, 1] = x - self.x0, y - self.y0
+            return out
         n = len(rows["t"])
         tail = max(0, n - len(ts) - 2)  # the times asked for are recent: search the tail
         rt = np.asarray(rows["t"][tail:])

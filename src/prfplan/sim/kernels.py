@@ -14,6 +14,8 @@ each the same arithmetic as the vectorised numpy it replaced, one ray / point at
 * :func:`conflict_kernel` -- the earliest sample at which the robot, at ``xy[k]`` at
   ``tau[k]``, comes closer than ``need[k]`` to a circle / rectangle moving at constant
   velocity (:func:`prfplan.sim.predict.first_conflict`).
+* :func:`progress_kernel` -- the path segment nearest to the robot, searched forward
+  over a window (:func:`prfplan.sim.simulate.path_progress`).
 * :func:`motion_offsets_kernel` -- the shift at given times of every obstacle moving by
   a :class:`prfplan.world.obstacles.Motion` (constant velocity, or along waypoints at a
   speed, looping or stopping), packed by :func:`pack_motions`; the formula of
@@ -40,6 +42,7 @@ __all__ = [
     "motion_velocities_kernel",
     "nearest_kernel",
     "pack_motions",
+    "progress_kernel",
     "raycast_kernel",
 ]
 
@@ -221,6 +224,27 @@ def conflict_kernel(xy, tau, need, lo_x, lo_y, hi_x, hi_y, kind, geom, off, vel,
             if d < need[k]:
                 first[m] = k
                 break
+
+
+@numba.njit(cache=True, nogil=True, boundscheck=False)
+def progress_kernel(path, lo, hi, x, y):  # pragma: no cover - compiled
+    """The index ``k`` in ``[lo, hi)`` of the segment ``path[k]``-``path[k + 1]`` nearest
+    to ``(x, y)`` (the first of equals)."""
+    best = np.inf
+    arg = lo
+    for k in range(lo, hi):
+        ax = path[k, 0]
+        ay = path[k, 1]
+        dx = path[k + 1, 0] - ax
+        dy = path[k + 1, 1] - ay
+        L2 = dx * dx + dy * dy
+        f = ((x - ax) * dx + (y - ay) * dy) / (L2 if L2 > 0.0 else 1.0)
+        f = min(max(f, 0.0), 1.0)
+        e = math.hypot(ax + f * dx - x, ay + f * dy - y)
+        if e < best:
+            best = e
+            arg = k
+    return arg
 
 
 @numba.njit(cache=True, nogil=True, boundscheck=False)

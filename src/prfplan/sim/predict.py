@@ -75,15 +75,24 @@ def timed_path(profile: Profile | None, t_ref: float, pose_xy: Any,
 
 @dataclass(frozen=True, eq=False)
 class MoverSet:
-    """Movers packed once for :func:`first_conflict` (the kernel's arrays): ``movers`` in
-    order, per mover its kind, base geometry (circle ``cx, cy, r``; rectangle bounds),
-    offset and velocity."""
+    """Movers packed once for :func:`first_conflict` (the kernel's arrays): per mover its
+    obstacle ``index``, ``base`` shape, kind, base geometry (circle ``cx, cy, r``;
+    rectangle bounds), offset and velocity; :attr:`movers` the same as :class:`Mover`
+    objects (built when first asked for: a frame's check needs only the arrays)."""
 
-    movers: tuple[Mover, ...]
+    index: tuple[int, ...]
+    bases: tuple[Any, ...]
     kind: np.ndarray
     geom: np.ndarray
     off: np.ndarray
     vel: np.ndarray
+
+    @functools.cached_property
+    def movers(self) -> tuple[Mover, ...]:
+        """The movers, in order."""
+        off, vel = self.off.tolist(), self.vel.tolist()
+        return tuple(Mover(k, b, (o[0], o[1]), (v[0], v[1]))
+                     for k, b, o, v in zip(self.index, self.bases, off, vel, strict=True))
 
     @classmethod
     def of(cls, movers: Any) -> MoverSet:
@@ -102,10 +111,16 @@ class MoverSet:
                 geom[i] = m.base.bounds
         off = np.array([m.offset for m in ms], float).reshape(n, 2)
         vel = np.array([m.velocity for m in ms], float).reshape(n, 2)
-        return cls(ms, kind, geom, off, vel)
+        return cls(tuple(m.index for m in ms), tuple(m.base for m in ms), kind, geom, off,
+                   vel)
+
+    @functools.cached_property
+    def others(self) -> list[int]:
+        """Positions of the movers the kernel does not handle (polygons)."""
+        return np.flatnonzero(self.kind == KIND_OTHER).tolist()
 
     def __len__(self) -> int:
-        return len(self.movers)
+        return len(self.index)
 
     def __iter__(self) -> Iterator[Mover]:
         return iter(self.movers)
@@ -120,12 +135,14 @@ def first_conflict(xy: np.ndarray, tau: np.ndarray, movers: Any, required: float
     ms = MoverSet.of(movers)
     if len(ms) == 0 or len(tau) == 0:
         return None
-    first = mover_conflicts(xy, tau, ms, required, growth, cap)
-    hit = np.flatnonzero(first >= 0)
-    if len(hit) == 0:
+    first = mover_conflicts(xy, tau, ms, required, growth, cap).tolist()
+    best = -1
+    for i, k in enumerate(first):  # the earliest sample; ties: the first mover
+        if k >= 0 and (best < 0 or k < first[best]):
+            best = i
+    if best < 0:
         return None
-    i = int(hit[np.argmin(first[hit])])  # the earliest sample; ties: the first mover
-    return float(tau[first[i]]), ms.movers[i].index
+    return float(tau[first[best]]), ms.index[best]
 
 
 def mover_conflicts(xy: np.ndarray, tau: np.ndarray, movers: Any, required: float,
@@ -135,17 +152,37 @@ def mover_conflicts(xy: np.ndarray, tau: np.ndarray, movers: Any, required: floa
     ms = MoverSet.of(movers)
     if len(ms) == 0 or len(tau) == 0:
         return np.full(len(ms), -1, np.int64)
-    need = required + np.minimum(growth * tau, cap)
-    reach = float(need.max())
+    need, reach = _need(tau, float(required), float(growth), float(cap))
     lo, hi = xy.min(axis=0) - reach, xy.max(axis=0) + reach
     first = np.empty(len(ms), np.int64)
     kernel_for(conflict_kernel, len(ms) * len(tau))(
         np.ascontiguousarray(xy, float), np.ascontiguousarray(tau, float), need,
         float(lo[0]), float(lo[1]), float(hi[0]), float(hi[1]), ms.kind, ms.geom, ms.off,
         ms.vel, first)
-    for j in np.flatnonzero(ms.kind == KIND_OTHER).tolist():  # polygons: in numpy
+    for j in ms.others:  # polygons: in numpy
         first[j] = _first_other(xy, tau, need, lo, hi, ms.movers[j])
     return first
+
+
+#: ``need`` per shared sample times (:func:`taus`) and clearance: (tau, need, reach)
+_NEED_MEMO: dict[tuple[int, float, float, float], tuple[np.ndarray, np.ndarray, float]] = {}
+
+
+def _need(tau: np.ndarray, required: float, growth: float,
+          cap: float) -> tuple[np.ndarray, float]:
+    """``required + min(growth * tau, cap)`` (m) and its largest value; kept for the
+    read-only arrays of :func:`taus` (asked for at every frame)."""
+    key = (id(tau), required, growth, cap)
+    got = _NEED_MEMO.get(key)
+    if got is not None and got[0] is tau:
+        return got[1], got[2]
+    need = required + np.minimum(growth * tau, cap)
+    reach = float(need.max())
+    if not tau.flags.writeable:
+        if len(_NEED_MEMO) > 256:
+            _NEED_MEMO.clear()
+        _NEED_MEMO[key] = (tau, need, reach)
+    return need, reach
 
 
 def _first_other(xy: np.ndarray, tau: np.ndarray, need: np.ndarray, lo: np.ndarray,
@@ -180,12 +217,13 @@ def swept_shapes(mover: Mover, until: float, avoid_xy: Any = None,
                  keep_out: float = 0.0, max_shapes: int = 24, growth: float = 0.0,
                  pad: float = 0.0) -> list[Any]:
     """The mover's predicted course over ``[0, until]`` s as static shapes, spaced at most
-    half the shape's smaller side apart, each grown by ``pad + growth * tau`` (m); shapes
-    within ``keep_out`` (m) of ``avoid_xy`` (the robot) are left out so that the robot's
-    start stays free."""
+    half the grown shape's smaller side apart, each grown by ``pad + growth * tau`` (m);
+    shapes within ``keep_out`` (m) of ``avoid_xy`` (the robot) are left out so that the
+    robot's start stays free.  (Circles of radius ``R = r + pad`` spaced ``R`` apart cover
+    the course of the radius-``r`` shape whenever ``pad >= 0.16 r``.)"""
     shape = mover.shape
     x0, y0, x1, y1 = shape.bounds
-    size = max(min(x1 - x0, y1 - y0), 1e-3)
+    size = max(min(x1 - x0, y1 - y0) + 2.0 * pad, 1e-3)
     speed = math.hypot(*mover.velocity)
     n = 1 if speed * until <= 1e-9 else int(math.ceil(speed * until / (0.5 * size))) + 1
     n = max(1, min(n, max_shapes))

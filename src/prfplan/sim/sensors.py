@@ -28,7 +28,7 @@ from typing import Any, Protocol, runtime_checkable
 import numpy as np
 
 from prfplan.errors import InputError
-from prfplan.sim.camera import Camera, Observation, observe
+from prfplan.sim.camera import Camera, Observation, observe, visible_of
 from prfplan.sim.world import HIT_NONE, DynamicWorld
 
 __all__ = ["SENSORS", "CameraSensor", "LidarSensor", "Sensor", "sensors_of"]
@@ -121,8 +121,7 @@ class LidarSensor:
             hit = hits != HIT_NONE
             noisy = ranges + self.rng.normal(0.0, self.noise_std, len(angles))
             ranges = np.where(hit, np.clip(noisy, 0.0, self.range), ranges)
-        visible = frozenset(int(h) for h in np.unique(hits) if h >= 0)
-        return Observation(visible, frozenset(int(k) for k in seen), float(t), (x, y, th),
+        return Observation(visible_of(hits), frozenset(int(k) for k in seen), float(t), (x, y, th),
                            angles, ranges, hits)
 
 

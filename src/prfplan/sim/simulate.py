@@ -61,9 +61,11 @@ from numba.core import event as numba_event
 
 from prfplan.curve.collision import GeometryChecker
 from prfplan.errors import InputError
+from prfplan.jit import kernel_for
 from prfplan.robot.model import DiffDrive, arc_step
 from prfplan.sim.camera import Camera, Knowledge
 from prfplan.sim.controller import Controller, Reference, cross_track_error, make_controller
+from prfplan.sim.kernels import progress_kernel
 from prfplan.sim.predict import (
     HORIZON,
     Mover,
@@ -133,15 +135,7 @@ def path_progress(path: np.ndarray, prog: int, x: float, y: float, window: int =
     hi = min(len(path) - 1, prog + window)
     if hi <= prog:
         return prog
-    a = path[prog:hi]
-    b = path[prog + 1:hi + 1]
-    d = b - a
-    L2 = np.einsum("ij,ij->i", d, d)
-    with np.errstate(invalid="ignore", divide="ignore"):
-        f = np.clip(((x - a[:, 0]) * d[:, 0] + (y - a[:, 1]) * d[:, 1]) / np.where(L2 > 0, L2, 1),
-                    0.0, 1.0)
-    e = np.hypot(a[:, 0] + f * d[:, 0] - x, a[:, 1] + f * d[:, 1] - y)
-    return prog + int(np.argmin(e))
+    return int(kernel_for(progress_kernel, 64)(path, prog, hi, float(x), float(y)))
 
 
 def _check_inputs(dt: float, camera_period: float, t_max: float | None) -> None:
@@ -311,6 +305,7 @@ class _Run:
         self._compile_timer: _CompileClock | None = None
         self._go_memo: tuple[tuple, PlannedPath | None] | None = None
         self._movers_memo: tuple[tuple, MoverSet] | None = None
+        self._mover_index_memo: tuple[frozenset[int], np.ndarray] | None = None
         self._around_memo: tuple[float, tuple] | None = None  # (t, key): no way around
         # worlds that can open a way later (vanishing or moving obstacles): retry no_path
         self.can_retry = bool(self.movers) or any(
@@ -556,21 +551,30 @@ class _Run:
         if self._movers_memo is not None and self._movers_memo[0] == key:
             return self._movers_memo[1]
         world = self.world
-        active = world.active_mask(t)
-        known = self.knowledge.known
-        idx = [k for k in sorted(self.movers)
-               if active[k] and (not world.obstacles[k].hidden or k in known)]
-        if idx:
+        idx = self._mover_index(self.knowledge.known)
+        if len(idx):
+            idx = idx[world.active_mask(t)[idx]]
+        if len(idx):
             off, vel = world.motion_state(t)
             kind, geom = world.kernel_shapes()
-            o, v = off[idx], vel[idx]
-            movers = tuple(Mover(k, world.obstacles[k], (float(o[i, 0]), float(o[i, 1])),
-                                 (float(v[i, 0]), float(v[i, 1]))) for i, k in enumerate(idx))
-            packed = MoverSet(movers, kind[idx], geom[idx], o, v)
+            packed = MoverSet(tuple(idx.tolist()), tuple(world.obstacles[k] for k in idx),
+                              kind[idx], geom[idx], off[idx], vel[idx])
         else:
             packed = MoverSet.of(())
         self._movers_memo = (key, packed)
         return packed
+
+    def _mover_index(self, known: frozenset[int]) -> np.ndarray:
+        """The moving obstacles the robot can know of with ``known``: tracked ones (not
+        hidden) and the known hidden ones, ascending (kept per knowledge)."""
+        memo = self._mover_index_memo
+        if memo is not None and memo[0] is known:
+            return memo[1]
+        obs = self.world.obstacles
+        idx = np.array([k for k in sorted(self.movers) if not obs[k].hidden or k in known],
+                       np.int64)
+        self._mover_index_memo = (known, idx)
+        return idx
 
     def conflict(self, profile: Profile | None, t_ref: float, movers: MoverSet | list[Mover],
                  tau: np.ndarray) -> tuple[float, int] | None:
@@ -610,17 +614,7 @@ class _Run:
         stand = self.conflict(None, 0.0, movers, tau)
         if waiting and stand is not None:
             waiting = False  # standing is no longer safe: weigh the way around again
-        delay = None
-        go_hit = None
-        for d in np.arange(0.0, HORIZON + 1e-9, WAIT_STEP):
-            # stand d s, then drive: looked at over d + DECIDE_HORIZON s
-            ahead = tau if d == 0.0 else taus(DECIDE_HORIZON + float(d))
-            hit = self.conflict(go.profile, -float(d), movers, ahead)
-            if d == 0.0:
-                go_hit = hit
-            if hit is None:
-                delay = float(d)
-                break
+        delay, go_hit = self.delay_for(go, movers, stand)
         if delay == 0.0:
             self.set_out(go, t, "moving", choice="go", **self.pending_data())
             return True
@@ -645,6 +639,23 @@ class _Run:
         self.ctrl = None
         self.waiting_since = t
         return True
+
+    def delay_for(self, go: PlannedPath, movers: MoverSet, stand: tuple[float, int] | None
+                  ) -> tuple[float | None, tuple[float, int] | None]:
+        """``(delay, go_hit)``: the shortest wait (s, a multiple of :data:`WAIT_STEP` up to
+        :data:`HORIZON`; None: none) after which ``go`` is clear of the movers, and the
+        predicted contact when going at once.  ``stand``: the contact when standing."""
+        go_hit = None
+        for d in np.arange(0.0, HORIZON + 1e-9, WAIT_STEP).tolist():
+            if d > 0.0 and stand is not None and stand[0] < d:
+                break  # standing that long already meets the obstacle: so would waiting d
+            # stand d s, then drive: looked at over d + DECIDE_HORIZON s
+            hit = self.conflict(go.profile, -d, movers, taus(DECIDE_HORIZON + d))
+            if d == 0.0:
+                go_hit = hit
+            if hit is None:
+                return d, go_hit
+        return None, go_hit
 
     def pending_data(self) -> dict[str, Any]:
         return {k: v for k, v in self.pending.items() if k != "reason"}
