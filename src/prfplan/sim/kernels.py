@@ -180,14 +180,27 @@ def nearest_kernel(px, py, ts, appear, vanish, kind, geom, off, best, arg):  # p
 
 
 @numba.njit(cache=True, nogil=True, boundscheck=False)
-def conflict_kernel(xy, tau, need, lo_x, lo_y, hi_x, hi_y, kind, geom, off, vel,
+def conflict_kernel(xy, tau, need, reach, kind, geom, off, vel,
                     first):  # pragma: no cover - compiled
     """``first[m]``: the first sample ``k`` at which the robot at ``xy[k]`` comes closer
     than ``need[k]`` to mover ``m`` -- its shape ``geom[m]`` (a circle or a rectangle, as
     :data:`KIND_CIRCLE` / :data:`KIND_EDGES`) shifted by ``off[m] + vel[m] * tau[k]`` --
-    or -1; movers whose box swept over the horizon misses the path's box ``lo``-``hi``
-    (grown by the largest need) are skipped, as are other kinds."""
+    or -1; movers whose box swept over the horizon misses the path's box grown by
+    ``reach`` (the largest need) are skipped, as are other kinds."""
     T = tau[len(tau) - 1] if len(tau) else 0.0
+    lo_x = np.inf
+    lo_y = np.inf
+    hi_x = -np.inf
+    hi_y = -np.inf
+    for k in range(len(xy)):
+        lo_x = min(lo_x, xy[k, 0])
+        lo_y = min(lo_y, xy[k, 1])
+        hi_x = max(hi_x, xy[k, 0])
+        hi_y = max(hi_y, xy[k, 1])
+    lo_x -= reach
+    lo_y -= reach
+    hi_x += reach
+    hi_y += reach
     for m in range(len(kind)):
         first[m] = -1
         if kind[m] == KIND_OTHER:

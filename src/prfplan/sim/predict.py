@@ -153,14 +153,14 @@ def mover_conflicts(xy: np.ndarray, tau: np.ndarray, movers: Any, required: floa
     if len(ms) == 0 or len(tau) == 0:
         return np.full(len(ms), -1, np.int64)
     need, reach = _need(tau, float(required), float(growth), float(cap))
-    lo, hi = xy.min(axis=0) - reach, xy.max(axis=0) + reach
     first = np.empty(len(ms), np.int64)
     kernel_for(conflict_kernel, len(ms) * len(tau))(
-        np.ascontiguousarray(xy, float), np.ascontiguousarray(tau, float), need,
-        float(lo[0]), float(lo[1]), float(hi[0]), float(hi[1]), ms.kind, ms.geom, ms.off,
-        ms.vel, first)
-    for j in ms.others:  # polygons: in numpy
-        first[j] = _first_other(xy, tau, need, lo, hi, ms.movers[j])
+        np.ascontiguousarray(xy, float), np.ascontiguousarray(tau, float), need, reach,
+        ms.kind, ms.geom, ms.off, ms.vel, first)
+    if ms.others:  # polygons: in numpy
+        lo, hi = xy.min(axis=0) - reach, xy.max(axis=0) + reach
+        for j in ms.others:
+            first[j] = _first_other(xy, tau, need, lo, hi, ms.movers[j])
     return first
 
 

@@ -111,6 +111,8 @@ SHORTCUT_GAIN = 0.8
 WAIT_STEP = 0.5
 #: while waiting, the way around is weighed again this often (s)
 WAIT_REVIEW = 1.0
+#: the longest interval (s) between reviews of a way around the same movers
+REVIEW_MAX = 2.0
 #: look-ahead (s) when deciding between going, waiting and a way around
 DECIDE_HORIZON = 2.0 * HORIZON
 #: growth (m per s of look-ahead) of the clearance kept from predicted obstacles, and its cap
@@ -306,7 +308,8 @@ class _Run:
         self._go_memo: tuple[tuple, PlannedPath | None] | None = None
         self._movers_memo: tuple[tuple, MoverSet] | None = None
         self._mover_index_memo: tuple[frozenset[int], np.ndarray] | None = None
-        self._around_memo: tuple[float, tuple] | None = None  # (t, key): no way around
+        # (next review s, key, fruitless reviews - 1): no way around these movers
+        self._around_memo: tuple[float, tuple, int] | None = None
         # worlds that can open a way later (vanishing or moving obstacles): retry no_path
         self.can_retry = bool(self.movers) or any(
             o.vanish_at is not None for o in self.world.obstacles)
@@ -673,7 +676,7 @@ class _Run:
             return None
         key = (self.leg, self.static_known(), frozenset(m.index for m in in_way))
         memo = self._around_memo
-        if memo is not None and memo[1] == key and t - memo[0] < WAIT_REVIEW - 1e-9:
+        if memo is not None and memo[1] == key and t < memo[0] - 1e-9:
             return None  # no way around these movers a moment ago: weighed again later
         extra: list[Any] = []
         keep_out = self.robot.clearance + self.grid.cell
@@ -686,7 +689,10 @@ class _Run:
                                           self.route[self.leg], tuple(extra), candidates=1,
                                           heading=True)
         if path is None or self.conflict(path.profile, 0.0, movers, tau) is not None:
-            self._around_memo = (t, key)
+            # none: weighed again after WAIT_REVIEW s, doubling while the same movers are
+            # in the way (up to REVIEW_MAX s)
+            n = memo[2] + 1 if memo is not None and memo[1] == key else 0
+            self._around_memo = (t + min(WAIT_REVIEW * 2.0 ** n, REVIEW_MAX), key, n)
             return None
         self._around_memo = None
         return path

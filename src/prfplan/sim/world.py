@@ -58,6 +58,8 @@ HIT_NONE = -1
 #: ``hit_index`` of a ray that hits a blocked square of the occupancy map
 HIT_MAP = -2
 
+_NONE_SEEN = np.zeros(0, np.int64)  # no ray looked through anything
+_NONE_SEEN.setflags(write=False)
 _CHUNK = 1 << 19  # max point x shape pairs evaluated at once in distance()
 
 
@@ -159,6 +161,7 @@ class DynamicWorld:
         self._off_cache: tuple[float, np.ndarray] | None = None
         self._vel_cache: tuple[float, np.ndarray] | None = None
         self._act_cache: tuple[float, np.ndarray] | None = None
+        self._all_cache: tuple[np.ndarray, bool] | None = None
         times = np.concatenate([self._appear, self._vanish])
         times = times[np.isfinite(times)]
         #: the last appear / vanish instant (s): nothing changes after it
@@ -396,6 +399,16 @@ class DynamicWorld:
         out.sort(key=lambda e: (e.t, e.kind != "appeared", e.obstacle))
         return out
 
+    def _all_active(self, t: float) -> bool:
+        """True if every obstacle is present at ``t`` (kept with :meth:`_slot_active`)."""
+        mask = self._slot_active(t)
+        cached = self._all_cache
+        if cached is not None and cached[0] is mask:
+            return cached[1]
+        every = bool(mask[:len(self.obstacles)].all())
+        self._all_cache = (mask, every)
+        return every
+
     def _slot_active(self, t: float) -> np.ndarray:
         """``(S,)`` bool: slot present at ``t`` (the last time's mask is kept; a deferral
         drops it)."""
@@ -478,7 +491,7 @@ class DynamicWorld:
         args = self.raycast_args(origin, angles, max_range, t, through)
         self._ray_work += len(angles) * max(self._n_slots, 1)
         kernel_for(raycast_kernel, self._ray_work)(*args)
-        return args[-3], args[-2], np.flatnonzero(args[-1])
+        return args[-3], args[-2], np.flatnonzero(args[-1]) if args[6] else _NONE_SEEN
 
     def raycast_args(self, origin: Any, angles: np.ndarray, max_range: float, t: float,
                      through: bool) -> tuple:
@@ -490,7 +503,7 @@ class DynamicWorld:
         off = self._zero_off if off is None else off
         S = self._n_slots
         J = len(self.obstacles)
-        through = bool(through) and J > 0 and not bool(act[:J].all())
+        through = bool(through) and J > 0 and not self._all_active(t)
         inside = np.zeros(S, bool)  # the origin inside a polygon (rectangles: the kernel)
         for s in self._poly_slots.tolist():
             x0, y0, x1, y1 = self._bbox[s]
