@@ -674,7 +674,7 @@ class _Run:
         in_way = [m for m, k in zip(movers, first.tolist(), strict=True) if k >= 0]
         if not in_way:
             return None
-        key = (self.leg, self.static_known(), frozenset(m.index for m in in_way))
+        key = (self.leg, self.static_known(), self.pose)
         memo = self._around_memo
         if memo is not None and memo[1] == key and t < memo[0] - 1e-9:
             return None  # no way around these movers a moment ago: weighed again later
