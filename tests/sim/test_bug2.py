@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -93,16 +94,44 @@ def test_circle_on_the_m_line(side):
     leave = next(e for e in r.events if e.kind == "leave")
     assert leave.data["goal_distance"] < hit.data["goal_distance"]
     assert abs(leave.data["y"]) < 0.02  # leaves on the m-line
-    assert r.detections and r.detections[0][1] == 0
+    # the circle is on the map (not hidden): known from the start, as for PRF
+    assert r.detections == ()
 
 
 def test_rectangle_wall():
-    sc = _scenario([Rectangle((2.0, -0.8), (2.3, 0.8))])
+    sc = replace(_scenario([Rectangle((2.0, -0.8), (2.3, 0.8))]),
+                 grid=GridSpec((0.0, -2.0), (4.0, 4.0), 1.0))
     r = simulate_bug2(sc)
     assert r.status == "reached"
     _check_trace(r, sc)
     assert r.metrics["distance"] > 4.0 + 2 * 0.8
     assert r.metrics["time"] > r.metrics["distance"] / sc.robot.max_speed
+
+
+@pytest.mark.parametrize("sensor", ["robot", "ring"])
+def test_bug2_stays_inside_the_grid_box(sensor):
+    # the wall leaves 0.2 m to the box's edge (y = +-1), less than the follower's offset:
+    # the way round runs outside the box, which Bug2 does not take -- it comes back to the
+    # hit point (no_path, as PRF: no way inside the box) with its centre inside the box
+    sc = _scenario([Rectangle((2.0, -0.8), (2.3, 0.8))])
+    r = simulate_bug2(sc, params=Bug2Params(sensor=sensor), t_max=120.0)
+    assert r.status == "no_path" and r.events[-1].data["reason"] == "loop"
+    _check_trace(r, sc)
+    assert np.abs(r.trajectory["y"]).max() <= 1.0
+    assert r.trajectory["x"].min() >= -0.02  # at most the start's overshoot
+    # a big robot (radius 0.6) in the paper's dense passage: it does not fit (PRF says
+    # no_path too); before, Bug2 went round outside the box, 1.16 m beyond its edge
+    from prfplan.demo import example_path
+    from prfplan.world.scenario import load_scenario
+
+    big = load_scenario(example_path("fig17_dense_passage"))
+    big = replace(big, robot=replace(big.robot, radius=0.6))
+    r = simulate_bug2(big, params=Bug2Params(sensor=sensor))
+    assert r.status == "no_path" and r.metrics["collisions"] == 0
+    (x0, y0), (w, h) = big.grid.origin, big.grid.size
+    tr = r.trajectory
+    assert tr["x"].min() >= x0 - 0.02 and tr["x"].max() <= x0 + w + 0.02
+    assert tr["y"].min() >= y0 - 0.02 and tr["y"].max() <= y0 + h + 0.02
 
 
 def test_enclosed_goal_is_no_path():
@@ -162,7 +191,8 @@ class _BlindWorld(DynamicWorld):
 def test_collision_is_detected_independently():
     # the sensor misses the wall on the m-line: the independent check stops the run there
     sc = _scenario([Rectangle((2.0, -0.5), (2.4, 0.5))])
-    r = simulate_bug2(sc, world=_BlindWorld.from_scenario(sc))
+    r = simulate_bug2(sc, world=_BlindWorld.from_scenario(sc),
+                      params=Bug2Params(sensor="ring"))
     assert r.status == "collision"
     assert r.metrics["collisions"] == 1 and r.metrics["min_clearance"] < 0
     assert r.events[-1].kind == "collision" and r.events[-1].data["obstacle"] == 0
@@ -226,3 +256,53 @@ def test_clusters_are_followed_round(name):
     if name == "fig19_cluster_wall":
         # round the end of the wall (the circle at x = 4.7 + 0.3), not through a gap
         assert r.trajectory["x"].max() > 5.0 + sc.robot.radius
+
+
+def test_bug2_senses_with_the_robots_own_camera_by_default():
+    # a hidden post beside the m-line, never inside the forward camera's 60 degree cone
+    # within its 2 m: the robot's own camera (default) never sees it; the old 360 degree
+    # ring (explicit) does
+    post = Circle((2.0, 1.2), 0.2, hidden=True)
+    sc = replace(_scenario([post]), grid=GridSpec((0.0, -2.0), (4.0, 4.0), 1.0))
+    own = simulate_bug2(sc)
+    ring = simulate_bug2(sc, params=Bug2Params(sensor="ring"))
+    assert own.status == ring.status == "reached"
+    assert own.detections == () and [d[1] for d in ring.detections] == [0]
+    # a hidden wall on the m-line is found by the camera and followed round
+    wall = Rectangle((2.0, -0.5), (2.3, 0.5), hidden=True)
+    sc = replace(_scenario([wall]), grid=GridSpec((0.0, -2.0), (4.0, 4.0), 1.0))
+    r = simulate_bug2(sc)
+    assert r.status == "reached"
+    _check_trace(r, sc)
+    found = [e for e in r.events if e.kind == "detected"]
+    assert [e.data["obstacle"] for e in found] == [0] and found[0].data["sensor"] == "camera"
+    assert found[0].t < next(e.t for e in r.events if e.kind == "hit")
+    with pytest.raises(InputError, match="sensor"):
+        Bug2Params(sensor="sonar")
+    blind = replace(sc, robot=replace(sc.robot, camera=None))
+    with pytest.raises(InputError, match="camera or a lidar"):
+        simulate_bug2(blind)
+
+
+@pytest.mark.parametrize("name", ["dyn_crossing_walker", "dyn_oncoming"])
+def test_bug2_waits_for_or_steps_aside_from_moving_obstacles(name):
+    # with the PRF robot's prediction (prfplan.sim.predict): it stands while the walker
+    # crosses, and steps aside from the obstacle coming straight at it (it collided in both
+    # before); the trace is checked against the TRUE motion (tests/sim/truth.py)
+    from pathlib import Path
+
+    from prfplan.demo import example_path
+    from prfplan.world.scenario import load_scenario
+
+    from .truth import min_gap, raw_scenario
+
+    path = Path(example_path(name))
+    sc = load_scenario(path)
+    r = simulate_bug2(sc)
+    doc = r.to_json()
+    gap = min_gap(raw_scenario(path), doc["trajectory"], doc["events"], sc.robot.radius)
+    assert r.status == "reached", [(e.t, e.kind) for e in r.events]
+    assert gap > 0.05 and r.metrics["collisions"] == 0
+    assert any(e.kind == "waiting" for e in r.events)
+    if name == "dyn_oncoming":
+        assert np.abs(r.trajectory["y"] - 2.0).max() > sc.robot.clearance  # it stepped aside

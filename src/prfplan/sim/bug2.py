@@ -8,10 +8,27 @@ acceleration limits, exact arc step) at the same control rate through the same t
 Algorithm (one leg per pair of consecutive route points; ``m-line`` = the segment from the
 leg's start to its goal):
 
+* **sensing** -- by default (``Bug2Params.sensor = "robot"``) the PRF robot's own: its
+  camera and / or lidar (the scenario's, :func:`prfplan.sim.sensors.sensors_of`, at their
+  rates) detect obstacles, which are then known whole as for PRF
+  (:class:`~prfplan.sim.camera.Knowledge`: the map and the obstacles not hidden are known
+  from the start, one seen gone is forgotten); a 360 degree ring of ``rays`` range rays
+  at fixed world bearings, cast every step at the *known* static obstacles within the
+  sensors' range (not stretched), gives the follower its points.  ``sensor = "ring"`` is
+  the paper's baseline: the ring cast at the true world, ``sensor_range`` long (at least
+  what the hit look-ahead needs).  On the paper's cases (all obstacles on the map but the
+  hidden one, which the camera finds in time) both give the same runs.
+* **moving obstacles** it knows (tracked, or hidden and seen) are not followed: its
+  course (the wanted command held for ``predict_horizon`` s) is checked against their
+  predicted course with the PRF robot's prediction (:mod:`prfplan.sim.predict`); when they
+  would meet it stands (``waiting`` event), and when standing would meet one too it
+  steps aside, square to the obstacle's course.
+* **the grid box** is a wall for the follower only (not for the hit test or leaving): its
+  edges, ``radius + margin`` outside the box, join the points it follows, so its centre
+  stays inside the box; a way round that would leave the box is not taken (it comes back
+  to the hit point: ``no_path``).
 * **motion to goal** -- track the m-line (heading feedback on the cross-track error),
-  braking to rest at the goal.  A 360 degree ring of ``rays`` range rays
-  (``DynamicWorld.raycast`` at fixed world bearings; range = the scenario camera's range,
-  at least what the hit look-ahead needs) is cast every step; when a sensed point lies in
+  braking to rest at the goal.  When a sensed point lies in
   the capsule of half-width ``w = radius + margin + lateral_buffer`` around the next
   ``lookahead`` metres towards the goal, the robot *hits*: the hit point ``H`` (the robot
   position) and its distance to the goal are recorded.  ``lookahead`` covers the braking
@@ -46,8 +63,7 @@ leg's start to its goal):
   ``2 loop_radius`` away and having driven ``4 loop_radius`` since the hit: the goal is
   unreachable, status ``no_path`` (event ``no_path`` with ``reason="loop"``).  After
   ``t_max`` s: ``timeout``.  If the obstacle being followed disappears from the sensor
-  (vanished, out of range), the robot returns to motion to goal.  The scenario's grid is
-  only the planning box: Bug2 senses and drives outside it as well.
+  (vanished, out of range), the robot returns to motion to goal.
 
 Timed obstacles follow the simulator's rule (as for PRF): nothing appears on top of the
 robot or closer than it can stop after the next sensing (``radius + margin + 2 v dt +
@@ -85,7 +101,11 @@ import numpy as np
 
 from prfplan.errors import InputError
 from prfplan.robot.model import DiffDrive, arc_step, positive_finite, wrap_angle
+from prfplan.sim.camera import Knowledge
+from prfplan.sim.predict import first_conflict, movers_at, taus
 from prfplan.sim.result import RunStatus, SimEvent, SimResult
+from prfplan.sim.sensors import Sensor, sensors_of
+from prfplan.sim.simulate import GROWTH, GROWTH_CAP
 from prfplan.sim.world import DynamicWorld
 
 __all__ = ["BUG2_DEFAULTS", "BUG2_EVENT_KINDS", "Bug2Params", "simulate_bug2", "with_params"]
@@ -93,9 +113,15 @@ __all__ = ["BUG2_DEFAULTS", "BUG2_EVENT_KINDS", "Bug2Params", "simulate_bug2", "
 _TWO_PI = 2.0 * math.pi
 #: event kinds of a Bug2 run
 BUG2_EVENT_KINDS = ("detected", "appeared", "vanished", "hit", "leave", "waypoint",
-                    "collision", "reached", "no_path", "timeout")
+                    "collision", "reached", "no_path", "timeout", "waiting", "forgotten")
+#: Bug2's sensors: the scenario robot's own (camera / lidar, as the PRF robot) or the old
+#: 360 degree ring of :attr:`Bug2Params.rays` rays
+SENSOR_MODES = ("robot", "ring")
+#: ``hidx`` of the grid box's edges in the follower's scan (a wall only while following)
+HIT_BOX = -3
 _SAFETY_STEP = math.radians(5.0)
 _SAFETY_STEPS = 72
+_BOX_STEP = 0.02  # m between the points of the box's edges
 
 
 @dataclass(frozen=True)
@@ -124,6 +150,16 @@ class Bug2Params:
     ``radius + margin + lateral_buffer`` in that direction is free.
     ``loop_radius`` (m) -- "back at the hit point" radius; ``None`` = the gap between
     the hit look-ahead and ``d_follow`` plus ``buffer``.
+    ``sensor`` -- ``"robot"`` (default): the PRF robot's sensing and perception -- its own
+    camera and / or lidar (:func:`prfplan.sim.sensors.sensors_of`) at their rates detect
+    obstacles, which are then known whole (as for PRF: :class:`prfplan.sim.camera.
+    Knowledge`, the map and the obstacles not hidden known from the start), and the ring
+    of ``rays`` rays ranges the known ones within the sensors' range; ``"ring"``: the ring
+    cast at the true world every step, ``sensor_range`` long (at least what the hit
+    look-ahead needs) -- the paper's baseline, used for the PRF-vs-Bug2 table of
+    ``prfplan demo``.
+    ``predict_horizon`` (s) -- how far ahead the robot's motion is checked against the
+    predicted course of the moving obstacles it knows (it waits when going would meet one).
     """
 
     rays: int = 120
@@ -144,12 +180,17 @@ class Bug2Params:
     loop_radius: float | None = None
     side_window: float = 0.5 * math.pi
     safety_lookahead: float = 0.15
+    sensor: str = "robot"
+    predict_horizon: float = 2.0
 
     def __post_init__(self) -> None:
         if isinstance(self.rays, bool) or not isinstance(self.rays, int) or self.rays < 8:
             raise InputError(f"rays: expected an integer >= 8, found {self.rays!r}")
+        if self.sensor not in SENSOR_MODES:
+            raise InputError(f"sensor: expected one of {', '.join(SENSOR_MODES)}, found "
+                             f"{self.sensor!r}")
         for f in fields(self):
-            if f.name == "rays":
+            if f.name in ("rays", "sensor"):
                 continue
             value = getattr(self, f.name)
             if value is None and f.name in ("sensor_range", "loop_radius"):
@@ -228,7 +269,8 @@ class _Limits:
     sgn: float  # +1: obstacle on the left (tangent = phi - pi/2)
 
     @classmethod
-    def of(cls, robot: Any, drive: DiffDrive, p: Bug2Params, dt: float, side: str) -> _Limits:
+    def of(cls, robot: Any, drive: DiffDrive, p: Bug2Params, dt: float, side: str,
+           sensors: tuple[Sensor, ...] = ()) -> _Limits:
         clear = float(robot.clearance)
         v_max = drive.v_max
         d_follow = clear + p.buffer
@@ -240,6 +282,10 @@ class _Limits:
         # the hit happens ~ brake_dist + buffer farther out than the followed offset curve
         loop_r = brake_dist + 2.0 * p.buffer if p.loop_radius is None else p.loop_radius
         sensor_range = _robot_sensor_range(robot) if p.sensor_range is None else p.sensor_range
+        if sensors:  # the robot's own sensors: their range, not stretched
+            sensor_range = max(sn.range for sn in sensors)
+        else:  # the ring: at least what the hit look-ahead needs
+            sensor_range = max(sensor_range, d_follow + hit_len + width + 0.05)
         return cls(
             radius=float(robot.radius), clear=clear, v_max=v_max,
             a_brake=p.brake * drive.a_max, v_follow=p.follow_speed * v_max,
@@ -247,7 +293,7 @@ class _Limits:
             free_len=hit_len + p.free_extra,
             free_width=min(width + p.free_widen, 0.5 * (width + d_follow)),
             loop_r=max(loop_r, 2.0 * v_max * dt),
-            sensor_range=max(sensor_range, d_follow + hit_len + width + 0.05),
+            sensor_range=sensor_range,
             ring=np.linspace(0.0, _TWO_PI, p.rays, endpoint=False),
             sgn=1.0 if side == "left" else -1.0,
         )
@@ -304,28 +350,37 @@ def _time_limit(scenario: Any, t_max: object, legs: int, v_follow: float) -> flo
 def simulate_bug2(scenario: Any, *, dt: float = 0.02, t_max: float | None = None,
                   side: str = "left", params: Bug2Params | None = None,
                   world: DynamicWorld | None = None,
-                  progress: Callable[[float, float], object] | None = None) -> SimResult:
+                  progress: Callable[[float, float], object] | None = None,
+                  camera_period: float = 0.1) -> SimResult:
     """Drive ``scenario``'s robot along its route with Bug2 (see the module docstring).
 
     ``dt`` control step (s, the PRF simulator's rate); ``t_max`` time limit (s; default
     ``30 + 4 * perimeter(grid box) / follow speed`` per leg); ``side`` ``"left"`` (keep the
-    obstacle on the robot's left) or ``"right"``; ``params`` tuning (:class:`Bug2Params`);
-    ``world`` the true world (default: built from the scenario).  The robot starts at rest
-    at the first route point facing the first m-line.  Returns a
+    obstacle on the robot's left) or ``"right"``; ``params`` tuning (:class:`Bug2Params`,
+    its ``sensor`` the robot's own sensors or the ring); ``world`` the true world (default:
+    built from the scenario); ``camera_period`` (s) the camera's frame period, as for PRF.
+    The robot starts at rest at the first route point facing the first m-line.  Returns a
     :class:`~prfplan.sim.simulate.SimResult`.
     """
     wall0 = time.perf_counter()
     dt, p = _check_arguments(side, dt, params)
     if world is None:
         world = DynamicWorld.from_scenario(scenario)
-    return _Bug2Run(scenario, world, dt, t_max, side, p, wall0).run(progress)
+    sensors: tuple[Sensor, ...] = ()
+    if p.sensor == "robot":
+        sensors = sensors_of(scenario.robot, getattr(scenario, "seed", None), camera_period)
+        if not sensors:
+            raise InputError("robot: expected a camera or a lidar for Bug2 with the robot's "
+                             "own sensors, found none (use Bug2Params(sensor='ring'))")
+    return _Bug2Run(scenario, world, dt, t_max, side, p, wall0, sensors).run(progress)
 
 
 class _Bug2Run:
     """The state of one Bug2 run (module doc)."""
 
     def __init__(self, scenario: Any, world: DynamicWorld, dt: float, t_max: float | None,
-                 side: str, p: Bug2Params, wall0: float) -> None:
+                 side: str, p: Bug2Params, wall0: float,
+                 sensors: tuple[Sensor, ...] = ()) -> None:
         self.scenario = scenario
         self.world = world
         self.dt = dt
@@ -336,7 +391,17 @@ class _Bug2Run:
         self.dynamic = bool(getattr(world, "is_dynamic", False))
         self.route = [tuple(map(float, q)) for q in scenario.route]
         self.legs = len(self.route) - 1
-        self.lim = _Limits.of(scenario.robot, self.drive, p, dt, side)
+        self.sensors = sensors
+        self.sensor_every = [max(1, int(round(sn.period / dt))) for sn in sensors]
+        self.lim = _Limits.of(scenario.robot, self.drive, p, dt, side, sensors)
+        grid = scenario.grid
+        (bx0, by0), c = grid.origin, grid.cell
+        self.box = (float(bx0), float(by0), float(bx0 + grid.m * c), float(by0 + grid.n * c))
+        self.movers = np.array(sorted(getattr(world, "moving", ())), np.int64)
+        self.knowledge = Knowledge.initial(world)
+        self.known_world: DynamicWorld | None = None  # the known static obstacles
+        self.known_ids = np.zeros(0, np.int64)
+        self.waiting = False
         self.t_max = _time_limit(scenario, t_max, self.legs, self.lim.v_follow)
         # ---- state
         self.leg = 0
@@ -396,7 +461,7 @@ class _Bug2Run:
                 self.event(t, "timeout", t_max=float(self.t_max), x=self.x, y=self.y)
                 self.stop_row(t)
                 break
-            scan = self.sense(t)
+            scan = self.sense(t, i)
             ml = self.mline()
             if self.switch_mode(t, scan, ml):
                 break
@@ -430,26 +495,99 @@ class _Bug2Run:
         self.stop_row(t)
         return True
 
-    def sense(self, t: float) -> _Scan:
-        """Cast the ring; log the first detection of each obstacle."""
+    def sense(self, t: float, i: int) -> _Scan:
+        """The follower's points: the ring's hits, cast every step at the true world
+        (``sensor="ring"``) or at the obstacles the robot knows (``"robot"``: the PRF
+        robot's perception -- the map and the obstacles not hidden, plus what its own
+        camera / lidar detect at their rates, minus what they see gone -- within their
+        range); moving obstacles it knows are left out (they are waited for, not
+        followed).  Logs the first detection of each obstacle."""
+        if not self.sensors:
+            return self.cast_ring(t, self.world, None)
+        for sensor, every in zip(self.sensors, self.sensor_every, strict=True):
+            if i % every == 0:
+                self.look(t, sensor)
+        if self.known_world is None:
+            ids = sorted(self.knowledge.known - set(self.movers.tolist()))
+            obs = self.world.obstacles
+            self.known_ids = np.array(ids, np.int64)
+            self.known_world = DynamicWorld(
+                tuple(replace(obs[k], hidden=False, appear_at=None, vanish_at=None,
+                              motion=None) for k in ids), self.world.grid)
+        return self.cast_ring(t, self.known_world, self.known_ids)
+
+    def look(self, t: float, sensor: Sensor) -> None:
+        """One frame of ``sensor`` on the true world: detections and forgotten ones."""
+        obs = sensor.observe((self.x, self.y, self.th), self.world, t)
+        self.knowledge, detected, forgotten = self.knowledge.update(obs)
+        for o in sorted(detected):
+            hx, hy = obs.hit_point(o)
+            self.detect(t, o, hx, hy, sensor=sensor.name)
+        for o in sorted(forgotten):
+            self.event(t, "forgotten", obstacle=o)
+        if detected or forgotten:
+            self.known_world = None
+
+    def cast_ring(self, t: float, world: DynamicWorld, ids: np.ndarray | None) -> _Scan:
+        """Cast the ring at ``world`` (its obstacle ``k`` is ``ids[k]``; None: the true
+        world, whose first hits are detections)."""
         x, y = self.x, self.y
         angles = self.lim.ring
         sensor_range = self.lim.sensor_range
-        ranges, index = self.world.raycast(np.array([x, y]), angles, sensor_range, t)
+        ranges, index = world.raycast(np.array([x, y]), angles, sensor_range, t)
         ranges = np.asarray(ranges, dtype=float)
         index = np.asarray(index)
         ok = (index != -1) & np.isfinite(ranges) & (ranges <= sensor_range)
+        if ids is not None:
+            index = np.where(index >= 0, ids[np.maximum(index, 0)] if len(ids) else -1,
+                             index)
+        else:
+            for k in np.flatnonzero(ok & (index >= 0)):
+                self.detect(t, int(index[k]), float(x + ranges[k] * math.cos(angles[k])),
+                            float(y + ranges[k] * math.sin(angles[k])))
+            if len(self.movers):
+                ok &= ~np.isin(index, self.movers)
         hr = ranges[ok]
         ha = angles[ok]
-        for k in np.flatnonzero(ok & (index >= 0)):
-            o = int(index[k])
-            if o not in self.seen:
-                self.seen.add(o)
-                px_ = float(x + ranges[k] * math.cos(angles[k]))
-                py_ = float(y + ranges[k] * math.sin(angles[k]))
-                self.detections.append((t, o, px_, py_))
-                self.event(t, "detected", obstacle=o, x=px_, y=py_)
         return _Scan(hr, ha, index[ok], x + hr * np.cos(ha), y + hr * np.sin(ha))
+
+    def detect(self, t: float, o: int, px: float, py: float, **data: Any) -> None:
+        """The first sighting of obstacle ``o`` (at ``(px, py)``): a detection."""
+        if o not in self.seen:
+            self.seen.add(o)
+            self.detections.append((t, o, float(px), float(py)))
+            self.event(t, "detected", obstacle=o, x=float(px), y=float(py), **data)
+
+    def with_box(self, scan: _Scan) -> _Scan:
+        """``scan`` plus the grid box's edges as a wall (:data:`HIT_BOX`) ``radius +
+        margin`` outside the box: followed at ``d_follow`` the robot's centre keeps
+        ``buffer`` inside the box; only the follower sees it (the m-line lies inside)."""
+        x0, y0, x1, y1 = self.box
+        off, R, step = self.lim.clear, self.lim.sensor_range, _BOX_STEP
+        xs, ys = [], []
+        for fixed, lo, hi, vertical in ((x0 - off, y0 - off, y1 + off, True),
+                                        (x1 + off, y0 - off, y1 + off, True),
+                                        (y0 - off, x0 - off, x1 + off, False),
+                                        (y1 + off, x0 - off, x1 + off, False)):
+            gap = abs((self.x if vertical else self.y) - fixed)
+            if gap > R:
+                continue
+            half = math.sqrt(R * R - gap * gap)
+            mid = self.y if vertical else self.x
+            a, b = max(lo, mid - half), min(hi, mid + half)
+            if a > b:
+                continue
+            run = np.linspace(a, b, max(2, int(math.ceil((b - a) / step)) + 1))
+            xs.append(np.full(len(run), fixed) if vertical else run)
+            ys.append(run if vertical else np.full(len(run), fixed))
+        if not xs:
+            return scan
+        bx, by = np.concatenate(xs), np.concatenate(ys)
+        dx, dy = bx - self.x, by - self.y
+        return _Scan(np.concatenate([scan.hr, np.hypot(dx, dy)]),
+                     np.concatenate([scan.ha, np.arctan2(dy, dx)]),
+                     np.concatenate([scan.hidx, np.full(len(bx), HIT_BOX, np.int64)]),
+                     np.concatenate([scan.hx, bx]), np.concatenate([scan.hy, by]))
 
     def mline(self) -> _MLine:
         rx, ry = self.x - self.ax, self.y - self.ay
@@ -502,8 +640,10 @@ class _Bug2Run:
                        leg=self.leg)
             self.stop_row(t)
             return True
-        if self.mode == "follow" and scan.hr.size == 0:
-            self.mode = "line"  # nothing left to follow (vanished / out of range)
+        if self.mode == "follow" and scan.hr.size == 0 and HIT_BOX not in self.cluster:
+            # nothing left to follow (vanished / out of range; along the box's edge the
+            # box is still the wall)
+            self.mode = "line"
             self.event(t, "leave", x=self.x, y=self.y, goal_distance=ml.d_goal, leg=self.leg,
                        reason="lost")
         return False
@@ -541,6 +681,8 @@ class _Bug2Run:
             v_cmd, w_cmd = self.line_command(ml)
         else:
             v_cmd, w_cmd = self.follow_command(scan)
+        if len(self.movers):
+            v_cmd, w_cmd = self.yield_to_movers(t, v_cmd, w_cmd, scan)
         v, w = self.drive.saturate(v_cmd, w_cmd)
         v, w = self.drive.accel_limit(v, w, self.v_prev, self.w_prev, self.dt)
         self.rows.append((t, self.x, self.y, self.th, v, w))
@@ -553,6 +695,73 @@ class _Bug2Run:
         self.x, self.y = x_new, y_new
         self.v_prev, self.w_prev = v, w
         return False
+
+    def yield_to_movers(self, t: float, v_cmd: float, w_cmd: float,
+                        scan: _Scan) -> tuple[float, float]:
+        """The command, given the moving obstacles it knows (tracked, or hidden and seen)
+        and their predicted course (:mod:`prfplan.sim.predict`, as for PRF): go on while
+        the robot's course (its wanted command held for ``predict_horizon`` s) meets
+        none; else stand (brake; a ``waiting`` event when it starts) -- unless standing
+        would meet it too: then step aside, square to the obstacle's course and away from
+        it, if that course is clear or meets it later than standing (else stand)."""
+        known = np.array([k for k in self.movers.tolist()
+                          if not self.world.obstacles[k].hidden or k in self.seen], np.int64)
+        movers = movers_at(self.world, t, known)
+        if not len(movers):
+            self.waiting = False
+            return v_cmd, w_cmd
+        tau = taus(self.p.predict_horizon)
+        v, w = self.drive.saturate(max(v_cmd, abs(self.v_prev)), w_cmd)
+        go = self.course_conflict(movers, tau, v, w, self.th)
+        if go is None:
+            self.waiting = False
+            return v_cmd, w_cmd
+        stand = self.course_conflict(movers, tau, 0.0, 0.0, self.th)
+        if stand is not None:  # standing is not safe either
+            aside = self.step_aside(movers, tau, stand, scan)
+            if aside is not None:
+                self.waiting = False
+                return aside
+        if not self.waiting:
+            self.event(t, "waiting", x=self.x, y=self.y, obstacles=[go[1]], conflict_in=go[0])
+        self.waiting = True
+        return 0.0, 0.0
+
+    def course_conflict(self, movers: Any, tau: np.ndarray, v: float, w: float,
+                        th: float) -> tuple[float, int] | None:
+        """The first predicted contact (tau s, obstacle) of the arc at ``(v, w)`` from the
+        robot's position, leaving at heading ``th``."""
+        a = th + w * tau
+        if abs(w) > 1e-9:
+            gx = self.x + v / w * (np.sin(a) - math.sin(th))
+            gy = self.y - v / w * (np.cos(a) - math.cos(th))
+        else:
+            gx = self.x + v * tau * math.cos(th)
+            gy = self.y + v * tau * math.sin(th)
+        return first_conflict(np.column_stack([gx, gy]), tau, movers, self.lim.clear, GROWTH,
+                              GROWTH_CAP)
+
+    def step_aside(self, movers: Any, tau: np.ndarray, stand: tuple[float, int],
+                   scan: _Scan) -> tuple[float, float] | None:
+        """A command square to the course of the obstacle that would reach the standing
+        robot, away from its line (then the other way), turned clear of the sensed
+        geometry and the box; None when neither puts the contact off."""
+        m = movers.movers[movers.index.index(stand[1])]
+        vx, vy = m.velocity
+        speed = math.hypot(vx, vy)
+        if speed <= 1e-9:
+            return None
+        cx, cy = (float(c) for c in np.mean(np.reshape(m.shape.bounds, (2, 2)), axis=0))
+        away = 1.0 if vx * (self.y - cy) - vy * (self.x - cx) >= 0.0 else -1.0
+        boxed = self.with_box(scan)
+        for sgn in (away, -away):
+            psi = self.safe_heading(math.atan2(sgn * vx, -sgn * vy), boxed)
+            hit = self.course_conflict(movers, tau, self.lim.v_follow, 0.0, psi)
+            if hit is None or hit[0] > stand[0]:
+                err = wrap_angle(psi - self.th)
+                return (self.lim.v_follow * max(math.cos(err), 0.0) ** 2,
+                        self.p.k_heading * err)
+        return None
 
     def arrive(self, t: float, ml: _MLine) -> bool:
         """At rest at the leg's goal: ``reached`` (True) or on to the next leg."""
@@ -613,6 +822,7 @@ class _Bug2Run:
     def follow_command(self, scan: _Scan) -> tuple[float, float]:
         """Boundary following (module doc)."""
         p, lim = self.p, self.lim
+        scan = self.with_box(scan)
         k = self.wall_point(scan)
         self.follow_id = int(scan.hidx[k])
         self.cluster.add(self.follow_id)

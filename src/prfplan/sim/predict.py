@@ -27,7 +27,7 @@ from prfplan.trajectory.profile import Profile
 from prfplan.world.obstacles import Circle, Rectangle
 
 __all__ = ["HORIZON", "STEP", "Mover", "MoverSet", "first_conflict", "mover_conflicts",
-           "swept_shapes", "taus", "timed_path"]
+           "movers_at", "swept_shapes", "taus", "timed_path"]
 
 #: how far ahead (s) the robot predicts
 HORIZON = 4.0
@@ -124,6 +124,19 @@ class MoverSet:
 
     def __iter__(self) -> Iterator[Mover]:
         return iter(self.movers)
+
+
+def movers_at(world: Any, t: float, candidates: np.ndarray) -> MoverSet:
+    """The obstacles ``candidates`` (ascending indices of moving obstacles the robot
+    knows of) of ``world`` (a :class:`~prfplan.sim.world.DynamicWorld`) that exist at
+    ``t`` (s), packed with their offsets and velocities then."""
+    idx = candidates[world.active_mask(t)[candidates]] if len(candidates) else candidates
+    if not len(idx):
+        return MoverSet.of(())
+    off, vel = world.motion_state(t)
+    kind, geom = world.kernel_shapes()
+    return MoverSet(tuple(idx.tolist()), tuple(world.obstacles[k] for k in idx), kind[idx],
+                    geom[idx], off[idx], vel[idx])
 
 
 def first_conflict(xy: np.ndarray, tau: np.ndarray, movers: Any, required: float,

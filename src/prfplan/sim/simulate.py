@@ -72,6 +72,7 @@ from prfplan.sim.predict import (
     MoverSet,
     first_conflict,
     mover_conflicts,
+    movers_at,
     swept_shapes,
     taus,
     timed_path,
@@ -553,17 +554,7 @@ class _Run:
         key = (t, self.knowledge.known)
         if self._movers_memo is not None and self._movers_memo[0] == key:
             return self._movers_memo[1]
-        world = self.world
-        idx = self._mover_index(self.knowledge.known)
-        if len(idx):
-            idx = idx[world.active_mask(t)[idx]]
-        if len(idx):
-            off, vel = world.motion_state(t)
-            kind, geom = world.kernel_shapes()
-            packed = MoverSet(tuple(idx.tolist()), tuple(world.obstacles[k] for k in idx),
-                              kind[idx], geom[idx], off[idx], vel[idx])
-        else:
-            packed = MoverSet.of(())
+        packed = movers_at(self.world, t, self._mover_index(self.knowledge.known))
         self._movers_memo = (key, packed)
         return packed
 
