@@ -395,6 +395,24 @@ def test_summary_draws_a_moving_obstacle_course_and_a_fleet_of_robots(tmp_path):
     assert by_gid(fig, "trace_r2") and by_gid(fig, "robot_r2")
     end = fleet.robots["r2"].trajectory
     assert by_gid(fig, "robot_r2")[0].center == pytest.approx((end["x"][-1], end["y"][-1]))
+    # the metrics box and the legend agree, robot by robot: each robot's own replans
+    # (the legend's markers) and its cross-track max (not "-")
+    (box,) = by_gid(fig, "metrics")
+    lines = box.get_text().splitlines()
+    row = {ln.split("  ")[0].strip(): ln.split()[-2:] for ln in lines[3:]}
+    names = list(fleet.robots)
+    assert lines[3].split() == names
+    assert row["replans"] == [str(fleet.robots[n].metrics["replans"]) for n in names]
+    assert row["status"] == [fleet.robots[n].status.value for n in names]
+    xt = [float(v) for v in row["x-track max m"]]
+    assert xt == pytest.approx([fleet.robots[n].metrics["cross_track_max"] for n in names],
+                               rel=5e-3)
+    assert lines[0].split() == ["fleet", fleet.status.value]
+    legend = [t.get_text() for t in fig.axes[-1].get_legend().get_texts()]
+    r1, r2 = (fleet.robots[n].metrics["replans"] for n in names)
+    assert f"replan r1 ({r1})" in legend and f"robot r2 ({r2} replans)" in legend
+    assert len(by_gid(fig, "replans")[0].get_xdata()) == r1
+    assert len(by_gid(fig, "replans_r2")[0].get_xdata()) == r2
     scene = panim.AnimationScene(fleet, dpi=60, title=None)
     scene.render(5.0)
     (body,) = [b for _, _, b in scene.other_artists]

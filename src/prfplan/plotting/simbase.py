@@ -271,6 +271,12 @@ def format_value(v, unit: str = "", digits: int = 3) -> str:
 
 
 def metrics_text(result) -> str:
+    """The metrics box: one column of the run's figures, or for a fleet (``robots``) the
+    fleet's status, time and robot gap, then a column per robot (status, distance,
+    replans, min clearance, cross-track max -- each robot's own)."""
+    robots = getattr(result, "robots", None)
+    if isinstance(robots, Mapping) and robots:
+        return _fleet_metrics_text(result, robots)
     m = getattr(result, "metrics", None) or {}
     rows = [("status", str(getattr(result, "status", "-"))),
             ("time", format_value(m.get("time"), " s", 4)),
@@ -282,6 +288,26 @@ def metrics_text(result) -> str:
         rows.append(("collisions", format_value(m.get("collisions"))))
     w = max(len(k) for k, _ in rows)
     return "\n".join(f"{k:<{w}}  {v}" for k, v in rows)
+
+
+def _fleet_metrics_text(result, robots: Mapping) -> str:
+    m = getattr(result, "metrics", None) or {}
+    head = [("fleet", str(getattr(result, "status", "-"))),
+            ("time", format_value(m.get("time"), " s", 4)),
+            ("robot gap", format_value(m.get("robot_clearance"), " m"))]
+    cols = [(str(name), getattr(r, "metrics", None) or {}, str(getattr(r, "status", "-")))
+            for name, r in robots.items()]
+    rows = [("", [name for name, _, _ in cols]),
+            ("status", [status for _, _, status in cols]),
+            ("distance m", [format_value(rm.get("distance"), "", 3) for _, rm, _ in cols]),
+            ("replans", [format_value(rm.get("replans")) for _, rm, _ in cols]),
+            ("min clear. m", [format_value(rm.get("min_clearance")) for _, rm, _ in cols]),
+            ("x-track max m", [format_value(rm.get("cross_track_max")) for _, rm, _ in cols])]
+    w = max(len(k) for k, _ in head + rows)
+    cw = max(len(v) for _, vs in rows for v in vs)
+    lines = [f"{k:<{w}}  {v}" for k, v in head]
+    lines += [f"{k:<{w}}" + "".join(f"  {v:>{cw}}" for v in vs) for k, vs in rows]
+    return "\n".join(lines)
 
 
 STATUS_COLOUR = {"reached": "#2ca02c", "collision": "#d62728", "timeout": "#e67e22",

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
@@ -118,11 +119,12 @@ def simulation_figure(result: Any, title: str | None = None) -> Figure:
     handles += _draw_motions(ax, world, t_end)
     handles += _draw_plans(ax, plans, replan_times)
     handles += _draw_trace(ax, fig, cax, tr, xy)
-    handles += _draw_markers(ax, tr, det, replan_times, collision_points(events, tr))
+    who = f" {_primary_name(whole)}" if others else ""
+    handles += _draw_markers(ax, tr, det, replan_times, collision_points(events, tr), who)
     draw_route(ax, world)
     handles += _draw_lidar_at_end(ax, result, tr)
-    handles += _draw_robot_at_end(ax, world, tr, limits)
-    handles += _draw_other_robots(ax, other_tr)
+    handles += _draw_robot_at_end(ax, world, tr, limits, who)
+    handles += _draw_other_robots(ax, other_tr, [r for _, r in others])
     handles += [Line2D([], [], marker="o", color=st.C_START, ls="none", ms=8, label="start"),
                 Line2D([], [], marker="s", color=st.C_GOAL, ls="none", ms=8, label="goal")]
 
@@ -171,8 +173,10 @@ def _draw_motions(ax: Axes, world: SimWorld, t_end: float) -> list[Any]:
             Patch(facecolor="none", edgecolor=st.C_OBST_EDGE, ls="-.", label="moving: at end")]
 
 
-def _draw_other_robots(ax: Axes, others: list[tuple[str, dict, SimWorld]]) -> list[Any]:
-    """The other robots of a fleet: their traces, start / goal and body at the end."""
+def _draw_other_robots(ax: Axes, others: list[tuple[str, dict, SimWorld]],
+                       results: Sequence[Any] = ()) -> list[Any]:
+    """The other robots of a fleet: their traces, start / goal, replan points (stars in
+    their colour, counted in their legend entry) and body at the end."""
     handles: list[Any] = []
     for k, (name, tr, w) in enumerate(others):
         colour = FLEET_COLOURS[k % len(FLEET_COLOURS)]
@@ -190,7 +194,16 @@ def _draw_other_robots(ax: Axes, others: list[tuple[str, dict, SimWorld]]) -> li
                       facecolor=to_rgba(colour, 0.5), edgecolor=colour, zorder=8.5)
         body.set_gid(f"robot_{name}")
         ax.add_patch(body)
-        handles.append(Line2D([], [], color=colour, lw=2, label=f"robot {name}"))
+        label = f"robot {name}"
+        if k < len(results):
+            times = [t for t, kind, _ in read_events(results[k]) if kind == "replan"]
+            if times:
+                rp = np.array([interp_pose(tr, t)[:2] for t in times])
+                (rm,) = ax.plot(rp[:, 0], rp[:, 1], "*", color=colour, mec="white", mew=0.8,
+                                ms=13, ls="none", zorder=7.6)
+                rm.set_gid(f"replans_{name}")
+            label += f" ({len(times)} replan{'' if len(times) == 1 else 's'})"
+        handles.append(Line2D([], [], color=colour, lw=2, marker="*", ms=9, label=label))
     return handles
 
 
@@ -324,9 +337,15 @@ def _draw_trace(ax: Axes, fig: Figure, cax: Axes, tr: dict[str, np.ndarray],
     return handles
 
 
+def _primary_name(result: Any) -> str:
+    """The name of a fleet's first robot (whose plans and markers the picture shows)."""
+    return str(next(iter(result.robots)))
+
+
 def _draw_markers(ax: Axes, tr: dict[str, np.ndarray], det: np.ndarray,
-                  replan_times: list[float], cp: np.ndarray) -> list[Any]:
-    """Detections (with sight lines), replan points and collisions."""
+                  replan_times: list[float], cp: np.ndarray, who: str = "") -> list[Any]:
+    """Detections (with sight lines), replan points and collisions (``who``: the robot's
+    name in a fleet's legend)."""
     handles: list[Any] = []
     if len(det):
         for t, _, dx, dy in det:
@@ -334,13 +353,13 @@ def _draw_markers(ax: Axes, tr: dict[str, np.ndarray], det: np.ndarray,
             if math.isfinite(rx):
                 ax.plot([rx, dx], [ry, dy], ":", color=C_DETECT, lw=0.9, alpha=0.7, zorder=6)
         (dm,) = ax.plot(det[:, 2], det[:, 3], "x", color=C_DETECT, ms=8, mew=2.2, ls="none",
-                        zorder=7.5, label=f"detection ({len(det)})")
+                        zorder=7.5, label=f"detection{who} ({len(det)})")
         dm.set_gid("detections")
         handles.append(dm)
     if replan_times and len(tr["x"]):
         rp = np.array([interp_pose(tr, t)[:2] for t in replan_times])
         (rm,) = ax.plot(rp[:, 0], rp[:, 1], "*", color=C_REPLAN, mec="#7a3d00", mew=0.8,
-                        ms=14, ls="none", zorder=7.6, label=f"replan ({len(rp)})")
+                        ms=14, ls="none", zorder=7.6, label=f"replan{who} ({len(rp)})")
         rm.set_gid("replans")
         handles.append(rm)
     if len(cp):
@@ -371,14 +390,14 @@ def _draw_lidar_at_end(ax: Axes, result: Any, tr: dict[str, np.ndarray]) -> list
 
 
 def _draw_robot_at_end(ax: Axes, world: SimWorld, tr: dict[str, np.ndarray],
-                       limits: tuple[float, float, float, float]) -> list[Any]:
+                       limits: tuple[float, float, float, float], who: str = "") -> list[Any]:
     """The robot's footprint, clearance circle and heading at the end of the trace."""
     if not len(tr["x"]):
         return []
     x, y, th = tr["x"][-1], tr["y"][-1], tr["theta"][-1]
     r = max(world.radius, 0.02 * max(limits[1] - limits[0], limits[3] - limits[2]))
     body = Circle((x, y), r, facecolor=to_rgba(C_ROBOT, 0.35), edgecolor=C_ROBOT, lw=1.6,
-                  zorder=8.5, label="robot at end")
+                  zorder=8.5, label=f"robot{who} at end")
     body.set_gid("robot")
     ax.add_patch(body)
     if world.margin > 0 and world.radius > 0:
