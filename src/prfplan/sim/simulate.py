@@ -61,15 +61,18 @@ from numba.core import event as numba_event
 
 from prfplan.curve.collision import GeometryChecker
 from prfplan.errors import InputError
+from prfplan.jit import kernel_for
 from prfplan.robot.model import DiffDrive, arc_step
 from prfplan.sim.camera import Camera, Knowledge
 from prfplan.sim.controller import Controller, Reference, cross_track_error, make_controller
+from prfplan.sim.kernels import progress_kernel
 from prfplan.sim.predict import (
     HORIZON,
     Mover,
     MoverSet,
     first_conflict,
     mover_conflicts,
+    movers_at,
     swept_shapes,
     taus,
     timed_path,
@@ -109,6 +112,8 @@ SHORTCUT_GAIN = 0.8
 WAIT_STEP = 0.5
 #: while waiting, the way around is weighed again this often (s)
 WAIT_REVIEW = 1.0
+#: the longest interval (s) between reviews of a way around the same movers
+REVIEW_MAX = 2.0
 #: look-ahead (s) when deciding between going, waiting and a way around
 DECIDE_HORIZON = 2.0 * HORIZON
 #: growth (m per s of look-ahead) of the clearance kept from predicted obstacles, and its cap
@@ -133,15 +138,7 @@ def path_progress(path: np.ndarray, prog: int, x: float, y: float, window: int =
     hi = min(len(path) - 1, prog + window)
     if hi <= prog:
         return prog
-    a = path[prog:hi]
-    b = path[prog + 1:hi + 1]
-    d = b - a
-    L2 = np.einsum("ij,ij->i", d, d)
-    with np.errstate(invalid="ignore", divide="ignore"):
-        f = np.clip(((x - a[:, 0]) * d[:, 0] + (y - a[:, 1]) * d[:, 1]) / np.where(L2 > 0, L2, 1),
-                    0.0, 1.0)
-    e = np.hypot(a[:, 0] + f * d[:, 0] - x, a[:, 1] + f * d[:, 1] - y)
-    return prog + int(np.argmin(e))
+    return int(kernel_for(progress_kernel, 64)(path, prog, hi, float(x), float(y)))
 
 
 def _check_inputs(dt: float, camera_period: float, t_max: float | None) -> None:
@@ -311,7 +308,9 @@ class _Run:
         self._compile_timer: _CompileClock | None = None
         self._go_memo: tuple[tuple, PlannedPath | None] | None = None
         self._movers_memo: tuple[tuple, MoverSet] | None = None
-        self._around_memo: tuple[float, tuple] | None = None  # (t, key): no way around
+        self._mover_index_memo: tuple[frozenset[int], np.ndarray] | None = None
+        # (next review s, key, fruitless reviews - 1): no way around these movers
+        self._around_memo: tuple[float, tuple, int] | None = None
         # worlds that can open a way later (vanishing or moving obstacles): retry no_path
         self.can_retry = bool(self.movers) or any(
             o.vanish_at is not None for o in self.world.obstacles)
@@ -555,22 +554,21 @@ class _Run:
         key = (t, self.knowledge.known)
         if self._movers_memo is not None and self._movers_memo[0] == key:
             return self._movers_memo[1]
-        world = self.world
-        active = world.active_mask(t)
-        known = self.knowledge.known
-        idx = [k for k in sorted(self.movers)
-               if active[k] and (not world.obstacles[k].hidden or k in known)]
-        if idx:
-            off, vel = world.motion_state(t)
-            kind, geom = world.kernel_shapes()
-            o, v = off[idx], vel[idx]
-            movers = tuple(Mover(k, world.obstacles[k], (float(o[i, 0]), float(o[i, 1])),
-                                 (float(v[i, 0]), float(v[i, 1]))) for i, k in enumerate(idx))
-            packed = MoverSet(movers, kind[idx], geom[idx], o, v)
-        else:
-            packed = MoverSet.of(())
+        packed = movers_at(self.world, t, self._mover_index(self.knowledge.known))
         self._movers_memo = (key, packed)
         return packed
+
+    def _mover_index(self, known: frozenset[int]) -> np.ndarray:
+        """The moving obstacles the robot can know of with ``known``: tracked ones (not
+        hidden) and the known hidden ones, ascending (kept per knowledge)."""
+        memo = self._mover_index_memo
+        if memo is not None and memo[0] is known:
+            return memo[1]
+        obs = self.world.obstacles
+        idx = np.array([k for k in sorted(self.movers) if not obs[k].hidden or k in known],
+                       np.int64)
+        self._mover_index_memo = (known, idx)
+        return idx
 
     def conflict(self, profile: Profile | None, t_ref: float, movers: MoverSet | list[Mover],
                  tau: np.ndarray) -> tuple[float, int] | None:
@@ -607,15 +605,10 @@ class _Run:
             return self.plan_from(self.pose, t, "moving")
         movers = self.known_movers(t)
         tau = taus(DECIDE_HORIZON)
-        if waiting and self.conflict(None, 0.0, movers, tau) is not None:
+        stand = self.conflict(None, 0.0, movers, tau)
+        if waiting and stand is not None:
             waiting = False  # standing is no longer safe: weigh the way around again
-        delay = None
-        for d in np.arange(0.0, HORIZON + 1e-9, WAIT_STEP):
-            # stand d s, then drive: looked at over d + DECIDE_HORIZON s
-            ahead = tau if d == 0.0 else taus(DECIDE_HORIZON + float(d))
-            if self.conflict(go.profile, -float(d), movers, ahead) is None:
-                delay = float(d)
-                break
+        delay, go_hit = self.delay_for(go, movers, stand)
         if delay == 0.0:
             self.set_out(go, t, "moving", choice="go", **self.pending_data())
             return True
@@ -626,9 +619,11 @@ class _Run:
         if around is not None and around.plan_time < wait_cost:
             self.set_out(around, t, "moving", choice="around", **self.pending_data())
             return True
-        if delay is None and around is None and \
-                self.conflict(None, 0.0, movers, tau) is not None:
-            # standing is not safe either: take the way and keep watching
+        if delay is None and around is None and stand is not None and \
+                (go_hit is None or go_hit[0] > stand[0] + WAIT_STEP):
+            # standing is not safe either, and going puts the contact off: take the way and
+            # keep watching (when going meets the obstacle no later than standing would,
+            # the robot stands: setting out only to brake again a frame later gains nothing)
             self.set_out(go, t, "moving", choice="go", **self.pending_data())
             return True
         if self.mode != "wait":
@@ -638,6 +633,23 @@ class _Run:
         self.ctrl = None
         self.waiting_since = t
         return True
+
+    def delay_for(self, go: PlannedPath, movers: MoverSet, stand: tuple[float, int] | None
+                  ) -> tuple[float | None, tuple[float, int] | None]:
+        """``(delay, go_hit)``: the shortest wait (s, a multiple of :data:`WAIT_STEP` up to
+        :data:`HORIZON`; None: none) after which ``go`` is clear of the movers, and the
+        predicted contact when going at once.  ``stand``: the contact when standing."""
+        go_hit = None
+        for d in np.arange(0.0, HORIZON + 1e-9, WAIT_STEP).tolist():
+            if d > 0.0 and stand is not None and stand[0] < d:
+                break  # standing that long already meets the obstacle: so would waiting d
+            # stand d s, then drive: looked at over d + DECIDE_HORIZON s
+            hit = self.conflict(go.profile, -d, movers, taus(DECIDE_HORIZON + d))
+            if d == 0.0:
+                go_hit = hit
+            if hit is None:
+                return d, go_hit
+        return None, go_hit
 
     def pending_data(self) -> dict[str, Any]:
         return {k: v for k, v in self.pending.items() if k != "reason"}
@@ -653,9 +665,9 @@ class _Run:
         in_way = [m for m, k in zip(movers, first.tolist(), strict=True) if k >= 0]
         if not in_way:
             return None
-        key = (self.leg, self.static_known(), frozenset(m.index for m in in_way))
+        key = (self.leg, self.static_known(), self.pose)
         memo = self._around_memo
-        if memo is not None and memo[1] == key and t - memo[0] < WAIT_REVIEW - 1e-9:
+        if memo is not None and memo[1] == key and t < memo[0] - 1e-9:
             return None  # no way around these movers a moment ago: weighed again later
         extra: list[Any] = []
         keep_out = self.robot.clearance + self.grid.cell
@@ -668,7 +680,10 @@ class _Run:
                                           self.route[self.leg], tuple(extra), candidates=1,
                                           heading=True)
         if path is None or self.conflict(path.profile, 0.0, movers, tau) is not None:
-            self._around_memo = (t, key)
+            # none: weighed again after WAIT_REVIEW s, doubling while the same movers are
+            # in the way (up to REVIEW_MAX s)
+            n = memo[2] + 1 if memo is not None and memo[1] == key else 0
+            self._around_memo = (t + min(WAIT_REVIEW * 2.0 ** n, REVIEW_MAX), key, n)
             return None
         self._around_memo = None
         return path
