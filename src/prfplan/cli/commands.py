@@ -433,8 +433,9 @@ def run_plan(args) -> int:
     if not args.json or args.json != "-":
         m = result.metrics
         print(f"{name}: ok  engine {short_engine(result.engine)}  "
-              f"legs {m['legs']}  vertices {m['vertices']}  "
-              f"feasible paths {short_count(m['feasible_paths'])}  pieces {m['pieces']}  "
+              f"legs {m['legs']} ({m['legs_from']})  vertices {m['vertices']}  "
+              f"feasible paths {short_count(m['feasible_paths'])}  "
+              f"{m['curve']} curve, {m['pieces']} pieces  "
               f"length {m['curve_length']:.3f} m  min clearance {_fmt(m['min_clearance'])}  "
               f"({m['plan_seconds'] * 1e3:.1f} ms)")
     return EXIT_OK
