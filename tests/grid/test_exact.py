@@ -15,7 +15,7 @@ from scipy.sparse.csgraph import dijkstra
 from shapely.geometry import LineString, Point, box
 
 from prfplan.errors import InputError
-from prfplan.grid.exact import ExactReference, exact_shortest_path
+from prfplan.grid.exact import ExactReference, exact_shortest_path, remembered_queries
 
 _MOVINGAI = Path(__file__).resolve().parents[2] / ".." / "shared" / "maps" / "movingai"
 MAPS = _MOVINGAI if _MOVINGAI.is_dir() else None
@@ -253,15 +253,19 @@ def test_movingai_bounds(name):
             check_polyline(r, m.blocked, s, g, m.resolution, m.origin)
 
 
-def test_repeated_queries_are_answered_from_the_memo_and_read_only():
+def test_repeated_queries_are_remembered_only_within_a_block():
     occ = np.zeros((6, 8), bool)
     occ[1:5, 3] = True
     ref = ExactReference(occ)
-    first = ref.path((0.0, 2.0), (7.0, 2.0))
-    again = ref.path((0.0, 2.0), (7.0, 2.0))
-    assert again is first
-    assert not first.points.flags.writeable
-    other = ref.path((0.0, 2.0), (7.0, 3.0))
-    assert other is not first and other.length != first.length
-    fresh = ExactReference(occ).path((0.0, 2.0), (7.0, 2.0))
-    assert fresh.length == first.length and np.array_equal(fresh.points, first.points)
+    outside = ref.path((0.0, 2.0), (7.0, 2.0))
+    assert ref.path((0.0, 2.0), (7.0, 2.0)) is not outside  # no memo outside a block
+    with remembered_queries():
+        first = ref.path((0.0, 2.0), (7.0, 2.0))
+        assert ref.path((0.0, 2.0), (7.0, 2.0)) is first
+        assert not first.points.flags.writeable  # shared answers cannot be changed
+        other = ref.path((0.0, 2.0), (7.0, 3.0))
+        assert other is not first and other.length != first.length
+        twin = ExactReference(occ)  # another reference: its own answers
+        assert twin.path((0.0, 2.0), (7.0, 2.0)) is not first
+    assert ref.path((0.0, 2.0), (7.0, 2.0)) is not first  # forgotten after the block
+    assert first.length == outside.length and np.array_equal(first.points, outside.points)

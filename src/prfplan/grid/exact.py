@@ -31,6 +31,9 @@ from __future__ import annotations
 
 import heapq
 import math
+from collections.abc import Iterator
+from contextlib import contextmanager
+from contextvars import ContextVar
 
 import numpy as np
 from numba import njit
@@ -39,11 +42,28 @@ from prfplan.errors import InputError, require
 from prfplan.grid.exact_disc import DiscReference
 from prfplan.grid.exact_path import ExactPath
 
-__all__ = ["ExactPath", "ExactReference", "exact_shortest_path"]
+__all__ = ["ExactPath", "ExactReference", "exact_shortest_path", "remembered_queries"]
 
 BINS = 1024  # angular shadow bins per expansion
-#: Answers of :meth:`ExactReference.path` kept per map (the memo is emptied when full).
+#: Answers kept by :func:`remembered_queries` (the memo is emptied when full).
 RECENT_QUERIES = 64
+
+#: the memo of :func:`remembered_queries` (None outside such a block); a context variable,
+#: so threads and tasks each have their own
+_MEMO: ContextVar[dict | None] = ContextVar("prfplan_exact_queries", default=None)
+
+
+@contextmanager
+def remembered_queries() -> Iterator[None]:
+    """Within the block, an :meth:`ExactReference.path` query asked again (same reference,
+    same ends, same radius) gets the first answer: one plan asks for the same pair up to
+    three times.  Only within the block, so separate calls (a benchmark's repeats) each
+    pay for their searches."""
+    token = _MEMO.set({})
+    try:
+        yield
+    finally:
+        _MEMO.reset(token)
 SPAN_EPS = 1e-9  # rad: shadows are shrunk by this much (conservative)
 TWO_PI = 2.0 * math.pi
 
@@ -501,9 +521,6 @@ class ExactReference:
         # internal cell coordinates are shifted by one.
         self._walled = np.pad(self.occupied, 1, constant_values=True)
         self._vid, self._vx, self._vy, self._pats = _vertices(self._walled, _TABLE)
-        # the last answers: one plan asks for the same pair several times (legs, taut
-        # route, pinch check); dict operations are atomic, so threads may share it
-        self._recent: dict[tuple[float, float, float, float], ExactPath] = {}
         self._discs: dict[float, DiscReference] = {}
 
     def disc(self, radius: float) -> DiscReference:
@@ -553,13 +570,16 @@ class ExactReference:
         gx, gy = self._to_cells(_point(goal, "goal"), "goal")
         if (sx, sy) == (gx, gy):
             return ExactPath(0.0, np.array([start, goal], dtype=float).reshape(2, 2))
-        key = (sx, sy, gx, gy)
-        found = self._recent.get(key)
+        memo = _MEMO.get()
+        if memo is None:
+            return self._search(sx, sy, gx, gy)
+        key = (id(self), sx, sy, gx, gy)
+        found = memo.get(key)
         if found is None:
             found = self._search(sx, sy, gx, gy)
-            if len(self._recent) >= RECENT_QUERIES:
-                self._recent.clear()
-            self._recent[key] = found
+            if len(memo) >= RECENT_QUERIES:
+                memo.clear()
+            memo[key] = found
         return found
 
     def _search(self, sx: float, sy: float, gx: float, gy: float) -> ExactPath:

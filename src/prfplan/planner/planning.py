@@ -10,6 +10,7 @@ import numpy as np
 
 from prfplan.curve.bcprf import corner_count, join_samples, piece_metrics
 from prfplan.errors import InputError
+from prfplan.grid.exact import remembered_queries
 from prfplan.planner.anywhere import Endpoint, end_tangents_met, join_ends, locate
 from prfplan.planner.legs import plan_pair
 from prfplan.planner.options import PlanOptions
@@ -122,6 +123,11 @@ def plan_world(world: PlanningWorld, options: PlanOptions,
                t_begin: float | None = None) -> Plan:
     """Plan along ``world.route`` with ``options`` (``t_begin``: ``perf_counter`` time the
     call began, for ``plan_seconds``)."""
+    with remembered_queries():  # the same exact path is asked for by legs and curve
+        return _plan_world(world, options, t_begin)
+
+
+def _plan_world(world: PlanningWorld, options: PlanOptions, t_begin: float | None) -> Plan:
     t_begin = time.perf_counter() if t_begin is None else t_begin
     grid = world.grid
     options = options.for_grid(int(grid.fault.size))
