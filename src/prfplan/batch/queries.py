@@ -187,13 +187,31 @@ def read_queries(paths: Iterable[str | os.PathLike], maps_dir: str | os.PathLike
     return queries
 
 
-def group_by_map(queries: Sequence[Query], chunk_size: int) -> list[tuple[Query, ...]]:
+def group_by_map(queries: Sequence[Query], chunk_size: int,
+                 workers: int | None = None) -> list[tuple[Query, ...]]:
     """``queries`` cut into chunks of at most ``chunk_size``, each on a single map (maps in
-    order of first appearance, queries in their order)."""
+    order of first appearance, queries in their order).
+
+    With ``workers``, the chunks shrink towards the end (guided self-scheduling): a chunk
+    holds at most ``ceil(remaining / (2 * workers))`` queries, ``remaining`` counting the
+    queries of this chunk and of every later one, so the last chunks are small and the
+    workers finish within a small chunk of each other instead of one planning a whole
+    chunk while the others idle."""
     if chunk_size < 1:
         raise InputError(f"--chunk-size: expected an integer >= 1, found {chunk_size}")
+    if workers is not None and workers < 1:
+        raise InputError(f"--workers: expected an integer >= 1, found {workers}")
     by_map: dict[str, list[Query]] = {}
     for q in queries:
         by_map.setdefault(q.map, []).append(q)
-    return [tuple(rows[k:k + chunk_size]) for rows in by_map.values()
-            for k in range(0, len(rows), chunk_size)]
+    chunks: list[tuple[Query, ...]] = []
+    remaining = len(queries)
+    for rows in by_map.values():
+        k = 0
+        while k < len(rows):
+            size = chunk_size if workers is None else \
+                max(1, min(chunk_size, math.ceil(remaining / (2 * workers))))
+            chunks.append(tuple(rows[k:k + size]))
+            k += len(chunks[-1])
+            remaining -= len(chunks[-1])
+    return chunks

@@ -4,26 +4,33 @@
 chunk, each written to a hidden temporary sibling and renamed into place
 (:func:`prfplan.io.atomic_writer`), so an interrupted run leaves only whole parts (a
 leftover ``.part-*.tmp`` is ignored by every Parquet reader and removed by the next run).
+A part's name is a hash of the identities of its queries (:func:`part_name`): a chunk
+written twice (a worker that wrote its part and died before it could say so, its chunk
+then planned again elsewhere) replaces its own part instead of adding a second copy.
 pyarrow, pandas, polars and DuckDB read the directory as one table
 (``pyarrow.parquet.read_table("RESULTS.parquet")``).  Queries already stored, by their
 identity ``(source, index)``, are skipped on the next run: no query is lost or repeated.
 The run's settings are kept in ``_batch.json`` beside the parts; resuming with other
-settings is refused (the rows would not be comparable).
+settings is refused (the rows would not be comparable).  ``_batch.id`` holds a random
+identity of the store: a worker writes parts into the directory only if it finds the same
+identity there (:meth:`ResultStore.writable_by_worker`), so a worker on another machine
+never writes into a different directory that merely has the same path.
 """
 
 from __future__ import annotations
 
+import hashlib
 import json
 import os
 import uuid
-from collections.abc import Sequence
+from collections.abc import Iterable, Sequence
 from pathlib import Path
 from typing import Any
 
 from prfplan.errors import ConfigError, InputError
 from prfplan.io import atomic_write_text, atomic_writer
 
-__all__ = ["COLUMNS", "ResultStore"]
+__all__ = ["COLUMNS", "ResultStore", "part_name"]
 
 #: (name, pyarrow type name) of every column, in order; the SPEC columns come first
 COLUMNS: tuple[tuple[str, str], ...] = (
@@ -35,7 +42,17 @@ COLUMNS: tuple[tuple[str, str], ...] = (
     ("map_path", "string"), ("worker", "string"),
 )
 SETTINGS_FILE = "_batch.json"
+ID_FILE = "_batch.id"
 PART_GLOB = "part-*.parquet"
+
+
+def part_name(keys: Iterable[tuple[str, int]]) -> str:
+    """The part file name of the chunk of queries ``keys`` (``(source, index)``): the same
+    for the same queries in any order, whichever process writes it."""
+    digest = hashlib.sha256()
+    for source, index in sorted(keys):
+        digest.update(f"{index}\0{source}\n".encode())
+    return f"part-{digest.hexdigest()[:32]}.parquet"
 
 
 def _schema() -> Any:
@@ -79,8 +96,23 @@ class ResultStore:
                              f"part files without {SETTINGS_FILE}")
         else:
             atomic_write_text(settings_path, json.dumps(settings, indent=2) + "\n")
+        if not (self.path / ID_FILE).is_file():  # new, or a store of an older version
+            atomic_write_text(self.path / ID_FILE, uuid.uuid4().hex + "\n")
         for tmp in self.path.glob(".part-*.tmp"):
             tmp.unlink(missing_ok=True)
+
+    def identity(self) -> str:
+        """The random identity of this store (``_batch.id``; after :meth:`open`)."""
+        return (self.path / ID_FILE).read_text(encoding="utf-8").strip()
+
+    def writable_by_worker(self, identity: str) -> bool:
+        """True if this process sees the store of ``identity`` at this path (a worker on
+        the same or a shared file system) and can write parts there."""
+        try:
+            found = (self.path / ID_FILE).read_text(encoding="utf-8").strip()
+        except (OSError, UnicodeError):
+            return False
+        return found == identity and os.access(self.path, os.W_OK)
 
     @staticmethod
     def _stored_settings(path: Path) -> dict[str, Any]:
@@ -117,12 +149,13 @@ class ResultStore:
                        strict=True))
 
     def write_part(self, rows: Sequence[dict[str, Any]]) -> Path:
-        """Write ``rows`` as one new part file, whole or not at all."""
+        """Write ``rows`` as the part of their queries (:func:`part_name`), whole or not at
+        all; a part of the same queries is replaced."""
         import pyarrow as pa
         import pyarrow.parquet as pq
 
         table = pa.Table.from_pylist(list(rows), schema=_schema())
-        target = self.path / f"part-{uuid.uuid4().hex}.parquet"
+        target = self.path / part_name((r["source"], r["index"]) for r in rows)
         with atomic_writer(target) as handle:
             pq.write_table(table, handle)
         return target

@@ -6,6 +6,11 @@ modification time and size, so an edited file is reloaded), at most :data:`MAP_C
 maps at a time.  A query that raises inside the planner becomes a row with status
 ``error`` and its one-line message; nothing a query does stops the chunk.
 
+A worker that sees the run's results store (same path, same ``_batch.id``: one machine or
+a shared file system) writes the chunk's part itself and returns only a count; otherwise
+(or if the write fails) it returns the rows and the driver writes them.  Either way the
+part is whole and named by its queries (:func:`prfplan.batch.store.part_name`).
+
 Test hooks (for the tests only, documented in ``docs/BATCH.md``; unset, they do nothing):
 when the environment variable :data:`KILL_ONCE_ENV` names a file that does not exist yet,
 the first chunk to start creates it (atomically, ``O_EXCL``) and kills its own worker
@@ -29,9 +34,10 @@ from typing import Any
 import numpy as np
 
 from prfplan.batch.queries import Query
+from prfplan.batch.store import ResultStore
 
-__all__ = ["DELAY_ENV", "KILL_ONCE_ENV", "ChunkResult", "PlanSettings", "plan_chunk",
-           "prepare_worker"]
+__all__ = ["DELAY_ENV", "KILL_ONCE_ENV", "ChunkResult", "PlanSettings", "StoreRef",
+           "plan_chunk", "prepare_worker"]
 
 #: test hook: a marker file path; see the module docstring
 KILL_ONCE_ENV = "PRFPLAN_BATCH_TEST_KILL_ONCE"
@@ -61,14 +67,25 @@ class PlanSettings:
 
 
 @dataclass(frozen=True)
+class StoreRef:
+    """Where a chunk's part goes: the results directory ``path`` (absolute) and its
+    identity (``_batch.id``)."""
+
+    path: str
+    identity: str
+
+
+@dataclass(frozen=True)
 class ChunkResult:
-    """The rows of one chunk (one dict per query, the columns of
-    :data:`prfplan.batch.store.SCHEMA`), the maps this call loaded (0 when cached) and the
-    worker that planned it (``host:pid``)."""
+    """What a chunk gives back: ``stored`` rows written by the worker itself (then ``rows``
+    is empty), or the ``rows`` for the driver to write (one dict per query, the columns of
+    :data:`prfplan.batch.store.COLUMNS`; ``stored`` 0); the maps this call loaded (0 when
+    cached) and the worker that planned it (``host:pid``)."""
 
     rows: list[dict[str, Any]] = field(repr=False)
     map_loads: int
     worker: str
+    stored: int = 0
 
 
 @dataclass
@@ -204,13 +221,12 @@ def _plan_query(entry: _LoadedMap, q: Query, settings: PlanSettings, row: dict) 
         row["exact"] = None
 
 
-def plan_chunk(chunk: Sequence[Query], settings: PlanSettings) -> ChunkResult:
-    """Plan every query of ``chunk`` (one map) with ``settings``; one row per query."""
-    _test_hooks()
-    worker = _worker_name()
+def _plan_rows(chunk: Sequence[Query], settings: PlanSettings,
+               worker: str) -> tuple[list[dict[str, Any]], int]:
+    """One row per query of ``chunk`` and the maps loaded for it."""
     rows = [_row(q, settings.radius if q.radius is None else q.radius, worker) for q in chunk]
     if not chunk:
-        return ChunkResult(rows, 0, worker)
+        return rows, 0
     try:
         _warm()
         entry, loads = _loaded(chunk[0].map)
@@ -218,10 +234,30 @@ def plan_chunk(chunk: Sequence[Query], settings: PlanSettings) -> ChunkResult:
         message = _one_line(exc)
         for row in rows:
             row["error"] = message
-        return ChunkResult(rows, 0, worker)
+        return rows, 0
     for q, row in zip(chunk, rows, strict=True):
         try:
             _plan_query(entry, q, settings, row)
         except Exception as exc:  # noqa: BLE001 - a failing query is a row, not the end
             row["status"], row["error"] = "error", _one_line(exc)
+    return rows, loads
+
+
+def plan_chunk(chunk: Sequence[Query], settings: PlanSettings,
+               store: StoreRef | None = None) -> ChunkResult:
+    """Plan every query of ``chunk`` (one map) with ``settings``; one row per query,
+    written here as the chunk's part when this process sees ``store`` (see the module
+    doc), else returned."""
+    _test_hooks()
+    worker = _worker_name()
+    rows, loads = _plan_rows(chunk, settings, worker)
+    if store is not None and rows:
+        target = ResultStore(store.path)
+        if target.writable_by_worker(store.identity):
+            try:
+                target.write_part(rows)
+            except OSError:
+                pass  # the driver writes it
+            else:
+                return ChunkResult([], loads, worker, stored=len(rows))
     return ChunkResult(rows, loads, worker)
