@@ -1,11 +1,11 @@
 """Run queries on Dask distributed and store one row per query (:mod:`prfplan.batch.store`).
 
 The driver reads the queries, drops those already stored, cuts the rest into chunks of one
-map each, shrinking towards the end (:func:`prfplan.batch.queries.group_by_map` with the
-number of workers), and submits one task per chunk in one message (``retries``: a task
-that raises is run again).  A worker process that dies is replaced by its nanny and the
-scheduler hands its unfinished chunks to another worker (up to
-``distributed.scheduler.allowed-failures`` deaths per chunk).  Each finished chunk is one
+map each, shrinking towards the end when there are several worker threads
+(:func:`prfplan.batch.queries.group_by_map`), and submits one task per chunk, all in one
+message (``retries``: a task that raises is run again).  A worker process that dies is
+replaced by its nanny and the scheduler hands its unfinished chunks to another worker (up
+to ``distributed.scheduler.allowed-failures`` deaths per chunk).  Each finished chunk is one
 part file, written whole by the worker when it sees the store (else by the driver from
 the rows the worker returns), so the store only ever holds whole chunks, and a chunk that
 never finished is simply planned again next time.
@@ -187,7 +187,9 @@ def run_batch(queries: Sequence[Query], out: str, settings: PlanSettings | None 
     owned = dask_client(workers, scheduler) if client is None else contextlib.nullcontext(client)
     with owned as active:
         n_workers, loads = _prepare(active, sorted({q.map for q in todo}))
-        chunks = group_by_map(todo, chunk_size, n_workers)
+        threads = sum(active.nthreads().values())
+        # one thread in all: nothing to balance, so no smaller chunks at the end
+        chunks = group_by_map(todo, chunk_size, threads if threads > 1 else None)
         t0 = time.perf_counter()
         tally = _collect(_submit(active, chunks, settings, ref, retries), store,
                          (skipped, len(queries)), progress)
