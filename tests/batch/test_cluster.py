@@ -20,7 +20,9 @@ pytest.importorskip("pyarrow")
 import pyarrow.parquet as pq  # noqa: E402
 
 import prfplan  # noqa: E402
-from prfplan.batch import PlanSettings, read_queries, run_batch  # noqa: E402
+from prfplan.batch import PlanSettings, ResultStore, read_queries, run_batch  # noqa: E402
+from prfplan.batch.queries import group_by_map  # noqa: E402
+from prfplan.batch.store import part_name  # noqa: E402
 from prfplan.batch.worker import DELAY_ENV, KILL_ONCE_ENV  # noqa: E402
 from prfplan.cli.main import main  # noqa: E402
 
@@ -83,6 +85,11 @@ def test_local_cluster_two_workers_one_killed_once(tmp_path, monkeypatch):
     assert run.map_loads <= 2 * 2 + 2  # +2: the replaced worker loads its maps again
     killed = marker.read_text().strip()  # host:pid of the worker that died
     assert killed not in set(table["worker"])  # its chunk was planned again, elsewhere
+    # one part per chunk (the workers wrote them), chunks shrinking towards the end
+    chunks = group_by_map(queries, 3, workers=2)
+    assert sorted(p.name for p in out.glob("part-*.parquet")) == sorted(
+        part_name(q.key for q in chunk) for chunk in chunks)
+    assert [len(c) for c in chunks][-3:] == [1, 1, 1]
     again = run_batch(queries, str(out), PlanSettings(), workers=2, chunk_size=3)
     assert (again.planned, again.skipped) == (0, 25)
     assert len(_rows(out)) == 25
@@ -179,6 +186,9 @@ def test_a_chunk_that_fails_every_retry_is_reported_and_planned_next_time(tmp_pa
         assert "ValueError" in run.failed[0] and "room-32-32-4.map" in run.failed[0]
         assert list(out.glob("part-*")) == []
         monkeypatch.delenv(DELAY_ENV)
+        # workers that do not see the store (another machine): the driver writes the parts
+        monkeypatch.setattr(ResultStore, "writable_by_worker", lambda self, identity: False)
         again = run_batch(queries, str(out), PlanSettings(), client=client, chunk_size=2)
     assert (again.planned, again.failed) == (4, ())
     assert sorted(_rows(out)) == sorted(q.key for q in queries)
+    assert len(list(out.glob("part-*.parquet"))) == 2  # one thread: full chunks (2 + 2)

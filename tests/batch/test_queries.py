@@ -115,6 +115,26 @@ def test_chunks_hold_one_map_each(files):
         group_by_map(queries, 0)
 
 
+def test_chunks_shrink_towards_the_end_for_several_workers(files):
+    """Guided self-scheduling: full chunks while there is much left, then at most
+    ceil(remaining / (2 * workers)), down to single queries; still one map per chunk and
+    every query exactly once, in order."""
+    (files / "other.map").write_text(MAP)
+    (files / "q.csv").write_text("map,sx,sy,gx,gy\n" + "".join(
+        f"{'other' if k < 30 else 'tiny'}.map,0,0,{k % 6},3\n" for k in range(50)))
+    queries = read_queries([files / "q.csv"])
+    chunks = group_by_map(queries, 10, workers=2)
+    sizes = [len(c) for c in chunks]
+    # queries left -> chunk: 50 -> 10 (the cap), 40 -> 10, 30 -> 8, 22 -> the 2 left on
+    # other.map; tiny.map: 20 -> 5, 15 -> 4, 11 -> 3, 8 -> 2, 6 -> 2, then single queries
+    assert sizes == [10, 10, 8, 2, 5, 4, 3, 2, 2, 1, 1, 1, 1]
+    assert all(len({q.map for q in chunk}) == 1 for chunk in chunks)
+    assert [q.index for chunk in chunks for q in chunk] == list(range(50))
+    assert [len(c) for c in group_by_map(queries, 10)] == [10, 10, 10, 10, 10]
+    with pytest.raises(InputError, match="--workers"):
+        group_by_map(queries, 10, workers=0)
+
+
 def test_importing_the_package_loads_neither_dask_nor_pyarrow():
     import subprocess
     import sys

@@ -4,6 +4,7 @@ the summary figures and the plot."""
 from __future__ import annotations
 
 import math
+import os
 
 import numpy as np
 import pytest
@@ -14,8 +15,9 @@ import pyarrow.parquet as pq  # noqa: E402
 
 from prfplan.batch import COLUMNS, PlanSettings, ResultStore, summarize, summary_csv  # noqa: E402
 from prfplan.batch.queries import Query, read_queries  # noqa: E402
+from prfplan.batch.store import part_name  # noqa: E402
 from prfplan.batch.summary import format_summary, ratios  # noqa: E402
-from prfplan.batch.worker import _MAPS, plan_chunk  # noqa: E402
+from prfplan.batch.worker import _MAPS, StoreRef, plan_chunk  # noqa: E402
 from prfplan.errors import InputError  # noqa: E402
 
 MAP = "type octile\nheight 4\nwidth 6\nmap\n......\n.@@...\n......\n......\n"
@@ -74,6 +76,39 @@ def test_a_chunk_loads_its_map_once_and_records_errors(tmp_path):
     assert ok["exact"] == pytest.approx(math.hypot(5, 3))
     assert ok["curve_length"] >= ok["exact"] - 1e-9
     assert ok["legs"] >= 1 and ok["plan_seconds"] > 0
+
+
+def test_a_part_is_named_by_its_queries_so_a_chunk_written_twice_is_stored_once(tmp_path):
+    assert part_name([("a.scen", 1), ("a.scen", 0)]) == part_name([("a.scen", 0),
+                                                                   ("a.scen", 1)])
+    assert part_name([("a.scen", 0)]) != part_name([("b.scen", 0)])
+    store = ResultStore(tmp_path / "r.parquet")
+    store.open({"format": 1})
+    first = store.write_part([_row("a.scen", 0), _row("a.scen", 1)])
+    again = store.write_part([_row("a.scen", 1, status="no_path"), _row("a.scen", 0)])
+    assert first == again and store.parts() == [first]  # replaced, not added
+    assert sorted(pq.read_table(store.path).column("status").to_pylist()) == ["no_path", "ok"]
+
+
+def test_a_worker_writes_its_part_only_into_the_store_it_was_sent(tmp_path):
+    """``plan_chunk`` with the store's path and identity writes the part and returns only
+    a count; with another identity (another directory at the same path, on another
+    machine) it writes nothing and returns the rows for the driver."""
+    (tmp_path / "tiny.map").write_text(MAP)
+    (tmp_path / "q.csv").write_text("map,sx,sy,gx,gy\ntiny.map,0,0,5,3\ntiny.map,0,3,5,0\n")
+    queries = read_queries([tmp_path / "q.csv"])
+    store = ResultStore(tmp_path / "r.parquet")
+    store.open({"format": 1})
+    identity = store.identity()
+    assert len(identity) == 32
+    ResultStore(store.path).open({"format": 1})
+    assert store.identity() == identity  # kept when the store is opened again
+    elsewhere = plan_chunk(queries, PlanSettings(), StoreRef(str(store.path), "0" * 32))
+    assert (elsewhere.stored, len(elsewhere.rows), store.parts()) == (0, 2, [])
+    written = plan_chunk(queries, PlanSettings(), StoreRef(str(store.path), identity))
+    assert (written.stored, written.rows) == (2, [])
+    assert [p.name for p in store.parts()] == [part_name(q.key for q in queries)]
+    assert sorted(store.done_keys()) == sorted(q.key for q in queries)
 
 
 def test_a_map_that_fails_to_load_is_every_rows_error(tmp_path):
@@ -139,3 +174,24 @@ def test_bench_batch_report_and_bad_maps_folder(tmp_path):
     text = format_batch_bench(figures)
     assert "1 worker(s):    100.0 queries/s" in text
     assert "ratio 2 / 1 workers: 1.80x" in text and "load average before 0.50" in text
+    shares = {"workers": 0.9, "driver": 0.05, "idle_cluster": 0.01, "other_processes": 0.5,
+              "steal": 0.02, "idle": 0.5}
+    figures["workers"]["1"].update(shares, startup_seconds=5.0)
+    figures["workers"]["2"].update(shares, workers=1.8, startup_seconds=7.0)
+    figures.update(ratios=[1.7, 1.9, 1.8], ratio_of_medians=1.75)
+    text = format_batch_bench(figures)
+    assert "median of the per-repeat ratios 1.70 1.90 1.80; ratio of the medians 1.75x" in text
+    assert [line.split()[-3:] for line in text.splitlines()
+            if line.strip().startswith(("workers", "other processes", "host steal"))] == [
+        ["0.90", "/", "1.80"], ["0.50", "/", "0.50"], ["0.02", "/", "0.02"]]
+    assert "untimed start (cluster, warm-up, one run): 5.0 s / 7.0 s" in text
+
+
+def test_proc_stat_seconds():
+    from prfplan.bench.batch import proc_stat_seconds
+
+    tick = os.sysconf("SC_CLK_TCK")
+    stat = proc_stat_seconds(f"cpu  {3 * tick} {tick} {tick} {5 * tick} {tick} 0 {tick} "
+                             f"{2 * tick} 0 0")
+    assert stat == {"busy": 6.0, "idle": 6.0, "steal": 2.0}
+    assert proc_stat_seconds("intr 1 2 3") is None
