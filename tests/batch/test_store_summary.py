@@ -185,6 +185,10 @@ def test_bench_batch_report_and_bad_maps_folder(tmp_path):
             if line.strip().startswith(("workers", "other processes", "host steal"))] == [
         ["0.90", "/", "1.80"], ["0.50", "/", "0.50"], ["0.02", "/", "0.02"]]
     assert "untimed start (cluster, warm-up, one run): 5.0 s / 7.0 s" in text
+    assert "NOTE: other processes and host steal took 0.52 / 0.52 cores" in text
+    for n in "12":
+        figures["workers"][n].update(other_processes=0.03, steal=0.01)
+    assert "NOTE" not in format_batch_bench(figures)
 
 
 def test_proc_stat_seconds():

@@ -43,6 +43,10 @@ SHARES = (("workers", "workers"), ("driver", "this process (client, schedulers, 
           ("other_processes", "other processes"), ("steal", "host steal"), ("idle", "idle"))
 
 
+#: other processes + steal (cores, median of a count's runs) above which the report warns
+BUSY_CORES = 0.1
+
+
 def _scen_files(maps_dir: str | os.PathLike | None) -> list[Path]:
     folder = Path(maps_dir) if maps_dir is not None else DEFAULT_MAPS
     movingai = folder / "movingai"
@@ -83,15 +87,17 @@ def proc_stat_seconds(text: str | None = None) -> dict[str, float] | None:
 def _snapshot(client: Any, others: Sequence[Any]) -> dict[str, Any]:
     return {"stat": proc_stat_seconds(), "driver": _cpu_seconds(),
             "workers": client.run(_cpu_seconds),
-            "others": [c.run(_cpu_seconds) for c in others]}
+            "others": [c.run(_cpu_seconds) for c in others], "wall": time.perf_counter()}
 
 
 def _delta(before: dict[str, float], after: dict[str, float]) -> float:
     return sum(after[w] - before[w] for w in after if w in before)
 
 
-def _shares(before: dict[str, Any], after: dict[str, Any], seconds: float) -> dict[str, Any]:
-    """Cores (CPU seconds per second of the run) of each share (:data:`SHARES`)."""
+def _shares(before: dict[str, Any], after: dict[str, Any]) -> dict[str, Any]:
+    """Cores (CPU seconds per second between the two snapshots: the run and the few
+    milliseconds of its setup and of the snapshots) of each share (:data:`SHARES`)."""
+    seconds = after["wall"] - before["wall"]
     workers = _delta(before["workers"], after["workers"])
     driver = after["driver"] - before["driver"]
     idle_cluster = sum(_delta(b, a) for b, a in zip(before["others"], after["others"],
@@ -117,8 +123,7 @@ def _timed_run(queries: Sequence[Any], out: Path, settings: Any, client: Any,
     after = _snapshot(client, others)
     if run.failed or run.planned != len(queries):
         raise RuntimeError(f"bench batch: a run on {run.workers} worker(s) lost queries")
-    seconds = run.seconds if run.seconds > 0 else float("nan")
-    shares = _shares(before, after, seconds)
+    shares = _shares(before, after)
     return {"queries_per_second": run.queries_per_second, "seconds": run.seconds,
             "cores_used": shares["workers"], **shares}
 
@@ -232,6 +237,13 @@ def format_batch_bench(figures: dict[str, Any]) -> str:
     lines.append(f"  ratio {counts[-1]} / {counts[0]} workers: {shown}{detail}; target "
                  ">= 1.7x on 2 free cores")
     lines.extend(_share_lines(figures))
+    busy = {n: f.get("other_processes", 0.0) + f.get("steal", 0.0)
+            for n, f in figures["workers"].items()}
+    if max(busy.values(), default=0.0) > BUSY_CORES:
+        lines.append("  NOTE: other processes and host steal took "
+                     + " / ".join(f"{busy[n]:.2f}" for n in counts)
+                     + " cores during the runs: the ratio measures that load as much as "
+                     "the batch runner")
     if all("startup_seconds" in f for f in figures["workers"].values()):
         lines.append("  untimed start (cluster, warm-up, one run): " + " / ".join(
             f"{figures['workers'][n]['startup_seconds']:.1f} s" for n in counts))
