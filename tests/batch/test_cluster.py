@@ -69,6 +69,7 @@ def test_local_cluster_two_workers_one_killed_once(tmp_path, monkeypatch):
     out = tmp_path / "r.parquet"
     run = run_batch(queries, str(out), PlanSettings(), workers=2, chunk_size=3)
     assert marker.is_file()  # a worker process did die
+    assert run.seconds > 0 and run.startup_seconds > 0  # the cluster start is not in seconds
     assert (run.total, run.planned, run.skipped, run.failed, run.workers) == (25, 25, 0, (), 2)
     rows = _rows(out)
     assert sorted(rows) == sorted(q.key for q in queries)  # all, each once

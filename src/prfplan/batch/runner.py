@@ -78,7 +78,8 @@ class BatchRun:
     retries (its queries are not stored: the next run plans them); ``workers``: worker
     processes used; ``map_loads``: maps loaded by the workers (at most one per map and
     worker); ``seconds``: wall time from the first task submitted to the last part
-    written (cluster start and worker warm-up excluded).
+    written; ``startup_seconds``: the wall time before it (reading the store, starting or
+    reaching the cluster, warming the workers and loading the maps).
     """
 
     total: int
@@ -88,6 +89,7 @@ class BatchRun:
     workers: int
     map_loads: int
     seconds: float
+    startup_seconds: float = 0.0
 
     @property
     def queries_per_second(self) -> float:
@@ -168,6 +170,7 @@ def run_batch(queries: Sequence[Query], out: str, settings: PlanSettings | None 
     ``chunk_size``: queries per task at most (one map each; the last tasks are smaller);
     ``retries``: re-runs of a task that raised; ``progress(done, total)`` is called as
     chunks finish (queries, resumed ones included)."""
+    started = time.perf_counter()
     settings = settings or PlanSettings()
     store = ResultStore(out)
     store.open(store_settings(settings))
@@ -195,7 +198,7 @@ def run_batch(queries: Sequence[Query], out: str, settings: PlanSettings | None 
                          (skipped, len(queries)), progress)
         seconds = time.perf_counter() - t0
     return BatchRun(len(queries), skipped, tally.planned, tuple(tally.failed), n_workers,
-                    loads + tally.map_loads, seconds)
+                    loads + tally.map_loads, seconds, t0 - started)
 
 
 @dataclass

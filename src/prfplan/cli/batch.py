@@ -107,7 +107,8 @@ def _report(args, run) -> None:
         print(format_summary(rows))
     if run.planned:
         _note(f"prfplan batch: {run.planned} queries planned on {run.workers} worker(s) in "
-              f"{run.seconds:.1f} s ({run.queries_per_second:.1f} queries/s), {run.skipped} "
+              f"{run.seconds:.1f} s ({run.queries_per_second:.1f} queries/s; before that "
+              f"{run.startup_seconds:.1f} s to start and warm the cluster), {run.skipped} "
               f"already in {args.out}; {len(table['map'])} rows stored")
     else:
         _note(f"prfplan batch: nothing to plan: {run.skipped} of the {run.total} queries "
