@@ -39,13 +39,18 @@ from prfplan.batch.worker import (
 )
 from prfplan.errors import InputError
 
-__all__ = ["LOCAL_CLUSTER_CONFIG", "BatchRun", "run_batch"]
+__all__ = ["CHUNK_SIZE", "LOCAL_CLUSTER_CONFIG", "BatchRun", "run_batch"]
 
 #: store settings format (kept in ``_batch.json``)
 STORE_FORMAT = 1
 #: seconds to reach a ``--scheduler``, then to wait for its first worker
 CONNECT_SECONDS = 5
 WORKER_WAIT_SECONDS = 60.0
+
+#: queries per task at most (the driver's Dask work is per task: about 5 ms of CPU each,
+#: so fewer, larger chunks leave the workers more of the cores; the last chunks of a run
+#: are smaller anyway)
+CHUNK_SIZE = 50
 
 #: Dask settings of a local cluster (``docs/BATCH.md``, Throughput).  Measured on 2 cores
 #: with 2 idle workers: the driver process and the workers used 0.13 cores together with
@@ -162,7 +167,7 @@ def _submit(client: Any, chunks: Sequence[tuple[Query, ...]], settings: PlanSett
 
 
 def run_batch(queries: Sequence[Query], out: str, settings: PlanSettings | None = None, *,
-              workers: int | None = 2, scheduler: str | None = None, chunk_size: int = 25,
+              workers: int | None = 2, scheduler: str | None = None, chunk_size: int = CHUNK_SIZE,
               retries: int = 2, client: Any = None,
               progress: Callable[[int, int], None] | None = None) -> BatchRun:
     """Plan ``queries`` not yet in the store ``out`` and store them (see the module doc).

@@ -63,8 +63,8 @@ def batch_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--exact-max-cells", type=non_negative_int, default=EXACT_MAX_CELLS,
                    metavar="C", help=f"with --exact: largest map (cells, default "
                    f"{EXACT_MAX_CELLS:,})")
-    p.add_argument("--chunk-size", type=positive_int, default=25, metavar="K",
-                   help="queries per task at most, all on one map (default 25; the last "
+    p.add_argument("--chunk-size", type=positive_int, default=50, metavar="K",
+                   help="queries per task at most, all on one map (default 50; the last "
                    "tasks of a run are smaller, so that the workers finish together)")
     p.add_argument("--limit", type=positive_int, default=None, metavar="L",
                    help="only the first L queries of each file")
