@@ -19,7 +19,6 @@ the cores the workers plan on as possible (``docs/BATCH.md``, Throughput).
 
 from __future__ import annotations
 
-import asyncio
 import contextlib
 import logging
 import time
@@ -31,7 +30,6 @@ from prfplan.batch.queries import Query, group_by_map
 from prfplan.batch.store import ResultStore
 from prfplan.batch.worker import (
     MAP_CACHE_SIZE,
-    ChunkResult,
     PlanSettings,
     StoreRef,
     plan_chunk,
@@ -222,31 +220,25 @@ def _collect(futures: dict[Any, tuple[Query, ...]], store: ResultStore,
 
     tally = _Tally()
     finished, total = counts
-    # results fetched by as_completed on the event loop: a result() per future from this
-    # thread cost the driver about 2 ms of CPU more per chunk (measured)
-    for future, result in as_completed(futures, with_results=True, raise_errors=False):
+    # (as_completed(with_results=True) would cost the driver 2 ms less per chunk, but its
+    # concurrent gathers tripped an assertion in tornado's stream writes under load and
+    # left the run waiting for a result that never came: one result() per chunk here)
+    for future in as_completed(futures):
         chunk = futures.pop(future)
-        if future.status == "finished" and isinstance(result, ChunkResult):
+        try:
+            result = future.result()
+        except Exception as exc:  # noqa: BLE001 - a lost chunk is reported, not fatal
+            tally.failed.append(_lost(chunk, exc))
+        else:
             if not result.stored:
                 store.write_part(result.rows)
             tally.planned += result.stored or len(result.rows)
             tally.map_loads += result.map_loads
-        else:  # a lost chunk is reported, not fatal
-            tally.failed.append(_lost(chunk, _exception(future)))
         future.release()
         finished += len(chunk)
         if progress is not None:
             progress(finished, total)
     return tally
-
-
-def _exception(future: Any) -> BaseException:
-    """What made ``future`` fail (erred, or cancelled when its worker was lost for good)."""
-    try:
-        exc = future.exception()
-    except (Exception, asyncio.CancelledError) as raised:  # a cancelled future raises
-        return raised
-    return exc if isinstance(exc, BaseException) else RuntimeError(f"task {future.status}")
 
 
 def _lost(chunk: Sequence[Query], exc: BaseException) -> str:
