@@ -63,8 +63,9 @@ def batch_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--exact-max-cells", type=non_negative_int, default=EXACT_MAX_CELLS,
                    metavar="C", help=f"with --exact: largest map (cells, default "
                    f"{EXACT_MAX_CELLS:,})")
-    p.add_argument("--chunk-size", type=positive_int, default=25, metavar="K",
-                   help="queries per task, all on one map (default 25)")
+    p.add_argument("--chunk-size", type=positive_int, default=50, metavar="K",
+                   help="queries per task at most, all on one map (default 50; the last "
+                   "tasks of a run are smaller, so that the workers finish together)")
     p.add_argument("--limit", type=positive_int, default=None, metavar="L",
                    help="only the first L queries of each file")
     p.add_argument("--retries", type=non_negative_int, default=2, metavar="R",
@@ -106,7 +107,8 @@ def _report(args, run) -> None:
         print(format_summary(rows))
     if run.planned:
         _note(f"prfplan batch: {run.planned} queries planned on {run.workers} worker(s) in "
-              f"{run.seconds:.1f} s ({run.queries_per_second:.1f} queries/s), {run.skipped} "
+              f"{run.seconds:.1f} s ({run.queries_per_second:.1f} queries/s; before that "
+              f"{run.startup_seconds:.1f} s to start and warm the cluster), {run.skipped} "
               f"already in {args.out}; {len(table['map'])} rows stored")
     else:
         _note(f"prfplan batch: nothing to plan: {run.skipped} of the {run.total} queries "
