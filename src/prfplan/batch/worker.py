@@ -54,14 +54,14 @@ class PlanSettings:
     ``radius``: robot radius + margin (m) for rows without their own (``None``: a point
     robot); ``objective`` / ``curve`` / ``legs`` / ``method``: the :func:`prfplan.plan`
     options of the same names; ``exact_max_cells``: compute the exact Euclidean optimum
-    (:class:`prfplan.grid.exact.ExactReference`, point robot only) on maps of at most this
-    many cells (0: never).
+    (:class:`prfplan.grid.exact.ExactReference`; for a robot radius below half a cell the
+    disc's, :mod:`prfplan.grid.exact_disc`) on maps of at most this many cells (0: never).
     """
 
     radius: float | None = None
     objective: str = "vertices"
-    curve: str = "bezier"
-    legs: str = "manhattan"
+    curve: str = "auto"
+    legs: str = "auto"
     method: str = "auto"
     exact_max_cells: int = 0
 
@@ -187,14 +187,15 @@ def _row(q: Query, radius: float | None, worker: str) -> dict[str, Any]:
 
 def _exact_length(entry: _LoadedMap, q: Query, radius: float | None,
                   settings: PlanSettings) -> float | None:
-    if radius or entry.occupied.size > settings.exact_max_cells:
-        return None
+    r = float(radius or 0.0)
+    if entry.occupied.size > settings.exact_max_cells or r >= 0.5 * entry.grid.cell:
+        return None  # a disc's exact optimum is known below half a cell
     if entry.exact is None:
         from prfplan.grid.exact import ExactReference
 
         grid = entry.grid
         entry.exact = ExactReference(entry.occupied, grid.cell, tuple(grid.origin))
-    length = float(entry.exact.path(q.start, q.goal).length)
+    length = float(entry.exact.path(q.start, q.goal, radius=r).length)
     return length if math.isfinite(length) else None
 
 

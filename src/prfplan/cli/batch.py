@@ -50,11 +50,13 @@ def batch_arguments(p: argparse.ArgumentParser) -> None:
                    "(default: a point robot)")
     p.add_argument("--objective", default="vertices", metavar="NAME",
                    help="vertices (paper, default), clearance, length, time or genetic")
-    p.add_argument("--curve", default="bezier", choices=["bezier", "bspline", "smooth"],
-                   help="the curve of every plan (default bezier)")
-    p.add_argument("--legs", default="manhattan", choices=["manhattan", "optimal"],
-                   help="monotone legs along a 4-connected route (default) or along the "
-                   "exact Euclidean optimum")
+    p.add_argument("--curve", default="auto", choices=["auto", "bezier", "bspline", "smooth"],
+                   help="the curve of every plan, as in 'prfplan plan' (default auto: smooth "
+                   "on grids up to 300,000 nodes, else bezier)")
+    p.add_argument("--legs", default="auto", choices=["auto", "manhattan", "optimal"],
+                   help="monotone legs along the exact Euclidean optimum (optimal) or a "
+                   "4-connected route (manhattan, the paper); default auto: optimal on grids "
+                   "up to 300,000 nodes")
     p.add_argument("--method", choices=["auto", "enumerate", "dp"], default="auto",
                    help="candidate search (default auto)")
     p.add_argument("--exact", action="store_true",

@@ -47,6 +47,8 @@ __all__ = ["ExactPath", "ExactReference", "exact_shortest_path", "remembered_que
 BINS = 1024  # angular shadow bins per expansion
 #: Answers kept by :func:`remembered_queries` (the memo is emptied when full).
 RECENT_QUERIES = 64
+#: Disc references (one per radius) kept by an :class:`ExactReference` (then emptied).
+DISCS_KEPT = 4
 
 #: the memo of :func:`remembered_queries` (None outside such a block); a context variable,
 #: so threads and tasks each have their own
@@ -531,6 +533,8 @@ class ExactReference:
             found = DiscReference(self.occupied, self.cell,
                                   (float(self.origin[0]), float(self.origin[1])),
                                   float(radius))
+            if len(self._discs) >= DISCS_KEPT:
+                self._discs.clear()
             self._discs[radius] = found
         return found
 
