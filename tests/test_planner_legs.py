@@ -72,6 +72,8 @@ def assert_point_collision_free(grid: Grid, result) -> None:
 def test_legs_option_is_validated_and_defaults_to_auto():
     assert PlanOptions().legs == "auto" and PlanOptions().curve == "auto"
     assert PlanOptions().for_grid(AUTO_MAX_NODES) == PlanOptions(curve="smooth", legs="optimal")
+    assert PlanOptions().for_grid(AUTO_MAX_NODES, squares=False) == \
+        PlanOptions(curve="smooth", legs="manhattan")  # shapes: the exact optimum is not theirs
     assert PlanOptions().for_grid(AUTO_MAX_NODES + 1) == PlanOptions(**PAPER_PIPELINE)
     chosen = PlanOptions(curve="bspline", legs="manhattan")
     assert chosen.for_grid(10) is chosen  # only auto is resolved

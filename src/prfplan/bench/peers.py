@@ -409,8 +409,8 @@ def _prepare_ompl(occ, diagonal, budget: float = 0.5, **_):
 # ------------------------------------------------------------------------------ registry
 def _registry() -> dict[str, Peer]:
     peers = [
-        Peer("prfplan", "prfplan.plan() defaults (auto: smooth on optimal legs up to "
-             "300k nodes, else BC-PRF)", "prfplan", "prfplan.planner", _prepare_prfplan,
+        Peer("prfplan", "prfplan.plan() defaults (auto: on maps up to 300k nodes smooth "
+             "on optimal legs, else BC-PRF)", "prfplan", "prfplan.planner", _prepare_prfplan,
              language="python+numba", curve=True),
         Peer("prfplan-paper", "BC-PRF, the paper's pipeline (DP + verified Bezier curve)",
              "prfplan", "prfplan.planner", _prepare_prfplan_paper, language="python+numba",

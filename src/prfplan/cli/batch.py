@@ -55,7 +55,7 @@ def batch_arguments(p: argparse.ArgumentParser) -> None:
                    "on grids up to 300,000 nodes, else bezier)")
     p.add_argument("--legs", default="auto", choices=["auto", "manhattan", "optimal"],
                    help="monotone legs along the exact Euclidean optimum (optimal) or a "
-                   "4-connected route (manhattan, the paper); default auto: optimal on grids "
+                   "4-connected route (manhattan, the paper); default auto: optimal on maps "
                    "up to 300,000 nodes")
     p.add_argument("--method", choices=["auto", "enumerate", "dp"], default="auto",
                    help="candidate search (default auto)")

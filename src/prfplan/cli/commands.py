@@ -221,7 +221,7 @@ def _plan_arguments(p: argparse.ArgumentParser) -> None:
                    "bezier (BC-PRF, the paper), bspline (cubic B-spline) or smooth (relaxed "
                    "control points, G2 spiral blends)")
     p.add_argument("--legs", default="auto", choices=["auto", "manhattan", "optimal"],
-                   help="auto (default: optimal on grids up to 300,000 nodes, else "
+                   help="auto (default: optimal on maps up to 300,000 nodes, else "
                    "manhattan), manhattan (monotone legs along a 4-connected shortest route, "
                    "the paper) or optimal (along the exact Euclidean optimum)")
     p.add_argument("--paper", action="store_true",

@@ -34,6 +34,7 @@ import math
 from collections.abc import Iterator
 from contextlib import contextmanager
 from contextvars import ContextVar
+from functools import cache
 
 import numpy as np
 from numba import njit
@@ -522,7 +523,7 @@ class ExactReference:
         # The search runs on the map ringed by one blocked cell (the outside is blocked), so
         # internal cell coordinates are shifted by one.
         self._walled = np.pad(self.occupied, 1, constant_values=True)
-        self._vid, self._vx, self._vy, self._pats = _vertices(self._walled, _TABLE)
+        self._vid, self._vx, self._vy, self._pats = _vertices(self._walled, _table())
         self._discs: dict[float, DiscReference] = {}
 
     def disc(self, radius: float) -> DiscReference:
@@ -610,7 +611,11 @@ def exact_shortest_path(
     return ExactReference(occupied, cell, origin).path(start, goal, radius=radius)
 
 
-_TABLE = _vertex_table()
+@cache
+def _table() -> np.ndarray:
+    """:func:`_vertex_table`, computed on first use (not at import: it is compiled code,
+    and importing the planner must not set numba up)."""
+    return _vertex_table()
 
 
 @njit(cache=True)

@@ -28,8 +28,6 @@ from dataclasses import dataclass, field
 
 import numpy as np
 from numba import njit
-from scipy.sparse import coo_matrix
-from scipy.sparse.csgraph import dijkstra
 
 from prfplan.errors import InputError, require
 from prfplan.grid.exact_path import ExactPath
@@ -287,6 +285,10 @@ class DiscReference:
         u = np.concatenate((u, ids[:-1][same]))
         v = np.concatenate((v, ids[1:][same]))
         w = np.concatenate((w, r * np.maximum(np.diff(rel)[same], 0.0)))
+        # scipy.sparse takes ~0.5 s to import: only a disc query needs it
+        from scipy.sparse import coo_matrix
+        from scipy.sparse.csgraph import dijkstra
+
         n_nodes = 2 + 2 * m
         graph = coo_matrix((w + 1e-300, (u, v)), shape=(n_nodes, n_nodes)).tocsr()
         dist, pred = dijkstra(graph, directed=False, indices=0, return_predecessors=True)

@@ -54,10 +54,10 @@ Conventions (``docs/ARCHITECTURE.md``): node ``(i, j)``, arrays ``[row=j, col=i]
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 from numba import njit
-from scipy.sparse import csr_matrix
-from scipy.sparse.csgraph import breadth_first_order
 
 from prfplan.errors import InputError
 from prfplan.grid.lattice import Grid
@@ -207,9 +207,12 @@ def _csr_arrays(fault, br, bu, indptr, indices):  # pragma: no cover - compiled
     return k
 
 
-def _csr_graph(grid: Grid) -> csr_matrix:
+def _csr_graph(grid: Grid) -> Any:
     """The undirected 4-connected graph of free nodes and open edges, node id ``j*(m+1)+i``,
-    as a symmetric CSR matrix of unit weights (built by one compiled pass, no COO sort)."""
+    as a symmetric scipy CSR matrix of unit weights (built by one compiled pass, no COO
+    sort); the reference graph of :func:`_bfs` (scipy is imported here, not at start-up)."""
+    from scipy.sparse import csr_matrix
+
     N = (grid.m + 1) * (grid.n + 1)
     itype = np.int32 if 4 * N < 2**31 else np.int64
     indptr = np.empty(N + 1, itype)
@@ -277,6 +280,8 @@ def _bfs(grid: Grid, s: Node) -> tuple[np.ndarray, np.ndarray]:
 
 def _bfs_scipy(grid: Grid, s: Node) -> tuple[np.ndarray, np.ndarray]:
     """The reference of :func:`_bfs`: scipy's BFS over :func:`_csr_graph`."""
+    from scipy.sparse.csgraph import breadth_first_order
+
     sid = s[1] * (grid.m + 1) + s[0]
     return breadth_first_order(_csr_graph(grid), sid, directed=True, return_predecessors=True)
 

@@ -24,9 +24,9 @@ PAPER_PIPELINE: Mapping[str, str] = MappingProxyType({"curve": "bezier", "legs":
 #: slow on 1000 x 1000 random grids); larger grids plan Manhattan legs
 #: (``metrics.legs_from == "manhattan"``).
 EXACT_LEGS_MAX_NODES = 300_000
-#: ``curve="auto"`` / ``legs="auto"`` (the defaults) mean ``smooth`` / ``optimal`` on grids
-#: of at most this many nodes (where the exact optimum is used) and the paper's ``bezier``
-#: / ``manhattan`` above it.
+#: ``curve="auto"`` / ``legs="auto"`` (the defaults) mean ``smooth`` curves on grids of at
+#: most this many nodes, on ``optimal`` legs (where the exact optimum is used) when the
+#: grid's squares are the whole geometry, and the paper's ``bezier`` / ``manhattan`` above.
 AUTO_MAX_NODES = EXACT_LEGS_MAX_NODES
 #: Half-width (cells) of the corridor around an optimal leg's segment; doubled while the
 #: corridor holds no monotone path, up to ``CORRIDOR_MAX_CELLS``, then the full box.

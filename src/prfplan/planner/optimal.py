@@ -30,7 +30,6 @@ import math
 from dataclasses import dataclass, replace
 
 import numpy as np
-from scipy import ndimage
 
 from prfplan.grid.cache import GridCache
 from prfplan.grid.exact import ExactReference
@@ -67,6 +66,8 @@ def obstacle_points(grid: Grid) -> np.ndarray:
     fault squares joined by edges or corners (8-connected), as a route that cannot pass
     diagonal pinches sees them; cached per grid content like :func:`exact_reference`."""
     def build() -> np.ndarray:
+        from scipy import ndimage  # ~0.1 s to import: only smooth point-robot plans use it
+
         labels, count = ndimage.label(np.asarray(grid.fault, bool), np.ones((3, 3), int))
         flat = labels.ravel()
         _, first = np.unique(flat, return_index=True)

@@ -54,7 +54,7 @@ class PlanOptions:
     * ``objective``: a name in :data:`prfplan.planner.objectives.OBJECTIVES` (default
       ``vertices``, the paper's criterion).
     * ``legs``: how a pair of route points is cut into monotone legs.  ``auto``
-      (default): ``optimal`` on grids of at most
+      (default): ``optimal`` on occupancy-map grids of at most
       :data:`~prfplan.planner.defaults.AUTO_MAX_NODES` nodes, else ``manhattan``.
       ``manhattan`` (the paper): one leg when a monotone path exists, else legs along a
       4-connected
@@ -102,15 +102,19 @@ class PlanOptions:
         require(self.moves in MOVE_SETS, "moves", f"one of {list(MOVE_SETS)}", self.moves)
         require(self.legs in LEG_SOURCES, "legs", f"one of {list(LEG_SOURCES)}", self.legs)
 
-    def for_grid(self, nodes: int) -> PlanOptions:
-        """These options with ``auto`` curve and legs resolved for a grid of ``nodes`` nodes:
-        ``smooth`` / ``optimal`` up to :data:`~prfplan.planner.defaults.AUTO_MAX_NODES`,
-        the paper's ``bezier`` / ``manhattan`` above."""
+    def for_grid(self, nodes: int, squares: bool = True) -> PlanOptions:
+        """These options with ``auto`` curve and legs resolved for a grid of ``nodes`` nodes
+        (``squares``: its blocked squares are the whole geometry, as on an occupancy map):
+        ``smooth`` curves up to :data:`~prfplan.planner.defaults.AUTO_MAX_NODES` nodes, on
+        ``optimal`` legs where ``squares`` (the exact optimum among the squares is the
+        world's), else on ``manhattan`` legs; the paper's ``bezier`` / ``manhattan``
+        above that size."""
         if "auto" not in (self.curve, self.legs):
             return self
         small = nodes <= AUTO_MAX_NODES
         curve = ("smooth" if small else "bezier") if self.curve == "auto" else self.curve
-        legs = ("optimal" if small else "manhattan") if self.legs == "auto" else self.legs
+        legs = (("optimal" if small and squares else "manhattan") if self.legs == "auto"
+                else self.legs)
         return replace(self, curve=curve, legs=legs)
 
     def tolerance_for(self, cell: float) -> float:

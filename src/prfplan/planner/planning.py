@@ -73,11 +73,13 @@ def plan(source: Source, start: Point | None = None, goal: Point | None = None, 
     * ``objective``: ``vertices`` (the paper's criterion), ``clearance``, ``length``,
       ``time`` or ``genetic`` (:data:`prfplan.planner.objectives.OBJECTIVES`).
     * ``route``: when no monotone path exists, plan several monotone legs along a route.
-    * ``curve`` and ``legs`` default to ``auto``: ``smooth`` curves on ``optimal`` legs
-      on grids of at most :data:`~prfplan.planner.defaults.AUTO_MAX_NODES` nodes (the
-      shortest smooth paths), the paper's pipeline (``curve="bezier", legs="manhattan"``,
-      :data:`~prfplan.planner.defaults.PAPER_PIPELINE`) above it; ``metrics.curve`` and
-      ``metrics.legs_from`` say what was used.
+    * ``curve`` and ``legs`` default to ``auto``: on grids of at most
+      :data:`~prfplan.planner.defaults.AUTO_MAX_NODES` nodes, ``smooth`` curves, on
+      ``optimal`` legs where the grid's squares are the whole geometry (maps: the
+      shortest smooth paths) and on ``manhattan`` legs among geometric obstacles; the
+      paper's pipeline (``curve="bezier", legs="manhattan"``,
+      :data:`~prfplan.planner.defaults.PAPER_PIPELINE`) above that size;
+      ``metrics.curve`` and ``metrics.legs_from`` say what was used.
     * ``curve``: ``bezier`` (BC-PRF), ``bspline`` (uniform cubic B-spline, falling back
       to BC-PRF where a span would collide) or ``smooth`` (the PRF nodes shortcut and
       tightened towards the taut path, then G2 spiral blends, see
@@ -130,7 +132,7 @@ def plan_world(world: PlanningWorld, options: PlanOptions,
 def _plan_world(world: PlanningWorld, options: PlanOptions, t_begin: float | None) -> Plan:
     t_begin = time.perf_counter() if t_begin is None else t_begin
     grid = world.grid
-    options = options.for_grid(int(grid.fault.size))
+    options = options.for_grid(int(grid.fault.size), world.occupancy_only)
     tolerance, spacing = options.tolerance_for(grid.cell), options.spacing_for(grid.cell)
     names = [f"waypoint {k}" for k in range(1, len(world.route) - 1)]
     inner = [grid.node_of(p, name) for p, name in zip(world.route[1:-1], names, strict=True)]
