@@ -361,7 +361,7 @@ def _warm_kernels() -> float:
     if not kernel_cache_is_cold():
         return 0.0
     _note(f"prfplan: compiling the numba kernels (first run only, about "
-          f"{COLD_COMPILE_SECONDS:.0f}-40 s; cached for later runs) ...")
+          f"{COLD_COMPILE_SECONDS:.0f}-80 s; cached for later runs) ...")
     seconds = warm_up()
     tiny = Grid.from_occupancy(np.zeros((3, 3), bool))
     t0 = time.perf_counter()
