@@ -129,7 +129,8 @@ def dask_client(workers: int | None = None, scheduler: str | None = None) -> Ite
 
     with dask.config.set(LOCAL_CLUSTER_CONFIG), \
             LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                         dashboard_address=None, silence_logs=logging.ERROR) as cluster, \
+                         # any free port (None means 8787: a second cluster warned)
+                         dashboard_address=":0", silence_logs=logging.ERROR) as cluster, \
             Client(cluster) as client:
         yield client
 
