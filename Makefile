@@ -1,8 +1,9 @@
 # prfplan — the two commands of the README:
 #   make demo   set up .venv, install, regenerate the paper's figures into demo-output/
 #   make test   set up .venv with the test extras; ruff, mypy, import-linter, the docs site
-#               (strict), the whole test suite with coverage (floor in COVERAGE_FLOOR), then
-#               the tutorial notebook (executed by nbmake, after the suite warmed numba's cache)
+#               (strict) and the first-run numba compilation side by side, then the whole
+#               test suite with coverage (floor in COVERAGE_FLOOR), then the tutorial
+#               notebook (executed by nbmake)
 #   make docs   build the documentation site into site/ (mkdocs build --strict, offline)
 PYTHON ?= python3
 VENV   := .venv
@@ -11,7 +12,7 @@ STAMP  := $(VENV)/.installed
 
 COVERAGE_FLOOR ?= 88
 
-.PHONY: demo test lint typecheck docs notebook bench clean
+.PHONY: demo test lint typecheck docs notebook warm bench clean
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -23,7 +24,7 @@ demo: $(STAMP)
 	$(BIN)/prfplan demo --out demo-output
 
 lint: $(STAMP)
-	$(BIN)/ruff check src tests
+	$(BIN)/ruff check src tests tools
 	$(BIN)/lint-imports --no-cache
 
 typecheck: $(STAMP)
@@ -35,9 +36,15 @@ docs: $(STAMP)
 notebook: $(STAMP)
 	$(BIN)/python -m pytest -q -p no:cacheprovider --nbmake docs/tutorial.ipynb
 
-test: $(STAMP) lint typecheck docs
+# the linters, the docs build and the first-run numba compilation (tools/warm_kernels.py)
+# share the two cores, then the tests run on compiled kernels
+test: $(STAMP)
+	$(MAKE) --no-print-directory -j2 --output-sync=target lint typecheck docs warm
 	$(BIN)/python -m pytest -q --cov --cov-report= --cov-fail-under=$(COVERAGE_FLOOR)
 	$(MAKE) --no-print-directory notebook
+
+warm: $(STAMP)
+	$(BIN)/python tools/warm_kernels.py
 
 bench: $(STAMP)
 	$(BIN)/prfplan bench core
