@@ -187,8 +187,10 @@ def _row(q: Query, radius: float | None, worker: str) -> dict[str, Any]:
 
 def _exact_length(entry: _LoadedMap, q: Query, radius: float | None,
                   settings: PlanSettings) -> float | None:
+    from prfplan.grid.exact_disc import MAX_RADIUS_CELLS
+
     r = float(radius or 0.0)
-    if entry.occupied.size > settings.exact_max_cells or r >= 0.5 * entry.grid.cell:
+    if entry.occupied.size > settings.exact_max_cells or r >= MAX_RADIUS_CELLS * entry.grid.cell:
         return None  # a disc's exact optimum is known below half a cell
     if entry.exact is None:
         from prfplan.grid.exact import ExactReference

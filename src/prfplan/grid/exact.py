@@ -39,9 +39,9 @@ from functools import cache
 import numpy as np
 from numba import njit
 
-from prfplan.errors import InputError, require
+from prfplan.errors import require
 from prfplan.grid.exact_disc import DiscReference
-from prfplan.grid.exact_path import ExactPath
+from prfplan.grid.exact_path import ExactPath, checked_map, world_point
 
 __all__ = ["ExactPath", "ExactReference", "exact_shortest_path", "remembered_queries"]
 
@@ -472,16 +472,6 @@ def _search(occ, vid, vx, vy, pats, sx, sy, gx, gy, bins):
 
 
 # ---------------------------------------------------------------------------- public API
-def _point(value, name: str) -> np.ndarray:
-    try:
-        p = np.asarray(value, dtype=float)
-    except (TypeError, ValueError):
-        raise InputError(f"{name}: expected a point (x, y) in metres, found {value!r}") from None
-    require(p.shape == (2,), name, "a point (x, y) in metres", f"shape {p.shape}")
-    require(bool(np.all(np.isfinite(p))), name, "finite coordinates (m)", tuple(p))
-    return p
-
-
 def _in_wall(occ: np.ndarray, x: float, y: float) -> bool:
     """Whether cell-coordinate point (x, y) lies in the interior of the union of blocked
     cells: every cell whose closure holds it is in the map and blocked."""
@@ -499,27 +489,8 @@ class ExactReference:
     """
 
     def __init__(self, occupied, cell: float = 1.0, origin=(0.0, 0.0)):
-        occ = np.asarray(occupied)
-        require(
-            occ.ndim == 2 and occ.size > 0,
-            "occupied",
-            "a non-empty 2-D array [y, x]",
-            f"shape {occ.shape}",
-        )
-        require(
-            occ.dtype == bool or np.issubdtype(occ.dtype, np.number),
-            "occupied",
-            "a bool (or 0/1) array",
-            f"dtype {occ.dtype}",
-        )
-        try:
-            cell_f = float(cell)
-        except (TypeError, ValueError):
-            raise InputError(f"cell: expected a finite number > 0 (m), found {cell!r}") from None
-        require(math.isfinite(cell_f) and cell_f > 0, "cell", "a finite number > 0 (m)", cell)
-        self.occupied = np.ascontiguousarray(occ.astype(bool))
-        self.cell = cell_f
-        self.origin = _point(origin, "origin")
+        self.occupied, self.cell = checked_map(occupied, cell)
+        self.origin = world_point(origin, "origin")
         # The search runs on the map ringed by one blocked cell (the outside is blocked), so
         # internal cell coordinates are shifted by one.
         self._walled = np.pad(self.occupied, 1, constant_values=True)
@@ -571,8 +542,8 @@ class ExactReference:
         (:class:`prfplan.grid.exact_disc.DiscReference`, built once per radius)."""
         if radius != 0:
             return self.disc(radius).path(start, goal)
-        sx, sy = self._to_cells(_point(start, "start"), "start")
-        gx, gy = self._to_cells(_point(goal, "goal"), "goal")
+        sx, sy = self._to_cells(world_point(start, "start"), "start")
+        gx, gy = self._to_cells(world_point(goal, "goal"), "goal")
         if (sx, sy) == (gx, gy):
             return ExactPath(0.0, np.array([start, goal], dtype=float).reshape(2, 2))
         memo = _MEMO.get()

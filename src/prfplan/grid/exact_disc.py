@@ -30,12 +30,14 @@ import numpy as np
 from numba import njit
 
 from prfplan.errors import InputError, require
-from prfplan.grid.exact_path import ExactPath
+from prfplan.grid.exact_path import ExactPath, checked_map, world_point
 
-__all__ = ["CLEARANCE_RTOL", "MAX_CIRCLES", "DiscReference"]
+__all__ = ["CLEARANCE_RTOL", "MAX_CIRCLES", "MAX_RADIUS_CELLS", "DiscReference"]
 
 #: Relative slack of the clearance test (a tangent touches a grown square exactly).
 CLEARANCE_RTOL = 1e-9
+#: Radii (cells) below which a disc's optimum is known exactly (module docstring).
+MAX_RADIUS_CELLS = 0.5
 #: Corner circles accepted per map (the circle-to-circle tangents are quadratic in them).
 MAX_CIRCLES = 2000
 #: Points per quarter arc in the returned polyline.
@@ -193,14 +195,10 @@ class DiscReference:
     _edges: _Tangents = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
-        occ = np.asarray(self.occupied, bool)
-        require(occ.ndim == 2 and occ.size > 0, "occupied", "a non-empty 2-D array [y, x]",
-                f"shape {occ.shape}")
-        require(math.isfinite(self.cell) and self.cell > 0, "cell", "a finite number > 0 (m)",
-                self.cell)
-        r = self.radius / self.cell
-        require(math.isfinite(r) and 0.0 < r < 0.5, "radius",
-                f"a number in (0, {0.5 * self.cell:g}) m (half a cell)", self.radius)
+        occ, cell = checked_map(self.occupied, self.cell)
+        r = self.radius / cell
+        require(math.isfinite(r) and 0.0 < r < MAX_RADIUS_CELLS, "radius",
+                f"a number in (0, {MAX_RADIUS_CELLS * cell:g}) m (half a cell)", self.radius)
         walled = np.pad(occ, 1, constant_values=True)
         blocked = np.stack((walled[:-1, :-1], walled[:-1, 1:], walled[1:, :-1], walled[1:, 1:]))
         single = blocked.sum(axis=0) == 1  # [q, p]: the corner (p + 1, q + 1) of the padded map
@@ -220,6 +218,7 @@ class DiscReference:
             tangents.a, tangents.b, tangents.circle_a, tangents.circle_b, tangents.angle_a,
             tangents.angle_b)))
         object.__setattr__(self, "occupied", occ)
+        object.__setattr__(self, "cell", cell)
         object.__setattr__(self, "_walled", walled)
         object.__setattr__(self, "_centres", centres)
         object.__setattr__(self, "_starts", starts)
@@ -230,11 +229,7 @@ class DiscReference:
         return int(len(self._centres))
 
     def _to_cells(self, p, name: str) -> np.ndarray:
-        try:
-            q = np.asarray(p, dtype=float).reshape(2)
-        except (TypeError, ValueError):
-            raise InputError(f"{name}: expected a point (x, y) in metres, found {p!r}") from None
-        require(bool(np.all(np.isfinite(q))), name, "finite coordinates (m)", tuple(q))
+        q = world_point(p, name)
         return (q - np.asarray(self.origin, float)) / self.cell + 1.5  # padded cell coords
 
     def _free(self, u: np.ndarray) -> bool:
