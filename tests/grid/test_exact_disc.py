@@ -129,3 +129,21 @@ def test_metric_maps_scale_with_cell_and_origin():
 def test_radius_outside_half_a_cell_is_refused(radius: float):
     with pytest.raises(InputError, match="radius"):
         DiscReference(np.zeros((3, 3), bool), 1.0, (0.0, 0.0), radius)
+
+
+@pytest.mark.parametrize("block", [7, 40])  # one row of pairs per block, or several
+def test_tangents_built_in_blocks_equal_one_block(monkeypatch, block: int):
+    import prfplan.grid.exact_disc as exact_disc
+
+    occ = np.random.default_rng(9).random((9, 11)) < 0.25
+    whole = DiscReference(occ, 1.0, (0.0, 0.0), 0.3)
+    assert whole.circle_count > 20
+    monkeypatch.setattr(exact_disc, "PAIR_BLOCK", block)
+    blocked = DiscReference(occ, 1.0, (0.0, 0.0), 0.3)
+    for field_name in ("a", "b", "circle_a", "circle_b", "angle_a", "angle_b"):
+        assert np.array_equal(getattr(whole._edges, field_name),
+                              getattr(blocked._edges, field_name)), field_name
+    free = np.argwhere(~occ)
+    (sj, si), (gj, gi) = free[0], free[-1]
+    assert whole.path((float(si), float(sj)), (float(gi), float(gj))).length == \
+        blocked.path((float(si), float(sj)), (float(gi), float(gj))).length

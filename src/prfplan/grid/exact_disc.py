@@ -40,6 +40,8 @@ CLEARANCE_RTOL = 1e-9
 MAX_RADIUS_CELLS = 0.5
 #: Corner circles accepted per map (the circle-to-circle tangents are quadratic in them).
 MAX_CIRCLES = 2000
+#: Circle pairs whose tangents are built at a time (bounds the build's memory).
+PAIR_BLOCK = 50_000
 #: Points per quarter arc in the returned polyline.
 ARC_POINTS = 16
 
@@ -153,9 +155,11 @@ def _point_tangents(p: np.ndarray, centres: np.ndarray, starts: np.ndarray, r: f
     return points, ids, theta
 
 
-def _circle_tangents(centres: np.ndarray, starts: np.ndarray, r: float) -> _Tangents:
-    """The common tangents of every pair of circles whose both ends lie on the arcs."""
-    i, j = np.triu_indices(len(centres), 1)
+def _pair_tangents(centres: np.ndarray, starts: np.ndarray, r: float, i: np.ndarray,
+                   j: np.ndarray) -> list[tuple[np.ndarray, ...]]:
+    """The common tangents of the circle pairs ``(i, j)`` whose both ends lie on the arcs,
+    as ``(circle_a, circle_b, angle_a, angle_b)`` per family: outer +, outer -, inner +,
+    inner -."""
     d = centres[j] - centres[i]
     dist = np.hypot(d[:, 0], d[:, 1])
     base = np.arctan2(d[:, 1], d[:, 0])
@@ -168,15 +172,39 @@ def _circle_tangents(centres: np.ndarray, starts: np.ndarray, r: float) -> _Tang
     for side in (1.0, -1.0):  # inner tangents cross between the circles
         parts.append((i[inner], j[inner], (base + side * beta)[inner],
                       (base + math.pi + side * beta)[inner]))
-    ci = np.concatenate([p[0] for p in parts])
-    cj = np.concatenate([p[1] for p in parts])
-    ta = np.concatenate([p[2] for p in parts])
-    tb = np.concatenate([p[3] for p in parts])
-    keep = _on_arc(ta, starts[ci]) & _on_arc(tb, starts[cj])
-    ci, cj, ta, tb = ci[keep], cj[keep], ta[keep], tb[keep]
-    a = centres[ci] + r * np.column_stack((np.cos(ta), np.sin(ta)))
-    b = centres[cj] + r * np.column_stack((np.cos(tb), np.sin(tb)))
-    return _Tangents(a, b, ci, cj, ta, tb)
+    return [tuple(x[_on_arc(ta, starts[ci]) & _on_arc(tb, starts[cj])]
+                  for x in (ci, cj, ta, tb)) for ci, cj, ta, tb in parts]
+
+
+def _circle_tangents(centres: np.ndarray, starts: np.ndarray, r: float,
+                     walled: np.ndarray) -> _Tangents:
+    """The common tangents of every pair of circles whose both ends lie on the arcs and
+    whose segment keeps the clearance (in the order: family, then pair ``i < j``).  The
+    pairs are taken about :data:`PAIR_BLOCK` at a time, so the candidates of all pairs
+    (quadratic in the circles) are never held at once."""
+    n = len(centres)
+    found: list[list[tuple[np.ndarray, ...]]] = [[], [], [], []]
+    row = 0
+    while row < n - 1:
+        rows = [row]
+        size = n - 1 - row
+        while rows[-1] + 1 < n - 1 and size + n - 2 - rows[-1] <= PAIR_BLOCK:
+            rows.append(rows[-1] + 1)
+            size += n - 1 - rows[-1]
+        i = np.repeat(np.asarray(rows), [n - 1 - k for k in rows])
+        j = np.concatenate([np.arange(k + 1, n) for k in rows])
+        for family, (ci, cj, ta, tb) in enumerate(_pair_tangents(centres, starts, r, i, j)):
+            a = centres[ci] + r * np.column_stack((np.cos(ta), np.sin(ta)))
+            b = centres[cj] + r * np.column_stack((np.cos(tb), np.sin(tb)))
+            ok = _clear_all(walled, np.ascontiguousarray(np.hstack((a, b))),
+                            r * (1.0 - CLEARANCE_RTOL))
+            found[family].append((a[ok], b[ok], ci[ok], cj[ok], ta[ok], tb[ok]))
+        row = rows[-1] + 1
+    blocks = [block for family in found for block in family]
+    if not blocks:
+        return _Tangents(np.zeros((0, 2)), np.zeros((0, 2)), np.zeros(0, np.int64),
+                         np.zeros(0, np.int64), np.zeros(0), np.zeros(0))
+    return _Tangents(*(np.concatenate([block[k] for block in blocks]) for k in range(6)))
 
 
 @dataclass(frozen=True, eq=False)
@@ -210,13 +238,7 @@ class DiscReference:
         which = np.argmax(blocked[:, q, p], axis=0)
         centres = np.column_stack((a, b)).astype(float)
         starts = _ARC_START[which]
-        tangents = _circle_tangents(centres, starts, r)
-        seg = np.ascontiguousarray(np.hstack((tangents.a, tangents.b)))
-        ok = _clear_all(walled, seg, r * (1.0 - CLEARANCE_RTOL)) if len(seg) else \
-            np.zeros(0, bool)
-        kept = _Tangents(*(np.asarray(x)[ok] for x in (
-            tangents.a, tangents.b, tangents.circle_a, tangents.circle_b, tangents.angle_a,
-            tangents.angle_b)))
+        kept = _circle_tangents(centres, starts, r, walled)
         object.__setattr__(self, "occupied", occ)
         object.__setattr__(self, "cell", cell)
         object.__setattr__(self, "_walled", walled)
@@ -264,12 +286,11 @@ class DiscReference:
                                  np.ones(len(pg), int), [0]))
         node_b = 2 + m + np.arange(m)
         node_b[-1] = 1  # the start-goal edge ends at the goal
-        keep = ok
-        u, v = node_a[keep], node_b[keep]
-        w = np.hypot(*(b[keep] - a[keep]).T)
+        u, v = node_a[ok], node_b[ok]
+        w = np.hypot(*(b[ok] - a[ok]).T)
         # arcs: consecutive nodes (by angle from the arc's start) on each circle
-        on_circle = np.concatenate((np.flatnonzero(keep & (circle_a >= 0)),
-                                    m + np.flatnonzero(keep & (circle_b >= 0))))
+        on_circle = np.concatenate((np.flatnonzero(ok & (circle_a >= 0)),
+                                    m + np.flatnonzero(ok & (circle_b >= 0))))
         ids = np.concatenate((node_a, node_b))[on_circle]
         circ = np.concatenate((circle_a, circle_b))[on_circle]
         ang = np.concatenate((angle_a, angle_b))[on_circle]
@@ -291,14 +312,14 @@ class DiscReference:
             return ExactPath(math.inf, np.zeros((0, 2)))
         where = np.zeros((n_nodes, 2))
         where[0], where[1] = s, g
-        where[node_a[node_a >= 2]] = a[node_a >= 2]
-        where[node_b[node_b >= 2]] = b[node_b >= 2]
         node_circle = np.full(n_nodes, -1)
         node_angle = np.zeros(n_nodes)
-        node_circle[node_a[node_a >= 2]] = circle_a[node_a >= 2]
-        node_angle[node_a[node_a >= 2]] = angle_a[node_a >= 2]
-        node_circle[node_b[node_b >= 2]] = circle_b[node_b >= 2]
-        node_angle[node_b[node_b >= 2]] = angle_b[node_b >= 2]
+        for node, point, circle, angle in ((node_a, a, circle_a, angle_a),
+                                           (node_b, b, circle_b, angle_b)):
+            tangent = node >= 2  # the ends of straight edges on circles (not start / goal)
+            where[node[tangent]] = point[tangent]
+            node_circle[node[tangent]] = circle[tangent]
+            node_angle[node[tangent]] = angle[tangent]
         chain = [1]
         while chain[-1] != 0:
             chain.append(int(pred[chain[-1]]))
