@@ -38,12 +38,16 @@ def dense(result) -> np.ndarray:
 
 def clear_of(points: np.ndarray, blocked: shapely.Geometry, clearance: float) -> bool:
     """Independent check: the polyline stays ``clearance`` (m) from ``blocked`` (for
-    ``clearance == 0``: never inside it)."""
+    ``clearance == 0``: no point of it more than 1e-9 m inside; running along an edge or
+    touching a corner is allowed, and an exact overlay of a line along an edge with the
+    squares is at the mercy of the last bit of its samples)."""
     if blocked.is_empty:
         return True
     line = shapely.LineString(points)
     if clearance == 0.0:
-        return shapely.intersection(line, blocked).length < 1e-9
+        samples = shapely.points(np.asarray(points, float))
+        inside = samples[shapely.contains(blocked, samples)]  # the boundary excluded
+        return not np.any(shapely.distance(inside, blocked.boundary) > 1e-9)
     return shapely.distance(line, blocked) >= clearance - 1e-7
 
 
