@@ -31,6 +31,7 @@ from __future__ import annotations
 
 import heapq
 import math
+import threading
 from collections.abc import Iterator
 from contextlib import contextmanager
 from contextvars import ContextVar
@@ -50,6 +51,10 @@ BINS = 1024  # angular shadow bins per expansion
 RECENT_QUERIES = 64
 #: Disc references (one per radius) kept by an :class:`ExactReference` (then emptied).
 DISCS_KEPT = 4
+#: Neighbour-list entries (int32 vertex ids) an :class:`ExactReference` keeps across
+#: queries: 2**21 entries are 8 MB; a vertex first expanded once the store is full is
+#: expanded without keeping its list.
+EDGES_KEPT = 1 << 21
 
 #: the memo of :func:`remembered_queries` (None outside such a block); a context variable,
 #: so threads and tasks each have their own
@@ -319,32 +324,35 @@ def _bin(cov, dx, dy):
 
 
 @njit(cache=True)
-def _shadow_cell(occ, cov, count, a, b, k, i, j):
-    """Shadows of cell (i, j) (ring k around lattice point (a, b)) and of its opaque
-    edge-neighbours within ring <= k (blocked pairs / outside pairs)."""
+def _shadow_cell(occ, cov, count, a, b, cx, cy, k, i, j):
+    """Shadows seen from (cx, cy) of cell (i, j) (ring k around lattice point (a, b)) and of
+    its opaque edge-neighbours within ring <= k (blocked pairs / outside pairs)."""
     st = _status(occ, i, j)
     if st == 0:
         return count
-    count = _shadow(cov, count, a, b, i, j, i + 1, j + 1)
+    count = _shadow(cov, count, cx, cy, i, j, i + 1, j + 1)
     for n in range(4):
         ni, nj = i + int(_EX[n]), j + int(_EY[n])
         if max(abs(ni - a), abs(ni + 1 - a), abs(nj - b), abs(nj + 1 - b)) > k:
             continue
         if _status(occ, ni, nj) == st:
             count = _shadow(
-                cov, count, a, b, min(i, ni), min(j, nj), max(i, ni) + 1, max(j, nj) + 1
+                cov, count, cx, cy, min(i, ni), min(j, nj), max(i, ni) + 1, max(j, nj) + 1
             )
     return count
 
 
 @njit(cache=True)
-def _shadow_ring(occ, cov, count, a, b, k):
-    """Shadows of the cells of ring k (lower-left offsets in [-k, k-1]^2, on its rim)."""
+def _shadow_ring(occ, cov, count, a, b, cx, cy, k):
+    """Shadows seen from (cx, cy) (in the cell or at the lattice point (a, b)) of the cells
+    of ring k around (a, b) (lower-left offsets in [-k, k-1]^2, on its rim).  Every cell of
+    rings <= k lies in the box [a-k, a+k] x [b-k, b+k] holding the viewpoint, so a lattice
+    point on the rim of that box seen through a shadow is behind its rectangle: hidden."""
     h, w = occ.shape
     for t in range(4 * (2 * k - 1)):
         i, j = _ring_cell(a, b, k, t)
         if -1 <= i <= w and -1 <= j <= h:
-            count = _shadow_cell(occ, cov, count, a, b, k, i, j)
+            count = _shadow_cell(occ, cov, count, a, b, cx, cy, k, i, j)
     return count
 
 
@@ -374,7 +382,70 @@ def _ring_point(a, b, k, t):
     return a - k, b + k - (t - 3 * side)
 
 
+# ------------------------------------------------------------------------ direction classes
+# A direction's class: 2m exactly along special direction m (angle 45 m deg: the axes and
+# the diagonals), 2m + 1 strictly between m and m + 1.  The cone tests above depend on a
+# direction only through the signs of its cross products with the axes and the diagonals
+# (computed exactly, also for floats), i.e. only through its class.
+_REPX = np.array([1.0, 2.0, 1.0, 1.0, 0.0, -1.0, -1.0, -2.0,
+                  -1.0, -2.0, -1.0, -1.0, 0.0, 1.0, 1.0, 2.0])
+_REPY = np.array([0.0, 1.0, 1.0, 2.0, 1.0, 2.0, 1.0, 1.0,
+                  0.0, -1.0, -1.0, -2.0, -1.0, -2.0, -1.0, -1.0])
+
+
+@njit(cache=True)
+def _dir_class(dx, dy):
+    """Class 0..15 of the direction (dx, dy) != (0, 0)."""
+    if dy == 0:
+        return 0 if dx > 0 else 8
+    if dx == 0:
+        return 4 if dy > 0 else 12
+    base = _quadrant_of(dx, dy) * 4
+    ax, ay = abs(dx), abs(dy)
+    if ax == ay:
+        return base + 2
+    # the first half of a quadrant (counter-clockwise) is nearer its first axis
+    near = ay < ax if base % 8 == 0 else ax < ay
+    return base + 1 if near else base + 3
+
+
+@njit(cache=True)
+def _in_cone(pat, ux, uy):
+    """Whether the direction u lies in the free cone ``pat`` (a free ray or free quadrant)."""
+    cls = _dir_class(ux, uy)
+    if cls % 4 == 0:
+        return (pat >> (cls // 4)) & 1 == 1
+    return (pat >> (4 + _quadrant_of(ux, uy))) & 1 == 1
+
+
+@njit(cache=True)
+def _class_tables():
+    """``tan[pat, cls]``: :func:`_tangent` for a back-direction of class ``cls``.
+    ``out[pat, cls]``: some back-direction u in the free cone ``pat`` makes the bend with
+    out-direction v of class ``cls`` taut (:func:`_taut`).  A path's back-direction at a
+    vertex always lies in its free cone: the edge it came along passed the exact sight test,
+    and a segment leaving the vertex into a blocked quadrant, or along the shared edge of two
+    blocked squares, meets their interior.  So an edge c -> n with ``out`` false at c (for
+    the class of n - c) is never relaxed for any parent of c.  The u tried (integer steps up
+    to 6) meet every arc between the axes, the diagonals and +-v, hence every class of
+    bends :func:`_taut` tells apart."""
+    tan = np.zeros((256, 16), np.bool_)
+    out = np.zeros((256, 16), np.bool_)
+    for pat in range(256):
+        for cls in range(16):
+            vx, vy = _REPX[cls], _REPY[cls]
+            tan[pat, cls] = _tangent(pat, vx, vy)
+            for ux in range(-6, 7):
+                for uy in range(-6, 7):
+                    if (ux != 0 or uy != 0) and _in_cone(pat, float(ux), float(uy)):
+                        if _taut(pat, float(ux), float(uy), vx, vy):
+                            out[pat, cls] = True
+    return tan, out
+
+
 # ------------------------------------------------------------------------------------ A*
+# st: (g, parent, closed, px, py, goal, occ, pats, nv, vid, tan, out); nodes 0..nv-1 are the
+# vertices, nv the start, nv + 1 the goal.
 @njit(cache=True)
 def _relax(st, c, n, nx, ny, heap):
     """Try the edge c -> n (n a node id with position (nx, ny)); push on improvement."""
@@ -402,50 +473,179 @@ def _relax(st, c, n, nx, ny, heap):
 
 
 @njit(cache=True)
-def _expand_start(st, heap):
-    nv, goal = st[8], st[5]
-    px, py = st[3], st[4]
-    for n in range(nv):
-        _relax(st, nv, n, px[n], py[n], heap)
-    _relax(st, nv, goal, px[goal], py[goal], heap)
+def _relax_listed(st, c, n, heap):
+    """The parent-dependent half of :func:`_relax` for the edge c -> n of vertex c's
+    neighbour list: the same arithmetic and order of tests as :func:`_relax`, whose
+    parent-free tests (tangency at n, sight) passed when the list was made."""
+    g, parent, closed, px, py, goal = st[0], st[1], st[2], st[3], st[4], st[5]
+    pats = st[7]
+    if closed[n]:
+        return
+    cx, cy = px[c], py[c]
+    nx, ny = px[n], py[n]
+    nd = g[c] + math.hypot(nx - cx, ny - cy)
+    f = nd + math.hypot(px[goal] - nx, py[goal] - ny)
+    if nd >= g[n] or f >= g[goal]:
+        return
+    p = parent[c]
+    if not _taut(pats[c], px[p] - cx, py[p] - cy, nx - cx, ny - cy):
+        return
+    g[n] = nd
+    parent[n] = c
+    heapq.heappush(heap, (f, np.int64(n)))
 
 
 @njit(cache=True)
-def _expand_ring_points(st, cov, c, k, heap):
-    vid, px, py, closed = st[9], st[3], st[4], st[2]
+def _expand_listed(st, c, edges, first, count, heap):
+    for i in range(first, first + count):
+        _relax_listed(st, c, edges[i], heap)
+
+
+@njit(cache=True)
+def _listed(st, c, n):
+    """Whether the edge between distinct vertices c -> n passes the parent-free tests: some
+    back-direction at c makes the bend taut, n is tangent when entered from c, and the
+    segment is in sight."""
+    px, py, occ, pats, tan, out = st[3], st[4], st[6], st[7], st[10], st[11]
+    cx, cy, nx, ny = px[c], py[c], px[n], py[n]
+    dx, dy = nx - cx, ny - cy
+    return (out[pats[c], _dir_class(dx, dy)] and tan[pats[n], _dir_class(-dx, -dy)]
+            and _los(occ, cx, cy, nx, ny))
+
+
+@njit(cache=True)
+def _collect_all(st, c, tmp):
+    cnt = 0
+    for n in range(st[8]):
+        if n != c and _listed(st, c, n):
+            tmp[cnt] = n
+            cnt += 1
+    return cnt
+
+
+@njit(cache=True)
+def _collect_rings(st, cov, c, kmax, tmp):
+    """The listed vertices on lattice rings around c not hidden by the shadow table."""
+    occ, vid, px, py = st[6], st[9], st[3], st[4]
     a, b = int(px[c]), int(py[c])
     hh, ww = vid.shape
-    for t in range(8 * k):
-        p, q = _ring_point(a, b, k, t)
-        if 0 <= p < ww and 0 <= q < hh:
-            n = vid[q, p]
-            if n >= 0 and not closed[n] and not cov[_bin(cov, p - a, q - b)]:
-                _relax(st, c, n, px[n], py[n], heap)
-
-
-@njit(cache=True)
-def _expand_vertex(st, cov, c, heap):
-    occ, px, py, goal = st[6], st[3], st[4], st[5]
-    h, w = occ.shape
-    a, b = int(px[c]), int(py[c])
     cov[:] = False
-    count = 0
-    _relax(st, c, goal, px[goal], py[goal], heap)
-    kmax = max(a, w - a, b, h - b)
-    if st[8] < 4 * kmax * kmax:  # few vertices: test them all rather than scan rings
-        for n in range(st[8]):
-            if not st[2][n]:
-                _relax(st, c, n, px[n], py[n], heap)
-        return
+    count, cnt = 0, 0
     for k in range(1, kmax + 1):
-        count = _shadow_ring(occ, cov, count, a, b, k)
+        count = _shadow_ring(occ, cov, count, a, b, a, b, k)
         if count >= cov.shape[0]:
             break
-        _expand_ring_points(st, cov, c, k, heap)
+        for t in range(8 * k):
+            p, q = _ring_point(a, b, k, t)
+            if 0 <= p < ww and 0 <= q < hh:
+                n = vid[q, p]
+                if n >= 0 and not cov[_bin(cov, p - a, q - b)] and _listed(st, c, n):
+                    tmp[cnt] = n
+                    cnt += 1
+    return cnt
 
 
 @njit(cache=True)
-def _search(occ, vid, vx, vy, pats, sx, sy, gx, gy, bins):
+def _collect(st, cov, c, tmp):
+    """Vertex c's neighbour candidates into ``tmp``; returns their count."""
+    occ, px, py = st[6], st[3], st[4]
+    h, w = occ.shape
+    a, b = int(px[c]), int(py[c])
+    kmax = max(a, w - a, b, h - b)
+    if st[8] < 4 * kmax * kmax:  # few vertices: test them all rather than scan rings
+        return _collect_all(st, c, tmp)
+    return _collect_rings(st, cov, c, kmax, tmp)
+
+
+@njit(cache=True)
+def _grown(edges, need, budget):
+    e = np.empty(min(budget, max(need, 2 * edges.shape[0])), np.int32)
+    e[: edges.shape[0]] = edges
+    return e
+
+
+@njit(cache=True)
+def _expand_vertex(st, cov, c, heap, lists, edges, tmp, budget):
+    """Expand vertex c over its neighbour list, made on its first expansion (of any query)
+    unless the store would pass ``budget`` entries; returns the (maybe grown) store."""
+    first, count, used = lists
+    px, py, goal = st[3], st[4], st[5]
+    _relax(st, c, goal, px[goal], py[goal], heap)
+    if first[c] < 0:
+        cnt = _collect(st, cov, c, tmp)
+        o = used[0]
+        if o + cnt > budget:  # the store is full: this expansion is not kept
+            _expand_listed(st, c, tmp, 0, cnt, heap)
+            return edges
+        if o + cnt > edges.shape[0]:
+            edges = _grown(edges, o + cnt, budget)
+        edges[o : o + cnt] = tmp[:cnt]
+        first[c], count[c], used[0] = o, cnt, o + cnt
+    _expand_listed(st, c, edges, first[c], count[c], heap)
+    return edges
+
+
+@njit(cache=True)
+def _start_edge(st, n, heap):
+    """Start -> vertex n (no bend at the start, nothing closed yet, the goal not reached):
+    tangency at n, then sight; the same arithmetic as :func:`_relax`."""
+    g, parent, px, py, goal, occ, pats, nv, tan = (
+        st[0], st[1], st[3], st[4], st[5], st[6], st[7], st[8], st[10])
+    sx, sy, nx, ny = px[nv], py[nv], px[n], py[n]
+    if sx == nx and sy == ny:
+        return
+    if not tan[pats[n], _dir_class(sx - nx, sy - ny)] or not _los(occ, sx, sy, nx, ny):
+        return
+    nd = g[nv] + math.hypot(nx - sx, ny - sy)
+    g[n] = nd
+    parent[n] = nv
+    heapq.heappush(heap, (nd + math.hypot(px[goal] - nx, py[goal] - ny), np.int64(n)))
+
+
+@njit(cache=True)
+def _expand_start_rings(st, cov, kmax, heap):
+    """The start's neighbours by the ring scan of :func:`_collect_rings`, seen from the
+    start (rings around the lattice point at the lower left of its cell, which is ring 0)."""
+    occ, vid, px, py, nv = st[6], st[9], st[3], st[4], st[8]
+    sx, sy = px[nv], py[nv]
+    a, b = int(math.floor(sx)), int(math.floor(sy))
+    hh, ww = vid.shape
+    if vid[b, a] >= 0:
+        _start_edge(st, vid[b, a], heap)
+    cov[:] = False
+    count = 0
+    for k in range(1, kmax + 1):
+        count = _shadow_ring(occ, cov, count, a, b, sx, sy, k)
+        if count >= cov.shape[0]:
+            break
+        for t in range(8 * k):
+            p, q = _ring_point(a, b, k, t)
+            if 0 <= p < ww and 0 <= q < hh:
+                n = vid[q, p]
+                if n >= 0 and not cov[_bin(cov, p - sx, q - sy)]:
+                    _start_edge(st, n, heap)
+
+
+@njit(cache=True)
+def _expand_start(st, cov, heap):
+    """The goal if in sight (then the straight segment is the answer and nothing else is
+    pushed: every vertex would come after it), else every vertex in sight and tangent."""
+    nv, goal, px, py, occ = st[8], st[5], st[3], st[4], st[6]
+    if _los(occ, px[nv], py[nv], px[goal], py[goal]):
+        _relax(st, nv, goal, px[goal], py[goal], heap)
+        return
+    h, w = occ.shape
+    a, b = int(math.floor(px[nv])), int(math.floor(py[nv]))
+    kmax = max(a, w - a, b, h - b)
+    if nv < 4 * kmax * kmax:
+        for n in range(nv):
+            _start_edge(st, n, heap)
+    else:
+        _expand_start_rings(st, cov, kmax, heap)
+
+
+@njit(cache=True)
+def _search(occ, vid, vx, vy, pats, tables, sx, sy, gx, gy, bins, lists, edges, tmp, budget):
     nv = vx.shape[0]
     px = np.concatenate((vx, np.array([sx, gx])))
     py = np.concatenate((vy, np.array([sy, gy])))
@@ -453,10 +653,10 @@ def _search(occ, vid, vx, vy, pats, sx, sy, gx, gy, bins):
     parent = -np.ones(nv + 2, np.int64)
     closed = np.zeros(nv + 2, np.bool_)
     start, goal = nv, nv + 1
-    st = (g, parent, closed, px, py, goal, occ, pats, nv, vid)
+    st = (g, parent, closed, px, py, goal, occ, pats, nv, vid, tables[0], tables[1])
     cov = np.zeros(bins, np.bool_)
     g[start] = 0.0
-    heap = [(math.hypot(gx - sx, gy - sy), start)]
+    heap = [(math.hypot(gx - sx, gy - sy), np.int64(start))]
     while len(heap) > 0:
         f, c = heapq.heappop(heap)
         if closed[c]:
@@ -465,10 +665,10 @@ def _search(occ, vid, vx, vy, pats, sx, sy, gx, gy, bins):
         if c == goal:
             break
         if c == start:
-            _expand_start(st, heap)
+            _expand_start(st, cov, heap)
         else:
-            _expand_vertex(st, cov, c, heap)
-    return g[goal], parent, px, py
+            edges = _expand_vertex(st, cov, c, heap, lists, edges, tmp, budget)
+    return g[goal], parent, px, py, edges
 
 
 # ---------------------------------------------------------------------------- public API
@@ -496,6 +696,18 @@ class ExactReference:
         self._walled = np.pad(self.occupied, 1, constant_values=True)
         self._vid, self._vx, self._vy, self._pats = _vertices(self._walled, _table())
         self._discs: dict[float, DiscReference] = {}
+        # Each vertex's neighbour list (the vertices in sight and tangent at both ends), made
+        # on its first expansion and kept for every later query: entries first[v] ..
+        # first[v] + count[v] - 1 of the store of vertex ids; first[v] = -1 not made yet.
+        # The store grows by doubling up to EDGES_KEPT entries.  Searches mutate it, so
+        # they hold the lock (they hold the GIL anyway: numba code without nogil).
+        nv = self.vertex_count
+        self._lists = (np.full(nv, -1, np.int64), np.zeros(nv, np.int64),
+                       np.zeros(1, np.int64))
+        size = min(EDGES_KEPT, max(4096, 16 * nv))
+        self._edges = np.empty(size, np.int32)
+        self._tmp = np.empty(max(nv, 1), np.int32)
+        self._lock = threading.Lock()
 
     def disc(self, radius: float) -> DiscReference:
         """The :class:`~prfplan.grid.exact_disc.DiscReference` of this map for ``radius``
@@ -558,11 +770,18 @@ class ExactReference:
             memo[key] = found
         return found
 
+    @property
+    def cached_edges(self) -> int:
+        """Neighbour-list entries kept so far (at most :data:`EDGES_KEPT`)."""
+        return int(self._lists[2][0])
+
     def _search(self, sx: float, sy: float, gx: float, gy: float) -> ExactPath:
-        length, parent, px, py = _search(
-            self._walled, self._vid, self._vx, self._vy, self._pats,
-            sx + 1.0, sy + 1.0, gx + 1.0, gy + 1.0, BINS,
-        )
+        with self._lock:
+            length, parent, px, py, self._edges = _search(
+                self._walled, self._vid, self._vx, self._vy, self._pats, _class_table(),
+                sx + 1.0, sy + 1.0, gx + 1.0, gy + 1.0, BINS,
+                self._lists, self._edges, self._tmp, EDGES_KEPT,
+            )
         if not math.isfinite(length):
             return ExactPath(math.inf, np.zeros((0, 2)))
         chain = [px.shape[0] - 1]
@@ -587,6 +806,12 @@ def _table() -> np.ndarray:
     """:func:`_vertex_table`, computed on first use (not at import: it is compiled code,
     and importing the planner must not set numba up)."""
     return _vertex_table()
+
+
+@cache
+def _class_table() -> tuple[np.ndarray, np.ndarray]:
+    """:func:`_class_tables`, computed on first use (like :func:`_table`)."""
+    return _class_tables()
 
 
 @njit(cache=True)
