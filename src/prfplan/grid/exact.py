@@ -15,14 +15,18 @@ nor along the map border beneath a blocked border cell (that edge is shared with
 Method.  Shortest paths bend only at lattice points where the free set is locally non-convex
 ("vertices": the convex corners of the blocked region, the pinch points of diagonal pairs and a
 few border points).  A* with the Euclidean heuristic runs over the visibility graph of these
-vertices plus start and goal, generating neighbours lazily: from a vertex, lattice rings of
-growing Chebyshev radius are scanned while an angular shadow table (conservative, from blocked
-cells and blocked edge-adjacent pairs already passed) says some direction is still open; each
-surviving candidate must keep the path taut (it turns around an obstacle at the vertex) and be
-tangent at the candidate, and is then confirmed by an exact line-of-sight walk (integer /
-half-integer coordinates are decided exactly by cross products).  Internally coordinates are in
-cells with the map's lower-left corner at ``(0, 0)``.  :class:`ExactReference` precomputes the
-per-map data once; ``exact_shortest_path`` is a thin wrapper.  A disc robot of radius below
+vertices plus start and goal, generating neighbours lazily.  A vertex's neighbour list, made
+on its first expansion and kept by the :class:`ExactReference` for all later queries, holds
+the vertices in sight for which the edge is tangent at both ends (some way into the vertex
+makes the bend there taut, and the candidate can be left tautly); an expansion then only
+checks, per listed edge, that the bend from the actual parent is taut (it turns around an
+obstacle at the vertex) and relaxes.  The start's neighbours are the vertices in sight and
+tangent from it (none but the goal when the goal is in sight); the goal is tried from every
+expanded vertex.  Sight is decided by an exact line-of-sight walk (integer / half-integer
+coordinates are decided exactly by cross products).  Internally coordinates are in cells
+with the map's lower-left corner at ``(0, 0)``.  :class:`ExactReference` precomputes the
+per-map data once and grows its neighbour lists over queries (at most :data:`EDGES_KEPT`
+entries); ``exact_shortest_path`` is a thin wrapper.  A disc robot of radius below
 half a cell is answered by :mod:`prfplan.grid.exact_disc` (the tangent graph of the corner
 circles).
 """
@@ -46,7 +50,6 @@ from prfplan.grid.exact_path import ExactPath, checked_map, world_point
 
 __all__ = ["ExactPath", "ExactReference", "exact_shortest_path", "remembered_queries"]
 
-BINS = 1024  # angular shadow bins per expansion
 #: Answers kept by :func:`remembered_queries` (the memo is emptied when full).
 RECENT_QUERIES = 64
 #: Disc references (one per radius) kept by an :class:`ExactReference` (then emptied).
@@ -72,8 +75,6 @@ def remembered_queries() -> Iterator[None]:
         yield
     finally:
         _MEMO.reset(token)
-SPAN_EPS = 1e-9  # rad: shadows are shrunk by this much (conservative)
-TWO_PI = 2.0 * math.pi
 
 
 # ------------------------------------------------------------------------- local geometry
@@ -282,106 +283,6 @@ def _los(occ, px, py, qx, qy):
             ly += sy
 
 
-# ------------------------------------------------------------------------- angular shadows
-@njit(cache=True)
-def _wrap(r):
-    while r > math.pi:
-        r -= TWO_PI
-    while r <= -math.pi:
-        r += TWO_PI
-    return r
-
-
-@njit(cache=True)
-def _shadow(cov, count, cx, cy, x0, y0, x1, y1):
-    """Mark the bins lying inside the open angular span of rectangle [x0,x1]x[y0,y1] seen from
-    (cx, cy) (not in its interior); return the new count of marked bins."""
-    ref = math.atan2(0.5 * (y0 + y1) - cy, 0.5 * (x0 + x1) - cx)
-    lo, hi = 0.0, 0.0
-    for k in range(4):
-        x = x0 if k % 2 == 0 else x1
-        y = y0 if k < 2 else y1
-        if x == cx and y == cy:
-            continue
-        r = _wrap(math.atan2(y - cy, x - cx) - ref)
-        lo, hi = min(lo, r), max(hi, r)
-    nb = cov.shape[0]
-    width = TWO_PI / nb
-    b0 = int(math.ceil((ref + lo + SPAN_EPS + math.pi) / width))
-    b1 = int(math.floor((ref + hi - SPAN_EPS + math.pi) / width)) - 1
-    for b in range(b0, b1 + 1):
-        bb = b % nb
-        if not cov[bb]:
-            cov[bb] = True
-            count += 1
-    return count
-
-
-@njit(cache=True)
-def _bin(cov, dx, dy):
-    nb = cov.shape[0]
-    return int((math.atan2(dy, dx) + math.pi) / (TWO_PI / nb)) % nb
-
-
-@njit(cache=True)
-def _shadow_cell(occ, cov, count, a, b, cx, cy, k, i, j):
-    """Shadows seen from (cx, cy) of cell (i, j) (ring k around lattice point (a, b)) and of
-    its opaque edge-neighbours within ring <= k (blocked pairs / outside pairs)."""
-    st = _status(occ, i, j)
-    if st == 0:
-        return count
-    count = _shadow(cov, count, cx, cy, i, j, i + 1, j + 1)
-    for n in range(4):
-        ni, nj = i + int(_EX[n]), j + int(_EY[n])
-        if max(abs(ni - a), abs(ni + 1 - a), abs(nj - b), abs(nj + 1 - b)) > k:
-            continue
-        if _status(occ, ni, nj) == st:
-            count = _shadow(
-                cov, count, cx, cy, min(i, ni), min(j, nj), max(i, ni) + 1, max(j, nj) + 1
-            )
-    return count
-
-
-@njit(cache=True)
-def _shadow_ring(occ, cov, count, a, b, cx, cy, k):
-    """Shadows seen from (cx, cy) (in the cell or at the lattice point (a, b)) of the cells
-    of ring k around (a, b) (lower-left offsets in [-k, k-1]^2, on its rim).  Every cell of
-    rings <= k lies in the box [a-k, a+k] x [b-k, b+k] holding the viewpoint, so a lattice
-    point on the rim of that box seen through a shadow is behind its rectangle: hidden."""
-    h, w = occ.shape
-    for t in range(4 * (2 * k - 1)):
-        i, j = _ring_cell(a, b, k, t)
-        if -1 <= i <= w and -1 <= j <= h:
-            count = _shadow_cell(occ, cov, count, a, b, cx, cy, k, i, j)
-    return count
-
-
-@njit(cache=True)
-def _ring_cell(a, b, k, t):
-    """Cell t (0 <= t < 8k - 4) of ring k: lower-left offsets on the rim of [-k, k-1]^2."""
-    side = 2 * k - 1
-    if t < side:
-        return a - k + t, b - k
-    if t < 2 * side:
-        return a + k - 1, b - k + (t - side)
-    if t < 3 * side:
-        return a + k - 1 - (t - 2 * side), b + k - 1
-    return a - k, b + k - 1 - (t - 3 * side)
-
-
-@njit(cache=True)
-def _ring_point(a, b, k, t):
-    """Lattice point t (0 <= t < 8k) at Chebyshev distance k from (a, b)."""
-    side = 2 * k
-    if t < side:
-        return a - k + t, b - k
-    if t < 2 * side:
-        return a + k, b - k + (t - side)
-    if t < 3 * side:
-        return a + k - (t - 2 * side), b + k
-    return a - k, b + k - (t - 3 * side)
-
-
 # ------------------------------------------------------------------------ direction classes
 # A direction's class: 2m exactly along special direction m (angle 45 m deg: the axes and
 # the diagonals), 2m + 1 strictly between m and m + 1.  The cone tests above depend on a
@@ -444,7 +345,7 @@ def _class_tables():
 
 
 # ------------------------------------------------------------------------------------ A*
-# st: (g, parent, closed, px, py, goal, occ, pats, nv, vid, tan, out); nodes 0..nv-1 are the
+# st: (g, parent, closed, px, py, goal, occ, pats, nv, tan, out); nodes 0..nv-1 are the
 # vertices, nv the start, nv + 1 the goal.
 @njit(cache=True)
 def _relax(st, c, n, nx, ny, heap):
@@ -473,88 +374,67 @@ def _relax(st, c, n, nx, ny, heap):
 
 
 @njit(cache=True)
-def _relax_listed(st, c, n, heap):
-    """The parent-dependent half of :func:`_relax` for the edge c -> n of vertex c's
-    neighbour list: the same arithmetic and order of tests as :func:`_relax`, whose
-    parent-free tests (tangency at n, sight) passed when the list was made."""
-    g, parent, closed, px, py, goal = st[0], st[1], st[2], st[3], st[4], st[5]
-    pats = st[7]
-    if closed[n]:
-        return
-    cx, cy = px[c], py[c]
-    nx, ny = px[n], py[n]
-    nd = g[c] + math.hypot(nx - cx, ny - cy)
-    f = nd + math.hypot(px[goal] - nx, py[goal] - ny)
-    if nd >= g[n] or f >= g[goal]:
-        return
-    p = parent[c]
-    if not _taut(pats[c], px[p] - cx, py[p] - cy, nx - cx, ny - cy):
-        return
-    g[n] = nd
-    parent[n] = c
-    heapq.heappush(heap, (f, np.int64(n)))
-
-
-@njit(cache=True)
 def _expand_listed(st, c, edges, first, count, heap):
+    """The parent-dependent half of :func:`_relax` for the edges c -> n of vertex c's
+    neighbour list ``edges[first : first + count]``: the same arithmetic and order of tests,
+    the parent-free ones (tangency at n, sight) passed when the list was made."""
+    g, parent, closed, px, py, goal, pats = st[0], st[1], st[2], st[3], st[4], st[5], st[7]
+    cx, cy, gc, pc = px[c], py[c], g[c], pats[c]
+    ux, uy = px[parent[c]] - cx, py[parent[c]] - cy
+    gx, gy, bound = px[goal], py[goal], g[goal]
     for i in range(first, first + count):
-        _relax_listed(st, c, edges[i], heap)
+        n = edges[i]
+        if closed[n]:
+            continue
+        nx, ny = px[n], py[n]
+        nd = gc + math.hypot(nx - cx, ny - cy)
+        f = nd + math.hypot(gx - nx, gy - ny)
+        if nd >= g[n] or f >= bound or not _taut(pc, ux, uy, nx - cx, ny - cy):
+            continue
+        g[n] = nd
+        parent[n] = c
+        heapq.heappush(heap, (f, np.int64(n)))
 
 
 @njit(cache=True)
-def _listed(st, c, n):
-    """Whether the edge between distinct vertices c -> n passes the parent-free tests: some
-    back-direction at c makes the bend taut, n is tangent when entered from c, and the
-    segment is in sight."""
-    px, py, occ, pats, tan, out = st[3], st[4], st[6], st[7], st[10], st[11]
-    cx, cy, nx, ny = px[c], py[c], px[n], py[n]
-    dx, dy = nx - cx, ny - cy
-    return (out[pats[c], _dir_class(dx, dy)] and tan[pats[n], _dir_class(-dx, -dy)]
-            and _los(occ, cx, cy, nx, ny))
+def _on_list(edges, first, count, c):
+    """Whether vertex c is on the sorted list ``edges[first : first + count]``."""
+    lo, hi = first, first + count
+    while lo < hi:
+        mid = (lo + hi) // 2
+        if edges[mid] < c:
+            lo = mid + 1
+        else:
+            hi = mid
+    return lo < first + count and edges[lo] == c
 
 
 @njit(cache=True)
-def _collect_all(st, c, tmp):
+def _collect_all(st, c, tmp, lists, edges):
+    """Vertex c's neighbour list into ``tmp`` (ascending ids; returns its length): the
+    vertices n for which some back-direction at c makes the bend towards n taut (``out``),
+    n is tangent when entered from c (``tan``, :func:`_tangent`) and the segment is in
+    sight.  Sight is symmetric: when n's list is made and the reverse edge passes the same
+    cone tests, c is in sight iff it is on that list (no second walk)."""
+    px, py, occ, pats, tan, out, nv = st[3], st[4], st[6], st[7], st[9], st[10], st[8]
+    first, count = lists[0], lists[1]
+    cx, cy, pc = px[c], py[c], pats[c]
     cnt = 0
-    for n in range(st[8]):
-        if n != c and _listed(st, c, n):
+    for n in range(nv):
+        if n == c:
+            continue
+        nx, ny = px[n], py[n]
+        to_n, to_c = _dir_class(nx - cx, ny - cy), _dir_class(cx - nx, cy - ny)
+        if not (out[pc, to_n] and tan[pats[n], to_c]):
+            continue
+        if first[n] >= 0 and out[pats[n], to_c] and tan[pc, to_n]:
+            seen = _on_list(edges, first[n], count[n], c)
+        else:
+            seen = _los(occ, cx, cy, nx, ny)
+        if seen:
             tmp[cnt] = n
             cnt += 1
     return cnt
-
-
-@njit(cache=True)
-def _collect_rings(st, cov, c, kmax, tmp):
-    """The listed vertices on lattice rings around c not hidden by the shadow table."""
-    occ, vid, px, py = st[6], st[9], st[3], st[4]
-    a, b = int(px[c]), int(py[c])
-    hh, ww = vid.shape
-    cov[:] = False
-    count, cnt = 0, 0
-    for k in range(1, kmax + 1):
-        count = _shadow_ring(occ, cov, count, a, b, a, b, k)
-        if count >= cov.shape[0]:
-            break
-        for t in range(8 * k):
-            p, q = _ring_point(a, b, k, t)
-            if 0 <= p < ww and 0 <= q < hh:
-                n = vid[q, p]
-                if n >= 0 and not cov[_bin(cov, p - a, q - b)] and _listed(st, c, n):
-                    tmp[cnt] = n
-                    cnt += 1
-    return cnt
-
-
-@njit(cache=True)
-def _collect(st, cov, c, tmp):
-    """Vertex c's neighbour candidates into ``tmp``; returns their count."""
-    occ, px, py = st[6], st[3], st[4]
-    h, w = occ.shape
-    a, b = int(px[c]), int(py[c])
-    kmax = max(a, w - a, b, h - b)
-    if st[8] < 4 * kmax * kmax:  # few vertices: test them all rather than scan rings
-        return _collect_all(st, c, tmp)
-    return _collect_rings(st, cov, c, kmax, tmp)
 
 
 @njit(cache=True)
@@ -565,17 +445,18 @@ def _grown(edges, need, budget):
 
 
 @njit(cache=True)
-def _expand_vertex(st, cov, c, heap, lists, edges, tmp, budget):
+def _expand_vertex(st, c, heap, lists, edges, tmp, budget):
     """Expand vertex c over its neighbour list, made on its first expansion (of any query)
     unless the store would pass ``budget`` entries; returns the (maybe grown) store."""
     first, count, used = lists
     px, py, goal = st[3], st[4], st[5]
     _relax(st, c, goal, px[goal], py[goal], heap)
     if first[c] < 0:
-        cnt = _collect(st, cov, c, tmp)
+        cnt = _collect_all(st, c, tmp, lists, edges)
         o = used[0]
-        if o + cnt > budget:  # the store is full: this expansion is not kept
-            _expand_listed(st, c, tmp, 0, cnt, heap)
+        if o + cnt > budget:  # the store is full: expand as without lists
+            for n in range(st[8]):
+                _relax(st, c, n, px[n], py[n], heap)
             return edges
         if o + cnt > edges.shape[0]:
             edges = _grown(edges, o + cnt, budget)
@@ -586,66 +467,31 @@ def _expand_vertex(st, cov, c, heap, lists, edges, tmp, budget):
 
 
 @njit(cache=True)
-def _start_edge(st, n, heap):
-    """Start -> vertex n (no bend at the start, nothing closed yet, the goal not reached):
-    tangency at n, then sight; the same arithmetic as :func:`_relax`."""
-    g, parent, px, py, goal, occ, pats, nv, tan = (
-        st[0], st[1], st[3], st[4], st[5], st[6], st[7], st[8], st[10])
-    sx, sy, nx, ny = px[nv], py[nv], px[n], py[n]
-    if sx == nx and sy == ny:
-        return
-    if not tan[pats[n], _dir_class(sx - nx, sy - ny)] or not _los(occ, sx, sy, nx, ny):
-        return
-    nd = g[nv] + math.hypot(nx - sx, ny - sy)
-    g[n] = nd
-    parent[n] = nv
-    heapq.heappush(heap, (nd + math.hypot(px[goal] - nx, py[goal] - ny), np.int64(n)))
-
-
-@njit(cache=True)
-def _expand_start_rings(st, cov, kmax, heap):
-    """The start's neighbours by the ring scan of :func:`_collect_rings`, seen from the
-    start (rings around the lattice point at the lower left of its cell, which is ring 0)."""
-    occ, vid, px, py, nv = st[6], st[9], st[3], st[4], st[8]
-    sx, sy = px[nv], py[nv]
-    a, b = int(math.floor(sx)), int(math.floor(sy))
-    hh, ww = vid.shape
-    if vid[b, a] >= 0:
-        _start_edge(st, vid[b, a], heap)
-    cov[:] = False
-    count = 0
-    for k in range(1, kmax + 1):
-        count = _shadow_ring(occ, cov, count, a, b, sx, sy, k)
-        if count >= cov.shape[0]:
-            break
-        for t in range(8 * k):
-            p, q = _ring_point(a, b, k, t)
-            if 0 <= p < ww and 0 <= q < hh:
-                n = vid[q, p]
-                if n >= 0 and not cov[_bin(cov, p - sx, q - sy)]:
-                    _start_edge(st, n, heap)
-
-
-@njit(cache=True)
-def _expand_start(st, cov, heap):
+def _expand_start(st, heap):
     """The goal if in sight (then the straight segment is the answer and nothing else is
-    pushed: every vertex would come after it), else every vertex in sight and tangent."""
-    nv, goal, px, py, occ = st[8], st[5], st[3], st[4], st[6]
-    if _los(occ, px[nv], py[nv], px[goal], py[goal]):
-        _relax(st, nv, goal, px[goal], py[goal], heap)
+    pushed: every vertex would come after it), else every vertex in sight and tangent when
+    entered from the start: :func:`_relax` from the start (no bend there, nothing closed, no
+    bound yet), its tangency test by table, unrolled."""
+    g, parent, px, py, goal, occ, pats, nv, tan = (
+        st[0], st[1], st[3], st[4], st[5], st[6], st[7], st[8], st[9])
+    sx, sy, gx, gy = px[nv], py[nv], px[goal], py[goal]
+    if _los(occ, sx, sy, gx, gy):
+        _relax(st, nv, goal, gx, gy, heap)
         return
-    h, w = occ.shape
-    a, b = int(math.floor(px[nv])), int(math.floor(py[nv]))
-    kmax = max(a, w - a, b, h - b)
-    if nv < 4 * kmax * kmax:
-        for n in range(nv):
-            _start_edge(st, n, heap)
-    else:
-        _expand_start_rings(st, cov, kmax, heap)
+    for n in range(nv):
+        nx, ny = px[n], py[n]
+        if sx == nx and sy == ny:
+            continue
+        if not tan[pats[n], _dir_class(sx - nx, sy - ny)] or not _los(occ, sx, sy, nx, ny):
+            continue
+        nd = g[nv] + math.hypot(nx - sx, ny - sy)
+        g[n] = nd
+        parent[n] = nv
+        heapq.heappush(heap, (nd + math.hypot(gx - nx, gy - ny), np.int64(n)))
 
 
 @njit(cache=True)
-def _search(occ, vid, vx, vy, pats, tables, sx, sy, gx, gy, bins, lists, edges, tmp, budget):
+def _search(occ, vx, vy, pats, tables, sx, sy, gx, gy, lists, edges, tmp, budget):
     nv = vx.shape[0]
     px = np.concatenate((vx, np.array([sx, gx])))
     py = np.concatenate((vy, np.array([sy, gy])))
@@ -653,8 +499,7 @@ def _search(occ, vid, vx, vy, pats, tables, sx, sy, gx, gy, bins, lists, edges, 
     parent = -np.ones(nv + 2, np.int64)
     closed = np.zeros(nv + 2, np.bool_)
     start, goal = nv, nv + 1
-    st = (g, parent, closed, px, py, goal, occ, pats, nv, vid, tables[0], tables[1])
-    cov = np.zeros(bins, np.bool_)
+    st = (g, parent, closed, px, py, goal, occ, pats, nv, tables[0], tables[1])
     g[start] = 0.0
     heap = [(math.hypot(gx - sx, gy - sy), np.int64(start))]
     while len(heap) > 0:
@@ -665,9 +510,9 @@ def _search(occ, vid, vx, vy, pats, tables, sx, sy, gx, gy, bins, lists, edges, 
         if c == goal:
             break
         if c == start:
-            _expand_start(st, cov, heap)
+            _expand_start(st, heap)
         else:
-            edges = _expand_vertex(st, cov, c, heap, lists, edges, tmp, budget)
+            edges = _expand_vertex(st, c, heap, lists, edges, tmp, budget)
     return g[goal], parent, px, py, edges
 
 
@@ -694,7 +539,7 @@ class ExactReference:
         # The search runs on the map ringed by one blocked cell (the outside is blocked), so
         # internal cell coordinates are shifted by one.
         self._walled = np.pad(self.occupied, 1, constant_values=True)
-        self._vid, self._vx, self._vy, self._pats = _vertices(self._walled, _table())
+        _, self._vx, self._vy, self._pats = _vertices(self._walled, _table())
         self._discs: dict[float, DiscReference] = {}
         # Each vertex's neighbour list (the vertices in sight and tangent at both ends), made
         # on its first expansion and kept for every later query: entries first[v] ..
@@ -778,8 +623,8 @@ class ExactReference:
     def _search(self, sx: float, sy: float, gx: float, gy: float) -> ExactPath:
         with self._lock:
             length, parent, px, py, self._edges = _search(
-                self._walled, self._vid, self._vx, self._vy, self._pats, _class_table(),
-                sx + 1.0, sy + 1.0, gx + 1.0, gy + 1.0, BINS,
+                self._walled, self._vx, self._vy, self._pats, _class_table(),
+                sx + 1.0, sy + 1.0, gx + 1.0, gy + 1.0,
                 self._lists, self._edges, self._tmp, EDGES_KEPT,
             )
         if not math.isfinite(length):
