@@ -572,21 +572,18 @@ class ExactReference:
         return int(self._vx.shape[0])
 
     def _to_cells(self, p: np.ndarray, name: str) -> tuple[float, float]:
-        u = (p - self.origin) / self.cell + 0.5
+        # scalar arithmetic (the same IEEE operations as on arrays, without their overhead)
+        ux = (float(p[0]) - float(self.origin[0])) / self.cell + 0.5
+        uy = (float(p[1]) - float(self.origin[1])) / self.cell + 0.5
         h, w = self.occupied.shape
-        require(
-            0 <= u[0] <= w and 0 <= u[1] <= h,
-            name,
-            f"a point inside the map rectangle ({self._extent()})",
-            tuple(p),
-        )
-        require(
-            not _in_wall(self._walled, u[0] + 1.0, u[1] + 1.0),
-            name,
-            "a point not inside a blocked cell (or a wall between blocked cells)",
-            tuple(p),
-        )
-        return float(u[0]), float(u[1])
+        if not (0 <= ux <= w and 0 <= uy <= h):
+            require(False, name, f"a point inside the map rectangle ({self._extent()})",
+                    tuple(p))
+        if _in_wall(self._walled, ux + 1.0, uy + 1.0):
+            require(False, name,
+                    "a point not inside a blocked cell (or a wall between blocked cells)",
+                    tuple(p))
+        return ux, uy
 
     def _extent(self) -> str:
         h, w = self.occupied.shape
