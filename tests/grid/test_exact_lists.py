@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import itertools
 import math
+import pickle
 import threading
 from pathlib import Path
 
@@ -77,6 +78,17 @@ def test_a_repeated_query_reuses_the_lists():
     assert again.length == first.length and np.array_equal(again.points, first.points)
     other = ref.path((14.0, 1.0), (1.0, 11.0))
     assert _same(other, ExactReference(occ).path((14.0, 1.0), (1.0, 11.0)))
+
+
+def test_a_reference_with_lists_pickles():
+    occ = np.zeros((10, 10), bool)
+    occ[2:8, 4] = True
+    ref = ExactReference(occ)
+    first = ref.path((1.0, 5.0), (8.0, 5.0))
+    copy = pickle.loads(pickle.dumps(ref))
+    assert copy.cached_edges == ref.cached_edges > 0
+    assert _same(copy.path((1.0, 5.0), (8.0, 5.0)), first)
+    assert _same(copy.path((8.0, 1.0), (1.0, 9.0)), ref.path((8.0, 1.0), (1.0, 9.0)))
 
 
 @pytest.mark.parametrize("budget", [0, 30])

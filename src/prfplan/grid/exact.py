@@ -531,6 +531,13 @@ class ExactReference:
 
     ``occupied[y, x]`` bool (row 0 lowest), ``cell`` m per cell, ``origin`` world (x, y) of
     the centre of cell (0, 0).  :meth:`path` answers one query.
+
+    The reference learns its visibility graph as it answers: the first time a vertex is
+    expanded (in any query) its neighbour list is made and kept, so later queries on the same
+    map expand it without line-of-sight walks (answers are the same as a fresh reference's).
+    The lists hold at most :data:`EDGES_KEPT` vertex ids in all (:attr:`cached_edges` so
+    far); past that, vertices are expanded without keeping their lists.  One reference may
+    be shared by threads: searches take turns on a lock (they would hold the GIL anyway).
     """
 
     def __init__(self, occupied, cell: float = 1.0, origin=(0.0, 0.0)):
@@ -552,6 +559,15 @@ class ExactReference:
         size = min(EDGES_KEPT, max(4096, 16 * nv))
         self._edges = np.empty(size, np.int32)
         self._tmp = np.empty(max(nv, 1), np.int32)
+        self._lock = threading.Lock()
+
+    def __getstate__(self) -> dict:
+        state = self.__dict__.copy()
+        del state["_lock"]  # a lock does not pickle; a copy gets its own
+        return state
+
+    def __setstate__(self, state: dict) -> None:
+        self.__dict__.update(state)
         self._lock = threading.Lock()
 
     def disc(self, radius: float) -> DiscReference:
