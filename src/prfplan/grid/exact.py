@@ -454,9 +454,8 @@ def _expand_vertex(st, c, heap, lists, edges, tmp, budget):
     if first[c] < 0:
         cnt = _collect_all(st, c, tmp, lists, edges)
         o = used[0]
-        if o + cnt > budget:  # the store is full: expand as without lists
-            for n in range(st[8]):
-                _relax(st, c, n, px[n], py[n], heap)
+        if o + cnt > budget:  # the store is full: use the list once, do not keep it
+            _expand_listed(st, c, tmp, 0, cnt, heap)
             return edges
         if o + cnt > edges.shape[0]:
             edges = _grown(edges, o + cnt, budget)
