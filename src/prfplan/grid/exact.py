@@ -15,14 +15,18 @@ nor along the map border beneath a blocked border cell (that edge is shared with
 Method.  Shortest paths bend only at lattice points where the free set is locally non-convex
 ("vertices": the convex corners of the blocked region, the pinch points of diagonal pairs and a
 few border points).  A* with the Euclidean heuristic runs over the visibility graph of these
-vertices plus start and goal, generating neighbours lazily: from a vertex, lattice rings of
-growing Chebyshev radius are scanned while an angular shadow table (conservative, from blocked
-cells and blocked edge-adjacent pairs already passed) says some direction is still open; each
-surviving candidate must keep the path taut (it turns around an obstacle at the vertex) and be
-tangent at the candidate, and is then confirmed by an exact line-of-sight walk (integer /
-half-integer coordinates are decided exactly by cross products).  Internally coordinates are in
-cells with the map's lower-left corner at ``(0, 0)``.  :class:`ExactReference` precomputes the
-per-map data once; ``exact_shortest_path`` is a thin wrapper.  A disc robot of radius below
+vertices plus start and goal, generating neighbours lazily.  A vertex's neighbour list, made
+on its first expansion and kept by the :class:`ExactReference` for all later queries, holds
+the vertices in sight for which the edge is tangent at both ends (some way into the vertex
+makes the bend there taut, and the candidate can be left tautly); an expansion then only
+checks, per listed edge, that the bend from the actual parent is taut (it turns around an
+obstacle at the vertex) and relaxes.  The start's neighbours are the vertices in sight and
+tangent from it (none but the goal when the goal is in sight); the goal is tried from every
+expanded vertex.  Sight is decided by an exact line-of-sight walk (integer / half-integer
+coordinates are decided exactly by cross products).  Internally coordinates are in cells
+with the map's lower-left corner at ``(0, 0)``.  :class:`ExactReference` precomputes the
+per-map data once and grows its neighbour lists over queries (at most :data:`EDGES_KEPT`
+entries); ``exact_shortest_path`` is a thin wrapper.  A disc robot of radius below
 half a cell is answered by :mod:`prfplan.grid.exact_disc` (the tangent graph of the corner
 circles).
 """
@@ -31,6 +35,7 @@ from __future__ import annotations
 
 import heapq
 import math
+import threading
 from collections.abc import Iterator
 from contextlib import contextmanager
 from contextvars import ContextVar
@@ -45,11 +50,14 @@ from prfplan.grid.exact_path import ExactPath, checked_map, world_point
 
 __all__ = ["ExactPath", "ExactReference", "exact_shortest_path", "remembered_queries"]
 
-BINS = 1024  # angular shadow bins per expansion
 #: Answers kept by :func:`remembered_queries` (the memo is emptied when full).
 RECENT_QUERIES = 64
 #: Disc references (one per radius) kept by an :class:`ExactReference` (then emptied).
 DISCS_KEPT = 4
+#: Neighbour-list entries (int32 vertex ids) an :class:`ExactReference` keeps across
+#: queries: 2**21 entries are 8 MB; a vertex first expanded once the store is full is
+#: expanded without keeping its list.
+EDGES_KEPT = 1 << 21
 
 #: the memo of :func:`remembered_queries` (None outside such a block); a context variable,
 #: so threads and tasks each have their own
@@ -67,8 +75,6 @@ def remembered_queries() -> Iterator[None]:
         yield
     finally:
         _MEMO.reset(token)
-SPAN_EPS = 1e-9  # rad: shadows are shrunk by this much (conservative)
-TWO_PI = 2.0 * math.pi
 
 
 # ------------------------------------------------------------------------- local geometry
@@ -277,104 +283,70 @@ def _los(occ, px, py, qx, qy):
             ly += sy
 
 
-# ------------------------------------------------------------------------- angular shadows
-@njit(cache=True)
-def _wrap(r):
-    while r > math.pi:
-        r -= TWO_PI
-    while r <= -math.pi:
-        r += TWO_PI
-    return r
+# ------------------------------------------------------------------------ direction classes
+# A direction's class: 2m exactly along special direction m (angle 45 m deg: the axes and
+# the diagonals), 2m + 1 strictly between m and m + 1.  The cone tests above depend on a
+# direction only through the signs of its cross products with the axes and the diagonals
+# (computed exactly, also for floats), i.e. only through its class.
+_REPX = np.array([1.0, 2.0, 1.0, 1.0, 0.0, -1.0, -1.0, -2.0,
+                  -1.0, -2.0, -1.0, -1.0, 0.0, 1.0, 1.0, 2.0])
+_REPY = np.array([0.0, 1.0, 1.0, 2.0, 1.0, 2.0, 1.0, 1.0,
+                  0.0, -1.0, -1.0, -2.0, -1.0, -2.0, -1.0, -1.0])
 
 
 @njit(cache=True)
-def _shadow(cov, count, cx, cy, x0, y0, x1, y1):
-    """Mark the bins lying inside the open angular span of rectangle [x0,x1]x[y0,y1] seen from
-    (cx, cy) (not in its interior); return the new count of marked bins."""
-    ref = math.atan2(0.5 * (y0 + y1) - cy, 0.5 * (x0 + x1) - cx)
-    lo, hi = 0.0, 0.0
-    for k in range(4):
-        x = x0 if k % 2 == 0 else x1
-        y = y0 if k < 2 else y1
-        if x == cx and y == cy:
-            continue
-        r = _wrap(math.atan2(y - cy, x - cx) - ref)
-        lo, hi = min(lo, r), max(hi, r)
-    nb = cov.shape[0]
-    width = TWO_PI / nb
-    b0 = int(math.ceil((ref + lo + SPAN_EPS + math.pi) / width))
-    b1 = int(math.floor((ref + hi - SPAN_EPS + math.pi) / width)) - 1
-    for b in range(b0, b1 + 1):
-        bb = b % nb
-        if not cov[bb]:
-            cov[bb] = True
-            count += 1
-    return count
+def _dir_class(dx, dy):
+    """Class 0..15 of the direction (dx, dy) != (0, 0)."""
+    if dy == 0:
+        return 0 if dx > 0 else 8
+    if dx == 0:
+        return 4 if dy > 0 else 12
+    base = _quadrant_of(dx, dy) * 4
+    ax, ay = abs(dx), abs(dy)
+    if ax == ay:
+        return base + 2
+    # the first half of a quadrant (counter-clockwise) is nearer its first axis
+    near = ay < ax if base % 8 == 0 else ax < ay
+    return base + 1 if near else base + 3
 
 
 @njit(cache=True)
-def _bin(cov, dx, dy):
-    nb = cov.shape[0]
-    return int((math.atan2(dy, dx) + math.pi) / (TWO_PI / nb)) % nb
+def _in_cone(pat, ux, uy):
+    """Whether the direction u lies in the free cone ``pat`` (a free ray or free quadrant)."""
+    cls = _dir_class(ux, uy)
+    if cls % 4 == 0:
+        return (pat >> (cls // 4)) & 1 == 1
+    return (pat >> (4 + _quadrant_of(ux, uy))) & 1 == 1
 
 
 @njit(cache=True)
-def _shadow_cell(occ, cov, count, a, b, k, i, j):
-    """Shadows of cell (i, j) (ring k around lattice point (a, b)) and of its opaque
-    edge-neighbours within ring <= k (blocked pairs / outside pairs)."""
-    st = _status(occ, i, j)
-    if st == 0:
-        return count
-    count = _shadow(cov, count, a, b, i, j, i + 1, j + 1)
-    for n in range(4):
-        ni, nj = i + int(_EX[n]), j + int(_EY[n])
-        if max(abs(ni - a), abs(ni + 1 - a), abs(nj - b), abs(nj + 1 - b)) > k:
-            continue
-        if _status(occ, ni, nj) == st:
-            count = _shadow(
-                cov, count, a, b, min(i, ni), min(j, nj), max(i, ni) + 1, max(j, nj) + 1
-            )
-    return count
-
-
-@njit(cache=True)
-def _shadow_ring(occ, cov, count, a, b, k):
-    """Shadows of the cells of ring k (lower-left offsets in [-k, k-1]^2, on its rim)."""
-    h, w = occ.shape
-    for t in range(4 * (2 * k - 1)):
-        i, j = _ring_cell(a, b, k, t)
-        if -1 <= i <= w and -1 <= j <= h:
-            count = _shadow_cell(occ, cov, count, a, b, k, i, j)
-    return count
-
-
-@njit(cache=True)
-def _ring_cell(a, b, k, t):
-    """Cell t (0 <= t < 8k - 4) of ring k: lower-left offsets on the rim of [-k, k-1]^2."""
-    side = 2 * k - 1
-    if t < side:
-        return a - k + t, b - k
-    if t < 2 * side:
-        return a + k - 1, b - k + (t - side)
-    if t < 3 * side:
-        return a + k - 1 - (t - 2 * side), b + k - 1
-    return a - k, b + k - 1 - (t - 3 * side)
-
-
-@njit(cache=True)
-def _ring_point(a, b, k, t):
-    """Lattice point t (0 <= t < 8k) at Chebyshev distance k from (a, b)."""
-    side = 2 * k
-    if t < side:
-        return a - k + t, b - k
-    if t < 2 * side:
-        return a + k, b - k + (t - side)
-    if t < 3 * side:
-        return a + k - (t - 2 * side), b + k
-    return a - k, b + k - (t - 3 * side)
+def _class_tables():
+    """``tan[pat, cls]``: :func:`_tangent` for a back-direction of class ``cls``.
+    ``out[pat, cls]``: some back-direction u in the free cone ``pat`` makes the bend with
+    out-direction v of class ``cls`` taut (:func:`_taut`).  A path's back-direction at a
+    vertex always lies in its free cone: the edge it came along passed the exact sight test,
+    and a segment leaving the vertex into a blocked quadrant, or along the shared edge of two
+    blocked squares, meets their interior.  So an edge c -> n with ``out`` false at c (for
+    the class of n - c) is never relaxed for any parent of c.  The u tried (integer steps up
+    to 6) meet every arc between the axes, the diagonals and +-v, hence every class of
+    bends :func:`_taut` tells apart."""
+    tan = np.zeros((256, 16), np.bool_)
+    out = np.zeros((256, 16), np.bool_)
+    for pat in range(256):
+        for cls in range(16):
+            vx, vy = _REPX[cls], _REPY[cls]
+            tan[pat, cls] = _tangent(pat, vx, vy)
+            for ux in range(-6, 7):
+                for uy in range(-6, 7):
+                    if (ux != 0 or uy != 0) and _in_cone(pat, float(ux), float(uy)):
+                        if _taut(pat, float(ux), float(uy), vx, vy):
+                            out[pat, cls] = True
+    return tan, out
 
 
 # ------------------------------------------------------------------------------------ A*
+# st: (g, parent, closed, px, py, goal, occ, pats, nv, tan, out); nodes 0..nv-1 are the
+# vertices, nv the start, nv + 1 the goal.
 @njit(cache=True)
 def _relax(st, c, n, nx, ny, heap):
     """Try the edge c -> n (n a node id with position (nx, ny)); push on improvement."""
@@ -402,50 +374,123 @@ def _relax(st, c, n, nx, ny, heap):
 
 
 @njit(cache=True)
-def _expand_start(st, heap):
-    nv, goal = st[8], st[5]
-    px, py = st[3], st[4]
+def _expand_listed(st, c, edges, first, count, heap):
+    """The parent-dependent half of :func:`_relax` for the edges c -> n of vertex c's
+    neighbour list ``edges[first : first + count]``: the same arithmetic and order of tests,
+    the parent-free ones (tangency at n, sight) passed when the list was made."""
+    g, parent, closed, px, py, goal, pats = st[0], st[1], st[2], st[3], st[4], st[5], st[7]
+    cx, cy, gc, pc = px[c], py[c], g[c], pats[c]
+    ux, uy = px[parent[c]] - cx, py[parent[c]] - cy
+    gx, gy, bound = px[goal], py[goal], g[goal]
+    for i in range(first, first + count):
+        n = edges[i]
+        if closed[n]:
+            continue
+        nx, ny = px[n], py[n]
+        nd = gc + math.hypot(nx - cx, ny - cy)
+        f = nd + math.hypot(gx - nx, gy - ny)
+        if nd >= g[n] or f >= bound or not _taut(pc, ux, uy, nx - cx, ny - cy):
+            continue
+        g[n] = nd
+        parent[n] = c
+        heapq.heappush(heap, (f, np.int64(n)))
+
+
+@njit(cache=True)
+def _on_list(edges, first, count, c):
+    """Whether vertex c is on the sorted list ``edges[first : first + count]``."""
+    lo, hi = first, first + count
+    while lo < hi:
+        mid = (lo + hi) // 2
+        if edges[mid] < c:
+            lo = mid + 1
+        else:
+            hi = mid
+    return lo < first + count and edges[lo] == c
+
+
+@njit(cache=True)
+def _collect_all(st, c, tmp, lists, edges):
+    """Vertex c's neighbour list into ``tmp`` (ascending ids; returns its length): the
+    vertices n for which some back-direction at c makes the bend towards n taut (``out``),
+    n is tangent when entered from c (``tan``, :func:`_tangent`) and the segment is in
+    sight.  Sight is symmetric: when n's list is made and the reverse edge passes the same
+    cone tests, c is in sight iff it is on that list (no second walk)."""
+    px, py, occ, pats, tan, out, nv = st[3], st[4], st[6], st[7], st[9], st[10], st[8]
+    first, count = lists[0], lists[1]
+    cx, cy, pc = px[c], py[c], pats[c]
+    cnt = 0
     for n in range(nv):
-        _relax(st, nv, n, px[n], py[n], heap)
-    _relax(st, nv, goal, px[goal], py[goal], heap)
+        if n == c:
+            continue
+        nx, ny = px[n], py[n]
+        to_n, to_c = _dir_class(nx - cx, ny - cy), _dir_class(cx - nx, cy - ny)
+        if not (out[pc, to_n] and tan[pats[n], to_c]):
+            continue
+        if first[n] >= 0 and out[pats[n], to_c] and tan[pc, to_n]:
+            seen = _on_list(edges, first[n], count[n], c)
+        else:
+            seen = _los(occ, cx, cy, nx, ny)
+        if seen:
+            tmp[cnt] = n
+            cnt += 1
+    return cnt
 
 
 @njit(cache=True)
-def _expand_ring_points(st, cov, c, k, heap):
-    vid, px, py, closed = st[9], st[3], st[4], st[2]
-    a, b = int(px[c]), int(py[c])
-    hh, ww = vid.shape
-    for t in range(8 * k):
-        p, q = _ring_point(a, b, k, t)
-        if 0 <= p < ww and 0 <= q < hh:
-            n = vid[q, p]
-            if n >= 0 and not closed[n] and not cov[_bin(cov, p - a, q - b)]:
-                _relax(st, c, n, px[n], py[n], heap)
+def _grown(edges, need, budget):
+    e = np.empty(min(budget, max(need, 2 * edges.shape[0])), np.int32)
+    e[: edges.shape[0]] = edges
+    return e
 
 
 @njit(cache=True)
-def _expand_vertex(st, cov, c, heap):
-    occ, px, py, goal = st[6], st[3], st[4], st[5]
-    h, w = occ.shape
-    a, b = int(px[c]), int(py[c])
-    cov[:] = False
-    count = 0
+def _expand_vertex(st, c, heap, lists, edges, tmp, budget):
+    """Expand vertex c over its neighbour list, made on its first expansion (of any query)
+    unless the store would pass ``budget`` entries; returns the (maybe grown) store."""
+    first, count, used = lists
+    px, py, goal = st[3], st[4], st[5]
     _relax(st, c, goal, px[goal], py[goal], heap)
-    kmax = max(a, w - a, b, h - b)
-    if st[8] < 4 * kmax * kmax:  # few vertices: test them all rather than scan rings
-        for n in range(st[8]):
-            if not st[2][n]:
-                _relax(st, c, n, px[n], py[n], heap)
-        return
-    for k in range(1, kmax + 1):
-        count = _shadow_ring(occ, cov, count, a, b, k)
-        if count >= cov.shape[0]:
-            break
-        _expand_ring_points(st, cov, c, k, heap)
+    if first[c] < 0:
+        cnt = _collect_all(st, c, tmp, lists, edges)
+        o = used[0]
+        if o + cnt > budget:  # the store is full: use the list once, do not keep it
+            _expand_listed(st, c, tmp, 0, cnt, heap)
+            return edges
+        if o + cnt > edges.shape[0]:
+            edges = _grown(edges, o + cnt, budget)
+        edges[o : o + cnt] = tmp[:cnt]
+        first[c], count[c], used[0] = o, cnt, o + cnt
+    _expand_listed(st, c, edges, first[c], count[c], heap)
+    return edges
 
 
 @njit(cache=True)
-def _search(occ, vid, vx, vy, pats, sx, sy, gx, gy, bins):
+def _expand_start(st, heap):
+    """The goal if in sight (then the straight segment is the answer and nothing else is
+    pushed: every vertex would come after it), else every vertex in sight and tangent when
+    entered from the start: :func:`_relax` from the start (no bend there, nothing closed, no
+    bound yet), its tangency test by table, unrolled."""
+    g, parent, px, py, goal, occ, pats, nv, tan = (
+        st[0], st[1], st[3], st[4], st[5], st[6], st[7], st[8], st[9])
+    sx, sy, gx, gy = px[nv], py[nv], px[goal], py[goal]
+    if _los(occ, sx, sy, gx, gy):
+        _relax(st, nv, goal, gx, gy, heap)
+        return
+    for n in range(nv):
+        nx, ny = px[n], py[n]
+        if sx == nx and sy == ny:
+            continue
+        if not tan[pats[n], _dir_class(sx - nx, sy - ny)] or not _los(occ, sx, sy, nx, ny):
+            continue
+        nd = g[nv] + math.hypot(nx - sx, ny - sy)
+        g[n] = nd
+        parent[n] = nv
+        heapq.heappush(heap, (nd + math.hypot(gx - nx, gy - ny), np.int64(n)))
+
+
+@njit(cache=True)
+def _search(occ, vx, vy, pats, tables, sx, sy, gx, gy, lists, edges, tmp, budget):
     nv = vx.shape[0]
     px = np.concatenate((vx, np.array([sx, gx])))
     py = np.concatenate((vy, np.array([sy, gy])))
@@ -453,10 +498,9 @@ def _search(occ, vid, vx, vy, pats, sx, sy, gx, gy, bins):
     parent = -np.ones(nv + 2, np.int64)
     closed = np.zeros(nv + 2, np.bool_)
     start, goal = nv, nv + 1
-    st = (g, parent, closed, px, py, goal, occ, pats, nv, vid)
-    cov = np.zeros(bins, np.bool_)
+    st = (g, parent, closed, px, py, goal, occ, pats, nv, tables[0], tables[1])
     g[start] = 0.0
-    heap = [(math.hypot(gx - sx, gy - sy), start)]
+    heap = [(math.hypot(gx - sx, gy - sy), np.int64(start))]
     while len(heap) > 0:
         f, c = heapq.heappop(heap)
         if closed[c]:
@@ -467,8 +511,8 @@ def _search(occ, vid, vx, vy, pats, sx, sy, gx, gy, bins):
         if c == start:
             _expand_start(st, heap)
         else:
-            _expand_vertex(st, cov, c, heap)
-    return g[goal], parent, px, py
+            edges = _expand_vertex(st, c, heap, lists, edges, tmp, budget)
+    return g[goal], parent, px, py, edges
 
 
 # ---------------------------------------------------------------------------- public API
@@ -486,6 +530,13 @@ class ExactReference:
 
     ``occupied[y, x]`` bool (row 0 lowest), ``cell`` m per cell, ``origin`` world (x, y) of
     the centre of cell (0, 0).  :meth:`path` answers one query.
+
+    The reference learns its visibility graph as it answers: the first time a vertex is
+    expanded (in any query) its neighbour list is made and kept, so later queries on the same
+    map expand it without line-of-sight walks (answers are the same as a fresh reference's).
+    The lists hold at most :data:`EDGES_KEPT` vertex ids in all (:attr:`cached_edges` so
+    far); past that, vertices are expanded without keeping their lists.  One reference may
+    be shared by threads: searches take turns on a lock (they would hold the GIL anyway).
     """
 
     def __init__(self, occupied, cell: float = 1.0, origin=(0.0, 0.0)):
@@ -494,8 +545,29 @@ class ExactReference:
         # The search runs on the map ringed by one blocked cell (the outside is blocked), so
         # internal cell coordinates are shifted by one.
         self._walled = np.pad(self.occupied, 1, constant_values=True)
-        self._vid, self._vx, self._vy, self._pats = _vertices(self._walled, _table())
+        _, self._vx, self._vy, self._pats = _vertices(self._walled, _table())
         self._discs: dict[float, DiscReference] = {}
+        # Each vertex's neighbour list (the vertices in sight and tangent at both ends), made
+        # on its first expansion and kept for every later query: entries first[v] ..
+        # first[v] + count[v] - 1 of the store of vertex ids; first[v] = -1 not made yet.
+        # The store grows by doubling up to EDGES_KEPT entries.  Searches mutate it, so
+        # they hold the lock (they hold the GIL anyway: numba code without nogil).
+        nv = self.vertex_count
+        self._lists = (np.full(nv, -1, np.int64), np.zeros(nv, np.int64),
+                       np.zeros(1, np.int64))
+        size = min(EDGES_KEPT, max(4096, 16 * nv))
+        self._edges = np.empty(size, np.int32)
+        self._tmp = np.empty(max(nv, 1), np.int32)
+        self._lock = threading.Lock()
+
+    def __getstate__(self) -> dict:
+        state = self.__dict__.copy()
+        del state["_lock"]  # a lock does not pickle; a copy gets its own
+        return state
+
+    def __setstate__(self, state: dict) -> None:
+        self.__dict__.update(state)
+        self._lock = threading.Lock()
 
     def disc(self, radius: float) -> DiscReference:
         """The :class:`~prfplan.grid.exact_disc.DiscReference` of this map for ``radius``
@@ -515,21 +587,18 @@ class ExactReference:
         return int(self._vx.shape[0])
 
     def _to_cells(self, p: np.ndarray, name: str) -> tuple[float, float]:
-        u = (p - self.origin) / self.cell + 0.5
+        # scalar arithmetic (the same IEEE operations as on arrays, without their overhead)
+        ux = (float(p[0]) - float(self.origin[0])) / self.cell + 0.5
+        uy = (float(p[1]) - float(self.origin[1])) / self.cell + 0.5
         h, w = self.occupied.shape
-        require(
-            0 <= u[0] <= w and 0 <= u[1] <= h,
-            name,
-            f"a point inside the map rectangle ({self._extent()})",
-            tuple(p),
-        )
-        require(
-            not _in_wall(self._walled, u[0] + 1.0, u[1] + 1.0),
-            name,
-            "a point not inside a blocked cell (or a wall between blocked cells)",
-            tuple(p),
-        )
-        return float(u[0]), float(u[1])
+        if not (0 <= ux <= w and 0 <= uy <= h):
+            require(False, name, f"a point inside the map rectangle ({self._extent()})",
+                    tuple(p))
+        if _in_wall(self._walled, ux + 1.0, uy + 1.0):
+            require(False, name,
+                    "a point not inside a blocked cell (or a wall between blocked cells)",
+                    tuple(p))
+        return ux, uy
 
     def _extent(self) -> str:
         h, w = self.occupied.shape
@@ -558,11 +627,18 @@ class ExactReference:
             memo[key] = found
         return found
 
+    @property
+    def cached_edges(self) -> int:
+        """Neighbour-list entries kept so far (at most :data:`EDGES_KEPT`)."""
+        return int(self._lists[2][0])
+
     def _search(self, sx: float, sy: float, gx: float, gy: float) -> ExactPath:
-        length, parent, px, py = _search(
-            self._walled, self._vid, self._vx, self._vy, self._pats,
-            sx + 1.0, sy + 1.0, gx + 1.0, gy + 1.0, BINS,
-        )
+        with self._lock:
+            length, parent, px, py, self._edges = _search(
+                self._walled, self._vx, self._vy, self._pats, _class_table(),
+                sx + 1.0, sy + 1.0, gx + 1.0, gy + 1.0,
+                self._lists, self._edges, self._tmp, EDGES_KEPT,
+            )
         if not math.isfinite(length):
             return ExactPath(math.inf, np.zeros((0, 2)))
         chain = [px.shape[0] - 1]
@@ -587,6 +663,12 @@ def _table() -> np.ndarray:
     """:func:`_vertex_table`, computed on first use (not at import: it is compiled code,
     and importing the planner must not set numba up)."""
     return _vertex_table()
+
+
+@cache
+def _class_table() -> tuple[np.ndarray, np.ndarray]:
+    """:func:`_class_tables`, computed on first use (like :func:`_table`)."""
+    return _class_tables()
 
 
 @njit(cache=True)
