@@ -16,7 +16,7 @@ import math
 import numba
 import numpy as np
 
-__all__ = ["numeric_push"]
+__all__ = ["numeric_push", "unit_push"]
 
 #: Brent's method stops when the bracket is below this (units of ``d``)
 _XTOL = 1e-14
@@ -131,8 +131,13 @@ def numeric_push(P: np.ndarray, phi: float, lo: float, slack: float) -> float:
     """Push (units of ``d``) putting the blend ``P`` (the first spiral (4, 2) of a unit
     blend at the origin, incoming direction (1, 0), turn ``phi`` rad) exactly ``slack``
     (units of ``d``) from the pushed vertex; ``lo`` is the apex push ``E(phi)``."""
-    a = np.array([1.0, 0.0])
-    b = np.array([math.cos(phi), math.sin(phi)])
-    n_in = (b - a) / math.hypot(*(b - a))
-    return float(_push_kernel(np.ascontiguousarray(P, dtype=float), float(n_in[0]),
-                              float(n_in[1]), float(lo), float(slack)))
+    return unit_push(np.ascontiguousarray(P, dtype=float), math.cos(phi) - 1.0,
+                     math.sin(phi), lo, slack)
+
+
+def unit_push(P: np.ndarray, b0: float, b1: float, lo: float, slack: float) -> float:
+    """:func:`numeric_push` given ``b - a`` = ``(b0, b1)`` (the outgoing minus the incoming
+    unit direction; the push runs along it) and ``P`` a contiguous float64 (4, 2)."""
+    norm = math.hypot(b0, b1)
+    return float(_push_kernel(P, float(b0 / norm), float(b1 / norm), float(lo),
+                              float(slack)))

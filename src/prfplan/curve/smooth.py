@@ -46,7 +46,7 @@ from functools import cache
 
 import numpy as np
 
-from prfplan.curve._push_kernel import numeric_push
+from prfplan.curve._push_kernel import unit_push
 from prfplan.curve.bezier import BezierCurve
 from prfplan.errors import InputError, non_negative_metres, require
 
@@ -212,11 +212,25 @@ def _numeric_push(phi: float, slack: float) -> float:
     longer the nearest point).
 
     By symmetry only the first spiral and its tangent ray matter; the distance is exact
-    (a quintic's roots) and the push its root (compiled, :mod:`prfplan.curve._push_kernel`)."""
-    a = np.array([[1.0, 0.0]])
-    b = np.array([[math.cos(phi), math.sin(phi)]])
-    B, _ = blend_controls(np.zeros((1, 2)), a, b, np.ones(1))
-    return numeric_push(B[0], phi, SPIRAL_Q * math.sin(0.5 * phi), slack)
+    (a quintic's roots) and the push its root (compiled, :mod:`prfplan.curve._push_kernel`).
+    The spiral is :func:`blend_controls` of the unit blend at the origin written out in
+    scalars (the same operations, so the same bits), and the results are cached by
+    ``(phi, slack)``: the layout's fixed point asks for the same push again and again."""
+    key = (phi, slack)
+    push = _PUSHES.get(key)
+    if push is None:
+        if len(_PUSHES) >= _PUSH_CACHE:
+            _PUSHES.clear()
+        c, s = math.cos(phi), math.sin(phi)
+        P = np.array([[-1.0, 0.0], [-(1.0 - SPIRAL_G), 0.0], [-SPIRAL_Q, 0.0],
+                      [0.5 * (-SPIRAL_Q + SPIRAL_Q * c), 0.5 * (0.0 + SPIRAL_Q * s)]])
+        push = _PUSHES[key] = unit_push(P, c - 1.0, s, SPIRAL_Q * math.sin(0.5 * phi), slack)
+    return push
+
+
+#: numeric pushes by ``(phi rad, slack / d)`` (cleared when it holds :data:`_PUSH_CACHE`)
+_PUSHES: dict[tuple[float, float], float] = {}
+_PUSH_CACHE = 65536
 
 
 # --------------------------------------------------------------------------- layout
@@ -554,24 +568,31 @@ def _repair(failed: list[int], owners: list[tuple[int, int]], pieces: list[Bezie
 # --------------------------------------------------------------------------- main
 
 
+#: ``_lengths``' 8 panels x 16-point Gauss-Legendre rule on [0, 1]: parameters ``(128,)``,
+#: Bernstein weights of the hodograph ``(1, 128, 1)`` each, and the node weights ``(128,)``
+_GL_X, _GL_W = np.polynomial.legendre.leggauss(16)
+_LEN_T = ((np.arange(8)[:, None] + 0.5 * (_GL_X[None, :] + 1.0)) / 8.0).reshape(-1)
+_LEN_S = 1.0 - _LEN_T
+_LEN_C0 = (_LEN_S * _LEN_S)[None, :, None]
+_LEN_C1 = (2 * _LEN_S * _LEN_T)[None, :, None]
+_LEN_C2 = (_LEN_T * _LEN_T)[None, :, None]
+_LEN_W = np.tile(_GL_W, 8)
+
+
 def _lengths(controls: list[np.ndarray]) -> float:
     """Sum of arc lengths: exact for segments, 8 x 16-point Gauss-Legendre for cubics."""
     lines = [c for c in controls if len(c) == 2]
     cubics = np.array([c for c in controls if len(c) == 4]).reshape(-1, 4, 2)
     total = float(sum(np.hypot(*(c[1] - c[0])) for c in lines))
     if cubics.size:
-        x, w = np.polynomial.legendre.leggauss(16)
-        t = ((np.arange(8)[:, None] + 0.5 * (x[None, :] + 1.0)) / 8.0).reshape(-1)
         D = 3.0 * np.diff(cubics, axis=1)
-        s = 1.0 - t
-        v = (s * s)[None, :, None] * D[:, None, 0] + (2 * s * t)[None, :, None] * D[:, None, 1] \
-            + (t * t)[None, :, None] * D[:, None, 2]
-        total += float(np.hypot(v[..., 0], v[..., 1]).sum(axis=0) @ np.tile(w, 8)) / 16.0
+        v = _LEN_C0 * D[:, None, 0] + _LEN_C1 * D[:, None, 1] + _LEN_C2 * D[:, None, 2]
+        total += float(np.hypot(v[..., 0], v[..., 1]).sum(axis=0) @ _LEN_W) / 16.0
     return total
 
 
-def _result(controls: list[np.ndarray], verdicts: list[tuple[bool, float]], lay: _Layout,
-            repairs: int) -> SmoothCurve:
+def _result(controls: list[np.ndarray], pieces: list[BezierCurve],
+            verdicts: list[tuple[bool, float]], lay: _Layout, repairs: int) -> SmoothCurve:
     cubics = np.array([c for c in controls if len(c) == 4]).reshape(-1, 4, 2)
     kmax = float(_max_abs_curvature(cubics).max()) * (1.0 + 1e-9) if cubics.size else 0.0
     met = bool(np.all(lay.d >= lay.need * (1.0 - 1e-9)))
@@ -580,7 +601,7 @@ def _result(controls: list[np.ndarray], verdicts: list[tuple[bool, float]], lay:
     V.setflags(write=False)
     d = lay.d.copy()
     d.setflags(write=False)
-    return SmoothCurve(tuple(BezierCurve(c) for c in controls), all(ok for ok, _ in verdicts),
+    return SmoothCurve(tuple(pieces), all(ok for ok, _ in verdicts),
                        float(clearance), kmax, _lengths(controls), met, V, d, repairs)
 
 
@@ -614,7 +635,7 @@ def smooth_route(route, certify: Certify, *, min_turn_radius: float, slack: floa
                 F[1:-1].copy())
     cache: dict[bytes, tuple[bool, float]] = {}
     base = max(s, 1e-6 * scale)
-    last: SmoothCurve | None = None
+    last: tuple | None = None  # the latest round's (controls, pieces, verdicts, layout, round)
     for rnd in range(int(max_repairs) + 1):
         lay = _settle(st, R, 1e-10 * scale)
         if lay is None:
@@ -628,14 +649,15 @@ def smooth_route(route, certify: Certify, *, min_turn_radius: float, slack: floa
                 ok, clr = certify(p)
                 cache[key] = (bool(ok), float(clr))
             verdicts.append(cache[key])
-        last = _result(controls, verdicts, lay, rnd)
+        last = (controls, pieces, verdicts, lay, rnd)
         failed = [k for k, (ok, _) in enumerate(verdicts) if not ok]
         if not failed:
-            return last
+            break
         st = _repair(failed, owners, pieces, st, lay, locate, base)
     if last is None:  # no layout at all: the route itself, uncertified
         lay = _Layout(W.copy(), np.zeros((len(W) - 1, 2)), np.zeros(n), np.full(n, np.inf),
                       np.zeros(n))
         controls = [np.vstack((p, q)) for p, q in zip(W[:-1], W[1:], strict=True)]
-        return _result(controls, [(False, -math.inf)] * len(controls), lay, int(max_repairs))
-    return last
+        return _result(controls, [BezierCurve(c) for c in controls],
+                       [(False, -math.inf)] * len(controls), lay, int(max_repairs))
+    return _result(*last)  # the metrics of the returned round only
