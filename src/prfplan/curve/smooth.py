@@ -46,9 +46,11 @@ from functools import cache
 
 import numpy as np
 
+from prfplan.curve import _layout_kernel as _kernel
 from prfplan.curve._push_kernel import unit_push
 from prfplan.curve.bezier import BezierCurve
 from prfplan.errors import InputError, non_negative_metres, require
+from prfplan.jit import kernel_for
 
 __all__ = [
     "SPIRAL_G",
@@ -123,18 +125,19 @@ def blend_controls(W: np.ndarray, a: np.ndarray, b: np.ndarray,
 
 
 def _cubic_curvature(P: np.ndarray, t: np.ndarray) -> np.ndarray:
-    """Signed curvature of cubics ``P`` ``(n, 4, 2)`` at ``t`` ``(n, m)`` -> ``(n, m)``."""
-    D = np.diff(P, axis=1)  # (n, 3, 2)
-    DD = np.diff(D, axis=1)  # (n, 2, 2)
-    s = 1.0 - t
-    c = (s * s, 2.0 * s * t, t * t)
-    v = 3.0 * (c[0][..., None] * D[:, None, 0] + c[1][..., None] * D[:, None, 1]
-               + c[2][..., None] * D[:, None, 2])
-    w = 6.0 * (s[..., None] * DD[:, None, 0] + t[..., None] * DD[:, None, 1])
-    cross = v[..., 0] * w[..., 1] - v[..., 1] * w[..., 0]
-    sp = np.hypot(v[..., 0], v[..., 1])
+    """Signed curvature of cubics ``P`` ``(n, 4, 2)`` at ``t`` ``(n, m)`` (or ``(1, m)``,
+    the same parameters for every cubic) -> ``(n, m)``."""
+    n, m = P.shape[0], t.shape[1]
+    cross, sp = np.empty((n, m)), np.empty((n, m))
+    kernel_for(_kernel.cubic_terms, n * m)(P, t, cross, sp)
     with np.errstate(divide="ignore", invalid="ignore"):
         return np.where(sp > 0.0, cross / sp**3, 0.0)
+
+
+#: :func:`_max_abs_curvature`'s first grid ``(1, 129)``, zoom offsets ``(33,)`` and ends
+_CURVATURE_GRID = np.linspace(0.0, 1.0, 129)[None, :]
+_ZOOM_OFFSETS = np.linspace(-2.0, 2.0, 33)
+_CURVE_ENDS = np.array([[0.0, 1.0]])
 
 
 def _max_abs_curvature(P: np.ndarray) -> np.ndarray:
@@ -142,20 +145,20 @@ def _max_abs_curvature(P: np.ndarray) -> np.ndarray:
     n = P.shape[0]
     if n == 0:
         return np.zeros(0)
-    t = np.broadcast_to(np.linspace(0.0, 1.0, 129), (n, 129))
-    k = np.abs(_cubic_curvature(P, t))
+    P = np.ascontiguousarray(P, dtype=float)
+    rows = np.arange(n)
+    k = np.abs(_cubic_curvature(P, _CURVATURE_GRID))
     best = k.max(axis=1)
-    centre = t[np.arange(n), k.argmax(axis=1)]
+    centre = _CURVATURE_GRID[0, k.argmax(axis=1)]
     h = 1.0 / 128
-    offsets = np.linspace(-2.0, 2.0, 33)
     for _ in range(5):
-        tt = np.clip(centre[:, None] + h * offsets[None, :], 0.0, 1.0)
+        tt = np.clip(centre[:, None] + h * _ZOOM_OFFSETS[None, :], 0.0, 1.0)
         kk = np.abs(_cubic_curvature(P, tt))
         j = kk.argmax(axis=1)
-        centre = tt[np.arange(n), j]
-        best = np.maximum(best, kk[np.arange(n), j])
+        centre = tt[rows, j]
+        best = np.maximum(best, kk[rows, j])
         h *= 4.0 / 32.0
-    ends = np.abs(_cubic_curvature(P, np.tile([0.0, 1.0], (n, 1)))).max(axis=1)
+    ends = np.abs(_cubic_curvature(P, _CURVE_ENDS)).max(axis=1)
     return np.maximum(best, ends)
 
 
@@ -258,44 +261,52 @@ class _Layout:
     kmax: np.ndarray  # (K-2,) K(phi) of each blend
 
 
-def _geometry(V: np.ndarray, R: float, scale: np.ndarray, fixed: np.ndarray):
-    """Directions, turn angles, blend sizes of the polyline ``V`` (no blend at a fixed
-    vertex that does not turn: it lies on a straight run)."""
-    seg = np.diff(V, axis=0)
-    L = np.hypot(seg[:, 0], seg[:, 1])
-    u = seg / np.where(L > 0, L, 1.0)[:, None]
-    a, b = u[:-1], u[1:]
-    cross = a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]
-    phi = np.arctan2(np.abs(cross), np.einsum("ij,ij->i", a, b))
-    K, E = tabulated_blend_factors(phi)
-    need = np.where(fixed & (phi < _COLLINEAR), 0.0, K * R)
-    want = np.concatenate(([0.0], need * scale, [0.0]))
-    left = L[:-1] - np.minimum(want[:-2], 0.5 * L[:-1])
-    right = L[1:] - np.minimum(want[2:], 0.5 * L[1:])
-    d = np.maximum(np.minimum(want[1:-1], np.minimum(left, right)), 0.0)
-    return u, cross, phi, K, E, need, d
+class _Buffers:
+    """Work arrays of one :func:`_layout` call for a polygon of ``k`` points."""
+
+    def __init__(self, k: int):
+        n = k - 2
+        self.u = np.zeros((k - 1, 2))  # unit segment directions
+        self.L = np.zeros(k - 1)  # segment lengths m
+        self.cross, self.dot = np.zeros(n), np.zeros(n)  # of consecutive directions
+        self.K, self.E = np.zeros(n), np.zeros(n)  # blend factors
+        self.need, self.d = np.zeros(n), np.zeros(n)  # blend sizes asked / used m
+        self.bad = np.zeros(n, bool)  # flipped or reversed turns
+        self.p, self.nvec = np.zeros(n), np.zeros((n, 2))  # push m, direction
+        self.numeric = np.zeros(n, bool)  # push to be found numerically
 
 
-def _push(W: np.ndarray, u: np.ndarray, phi: np.ndarray, K: np.ndarray, E: np.ndarray,
-          d: np.ndarray, st: _State) -> np.ndarray:
-    """Pushed interior vertices ``(K-2, 2)`` for the given directions and blends."""
-    a, b = u[:-1], u[1:]
-    out = a - b
-    norm = np.hypot(out[:, 0], out[:, 1])
-    perp = st.sigma[:, None] * np.column_stack((a[:, 1], -a[:, 0]))  # outward for tiny phi
-    n = np.where((norm > 1e-12)[:, None], out / np.where(norm > 0, norm, 1.0)[:, None], perp)
-    p = E * d + st.slack
-    for i in np.flatnonzero(st.slack * K > d * (1.0 - 1e-12)):  # slack beyond the radius
-        p[i] = d[i] * _numeric_push(float(phi[i]), float(st.slack[i] / d[i])) if d[i] > 0 \
-            else st.slack[i]
-    p[st.fixed] = 0.0
-    return W[1:-1] + p[:, None] * n
+#: :func:`_layout_kernel.blends` constants: the joint curvature's factor (as
+#: :func:`_joint_curvature` evaluates it), Q, the table head-room, the collinear and the
+#: U-turn angle limits
+_BLEND_CONSTS = np.array([(2.0 / 3.0) * (1.0 - SPIRAL_G - SPIRAL_Q) / SPIRAL_Q**2, SPIRAL_Q,
+                          1.0 + _TABLE_HEADROOM, _COLLINEAR, math.pi - _UTURN])
 
 
-def _bad_turns(st: _State, cross: np.ndarray, phi: np.ndarray) -> np.ndarray:
-    """Interior vertices (0-based among them) whose turn flipped side or reversed."""
-    flipped = (st.sigma * cross < -1e-12) & ~st.fixed  # a fixed vertex may turn either way
-    return np.flatnonzero(flipped | (phi > math.pi - _UTURN))
+def _geometry(V: np.ndarray, st: _State, R: float, buf: _Buffers) -> tuple[np.ndarray, int]:
+    """Directions, turn angles ``phi`` (returned), blend factors and sizes of the polygon
+    ``V`` into ``buf`` (no blend at a fixed vertex that does not turn: it lies on a
+    straight run), and how many turns flipped side or reversed (``buf.bad``)."""
+    work = 4 * len(V)
+    kernel_for(_kernel.geometry, work)(V, buf.u, buf.L, buf.cross, buf.dot)
+    phi = np.arctan2(np.abs(buf.cross), buf.dot)  # numpy's arctan2: see _layout_kernel
+    nbad = kernel_for(_kernel.blends, work)(
+        phi, buf.L, buf.cross, st.sigma, st.scale, st.fixed, R, _BLEND_CONSTS, _TABLE_PHI,
+        _peak_to_joint(), buf.K, buf.E, buf.need, buf.d, buf.bad)
+    return phi, int(nbad)
+
+
+def _push(V: np.ndarray, st: _State, phi: np.ndarray, buf: _Buffers, damped: bool,
+          tol: float, far: float) -> int:
+    """One step of the interior vertices of ``V`` (in place) towards their pushed-out
+    positions for the blends in ``buf``; the :mod:`~prfplan.curve._layout_kernel` status."""
+    work = 4 * len(V)
+    d, p = buf.d, buf.p
+    if kernel_for(_kernel.push, work)(buf.u, buf.K, buf.E, d, st.sigma, st.slack, st.fixed,
+                                      p, buf.nvec, buf.numeric):
+        for i in np.flatnonzero(buf.numeric):  # slack beyond the radius
+            p[i] = d[i] * _numeric_push(float(phi[i]), float(st.slack[i] / d[i]))
+    return int(kernel_for(_kernel.advance, work)(V, st.W, p, buf.nvec, damped, tol, far))
 
 
 def _layout(st: _State, R: float, tol: float) -> _Layout | tuple[np.ndarray, np.ndarray]:
@@ -303,22 +314,24 @@ def _layout(st: _State, R: float, tol: float) -> _Layout | tuple[np.ndarray, np.
     (0-based among the interior ones) where a push reversed the turn or flipped its side,
     and of those, the nearly straight ones (:func:`_gentle_flips`)."""
     V = st.V.copy()
+    buf = _Buffers(len(V))
+    far = _far(st.W)
     for it in range(200):
-        u, cross, phi, K, E, need, d = _geometry(V, R, st.scale, st.fixed)
-        bad = _bad_turns(st, cross, phi)
-        if bad.size:
-            return bad, _gentle_flips(st, bad, cross)
-        inner = _push(st.W, u, phi, K, E, d, st)
-        step = inner - V[1:-1]
-        V[1:-1] += step if it < 30 else 0.5 * step
-        if not np.all(np.isfinite(V)) or np.abs(V - st.W).max() > _far(st.W):
+        phi, nbad = _geometry(V, st, R, buf)
+        if nbad:
+            bad = np.flatnonzero(buf.bad)
+            return bad, _gentle_flips(st, bad, buf.cross)
+        status = _push(V, st, phi, buf, it >= 30, tol, far)
+        if status == _kernel.DIVERGED:
             # diverging pushes (tiny blends between near U-turns): smaller blends and slack
             return np.arange(len(st.slack)), np.zeros(0, int)
-        if step.size == 0 or np.abs(step).max() <= tol:
+        if status == _kernel.CONVERGED:
             break
-    u, cross, phi, K, E, need, d = _geometry(V, R, st.scale, st.fixed)
-    bad = _bad_turns(st, cross, phi)
-    return (bad, _gentle_flips(st, bad, cross)) if bad.size else _Layout(V, u, d, need, K)
+    _, nbad = _geometry(V, st, R, buf)
+    if nbad:
+        bad = np.flatnonzero(buf.bad)
+        return bad, _gentle_flips(st, bad, buf.cross)
+    return _Layout(V, buf.u, buf.d, buf.need, buf.K)
 
 
 def _far(W: np.ndarray) -> float:
