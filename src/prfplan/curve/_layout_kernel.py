@@ -193,10 +193,11 @@ def advance(V, W, p, nvec, damped, tol, far):  # pragma: no cover - compiled
 
 @numba.njit(cache=True, nogil=True)
 def cubic_terms(P, t, cross, sp):  # pragma: no cover - compiled
-    """Fill ``cross`` (n, m) (velocity x acceleration) and ``sp`` (n, m) (speed) of the
-    cubics ``P`` (n, 4, 2) at parameters ``t`` (n, m), or (1, m) for the same ``m`` at
-    every cubic: the signed curvature is ``cross / sp**3`` (left to numpy, whose
-    vectorised power is not the C library's)."""
+    """Fill ``cross`` (n, m) (``|velocity x acceleration|``) and ``sp`` (n, m) (speed)
+    of the cubics ``P`` (n, 4, 2) at parameters ``t`` (n, m), or (1, m) for the same
+    ``m`` at every cubic, so that ``|curvature| = cross / sp**3`` (left to numpy, whose
+    vectorised power is not the C library's); where the speed is not > 0, ``cross`` is
+    0 and ``sp`` 1 (curvature 0)."""
     shared = t.shape[0] == 1
     for i in range(P.shape[0]):
         D = np.empty((3, 2))
@@ -215,5 +216,10 @@ def cubic_terms(P, t, cross, sp):  # pragma: no cover - compiled
             v1 = 3.0 * (c0 * D[0, 1] + c1 * D[1, 1] + c2 * D[2, 1])
             w0 = 6.0 * (s * DD[0, 0] + tj * DD[1, 0])
             w1 = 6.0 * (s * DD[0, 1] + tj * DD[1, 1])
-            cross[i, j] = v0 * w1 - v1 * w0
-            sp[i, j] = np.hypot(v0, v1)
+            speed = np.hypot(v0, v1)
+            if speed > 0.0:
+                cross[i, j] = abs(v0 * w1 - v1 * w0)
+                sp[i, j] = speed
+            else:
+                cross[i, j] = 0.0
+                sp[i, j] = 1.0

@@ -124,14 +124,13 @@ def blend_controls(W: np.ndarray, a: np.ndarray, b: np.ndarray,
     return B, E
 
 
-def _cubic_curvature(P: np.ndarray, t: np.ndarray) -> np.ndarray:
-    """Signed curvature of cubics ``P`` ``(n, 4, 2)`` at ``t`` ``(n, m)`` (or ``(1, m)``,
-    the same parameters for every cubic) -> ``(n, m)``."""
+def _abs_curvature(P: np.ndarray, t: np.ndarray) -> np.ndarray:
+    """``|curvature|`` of cubics ``P`` ``(n, 4, 2)`` at ``t`` ``(n, m)`` (or ``(1, m)``,
+    the same parameters for every cubic) -> ``(n, m)``; 0 where the speed is 0."""
     n, m = P.shape[0], t.shape[1]
     cross, sp = np.empty((n, m)), np.empty((n, m))
     kernel_for(_kernel.cubic_terms, n * m)(P, t, cross, sp)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        return np.where(sp > 0.0, cross / sp**3, 0.0)
+    return cross / sp**3  # the kernel set cross 0, speed 1 where the speed is not > 0
 
 
 #: :func:`_max_abs_curvature`'s first grid ``(1, 129)``, zoom offsets ``(33,)`` and ends
@@ -147,18 +146,19 @@ def _max_abs_curvature(P: np.ndarray) -> np.ndarray:
         return np.zeros(0)
     P = np.ascontiguousarray(P, dtype=float)
     rows = np.arange(n)
-    k = np.abs(_cubic_curvature(P, _CURVATURE_GRID))
-    best = k.max(axis=1)
-    centre = _CURVATURE_GRID[0, k.argmax(axis=1)]
-    h = 1.0 / 128
-    for _ in range(5):
-        tt = np.clip(centre[:, None] + h * _ZOOM_OFFSETS[None, :], 0.0, 1.0)
-        kk = np.abs(_cubic_curvature(P, tt))
-        j = kk.argmax(axis=1)
-        centre = tt[rows, j]
-        best = np.maximum(best, kk[rows, j])
-        h *= 4.0 / 32.0
-    ends = np.abs(_cubic_curvature(P, _CURVE_ENDS)).max(axis=1)
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        k = _abs_curvature(P, _CURVATURE_GRID)
+        best = k.max(axis=1)
+        centre = _CURVATURE_GRID[0, k.argmax(axis=1)]
+        h = 1.0 / 128
+        for _ in range(5):
+            tt = np.clip(centre[:, None] + h * _ZOOM_OFFSETS[None, :], 0.0, 1.0)
+            kk = _abs_curvature(P, tt)
+            j = kk.argmax(axis=1)
+            centre = tt[rows, j]
+            best = np.maximum(best, kk[rows, j])
+            h *= 4.0 / 32.0
+        ends = _abs_curvature(P, _CURVE_ENDS).max(axis=1)
     return np.maximum(best, ends)
 
 
@@ -397,8 +397,9 @@ def _build(lay: _Layout, eps: float) -> tuple[list[np.ndarray], list[tuple[int, 
     for i in range(len(V) - 1):
         blend = i + 1 < len(V) - 1 and d[i] > 0
         end = B[i, 0] if blend else V[i + 1]
-        if np.hypot(*(end - start)) > eps:
-            controls.append(np.vstack((start, end)))
+        apart = np.hypot(end[0] - start[0], end[1] - start[1]) > eps
+        if apart:
+            controls.append(np.array((start, end)))
             owners.append((0, i))
         elif blend:
             B[i, 0] = start  # the segment vanished: join exactly
@@ -406,7 +407,7 @@ def _build(lay: _Layout, eps: float) -> tuple[list[np.ndarray], list[tuple[int, 
             controls += [B[i], E[i]]
             owners += [(1, i + 1), (1, i + 1)]
             start = E[i, 3]
-        elif np.hypot(*(end - start)) > eps:  # a vertex without a blend (a fixed one)
+        elif apart:  # a vertex without a blend (a fixed one)
             start = end
     if owners and owners[-1][0] == 1:
         controls[-1] = controls[-1].copy()
@@ -594,14 +595,31 @@ _LEN_W = np.tile(_GL_W, 8)
 
 def _lengths(controls: list[np.ndarray]) -> float:
     """Sum of arc lengths: exact for segments, 8 x 16-point Gauss-Legendre for cubics."""
-    lines = [c for c in controls if len(c) == 2]
+    lines = np.array([c for c in controls if len(c) == 2]).reshape(-1, 2, 2)
     cubics = np.array([c for c in controls if len(c) == 4]).reshape(-1, 4, 2)
-    total = float(sum(np.hypot(*(c[1] - c[0])) for c in lines))
+    step = lines[:, 1] - lines[:, 0]
+    total = float(sum(np.hypot(step[:, 0], step[:, 1])))  # in order, as Python adds them
     if cubics.size:
         D = 3.0 * np.diff(cubics, axis=1)
         v = _LEN_C0 * D[:, None, 0] + _LEN_C1 * D[:, None, 1] + _LEN_C2 * D[:, None, 2]
         total += float(np.hypot(v[..., 0], v[..., 1]).sum(axis=0) @ _LEN_W) / 16.0
     return total
+
+
+def _pieces(controls: list[np.ndarray]) -> list[BezierCurve]:
+    """``[BezierCurve(c) for c in controls]`` for the layout's finite float64 controls:
+    the same read-only copies, validated at once instead of one by one (a non-finite
+    control point still raises, from :class:`BezierCurve`)."""
+    if not np.isfinite(np.concatenate(controls)).all():
+        return [BezierCurve(c) for c in controls]
+    pieces = []
+    for c in controls:
+        P = np.array(c, dtype=float, order="C", copy=True)
+        P.setflags(write=False)
+        piece = object.__new__(BezierCurve)
+        object.__setattr__(piece, "control", P)
+        pieces.append(piece)
+    return pieces
 
 
 def _result(controls: list[np.ndarray], pieces: list[BezierCurve],
@@ -654,7 +672,7 @@ def smooth_route(route, certify: Certify, *, min_turn_radius: float, slack: floa
         if lay is None:
             break
         controls, owners = _build(lay, 1e-12 * scale)
-        pieces = [BezierCurve(c) for c in controls]
+        pieces = _pieces(controls)
         verdicts = []
         for c, p in zip(controls, pieces, strict=True):
             key = c.tobytes()
