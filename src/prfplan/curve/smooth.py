@@ -261,21 +261,6 @@ class _Layout:
     kmax: np.ndarray  # (K-2,) K(phi) of each blend
 
 
-class _Buffers:
-    """Work arrays of one :func:`_layout` call for a polygon of ``k`` points."""
-
-    def __init__(self, k: int):
-        n = k - 2
-        self.u = np.zeros((k - 1, 2))  # unit segment directions
-        self.L = np.zeros(k - 1)  # segment lengths m
-        self.cross, self.dot = np.zeros(n), np.zeros(n)  # of consecutive directions
-        self.K, self.E = np.zeros(n), np.zeros(n)  # blend factors
-        self.need, self.d = np.zeros(n), np.zeros(n)  # blend sizes asked / used m
-        self.bad = np.zeros(n, bool)  # flipped or reversed turns
-        self.p, self.nvec = np.zeros(n), np.zeros((n, 2))  # push m, direction
-        self.numeric = np.zeros(n, bool)  # push to be found numerically
-
-
 #: :func:`_layout_kernel.blends` constants: the joint curvature's factor (as
 #: :func:`_joint_curvature` evaluates it), Q, the table head-room, the collinear and the
 #: U-turn angle limits
@@ -283,30 +268,55 @@ _BLEND_CONSTS = np.array([(2.0 / 3.0) * (1.0 - SPIRAL_G - SPIRAL_Q) / SPIRAL_Q**
                           1.0 + _TABLE_HEADROOM, _COLLINEAR, math.pi - _UTURN])
 
 
-def _geometry(V: np.ndarray, st: _State, R: float, buf: _Buffers) -> tuple[np.ndarray, int]:
-    """Directions, turn angles ``phi`` (returned), blend factors and sizes of the polygon
-    ``V`` into ``buf`` (no blend at a fixed vertex that does not turn: it lies on a
-    straight run), and how many turns flipped side or reversed (``buf.bad``)."""
-    work = 4 * len(V)
-    kernel_for(_kernel.geometry, work)(V, buf.u, buf.L, buf.cross, buf.dot)
-    phi = np.arctan2(np.abs(buf.cross), buf.dot)  # numpy's arctan2: see _layout_kernel
-    nbad = kernel_for(_kernel.blends, work)(
-        phi, buf.L, buf.cross, st.sigma, st.scale, st.fixed, R, _BLEND_CONSTS, _TABLE_PHI,
-        _peak_to_joint(), buf.K, buf.E, buf.need, buf.d, buf.bad)
-    return phi, int(nbad)
+class _Rounds:
+    """The rounds of one :func:`_layout` call: work arrays for a polygon ``V`` (K, 2)
+    (moved in place) and the kernels' argument lists, bound once."""
 
+    def __init__(self, V: np.ndarray, st: _State, R: float, tol: float):
+        k = len(V)
+        n = k - 2
+        self.V, self.st = V, st
+        self.u = np.zeros((k - 1, 2))  # unit segment directions
+        L = np.zeros(k - 1)  # segment lengths m
+        self.cross, dot = np.zeros(n), np.zeros(n)  # of consecutive directions
+        self.abs_cross, self.phi = np.zeros(n), np.zeros(n)  # turn angles rad
+        self.K, E = np.zeros(n), np.zeros(n)  # blend factors
+        self.need, self.d = np.zeros(n), np.zeros(n)  # blend sizes asked / used m
+        self.bad = np.zeros(n, bool)  # flipped or reversed turns
+        self.p, nvec = np.zeros(n), np.zeros((n, 2))  # push m, direction
+        self.numeric = np.zeros(n, bool)  # push to be found numerically
+        self.dot = dot
+        work = 4 * k
+        self._geometry = kernel_for(_kernel.geometry, work)
+        self._blends = kernel_for(_kernel.blends, work)
+        self._push = kernel_for(_kernel.push, work)
+        self._advance = kernel_for(_kernel.advance, work)
+        self._geometry_args = (V, self.u, L, self.cross, dot)
+        self._blends_args = (self.phi, L, self.cross, st.sigma, st.scale, st.fixed, R,
+                             _BLEND_CONSTS, _TABLE_PHI, _peak_to_joint(), self.K, E,
+                             self.need, self.d, self.bad)
+        self._push_args = (self.u, self.K, E, self.d, st.sigma, st.slack, st.fixed, self.p,
+                           nvec, self.numeric)
+        self._advance_args = (V, st.W, self.p, nvec)
+        self._limits = (tol, _far(st.W))
 
-def _push(V: np.ndarray, st: _State, phi: np.ndarray, buf: _Buffers, damped: bool,
-          tol: float, far: float) -> int:
-    """One step of the interior vertices of ``V`` (in place) towards their pushed-out
-    positions for the blends in ``buf``; the :mod:`~prfplan.curve._layout_kernel` status."""
-    work = 4 * len(V)
-    d, p = buf.d, buf.p
-    if kernel_for(_kernel.push, work)(buf.u, buf.K, buf.E, d, st.sigma, st.slack, st.fixed,
-                                      p, buf.nvec, buf.numeric):
-        for i in np.flatnonzero(buf.numeric):  # slack beyond the radius
-            p[i] = d[i] * _numeric_push(float(phi[i]), float(st.slack[i] / d[i]))
-    return int(kernel_for(_kernel.advance, work)(V, st.W, p, buf.nvec, damped, tol, far))
+    def blends(self) -> int:
+        """Directions, turn angles, blend factors and sizes of the polygon (no blend at a
+        fixed vertex that does not turn: it lies on a straight run); returns how many
+        turns flipped side or reversed (``self.bad``)."""
+        self._geometry(*self._geometry_args)
+        # numpy's arctan2 (see _layout_kernel), into the array the kernel reads
+        np.arctan2(np.abs(self.cross, out=self.abs_cross), self.dot, out=self.phi)
+        return int(self._blends(*self._blends_args))
+
+    def step(self, damped: bool) -> int:
+        """One step of the interior vertices towards their pushed-out positions for the
+        current blends; the :mod:`~prfplan.curve._layout_kernel` status."""
+        if self._push(*self._push_args):
+            st, d, p, phi = self.st, self.d, self.p, self.phi
+            for i in np.flatnonzero(self.numeric):  # slack beyond the radius
+                p[i] = d[i] * _numeric_push(float(phi[i]), float(st.slack[i] / d[i]))
+        return int(self._advance(*self._advance_args, damped, *self._limits))
 
 
 def _layout(st: _State, R: float, tol: float) -> _Layout | tuple[np.ndarray, np.ndarray]:
@@ -314,24 +324,21 @@ def _layout(st: _State, R: float, tol: float) -> _Layout | tuple[np.ndarray, np.
     (0-based among the interior ones) where a push reversed the turn or flipped its side,
     and of those, the nearly straight ones (:func:`_gentle_flips`)."""
     V = st.V.copy()
-    buf = _Buffers(len(V))
-    far = _far(st.W)
+    rounds = _Rounds(V, st, R, tol)
     for it in range(200):
-        phi, nbad = _geometry(V, st, R, buf)
-        if nbad:
-            bad = np.flatnonzero(buf.bad)
-            return bad, _gentle_flips(st, bad, buf.cross)
-        status = _push(V, st, phi, buf, it >= 30, tol, far)
+        if rounds.blends():
+            bad = np.flatnonzero(rounds.bad)
+            return bad, _gentle_flips(st, bad, rounds.cross)
+        status = rounds.step(it >= 30)
         if status == _kernel.DIVERGED:
             # diverging pushes (tiny blends between near U-turns): smaller blends and slack
             return np.arange(len(st.slack)), np.zeros(0, int)
         if status == _kernel.CONVERGED:
             break
-    _, nbad = _geometry(V, st, R, buf)
-    if nbad:
-        bad = np.flatnonzero(buf.bad)
-        return bad, _gentle_flips(st, bad, buf.cross)
-    return _Layout(V, buf.u, buf.d, buf.need, buf.K)
+    if rounds.blends():
+        bad = np.flatnonzero(rounds.bad)
+        return bad, _gentle_flips(st, bad, rounds.cross)
+    return _Layout(V, rounds.u, rounds.d, rounds.need, rounds.K)
 
 
 def _far(W: np.ndarray) -> float:
