@@ -32,7 +32,7 @@ import numpy as np
 from numba.extending import register_jitable
 
 __all__ = ["CONVERGED", "DIVERGED", "RUNNING", "advance", "blends", "cubic_terms", "geometry",
-           "push"]
+           "push", "spirals"]
 
 #: :func:`advance` results
 RUNNING, CONVERGED, DIVERGED = 0, 1, 2
@@ -223,3 +223,24 @@ def cubic_terms(P, t, cross, sp):  # pragma: no cover - compiled
             else:
                 cross[i, j] = 0.0
                 sp[i, j] = 1.0
+
+
+@numba.njit(cache=True, nogil=True)
+def spirals(W, a, b, d, g, q, B, E):  # pragma: no cover - compiled
+    """Fill ``B`` and ``E`` (n, 4, 2) with the spiral pairs of
+    :func:`prfplan.curve.smooth.blend_controls` (``g``/``q``: SPIRAL_G/SPIRAL_Q) at the
+    vertices ``W`` (n, 2), unit directions ``a``/``b`` (n, 2), sizes ``d`` (n,)."""
+    for i in range(W.shape[0]):
+        for c in range(2):
+            da = d[i] * a[i, c]
+            db = d[i] * b[i, c]
+            w = W[i, c]
+            B[i, 0, c] = w - da
+            B[i, 1, c] = w - (1.0 - g) * da
+            B[i, 2, c] = w - q * da
+            E[i, 1, c] = w + q * db
+            E[i, 2, c] = w + (1.0 - g) * db
+            E[i, 3, c] = w + db
+            mid = 0.5 * (B[i, 2, c] + E[i, 1, c])
+            B[i, 3, c] = mid
+            E[i, 0, c] = mid

@@ -115,12 +115,12 @@ def blend_controls(W: np.ndarray, a: np.ndarray, b: np.ndarray,
     ``a``/``b`` ``(n, 2)``: unit incoming/outgoing directions; ``d`` ``(n,)``: blend sizes
     (m).  Returns ``(first [B0 B1 B2 B3], second [E3 E2 E1 E0])``, both in travel order.
     """
-    da, db = (d[:, None] * a), (d[:, None] * b)
-    B = np.stack((W - da, W - (1.0 - SPIRAL_G) * da, W - SPIRAL_Q * da, W), axis=1)
-    E = np.stack((W, W + SPIRAL_Q * db, W + (1.0 - SPIRAL_G) * db, W + db), axis=1)
-    mid = 0.5 * (B[:, 2] + E[:, 1])
-    B[:, 3] = mid
-    E[:, 0] = mid
+    n = len(d)
+    B, E = np.empty((n, 4, 2)), np.empty((n, 4, 2))
+    kernel_for(_kernel.spirals, 8 * n)(
+        np.ascontiguousarray(W, dtype=float), np.ascontiguousarray(a, dtype=float),
+        np.ascontiguousarray(b, dtype=float), np.ascontiguousarray(d, dtype=float),
+        SPIRAL_G, SPIRAL_Q, B, E)
     return B, E
 
 

@@ -451,7 +451,9 @@ def fit_route(world: PlanningWorld, route: np.ndarray, tolerance: float, spacing
         # no layout settled: the route itself came back, never certified
         return _FAILED
     chunks = [samples[p.control.tobytes()] for p in curve.pieces]
-    kappa = max((piece_metrics(p)[1] for p in curve.pieces), default=0.0)
+    # a straight piece's curvature is 0 (piece_metrics says so without being asked)
+    kappa = max((piece_metrics(p)[1] if p.degree > 1 else 0.0 for p in curve.pieces),
+                default=0.0)
     return SmoothFit(curve.pieces, join_samples(chunks), curve.ok, curve.min_clearance,
                      curve.length, max(curve.max_curvature, kappa), curve.radius_met)
 
