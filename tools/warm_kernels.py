@@ -18,6 +18,7 @@ def main() -> None:
     import prfplan
     from prfplan import jit
     from prfplan.bench.suite.cases import random_case
+    from prfplan.curve.smooth import smooth_route
     from prfplan.engine.warmup import warm_up
     from prfplan.grid.exact import ExactReference
     from prfplan.sim import simulate_fleet
@@ -38,6 +39,8 @@ def main() -> None:
     occ[1:5, 3] = True
     ExactReference(occ).path((0.0, 2.0), (7.0, 2.0), radius=0.3)  # the disc reference
     simulate_fleet(load_scenario(examples / "dyn_swap_ends.yaml"), t_max=2.0)
+    smooth_route([[0.0, 0.0], [10.0, 0.0], [10.0, 10.0]], lambda piece: (True, 1.0),
+                 min_turn_radius=0.1, slack=3.0)  # a slack beyond the radius: numeric push
 
 
 if __name__ == "__main__":

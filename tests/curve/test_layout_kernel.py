@@ -1,0 +1,174 @@
+"""The smooth layout's kernels (prfplan.curve._layout_kernel) give the same bits as the
+numpy expressions they replaced, compiled and as Python bodies."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from prfplan.curve import _layout_kernel as K
+from prfplan.curve import smooth
+from prfplan.curve._push_kernel import numeric_push
+
+RNG = np.random.default_rng(20261215)
+
+
+def _both(kernel, *args):
+    """Run the compiled kernel and its Python body on copies of ``args``; the copies
+    after each run and the returned values."""
+    out = []
+    for body in (kernel, kernel.py_func):
+        copies = [a.copy() if isinstance(a, np.ndarray) else a for a in args]
+        out.append((body(*copies), copies))
+    return out
+
+
+def _same(x, y) -> bool:
+    return all(np.array_equal(a, b, equal_nan=True) if isinstance(a, np.ndarray) else a == b
+               for a, b in zip(x, y, strict=True))
+
+
+def _polygon(k: int) -> np.ndarray:
+    V = np.cumsum(RNG.normal(size=(k, 2)) * RNG.uniform(0.01, 5.0), axis=0)
+    V[k // 2] = V[k // 2 - 1]  # a zero-length segment
+    return V
+
+
+def test_geometry_matches_numpy():
+    V = _polygon(40)
+    (_, comp), (_, py) = _both(K.geometry, V, np.zeros((39, 2)), np.zeros(39), np.zeros(38),
+                               np.zeros(38))
+    assert _same(comp, py)
+    _, u, L, cross, dot = comp
+    seg = np.diff(V, axis=0)
+    L0 = np.hypot(seg[:, 0], seg[:, 1])
+    u0 = seg / np.where(L0 > 0, L0, 1.0)[:, None]
+    a, b = u0[:-1], u0[1:]
+    assert np.array_equal(L, L0) and np.array_equal(u, u0)
+    assert np.array_equal(cross, a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0])
+    assert np.array_equal(dot, np.einsum("ij,ij->i", a, b))
+
+
+def test_blends_match_the_tabulated_factors_and_the_numpy_sizes():
+    n = 400
+    phi = np.concatenate((RNG.uniform(0.0, math.pi, n - 6),
+                          [0.0, 1e-12, math.pi - 1e-10, math.pi, smooth._TABLE_PHI[7], 3.0]))
+    L = RNG.uniform(0.0, 3.0, n + 1)
+    cross = RNG.normal(size=n)
+    sigma = np.sign(RNG.normal(size=n))
+    scale = RNG.choice([1.0, 0.5, 0.25], n)
+    fixed = RNG.random(n) < 0.2
+    R = 0.7
+    args = (phi, L, cross, sigma, scale, fixed, R, smooth._BLEND_CONSTS, smooth._TABLE_PHI,
+            smooth._peak_to_joint(), np.zeros(n), np.zeros(n), np.zeros(n), np.zeros(n),
+            np.zeros(n, bool))
+    (nbad, comp), (nbad_py, py) = _both(K.blends, *args)
+    assert nbad == nbad_py and _same(comp, py)
+    Kf, E, need, d, bad = comp[10:]
+    K0, E0 = smooth.tabulated_blend_factors(phi)
+    assert np.array_equal(Kf, K0) and np.array_equal(E, E0)
+    need0 = np.where(fixed & (phi < smooth._COLLINEAR), 0.0, K0 * R)
+    want = np.concatenate(([0.0], need0 * scale, [0.0]))
+    left = L[:-1] - np.minimum(want[:-2], 0.5 * L[:-1])
+    right = L[1:] - np.minimum(want[2:], 0.5 * L[1:])
+    assert np.array_equal(need, need0)
+    assert np.array_equal(d, np.maximum(np.minimum(want[1:-1], np.minimum(left, right)), 0.0))
+    flipped = (sigma * cross < -1e-12) & ~fixed
+    assert np.array_equal(bad, flipped | (phi > math.pi - smooth._UTURN))
+    assert nbad == bad.sum() > 0
+
+
+def test_push_and_advance_match_numpy():
+    k = 30
+    n = k - 2
+    V = _polygon(k)
+    u = np.zeros((k - 1, 2))
+    K.geometry(V, u, np.zeros(k - 1), np.zeros(n), np.zeros(n))
+    u[5] = u[4]  # a straight vertex: the normal on the sigma side
+    Kf, E, d = RNG.uniform(0.1, 3.0, n), RNG.uniform(0.0, 0.4, n), RNG.uniform(0.0, 2.0, n)
+    d[3] = 0.0
+    sigma = np.sign(RNG.normal(size=n))
+    slack = RNG.uniform(0.0, 0.5, n)
+    fixed = RNG.random(n) < 0.2
+    args = (u, Kf, E, d, sigma, slack, fixed, np.zeros(n), np.zeros((n, 2)), np.zeros(n, bool))
+    (count, comp), (count_py, py) = _both(K.push, *args)
+    assert count == count_py and _same(comp, py)
+    p, nvec, numeric = comp[7:]
+    a, b = u[:-1], u[1:]
+    out = a - b
+    norm = np.hypot(out[:, 0], out[:, 1])
+    perp = sigma[:, None] * np.column_stack((a[:, 1], -a[:, 0]))
+    n0 = np.where((norm > 1e-12)[:, None], out / np.where(norm > 0, norm, 1.0)[:, None], perp)
+    assert np.array_equal(nvec, n0)
+    beyond = slack * Kf > d * (1.0 - 1e-12)
+    assert np.array_equal(numeric, beyond & (d > 0) & ~fixed) and count == numeric.sum()
+    p0 = np.where(beyond & (d <= 0), slack, E * d + slack)
+    p0[fixed] = 0.0
+    assert np.array_equal(np.where(numeric, 0.0, p), np.where(numeric, 0.0, p0))
+    W = V + RNG.normal(size=V.shape) * 1e-3
+    for damped in (False, True):
+        (status, comp), (status_py, py) = _both(K.advance, V, W, p0, n0, damped, 1e-9, 1e3)
+        assert status == status_py == K.RUNNING and _same(comp, py)
+        step = W[1:-1] + p0[:, None] * n0 - V[1:-1]
+        moved = V.copy()
+        moved[1:-1] += 0.5 * step if damped else step
+        assert np.array_equal(comp[0], moved)
+    assert K.advance(V.copy(), W, p0, n0, False, 1e-9, 1e-6) == K.DIVERGED
+    still = W.copy()
+    still[1:-1] += p0[:, None] * n0
+    assert K.advance(still, W, p0, n0, False, 0.0, 1e3) == K.CONVERGED
+
+
+@pytest.mark.parametrize("m", [1, 33, 129])
+def test_cubic_terms_give_numpy_curvature(m: int):
+    n = 50
+    P = RNG.normal(size=(n, 4, 2)) * RNG.uniform(0.01, 50.0, (n, 1, 1))
+    P[0] = 1.0  # all control points equal: speed 0, curvature 0
+    t = RNG.uniform(0.0, 1.0, (1 if m == 129 else n, m))
+    (_, comp), (_, py) = _both(K.cubic_terms, P, t, np.zeros((n, m)), np.zeros((n, m)))
+    assert _same(comp, py)
+    cross, sp = comp[2], comp[3]
+    tt = np.broadcast_to(t, (n, m))
+    D = np.diff(P, axis=1)
+    DD = np.diff(D, axis=1)
+    s = 1.0 - tt
+    v = 3.0 * ((s * s)[..., None] * D[:, None, 0] + (2.0 * s * tt)[..., None] * D[:, None, 1]
+               + (tt * tt)[..., None] * D[:, None, 2])
+    w = 6.0 * (s[..., None] * DD[:, None, 0] + tt[..., None] * DD[:, None, 1])
+    c0 = v[..., 0] * w[..., 1] - v[..., 1] * w[..., 0]
+    sp0 = np.hypot(v[..., 0], v[..., 1])
+    with np.errstate(divide="ignore", invalid="ignore"):
+        k0 = np.abs(np.where(sp0 > 0.0, c0 / sp0**3, 0.0))
+    assert np.array_equal(cross / sp**3, k0)
+    assert np.all(k0[0] == 0.0)
+
+
+def test_spirals_match_the_stacked_formula():
+    n = 60
+    W = RNG.normal(size=(n, 2)) * 30.0
+    a, b = RNG.normal(size=(n, 2)), RNG.normal(size=(n, 2))
+    d = RNG.uniform(0.0, 4.0, n)
+    (_, comp), (_, py) = _both(K.spirals, W, a, b, d, smooth.SPIRAL_G, smooth.SPIRAL_Q,
+                               np.zeros((n, 4, 2)), np.zeros((n, 4, 2)))
+    assert _same(comp, py)
+    G, Q = smooth.SPIRAL_G, smooth.SPIRAL_Q
+    da, db = d[:, None] * a, d[:, None] * b
+    B = np.stack((W - da, W - (1.0 - G) * da, W - Q * da, W), axis=1)
+    E = np.stack((W, W + Q * db, W + (1.0 - G) * db, W + db), axis=1)
+    B[:, 3] = E[:, 0] = 0.5 * (B[:, 2] + E[:, 1])
+    assert np.array_equal(comp[6], B) and np.array_equal(comp[7], E)
+    assert all(np.array_equal(x, y) for x, y in zip(smooth.blend_controls(W, a, b, d), (B, E),
+                                                     strict=True))
+
+
+def test_scalar_numeric_push_is_the_vectorised_one():
+    """smooth._numeric_push (scalars, cached) against numeric_push on blend_controls."""
+    for phi, slack in ((0.3, 2.0), (1.2, 0.9), (2.5, 5.0), (0.05, 30.0)):
+        a = np.array([[1.0, 0.0]])
+        b = np.array([[math.cos(phi), math.sin(phi)]])
+        B, _ = smooth.blend_controls(np.zeros((1, 2)), a, b, np.ones(1))
+        want = numeric_push(B[0], phi, smooth.SPIRAL_Q * math.sin(0.5 * phi), slack)
+        assert smooth._numeric_push(phi, slack) == want
+        assert smooth._numeric_push(phi, slack) == want  # from the cache
