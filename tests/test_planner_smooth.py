@@ -297,6 +297,31 @@ def test_robot_with_radius_never_uses_a_pinch(tmp_path):
     assert result.metrics["curve_length"] > 1.3 * _exact_length(grid, start, goal)
 
 
+def test_has_pinches_is_true_exactly_where_a_corner_is_a_pinch(tmp_path):
+    """has_pinches (which lets smooth_pair skip the through-the-pinch attempt) against
+    the corner test pinch_gates applies along a path (_pinch_sign), at every lattice
+    corner in and around random grids and PINCH (with and without its pinch)."""
+    from prfplan.grid.lattice import Grid
+    from prfplan.planner.relax import _pinch_sign, has_pinches
+
+    rng = np.random.default_rng(8)
+    closed = [row[:4] + "@" + row[5:] if k == 3 else row for k, row in enumerate(PINCH)]
+    grids = [small_grid(PINCH, tmp_path), small_grid(closed, tmp_path)]
+    grids += [Grid.from_occupancy(rng.random((h, w)) < p)
+              for h, w, p in ((5, 7, 0.3), (6, 6, 0.5), (9, 4, 0.2), (8, 8, 0.05))
+              for _ in range(6)]
+    seen = set()
+    for grid in grids:
+        occ = np.asarray(grid.fault, bool)
+        h, w = occ.shape
+        any_pinch = any(_pinch_sign(occ, a, b) is not None
+                        for a in range(-1, w + 2) for b in range(-1, h + 2))
+        assert has_pinches(grid) == any_pinch
+        seen.add(any_pinch)
+    assert has_pinches(grids[0]) and not has_pinches(grids[1])
+    assert seen == {True, False}
+
+
 @needs_maps
 def test_movingai_pinch_case_is_near_optimal():
     """random-32-32-20 (24, 5) -> (12, 12): the optimum leaves the goal through the pinch

@@ -46,7 +46,9 @@ from prfplan.curve.bezier import BezierCurve
 from prfplan.curve.collision import Checker
 from prfplan.curve.smooth import smooth_route
 from prfplan.errors import InputError
+from prfplan.grid.cache import GridCache
 from prfplan.grid.exact import ExactPath, ExactReference
+from prfplan.grid.lattice import Grid
 from prfplan.planner.optimal import exact_reference, obstacle_points, open_reference
 from prfplan.planner.world import PlanningWorld
 
@@ -381,6 +383,24 @@ def same_way_round(world: PlanningWorld, route: np.ndarray, other: np.ndarray) -
     return True
 
 
+#: per grid content: does it have a diagonal pinch (see :func:`has_pinches`)
+_PINCHES = GridCache(max_entries=8)
+
+
+def has_pinches(grid: Grid) -> bool:
+    """Do two of ``grid``'s fault squares touch at one corner only (a diagonal pinch, the
+    pattern :func:`_pinch_sign` looks for; at the map's border the outside blocks two
+    neighbouring quadrants, so no pinch lies there)?  Without one, :func:`pinch_gates`
+    finds none on any path and :func:`_through_pinches` is ``None``: it is not tried.
+    Cached per grid content."""
+    def build() -> bool:
+        f = np.asarray(grid.fault, bool)
+        a, b, c, d = f[:-1, :-1], f[:-1, 1:], f[1:, :-1], f[1:, 1:]
+        return bool(np.any((a & d & ~b & ~c) | (b & c & ~a & ~d)))
+
+    return bool(_PINCHES.get(grid, "pinches", build))
+
+
 _FAILED = SmoothFit((), np.empty((0, 2)), False, -np.inf, np.inf, np.inf, False)
 
 
@@ -393,7 +413,7 @@ def smooth_pair(world: PlanningWorld, nodes: np.ndarray, tolerance: float, spaci
     if taut is not None:
         fit = fit_route(world, taut, tolerance, spacing, min_turn_radius, margin)
         gated = _through_pinches(world, nodes, taut, tolerance, spacing, min_turn_radius,
-                                 margin)
+                                 margin) if has_pinches(world.grid) else None
         fits = [f for f in (fit, gated) if f is not None and f.ok]
         if fits:
             return min(fits, key=lambda f: f.length)
