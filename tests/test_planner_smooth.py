@@ -302,7 +302,7 @@ def test_has_pinches_is_true_exactly_where_a_corner_is_a_pinch(tmp_path):
     the corner test pinch_gates applies along a path (_pinch_sign), at every lattice
     corner in and around random grids and PINCH (with and without its pinch)."""
     from prfplan.grid.lattice import Grid
-    from prfplan.planner.relax import _pinch_sign, has_pinches
+    from prfplan.planner.relax import _pinch_sign, has_pinches, pinch_corners
 
     rng = np.random.default_rng(8)
     closed = [row[:4] + "@" + row[5:] if k == 3 else row for k, row in enumerate(PINCH)]
@@ -320,6 +320,35 @@ def test_has_pinches_is_true_exactly_where_a_corner_is_a_pinch(tmp_path):
         seen.add(any_pinch)
     assert has_pinches(grids[0]) and not has_pinches(grids[1])
     assert seen == {True, False}
+    pinch = grids[0].node_xy([(4, 3)])[0] + 0.5 * grids[0].cell  # where the curve passes
+    assert np.array_equal(pinch_corners(grids[0]), pinch[None])
+
+
+def test_pinch_bound_never_skips_a_shorter_way_through_a_pinch(tmp_path):
+    """smooth_pair tries the through-the-pinch curve only where a path through a pinch
+    can be shorter than the pinch-closed one; where it skips, the attempt gives None."""
+    from prfplan.planner.relax import _pinch_may_shorten, _through_pinches, taut_route
+    from prfplan.planner.world import world_from_grid
+
+    grid = small_grid(PINCH, tmp_path)
+    world = world_from_grid(grid, ())
+    options = PlanOptions()
+    tol, spacing = options.tolerance_for(grid.cell), options.spacing_for(grid.cell)
+    radius = options.turn_radius_for(grid.cell)
+    tried = skipped = 0
+    free = [(i, j) for j in range(8) for i in range(10) if not grid.occupied[j, i]]
+    for a, b in [(free[k], free[-1 - 3 * k]) for k in range(0, len(free) // 3, 2)]:
+        nodes = grid.node_xy([a, b])
+        taut = taut_route(world, nodes)
+        if taut is None:
+            continue
+        gated = _through_pinches(world, nodes, taut, tol, spacing, radius, 0.02 * grid.cell)
+        if _pinch_may_shorten(world, nodes, taut):
+            tried += 1
+        else:
+            skipped += 1
+            assert gated is None
+    assert tried and skipped
 
 
 @needs_maps

@@ -383,22 +383,46 @@ def same_way_round(world: PlanningWorld, route: np.ndarray, other: np.ndarray) -
     return True
 
 
-#: per grid content: does it have a diagonal pinch (see :func:`has_pinches`)
+#: per grid content: its diagonal pinches (see :func:`pinch_corners`)
 _PINCHES = GridCache(max_entries=8)
+#: margin (cells) on the length bound of :func:`_pinch_may_shorten`: far above the
+#: rounding of path lengths and the 1e-9 cell of :func:`_lattice_points`
+PINCH_BOUND_CELLS = 1e-6
+
+
+def pinch_corners(grid: Grid) -> np.ndarray:
+    """The diagonal pinches ``(P, 2)`` (m) of ``grid``: the corners where two fault squares
+    touch at that corner only, the pattern :func:`_pinch_sign` looks for (at the map's
+    border the outside blocks two neighbouring quadrants, so no pinch lies there).
+    Cached per grid content."""
+    def build() -> np.ndarray:
+        f = np.asarray(grid.fault, bool)
+        a, b, c, d = f[:-1, :-1], f[:-1, 1:], f[1:, :-1], f[1:, 1:]
+        jj, ii = np.nonzero((a & d & ~b & ~c) | (b & c & ~a & ~d))
+        corners = np.asarray(grid.origin, float) + (np.column_stack((ii, jj)) + 0.5) * grid.cell
+        corners.setflags(write=False)
+        return corners
+
+    return _PINCHES.get(grid, "pinches", build)
 
 
 def has_pinches(grid: Grid) -> bool:
-    """Do two of ``grid``'s fault squares touch at one corner only (a diagonal pinch, the
-    pattern :func:`_pinch_sign` looks for; at the map's border the outside blocks two
-    neighbouring quadrants, so no pinch lies there)?  Without one, :func:`pinch_gates`
-    finds none on any path and :func:`_through_pinches` is ``None``: it is not tried.
-    Cached per grid content."""
-    def build() -> bool:
-        f = np.asarray(grid.fault, bool)
-        a, b, c, d = f[:-1, :-1], f[:-1, 1:], f[1:, :-1], f[1:, 1:]
-        return bool(np.any((a & d & ~b & ~c) | (b & c & ~a & ~d)))
+    """Has ``grid`` a diagonal pinch (:func:`pinch_corners`)?"""
+    return len(pinch_corners(grid)) > 0
 
-    return bool(_PINCHES.get(grid, "pinches", build))
+
+def _pinch_may_shorten(world: PlanningWorld, nodes: np.ndarray, taut: np.ndarray) -> bool:
+    """Can :func:`_through_pinches` give a curve?  Only along an exact path through a
+    pinch ``P`` (:func:`pinch_gates`) shorter than ``taut`` by 1e-9 cell; such a path is
+    at least ``|start P| + |P goal|`` long (less the 1e-9 cell it may pass ``P`` by), so
+    without a pinch, or when that bound exceeds the length of ``taut`` for every pinch
+    (plus :data:`PINCH_BOUND_CELLS`), it is ``None`` and need not be tried."""
+    corners = pinch_corners(world.grid)
+    if len(corners) == 0:
+        return False
+    start, goal = np.asarray(nodes[0], float), np.asarray(nodes[-1], float)
+    via = np.hypot(*(corners - start).T) + np.hypot(*(corners - goal).T)
+    return bool(via.min() < _length(taut) + PINCH_BOUND_CELLS * world.grid.cell)
 
 
 _FAILED = SmoothFit((), np.empty((0, 2)), False, -np.inf, np.inf, np.inf, False)
@@ -413,7 +437,7 @@ def smooth_pair(world: PlanningWorld, nodes: np.ndarray, tolerance: float, spaci
     if taut is not None:
         fit = fit_route(world, taut, tolerance, spacing, min_turn_radius, margin)
         gated = _through_pinches(world, nodes, taut, tolerance, spacing, min_turn_radius,
-                                 margin) if has_pinches(world.grid) else None
+                                 margin) if _pinch_may_shorten(world, nodes, taut) else None
         fits = [f for f in (fit, gated) if f is not None and f.ok]
         if fits:
             return min(fits, key=lambda f: f.length)
