@@ -233,7 +233,7 @@ def _numeric_push(phi: float, slack: float) -> float:
 
 #: numeric pushes by ``(phi rad, slack / d)`` (cleared when it holds :data:`_PUSH_CACHE`)
 _PUSHES: dict[tuple[float, float], float] = {}
-_PUSH_CACHE = 65536
+_PUSH_CACHE = 4096
 
 
 # --------------------------------------------------------------------------- layout
