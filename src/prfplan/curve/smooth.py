@@ -46,9 +46,11 @@ from functools import cache
 
 import numpy as np
 
-from prfplan.curve._push_kernel import numeric_push
+from prfplan.curve import _layout_kernel as _kernel
+from prfplan.curve._push_kernel import unit_push
 from prfplan.curve.bezier import BezierCurve
 from prfplan.errors import InputError, non_negative_metres, require
+from prfplan.jit import kernel_for
 
 __all__ = [
     "SPIRAL_G",
@@ -113,28 +115,28 @@ def blend_controls(W: np.ndarray, a: np.ndarray, b: np.ndarray,
     ``a``/``b`` ``(n, 2)``: unit incoming/outgoing directions; ``d`` ``(n,)``: blend sizes
     (m).  Returns ``(first [B0 B1 B2 B3], second [E3 E2 E1 E0])``, both in travel order.
     """
-    da, db = (d[:, None] * a), (d[:, None] * b)
-    B = np.stack((W - da, W - (1.0 - SPIRAL_G) * da, W - SPIRAL_Q * da, W), axis=1)
-    E = np.stack((W, W + SPIRAL_Q * db, W + (1.0 - SPIRAL_G) * db, W + db), axis=1)
-    mid = 0.5 * (B[:, 2] + E[:, 1])
-    B[:, 3] = mid
-    E[:, 0] = mid
+    n = len(d)
+    B, E = np.empty((n, 4, 2)), np.empty((n, 4, 2))
+    kernel_for(_kernel.spirals, 8 * n)(
+        np.ascontiguousarray(W, dtype=float), np.ascontiguousarray(a, dtype=float),
+        np.ascontiguousarray(b, dtype=float), np.ascontiguousarray(d, dtype=float),
+        SPIRAL_G, SPIRAL_Q, B, E)
     return B, E
 
 
-def _cubic_curvature(P: np.ndarray, t: np.ndarray) -> np.ndarray:
-    """Signed curvature of cubics ``P`` ``(n, 4, 2)`` at ``t`` ``(n, m)`` -> ``(n, m)``."""
-    D = np.diff(P, axis=1)  # (n, 3, 2)
-    DD = np.diff(D, axis=1)  # (n, 2, 2)
-    s = 1.0 - t
-    c = (s * s, 2.0 * s * t, t * t)
-    v = 3.0 * (c[0][..., None] * D[:, None, 0] + c[1][..., None] * D[:, None, 1]
-               + c[2][..., None] * D[:, None, 2])
-    w = 6.0 * (s[..., None] * DD[:, None, 0] + t[..., None] * DD[:, None, 1])
-    cross = v[..., 0] * w[..., 1] - v[..., 1] * w[..., 0]
-    sp = np.hypot(v[..., 0], v[..., 1])
-    with np.errstate(divide="ignore", invalid="ignore"):
-        return np.where(sp > 0.0, cross / sp**3, 0.0)
+def _abs_curvature(P: np.ndarray, t: np.ndarray) -> np.ndarray:
+    """``|curvature|`` of cubics ``P`` ``(n, 4, 2)`` at ``t`` ``(n, m)`` (or ``(1, m)``,
+    the same parameters for every cubic) -> ``(n, m)``; 0 where the speed is 0."""
+    n, m = P.shape[0], t.shape[1]
+    cross, sp = np.empty((n, m)), np.empty((n, m))
+    kernel_for(_kernel.cubic_terms, n * m)(P, t, cross, sp)
+    return cross / sp**3  # the kernel set cross 0, speed 1 where the speed is not > 0
+
+
+#: :func:`_max_abs_curvature`'s first grid ``(1, 129)``, zoom offsets ``(33,)`` and ends
+_CURVATURE_GRID = np.linspace(0.0, 1.0, 129)[None, :]
+_ZOOM_OFFSETS = np.linspace(-2.0, 2.0, 33)
+_CURVE_ENDS = np.array([[0.0, 1.0]])
 
 
 def _max_abs_curvature(P: np.ndarray) -> np.ndarray:
@@ -142,20 +144,21 @@ def _max_abs_curvature(P: np.ndarray) -> np.ndarray:
     n = P.shape[0]
     if n == 0:
         return np.zeros(0)
-    t = np.broadcast_to(np.linspace(0.0, 1.0, 129), (n, 129))
-    k = np.abs(_cubic_curvature(P, t))
-    best = k.max(axis=1)
-    centre = t[np.arange(n), k.argmax(axis=1)]
-    h = 1.0 / 128
-    offsets = np.linspace(-2.0, 2.0, 33)
-    for _ in range(5):
-        tt = np.clip(centre[:, None] + h * offsets[None, :], 0.0, 1.0)
-        kk = np.abs(_cubic_curvature(P, tt))
-        j = kk.argmax(axis=1)
-        centre = tt[np.arange(n), j]
-        best = np.maximum(best, kk[np.arange(n), j])
-        h *= 4.0 / 32.0
-    ends = np.abs(_cubic_curvature(P, np.tile([0.0, 1.0], (n, 1)))).max(axis=1)
+    P = np.ascontiguousarray(P, dtype=float)
+    rows = np.arange(n)
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        k = _abs_curvature(P, _CURVATURE_GRID)
+        best = k.max(axis=1)
+        centre = _CURVATURE_GRID[0, k.argmax(axis=1)]
+        h = 1.0 / 128
+        for _ in range(5):
+            tt = np.clip(centre[:, None] + h * _ZOOM_OFFSETS[None, :], 0.0, 1.0)
+            kk = _abs_curvature(P, tt)
+            j = kk.argmax(axis=1)
+            centre = tt[rows, j]
+            best = np.maximum(best, kk[rows, j])
+            h *= 4.0 / 32.0
+        ends = _abs_curvature(P, _CURVE_ENDS).max(axis=1)
     return np.maximum(best, ends)
 
 
@@ -212,11 +215,25 @@ def _numeric_push(phi: float, slack: float) -> float:
     longer the nearest point).
 
     By symmetry only the first spiral and its tangent ray matter; the distance is exact
-    (a quintic's roots) and the push its root (compiled, :mod:`prfplan.curve._push_kernel`)."""
-    a = np.array([[1.0, 0.0]])
-    b = np.array([[math.cos(phi), math.sin(phi)]])
-    B, _ = blend_controls(np.zeros((1, 2)), a, b, np.ones(1))
-    return numeric_push(B[0], phi, SPIRAL_Q * math.sin(0.5 * phi), slack)
+    (a quintic's roots) and the push its root (compiled, :mod:`prfplan.curve._push_kernel`).
+    The spiral is :func:`blend_controls` of the unit blend at the origin written out in
+    scalars (the same operations, so the same bits), and the results are cached by
+    ``(phi, slack)``: the layout's fixed point asks for the same push again and again."""
+    key = (phi, slack)
+    push = _PUSHES.get(key)
+    if push is None:
+        if len(_PUSHES) >= _PUSH_CACHE:
+            _PUSHES.clear()
+        c, s = math.cos(phi), math.sin(phi)
+        P = np.array([[-1.0, 0.0], [-(1.0 - SPIRAL_G), 0.0], [-SPIRAL_Q, 0.0],
+                      [0.5 * (-SPIRAL_Q + SPIRAL_Q * c), 0.5 * (0.0 + SPIRAL_Q * s)]])
+        push = _PUSHES[key] = unit_push(P, c - 1.0, s, SPIRAL_Q * math.sin(0.5 * phi), slack)
+    return push
+
+
+#: numeric pushes by ``(phi rad, slack / d)`` (cleared when it holds :data:`_PUSH_CACHE`)
+_PUSHES: dict[tuple[float, float], float] = {}
+_PUSH_CACHE = 4096
 
 
 # --------------------------------------------------------------------------- layout
@@ -244,44 +261,62 @@ class _Layout:
     kmax: np.ndarray  # (K-2,) K(phi) of each blend
 
 
-def _geometry(V: np.ndarray, R: float, scale: np.ndarray, fixed: np.ndarray):
-    """Directions, turn angles, blend sizes of the polyline ``V`` (no blend at a fixed
-    vertex that does not turn: it lies on a straight run)."""
-    seg = np.diff(V, axis=0)
-    L = np.hypot(seg[:, 0], seg[:, 1])
-    u = seg / np.where(L > 0, L, 1.0)[:, None]
-    a, b = u[:-1], u[1:]
-    cross = a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]
-    phi = np.arctan2(np.abs(cross), np.einsum("ij,ij->i", a, b))
-    K, E = tabulated_blend_factors(phi)
-    need = np.where(fixed & (phi < _COLLINEAR), 0.0, K * R)
-    want = np.concatenate(([0.0], need * scale, [0.0]))
-    left = L[:-1] - np.minimum(want[:-2], 0.5 * L[:-1])
-    right = L[1:] - np.minimum(want[2:], 0.5 * L[1:])
-    d = np.maximum(np.minimum(want[1:-1], np.minimum(left, right)), 0.0)
-    return u, cross, phi, K, E, need, d
+#: :func:`_layout_kernel.blends` constants: the joint curvature's factor (as
+#: :func:`_joint_curvature` evaluates it), Q, the table head-room, the collinear and the
+#: U-turn angle limits
+_BLEND_CONSTS = np.array([(2.0 / 3.0) * (1.0 - SPIRAL_G - SPIRAL_Q) / SPIRAL_Q**2, SPIRAL_Q,
+                          1.0 + _TABLE_HEADROOM, _COLLINEAR, math.pi - _UTURN])
 
 
-def _push(W: np.ndarray, u: np.ndarray, phi: np.ndarray, K: np.ndarray, E: np.ndarray,
-          d: np.ndarray, st: _State) -> np.ndarray:
-    """Pushed interior vertices ``(K-2, 2)`` for the given directions and blends."""
-    a, b = u[:-1], u[1:]
-    out = a - b
-    norm = np.hypot(out[:, 0], out[:, 1])
-    perp = st.sigma[:, None] * np.column_stack((a[:, 1], -a[:, 0]))  # outward for tiny phi
-    n = np.where((norm > 1e-12)[:, None], out / np.where(norm > 0, norm, 1.0)[:, None], perp)
-    p = E * d + st.slack
-    for i in np.flatnonzero(st.slack * K > d * (1.0 - 1e-12)):  # slack beyond the radius
-        p[i] = d[i] * _numeric_push(float(phi[i]), float(st.slack[i] / d[i])) if d[i] > 0 \
-            else st.slack[i]
-    p[st.fixed] = 0.0
-    return W[1:-1] + p[:, None] * n
+class _Rounds:
+    """The rounds of one :func:`_layout` call: work arrays for a polygon ``V`` (K, 2)
+    (moved in place) and the kernels' argument lists, bound once."""
 
+    def __init__(self, V: np.ndarray, st: _State, R: float, tol: float):
+        k = len(V)
+        n = k - 2
+        self.V, self.st = V, st
+        self.u = np.zeros((k - 1, 2))  # unit segment directions
+        L = np.zeros(k - 1)  # segment lengths m
+        self.cross, dot = np.zeros(n), np.zeros(n)  # of consecutive directions
+        self.abs_cross, self.phi = np.zeros(n), np.zeros(n)  # turn angles rad
+        self.K, E = np.zeros(n), np.zeros(n)  # blend factors
+        self.need, self.d = np.zeros(n), np.zeros(n)  # blend sizes asked / used m
+        self.bad = np.zeros(n, bool)  # flipped or reversed turns
+        self.p, nvec = np.zeros(n), np.zeros((n, 2))  # push m, direction
+        self.numeric = np.zeros(n, bool)  # push to be found numerically
+        self.dot = dot
+        work = 4 * k
+        self._geometry = kernel_for(_kernel.geometry, work)
+        self._blends = kernel_for(_kernel.blends, work)
+        self._push = kernel_for(_kernel.push, work)
+        self._advance = kernel_for(_kernel.advance, work)
+        self._geometry_args = (V, self.u, L, self.cross, dot)
+        self._blends_args = (self.phi, L, self.cross, st.sigma, st.scale, st.fixed, R,
+                             _BLEND_CONSTS, _TABLE_PHI, _peak_to_joint(), self.K, E,
+                             self.need, self.d, self.bad)
+        self._push_args = (self.u, self.K, E, self.d, st.sigma, st.slack, st.fixed, self.p,
+                           nvec, self.numeric)
+        self._advance_args = (V, st.W, self.p, nvec)
+        self._limits = (tol, _far(st.W))
 
-def _bad_turns(st: _State, cross: np.ndarray, phi: np.ndarray) -> np.ndarray:
-    """Interior vertices (0-based among them) whose turn flipped side or reversed."""
-    flipped = (st.sigma * cross < -1e-12) & ~st.fixed  # a fixed vertex may turn either way
-    return np.flatnonzero(flipped | (phi > math.pi - _UTURN))
+    def blends(self) -> int:
+        """Directions, turn angles, blend factors and sizes of the polygon (no blend at a
+        fixed vertex that does not turn: it lies on a straight run); returns how many
+        turns flipped side or reversed (``self.bad``)."""
+        self._geometry(*self._geometry_args)
+        # numpy's arctan2 (see _layout_kernel), into the array the kernel reads
+        np.arctan2(np.abs(self.cross, out=self.abs_cross), self.dot, out=self.phi)
+        return int(self._blends(*self._blends_args))
+
+    def step(self, damped: bool) -> int:
+        """One step of the interior vertices towards their pushed-out positions for the
+        current blends; the :mod:`~prfplan.curve._layout_kernel` status."""
+        if self._push(*self._push_args):
+            st, d, p, phi = self.st, self.d, self.p, self.phi
+            for i in np.flatnonzero(self.numeric):  # slack beyond the radius
+                p[i] = d[i] * _numeric_push(float(phi[i]), float(st.slack[i] / d[i]))
+        return int(self._advance(*self._advance_args, damped, *self._limits))
 
 
 def _layout(st: _State, R: float, tol: float) -> _Layout | tuple[np.ndarray, np.ndarray]:
@@ -289,22 +324,21 @@ def _layout(st: _State, R: float, tol: float) -> _Layout | tuple[np.ndarray, np.
     (0-based among the interior ones) where a push reversed the turn or flipped its side,
     and of those, the nearly straight ones (:func:`_gentle_flips`)."""
     V = st.V.copy()
+    rounds = _Rounds(V, st, R, tol)
     for it in range(200):
-        u, cross, phi, K, E, need, d = _geometry(V, R, st.scale, st.fixed)
-        bad = _bad_turns(st, cross, phi)
-        if bad.size:
-            return bad, _gentle_flips(st, bad, cross)
-        inner = _push(st.W, u, phi, K, E, d, st)
-        step = inner - V[1:-1]
-        V[1:-1] += step if it < 30 else 0.5 * step
-        if not np.all(np.isfinite(V)) or np.abs(V - st.W).max() > _far(st.W):
+        if rounds.blends():
+            bad = np.flatnonzero(rounds.bad)
+            return bad, _gentle_flips(st, bad, rounds.cross)
+        status = rounds.step(it >= 30)
+        if status == _kernel.DIVERGED:
             # diverging pushes (tiny blends between near U-turns): smaller blends and slack
             return np.arange(len(st.slack)), np.zeros(0, int)
-        if step.size == 0 or np.abs(step).max() <= tol:
+        if status == _kernel.CONVERGED:
             break
-    u, cross, phi, K, E, need, d = _geometry(V, R, st.scale, st.fixed)
-    bad = _bad_turns(st, cross, phi)
-    return (bad, _gentle_flips(st, bad, cross)) if bad.size else _Layout(V, u, d, need, K)
+    if rounds.blends():
+        bad = np.flatnonzero(rounds.bad)
+        return bad, _gentle_flips(st, bad, rounds.cross)
+    return _Layout(V, rounds.u, rounds.d, rounds.need, rounds.K)
 
 
 def _far(W: np.ndarray) -> float:
@@ -370,8 +404,9 @@ def _build(lay: _Layout, eps: float) -> tuple[list[np.ndarray], list[tuple[int, 
     for i in range(len(V) - 1):
         blend = i + 1 < len(V) - 1 and d[i] > 0
         end = B[i, 0] if blend else V[i + 1]
-        if np.hypot(*(end - start)) > eps:
-            controls.append(np.vstack((start, end)))
+        apart = np.hypot(end[0] - start[0], end[1] - start[1]) > eps
+        if apart:
+            controls.append(np.array((start, end)))
             owners.append((0, i))
         elif blend:
             B[i, 0] = start  # the segment vanished: join exactly
@@ -379,7 +414,7 @@ def _build(lay: _Layout, eps: float) -> tuple[list[np.ndarray], list[tuple[int, 
             controls += [B[i], E[i]]
             owners += [(1, i + 1), (1, i + 1)]
             start = E[i, 3]
-        elif np.hypot(*(end - start)) > eps:  # a vertex without a blend (a fixed one)
+        elif apart:  # a vertex without a blend (a fixed one)
             start = end
     if owners and owners[-1][0] == 1:
         controls[-1] = controls[-1].copy()
@@ -554,24 +589,48 @@ def _repair(failed: list[int], owners: list[tuple[int, int]], pieces: list[Bezie
 # --------------------------------------------------------------------------- main
 
 
+#: ``_lengths``' 8 panels x 16-point Gauss-Legendre rule on [0, 1]: parameters ``(128,)``,
+#: Bernstein weights of the hodograph ``(1, 128, 1)`` each, and the node weights ``(128,)``
+_GL_X, _GL_W = np.polynomial.legendre.leggauss(16)
+_LEN_T = ((np.arange(8)[:, None] + 0.5 * (_GL_X[None, :] + 1.0)) / 8.0).reshape(-1)
+_LEN_S = 1.0 - _LEN_T
+_LEN_C0 = (_LEN_S * _LEN_S)[None, :, None]
+_LEN_C1 = (2 * _LEN_S * _LEN_T)[None, :, None]
+_LEN_C2 = (_LEN_T * _LEN_T)[None, :, None]
+_LEN_W = np.tile(_GL_W, 8)
+
+
 def _lengths(controls: list[np.ndarray]) -> float:
     """Sum of arc lengths: exact for segments, 8 x 16-point Gauss-Legendre for cubics."""
-    lines = [c for c in controls if len(c) == 2]
+    lines = np.array([c for c in controls if len(c) == 2]).reshape(-1, 2, 2)
     cubics = np.array([c for c in controls if len(c) == 4]).reshape(-1, 4, 2)
-    total = float(sum(np.hypot(*(c[1] - c[0])) for c in lines))
+    step = lines[:, 1] - lines[:, 0]
+    total = float(sum(np.hypot(step[:, 0], step[:, 1])))  # in order, as Python adds them
     if cubics.size:
-        x, w = np.polynomial.legendre.leggauss(16)
-        t = ((np.arange(8)[:, None] + 0.5 * (x[None, :] + 1.0)) / 8.0).reshape(-1)
         D = 3.0 * np.diff(cubics, axis=1)
-        s = 1.0 - t
-        v = (s * s)[None, :, None] * D[:, None, 0] + (2 * s * t)[None, :, None] * D[:, None, 1] \
-            + (t * t)[None, :, None] * D[:, None, 2]
-        total += float(np.hypot(v[..., 0], v[..., 1]).sum(axis=0) @ np.tile(w, 8)) / 16.0
+        v = _LEN_C0 * D[:, None, 0] + _LEN_C1 * D[:, None, 1] + _LEN_C2 * D[:, None, 2]
+        total += float(np.hypot(v[..., 0], v[..., 1]).sum(axis=0) @ _LEN_W) / 16.0
     return total
 
 
-def _result(controls: list[np.ndarray], verdicts: list[tuple[bool, float]], lay: _Layout,
-            repairs: int) -> SmoothCurve:
+def _pieces(controls: list[np.ndarray]) -> list[BezierCurve]:
+    """``[BezierCurve(c) for c in controls]`` for the layout's finite float64 controls:
+    the same read-only copies, validated at once instead of one by one (a non-finite
+    control point still raises, from :class:`BezierCurve`)."""
+    if not np.isfinite(np.concatenate(controls)).all():
+        return [BezierCurve(c) for c in controls]
+    pieces = []
+    for c in controls:
+        P = np.array(c, dtype=float, order="C", copy=True)
+        P.setflags(write=False)
+        piece = object.__new__(BezierCurve)
+        object.__setattr__(piece, "control", P)
+        pieces.append(piece)
+    return pieces
+
+
+def _result(controls: list[np.ndarray], pieces: list[BezierCurve],
+            verdicts: list[tuple[bool, float]], lay: _Layout, repairs: int) -> SmoothCurve:
     cubics = np.array([c for c in controls if len(c) == 4]).reshape(-1, 4, 2)
     kmax = float(_max_abs_curvature(cubics).max()) * (1.0 + 1e-9) if cubics.size else 0.0
     met = bool(np.all(lay.d >= lay.need * (1.0 - 1e-9)))
@@ -580,7 +639,7 @@ def _result(controls: list[np.ndarray], verdicts: list[tuple[bool, float]], lay:
     V.setflags(write=False)
     d = lay.d.copy()
     d.setflags(write=False)
-    return SmoothCurve(tuple(BezierCurve(c) for c in controls), all(ok for ok, _ in verdicts),
+    return SmoothCurve(tuple(pieces), all(ok for ok, _ in verdicts),
                        float(clearance), kmax, _lengths(controls), met, V, d, repairs)
 
 
@@ -614,13 +673,13 @@ def smooth_route(route, certify: Certify, *, min_turn_radius: float, slack: floa
                 F[1:-1].copy())
     cache: dict[bytes, tuple[bool, float]] = {}
     base = max(s, 1e-6 * scale)
-    last: SmoothCurve | None = None
+    last: tuple | None = None  # the latest round's (controls, pieces, verdicts, layout, round)
     for rnd in range(int(max_repairs) + 1):
         lay = _settle(st, R, 1e-10 * scale)
         if lay is None:
             break
         controls, owners = _build(lay, 1e-12 * scale)
-        pieces = [BezierCurve(c) for c in controls]
+        pieces = _pieces(controls)
         verdicts = []
         for c, p in zip(controls, pieces, strict=True):
             key = c.tobytes()
@@ -628,14 +687,15 @@ def smooth_route(route, certify: Certify, *, min_turn_radius: float, slack: floa
                 ok, clr = certify(p)
                 cache[key] = (bool(ok), float(clr))
             verdicts.append(cache[key])
-        last = _result(controls, verdicts, lay, rnd)
+        last = (controls, pieces, verdicts, lay, rnd)
         failed = [k for k, (ok, _) in enumerate(verdicts) if not ok]
         if not failed:
-            return last
+            break
         st = _repair(failed, owners, pieces, st, lay, locate, base)
     if last is None:  # no layout at all: the route itself, uncertified
         lay = _Layout(W.copy(), np.zeros((len(W) - 1, 2)), np.zeros(n), np.full(n, np.inf),
                       np.zeros(n))
         controls = [np.vstack((p, q)) for p, q in zip(W[:-1], W[1:], strict=True)]
-        return _result(controls, [(False, -math.inf)] * len(controls), lay, int(max_repairs))
-    return last
+        return _result(controls, [BezierCurve(c) for c in controls],
+                       [(False, -math.inf)] * len(controls), lay, int(max_repairs))
+    return _result(*last)  # the metrics of the returned round only
