@@ -76,7 +76,8 @@ Certify = Callable[[BezierCurve], tuple[bool, float]]
 Locate = Callable[[np.ndarray], "np.ndarray | None"]
 
 _COLLINEAR = 1e-9  # turn angles below this (rad) are dropped from the input
-_UTURN = 1e-9  # turn angles above pi - this (rad) are a U-turn
+_UTURN = 1e-6  # turn angles above pi - this (rad) are a U-turn (closer to pi, the blend
+# would be squeezed below coordinate rounding and its tangents would not match)
 _GENTLE = 0.02  # a turn (rad) this gentle may change side under its neighbours' pushes
 
 
