@@ -34,7 +34,8 @@ import numpy as np
 from prfplan.grid.cache import GridCache
 from prfplan.grid.exact import ExactReference
 from prfplan.grid.lattice import Grid
-from prfplan.grid.route import monotone_path_exists, plan_legs
+from prfplan.grid.route import plan_legs
+from prfplan.planner.corridor import corridor_fill, corridor_reach, snap_walk
 from prfplan.planner.defaults import CORRIDOR_CELLS, CORRIDOR_MAX_CELLS, EXACT_LEGS_MAX_NODES
 
 __all__ = ["clear_cache", "exact_reference", "obstacle_points", "open_reference", "optimal_legs",
@@ -142,93 +143,83 @@ def _snapped_nodes(grid: Grid, ref: ExactReference, start: Node, goal: Node) -> 
     """``start``, the exact path's snapped interior vertices, ``goal`` (no repeats).
 
     Each vertex takes the best of its :func:`snap_candidates` that a monotone path joins
-    to the previous snapped node (the best one when none does)."""
+    to the previous snapped node (the best one when none does); one compiled walk
+    (:func:`prfplan.planner.corridor.snap_walk`)."""
     xy = grid.node_xy([start, goal])
     path = ref.path(xy[0], xy[1])
     if not path.found:
         return None
     cells = (path.points - np.asarray(grid.origin)) / grid.cell + 0.5
-    nodes = [start]
-    for k in range(1, len(cells) - 1):
-        free = snap_candidates(grid.fault, cells[k - 1], cells[k], cells[k + 1])
-        if not free:
-            return None
-        node = next((n for n in free if monotone_path_exists(grid, nodes[-1], n)), free[0])
-        if node != nodes[-1]:
-            nodes.append(node)
-    if nodes[-1] == goal and len(nodes) > 1:
-        nodes.pop()
-    nodes.append(goal)
-    return nodes
+    nodes = snap_walk(grid.fault, grid.blocked_right, grid.blocked_up, cells,
+                      start[0], start[1], goal[0], goal[1])
+    if not len(nodes):
+        return None
+    return [(i, j) for i, j in nodes.tolist()]
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class _Hop:
-    """A leg between two nodes: its corridor's segments and half-width (cells), or
-    ``width`` ``None`` for the full grid."""
+    """A leg between two nodes: its corridor's segments ``(K, 4)`` int64 rows
+    ``(pi, pj, qi, qj)`` and half-width (cells), or ``width`` ``None`` for the full grid."""
 
     start: Node
     goal: Node
-    segments: tuple[tuple[Node, Node], ...]
+    segments: np.ndarray
     width: float | None
 
 
-def _corridor_mask(shape: tuple[int, int], segments, width: float) -> np.ndarray:
-    """Nodes ``[j, i]`` within ``width`` cells of one of the node ``segments``."""
-    h, w = shape
+def _hop(a: Node, b: Node, width: float | None) -> _Hop:
+    return _Hop(a, b, np.array([[a[0], a[1], b[0], b[1]]], np.int64), width)
+
+
+def _corridor_mask(shape: tuple[int, int], segments: np.ndarray, width: float) -> np.ndarray:
+    """Nodes ``[j, i]`` within ``width`` cells of one of the node ``segments`` (``(K, 4)``
+    rows ``(pi, pj, qi, qj)``)."""
     allowed = np.zeros(shape, bool)
-    pad = int(math.ceil(width))
-    for p, q in segments:
-        p_, q_ = np.asarray(p, float), np.asarray(q, float)
-        i0, i1 = max(0, min(p[0], q[0]) - pad), min(w - 1, max(p[0], q[0]) + pad)
-        j0, j1 = max(0, min(p[1], q[1]) - pad), min(h - 1, max(p[1], q[1]) + pad)
-        jj, ii = np.mgrid[j0:j1 + 1, i0:i1 + 1]
-        d = q_ - p_
-        span = float(d @ d)
-        t = np.zeros(ii.shape) if span == 0 else np.clip(
-            ((ii - p_[0]) * d[0] + (jj - p_[1]) * d[1]) / span, 0.0, 1.0)
-        dist = np.hypot(ii - p_[0] - t * d[0], jj - p_[1] - t * d[1])
-        allowed[j0:j1 + 1, i0:i1 + 1] |= dist <= width
+    corridor_fill(allowed, segments, float(width))
     return allowed
 
 
-def _corridor_grid(grid: Grid, hop: _Hop, built: dict[_Hop, Grid]) -> Grid:
-    """``grid`` with the nodes outside ``hop``'s corridor made faults (``built``: the
-    corridor grids of this plan so far, by hop)."""
+def _corridor_grid(grid: Grid, hop: _Hop) -> Grid:
+    """``grid`` with the nodes outside ``hop``'s corridor made faults."""
     if hop.width is None:
         return grid
-    found = built.get(hop)
-    if found is None:
-        allowed = _corridor_mask(grid.fault.shape, hop.segments, hop.width)
-        found = built[hop] = replace(grid, fault=grid.fault | ~allowed)
-    return found
+    fault = grid.fault | ~_corridor_mask(grid.fault.shape, hop.segments, hop.width)
+    fault.setflags(write=False)  # frozen already: the Grid keeps it without a copy
+    return replace(grid, fault=fault)
 
 
-def _hops(grid: Grid, a: Node, b: Node, built: dict[_Hop, Grid]) -> list[_Hop] | None:
+def _holds_path(grid: Grid, hop: _Hop) -> bool:
+    """Whether a monotone path joins ``hop``'s ends inside its corridor (no grid copy)."""
+    assert hop.width is not None
+    return bool(corridor_reach(grid.fault, grid.blocked_right, grid.blocked_up,
+                               hop.start[0], hop.start[1], hop.goal[0], hop.goal[1],
+                               hop.segments, hop.width))
+
+
+def _hops(grid: Grid, a: Node, b: Node) -> list[_Hop] | None:
     """The hop ``a -> b`` in the narrowest corridor holding a monotone path, else in the
     full grid, else the Manhattan route legs of ``a -> b`` (``None``: unreachable)."""
     width = CORRIDOR_CELLS
     while width <= CORRIDOR_MAX_CELLS:
-        hop = _Hop(a, b, ((a, b),), width)
-        if monotone_path_exists(_corridor_grid(grid, hop, built), a, b):
+        hop = _hop(a, b, width)
+        if _holds_path(grid, hop):
             return [hop]
         width *= 2
     pairs = plan_legs(grid, a, b)
     if pairs is None:
         return None
-    return [_Hop(p, q, ((p, q),), None) for p, q in pairs]
+    return [_hop(p, q, None) for p, q in pairs]
 
 
-def _merged(grid: Grid, first: _Hop, second: _Hop, built: dict[_Hop, Grid]) -> _Hop | None:
+def _merged(grid: Grid, first: _Hop, second: _Hop) -> _Hop | None:
     """``first`` and ``second`` as one hop when both have corridors and the union of
     them holds a monotone path, else ``None``."""
     if first.width is None or second.width is None:
         return None
-    hop = _Hop(first.start, second.goal, first.segments + second.segments,
+    hop = _Hop(first.start, second.goal, np.vstack((first.segments, second.segments)),
                max(first.width, second.width))
-    if monotone_path_exists(_corridor_grid(grid, hop, built), hop.start, hop.goal):
-        return hop
-    return None
+    return hop if _holds_path(grid, hop) else None
 
 
 def optimal_legs(grid: Grid, start: Node, goal: Node) -> list[tuple[Node, Node, Grid]] | None:
@@ -243,18 +234,17 @@ def optimal_legs(grid: Grid, start: Node, goal: Node) -> list[tuple[Node, Node, 
     nodes = _snapped_nodes(grid, ref, start, goal)
     if nodes is None:
         return None
-    built: dict[_Hop, Grid] = {}
     hops: list[_Hop] = []
     for a, b in zip(nodes[:-1], nodes[1:], strict=True):
-        more = _hops(grid, a, b, built)
+        more = _hops(grid, a, b)
         if more is None:
             return None
         hops.extend(more)
     legs: list[_Hop] = [hops[0]]
     for hop in hops[1:]:
-        merged = _merged(grid, legs[-1], hop, built)
+        merged = _merged(grid, legs[-1], hop)
         if merged is None:
             legs.append(hop)
         else:
             legs[-1] = merged
-    return [(hop.start, hop.goal, _corridor_grid(grid, hop, built)) for hop in legs]
+    return [(hop.start, hop.goal, _corridor_grid(grid, hop)) for hop in legs]

@@ -1,0 +1,201 @@
+"""Compiled helpers of ``legs="optimal"`` (:mod:`prfplan.planner.optimal`): corridors
+around node segments, monotone reachability inside a corridor, and the snapping of the
+exact path's vertices to nodes.
+
+A corridor is given as ``segments`` ``(K, 4)`` int64 rows ``(pi, pj, qi, qj)`` (grid
+nodes ``p -> q``) and a half-width ``width`` (cells): node ``(i, j)`` is inside when its
+distance to one of the segments is at most ``width``.  The distance is computed with the
+same floating-point operations, in the same order, as the numpy formula it replaces
+(projection parameter clipped to ``[0, 1]``, then ``hypot`` of the offset), so a node on
+the boundary is in or out exactly as before.  No grid copy is made: the tests read the
+grid's own arrays and the corridor together.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+__all__ = ["corridor_fill", "corridor_reach", "segment_array", "snap_walk"]
+
+
+def segment_array(segments) -> np.ndarray:
+    """Node segments ``((p, q), ...)`` as a ``(K, 4)`` int64 array of ``(pi, pj, qi, qj)``."""
+    return np.array([(p[0], p[1], q[0], q[1]) for p, q in segments], np.int64).reshape(-1, 4)
+
+
+@njit(cache=True, nogil=True)
+def _near(i, j, pi, pj, qi, qj, width):  # pragma: no cover - compiled
+    """Whether node ``(i, j)`` lies within ``width`` cells of the segment ``p -> q``."""
+    p0, p1 = float(pi), float(pj)
+    d0, d1 = float(qi) - p0, float(qj) - p1
+    span = d0 * d0 + d1 * d1
+    x, y = float(i) - p0, float(j) - p1
+    t = 0.0
+    if span != 0.0:
+        t = min(max((x * d0 + y * d1) / span, 0.0), 1.0)
+    return math.hypot(x - t * d0, y - t * d1) <= width
+
+
+@njit(cache=True, nogil=True)
+def _inside(i, j, segments, pad, width):  # pragma: no cover - compiled
+    """Whether node ``(i, j)`` is inside the corridor (padded boxes tested first)."""
+    for k in range(segments.shape[0]):
+        pi, pj, qi, qj = segments[k, 0], segments[k, 1], segments[k, 2], segments[k, 3]
+        if i < min(pi, qi) - pad or i > max(pi, qi) + pad:
+            continue
+        if j < min(pj, qj) - pad or j > max(pj, qj) + pad:
+            continue
+        if _near(i, j, pi, pj, qi, qj, width):
+            return True
+    return False
+
+
+@njit(cache=True, nogil=True)
+def corridor_fill(allowed, segments, width):  # pragma: no cover - compiled
+    """Set ``allowed[j, i]`` (bool ``(H, W)``, in place) for every node of the corridor."""
+    h, w = allowed.shape
+    pad = int(math.ceil(width))
+    for k in range(segments.shape[0]):
+        pi, pj, qi, qj = segments[k, 0], segments[k, 1], segments[k, 2], segments[k, 3]
+        i0, i1 = max(0, min(pi, qi) - pad), min(w - 1, max(pi, qi) + pad)
+        j0, j1 = max(0, min(pj, qj) - pad), min(h - 1, max(pj, qj) + pad)
+        for j in range(j0, j1 + 1):
+            for i in range(i0, i1 + 1):
+                if not allowed[j, i] and _near(i, j, pi, pj, qi, qj, width):
+                    allowed[j, i] = True
+
+
+@njit(cache=True, nogil=True)
+def _reach_box(fault, br, bu, si, sj, gi, gj, segments, width):  # noqa: C901 pragma: no cover
+    """Monotone reachability from ``(si, sj)`` towards ``(gi, gj)`` over free nodes of the
+    corridor (``width < 0``: no corridor) and open edges: whether the goal is reached.
+
+    The sweep of :func:`prfplan.grid.route.monotone_path_exists`: row ``b`` of the box is
+    entered from row ``b - 1`` at columns >= the first reachable one of row ``b - 1``; past
+    the last reachable column of row ``b - 1`` only moves along the row remain, so a row's
+    scan stops at its first unreachable node there, and the sweep at the first row with no
+    reachable node."""
+    sx = 1 if gi >= si else -1
+    sy = 1 if gj >= sj else -1
+    na, nb = abs(gi - si), abs(gj - sj)
+    pad = int(math.ceil(width)) if width >= 0 else 0
+    if fault[sj, si] or fault[gj, gi]:
+        return False
+    if width >= 0 and not (_inside(si, sj, segments, pad, width)
+                           and _inside(gi, gj, segments, pad, width)):
+        return False
+    prev = np.zeros(na + 1, np.bool_)
+    row = np.zeros(na + 1, np.bool_)
+    lo_prev = 0
+    hi_prev = -1
+    for b in range(nb + 1):
+        j = sj + sy * b
+        ej = j - 1 if sy > 0 else j  # blocked_up row of the edge (row b-1) -> (row b)
+        lo = -1
+        hi = -1
+        row[:] = False
+        for a in range(lo_prev, na + 1):
+            i = si + sx * a
+            ok = False
+            if b == 0 and a == 0:
+                ok = True
+            elif not fault[j, i] and (width < 0 or _inside(i, j, segments, pad, width)):
+                ei = i - 1 if sx > 0 else i  # blocked_right col of the edge (col a-1) -> (col a)
+                if a > 0 and row[a - 1] and not br[j, ei]:
+                    ok = True
+                elif b > 0 and prev[a] and not bu[ej, i]:
+                    ok = True
+            if ok:
+                row[a] = True
+                if lo < 0:
+                    lo = a
+                hi = a
+            elif a >= hi_prev:
+                break
+        if lo < 0:
+            return False
+        lo_prev = lo
+        hi_prev = hi
+        prev, row = row, prev
+    return bool(prev[na])
+
+
+@njit(cache=True, nogil=True)
+def corridor_reach(fault, br, bu, si, sj, gi, gj, segments, width):  # pragma: no cover
+    """Whether a monotone path joins ``(si, sj)`` and ``(gi, gj)`` over free nodes inside
+    the corridor ``segments`` / ``width`` and open edges (the grid's ``fault``,
+    ``blocked_right``, ``blocked_up``); the same answer as
+    :func:`~prfplan.grid.route.monotone_path_exists` on the grid with the nodes outside
+    the corridor made faults."""
+    return _reach_box(fault, br, bu, si, sj, gi, gj, segments, float(width))
+
+
+@njit(cache=True, nogil=True)
+def _unit(x, y):  # pragma: no cover - compiled
+    norm = math.hypot(x, y)
+    if norm > 1e-12:
+        return x / norm, y / norm
+    return 0.0, 0.0
+
+
+@njit(cache=True, nogil=True)
+def _candidates(fault, px, py, cx, cy, nx, ny, out):  # pragma: no cover - compiled
+    """:func:`prfplan.planner.optimal.snap_candidates` of corner ``(cx, cy)`` (cell
+    coordinates) into ``out`` ``(9, 2)`` (up to 3 x 3 nodes when a coordinate ends in
+    .5), best first; returns how many."""
+    ax, ay = _unit(cx - px, cy - py)
+    bx, by = _unit(nx - cx, ny - cy)
+    ux, uy = _unit(ax - bx, ay - by)
+    tx, ty = cx + 0.5 * ux, cy + 0.5 * uy
+    h, w = fault.shape
+    dist = np.empty(9)
+    count = 0
+    for j in range(max(0, math.ceil(cy - 1.5)), min(h - 1, math.floor(cy + 0.5)) + 1):
+        for i in range(max(0, math.ceil(cx - 1.5)), min(w - 1, math.floor(cx + 0.5)) + 1):
+            if fault[j, i]:
+                continue
+            d = math.hypot(i + 0.5 - tx, j + 0.5 - ty)
+            k = count  # insertion keeps equal distances in scan order (a stable sort)
+            while k > 0 and dist[k - 1] > d:
+                dist[k] = dist[k - 1]
+                out[k, 0], out[k, 1] = out[k - 1, 0], out[k - 1, 1]
+                k -= 1
+            dist[k] = d
+            out[k, 0], out[k, 1] = i, j
+            count += 1
+    return count
+
+
+@njit(cache=True, nogil=True)
+def snap_walk(fault, br, bu, cells, si, sj, gi, gj):  # pragma: no cover - compiled
+    """The snapped nodes ``(K, 2)`` int64 of the exact path's vertices ``cells`` ``(V, 2)``
+    (cell coordinates, ends included): ``start``, each interior vertex's best
+    snap candidate that a monotone path joins to the previous node (the best one when
+    none does), repeats dropped, ``goal``; ``(0, 2)`` when a vertex has no free node
+    around it."""
+    nodes = np.empty((cells.shape[0] + 1, 2), np.int64)
+    nodes[0, 0], nodes[0, 1] = si, sj
+    count = 1
+    found = np.empty((9, 2), np.int64)
+    empty = np.empty((0, 4), np.int64)
+    for k in range(1, cells.shape[0] - 1):
+        n = _candidates(fault, cells[k - 1, 0], cells[k - 1, 1], cells[k, 0], cells[k, 1],
+                        cells[k + 1, 0], cells[k + 1, 1], found)
+        if n == 0:
+            return nodes[:0]
+        li, lj = nodes[count - 1, 0], nodes[count - 1, 1]
+        pick = 0
+        for c in range(n):
+            if _reach_box(fault, br, bu, li, lj, found[c, 0], found[c, 1], empty, -1.0):
+                pick = c
+                break
+        if found[pick, 0] != li or found[pick, 1] != lj:
+            nodes[count, 0], nodes[count, 1] = found[pick, 0], found[pick, 1]
+            count += 1
+    if count > 1 and nodes[count - 1, 0] == gi and nodes[count - 1, 1] == gj:
+        count -= 1
+    nodes[count, 0], nodes[count, 1] = gi, gj
+    return nodes[:count + 1].copy()
