@@ -22,6 +22,7 @@ from prfplan.grid.diagonal import blocked_frame_diagonals
 from prfplan.grid.frames import Frame
 from prfplan.grid.lattice import Lattice
 from prfplan.planner.defaults import ENUMERATION_THRESHOLD, EXACT_COUNT_MAX_NODES
+from prfplan.planner.feasible import MAX_RANKED_PATHS, feasible_vector
 from prfplan.planner.objectives import get_objective
 from prfplan.planner.options import PlanOptions
 from prfplan.planner.world import PlanningWorld
@@ -67,22 +68,45 @@ def _exact_count_wanted(lattice: Lattice, options: PlanOptions) -> bool:
 
 
 def enumerated_search(lattice: Lattice, options: PlanOptions) -> SearchResult:
-    """The paper's method: every feasible path, sorted by V-PRF (vertices, then index)."""
+    """The paper's method: every feasible path, sorted by V-PRF (vertices, then index).
+
+    The feasible paths are walked depth-first in PRF order (:mod:`prfplan.planner.
+    feasible`, the vector of :func:`prfplan.ranking.sorted_paths` without scanning the
+    infeasible paths); a candidate's moves are rebuilt from its rank when it is tried."""
     t0 = time.perf_counter()
     limit = options.max_paths if options.max_paths is not None else ENUMERATION_THRESHOLD
     check_enumeration_limit(lattice.m, lattice.n, limit)
-    vector = sorted_paths(lattice, max_paths=limit)
+    if path_count(lattice.m, lattice.n) > MAX_RANKED_PATHS:  # pragma: no cover - 2**62 paths
+        return _scanned_search(lattice, limit, t0)
+    vector = feasible_vector(lattice)
     count = len(vector)
 
     def generate() -> Iterator[Candidate]:  # moves built only for the paths tried
+        for k in range(count):
+            moves = vector.moves(k)
+            yield Candidate(moves, int(vector.vertices[k]), int(vector.ranks[k]),
+                            moves_to_engine(moves))
+
+    seconds = time.perf_counter() - t0
+    log10 = math.log10(count) if count else None  # an exact int, beyond float64 too
+    return SearchResult("enumerate", generate(), count, log10, seconds)
+
+
+def _scanned_search(lattice: Lattice, limit: int | None, t0: float) -> SearchResult:
+    """:func:`enumerated_search` by :func:`prfplan.ranking.sorted_paths` (every path
+    scanned), for lattices whose ranks do not fit an int64."""
+    vector = sorted_paths(lattice, max_paths=limit)
+    count = len(vector)
+
+    def generate() -> Iterator[Candidate]:
         for k in range(count):
             engine = vector.engine(k)
             yield Candidate(engine_to_moves(engine, lattice.m), int(vector.vertices[k]),
                             int(vector.ranks[k]), engine)
 
     seconds = time.perf_counter() - t0
-    log10 = math.log10(count) if count else None  # an exact int, beyond float64 too
-    return SearchResult("enumerate", generate(), count, log10, seconds)
+    return SearchResult("enumerate", generate(), count, math.log10(count) if count else None,
+                        seconds)
 
 
 def dp_search(lattice: Lattice, options: PlanOptions) -> SearchResult:

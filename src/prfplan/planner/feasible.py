@@ -1,0 +1,155 @@
+"""The sorted optimum-paths vector of a lattice from its feasible paths alone.
+
+:func:`prfplan.ranking.sorted_paths` scans every one of the ``C(m + n, n)`` paths of a
+lattice and keeps the feasible ones; in a corridor most paths are not.  Here a compiled
+depth-first walk visits the feasible paths only, in PRF order (Up before Right at each
+node, so move strings come out in lexicographic order), never entering a node from which
+the goal cannot be reached.  Each path's 0-based PRF rank is the number of paths, feasible
+or not, that precede it: at a Right move taken where an Up was possible, all paths that
+take the Up there precede it.  Sorted stably by vertices descending (ranks are ascending
+already) this is the same vector as :func:`~prfplan.ranking.sorted_paths` (tested), with
+the moves of a path rebuilt from its rank only when a candidate is asked for.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from math import comb
+
+import numpy as np
+from numba import njit
+
+from prfplan.grid.lattice import Lattice
+from prfplan.jit import kernel_for
+
+__all__ = ["FeasibleVector", "MAX_RANKED_PATHS", "feasible_vector", "unrank_moves"]
+
+#: Lattices with more paths than this (all paths, feasible or not) are beyond int64 ranks.
+MAX_RANKED_PATHS = 2**62
+
+
+@njit(cache=True, nogil=True)
+def _feasible_counts(fault, br, bu):  # pragma: no cover - compiled
+    """``count[b, a]``: monotone feasible paths from local node ``(a, b)`` to the goal."""
+    rows, cols = fault.shape
+    count = np.zeros((rows, cols), np.int64)
+    for b in range(rows - 1, -1, -1):
+        for a in range(cols - 1, -1, -1):
+            if fault[b, a]:
+                continue
+            if b == rows - 1 and a == cols - 1:
+                count[b, a] = 1
+                continue
+            c = 0
+            if b + 1 < rows and not bu[b, a]:
+                c += count[b + 1, a]
+            if a + 1 < cols and not br[b, a]:
+                c += count[b, a + 1]
+            count[b, a] = c
+    return count
+
+
+@njit(cache=True, nogil=True)
+def _walk(fault, br, bu):  # noqa: C901 pragma: no cover - compiled
+    """``(ranks int64, vertices int32)``, one entry per feasible path, in PRF order."""
+    rows, cols = fault.shape
+    n, m = rows - 1, cols - 1
+    count = _feasible_counts(fault, br, bu)
+    ranks = np.empty(count[0, 0], np.int64)
+    verts = np.empty(count[0, 0], np.int32)
+    if count[0, 0] == 0:
+        return ranks, verts
+    depth = m + n + 1
+    pa = np.zeros(depth, np.int64)
+    pb = np.zeros(depth, np.int64)
+    stage = np.zeros(depth, np.int64)
+    rank = np.zeros(depth, np.int64)
+    vert = np.zeros(depth, np.int64)
+    last = np.full(depth, -1, np.int64)
+    # paths from (a, b + 1) to the goal: C((m - a) + (n - b - 1), n - b - 1)
+    binom = np.zeros((m + n + 1, n + 1), np.int64)
+    for k in range(m + n + 1):
+        binom[k, 0] = 1
+        for r in range(1, min(k, n) + 1):
+            binom[k, r] = binom[k - 1, r - 1] + (binom[k - 1, r] if r <= k - 1 else 0)
+    d = 0
+    out = 0
+    while d >= 0:
+        a, b = pa[d], pb[d]
+        if a == m or b == n:  # one straight way on (feasible: the goal is reachable)
+            turn = a < m and last[d] == 0 or b < n and last[d] == 1
+            ranks[out] = rank[d]  # a straight run of Ups or Rights skips no path
+            verts[out] = vert[d] + (1 if turn else 0)
+            out += 1
+            d -= 1
+            continue
+        if stage[d] == 0:
+            stage[d] = 1
+            if b < n and not bu[b, a] and count[b + 1, a] > 0:
+                pa[d + 1], pb[d + 1], stage[d + 1] = a, b + 1, 0
+                rank[d + 1] = rank[d]
+                vert[d + 1] = vert[d] + (1 if last[d] == 1 else 0)
+                last[d + 1] = 0
+                d += 1
+                continue
+        if stage[d] == 1:
+            stage[d] = 2
+            if a < m and not br[b, a] and count[b, a + 1] > 0:
+                skip = binom[(m - a) + (n - b - 1), n - b - 1] if b < n else 0
+                pa[d + 1], pb[d + 1], stage[d + 1] = a + 1, b, 0
+                rank[d + 1] = rank[d] + skip
+                vert[d + 1] = vert[d] + (1 if last[d] == 0 else 0)
+                last[d + 1] = 1
+                d += 1
+                continue
+        d -= 1
+    return ranks, verts
+
+
+@dataclass(frozen=True, eq=False)
+class FeasibleVector:
+    """The sorted optimum-paths vector of an ``m`` x ``n`` lattice: the 0-based PRF
+    ``ranks`` and ``vertices`` of its feasible paths, by vertices descending, ties by rank."""
+
+    m: int
+    n: int
+    ranks: np.ndarray
+    vertices: np.ndarray
+
+    def __len__(self) -> int:
+        return int(self.ranks.shape[0])
+
+    def moves(self, k: int) -> np.ndarray:
+        """Moves ``(m + n,)`` uint8 of the ``k``-th path of the vector."""
+        return unrank_moves(int(self.ranks[k]), self.m, self.n)
+
+
+def unrank_moves(rank: int, m: int, n: int) -> np.ndarray:
+    """Moves ``(m + n,)`` uint8 (0 Up, 1 Right) of the path of 0-based PRF ``rank``."""
+    moves = np.ones(m + n, np.uint8)
+    a = b = 0
+    for t in range(m + n):
+        if b < n:
+            ups = comb((m - a) + (n - b - 1), n - b - 1)  # paths taking Up here
+            if rank < ups:
+                moves[t] = 0
+                b += 1
+                continue
+            rank -= ups
+        a += 1
+    return moves
+
+
+def feasible_vector(lattice: Lattice) -> FeasibleVector:
+    """:class:`FeasibleVector` of ``lattice`` (all its paths must number at most
+    :data:`MAX_RANKED_PATHS`): the same paths in the same order as
+    :func:`prfplan.ranking.sorted_paths`."""
+    m, n = lattice.m, lattice.n
+    paths = comb(m + n, n)
+    if paths > MAX_RANKED_PATHS:
+        raise ValueError(f"feasible_vector: {m} x {n} has more than 2**62 paths")
+    work = (m + 1) * (n + 1) + paths * (m + n)  # at most: every path walked
+    ranks, verts = kernel_for(_walk, work)(lattice.fault, lattice.blocked_right,
+                                           lattice.blocked_up)
+    order = np.argsort(-verts.astype(np.int64), kind="stable")  # ranks already ascending
+    return FeasibleVector(m, n, ranks[order], verts[order])
