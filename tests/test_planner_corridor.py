@@ -1,0 +1,176 @@
+"""The compiled helpers of the optimal legs and of the enumerated search against the plain
+formulas they replace (planner/corridor.py, planner/feasible.py)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from prfplan import jit
+from prfplan.engine import engine_to_moves, moves_to_engine, rank_of_moves
+from prfplan.grid.lattice import Grid, Lattice
+from prfplan.grid.route import monotone_path_exists
+from prfplan.planner.corridor import corridor_fill, corridor_reach, segment_array, snap_walk
+from prfplan.planner.feasible import feasible_vector, unrank_moves
+from prfplan.planner.optimal import snap_candidates
+from prfplan.ranking import sorted_paths
+
+
+@pytest.fixture(autouse=True)
+def compiled(monkeypatch):
+    """The compiled kernels (not their Python bodies) for every size."""
+    monkeypatch.setattr(jit, "_compiled_in_use", True)
+
+
+def numpy_corridor(shape, segments, width) -> np.ndarray:
+    """The corridor formula as numpy computed it before: per segment, on its padded box."""
+    h, w = shape
+    allowed = np.zeros(shape, bool)
+    pad = int(math.ceil(width))
+    for p, q in segments:
+        p_, q_ = np.asarray(p, float), np.asarray(q, float)
+        i0, i1 = max(0, min(p[0], q[0]) - pad), min(w - 1, max(p[0], q[0]) + pad)
+        j0, j1 = max(0, min(p[1], q[1]) - pad), min(h - 1, max(p[1], q[1]) + pad)
+        jj, ii = np.mgrid[j0:j1 + 1, i0:i1 + 1]
+        d = q_ - p_
+        span = float(d @ d)
+        t = np.zeros(ii.shape) if span == 0 else np.clip(
+            ((ii - p_[0]) * d[0] + (jj - p_[1]) * d[1]) / span, 0.0, 1.0)
+        allowed[j0:j1 + 1, i0:i1 + 1] |= np.hypot(ii - p_[0] - t * d[0],
+                                                  jj - p_[1] - t * d[1]) <= width
+    return allowed
+
+
+def random_segments(rng, shape, count):
+    h, w = shape
+    nodes = [(int(rng.integers(w)), int(rng.integers(h))) for _ in range(count + 1)]
+    return list(zip(nodes[:-1], nodes[1:], strict=True))
+
+
+def random_grid(rng, h, w, density) -> Grid:
+    return Grid(w - 1, h - 1, fault=rng.random((h, w)) < density,
+                blocked_right=rng.random((h, w - 1)) < 0.05,
+                blocked_up=rng.random((h - 1, w)) < 0.05)
+
+
+def test_corridor_fill_is_the_numpy_formula_bit_for_bit():
+    rng = np.random.default_rng(3)
+    for _ in range(400):
+        shape = (int(rng.integers(1, 40)), int(rng.integers(1, 40)))
+        segments = random_segments(rng, shape, int(rng.integers(1, 4)))
+        width = float(rng.choice([2.0, 4.0, 8.0, 0.0, 1.5, rng.uniform(0, 6)]))
+        allowed = np.zeros(shape, bool)
+        corridor_fill(allowed, segment_array(segments), width)
+        np.testing.assert_array_equal(allowed, numpy_corridor(shape, segments, width))
+
+
+def test_corridor_boundary_nodes_at_exactly_the_width_are_inside():
+    allowed = np.zeros((7, 13), bool)
+    corridor_fill(allowed, segment_array([((2, 2), (8, 2))]), 2.0)
+    assert allowed[0, 2:9].all() and allowed[4, 2:9].all()  # exactly 2 from the side
+    assert allowed[2, 0] and allowed[2, 10]  # exactly 2 beyond either end
+    assert not allowed[4, 9] and not allowed[3, 0] and not allowed[2, 11] and not allowed[5, 5]
+    assert allowed.sum() == 7 * 5 + 2 * 4  # the rectangle and two rounded caps of 4 nodes
+
+
+def test_corridor_reach_is_monotone_path_exists_on_the_corridor_grid():
+    rng = np.random.default_rng(5)
+    answers = set()
+    for _ in range(500):
+        h, w = int(rng.integers(2, 30)), int(rng.integers(2, 30))
+        grid = random_grid(rng, h, w, rng.uniform(0.0, 0.35))
+        segments = random_segments(rng, (h, w), int(rng.integers(1, 4)))
+        width = float(rng.choice([2.0, 4.0, 8.0]))
+        start, goal = segments[0][0], segments[-1][1]
+        fault = grid.fault | ~numpy_corridor((h, w), segments, width)
+        corridor = Grid(grid.m, grid.n, fault=fault, blocked_right=grid.blocked_right,
+                        blocked_up=grid.blocked_up)
+        expected = monotone_path_exists(corridor, start, goal)
+        found = corridor_reach(grid.fault, grid.blocked_right, grid.blocked_up, *start, *goal,
+                               segment_array(segments), width)
+        assert found == expected, (segments, width)
+        answers.add(expected)
+    assert answers == {True, False}
+
+
+def python_snapped(grid: Grid, cells: np.ndarray, start, goal):
+    """The vertex snapping as Python did it (snap_candidates + monotone_path_exists)."""
+    nodes = [start]
+    for k in range(1, len(cells) - 1):
+        free = snap_candidates(grid.fault, cells[k - 1], cells[k], cells[k + 1])
+        if not free:
+            return None
+        node = next((n for n in free if monotone_path_exists(grid, nodes[-1], n)), free[0])
+        if node != nodes[-1]:
+            nodes.append(node)
+    if nodes[-1] == goal and len(nodes) > 1:
+        nodes.pop()
+    nodes.append(goal)
+    return nodes
+
+
+def test_snap_walk_is_the_python_snapping():
+    rng = np.random.default_rng(11)
+    lengths = set()
+    for _ in range(400):
+        h, w = int(rng.integers(2, 25)), int(rng.integers(2, 25))
+        grid = random_grid(rng, h, w, rng.uniform(0.0, 0.5))
+        free = np.argwhere(~grid.fault)
+        if len(free) < 2:
+            continue
+        (sj, si), (gj, gi) = free[rng.choice(len(free), 2, replace=False)]
+        start, goal = (int(si), int(sj)), (int(gi), int(gj))
+        inner = rng.integers(0, 2 * max(h, w), (int(rng.integers(0, 6)), 2)) / 2.0  # .0 / .5
+        inner = inner % [w + 0.5, h + 0.5]
+        cells = np.vstack(([si + 0.5, sj + 0.5], inner, [gi + 0.5, gj + 0.5]))
+        expected = python_snapped(grid, cells, start, goal)
+        found = snap_walk(grid.fault, grid.blocked_right, grid.blocked_up, cells, *start, *goal)
+        if expected is None:
+            assert len(found) == 0
+        else:
+            assert [tuple(n) for n in found.tolist()] == expected
+            lengths.add(len(expected))
+    assert len(lengths) >= 4
+
+
+def random_lattice(rng, m, n, density) -> Lattice:
+    return Lattice(m, n, rng.random((n + 1, m + 1)) < density,
+                   rng.random((n + 1, m)) < density / 2, rng.random((n, m + 1)) < density / 2)
+
+
+def assert_same_vector(lattice: Lattice) -> None:
+    expected = sorted_paths(lattice)
+    found = feasible_vector(lattice)
+    assert len(found) == len(expected)
+    np.testing.assert_array_equal(found.ranks, np.asarray(expected.ranks, np.int64))
+    np.testing.assert_array_equal(found.vertices, np.asarray(expected.vertices))
+    for k in range(min(len(found), 12)):
+        moves = found.moves(k)
+        reference = engine_to_moves(expected.engine(k), lattice.m)
+        assert moves.dtype == reference.dtype
+        np.testing.assert_array_equal(moves, reference)
+        assert moves_to_engine(moves) == expected.engine(k)
+
+
+def test_feasible_vector_is_the_sorted_paths_vector():
+    rng = np.random.default_rng(7)
+    for _ in range(300):
+        m, n = int(rng.integers(0, 11)), int(rng.integers(0, 11))
+        assert_same_vector(random_lattice(rng, m, n, rng.uniform(0.0, 0.4)))
+    assert_same_vector(Lattice.free(7, 6))
+    assert_same_vector(Lattice.free(30, 2))  # long straight tails
+    assert_same_vector(Lattice.with_faults(4, 3, [(0, 0)]))  # start blocked: empty
+    assert len(feasible_vector(Lattice.with_faults(4, 3, [(4, 3)]))) == 0
+    assert len(feasible_vector(Lattice.free(0, 0))) == 1
+
+
+def test_unrank_moves_inverts_rank_of_moves():
+    rng = np.random.default_rng(2)
+    for _ in range(200):
+        m, n = int(rng.integers(0, 15)), int(rng.integers(0, 15))
+        rank = int(rng.integers(math.comb(m + n, n)))
+        moves = unrank_moves(rank, m, n)
+        assert int(np.count_nonzero(moves == 0)) == n
+        assert rank_of_moves(moves) == rank
