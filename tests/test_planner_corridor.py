@@ -3,6 +3,7 @@ formulas they replace (planner/corridor.py, planner/feasible.py)."""
 
 from __future__ import annotations
 
+import itertools
 import math
 
 import numpy as np
@@ -15,6 +16,8 @@ from prfplan.grid.route import monotone_path_exists
 from prfplan.planner.corridor import corridor_fill, corridor_reach, segment_array, snap_walk
 from prfplan.planner.feasible import feasible_vector, unrank_moves
 from prfplan.planner.optimal import snap_candidates
+from prfplan.planner.options import PlanOptions
+from prfplan.planner.search import dp_search
 from prfplan.ranking import sorted_paths
 
 
@@ -147,7 +150,9 @@ def assert_same_vector(lattice: Lattice) -> None:
     np.testing.assert_array_equal(found.ranks, np.asarray(expected.ranks, np.int64))
     np.testing.assert_array_equal(found.vertices, np.asarray(expected.vertices))
     for k in range(min(len(found), 12)):
-        moves = found.moves(k)
+        moves, engine = found.path(k)
+        assert engine == expected.engine(k)
+        np.testing.assert_array_equal(found.moves(k), moves)
         reference = engine_to_moves(expected.engine(k), lattice.m)
         assert moves.dtype == reference.dtype
         np.testing.assert_array_equal(moves, reference)
@@ -171,6 +176,19 @@ def test_unrank_moves_inverts_rank_of_moves():
     for _ in range(200):
         m, n = int(rng.integers(0, 15)), int(rng.integers(0, 15))
         rank = int(rng.integers(math.comb(m + n, n)))
-        moves = unrank_moves(rank, m, n)
+        moves, engine = unrank_moves(rank, m, n)
+        assert engine == moves_to_engine(moves)
         assert int(np.count_nonzero(moves == 0)) == n
         assert rank_of_moves(moves) == rank
+
+
+def test_dp_candidates_carry_the_engine_of_their_moves():
+    rng = np.random.default_rng(4)
+    lattices = [Lattice.free(5, 0), Lattice.free(0, 4), Lattice.free(0, 0), Lattice.free(6, 5)]
+    lattices += [random_lattice(rng, 8, 7, 0.05) for _ in range(10)]
+    seen = 0
+    for lattice in lattices:
+        for candidate in itertools.islice(dp_search(lattice, PlanOptions()).candidates, 4):
+            assert candidate.engine == moves_to_engine(candidate.moves)
+            seen += 1
+    assert seen >= 20

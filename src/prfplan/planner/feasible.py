@@ -121,23 +121,33 @@ class FeasibleVector:
 
     def moves(self, k: int) -> np.ndarray:
         """Moves ``(m + n,)`` uint8 of the ``k``-th path of the vector."""
+        return unrank_moves(int(self.ranks[k]), self.m, self.n)[0]
+
+    def path(self, k: int) -> tuple[np.ndarray, tuple[int, ...]]:
+        """Moves ``(m + n,)`` uint8 and engine (Python ints) of the ``k``-th path."""
         return unrank_moves(int(self.ranks[k]), self.m, self.n)
 
 
-def unrank_moves(rank: int, m: int, n: int) -> np.ndarray:
-    """Moves ``(m + n,)`` uint8 (0 Up, 1 Right) of the path of 0-based PRF ``rank``."""
+def unrank_moves(rank: int, m: int, n: int) -> tuple[np.ndarray, tuple[int, ...]]:
+    """Moves ``(m + n,)`` uint8 (0 Up, 1 Right) and engine ``(i_n, ..., i_1)`` (the gaps
+    between Up moves, :func:`prfplan.engine.moves_to_engine`) of the path of 0-based PRF
+    ``rank``."""
     moves = np.ones(m + n, np.uint8)
+    engine = []
     a = b = 0
+    last_up = -1
     for t in range(m + n):
         if b < n:
             ups = comb((m - a) + (n - b - 1), n - b - 1)  # paths taking Up here
             if rank < ups:
                 moves[t] = 0
+                engine.append(t - last_up)
+                last_up = t
                 b += 1
                 continue
             rank -= ups
         a += 1
-    return moves
+    return moves, tuple(engine)
 
 
 def feasible_vector(lattice: Lattice) -> FeasibleVector:

@@ -33,6 +33,7 @@ class Choice:
     candidate: Candidate | None
     fit: CurveFit | None
     tried: int
+    control: np.ndarray | None = None  # world xy (K, 2) of the candidate's nodes
 
 
 def _candidates(world: PlanningWorld, frame: Frame, search: SearchResult,
@@ -57,16 +58,16 @@ def choose(world: PlanningWorld, frame: Frame, search: SearchResult, options: Pl
     """
     score = get_objective(options.objective).score
     limit = options.candidate_limit(search.method)
-    first: Candidate | None = None
-    certified: list[tuple[Candidate, CurveFit]] = []
+    first: tuple[Candidate, np.ndarray] | None = None
+    certified: list[tuple[Candidate, CurveFit, np.ndarray]] = []
     tried = 0
     for candidate in _candidates(world, frame, search, options):
         tried += 1
-        fit = fit_control(world, control_points(world, frame, candidate.moves), options,
-                          tolerance, spacing, split=False)
-        first = first or candidate
+        control = control_points(world, frame, candidate.moves)
+        fit = fit_control(world, control, options, tolerance, spacing, split=False)
+        first = first or (candidate, control)
         if fit.ok:
-            certified.append((candidate, fit))
+            certified.append((candidate, fit, control))
             if score is None:
                 break
         if tried >= limit:
@@ -74,13 +75,15 @@ def choose(world: PlanningWorld, frame: Frame, search: SearchResult, options: Pl
     if first is None:
         return Choice(None, None, tried)
     if certified:
-        if score is None:
-            return Choice(*certified[0], tried)
-        scores = [score(fit.pieces, world) for _c, fit in certified]
-        return Choice(*certified[int(np.argmin(scores))], tried)  # argmin keeps the first tie
-    fit = fit_control(world, control_points(world, frame, first.moves), options, tolerance,
-                      spacing, split=True)
-    return Choice(first, fit, tried)
+        best = 0
+        if score is not None:
+            scores = [score(fit.pieces, world) for _c, fit, _p in certified]
+            best = int(np.argmin(scores))  # argmin keeps the first tie
+        candidate, fit, control = certified[best]
+        return Choice(candidate, fit, tried, control)
+    candidate, control = first
+    fit = fit_control(world, control, options, tolerance, spacing, split=True)
+    return Choice(candidate, fit, tried, control)
 
 
 
@@ -121,13 +124,13 @@ def _plan_optimal(world: PlanningWorld, start_node: Node, goal_node: Node,
     if len(cut) == 1:  # one monotone leg in its corridor: the sorted vector's best curve
         result = _plan_direct(worlds[0], start_node, goal_node, options, tolerance, spacing,
                               False)
-        result = replace(result, extra_seconds=result.extra_seconds + seconds)
-    else:
-        result = plan_leg_list(world, [(a, b) for a, b, _g in cut], options, tolerance,
-                               spacing, 0, seconds, worlds)
-    if result.status != PlanStatus.OK:
-        return None
-    return replace(result, legs_from="optimal")
+        if result.status != PlanStatus.OK:
+            return None
+        return replace(result, extra_seconds=result.extra_seconds + seconds,
+                       legs_from="optimal")
+    result = plan_leg_list(world, [(a, b) for a, b, _g in cut], options, tolerance,
+                           spacing, 0, seconds, worlds, "optimal")
+    return result if result.status == PlanStatus.OK else None
 
 
 def _plan_direct(world: PlanningWorld, start_node: Node, goal_node: Node, options: PlanOptions,
@@ -147,7 +150,8 @@ def _plan_direct(world: PlanningWorld, start_node: Node, goal_node: Node, option
     if not fit.ok:
         return PairResult(PlanStatus.NO_PATH, (), (fit,), (search,), (candidate,), tried)
     candidate = with_rank(candidate)
-    nodes = control_points(world, frame, candidate.moves)
+    nodes = choice.control if choice.control is not None else control_points(
+        world, frame, candidate.moves)
     leg = Leg(start_xy, goal_xy, frame.pair, candidate.engine, candidate.vertices, nodes,
               fit.pieces)
     return PairResult(PlanStatus.OK, (leg,), (fit,), (search,), (candidate,), tried)

@@ -13,7 +13,6 @@ from prfplan.engine import (
     check_enumeration_limit,
     dp,
     engine_to_moves,
-    moves_to_engine,
     path_count,
     rank_of_moves,
 )
@@ -83,9 +82,8 @@ def enumerated_search(lattice: Lattice, options: PlanOptions) -> SearchResult:
 
     def generate() -> Iterator[Candidate]:  # moves built only for the paths tried
         for k in range(count):
-            moves = vector.moves(k)
-            yield Candidate(moves, int(vector.vertices[k]), int(vector.ranks[k]),
-                            moves_to_engine(moves))
+            moves, engine = vector.path(k)
+            yield Candidate(moves, int(vector.vertices[k]), int(vector.ranks[k]), engine)
 
     seconds = time.perf_counter() - t0
     log10 = math.log10(count) if count else None  # an exact int, beyond float64 too
@@ -132,7 +130,14 @@ def dp_search(lattice: Lattice, options: PlanOptions) -> SearchResult:
 
 
 def _dp_candidate(entry: dp.SortedEntry) -> Candidate:
-    return Candidate(entry.moves, int(entry.vertices), None, moves_to_engine(entry.moves))
+    return Candidate(entry.moves, int(entry.vertices), None, _engine_of(entry.moves))
+
+
+def _engine_of(moves: np.ndarray) -> tuple[int, ...]:
+    """:func:`prfplan.engine.moves_to_engine` of valid 0/1 ``moves`` without the checks:
+    the gaps between Up positions (the first from position -1)."""
+    ups = np.flatnonzero(moves == 0).tolist()
+    return tuple(b - a for a, b in zip([-1, *ups], ups, strict=False))  # one longer
 
 
 def search_lattice(lattice: Lattice, options: PlanOptions) -> SearchResult:
