@@ -20,6 +20,10 @@ Euclidean shortest path, each leg confined to a corridor around its segment.
 4. Consecutive hops are merged greedily while the merged pair still has a monotone path
    inside the union of their corridors (fewer legs, fewer joins).
 
+The snapping and every corridor test run in compiled code on the grid's own arrays
+(:mod:`prfplan.planner.corridor`: no grid copy per test); only the chosen legs get their
+corridor grids.
+
 Only grids of at most :data:`~prfplan.planner.defaults.EXACT_LEGS_MAX_NODES` nodes are
 handled (:func:`optimal_legs` returns ``None`` above it, or when no exact path exists).
 """
