@@ -188,7 +188,9 @@ def _corridor_grid(grid: Grid, hop: _Hop) -> Grid:
     """``grid`` with the nodes outside ``hop``'s corridor made faults."""
     if hop.width is None:
         return grid
-    fault = grid.fault | ~_corridor_mask(grid.fault.shape, hop.segments, hop.width)
+    fault = _corridor_mask(grid.fault.shape, hop.segments, hop.width)
+    np.logical_not(fault, out=fault)
+    np.logical_or(fault, grid.fault, out=fault)  # grid.fault | ~allowed, in place
     fault.setflags(write=False)  # frozen already: the Grid keeps it without a copy
     return replace(grid, fault=fault)
 
