@@ -192,3 +192,19 @@ def test_dp_candidates_carry_the_engine_of_their_moves():
             assert candidate.engine == moves_to_engine(candidate.moves)
             seen += 1
     assert seen >= 20
+
+
+def test_the_walks_python_body_calls_no_compiled_kernel():
+    """Small lattices run the walk's Python body before numba is set up (prfplan.jit); a
+    compiled kernel called from it would set numba up all the same (about half a second)."""
+    from numba.core.registry import CPUDispatcher
+
+    from prfplan.planner.feasible import _walk
+
+    body = _walk.py_func
+    assert [name for name in body.__code__.co_names
+            if isinstance(body.__globals__.get(name), CPUDispatcher)] == []
+    ranks, verts = body(*(np.asarray(a) for a in (Lattice.free(4, 3).fault,
+                                                  Lattice.free(4, 3).blocked_right,
+                                                  Lattice.free(4, 3).blocked_up)))
+    np.testing.assert_array_equal(ranks, np.arange(35))

@@ -29,32 +29,25 @@ MAX_RANKED_PATHS = 2**62
 
 
 @njit(cache=True, nogil=True)
-def _feasible_counts(fault, br, bu):  # pragma: no cover - compiled
-    """``count[b, a]``: monotone feasible paths from local node ``(a, b)`` to the goal."""
-    rows, cols = fault.shape
-    count = np.zeros((rows, cols), np.int64)
-    for b in range(rows - 1, -1, -1):
-        for a in range(cols - 1, -1, -1):
-            if fault[b, a]:
-                continue
-            if b == rows - 1 and a == cols - 1:
-                count[b, a] = 1
-                continue
-            c = 0
-            if b + 1 < rows and not bu[b, a]:
-                c += count[b + 1, a]
-            if a + 1 < cols and not br[b, a]:
-                c += count[b, a + 1]
-            count[b, a] = c
-    return count
-
-
-@njit(cache=True, nogil=True)
 def _walk(fault, br, bu):  # noqa: C901 pragma: no cover - compiled
-    """``(ranks int64, vertices int32)``, one entry per feasible path, in PRF order."""
+    """``(ranks int64, vertices int32)``, one entry per feasible path, in PRF order:
+    a depth-first walk (Up before Right) that enters only nodes with a feasible way on."""
     rows, cols = fault.shape
     n, m = rows - 1, cols - 1
-    count = _feasible_counts(fault, br, bu)
+    # count[b, a]: feasible paths from (a, b) to the goal (inline: the Python body of this
+    # kernel, run for small lattices before numba is set up, must call no other kernel)
+    count = np.zeros((rows, cols), np.int64)
+    for b in range(n, -1, -1):
+        for a in range(m, -1, -1):
+            if fault[b, a]:
+                continue
+            if b == n and a == m:
+                count[b, a] = 1
+                continue
+            if b < n and not bu[b, a]:
+                count[b, a] += count[b + 1, a]
+            if a < m and not br[b, a]:
+                count[b, a] += count[b, a + 1]
     ranks = np.empty(count[0, 0], np.int64)
     verts = np.empty(count[0, 0], np.int32)
     if count[0, 0] == 0:
