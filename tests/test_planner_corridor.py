@@ -13,9 +13,16 @@ from prfplan import jit
 from prfplan.engine import engine_to_moves, moves_to_engine, rank_of_moves
 from prfplan.grid.lattice import Grid, Lattice
 from prfplan.grid.route import monotone_path_exists
-from prfplan.planner.corridor import corridor_fill, corridor_reach, segment_array, snap_walk
+from prfplan.planner.corridor import (
+    corridor_fill,
+    corridor_reach,
+    hop_widths,
+    merge_hops,
+    segment_array,
+    snap_walk,
+)
 from prfplan.planner.feasible import feasible_vector, unrank_moves
-from prfplan.planner.optimal import snap_candidates
+from prfplan.planner.optimal import WIDTHS, snap_candidates
 from prfplan.planner.options import PlanOptions
 from prfplan.planner.search import dp_search
 from prfplan.ranking import sorted_paths
@@ -208,3 +215,42 @@ def test_the_walks_python_body_calls_no_compiled_kernel():
                                                   Lattice.free(4, 3).blocked_right,
                                                   Lattice.free(4, 3).blocked_up)))
     np.testing.assert_array_equal(ranks, np.arange(35))
+
+
+def corridor_holds(grid: Grid, segments, width: float, a, b) -> bool:
+    """monotone_path_exists on ``grid`` with the nodes outside the corridor made faults."""
+    fault = grid.fault | ~numpy_corridor(grid.fault.shape, segments, width)
+    return monotone_path_exists(Grid(grid.m, grid.n, fault=fault,
+                                     blocked_right=grid.blocked_right,
+                                     blocked_up=grid.blocked_up), a, b)
+
+
+def test_hop_widths_and_merging_are_the_python_loops():
+    rng = np.random.default_rng(8)
+    widths_seen, merges = set(), 0
+    for _ in range(250):
+        h, w = int(rng.integers(3, 45)), int(rng.integers(3, 45))
+        grid = random_grid(rng, h, w, rng.uniform(0.0, 0.3))
+        chain = random_segments(rng, (h, w), int(rng.integers(1, 6)))
+        nodes = np.array([chain[0][0]] + [q for _p, q in chain], np.int64)
+        found = hop_widths(grid.fault, grid.blocked_right, grid.blocked_up, nodes, WIDTHS)
+        expected = [next((width for width in WIDTHS.tolist()
+                          if corridor_holds(grid, [(p, q)], width, p, q)), -1.0)
+                    for p, q in chain]
+        assert found.tolist() == expected
+        widths_seen.update(expected)
+        widths = np.array([x if rng.random() < 0.85 else -1.0 for x in expected])
+        groups = merge_hops(grid.fault, grid.blocked_right, grid.blocked_up,
+                            segment_array(chain), widths)
+        legs = [[0, 0, widths[0]]]  # the greedy loop of optimal_legs, in Python
+        for k in range(1, len(chain)):
+            first, _last, width = legs[-1]
+            wider = max(width, widths[k])
+            if width >= 0 and widths[k] >= 0 and corridor_holds(
+                    grid, chain[first:k + 1], wider, chain[first][0], chain[k][1]):
+                legs[-1] = [first, k, wider]
+                merges += 1
+            else:
+                legs.append([k, k, widths[k]])
+        assert groups.tolist() == [[float(a), float(b), float(c)] for a, b, c in legs]
+    assert widths_seen == {-1.0, *WIDTHS.tolist()} and merges > 50

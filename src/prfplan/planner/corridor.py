@@ -18,7 +18,8 @@ import math
 import numpy as np
 from numba import njit
 
-__all__ = ["corridor_fill", "corridor_reach", "segment_array", "snap_walk"]
+__all__ = ["corridor_fill", "corridor_reach", "hop_widths", "merge_hops", "segment_array",
+           "snap_walk"]
 
 
 def segment_array(segments) -> np.ndarray:
@@ -199,3 +200,50 @@ def snap_walk(fault, br, bu, cells, si, sj, gi, gj):  # pragma: no cover - compi
         count -= 1
     nodes[count, 0], nodes[count, 1] = gi, gj
     return nodes[:count + 1].copy()
+
+
+@njit(cache=True, nogil=True)
+def hop_widths(fault, br, bu, nodes, widths):  # pragma: no cover - compiled
+    """Per consecutive pair of ``nodes`` ``(N, 2)``: the first of ``widths`` (cells,
+    ascending) whose corridor around the pair's segment holds a monotone path between
+    them, ``-1.0`` when none does."""
+    out = np.full(max(nodes.shape[0] - 1, 0), -1.0)
+    segment = np.empty((1, 4), np.int64)
+    for k in range(nodes.shape[0] - 1):
+        segment[0, 0], segment[0, 1] = nodes[k, 0], nodes[k, 1]
+        segment[0, 2], segment[0, 3] = nodes[k + 1, 0], nodes[k + 1, 1]
+        for width in widths:
+            if _reach_box(fault, br, bu, nodes[k, 0], nodes[k, 1], nodes[k + 1, 0],
+                          nodes[k + 1, 1], segment, width):
+                out[k] = width
+                break
+    return out
+
+
+@njit(cache=True, nogil=True)
+def merge_hops(fault, br, bu, segments, widths):  # pragma: no cover - compiled
+    """Greedy merging of consecutive hops (``segments`` ``(H, 4)`` rows ``p -> q``, each
+    hop's end the next one's start; ``widths`` ``(H,)`` cells, ``< 0``: a full-grid hop,
+    never merged): a hop joins the current group while a monotone path joins the group's
+    start to its end inside the union of their corridors at the larger width.  Returns
+    ``(first hop, last hop, width)`` per group ``(G, 3)`` float64."""
+    count = segments.shape[0]
+    groups = np.empty((count, 3))
+    g = 0
+    first = 0
+    width = widths[0] if count else -1.0
+    for k in range(1, count):
+        if width >= 0 and widths[k] >= 0:
+            wider = max(width, widths[k])
+            if _reach_box(fault, br, bu, segments[first, 0], segments[first, 1],
+                          segments[k, 2], segments[k, 3], segments[first:k + 1], wider):
+                width = wider
+                continue
+        groups[g, 0], groups[g, 1], groups[g, 2] = first, k - 1, width
+        g += 1
+        first = k
+        width = widths[k]
+    if count:
+        groups[g, 0], groups[g, 1], groups[g, 2] = first, count - 1, width
+        g += 1
+    return groups[:g].copy()

@@ -39,7 +39,7 @@ from prfplan.grid.cache import GridCache
 from prfplan.grid.exact import ExactReference
 from prfplan.grid.lattice import Grid
 from prfplan.grid.route import plan_legs
-from prfplan.planner.corridor import corridor_fill, corridor_reach, snap_walk
+from prfplan.planner.corridor import corridor_fill, hop_widths, merge_hops, snap_walk
 from prfplan.planner.defaults import CORRIDOR_CELLS, CORRIDOR_MAX_CELLS, EXACT_LEGS_MAX_NODES
 
 __all__ = ["clear_cache", "exact_reference", "obstacle_points", "open_reference", "optimal_legs",
@@ -47,6 +47,10 @@ __all__ = ["clear_cache", "exact_reference", "obstacle_points", "open_reference"
 
 Node = tuple[int, int]
 
+#: Corridor half-widths (cells) tried for a hop, narrowest first: CORRIDOR_CELLS doubled
+#: up to CORRIDOR_MAX_CELLS.
+WIDTHS = np.array([CORRIDOR_CELLS * 2.0**k for k in range(64)
+                   if CORRIDOR_CELLS * 2.0**k <= CORRIDOR_MAX_CELLS])
 #: How many grids keep their exact references and obstacle points (least recently used
 #: dropped first).
 CACHE_SIZE = 8
@@ -143,8 +147,10 @@ def snap_vertex(fault: np.ndarray, prev: np.ndarray, corner: np.ndarray,
     return free[0] if free else None
 
 
-def _snapped_nodes(grid: Grid, ref: ExactReference, start: Node, goal: Node) -> list[Node] | None:
-    """``start``, the exact path's snapped interior vertices, ``goal`` (no repeats).
+def _snapped_nodes(grid: Grid, ref: ExactReference, start: Node,
+                   goal: Node) -> np.ndarray | None:
+    """``start``, the exact path's snapped interior vertices, ``goal`` (no repeats), as
+    ``(K, 2)`` int64 nodes.
 
     Each vertex takes the best of its :func:`snap_candidates` that a monotone path joins
     to the previous snapped node (the best one when none does); one compiled walk
@@ -156,9 +162,7 @@ def _snapped_nodes(grid: Grid, ref: ExactReference, start: Node, goal: Node) -> 
     cells = (path.points - np.asarray(grid.origin)) / grid.cell + 0.5
     nodes = snap_walk(grid.fault, grid.blocked_right, grid.blocked_up, cells,
                       start[0], start[1], goal[0], goal[1])
-    if not len(nodes):
-        return None
-    return [(i, j) for i, j in nodes.tolist()]
+    return nodes if len(nodes) else None
 
 
 @dataclass(frozen=True, eq=False)
@@ -170,10 +174,6 @@ class _Hop:
     goal: Node
     segments: np.ndarray
     width: float | None
-
-
-def _hop(a: Node, b: Node, width: float | None) -> _Hop:
-    return _Hop(a, b, np.array([[a[0], a[1], b[0], b[1]]], np.int64), width)
 
 
 def _corridor_mask(shape: tuple[int, int], segments: np.ndarray, width: float) -> np.ndarray:
@@ -195,37 +195,24 @@ def _corridor_grid(grid: Grid, hop: _Hop) -> Grid:
     return replace(grid, fault=fault)
 
 
-def _holds_path(grid: Grid, hop: _Hop) -> bool:
-    """Whether a monotone path joins ``hop``'s ends inside its corridor (no grid copy)."""
-    assert hop.width is not None
-    return bool(corridor_reach(grid.fault, grid.blocked_right, grid.blocked_up,
-                               hop.start[0], hop.start[1], hop.goal[0], hop.goal[1],
-                               hop.segments, hop.width))
-
-
-def _hops(grid: Grid, a: Node, b: Node) -> list[_Hop] | None:
-    """The hop ``a -> b`` in the narrowest corridor holding a monotone path, else in the
-    full grid, else the Manhattan route legs of ``a -> b`` (``None``: unreachable)."""
-    width = CORRIDOR_CELLS
-    while width <= CORRIDOR_MAX_CELLS:
-        hop = _hop(a, b, width)
-        if _holds_path(grid, hop):
-            return [hop]
-        width *= 2
-    pairs = plan_legs(grid, a, b)
-    if pairs is None:
-        return None
-    return [_hop(p, q, None) for p, q in pairs]
-
-
-def _merged(grid: Grid, first: _Hop, second: _Hop) -> _Hop | None:
-    """``first`` and ``second`` as one hop when both have corridors and the union of
-    them holds a monotone path, else ``None``."""
-    if first.width is None or second.width is None:
-        return None
-    hop = _Hop(first.start, second.goal, np.vstack((first.segments, second.segments)),
-               max(first.width, second.width))
-    return hop if _holds_path(grid, hop) else None
+def _hops(grid: Grid, nodes: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
+    """The hops between consecutive ``nodes`` ``(N, 2)``: segments ``(H, 4)`` and widths
+    ``(H,)`` (cells; ``-1``: a full-grid hop).  Each pair in the narrowest corridor of
+    :data:`WIDTHS` holding a monotone path, else as the Manhattan route legs of the pair
+    (:func:`~prfplan.grid.route.plan_legs`, full-grid hops); ``None``: unreachable."""
+    widths = hop_widths(grid.fault, grid.blocked_right, grid.blocked_up, nodes, WIDTHS)
+    if (widths >= 0).all():
+        return np.hstack((nodes[:-1], nodes[1:])), widths
+    rows: list[tuple[int, int, int, int]] = []
+    out: list[float] = []
+    for k, width in enumerate(widths.tolist()):
+        (ai, aj), (bi, bj) = nodes[k].tolist(), nodes[k + 1].tolist()
+        pairs = [((ai, aj), (bi, bj))] if width >= 0 else plan_legs(grid, (ai, aj), (bi, bj))
+        if pairs is None:
+            return None
+        rows.extend((p[0], p[1], q[0], q[1]) for p, q in pairs)
+        out.extend([width] * len(pairs))
+    return np.array(rows, np.int64).reshape(-1, 4), np.array(out)
 
 
 def optimal_legs(grid: Grid, start: Node, goal: Node) -> list[tuple[Node, Node, Grid]] | None:
@@ -240,17 +227,15 @@ def optimal_legs(grid: Grid, start: Node, goal: Node) -> list[tuple[Node, Node, 
     nodes = _snapped_nodes(grid, ref, start, goal)
     if nodes is None:
         return None
-    hops: list[_Hop] = []
-    for a, b in zip(nodes[:-1], nodes[1:], strict=True):
-        more = _hops(grid, a, b)
-        if more is None:
-            return None
-        hops.extend(more)
-    legs: list[_Hop] = [hops[0]]
-    for hop in hops[1:]:
-        merged = _merged(grid, legs[-1], hop)
-        if merged is None:
-            legs.append(hop)
-        else:
-            legs[-1] = merged
-    return [(hop.start, hop.goal, _corridor_grid(grid, hop)) for hop in legs]
+    hops = _hops(grid, nodes)
+    if hops is None:
+        return None
+    segments, widths = hops
+    groups = merge_hops(grid.fault, grid.blocked_right, grid.blocked_up, segments, widths)
+    legs = []
+    for first, last, width in groups.tolist():
+        rows = segments[int(first):int(last) + 1]
+        hop = _Hop((int(rows[0, 0]), int(rows[0, 1])), (int(rows[-1, 2]), int(rows[-1, 3])),
+                   rows, None if width < 0 else width)
+        legs.append((hop.start, hop.goal, _corridor_grid(grid, hop)))
+    return legs
