@@ -37,6 +37,10 @@ def main() -> None:
     occ = np.zeros((6, 8), bool)
     occ[1:5, 3] = True
     ExactReference(occ).path((0.0, 2.0), (7.0, 2.0), radius=0.3)  # the disc reference
+    from prfplan.planner.corridor import corridor_reach, segment_array
+    free = prfplan.Grid.from_occupancy(occ)  # one corridor test (the plans use the batched ones)
+    corridor_reach(free.fault, free.blocked_right, free.blocked_up, 0, 0, 7, 5,
+                   segment_array([((0, 0), (7, 5))]), 2.0)
     simulate_fleet(load_scenario(examples / "dyn_swap_ends.yaml"), t_max=2.0)
 
 
