@@ -20,6 +20,10 @@ Euclidean shortest path, each leg confined to a corridor around its segment.
 4. Consecutive hops are merged greedily while the merged pair still has a monotone path
    inside the union of their corridors (fewer legs, fewer joins).
 
+The snapping and every corridor test run in compiled code on the grid's own arrays
+(:mod:`prfplan.planner.corridor`: no grid copy per test); only the chosen legs get their
+corridor grids.
+
 Only grids of at most :data:`~prfplan.planner.defaults.EXACT_LEGS_MAX_NODES` nodes are
 handled (:func:`optimal_legs` returns ``None`` above it, or when no exact path exists).
 """
@@ -34,7 +38,8 @@ import numpy as np
 from prfplan.grid.cache import GridCache
 from prfplan.grid.exact import ExactReference
 from prfplan.grid.lattice import Grid
-from prfplan.grid.route import monotone_path_exists, plan_legs
+from prfplan.grid.route import plan_legs
+from prfplan.planner.corridor import corridor_fill, hop_widths, merge_hops, snap_walk
 from prfplan.planner.defaults import CORRIDOR_CELLS, CORRIDOR_MAX_CELLS, EXACT_LEGS_MAX_NODES
 
 __all__ = ["clear_cache", "exact_reference", "obstacle_points", "open_reference", "optimal_legs",
@@ -42,6 +47,10 @@ __all__ = ["clear_cache", "exact_reference", "obstacle_points", "open_reference"
 
 Node = tuple[int, int]
 
+#: Corridor half-widths (cells) tried for a hop, narrowest first: CORRIDOR_CELLS doubled
+#: up to CORRIDOR_MAX_CELLS.
+WIDTHS = np.array([CORRIDOR_CELLS * 2.0**k for k in range(64)
+                   if CORRIDOR_CELLS * 2.0**k <= CORRIDOR_MAX_CELLS])
 #: How many grids keep their exact references and obstacle points (least recently used
 #: dropped first).
 CACHE_SIZE = 8
@@ -138,97 +147,72 @@ def snap_vertex(fault: np.ndarray, prev: np.ndarray, corner: np.ndarray,
     return free[0] if free else None
 
 
-def _snapped_nodes(grid: Grid, ref: ExactReference, start: Node, goal: Node) -> list[Node] | None:
-    """``start``, the exact path's snapped interior vertices, ``goal`` (no repeats).
+def _snapped_nodes(grid: Grid, ref: ExactReference, start: Node,
+                   goal: Node) -> np.ndarray | None:
+    """``start``, the exact path's snapped interior vertices, ``goal`` (no repeats), as
+    ``(K, 2)`` int64 nodes.
 
     Each vertex takes the best of its :func:`snap_candidates` that a monotone path joins
-    to the previous snapped node (the best one when none does)."""
+    to the previous snapped node (the best one when none does); one compiled walk
+    (:func:`prfplan.planner.corridor.snap_walk`)."""
     xy = grid.node_xy([start, goal])
     path = ref.path(xy[0], xy[1])
     if not path.found:
         return None
     cells = (path.points - np.asarray(grid.origin)) / grid.cell + 0.5
-    nodes = [start]
-    for k in range(1, len(cells) - 1):
-        free = snap_candidates(grid.fault, cells[k - 1], cells[k], cells[k + 1])
-        if not free:
-            return None
-        node = next((n for n in free if monotone_path_exists(grid, nodes[-1], n)), free[0])
-        if node != nodes[-1]:
-            nodes.append(node)
-    if nodes[-1] == goal and len(nodes) > 1:
-        nodes.pop()
-    nodes.append(goal)
-    return nodes
+    nodes = snap_walk(grid.fault, grid.blocked_right, grid.blocked_up, cells,
+                      start[0], start[1], goal[0], goal[1])
+    return nodes if len(nodes) else None
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class _Hop:
-    """A leg between two nodes: its corridor's segments and half-width (cells), or
-    ``width`` ``None`` for the full grid."""
+    """A leg between two nodes: its corridor's segments ``(K, 4)`` int64 rows
+    ``(pi, pj, qi, qj)`` and half-width (cells), or ``width`` ``None`` for the full grid."""
 
     start: Node
     goal: Node
-    segments: tuple[tuple[Node, Node], ...]
+    segments: np.ndarray
     width: float | None
 
 
-def _corridor_mask(shape: tuple[int, int], segments, width: float) -> np.ndarray:
-    """Nodes ``[j, i]`` within ``width`` cells of one of the node ``segments``."""
-    h, w = shape
+def _corridor_mask(shape: tuple[int, int], segments: np.ndarray, width: float) -> np.ndarray:
+    """Nodes ``[j, i]`` within ``width`` cells of one of the node ``segments`` (``(K, 4)``
+    rows ``(pi, pj, qi, qj)``)."""
     allowed = np.zeros(shape, bool)
-    pad = int(math.ceil(width))
-    for p, q in segments:
-        p_, q_ = np.asarray(p, float), np.asarray(q, float)
-        i0, i1 = max(0, min(p[0], q[0]) - pad), min(w - 1, max(p[0], q[0]) + pad)
-        j0, j1 = max(0, min(p[1], q[1]) - pad), min(h - 1, max(p[1], q[1]) + pad)
-        jj, ii = np.mgrid[j0:j1 + 1, i0:i1 + 1]
-        d = q_ - p_
-        span = float(d @ d)
-        t = np.zeros(ii.shape) if span == 0 else np.clip(
-            ((ii - p_[0]) * d[0] + (jj - p_[1]) * d[1]) / span, 0.0, 1.0)
-        dist = np.hypot(ii - p_[0] - t * d[0], jj - p_[1] - t * d[1])
-        allowed[j0:j1 + 1, i0:i1 + 1] |= dist <= width
+    corridor_fill(allowed, segments, float(width))
     return allowed
 
 
-def _corridor_grid(grid: Grid, hop: _Hop, built: dict[_Hop, Grid]) -> Grid:
-    """``grid`` with the nodes outside ``hop``'s corridor made faults (``built``: the
-    corridor grids of this plan so far, by hop)."""
+def _corridor_grid(grid: Grid, hop: _Hop) -> Grid:
+    """``grid`` with the nodes outside ``hop``'s corridor made faults."""
     if hop.width is None:
         return grid
-    found = built.get(hop)
-    if found is None:
-        allowed = _corridor_mask(grid.fault.shape, hop.segments, hop.width)
-        found = built[hop] = replace(grid, fault=grid.fault | ~allowed)
-    return found
+    fault = _corridor_mask(grid.fault.shape, hop.segments, hop.width)
+    np.logical_not(fault, out=fault)
+    np.logical_or(fault, grid.fault, out=fault)  # grid.fault | ~allowed, in place
+    fault.setflags(write=False)  # frozen already: the Grid keeps it without a copy
+    return replace(grid, fault=fault)
 
 
-def _hops(grid: Grid, a: Node, b: Node, built: dict[_Hop, Grid]) -> list[_Hop] | None:
-    """The hop ``a -> b`` in the narrowest corridor holding a monotone path, else in the
-    full grid, else the Manhattan route legs of ``a -> b`` (``None``: unreachable)."""
-    width = CORRIDOR_CELLS
-    while width <= CORRIDOR_MAX_CELLS:
-        hop = _Hop(a, b, ((a, b),), width)
-        if monotone_path_exists(_corridor_grid(grid, hop, built), a, b):
-            return [hop]
-        width *= 2
-    pairs = plan_legs(grid, a, b)
-    if pairs is None:
-        return None
-    return [_Hop(p, q, ((p, q),), None) for p, q in pairs]
-
-
-def _merged(grid: Grid, first: _Hop, second: _Hop, built: dict[_Hop, Grid]) -> _Hop | None:
-    """``first`` and ``second`` as one hop when both have corridors and the union of
-    them holds a monotone path, else ``None``."""
-    if first.width is None or second.width is None:
-        return None
-    hop = _Hop(first.start, second.goal, first.segments + second.segments,
-               max(first.width, second.width))
-    if monotone_path_exists(_corridor_grid(grid, hop, built), hop.start, hop.goal):
-        return hop
-    return None
+def _hops(grid: Grid, nodes: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
+    """The hops between consecutive ``nodes`` ``(N, 2)``: segments ``(H, 4)`` and widths
+    ``(H,)`` (cells; ``-1``: a full-grid hop).  Each pair in the narrowest corridor of
+    :data:`WIDTHS` holding a monotone path, else as the Manhattan route legs of the pair
+    (:func:`~prfplan.grid.route.plan_legs`, full-grid hops); ``None``: unreachable."""
+    widths = hop_widths(grid.fault, grid.blocked_right, grid.blocked_up, nodes, WIDTHS)
+    if (widths >= 0).all():
+        return np.hstack((nodes[:-1], nodes[1:])), widths
+    rows: list[tuple[int, int, int, int]] = []
+    out: list[float] = []
+    for k, width in enumerate(widths.tolist()):
+        (ai, aj), (bi, bj) = nodes[k].tolist(), nodes[k + 1].tolist()
+        pairs = [((ai, aj), (bi, bj))] if width >= 0 else plan_legs(grid, (ai, aj), (bi, bj))
+        if pairs is None:
+            return None
+        rows.extend((p[0], p[1], q[0], q[1]) for p, q in pairs)
+        out.extend([width] * len(pairs))
+    return np.array(rows, np.int64).reshape(-1, 4), np.array(out)
 
 
 def optimal_legs(grid: Grid, start: Node, goal: Node) -> list[tuple[Node, Node, Grid]] | None:
@@ -243,18 +227,15 @@ def optimal_legs(grid: Grid, start: Node, goal: Node) -> list[tuple[Node, Node, 
     nodes = _snapped_nodes(grid, ref, start, goal)
     if nodes is None:
         return None
-    built: dict[_Hop, Grid] = {}
-    hops: list[_Hop] = []
-    for a, b in zip(nodes[:-1], nodes[1:], strict=True):
-        more = _hops(grid, a, b, built)
-        if more is None:
-            return None
-        hops.extend(more)
-    legs: list[_Hop] = [hops[0]]
-    for hop in hops[1:]:
-        merged = _merged(grid, legs[-1], hop, built)
-        if merged is None:
-            legs.append(hop)
-        else:
-            legs[-1] = merged
-    return [(hop.start, hop.goal, _corridor_grid(grid, hop, built)) for hop in legs]
+    hops = _hops(grid, nodes)
+    if hops is None:
+        return None
+    segments, widths = hops
+    groups = merge_hops(grid.fault, grid.blocked_right, grid.blocked_up, segments, widths)
+    legs = []
+    for first, last, width in groups.tolist():
+        rows = segments[int(first):int(last) + 1]
+        hop = _Hop((int(rows[0, 0]), int(rows[0, 1])), (int(rows[-1, 2]), int(rows[-1, 3])),
+                   rows, None if width < 0 else width)
+        legs.append((hop.start, hop.goal, _corridor_grid(grid, hop)))
+    return legs

@@ -13,7 +13,6 @@ from prfplan.engine import (
     check_enumeration_limit,
     dp,
     engine_to_moves,
-    moves_to_engine,
     path_count,
     rank_of_moves,
 )
@@ -22,6 +21,7 @@ from prfplan.grid.diagonal import blocked_frame_diagonals
 from prfplan.grid.frames import Frame
 from prfplan.grid.lattice import Lattice
 from prfplan.planner.defaults import ENUMERATION_THRESHOLD, EXACT_COUNT_MAX_NODES
+from prfplan.planner.feasible import MAX_RANKED_PATHS, feasible_vector
 from prfplan.planner.objectives import get_objective
 from prfplan.planner.options import PlanOptions
 from prfplan.planner.world import PlanningWorld
@@ -67,22 +67,44 @@ def _exact_count_wanted(lattice: Lattice, options: PlanOptions) -> bool:
 
 
 def enumerated_search(lattice: Lattice, options: PlanOptions) -> SearchResult:
-    """The paper's method: every feasible path, sorted by V-PRF (vertices, then index)."""
+    """The paper's method: every feasible path, sorted by V-PRF (vertices, then index).
+
+    The feasible paths are walked depth-first in PRF order (:mod:`prfplan.planner.
+    feasible`, the vector of :func:`prfplan.ranking.sorted_paths` without scanning the
+    infeasible paths); a candidate's moves are rebuilt from its rank when it is tried."""
     t0 = time.perf_counter()
     limit = options.max_paths if options.max_paths is not None else ENUMERATION_THRESHOLD
     check_enumeration_limit(lattice.m, lattice.n, limit)
-    vector = sorted_paths(lattice, max_paths=limit)
+    if path_count(lattice.m, lattice.n) > MAX_RANKED_PATHS:  # pragma: no cover - 2**62 paths
+        return _scanned_search(lattice, limit, t0)
+    vector = feasible_vector(lattice)
     count = len(vector)
 
     def generate() -> Iterator[Candidate]:  # moves built only for the paths tried
+        for k in range(count):
+            moves, engine = vector.path(k)
+            yield Candidate(moves, int(vector.vertices[k]), int(vector.ranks[k]), engine)
+
+    seconds = time.perf_counter() - t0
+    log10 = math.log10(count) if count else None  # an exact int, beyond float64 too
+    return SearchResult("enumerate", generate(), count, log10, seconds)
+
+
+def _scanned_search(lattice: Lattice, limit: int | None, t0: float) -> SearchResult:
+    """:func:`enumerated_search` by :func:`prfplan.ranking.sorted_paths` (every path
+    scanned), for lattices whose ranks do not fit an int64."""
+    vector = sorted_paths(lattice, max_paths=limit)
+    count = len(vector)
+
+    def generate() -> Iterator[Candidate]:
         for k in range(count):
             engine = vector.engine(k)
             yield Candidate(engine_to_moves(engine, lattice.m), int(vector.vertices[k]),
                             int(vector.ranks[k]), engine)
 
     seconds = time.perf_counter() - t0
-    log10 = math.log10(count) if count else None  # an exact int, beyond float64 too
-    return SearchResult("enumerate", generate(), count, log10, seconds)
+    return SearchResult("enumerate", generate(), count, math.log10(count) if count else None,
+                        seconds)
 
 
 def dp_search(lattice: Lattice, options: PlanOptions) -> SearchResult:
@@ -108,7 +130,14 @@ def dp_search(lattice: Lattice, options: PlanOptions) -> SearchResult:
 
 
 def _dp_candidate(entry: dp.SortedEntry) -> Candidate:
-    return Candidate(entry.moves, int(entry.vertices), None, moves_to_engine(entry.moves))
+    return Candidate(entry.moves, int(entry.vertices), None, _engine_of(entry.moves))
+
+
+def _engine_of(moves: np.ndarray) -> tuple[int, ...]:
+    """:func:`prfplan.engine.moves_to_engine` of valid 0/1 ``moves`` without the checks:
+    the gaps between Up positions (the first from position -1)."""
+    ups = np.flatnonzero(moves == 0).tolist()
+    return tuple(b - a for a, b in zip([-1, *ups], ups, strict=False))  # one longer
 
 
 def search_lattice(lattice: Lattice, options: PlanOptions) -> SearchResult:
