@@ -14,12 +14,15 @@ T = TypeVar("T")
 
 @dataclass(frozen=True)
 class Timing(Generic[T]):
-    """Wall times of ``runs`` calls: ``median_s`` and ``min_s`` (s); ``result`` of the last."""
+    """Wall times of ``runs`` calls: ``median_s``, ``min_s`` and the first call's
+    ``first_s`` (s: what a query asked once costs, before any per-map state it leaves
+    behind helps the repeats); ``result`` of the last."""
 
     result: T
     median_s: float
     min_s: float
     runs: int
+    first_s: float = math.nan
 
 
 def time_runs(fn: Callable[[], T], repeats: int, time_cap_s: float = math.inf) -> Timing[T]:
@@ -37,4 +40,5 @@ def time_runs(fn: Callable[[], T], repeats: int, time_cap_s: float = math.inf) -
         if spent >= time_cap_s:
             break
     result = fn_result
-    return Timing(result, statistics.median(times), min(times), len(times))  # type: ignore[arg-type]
+    return Timing(result, statistics.median(times), min(times), len(times),  # type: ignore[arg-type]
+                  times[0])

@@ -50,7 +50,10 @@ has median / p90 / worst of length / exact (``exact_ratio_*``), the octile ratio
 p90 of max curvature x cell, total corners and the median per-query time ratio against
 pyastar2d (``time_vs_pyastar2d_median``; whole query = timed query + per-query setup)
 and the summed time over the same queries divided by pyastar2d's
-(``time_vs_pyastar2d_summed``, the small-map speed target).
+(``time_vs_pyastar2d_summed``, the small-map speed target), and the same of each query's
+first run (``time_vs_pyastar2d_first_summed``: a plan leaves per-map state behind, such as
+the exact reference's neighbour lists, that helps a repeated query; each record keeps
+``time_first_s`` beside ``time_median_s`` and ``time_min_s``).
 :func:`format_summary` renders both as one text table (``prfplan bench suite`` prints it).
 
 Independent collision re-check (``collision_free``, ``recheck_min_distance``): every

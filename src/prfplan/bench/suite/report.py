@@ -19,7 +19,8 @@ SUMMARY_KEYS = (
     "length_ratio_max", "collision_free_rate", "speedup_vs_pyastar2d",
     "exact_ratio_median", "exact_ratio_p90", "exact_ratio_worst", "exact_queries",
     "shorter_than_astar_los_share", "max_curvature_cells_median", "max_curvature_cells_p90",
-    "corners_total", "time_vs_pyastar2d_median",
+    "corners_total", "time_vs_pyastar2d_median", "time_vs_pyastar2d_summed",
+    "time_vs_pyastar2d_first_summed",
 )
 
 def _median(values):
@@ -32,11 +33,12 @@ def _p90(values):
     return vals[min(len(vals) - 1, int(0.9 * len(vals)))] if vals else None
 
 
-def _query_time(r: dict) -> float | None:
-    """Whole-query time: the timed query plus its per-query preparation."""
-    if r.get("time_median_s") is None:
+def _query_time(r: dict, key: str = "time_median_s") -> float | None:
+    """Whole-query time: the timed query (``key``: the median of its runs, or
+    ``time_first_s``, its first run) plus its per-query preparation."""
+    if r.get(key) is None:
         return None
-    return r["time_median_s"] + (r.get("query_setup_s") or 0.0)
+    return r[key] + (r.get("query_setup_s") or 0.0)
 
 
 def _quality(solved: list[dict], astar: dict) -> dict:
@@ -49,12 +51,18 @@ def _quality(solved: list[dict], astar: dict) -> dict:
     corners = [r["corners"] for r in solved if r.get("corners") is not None]
     rel = []
     both = [0.0, 0.0]  # summed whole-query times of this planner / pyastar2d, same queries
+    first = [0.0, 0.0]  # the same, of each query's first run
     for r in solved:
-        t, ta = _query_time(r), astar.get((r["case"], r["query"]))
+        key = (r["case"], r["query"])
+        t, ta = _query_time(r), astar.get(key, (None, None))[0]
         if t is not None and ta:
             rel.append(t / ta)
             both[0] += t
             both[1] += ta
+        t1, ta1 = _query_time(r, "time_first_s"), astar.get(key, (None, None))[1]
+        if t1 is not None and ta1 and math.isfinite(t1) and math.isfinite(ta1):
+            first[0] += t1
+            first[1] += ta1
     return {
         "exact_ratio_median": _median(exact), "exact_ratio_p90": _p90(exact),
         "exact_ratio_worst": max(exact) if exact else None, "exact_queries": len(exact),
@@ -63,12 +71,14 @@ def _quality(solved: list[dict], astar: dict) -> dict:
         "corners_total": sum(corners) if corners else None,
         "time_vs_pyastar2d_median": _median(rel),
         "time_vs_pyastar2d_summed": both[0] / both[1] if rel else None,
+        "time_vs_pyastar2d_first_summed": first[0] / first[1] if first[1] else None,
     }
 
 
 def _astar_times(records: list[dict]) -> dict:
-    return {(r["case"], r["query"]): _query_time(r) for r in records
-            if r["planner"] == "pyastar2d" and r["success"]}
+    """(case, query) -> pyastar2d's whole-query times (median, first run)."""
+    return {(r["case"], r["query"]): (_query_time(r), _query_time(r, "time_first_s"))
+            for r in records if r["planner"] == "pyastar2d" and r["success"]}
 
 
 def _overall(records: list[dict]) -> list[dict]:
@@ -149,6 +159,7 @@ _TABLE = (  # header, key, format, scale
     ("time med ms", "time_median_s", ".2f", 1e3),
     ("t/pyastar2d", "time_vs_pyastar2d_median", ".1f", 1.0),
     ("sum t/pyastar2d", "time_vs_pyastar2d_summed", ".1f", 1.0),
+    ("sum 1st/pyastar2d", "time_vs_pyastar2d_first_summed", ".1f", 1.0),
 )
 
 
@@ -157,7 +168,9 @@ def format_summary(summary: list[dict], overall: list[dict], hide=()) -> str:
     cases (``all``).  Length ratios against the exact Euclidean optimum (headline) and the
     octile optimum; ``<astar-los %``: share of solved queries shorter than astar-los;
     ``k*cell``: max curvature x cell; ``t/pyastar2d``: median per-query time ratio;
-    ``sum t/pyastar2d``: summed time over the same queries, divided (the small-map target).
+    ``sum t/pyastar2d``: summed time over the same queries, divided (the small-map target);
+    ``sum 1st/pyastar2d``: the same of each query's first run (state a plan leaves behind
+    for its map, such as the exact reference's neighbour lists, helps the repeats only).
     Planners in ``hide`` (e.g. the missing peers) get no rows."""
     head = ["case", "planner", "solved"] + [t[0] for t in _TABLE]
     rows = []

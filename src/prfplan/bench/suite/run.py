@@ -31,7 +31,7 @@ RECORD_KEYS = (
     "case", "kind", "map", "width", "height", "density", "seed", "monotone_case",
     "query", "scen_line", "bucket", "start", "goal", "connected", "monotone_exists",
     "planner", "algorithm", "connectivity", "status", "success", "error",
-    "repeats", "time_median_s", "time_min_s", "setup_s", "query_setup_s",
+    "repeats", "time_median_s", "time_min_s", "time_first_s", "setup_s", "query_setup_s",
     "plan_seconds", "search_seconds", "legs",
     "path_points", "path_length", "curve_length", "optimal_length", "reference_length",
     "length_ratio", "max_curvature", "max_turn_deg", "min_clearance",
@@ -241,7 +241,7 @@ def _measure(rec, name, peer, solver, q, occ, cell, origin, repeats, time_cap,
     timing = time_runs(lambda: solver(s, g), reps, time_cap)
     pts = timing.result
     rec.update({"repeats": timing.runs, "time_median_s": timing.median_s,
-                "time_min_s": timing.min_s})
+                "time_min_s": timing.min_s, "time_first_s": timing.first_s})
     check_pts = None
     curve = name in CURVE_PLANNERS
     if curve:
