@@ -28,7 +28,6 @@ Python bodies) the Python path is used, so the numbers never depend on which ran
 from __future__ import annotations
 
 import math
-from typing import Any
 
 import numba
 import numpy as np
@@ -437,10 +436,9 @@ def _fit_chunks_threaded(P: np.ndarray, world: tuple, max_depth: int, reject: bo
     runs = min(chunks, 2 * worker_threads())  # a few runs per thread evens out the load
     bounds = [round(k * chunks / runs) for k in range(runs + 1)]
     jobs = [(a, b) for a, b in zip(bounds[:-1], bounds[1:], strict=True) if b > a]
-    kernel: Any = _fit_chunk_range  # a numba dispatcher (its stub takes fewer arguments)
     results = list(thread_pool().map(
-        lambda ab: kernel(P, *world, max_depth, reject, chunk_edges, ab[0], ab[1], _GL_X,
-                          _GL_W), jobs))
+        lambda ab: _fit_chunk_range(P, *world, max_depth, reject, chunk_edges, ab[0], ab[1],
+                                    _GL_X, _GL_W), jobs))
     return _joined(results)
 
 
