@@ -2,13 +2,9 @@
 
 from __future__ import annotations
 
-import re
-
 import numpy as np
-import pytest
 
 from prfplan import jit
-from prfplan.errors import ConfigError
 from prfplan.ranking.vertices import _vertex_kernel
 
 
@@ -40,18 +36,3 @@ def test_large_work_always_gets_the_compiled_kernel(monkeypatch):
     monkeypatch.setattr(jit, "_python_seconds", 0.0)
     assert jit.kernel_for(_vertex_kernel, jit.SMALL_WORK + 1) is _vertex_kernel
     assert jit.kernel_for(_vertex_kernel, 1) is _vertex_kernel  # numba is set up now
-
-
-def test_worker_threads_follow_the_environment(monkeypatch):
-    monkeypatch.setenv(jit.THREADS_ENV, "3")
-    assert jit.worker_threads() == 3
-    assert jit.thread_pool()._max_workers == 3
-    assert jit.thread_pool() is jit.thread_pool()
-    monkeypatch.delenv(jit.THREADS_ENV)
-    assert 1 <= jit.worker_threads() <= jit.MAX_THREADS
-    for bad in ("0", "-2", "two", "1.5"):
-        monkeypatch.setenv(jit.THREADS_ENV, bad)
-        with pytest.raises(ConfigError, match=f"^environment variable {jit.THREADS_ENV}: "
-                                              f"expected an integer >= 1, found "
-                                              f"{re.escape(bad)}$"):
-            jit.worker_threads()

@@ -13,17 +13,12 @@ cost); from then on numba is set up and the compiled kernel is always faster.
 
 from __future__ import annotations
 
-import os
-import threading
 import time
 from collections.abc import Callable
-from concurrent.futures import ThreadPoolExecutor
 from typing import Any
 
-from prfplan.errors import ConfigError
-
-__all__ = ["MAX_THREADS", "PYTHON_BODY_BUDGET", "SMALL_WORK", "THREADS_ENV", "kernel_for",
-           "python_body_seconds", "thread_pool", "use_compiled", "worker_threads"]
+__all__ = ["PYTHON_BODY_BUDGET", "SMALL_WORK", "kernel_for", "python_body_seconds",
+           "use_compiled"]
 
 #: Inner-loop iterations up to which the Python body of a kernel is used before numba
 #: has been set up in the process.
@@ -32,44 +27,8 @@ SMALL_WORK = 4096
 #: set-up time on a warm cache).
 PYTHON_BODY_BUDGET = 0.5
 
-#: Environment variable setting how many threads one plan may certify on (an integer >= 1;
-#: 1 keeps every plan on its calling thread, as batch workers do).
-THREADS_ENV = "PRFPLAN_THREADS"
-#: Threads used when :data:`THREADS_ENV` is not set: the cores this process may run on, at
-#: most this many.
-MAX_THREADS = 4
-
 _compiled_in_use = False
 _python_seconds = 0.0
-_pools: dict[int, ThreadPoolExecutor] = {}
-_pools_lock = threading.Lock()
-
-
-def worker_threads() -> int:
-    """Threads one plan may use for compiled work that releases the GIL: the value of
-    :data:`THREADS_ENV` if set, else the usable cores (at most :data:`MAX_THREADS`)."""
-    value = os.environ.get(THREADS_ENV)
-    if value is None or value.strip() == "":
-        cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else None
-        return max(1, min(MAX_THREADS, cores or os.cpu_count() or 1))
-    try:
-        threads = int(value)
-    except ValueError:
-        threads = 0
-    if threads < 1:
-        raise ConfigError(None, f"environment variable {THREADS_ENV}", "an integer >= 1",
-                          value)
-    return threads
-
-
-def thread_pool() -> ThreadPoolExecutor:
-    """The process's pool of :func:`worker_threads` threads (made on first use, kept)."""
-    size = worker_threads()
-    with _pools_lock:
-        pool = _pools.get(size)
-        if pool is None:
-            pool = _pools[size] = ThreadPoolExecutor(size, thread_name_prefix="prfplan")
-        return pool
 
 
 def python_body_seconds() -> float:

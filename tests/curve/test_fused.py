@@ -87,35 +87,6 @@ def test_fused_fit_on_an_empty_map_and_a_big_leg():
     assert fused.shapes[0] == piece_metrics(fused.pieces[0])
 
 
-@pytest.mark.parametrize("required, max_depth", [(0.0, 40), (0.45, 40), (0.3, 2)])
-def test_threaded_chunks_equal_one_thread_and_the_python_path(monkeypatch, required,
-                                                               max_depth):
-    """A long rejected curve is certified chunk by chunk on several threads; the pieces,
-    samples, flags, clearance and shapes are those of one thread and of the Python path
-    (also when some pieces fail, or fall back to segments at a small depth limit)."""
-    from prfplan.curve import fused
-
-    rng = np.random.default_rng(11)
-    nodes, occ = _random_leg(rng, 300)  # ~600 edges: 19 chunks of 32
-    checker = OccupancyChecker(occ, cell=0.5, origin=(-3.0, 2.0))
-    control = np.array([-3.0, 2.0]) + 0.5 * nodes
-    kw = dict(max_spacing=0.125, chunk_edges=32, max_depth=max_depth)
-    fits = []
-    for threads in ("1", "2", "3"):
-        monkeypatch.setenv(jit.THREADS_ENV, threads)
-        assert (fused._parallel_chunks(control, True, max_depth, 32) > 0) == (threads != "1")
-        fits.append(fit_curve_occupancy(control, checker, required, 0.005, **kw))
-    python = _python_fit(control, checker, required, 0.005, **kw)
-    for fit in fits:
-        _assert_same(fit, python)
-        assert fit.shapes == fits[0].shapes
-    assert len(python.pieces) > 19  # the whole curve was rejected and cut
-    if python.ok:
-        assert len(fits[1].shapes) == len(fits[1].pieces)
-    else:
-        assert all(fit.shapes == () for fit in fits)
-
-
 def test_unit_grid_is_linspace():
     for n in [1, 2, 3, 7, 64, 65, 100, 999, 4096, 12345]:
         assert np.array_equal(_unit_grid(n), np.linspace(0.0, 1.0, n))

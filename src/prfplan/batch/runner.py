@@ -36,7 +36,6 @@ from prfplan.batch.worker import (
     prepare_worker,
 )
 from prfplan.errors import InputError
-from prfplan.jit import THREADS_ENV
 
 __all__ = ["CHUNK_SIZE", "LOCAL_CLUSTER_CONFIG", "BatchRun", "run_batch"]
 
@@ -131,9 +130,7 @@ def dask_client(workers: int | None = None, scheduler: str | None = None) -> Ite
     with dask.config.set(LOCAL_CLUSTER_CONFIG), \
             LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
                          # any free port (None means 8787: a second cluster warned)
-                         dashboard_address=":0", silence_logs=logging.ERROR,
-                         # one plan per core: the workers are the parallelism
-                         env={THREADS_ENV: "1"}) as cluster, \
+                         dashboard_address=":0", silence_logs=logging.ERROR) as cluster, \
             Client(cluster) as client:
         yield client
 

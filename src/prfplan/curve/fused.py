@@ -49,13 +49,8 @@ from prfplan.curve.bezier import (
     _eval_kernel,
 )
 from prfplan.curve.occupancy import _TOL, OccupancyChecker, _cell_index, _query
-from prfplan.jit import thread_pool, worker_threads
 
-__all__ = ["THREADED_MIN_CHUNKS", "fit_curve_occupancy"]
-
-#: A rejected whole curve cut into at least this many chunks has them certified on
-#: several threads (:func:`prfplan.jit.worker_threads`); fewer are not worth a hand-off.
-THREADED_MIN_CHUNKS = 8
+__all__ = ["fit_curve_occupancy"]
 
 # --------------------------------------------------------------------------- kernels
 
@@ -276,7 +271,7 @@ def _push_chunks(P, edges, stack, depth_stack):  # pragma: no cover - compiled
 @numba.njit(cache=True, nogil=True)
 def _fit_kernel(P, occ, sat, ox, oy, c, horizon, outside, empty, required, tolerance,
                 max_spacing, max_depth, split, reject, chunk_edges,
-                glx, glw):  # pragma: no cover - compiled
+                glx, glw):  # noqa: C901 - one compiled loop; pragma: no cover
     """The loop of :func:`prfplan.curve.bcprf.fit_curve` over the control polygon ``P``
     (``chunk_edges`` 0: None).
 
@@ -288,47 +283,8 @@ def _fit_kernel(P, occ, sat, ox, oy, c, horizon, outside, empty, required, toler
     """
     stack = [P.copy()]
     depth_stack = [0]
-    return _fit_loop(stack, depth_stack, occ, sat, ox, oy, c, horizon, outside, empty,
-                     required, tolerance, max_spacing, max_depth, split, reject,
-                     chunk_edges, glx, glw)
-
-
-@numba.njit(cache=True, nogil=True)
-def _fit_chunk_range(P, occ, sat, ox, oy, c, horizon, outside, empty, required, tolerance,
-                     max_spacing, max_depth, reject, chunk_edges, first, last,
-                     glx, glw):  # pragma: no cover - compiled
-    """What :func:`_fit_kernel` returns for chunks ``first .. last - 1`` of ``P`` (cut by
-    :func:`_push_chunks`), once the whole curve over ``P`` was rejected at depth 0: the
-    pieces of those chunks, in order."""
-    stack = [P[:1].copy()]
-    depth_stack = [0]
-    _push_chunks(P, chunk_edges, stack, depth_stack)
-    # _push_chunks put chunk 0 on top: keep chunks first .. last - 1, chunk ``first`` on top
-    count = len(stack) - 1
-    kept = [stack[count - r] for r in range(last - 1, first - 1, -1)]
-    kept_depths = [1 for _ in range(last - first)]
-    return _fit_loop(kept, kept_depths, occ, sat, ox, oy, c, horizon, outside, empty,
-                     required, tolerance, max_spacing, max_depth, True, reject,
-                     chunk_edges, glx, glw)
-
-
-@numba.njit(cache=True, nogil=True)
-def _whole_rejected(P, occ, sat, ox, oy, c, horizon, outside, empty, required, tolerance,
-                    max_spacing, reject):  # pragma: no cover - compiled
-    """Is the whole curve over ``P`` rejected (the first step of a splitting fit)?"""
-    ok, _clearance, _pts = _certify(P, tolerance, max_spacing, reject, occ, sat, ox, oy, c,
-                                    horizon, outside, empty, required, P.shape[0] > 2)
-    return not ok
-
-
-@numba.njit(cache=True, nogil=True)
-def _fit_loop(stack, depth_stack, occ, sat, ox, oy, c, horizon, outside, empty, required,
-              tolerance, max_spacing, max_depth, split, reject, chunk_edges,
-              glx, glw):  # noqa: C901 - one compiled loop; pragma: no cover
-    """Certify the polygons on ``stack`` (top first, at their depths), splitting the
-    rejected ones; :func:`_fit_kernel`'s return value."""
-    pieces = [stack[0][:0].copy()]
-    samples = [stack[0][:0].copy()]
+    pieces = [P[:0].copy()]
+    samples = [P[:0].copy()]
     oks = [True]
     clearances = [0.0]
     fallback = [False]
@@ -418,51 +374,6 @@ def _frozen_curve(control: np.ndarray) -> BezierCurve:
     return curve
 
 
-def _parallel_chunks(P: np.ndarray, split: bool, max_depth: int,
-                     chunk_edges: int | None) -> int:
-    """How many chunks a rejected whole curve over ``P`` is cut into, when they are
-    worth certifying on several threads (:func:`prfplan.jit.worker_threads`); else 0."""
-    if not split or not chunk_edges or max_depth < 1 or P.shape[0] - 1 <= 2 * chunk_edges:
-        return 0
-    count = math.ceil((P.shape[0] - 1) / chunk_edges)  # as _push_chunks counts them
-    return count if count >= THREADED_MIN_CHUNKS and worker_threads() > 1 else 0
-
-
-def _fit_chunks_threaded(P: np.ndarray, world: tuple, max_depth: int, reject: bool,
-                         chunk_edges: int, chunks: int) -> tuple:
-    """:func:`_fit_kernel`'s answer for a whole curve already rejected at depth 0: its
-    chunks certified in contiguous runs on the worker threads (the kernel releases the
-    GIL), the runs' pieces joined in order -- the same pieces, samples and flags."""
-    runs = min(chunks, 2 * worker_threads())  # a few runs per thread evens out the load
-    bounds = [round(k * chunks / runs) for k in range(runs + 1)]
-    jobs = [(a, b) for a, b in zip(bounds[:-1], bounds[1:], strict=True) if b > a]
-    results = list(thread_pool().map(
-        lambda ab: _fit_chunk_range(P, *world, max_depth, reject, chunk_edges, ab[0], ab[1],
-                                    _GL_X, _GL_W), jobs))
-    return _joined(results)
-
-
-def _joined(results: list[tuple]) -> tuple:
-    """One :func:`_fit_kernel` answer from the answers for consecutive runs of chunks."""
-    controls = np.concatenate([r[0] for r in results])
-    points = np.concatenate([r[2] for r in results])
-    oks = np.concatenate([r[4] for r in results])
-    offsets = []
-    for column, total in ((1, 0), (3, 0)):
-        parts, base = [], total
-        for r in results:
-            parts.append(r[column][:-1] + base)
-            base += int(r[column][-1])
-        parts.append(np.array([base], np.int64))
-        offsets.append(np.concatenate(parts))
-    every = bool(oks.all())  # each run measured its pieces only when all of them passed
-    lengths = np.concatenate([r[7] for r in results]) if every else np.empty(0)
-    kappas = np.concatenate([r[8] for r in results]) if every else np.empty(0)
-    return (controls, offsets[0], points, offsets[1], oks,
-            np.concatenate([r[5] for r in results]), np.concatenate([r[6] for r in results]),
-            lengths, kappas)
-
-
 def fit_curve_occupancy(control: np.ndarray, checker: OccupancyChecker, required: float,
                         tolerance: float, max_depth: int = 40, split: bool = True,
                         max_spacing: float = np.inf, chunk_edges: int | None = None,
@@ -477,19 +388,11 @@ def fit_curve_occupancy(control: np.ndarray, checker: OccupancyChecker, required
         return fit_curve(P, lambda pts, dev: checker.verdict(pts, required, dev), tolerance,
                          max_depth, split, max_spacing, chunk_edges,
                          (lambda pts: checker.collides_at(pts, required)) if reject else None)
-    world = (checker.occupied, checker._sat, checker.origin[0], checker.origin[1],
-             checker.cell, checker.horizon, checker.outside_blocked, checker.empty,
-             float(required), float(tolerance), float(max_spacing))
-    chunks = _parallel_chunks(P, split, max_depth, chunk_edges)
-    parts = None
-    if chunks and _whole_rejected(P, *world, bool(reject)):
-        parts = _fit_chunks_threaded(P, world, int(max_depth), bool(reject),
-                                     int(chunk_edges or 0), chunks)
-    if parts is None:
-        parts = _fit_kernel(P, *world, int(max_depth), bool(split), bool(reject),
-                            int(chunk_edges or 0), _GL_X, _GL_W)
     controls, control_off, points, point_off, oks, clearances, fallback, lengths, kappas = \
-        parts
+        _fit_kernel(P, checker.occupied, checker._sat, checker.origin[0], checker.origin[1],
+                    checker.cell, checker.horizon, checker.outside_blocked, checker.empty,
+                    float(required), float(tolerance), float(max_spacing), int(max_depth),
+                    bool(split), bool(reject), int(chunk_edges or 0), _GL_X, _GL_W)
     controls.setflags(write=False)
     bounds = control_off.tolist()
     curves = tuple(_frozen_curve(controls[a:b]) for a, b in zip(bounds[:-1], bounds[1:],
