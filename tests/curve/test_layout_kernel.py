@@ -8,6 +8,7 @@ import math
 import numpy as np
 import pytest
 
+from prfplan import jit
 from prfplan.curve import _layout_kernel as K
 from prfplan.curve import smooth
 from prfplan.curve._push_kernel import numeric_push
@@ -172,3 +173,24 @@ def test_scalar_numeric_push_is_the_vectorised_one():
         want = numeric_push(B[0], phi, smooth.SPIRAL_Q * math.sin(0.5 * phi), slack)
         assert smooth._numeric_push(phi, slack) == want
         assert smooth._numeric_push(phi, slack) == want  # from the cache
+
+
+def test_big_calls_take_numpy_and_give_the_kernels_numbers():
+    """Above SMALL_WORK the curvature and the spirals are numpy's vectorised forms (no
+    numba set-up for the first, big, table call): the kernels' numbers exactly."""
+    n = 300
+    P = RNG.normal(size=(n, 4, 2)) * RNG.uniform(0.01, 50.0, (n, 1, 1))
+    P[0] = 1.0  # speed 0: curvature 0
+    t = np.broadcast_to(np.linspace(0.0, 1.0, 129), (n, 129)).copy()
+    cross, sp = np.zeros((n, 129)), np.zeros((n, 129))
+    K.cubic_terms(P, t, cross, sp)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        assert np.array_equal(smooth._abs_curvature(P, t), cross / sp**3)
+        assert np.array_equal(smooth._abs_curvature(P, t[:1]), cross / sp**3)
+    W, d = RNG.normal(size=(n * 2, 2)), RNG.uniform(0.0, 4.0, n * 2)
+    a, b = RNG.normal(size=(n * 2, 2)), RNG.normal(size=(n * 2, 2))
+    B, E = np.zeros((n * 2, 4, 2)), np.zeros((n * 2, 4, 2))
+    K.spirals(W, a, b, d, smooth.SPIRAL_G, smooth.SPIRAL_Q, B, E)
+    B0, E0 = smooth.blend_controls(W, a, b, d)
+    assert 8 * len(d) > jit.SMALL_WORK
+    assert np.array_equal(B0, B) and np.array_equal(E0, E)

@@ -50,7 +50,7 @@ from prfplan.curve import _layout_kernel as _kernel
 from prfplan.curve._push_kernel import unit_push
 from prfplan.curve.bezier import BezierCurve
 from prfplan.errors import InputError, non_negative_metres, require
-from prfplan.jit import kernel_for
+from prfplan.jit import SMALL_WORK, kernel_for
 
 __all__ = [
     "SPIRAL_G",
@@ -117,6 +117,12 @@ def blend_controls(W: np.ndarray, a: np.ndarray, b: np.ndarray,
     (m).  Returns ``(first [B0 B1 B2 B3], second [E3 E2 E1 E0])``, both in travel order.
     """
     n = len(d)
+    if 8 * n > SMALL_WORK:  # numpy's vectorised form: the same numbers (tests), no set-up
+        da, db = d[:, None] * a, d[:, None] * b
+        B = np.stack((W - da, W - (1.0 - SPIRAL_G) * da, W - SPIRAL_Q * da, W), axis=1)
+        E = np.stack((W, W + SPIRAL_Q * db, W + (1.0 - SPIRAL_G) * db, W + db), axis=1)
+        B[:, 3] = E[:, 0] = 0.5 * (B[:, 2] + E[:, 1])
+        return B, E
     B, E = np.empty((n, 4, 2)), np.empty((n, 4, 2))
     kernel_for(_kernel.spirals, 8 * n)(
         np.ascontiguousarray(W, dtype=float), np.ascontiguousarray(a, dtype=float),
@@ -129,9 +135,27 @@ def _abs_curvature(P: np.ndarray, t: np.ndarray) -> np.ndarray:
     """``|curvature|`` of cubics ``P`` ``(n, 4, 2)`` at ``t`` ``(n, m)`` (or ``(1, m)``,
     the same parameters for every cubic) -> ``(n, m)``; 0 where the speed is 0."""
     n, m = P.shape[0], t.shape[1]
+    if n * m > SMALL_WORK:
+        # numpy's vectorised form (the same numbers, tests): a big first call, such as the
+        # table of _peak_to_joint, must not set numba up for a small plan
+        return _abs_curvature_numpy(P, t)
     cross, sp = np.empty((n, m)), np.empty((n, m))
     kernel_for(_kernel.cubic_terms, n * m)(P, t, cross, sp)
     return cross / sp**3  # the kernel set cross 0, speed 1 where the speed is not > 0
+
+
+def _abs_curvature_numpy(P: np.ndarray, t: np.ndarray) -> np.ndarray:
+    """:func:`_abs_curvature` in numpy's vectorised form."""
+    D = np.diff(P, axis=1)  # (n, 3, 2)
+    DD = np.diff(D, axis=1)  # (n, 2, 2)
+    t = np.broadcast_to(t, (P.shape[0], t.shape[1]))
+    s = 1.0 - t
+    v = 3.0 * ((s * s)[..., None] * D[:, None, 0] + (2.0 * s * t)[..., None] * D[:, None, 1]
+               + (t * t)[..., None] * D[:, None, 2])
+    w = 6.0 * (s[..., None] * DD[:, None, 0] + t[..., None] * DD[:, None, 1])
+    cross = v[..., 0] * w[..., 1] - v[..., 1] * w[..., 0]
+    sp = np.hypot(v[..., 0], v[..., 1])
+    return np.abs(np.where(sp > 0.0, cross / sp**3, 0.0))
 
 
 #: :func:`_max_abs_curvature`'s first grid ``(1, 129)``, zoom offsets ``(33,)`` and ends
