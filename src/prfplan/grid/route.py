@@ -54,6 +54,7 @@ Conventions (``docs/ARCHITECTURE.md``): node ``(i, j)``, arrays ``[row=j, col=i]
 
 from __future__ import annotations
 
+import math
 from typing import Any
 
 import numpy as np
@@ -104,44 +105,91 @@ def _check_node(grid: Grid, node, name: str) -> Node:
 
 
 @njit(cache=True, nogil=True)
+def near_segment(i, j, pi, pj, qi, qj, width):  # pragma: no cover - compiled
+    """Whether node ``(i, j)`` lies within ``width`` cells of the node segment ``p -> q``
+    (projection parameter clipped to ``[0, 1]``, then ``hypot`` of the offset)."""
+    p0, p1 = float(pi), float(pj)
+    d0, d1 = float(qi) - p0, float(qj) - p1
+    span = d0 * d0 + d1 * d1
+    x, y = float(i) - p0, float(j) - p1
+    t = 0.0
+    if span != 0.0:
+        t = min(max((x * d0 + y * d1) / span, 0.0), 1.0)
+    return math.hypot(x - t * d0, y - t * d1) <= width
+
+
+@njit(cache=True, nogil=True)
+def in_corridor(i, j, segments, pad, width):  # pragma: no cover - compiled
+    """Whether node ``(i, j)`` is within ``width`` cells of one of the node ``segments``
+    ``(K, 4)`` rows ``(pi, pj, qi, qj)`` (``pad = ceil(width)``: boxes tested first)."""
+    for k in range(segments.shape[0]):
+        pi, pj, qi, qj = segments[k, 0], segments[k, 1], segments[k, 2], segments[k, 3]
+        if i < min(pi, qi) - pad or i > max(pi, qi) + pad:
+            continue
+        if j < min(pj, qj) - pad or j > max(pj, qj) + pad:
+            continue
+        if near_segment(i, j, pi, pj, qi, qj, width):
+            return True
+    return False
+
+
+@njit(cache=True, nogil=True)
+def sweep_row(fault, br, bu, i0, j0, sx, sy, na, b, prev, row, lo_prev, hi_prev,
+              segments, pad, width):  # pragma: no cover - compiled
+    """Row ``b`` of a monotone reachability sweep from node ``(i0, j0)`` (steps ``+sx`` in
+    i, ``+sy`` in j) into ``row`` ``(na+1,)`` bool (cleared here) from the previous row
+    ``prev`` and its first / last reachable columns; returns this row's ``(lo, hi)``
+    (``lo < 0``: none reachable).  Only free nodes within the corridor ``segments`` /
+    ``width`` count (``width < 0``: no corridor).
+
+    Row ``b`` can only be entered from row ``b-1`` at columns >= its first reachable
+    column; beyond its last reachable column only moves along the row remain, so the scan
+    stops at the first unreachable node there."""
+    j = j0 + sy * b
+    ej = j - 1 if sy > 0 else j  # blocked_up row of the edge (row b-1) -> (row b)
+    lo = -1
+    hi = -1
+    row[:] = False
+    for a in range(lo_prev, na + 1):
+        i = i0 + sx * a
+        ok = False
+        if b == 0 and a == 0:
+            ok = True
+        elif not fault[j, i] and (width < 0 or in_corridor(i, j, segments, pad, width)):
+            ei = i - 1 if sx > 0 else i  # blocked_right col of the edge (col a-1) -> (col a)
+            if a > 0 and row[a - 1] and not br[j, ei]:
+                ok = True
+            elif b > 0 and prev[a] and not bu[ej, i]:
+                ok = True
+        if ok:
+            row[a] = True
+            if lo < 0:
+                lo = a
+            hi = a
+        elif a >= hi_prev:
+            break
+    return lo, hi
+
+
+
+@njit(cache=True, nogil=True)
 def _reach_quadrant(fault, br, bu, i0, j0, sx, sy, na, nb):  # pragma: no cover - compiled
     """Monotone reachability from grid node ``(i0, j0)`` with steps ``+sx`` in i, ``+sy`` in j.
 
     Returns ``R[b, a]`` (bool, ``(nb+1, na+1)``): local node ``(a, b)`` = grid node
     ``(i0 + sx a, j0 + sy b)`` is reachable by a monotone path over free nodes and open
-    edges.  Row ``b`` can only be entered from row ``b-1`` at columns >= the first
-    reachable column of row ``b-1``; beyond the last reachable column of row ``b-1`` only
-    moves along the row remain, so the scan of a row stops at its first unreachable node
-    there, and the sweep stops at the first row with no reachable node.
+    edges (row by row, :func:`sweep_row`; the sweep stops at the first row with no
+    reachable node).
     """
     reach = np.zeros((nb + 1, na + 1), np.bool_)
     if fault[j0, i0]:
         return reach
+    segments = np.zeros((0, 4), np.int64)
     lo_prev = 0
     hi_prev = -1
     for b in range(nb + 1):
-        j = j0 + sy * b
-        ej = j - 1 if sy > 0 else j  # blocked_up row of the edge (row b-1) -> (row b)
-        lo = -1
-        hi = -1
-        for a in range(lo_prev, na + 1):
-            i = i0 + sx * a
-            ok = False
-            if b == 0 and a == 0:
-                ok = True
-            elif not fault[j, i]:
-                ei = i - 1 if sx > 0 else i  # blocked_right col of the edge (col a-1) -> (col a)
-                if a > 0 and reach[b, a - 1] and not br[j, ei]:
-                    ok = True
-                elif b > 0 and reach[b - 1, a] and not bu[ej, i]:
-                    ok = True
-            if ok:
-                reach[b, a] = True
-                if lo < 0:
-                    lo = a
-                hi = a
-            elif a >= hi_prev:
-                break
+        lo, hi = sweep_row(fault, br, bu, i0, j0, sx, sy, na, b, reach[b - 1 if b else 0],
+                           reach[b], lo_prev, hi_prev, segments, 0, -1.0)
         if lo < 0:
             break
         lo_prev = lo

@@ -18,6 +18,10 @@ import math
 import numpy as np
 from numba import njit
 
+from prfplan.grid.route import in_corridor as _inside
+from prfplan.grid.route import near_segment as _near
+from prfplan.grid.route import sweep_row
+
 __all__ = ["corridor_fill", "corridor_reach", "hop_widths", "merge_hops", "segment_array",
            "snap_walk"]
 
@@ -25,33 +29,6 @@ __all__ = ["corridor_fill", "corridor_reach", "hop_widths", "merge_hops", "segme
 def segment_array(segments) -> np.ndarray:
     """Node segments ``((p, q), ...)`` as a ``(K, 4)`` int64 array of ``(pi, pj, qi, qj)``."""
     return np.array([(p[0], p[1], q[0], q[1]) for p, q in segments], np.int64).reshape(-1, 4)
-
-
-@njit(cache=True, nogil=True)
-def _near(i, j, pi, pj, qi, qj, width):  # pragma: no cover - compiled
-    """Whether node ``(i, j)`` lies within ``width`` cells of the segment ``p -> q``."""
-    p0, p1 = float(pi), float(pj)
-    d0, d1 = float(qi) - p0, float(qj) - p1
-    span = d0 * d0 + d1 * d1
-    x, y = float(i) - p0, float(j) - p1
-    t = 0.0
-    if span != 0.0:
-        t = min(max((x * d0 + y * d1) / span, 0.0), 1.0)
-    return math.hypot(x - t * d0, y - t * d1) <= width
-
-
-@njit(cache=True, nogil=True)
-def _inside(i, j, segments, pad, width):  # pragma: no cover - compiled
-    """Whether node ``(i, j)`` is inside the corridor (padded boxes tested first)."""
-    for k in range(segments.shape[0]):
-        pi, pj, qi, qj = segments[k, 0], segments[k, 1], segments[k, 2], segments[k, 3]
-        if i < min(pi, qi) - pad or i > max(pi, qi) + pad:
-            continue
-        if j < min(pj, qj) - pad or j > max(pj, qj) + pad:
-            continue
-        if _near(i, j, pi, pj, qi, qj, width):
-            return True
-    return False
 
 
 @njit(cache=True, nogil=True)
@@ -70,15 +47,10 @@ def corridor_fill(allowed, segments, width):  # pragma: no cover - compiled
 
 
 @njit(cache=True, nogil=True)
-def _reach_box(fault, br, bu, si, sj, gi, gj, segments, width):  # noqa: C901 pragma: no cover
+def _reach_box(fault, br, bu, si, sj, gi, gj, segments, width):  # pragma: no cover - compiled
     """Monotone reachability from ``(si, sj)`` towards ``(gi, gj)`` over free nodes of the
-    corridor (``width < 0``: no corridor) and open edges: whether the goal is reached.
-
-    The sweep of :func:`prfplan.grid.route.monotone_path_exists`: row ``b`` of the box is
-    entered from row ``b - 1`` at columns >= the first reachable one of row ``b - 1``; past
-    the last reachable column of row ``b - 1`` only moves along the row remain, so a row's
-    scan stops at its first unreachable node there, and the sweep at the first row with no
-    reachable node."""
+    corridor (``width < 0``: no corridor) and open edges: whether the goal is reached
+    (the rows of :func:`prfplan.grid.route.sweep_row`, two kept at a time)."""
     sx = 1 if gi >= si else -1
     sy = 1 if gj >= sj else -1
     na, nb = abs(gi - si), abs(gj - sj)
@@ -93,29 +65,8 @@ def _reach_box(fault, br, bu, si, sj, gi, gj, segments, width):  # noqa: C901 pr
     lo_prev = 0
     hi_prev = -1
     for b in range(nb + 1):
-        j = sj + sy * b
-        ej = j - 1 if sy > 0 else j  # blocked_up row of the edge (row b-1) -> (row b)
-        lo = -1
-        hi = -1
-        row[:] = False
-        for a in range(lo_prev, na + 1):
-            i = si + sx * a
-            ok = False
-            if b == 0 and a == 0:
-                ok = True
-            elif not fault[j, i] and (width < 0 or _inside(i, j, segments, pad, width)):
-                ei = i - 1 if sx > 0 else i  # blocked_right col of the edge (col a-1) -> (col a)
-                if a > 0 and row[a - 1] and not br[j, ei]:
-                    ok = True
-                elif b > 0 and prev[a] and not bu[ej, i]:
-                    ok = True
-            if ok:
-                row[a] = True
-                if lo < 0:
-                    lo = a
-                hi = a
-            elif a >= hi_prev:
-                break
+        lo, hi = sweep_row(fault, br, bu, si, sj, sx, sy, na, b, prev, row, lo_prev,
+                           hi_prev, segments, pad, width)
         if lo < 0:
             return False
         lo_prev = lo
