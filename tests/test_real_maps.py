@@ -54,6 +54,31 @@ def test_scen_pairs_are_solved_collision_free_and_short(name, scen):
     assert np.median(ratios) <= 1.05
 
 
+
+@needs_maps
+@pytest.mark.parametrize("start,goal", [((31.0, 22.0), (27.0, 9.0)), ((11.0, 21.0), (5.0, 1.0)),
+                                        ((18.0, 7.0), (28.0, 24.0))])
+def test_the_curve_follows_the_optimum_where_a_leg_goes_round_the_other_side(start, goal):
+    """On legs cut along the exact optimum, a leg's PRF path may pass an obstacle inside its
+    corridor on the other side (here: random-32-32-20, whose curves along the PRF route
+    were 1.11-1.16x the optimum); the curve still follows the optimum's side."""
+    from prfplan.grid.exact import ExactReference
+    from prfplan.planner.optimal import exact_reference
+    from prfplan.planner.relax import same_way_round
+    from prfplan.planner.world import resolve_world
+
+    omap = load_movingai_map(MAPS / "movingai" / "random-32-32-20.map")
+    grid = grid_from_occupancy_map(omap)
+    result = prfplan.plan(grid, start, goal)
+    assert result.ok and result.metrics["legs_from"] == "optimal"
+    assert result.metrics["curve"] == "smooth" and result.metrics["collision_free"]
+    assert independent_clearance(grid, result) >= -1e-9
+    exact = ExactReference(np.array(omap.blocked)).path(start, goal).length
+    assert result.metrics["curve_length"] <= 1.06 * exact
+    closed = exact_reference(grid).path(start, goal).points
+    world = resolve_world(grid, start, goal, None, None, None)
+    assert not same_way_round(world, result.nodes, closed)  # the PRF route: the other side
+
 @needs_maps
 def test_ros_depot_plans_with_robot_clearance():
     omap = load_ros_map(MAPS / "ros" / "nav2_depot" / "depot.yaml")

@@ -206,8 +206,8 @@ def _smooth_plan(bezier: Plan, world: PlanningWorld, options: PlanOptions,
         pair_nodes[0] = np.vstack((start.point, pair_nodes[0]))
     if not goal.on_node:
         pair_nodes[-1] = np.vstack((pair_nodes[-1], goal.point))
-    fits = [smooth_pair(world, nodes, tolerance, spacing, radius)
-            for nodes in pair_nodes if len(nodes) > 1]
+    fits = [smooth_pair(world, nodes, tolerance, spacing, radius, r.legs_from == "optimal")
+            for nodes, r in zip(pair_nodes, results, strict=True) if len(nodes) > 1]
     fit = join_fits(fits)
     headings = start.heading is not None or goal.heading is not None
     if not fits or not fit.ok or (headings and not end_tangents_met(fit.pieces, start, goal)):

@@ -21,8 +21,11 @@ sequence, per pair of consecutive route points, is
 For a point robot among exactly the grid's blocked squares (``world.occupancy_only``,
 required clearance 0) the polygon of steps 1-2 is replaced, when possible, by the exact
 Euclidean shortest path (:func:`taut_route`: the pinch-closed exact reference of
-:mod:`prfplan.planner.optimal`), used only when it passes every obstacle on the same
-side as the PRF route (:func:`same_way_round`), so the curve still follows the route.
+:mod:`prfplan.planner.optimal`).  On legs cut along that optimum (``legs="optimal"``)
+it is always used: a leg's PRF path may pass an obstacle inside its corridor on the other
+side, and following it cost up to 16 % of length.  On the paper's legs it is used only
+when it passes every obstacle on the same side as the PRF route (:func:`same_way_round`),
+so the curve still follows the route.
 Where the exact path with the pinches *open* is shorter (it passes diagonal pinches),
 it is split at each pinch (:func:`pinch_gates`) and the curve runs through the pinch
 on a straight piece ending exactly at the shared corner (fixed route points of
@@ -334,10 +337,12 @@ def square_corner(world: PlanningWorld, point: np.ndarray) -> np.ndarray:
     return point
 
 
-def taut_route(world: PlanningWorld, nodes: np.ndarray) -> np.ndarray | None:
+def taut_route(world: PlanningWorld, nodes: np.ndarray, *,
+               any_side: bool = False) -> np.ndarray | None:
     """The exact shortest path from ``nodes[0]`` to ``nodes[-1]`` among the grid's fault
     squares with the diagonal pinches closed (:func:`prfplan.planner.optimal.exact_reference`),
-    for a point robot among the grid's squares only; ``None`` otherwise."""
+    for a point robot among the grid's squares only, when it passes every obstacle on the
+    same side as the polyline ``nodes`` (or ``any_side``); ``None`` otherwise."""
     if not point_robot_on_squares(world):
         return None
     ref = exact_reference(world.grid)
@@ -349,7 +354,7 @@ def taut_route(world: PlanningWorld, nodes: np.ndarray) -> np.ndarray | None:
     nodes = np.asarray(nodes, float)
     points = np.array(path.points, float)
     points[0], points[-1] = nodes[0], nodes[-1]
-    return points if same_way_round(world, nodes, points) else None
+    return points if any_side or same_way_round(world, nodes, points) else None
 
 
 def _exact_path(ref: ExactReference, nodes: np.ndarray) -> ExactPath | None:
@@ -429,11 +434,16 @@ _FAILED = SmoothFit((), np.empty((0, 2)), False, -np.inf, np.inf, np.inf, False)
 
 
 def smooth_pair(world: PlanningWorld, nodes: np.ndarray, tolerance: float, spacing: float,
-                min_turn_radius: float) -> SmoothFit:
+                min_turn_radius: float, follows_optimum: bool = False) -> SmoothFit:
     """The certified smooth curve over one pair's PRF nodes (from ``nodes[0]`` exactly to
-    ``nodes[-1]``).  A route it cannot smooth (a U-turn) gives ``ok=False``."""
+    ``nodes[-1]``).  A route it cannot smooth (a U-turn) gives ``ok=False``.
+
+    ``follows_optimum``: the pair's legs were cut along the exact optimum
+    (``legs="optimal"``), so the curve follows it even where a leg's PRF path passes an
+    obstacle inside its corridor on the other side; else only where the optimum goes round
+    the obstacles as the PRF route does (:func:`taut_route`)."""
     margin = tolerance + world.grid.cell / SLACK_CELL_FRACTION
-    taut = taut_route(world, nodes)
+    taut = taut_route(world, nodes, any_side=follows_optimum)
     if taut is not None:
         fit = fit_route(world, taut, tolerance, spacing, min_turn_radius, margin)
         gated = _through_pinches(world, nodes, taut, tolerance, spacing, min_turn_radius,
