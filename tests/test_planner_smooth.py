@@ -374,3 +374,38 @@ def test_movingai_maze_curves_are_near_optimal():
         result = plan(grid, start, goal, curve="smooth", legs="optimal")
         assert_smooth_plan(grid, result, start, goal)
         assert result.metrics["curve_length"] <= 1.04 * _exact_length(grid, start, goal), (a, b)
+
+
+@needs_maps
+def test_batch_certification_gives_the_same_smooth_plans(monkeypatch):
+    """The round-by-round compiled certification of an occupancy checker's pieces gives
+    the plans the per-piece path gives, bit for bit (point robot and robot radius)."""
+    import prfplan.planner.relax as relax
+    from prfplan import jit
+
+    jit.use_compiled()  # the batch runs once numba is set up
+    calls = []
+    batch = relax.certify_pieces_occupancy
+
+    def counted(controls, *args):
+        calls.append(len(controls))
+        return batch(controls, *args)
+
+    cases = [(q, robot) for q in _queries(1) for robot in (None, Robot(radius=0.3))]
+    plans = []
+    for use_batch in (True, False):
+        with monkeypatch.context() as m:
+            m.setattr(relax, "certify_pieces_occupancy", counted)
+            if not use_batch:  # no checker is exactly an OccupancyChecker then
+                m.setattr(relax, "OccupancyChecker", type("Other", (), {}))
+            plans.append([plan(grid, start, goal, curve="smooth", robot=robot)
+                          for (_, grid, start, goal), robot in cases])
+        if use_batch:
+            assert calls and sum(calls) > len(calls)  # the batch ran, several pieces a call
+            calls.clear()
+    assert not calls
+    for a, b in zip(*plans, strict=True):
+        timeless = [{k: v for k, v in p.metrics.items() if not k.endswith("_seconds")}
+                    for p in (a, b)]
+        assert a.status == b.status and timeless[0] == timeless[1]
+        assert np.array_equal(np.asarray(a.curve), np.asarray(b.curve))

@@ -8,9 +8,15 @@ import pytest
 from numba.typed import List
 
 from prfplan import jit
-from prfplan.curve.bcprf import fit_curve, piece_metrics
-from prfplan.curve.bezier import WINDOW_TOL, BezierCurve, _eval_kernel, _eval_kernel_2d_parallel
-from prfplan.curve.fused import _unit_grid, fit_curve_occupancy
+from prfplan.curve.bcprf import certify_piece, fit_curve, piece_metrics
+from prfplan.curve.bezier import (
+    PARALLEL_SAMPLES,
+    WINDOW_TOL,
+    BezierCurve,
+    _eval_kernel,
+    _eval_kernel_2d_parallel,
+)
+from prfplan.curve.fused import _unit_grid, certify_pieces_occupancy, fit_curve_occupancy
 from prfplan.curve.occupancy import OccupancyChecker
 from prfplan.engine import moves_to_nodes
 
@@ -180,3 +186,67 @@ def test_corner_count_equals_the_join_by_join_count():
     A, B = rng.normal(size=(5000, 2)), rng.normal(size=(5000, 2))
     stacked = np.matmul(A[:, None, :], B[:, :, None]).reshape(-1)
     assert np.array_equal(stacked, [a @ b for a, b in zip(A, B, strict=True)])
+
+
+def _random_pieces(rng, cols, rows, cell, origin, count):
+    """Segments, cubics and a few higher-degree pieces wandering over (and off) a map."""
+    pieces = []
+    for _ in range(count):
+        degree = int(rng.choice([1, 1, 3, 3, 3, 6]))
+        start = rng.uniform(-1, [cols + 1, rows + 1])
+        steps = rng.normal(0, rng.choice([0.3, 2.0]), size=(degree, 2))
+        nodes = np.vstack((start, start + np.cumsum(steps, axis=0)))
+        pieces.append(BezierCurve(origin + cell * nodes))
+    return pieces
+
+
+@pytest.mark.parametrize("seed", range(12))
+def test_batch_certification_equals_piece_by_piece(seed):
+    """:func:`certify_pieces_occupancy` gives :func:`certify_piece`'s verdict, clearance
+    and sample points, bit for bit, piece by piece and in order."""
+    rng = np.random.default_rng(200 + seed)
+    rows, cols = (int(v) for v in rng.integers(3, 50, size=2))
+    occ = rng.random((rows, cols)) < rng.uniform(0.0, 0.4)
+    if seed == 0:
+        occ[:] = False  # the empty map: clearance inf
+    cell = float(rng.choice([1.0, 0.05, 0.3]))
+    origin = rng.uniform(-3, 3, 2)
+    checker = OccupancyChecker(occ, cell=cell, origin=origin,
+                               outside_blocked=bool(rng.integers(0, 2)))
+    required = float(rng.choice([0.0, 0.0, 0.2 * cell, 0.45 * cell]))
+    tolerance = float(rng.choice([cell / 20, 1e-3]))
+    spacing = float(rng.choice([cell / 4, np.inf]))
+    pieces = _random_pieces(rng, cols, rows, cell, origin, 30)
+    got = certify_pieces_occupancy([p.control for p in pieces], checker, required,
+                                   tolerance, spacing)
+    assert got is not None and len(got) == len(pieces)
+    oks = []
+    for piece, (ok, clearance, points) in zip(pieces, got, strict=True):
+        want_ok, want_clearance, want_points = certify_piece(
+            piece, lambda p, d: checker.verdict(p, required, d), tolerance, spacing)
+        assert ok == bool(want_ok)
+        assert np.float64(clearance).tobytes() == np.float64(want_clearance).tobytes()
+        assert points.shape == want_points.shape and np.array_equal(points, want_points)
+        oks.append(ok)
+    if seed:
+        assert 0 < sum(oks) < len(oks)  # both verdicts were compared
+    assert certify_pieces_occupancy([], checker, required, tolerance, spacing) == []
+
+
+def test_batch_certification_of_long_pieces_equals_piece_by_piece():
+    """Pieces with more than PARALLEL_SAMPLES samples (the Python path evaluates them
+    with the parallel kernel) and a degree-1 one, on a sparse map."""
+    rng = np.random.default_rng(5)
+    occ = rng.random((120, 120)) < 0.02
+    checker = OccupancyChecker(occ, cell=0.5)
+    pieces = [BezierCurve(np.array([[1.0, 1.0], [20.0, 55.0], [40.0, 2.0], [59.0, 58.0]])),
+              BezierCurve(np.array([[0.3, 59.0], [59.5, 0.2]])),
+              BezierCurve(np.cumsum(rng.random((9, 2)) * 6.0, axis=0))]
+    got = certify_pieces_occupancy([p.control for p in pieces], checker, 0.0, 1e-3, 0.01)
+    assert got is not None
+    for piece, (ok, clearance, points) in zip(pieces, got, strict=True):
+        want = certify_piece(piece, lambda p, d: checker.verdict(p, 0.0, d), 1e-3, 0.01)
+        assert len(points) > PARALLEL_SAMPLES
+        assert (ok, np.float64(clearance).tobytes()) == \
+            (bool(want[0]), np.float64(want[1]).tobytes())
+        assert np.array_equal(points, want[2])

@@ -444,3 +444,41 @@ def test_numeric_push_puts_the_blend_exactly_slack_away(phi: float, slack: float
         assert distance == pytest.approx(slack, rel=1e-6, abs=1e-7)
     else:  # the apex push already clears the slack
         assert distance >= slack - 1e-7
+
+
+@pytest.mark.parametrize("case", ["touched corner", "outer wall"])
+def test_batch_certify_certifies_the_same_pieces_and_gives_the_same_curve(case):
+    """``certify_batch`` is handed, round by round, exactly the pieces ``certify`` would be
+    called on (each control polygon once, in travel order), and the curve is the same."""
+    obstacle = box(5.0, -1.0, 6.0, 0.0) if case == "touched corner" else box(4.0, -3.0, 8.0,
+                                                                             -0.1)
+    route = np.array([[0, 0], [10, 0], [6, 10], [12, 12]], float)
+    certify = shapely_certify(obstacle)
+    one_by_one: list[bytes] = []
+
+    def logged(piece: BezierCurve) -> tuple[bool, float]:
+        one_by_one.append(piece.control.tobytes())
+        return certify(piece)
+
+    batches: list[list[bytes]] = []
+
+    def batch(pieces: list[BezierCurve]) -> list[tuple[bool, float]]:
+        batches.append([p.control.tobytes() for p in pieces])
+        return [certify(p) for p in pieces]
+
+    kw = dict(min_turn_radius=2.0, slack=0.01, locate=corner_locate(obstacle))
+    plain = smooth_route(route, logged, **kw)
+    batched = smooth_route(route, lambda p: pytest.fail("certify called"), **kw,
+                           certify_batch=batch)
+    assert plain.repairs >= 1 and len(batches) == plain.repairs + 1
+    assert [k for b in batches for k in b] == one_by_one
+    assert len(set(one_by_one)) == len(one_by_one)
+    assert (batched.ok, batched.repairs, batched.radius_met) == \
+        (plain.ok, plain.repairs, plain.radius_met)
+    assert [p.control.tobytes() for p in batched.pieces] == \
+        [p.control.tobytes() for p in plain.pieces]
+    for name in ("min_clearance", "max_curvature", "length"):
+        assert np.float64(getattr(batched, name)).tobytes() == \
+            np.float64(getattr(plain, name)).tobytes()
+    assert np.array_equal(batched.vertices, plain.vertices)
+    assert np.array_equal(batched.blend_sizes, plain.blend_sizes)

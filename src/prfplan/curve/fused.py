@@ -50,7 +50,7 @@ from prfplan.curve.bezier import (
 )
 from prfplan.curve.occupancy import _TOL, OccupancyChecker, _cell_index, _query
 
-__all__ = ["fit_curve_occupancy"]
+__all__ = ["certify_pieces_occupancy", "fit_curve_occupancy"]
 
 # --------------------------------------------------------------------------- kernels
 
@@ -355,6 +355,27 @@ def _concatenate(arrays):  # pragma: no cover - compiled
 
 
 @numba.njit(cache=True, nogil=True)
+def _certify_many(controls, control_off, occ, sat, ox, oy, c, horizon, outside, empty,
+                  required, tolerance, max_spacing):  # pragma: no cover - compiled
+    """:func:`_certify` (no rejecter, full clearance) of every piece ``controls[off[k]:
+    off[k + 1]]``, in order: ``(ok, clearance, samples, sample offsets)``."""
+    n = control_off.shape[0] - 1
+    oks = np.empty(n, np.bool_)
+    clearances = np.empty(n)
+    samples = [controls[:0].copy()]
+    samples.pop()
+    for k in range(n):
+        P = controls[control_off[k]:control_off[k + 1]].copy()
+        ok, clearance, pts = _certify(P, tolerance, max_spacing, False, occ, sat, ox, oy, c,
+                                      horizon, outside, empty, required, False)
+        oks[k] = ok
+        clearances[k] = clearance
+        samples.append(pts)
+    flat, off = _concatenate(samples)
+    return oks, clearances, flat, off
+
+
+@numba.njit(cache=True, nogil=True)
 def _shape(P, glx, glw):  # pragma: no cover - compiled
     """:func:`prfplan.curve.bcprf.piece_metrics` of control points ``P``."""
     N = P.shape[0] - 1
@@ -402,3 +423,29 @@ def fit_curve_occupancy(control: np.ndarray, checker: OccupancyChecker, required
     shapes = tuple(zip(lengths.tolist(), kappas.tolist(), strict=True))
     return CurveFit(curves, bool(oks.all()), float(min(clearances.tolist())),
                     tuple(np.flatnonzero(fallback).tolist()), samples, shapes=shapes)
+
+
+def certify_pieces_occupancy(controls: list[np.ndarray], checker: OccupancyChecker,
+                             required: float, tolerance: float,
+                             max_spacing: float = np.inf
+                             ) -> list[tuple[bool, float, np.ndarray]] | None:
+    """:func:`prfplan.curve.bcprf.certify_piece` (no rejecter) of every piece with control
+    points ``controls[k]`` (K >= 2, 2) finite, with ``checker.verdict(.., required, ..)``,
+    in one compiled call: ``[(ok, clearance m, sample points (S, 2))]`` in order, the same
+    bits.  ``None`` before numba is set up in the process (the caller certifies piece by
+    piece then, so the numbers never depend on which ran).  Trusted input: ``required``,
+    ``tolerance`` (> 0) and ``max_spacing`` finite or inf, in m."""
+    if not _compiled():
+        return None
+    if not controls:
+        return []
+    flat = np.ascontiguousarray(np.concatenate(controls), dtype=float)
+    off = np.zeros(len(controls) + 1, np.int64)
+    np.cumsum([len(p) for p in controls], out=off[1:])
+    oks, clearances, points, point_off = _certify_many(
+        flat, off, checker.occupied, checker._sat, checker.origin[0], checker.origin[1],
+        checker.cell, checker.horizon, checker.outside_blocked, checker.empty,
+        float(required), float(tolerance), float(max_spacing))
+    cuts = point_off.tolist()
+    return [(ok, clearance, points[a:b]) for ok, clearance, a, b in
+            zip(oks.tolist(), clearances.tolist(), cuts[:-1], cuts[1:], strict=True)]

@@ -56,6 +56,7 @@ __all__ = [
     "SPIRAL_G",
     "SPIRAL_Q",
     "Certify",
+    "CertifyBatch",
     "Locate",
     "SmoothCurve",
     "blend_factors",
@@ -71,6 +72,8 @@ SPIRAL_Q = 0.4534
 
 #: certify(piece) -> (ok, certified clearance m)
 Certify = Callable[[BezierCurve], tuple[bool, float]]
+#: certify_batch(pieces) -> [(ok, certified clearance m)] of each piece, in order
+CertifyBatch = Callable[[list[BezierCurve]], list[tuple[bool, float]]]
 #: locate(points (S, 2) of a failing piece) -> the obstacle point (2,) it violates
 #: (e.g. the obstacle corner it cuts), or None when unknown
 Locate = Callable[[np.ndarray], "np.ndarray | None"]
@@ -668,9 +671,36 @@ def _result(controls: list[np.ndarray], pieces: list[BezierCurve],
                        float(clearance), kmax, _lengths(controls), met, V, d, repairs)
 
 
+def _certify_round(controls: list[np.ndarray], pieces: list[BezierCurve],
+                   cache: dict[bytes, tuple[bool, float]], certify: Certify,
+                   certify_batch: CertifyBatch | None) -> list[tuple[bool, float]]:
+    """The verdicts of one round's pieces, in order: each piece not in ``cache`` (by
+    control points) is certified once, first occurrence first -- by ``certify`` piece by
+    piece or, given ``certify_batch``, all of them in one call (the same pieces in the same
+    order, so the same verdicts)."""
+    keys = [c.tobytes() for c in controls]
+    if certify_batch is not None:
+        todo: dict[bytes, BezierCurve] = {}
+        for key, p in zip(keys, pieces, strict=True):
+            if key not in cache and key not in todo:
+                todo[key] = p
+        if todo:
+            found = certify_batch(list(todo.values()))
+            for key, (ok, clr) in zip(todo, found, strict=True):  # strict: one per piece
+                cache[key] = (bool(ok), float(clr))
+        return [cache[key] for key in keys]
+    verdicts = []
+    for key, p in zip(keys, pieces, strict=True):
+        if key not in cache:
+            ok, clr = certify(p)
+            cache[key] = (bool(ok), float(clr))
+        verdicts.append(cache[key])
+    return verdicts
+
+
 def smooth_route(route, certify: Certify, *, min_turn_radius: float, slack: float,
                  max_repairs: int = 8, locate: Locate | None = None,
-                 fixed=None) -> SmoothCurve:
+                 fixed=None, certify_batch: CertifyBatch | None = None) -> SmoothCurve:
     """G2 curve from ``route[0]`` to ``route[-1]`` around the route polyline (see module).
 
     ``route`` ``(K, 2)`` (m, K >= 2); ``certify(piece) -> (ok, clearance m)``;
@@ -683,7 +713,9 @@ def smooth_route(route, certify: Certify, *, min_turn_radius: float, slack: floa
     given line: between two fixed points, and along collinear fixed points, it is a
     straight segment.  Repeated and collinear route points are dropped; a U-turn raises
     :class:`InputError`.  Failure (no certified curve) is a
-    result with ``ok=False``.
+    result with ``ok=False``.  ``certify_batch(pieces) -> [(ok, clearance m)]``
+    (optional) certifies a round's uncertified pieces in one call, in travel order, with
+    the verdicts ``certify`` would give them one by one (it is then used instead).
     """
     R = non_negative_metres(min_turn_radius, "min_turn_radius")
     s = non_negative_metres(slack, "slack")
@@ -705,13 +737,7 @@ def smooth_route(route, certify: Certify, *, min_turn_radius: float, slack: floa
             break
         controls, owners = _build(lay, 1e-12 * scale)
         pieces = _pieces(controls)
-        verdicts = []
-        for c, p in zip(controls, pieces, strict=True):
-            key = c.tobytes()
-            if key not in cache:
-                ok, clr = certify(p)
-                cache[key] = (bool(ok), float(clr))
-            verdicts.append(cache[key])
+        verdicts = _certify_round(controls, pieces, cache, certify, certify_batch)
         last = (controls, pieces, verdicts, lay, rnd)
         failed = [k for k, (ok, _) in enumerate(verdicts) if not ok]
         if not failed:

@@ -44,7 +44,9 @@ import numpy as np
 from prfplan.curve.bcprf import certify_piece, join_samples, piece_metrics
 from prfplan.curve.bezier import BezierCurve
 from prfplan.curve.collision import Checker
-from prfplan.curve.smooth import smooth_route
+from prfplan.curve.fused import certify_pieces_occupancy
+from prfplan.curve.occupancy import OccupancyChecker
+from prfplan.curve.smooth import Certify, CertifyBatch, smooth_route
 from prfplan.errors import InputError
 from prfplan.grid.cache import GridCache
 from prfplan.grid.exact import ExactPath, ExactReference
@@ -468,6 +470,27 @@ def _through_pinches(world: PlanningWorld, nodes: np.ndarray, taut: np.ndarray,
     return join_fits(fits) if all(f.ok for f in fits) else None
 
 
+def _batch_certifier(checker: OccupancyChecker, required: float, tolerance: float,
+                     spacing: float, certify: Certify,
+                     samples: dict[bytes, np.ndarray]) -> CertifyBatch:
+    """``certify_batch`` for :func:`smooth_route`: the pieces of a round certified in one
+    compiled call (:func:`certify_pieces_occupancy`, the verdicts and sample points
+    :func:`certify_piece` gives with ``checker.verdict(.., required, ..)``), their samples
+    kept in ``samples`` by control points; ``certify`` piece by piece before numba is set
+    up."""
+
+    def certify_batch(pieces: list[BezierCurve]) -> list[tuple[bool, float]]:
+        found = certify_pieces_occupancy([p.control for p in pieces], checker, required,
+                                         tolerance, spacing)
+        if found is None:  # numba not set up yet: the Python path, piece by piece
+            return [certify(p) for p in pieces]
+        for p, (_, _, points) in zip(pieces, found, strict=True):
+            samples[p.control.tobytes()] = points
+        return [(ok, clearance) for ok, clearance, _ in found]
+
+    return certify_batch
+
+
 def fit_route(world: PlanningWorld, route: np.ndarray, tolerance: float, spacing: float,
               min_turn_radius: float, margin: float, fixed=None) -> SmoothFit:
     """The certified smooth curve around the polyline ``route`` (slack ``margin`` m;
@@ -486,9 +509,15 @@ def fit_route(world: PlanningWorld, route: np.ndarray, tolerance: float, spacing
             return None
         return square_corner(world, point) if point_robot_on_squares(world) else point
 
+    # world.verdict is checker.verdict(points, world.required, deviation): for exactly an
+    # occupancy checker the compiled batch gives the same verdicts and samples
+    checker = world.checker
+    batch = _batch_certifier(checker, world.required, tolerance, spacing, certify, samples) \
+        if type(checker) is OccupancyChecker else None
     try:
         curve = smooth_route(route, certify, min_turn_radius=min_turn_radius, slack=margin,
-                             max_repairs=MAX_REPAIRS, locate=locate, fixed=fixed)
+                             max_repairs=MAX_REPAIRS, locate=locate, fixed=fixed,
+                             certify_batch=batch)
     except InputError:
         return _FAILED
     if any(p.control.tobytes() not in samples for p in curve.pieces):
