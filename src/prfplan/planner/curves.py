@@ -8,21 +8,34 @@ from prfplan.curve.bcprf import CurveFit, fit_curve
 from prfplan.curve.bspline import fit_bspline
 from prfplan.curve.fused import fit_curve_occupancy
 from prfplan.curve.occupancy import OccupancyChecker
-from prfplan.engine import moves_to_nodes
-from prfplan.engine.multinomial import multinomial_moves_to_nodes
 from prfplan.grid.frames import Frame
 from prfplan.planner.defaults import CHUNK_EDGES
 from prfplan.planner.options import PlanOptions
 from prfplan.planner.world import PlanningWorld
 
 
+def _step_table(sx: int, sy: int) -> np.ndarray:
+    """Grid steps ``(3, 2)`` int64 of the local moves 0 Up, 1 Right, 2 Diagonal in a frame
+    with signs ``sx``, ``sy`` (read-only, one per sign pair)."""
+    table = np.array([[0, sy], [sx, 0], [sx, sy]], np.int64)
+    table.setflags(write=False)
+    return table
+
+
+_STEPS = {(sx, sy): _step_table(sx, sy) for sx in (1, -1) for sy in (1, -1)}
+
+
 def control_points(world: PlanningWorld, frame: Frame, moves: np.ndarray) -> np.ndarray:
-    """World xy (K, 2) of the nodes of local ``moves`` (0 Up, 1 Right, 2 Diagonal)."""
-    if moves.size and int(moves.max()) == 2:  # a diagonal: multinomial moves
-        nodes = multinomial_moves_to_nodes(moves)
-    else:
-        nodes = moves_to_nodes(moves)
-    return world.grid.node_xy(frame.to_grid(nodes))
+    """World xy (K, 2) of the nodes of local ``moves`` (0 Up, 1 Right, 2 Diagonal).
+
+    ``moves`` come from a search (valid, unchecked here): the grid nodes are the running
+    sums of the moves' grid steps from ``frame.start`` (what ``prfplan.engine.
+    moves_to_nodes`` / ``multinomial_moves_to_nodes`` and ``Frame.to_grid`` give)."""
+    moves = np.asarray(moves)
+    nodes = np.empty((moves.size + 1, 2), np.int64)
+    nodes[0] = frame.start
+    np.take(_STEPS[frame.sx, frame.sy], moves, axis=0, out=nodes[1:])
+    return world.grid.node_xy(np.cumsum(nodes, axis=0, out=nodes))
 
 
 def fit_control(world: PlanningWorld, control: np.ndarray, options: PlanOptions,
@@ -43,3 +56,10 @@ def fit_control(world: PlanningWorld, control: np.ndarray, options: PlanOptions,
     return fit_curve(control, world.verdict, tolerance, split=split and options.split,
                      max_spacing=spacing, chunk_edges=CHUNK_EDGES if split else None,
                      reject=world.collides_at)
+
+
+def end_points(control: np.ndarray) -> tuple[tuple[float, float], tuple[float, float]]:
+    """World xy (m) of the first and last rows of ``control``: a leg's start and goal
+    nodes (the same floats as ``PlanningWorld.node_point`` of them)."""
+    (x0, y0), (x1, y1) = control[0].tolist(), control[-1].tolist()
+    return (x0, y0), (x1, y1)

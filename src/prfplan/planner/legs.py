@@ -14,7 +14,7 @@ import numpy as np
 from prfplan.curve.bcprf import CurveFit
 from prfplan.engine import moves_to_engine
 from prfplan.grid.frames import Frame, frame_for
-from prfplan.planner.curves import control_points, fit_control
+from prfplan.planner.curves import control_points, end_points, fit_control
 from prfplan.planner.objectives import get_objective
 from prfplan.planner.optimal import optimal_legs
 from prfplan.planner.options import PlanOptions
@@ -86,7 +86,6 @@ def choose(world: PlanningWorld, frame: Frame, search: SearchResult, options: Pl
     return Choice(candidate, fit, tried, control)
 
 
-
 def plan_pair(world: PlanningWorld, start_node: Node, goal_node: Node, options: PlanOptions,
               tolerance: float, spacing: float) -> PairResult:
     """Plan between two grid nodes: one monotone leg (OB-PRF -> V-PRF -> BC-PRF) or, when
@@ -95,13 +94,13 @@ def plan_pair(world: PlanningWorld, start_node: Node, goal_node: Node, options: 
     With ``options.legs == "optimal"`` the legs follow the exact Euclidean optimum
     (:mod:`prfplan.planner.optimal`) when it can be used, else the above."""
     fault = world.grid.fault
-    start_xy, goal_xy = world.node_point(start_node), world.node_point(goal_node)
     if fault[start_node[1], start_node[0]]:
         return PairResult(PlanStatus.INVALID_START)
     if fault[goal_node[1], goal_node[0]]:
         return PairResult(PlanStatus.INVALID_GOAL)
     if start_node == goal_node:
-        leg = Leg(start_xy, goal_xy, frame_for(start_node, goal_node).pair, (), 0,
+        start_xy = world.node_point(start_node)
+        leg = Leg(start_xy, start_xy, frame_for(start_node, goal_node).pair, (), 0,
                   np.array([start_xy]), ())
         return PairResult(PlanStatus.OK, (leg,))
     if options.legs == "optimal":
@@ -138,7 +137,6 @@ def _plan_direct(world: PlanningWorld, start_node: Node, goal_node: Node, option
     """One monotone leg in the pair's box of ``world.grid``; when the box has no monotone
     path, the Manhattan route legs (``route`` True) or ``no_path``."""
     frame = frame_for(start_node, goal_node)
-    start_xy, goal_xy = world.node_point(start_node), world.node_point(goal_node)
     search = leg_search(world, frame, options)
     choice = choose(world, frame, search, options, tolerance, spacing)
     candidate, fit, tried = choice.candidate, choice.fit, choice.tried
@@ -152,6 +150,6 @@ def _plan_direct(world: PlanningWorld, start_node: Node, goal_node: Node, option
     candidate = with_rank(candidate)
     nodes = choice.control if choice.control is not None else control_points(
         world, frame, candidate.moves)
-    leg = Leg(start_xy, goal_xy, frame.pair, candidate.engine, candidate.vertices, nodes,
+    leg = Leg(*end_points(nodes), frame.pair, candidate.engine, candidate.vertices, nodes,
               fit.pieces)
     return PairResult(PlanStatus.OK, (leg,), (fit,), (search,), (candidate,), tried)

@@ -12,7 +12,7 @@ import numpy as np
 from prfplan.curve.bcprf import CurveFit
 from prfplan.grid.frames import Frame, frame_for
 from prfplan.grid.route import plan_legs
-from prfplan.planner.curves import control_points, fit_control
+from prfplan.planner.curves import control_points, end_points, fit_control
 from prfplan.planner.options import PlanOptions
 from prfplan.planner.result import Leg, PairResult, PlanStatus
 from prfplan.planner.search import Candidate, SearchResult, leg_search, with_rank
@@ -122,8 +122,7 @@ def plan_leg_list(world: PlanningWorld, pairs: Sequence[tuple[Node, Node]],
             return PairResult(PlanStatus.NO_PATH, (), (fit,), tuple(searches), tuple(chosen),
                               tried)
         fits.append(fit)
-        a, b = pairs[k]
-        legs.append(Leg(world.node_point(a), world.node_point(b), frames[k].pair, chosen[k].engine,
+        legs.append(Leg(*end_points(controls[k]), frames[k].pair, chosen[k].engine,
                         chosen[k].vertices, controls[k], fit.pieces))
     return PairResult(PlanStatus.OK, tuple(legs), tuple(fits), tuple(searches), tuple(chosen),
                       tried + len(pairs), seconds, legs_from)
