@@ -61,13 +61,13 @@ def _joined_controls(controls: list[np.ndarray]) -> list[np.ndarray]:
 
     Both neighbours are tangent to that edge there, so the whole curve is G1 (SPEC
     section 1, BC-PRF)."""
-    joins = [0.5 * (c[0] + c[1]) for c in controls[1:]]
+    joins = [0.5 * (c[0:1] + c[1:2]) for c in controls[1:]]  # (1, 2) rows
     out = []
     for k, control in enumerate(controls):
-        points = control if k == 0 else np.vstack((joins[k - 1], control[1:]))
+        parts = [control] if k == 0 else [joins[k - 1], control[1:]]
         if k + 1 < len(controls):
-            points = np.vstack((points, controls[k + 1][0], joins[k]))
-        out.append(points)
+            parts += [controls[k + 1][0:1], joins[k]]
+        out.append(np.concatenate(parts) if len(parts) > 1 else control)
     return out
 
 

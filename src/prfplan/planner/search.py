@@ -74,8 +74,8 @@ def enumerated_search(lattice: Lattice, options: PlanOptions) -> SearchResult:
     infeasible paths); a candidate's moves are rebuilt from its rank when it is tried."""
     t0 = time.perf_counter()
     limit = options.max_paths if options.max_paths is not None else ENUMERATION_THRESHOLD
-    check_enumeration_limit(lattice.m, lattice.n, limit)
-    if path_count(lattice.m, lattice.n) > MAX_RANKED_PATHS:  # pragma: no cover - 2**62 paths
+    total = check_enumeration_limit(lattice.m, lattice.n, limit)  # C(m + n, n)
+    if total > MAX_RANKED_PATHS:  # pragma: no cover - 2**62 paths
         return _scanned_search(lattice, limit, t0)
     vector = feasible_vector(lattice)
     count = len(vector)
