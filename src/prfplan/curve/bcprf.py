@@ -29,6 +29,7 @@ from prfplan.curve.bezier import (
     _eval_kernel,
     _speed_curvature_kernel,
     speed_curvature,
+    trusted_curve,
 )
 
 #: verdict(points (S, 2), deviation m) -> (ok, certified minimum clearance m): what a
@@ -141,16 +142,6 @@ def _unit_parameters(samples: int) -> np.ndarray:
     return np.linspace(0.0, 1.0, samples)
 
 
-def _trusted_curve(control: np.ndarray) -> BezierCurve:
-    """``BezierCurve(control)`` for control points built here from finite (K, 2) float64
-    node coordinates: the same read-only copy, without re-validating it."""
-    P = np.array(control, dtype=float, order="C", copy=True)
-    P.setflags(write=False)
-    curve = object.__new__(BezierCurve)
-    object.__setattr__(curve, "control", P)
-    return curve
-
-
 #: reject(points (S, 2)) -> True if a point of the curve itself is in collision
 Rejecter = Callable[[np.ndarray], bool]
 
@@ -231,7 +222,7 @@ def fit_curve(
     stack: list[tuple[np.ndarray, int]] = [(control, 0)]
     while stack:
         points, depth = stack.pop()
-        curve = _trusted_curve(points)
+        curve = trusted_curve(points)
         ok, clearance, samples = certify_piece(curve, checker, tolerance, max_spacing, reject)
         if ok or len(points) <= 2 or not split:
             accepted.append(curve)
@@ -244,7 +235,7 @@ def fit_curve(
             for a, b in zip(points[:-1], points[1:], strict=True):
                 if np.allclose(a, b):
                     continue
-                segment = _trusted_curve(np.vstack((a, b)))
+                segment = trusted_curve(np.vstack((a, b)))
                 seg_ok, seg_clearance, seg_samples = certify_piece(segment, checker, tolerance,
                                                                    max_spacing)
                 fallback.append(len(accepted))

@@ -631,3 +631,15 @@ def speed_curvature(d1: np.ndarray, d2: np.ndarray, nodes: np.ndarray,
     v2 = BezierCurve(d2).evaluate_unchecked(nodes)
     length, kappa = kernel_for(_speed_curvature_kernel, len(nodes))(v1, v2, weights)
     return float(length), float(kappa)
+
+
+def trusted_curve(control: np.ndarray, *, copy: bool = True) -> BezierCurve:
+    """``BezierCurve(control)`` for finite (K, 2) float64 control points that prfplan made
+    itself, without validating them again: a read-only C-contiguous copy (``copy=False``:
+    ``control`` already is such an array, kept as it is)."""
+    if copy:
+        control = np.array(control, dtype=float, order="C", copy=True)
+        control.setflags(write=False)
+    curve = object.__new__(BezierCurve)
+    object.__setattr__(curve, "control", control)
+    return curve

@@ -45,8 +45,8 @@ from prfplan.curve.bezier import (
     _GL_X,
     PARALLEL_SAMPLES,
     WINDOW_TOL,
-    BezierCurve,
     _eval_kernel,
+    trusted_curve,
 )
 from prfplan.curve.occupancy import _TOL, OccupancyChecker, _cell_index, _query
 
@@ -387,14 +387,6 @@ def _shape(P, glx, glw):  # pragma: no cover - compiled
 # --------------------------------------------------------------------------- API
 
 
-def _frozen_curve(control: np.ndarray) -> BezierCurve:
-    """A :class:`BezierCurve` over a read-only finite (K, 2) float64 C-contiguous array
-    made here (not copied or validated again)."""
-    curve = object.__new__(BezierCurve)
-    object.__setattr__(curve, "control", control)
-    return curve
-
-
 def fit_curve_occupancy(control: np.ndarray, checker: OccupancyChecker, required: float,
                         tolerance: float, max_depth: int = 40, split: bool = True,
                         max_spacing: float = np.inf, chunk_edges: int | None = None,
@@ -416,7 +408,7 @@ def fit_curve_occupancy(control: np.ndarray, checker: OccupancyChecker, required
                     bool(split), bool(reject), int(chunk_edges or 0), _GL_X, _GL_W)
     controls.setflags(write=False)
     bounds = control_off.tolist()
-    curves = tuple(_frozen_curve(controls[a:b]) for a, b in zip(bounds[:-1], bounds[1:],
+    curves = tuple(trusted_curve(controls[a:b], copy=False) for a, b in zip(bounds[:-1], bounds[1:],
                                                                    strict=True))
     cuts = point_off.tolist()
     samples = tuple(points[a:b] for a, b in zip(cuts[:-1], cuts[1:], strict=True))

@@ -48,7 +48,7 @@ import numpy as np
 
 from prfplan.curve import _layout_kernel as _kernel
 from prfplan.curve._push_kernel import unit_push
-from prfplan.curve.bezier import BezierCurve
+from prfplan.curve.bezier import BezierCurve, trusted_curve
 from prfplan.errors import InputError, non_negative_metres, require
 from prfplan.jit import SMALL_WORK, kernel_for
 
@@ -647,14 +647,7 @@ def _pieces(controls: list[np.ndarray]) -> list[BezierCurve]:
     control point still raises, from :class:`BezierCurve`)."""
     if not np.isfinite(np.concatenate(controls)).all():
         return [BezierCurve(c) for c in controls]
-    pieces = []
-    for c in controls:
-        P = np.array(c, dtype=float, order="C", copy=True)
-        P.setflags(write=False)
-        piece = object.__new__(BezierCurve)
-        object.__setattr__(piece, "control", P)
-        pieces.append(piece)
-    return pieces
+    return [trusted_curve(c) for c in controls]
 
 
 def _result(controls: list[np.ndarray], pieces: list[BezierCurve],
