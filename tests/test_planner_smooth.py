@@ -297,12 +297,12 @@ def test_robot_with_radius_never_uses_a_pinch(tmp_path):
     assert result.metrics["curve_length"] > 1.3 * _exact_length(grid, start, goal)
 
 
-def test_has_pinches_is_true_exactly_where_a_corner_is_a_pinch(tmp_path):
-    """has_pinches (which lets smooth_pair skip the through-the-pinch attempt) against
+def test_pinch_corners_are_exactly_the_corners_that_are_pinches(tmp_path):
+    """pinch_corners (which lets smooth_pair skip the through-the-pinch attempt) against
     the corner test pinch_gates applies along a path (_pinch_sign), at every lattice
     corner in and around random grids and PINCH (with and without its pinch)."""
     from prfplan.grid.lattice import Grid
-    from prfplan.planner.relax import _pinch_sign, has_pinches, pinch_corners
+    from prfplan.planner.relax import _pinch_sign, pinch_corners
 
     rng = np.random.default_rng(8)
     closed = [row[:4] + "@" + row[5:] if k == 3 else row for k, row in enumerate(PINCH)]
@@ -314,11 +314,13 @@ def test_has_pinches_is_true_exactly_where_a_corner_is_a_pinch(tmp_path):
     for grid in grids:
         occ = np.asarray(grid.fault, bool)
         h, w = occ.shape
-        any_pinch = any(_pinch_sign(occ, a, b) is not None
-                        for a in range(-1, w + 2) for b in range(-1, h + 2))
-        assert has_pinches(grid) == any_pinch
-        seen.add(any_pinch)
-    assert has_pinches(grids[0]) and not has_pinches(grids[1])
+        expected = {(a, b) for a in range(-1, w + 2) for b in range(-1, h + 2)
+                    if _pinch_sign(occ, a, b) is not None}
+        corners = (pinch_corners(grid) - np.asarray(grid.origin)) / grid.cell + 0.5
+        assert {(int(round(x)), int(round(y))) for x, y in corners} == expected
+        assert (len(pinch_corners(grid)) > 0) == bool(expected)
+        seen.add(bool(expected))
+    assert len(pinch_corners(grids[0])) > 0 and len(pinch_corners(grids[1])) == 0
     assert seen == {True, False}
     pinch = grids[0].node_xy([(4, 3)])[0] + 0.5 * grids[0].cell  # where the curve passes
     assert np.array_equal(pinch_corners(grids[0]), pinch[None])

@@ -413,11 +413,6 @@ def pinch_corners(grid: Grid) -> np.ndarray:
     return _PINCHES.get(grid, "pinches", build)
 
 
-def has_pinches(grid: Grid) -> bool:
-    """Has ``grid`` a diagonal pinch (:func:`pinch_corners`)?"""
-    return len(pinch_corners(grid)) > 0
-
-
 def _pinch_may_shorten(world: PlanningWorld, nodes: np.ndarray, taut: np.ndarray) -> bool:
     """Can :func:`_through_pinches` give a curve?  Only along an exact path through a
     pinch ``P`` (:func:`pinch_gates`) shorter than ``taut`` by 1e-9 cell; such a path is
