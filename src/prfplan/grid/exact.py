@@ -210,8 +210,9 @@ def _vertex_table():
 
 @njit(cache=True)
 def _vertices(occ, table):
+    """The lattice points whose pattern ``table`` marks as vertices: ``(x, y, pattern)``
+    arrays, row by row."""
     h, w = occ.shape
-    vid = -np.ones((h + 1, w + 1), np.int32)
     xs = np.empty((h + 1) * (w + 1))
     ys = np.empty((h + 1) * (w + 1))
     pats = np.empty((h + 1) * (w + 1), np.int64)
@@ -220,10 +221,9 @@ def _vertices(occ, table):
         for a in range(w + 1):
             pat = _pattern(occ, a, b)
             if table[pat]:
-                vid[b, a] = n
                 xs[n], ys[n], pats[n] = a, b, pat
                 n += 1
-    return vid, xs[:n].copy(), ys[:n].copy(), pats[:n].copy()
+    return xs[:n].copy(), ys[:n].copy(), pats[:n].copy()
 
 
 # ---------------------------------------------------------------------------- line of sight
@@ -545,7 +545,7 @@ class ExactReference:
         # The search runs on the map ringed by one blocked cell (the outside is blocked), so
         # internal cell coordinates are shifted by one.
         self._walled = np.pad(self.occupied, 1, constant_values=True)
-        _, self._vx, self._vy, self._pats = _vertices(self._walled, _table())
+        self._vx, self._vy, self._pats = _vertices(self._walled, _table())
         self._discs: dict[float, DiscReference] = {}
         # Each vertex's neighbour list (the vertices in sight and tangent at both ends), made
         # on its first expansion and kept for every later query: entries first[v] ..
