@@ -18,9 +18,7 @@ import math
 import numpy as np
 from numba import njit
 
-from prfplan.grid.route import in_corridor as _inside
-from prfplan.grid.route import near_segment as _near
-from prfplan.grid.route import sweep_row
+from prfplan.grid.route import in_corridor, near_segment, sweep_row
 
 __all__ = ["corridor_fill", "corridor_reach", "hop_widths", "merge_hops", "segment_array",
            "snap_walk"]
@@ -42,7 +40,7 @@ def corridor_fill(allowed, segments, width):  # pragma: no cover - compiled
         j0, j1 = max(0, min(pj, qj) - pad), min(h - 1, max(pj, qj) + pad)
         for j in range(j0, j1 + 1):
             for i in range(i0, i1 + 1):
-                if not allowed[j, i] and _near(i, j, pi, pj, qi, qj, width):
+                if not allowed[j, i] and near_segment(i, j, pi, pj, qi, qj, width):
                     allowed[j, i] = True
 
 
@@ -57,8 +55,8 @@ def _reach_box(fault, br, bu, si, sj, gi, gj, segments, width):  # pragma: no co
     pad = int(math.ceil(width)) if width >= 0 else 0
     if fault[sj, si] or fault[gj, gi]:
         return False
-    if width >= 0 and not (_inside(si, sj, segments, pad, width)
-                           and _inside(gi, gj, segments, pad, width)):
+    if width >= 0 and not (in_corridor(si, sj, segments, pad, width)
+                           and in_corridor(gi, gj, segments, pad, width)):
         return False
     prev = np.zeros(na + 1, np.bool_)
     row = np.zeros(na + 1, np.bool_)
