@@ -127,9 +127,14 @@ def engine_to_moves(engine, m) -> np.ndarray:
 
 def moves_to_engine(moves) -> tuple[int, ...]:
     """Engine ``(i_n, ..., i_1)`` of a move sequence (0/1 array, list or ``"0110101"``)."""
-    a = as_moves(moves)
-    ups = np.flatnonzero(a == MOVE_UP)
-    return tuple(np.diff(ups, prepend=-1).tolist())  # Python ints
+    return engine_of_valid_moves(as_moves(moves))
+
+
+def engine_of_valid_moves(moves: np.ndarray) -> tuple[int, ...]:
+    """:func:`moves_to_engine` of an already valid 0/1 array (not checked again): the gaps
+    between the Up positions, the first from position -1 (Python ints)."""
+    ups = np.flatnonzero(moves == MOVE_UP).tolist()
+    return tuple(b - a for a, b in zip([-1, *ups], ups, strict=False))  # one longer
 
 
 def up_positions(moves) -> np.ndarray:

@@ -16,6 +16,7 @@ from prfplan.engine import (
     path_count,
     rank_of_moves,
 )
+from prfplan.engine.codes import engine_of_valid_moves
 from prfplan.engine.multinomial import best_multinomial_path, feasible_multinomial_count
 from prfplan.grid.diagonal import blocked_frame_diagonals
 from prfplan.grid.frames import Frame
@@ -130,14 +131,8 @@ def dp_search(lattice: Lattice, options: PlanOptions) -> SearchResult:
 
 
 def _dp_candidate(entry: dp.SortedEntry) -> Candidate:
-    return Candidate(entry.moves, int(entry.vertices), None, _engine_of(entry.moves))
-
-
-def _engine_of(moves: np.ndarray) -> tuple[int, ...]:
-    """:func:`prfplan.engine.moves_to_engine` of valid 0/1 ``moves`` without the checks:
-    the gaps between Up positions (the first from position -1)."""
-    ups = np.flatnonzero(moves == 0).tolist()
-    return tuple(b - a for a, b in zip([-1, *ups], ups, strict=False))  # one longer
+    return Candidate(entry.moves, int(entry.vertices), None,
+                     engine_of_valid_moves(entry.moves))
 
 
 def search_lattice(lattice: Lattice, options: PlanOptions) -> SearchResult:
