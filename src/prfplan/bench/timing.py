@@ -22,7 +22,7 @@ class Timing(Generic[T]):
     median_s: float
     min_s: float
     runs: int
-    first_s: float = math.nan
+    first_s: float
 
 
 def time_runs(fn: Callable[[], T], repeats: int, time_cap_s: float = math.inf) -> Timing[T]:

@@ -60,7 +60,7 @@ def _quality(solved: list[dict], astar: dict) -> dict:
             both[0] += t
             both[1] += ta
         t1, ta1 = _query_time(r, "time_first_s"), astar.get(key, (None, None))[1]
-        if t1 is not None and ta1 and math.isfinite(t1) and math.isfinite(ta1):
+        if t1 is not None and ta1:
             first[0] += t1
             first[1] += ta1
     return {
