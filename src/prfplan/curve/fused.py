@@ -408,8 +408,8 @@ def fit_curve_occupancy(control: np.ndarray, checker: OccupancyChecker, required
                     bool(split), bool(reject), int(chunk_edges or 0), _GL_X, _GL_W)
     controls.setflags(write=False)
     bounds = control_off.tolist()
-    curves = tuple(trusted_curve(controls[a:b], copy=False) for a, b in zip(bounds[:-1], bounds[1:],
-                                                                   strict=True))
+    curves = tuple(trusted_curve(controls[a:b], copy=False)
+                   for a, b in zip(bounds[:-1], bounds[1:], strict=True))
     cuts = point_off.tolist()
     samples = tuple(points[a:b] for a, b in zip(cuts[:-1], cuts[1:], strict=True))
     shapes = tuple(zip(lengths.tolist(), kappas.tolist(), strict=True))
