@@ -19,6 +19,8 @@ from math import comb
 import numpy as np
 from numba import njit
 
+from prfplan.engine.codes import engine_of_valid_moves
+from prfplan.engine.rank import moves_of_rank
 from prfplan.grid.lattice import Lattice
 from prfplan.jit import kernel_for
 
@@ -123,24 +125,10 @@ class FeasibleVector:
 
 def unrank_moves(rank: int, m: int, n: int) -> tuple[np.ndarray, tuple[int, ...]]:
     """Moves ``(m + n,)`` uint8 (0 Up, 1 Right) and engine ``(i_n, ..., i_1)`` (the gaps
-    between Up moves, :func:`prfplan.engine.moves_to_engine`) of the path of 0-based PRF
-    ``rank``."""
-    moves = np.ones(m + n, np.uint8)
-    engine = []
-    a = b = 0
-    last_up = -1
-    for t in range(m + n):
-        if b < n:
-            ups = comb((m - a) + (n - b - 1), n - b - 1)  # paths taking Up here
-            if rank < ups:
-                moves[t] = 0
-                engine.append(t - last_up)
-                last_up = t
-                b += 1
-                continue
-            rank -= ups
-        a += 1
-    return moves, tuple(engine)
+    between Up moves) of the path of 0-based PRF ``rank``
+    (:func:`prfplan.engine.moves_of_rank`, :func:`prfplan.engine.moves_to_engine`)."""
+    moves = moves_of_rank(rank, m, n)
+    return moves, engine_of_valid_moves(moves)
 
 
 def feasible_vector(lattice: Lattice) -> FeasibleVector:
