@@ -349,3 +349,23 @@ def test_multinomial_count_beyond_int64_has_its_log10():
     delannoy = sum(comb(40, k) * comb(80 - k, 40) for k in range(41))
     assert result.ok and result.metrics["feasible_paths"] == delannoy
     assert result.metrics["feasible_paths_log10"] == pytest.approx(log10(delannoy))
+
+
+def test_plan_options_are_built_once_per_distinct_values():
+    """``plan()`` validates its options once per distinct values (a shared frozen value);
+    an unhashable value is still validated, and refused, by PlanOptions itself."""
+    from prfplan.planner.options import PlanOptions
+    from prfplan.planner.planning import _options
+
+    defaults = tuple(PlanOptions().__dict__.values())
+    assert _options(*defaults) is _options(*defaults) == PlanOptions()
+    assert _options(*defaults).for_grid(100) is _options(*defaults).for_grid(100)
+    assert _options(*defaults).for_grid(100).curve == "smooth"
+    grid = Grid.from_occupancy(np.zeros((4, 4), bool))
+    with pytest.raises(InputError, match="method"):
+        plan(grid, (0.0, 0.0), (3.0, 3.0), method=["dp"])  # type: ignore[arg-type]
+    with pytest.raises(InputError, match="max_candidates"):
+        plan(grid, (0.0, 0.0), (3.0, 3.0), max_candidates=0)
+    one, true = (defaults[0], 1, *defaults[2:]), (defaults[0], True, *defaults[2:])
+    assert type(_options(*one).max_candidates) is int
+    assert _options(*true).max_candidates is True

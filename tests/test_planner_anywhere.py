@@ -338,3 +338,43 @@ def test_an_off_node_start_uses_the_node_with_the_shortest_detour():
     assert result.status == "ok"
     assert tuple(result.metrics["start_node"]) == (1.0, 1.0)
     assert np.all(np.diff(result.curve[:, 0]) >= -1e-12)  # never heads away from the goal
+
+
+# ------------------------------------------------------------------ the node fast path
+@settings(max_examples=300, deadline=None)
+@given(st.floats(-3.0, 12.0), st.floats(-3.0, 9.0), st.sampled_from([0.5, 1.0, 0.1]),
+       st.integers(0, 3))
+def test_node_fast_path_agrees_with_node_of(x, y, cell, snap):
+    """``_node_at`` (Python floats) names the node ``Grid.node_of`` does, and answers
+    ``None`` exactly where the general path would not take a node (off the lattice or
+    outside the grid)."""
+    from prfplan.grid.lattice import NODE_TOLERANCE
+    from prfplan.planner.anywhere import _node_at
+    from prfplan.planner.world import world_from_grid
+
+    grid = Grid.from_occupancy(np.zeros((8, 10), bool), cell=cell, origin=(-0.5, 0.25))
+    if snap:  # a point on (or a hair off) a node, so the on-node branch is exercised
+        i, j = round((x + 0.5) / cell), round((y - 0.25) / cell)
+        x = -0.5 + i * cell + (snap - 2) * 0.4 * NODE_TOLERANCE
+        y = 0.25 + j * cell
+    world = world_from_grid(grid, ((0.0, 0.0), (1.0, 1.0)))
+    fast = _node_at(world, (x, y))
+    try:
+        slow = grid.node_of((x, y))
+    except InputError:
+        slow = None
+    assert fast == slow
+    assert _node_at(world, [x, y]) is None  # only tuples of floats take the fast path
+
+
+def test_node_fast_path_refuses_what_the_general_path_checks():
+    """Non-finite, integer and numpy inputs are left to the general path (which raises or
+    converts as before)."""
+    from prfplan.planner.anywhere import _node_at
+    from prfplan.planner.world import world_from_grid
+
+    world = world_from_grid(Grid.from_occupancy(np.zeros((4, 4), bool)), ((0.0, 0.0), (1.0, 1.0)))
+    for point in ((float("nan"), 1.0), (1.0, float("inf")), (1, 1), (np.float64(1.0), 1.0),
+                  (1.0, 1.0, 1.0)):
+        assert _node_at(world, point) is None
+    assert _node_at(world, (1.0, 2.0)) == (1, 2)

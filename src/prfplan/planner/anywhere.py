@@ -40,6 +40,7 @@ PRF plans between grid nodes.  A start (goal) that is not a node is joined to a 
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass, replace
 
@@ -90,6 +91,26 @@ def _inside(world: PlanningWorld, p: np.ndarray, name: str) -> np.ndarray:
     return rel
 
 
+def _node_at(world: PlanningWorld, point: Sequence[float]) -> Node | None:
+    """The grid node that a pair of Python floats ``point`` (m) is (within
+    ``NODE_TOLERANCE``), by the float arithmetic of :meth:`Grid.node_of`; ``None`` for
+    anything else (the general path then answers, or raises)."""
+    if type(point) is not tuple or len(point) != 2 \
+            or type(point[0]) is not float or type(point[1]) is not float:
+        return None
+    grid = world.grid
+    cell = float(grid.cell)
+    rx = (point[0] - float(grid.origin[0])) / cell
+    ry = (point[1] - float(grid.origin[1])) / cell
+    if not (math.isfinite(rx) and math.isfinite(ry)):
+        return None
+    i, j = round(rx), round(ry)  # half to even, as np.rint
+    if abs(rx - i) * cell > NODE_TOLERANCE or abs(ry - j) * cell > NODE_TOLERANCE \
+            or not (0 <= i <= grid.m and 0 <= j <= grid.n):
+        return None
+    return i, j
+
+
 def locate(world: PlanningWorld, point: Sequence[float], name: str,
            heading: float | None = None,
            toward: Sequence[float] | None = None) -> Endpoint | None:
@@ -99,6 +120,9 @@ def locate(world: PlanningWorld, point: Sequence[float], name: str,
     toward|`` is used, so the curve does not start by heading away; else the nearest.
     Raises :class:`InputError` for a point that is not two finite numbers or lies outside
     the grid."""
+    node = _node_at(world, point)
+    if node is not None:
+        return Endpoint((float(point[0]), float(point[1])), node, True, heading)
     p = np.asarray(point, dtype=float).reshape(-1)
     if p.shape != (2,) or not np.all(np.isfinite(p)):
         raise InputError(f"{name}: expected two finite numbers [x, y] (m), found {point!r}")

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass, replace
 
 import numpy as np
@@ -111,11 +112,7 @@ class PlanOptions:
         above that size."""
         if "auto" not in (self.curve, self.legs):
             return self
-        small = nodes <= AUTO_MAX_NODES
-        curve = ("smooth" if small else "bezier") if self.curve == "auto" else self.curve
-        legs = (("optimal" if small and squares else "manhattan") if self.legs == "auto"
-                else self.legs)
-        return replace(self, curve=curve, legs=legs)
+        return _resolved(self, nodes <= AUTO_MAX_NODES, bool(squares))
 
     def tolerance_for(self, cell: float) -> float:
         """The chord tolerance (m) used on a grid of ``cell`` m."""
@@ -135,6 +132,15 @@ class PlanOptions:
         if self.max_candidates is not None:
             return self.max_candidates
         return ENUMERATED_CANDIDATES if method == "enumerate" else DP_CANDIDATES
+
+
+@functools.lru_cache(maxsize=64)
+def _resolved(options: PlanOptions, small: bool, squares: bool) -> PlanOptions:
+    """:meth:`PlanOptions.for_grid` of ``options`` with ``auto`` in it, once per value."""
+    curve = ("smooth" if small else "bezier") if options.curve == "auto" else options.curve
+    legs = (("optimal" if small and squares else "manhattan") if options.legs == "auto"
+            else options.legs)
+    return replace(options, curve=curve, legs=legs)
 
 
 def _positive_number(value: object) -> bool:

@@ -2,19 +2,20 @@
 
 from __future__ import annotations
 
+import functools
 import time
 from dataclasses import fields, replace
-from typing import NoReturn
+from typing import Any, NoReturn
 
 import numpy as np
 
-from prfplan.curve.bcprf import corner_count, join_samples, piece_metrics
+from prfplan.curve.bcprf import CurveFit, corner_count, join_samples, piece_metrics
 from prfplan.errors import InputError
 from prfplan.grid.exact import remembered_queries
 from prfplan.planner.anywhere import Endpoint, end_tangents_met, join_ends, locate
 from prfplan.planner.legs import plan_pair
 from prfplan.planner.options import PlanOptions
-from prfplan.planner.relax import join_fits, smooth_pair
+from prfplan.planner.relax import SmoothFit, join_fits, smooth_pair
 from prfplan.planner.result import Leg, PairResult, Plan, PlanMetrics, PlanStatus
 from prfplan.planner.world import PlanningWorld, Point, Source, resolve_world
 from prfplan.world.scenario import Robot
@@ -112,13 +113,21 @@ def plan(source: Source, start: Point | None = None, goal: Point | None = None, 
     if unknown:
         raise InputError(f"plan: unknown option {sorted(unknown)[0]!r}; expected one of "
                          f"{_OPTION_NAMES}")
-    options = PlanOptions(method=method, max_candidates=max_candidates, max_paths=max_paths,
-                          tolerance=tolerance, sample_spacing=sample_spacing, split=split,
-                          count_paths=count_paths, objective=objective, route=route,
-                          curve=curve, moves=moves, min_turn_radius=min_turn_radius,
-                          legs=legs)
+    values = (method, max_candidates, max_paths, tolerance, sample_spacing, split,
+              count_paths, objective, route, curve, moves, min_turn_radius, legs)
+    try:
+        options = _options(*values)
+    except TypeError:  # an unhashable value: validated (and refused) uncached
+        options = PlanOptions(*values)
     world = resolve_world(source, start, goal, robot, start_heading, goal_heading)
     return plan_world(world, options, t_begin)
+
+
+@functools.lru_cache(maxsize=64, typed=True)
+def _options(*values: object) -> PlanOptions:
+    """:class:`PlanOptions` of the positional ``values`` (its field order), built and
+    validated once per distinct values (a frozen value, safe to share)."""
+    return PlanOptions(*values)  # type: ignore[arg-type]
 
 
 def plan_world(world: PlanningWorld, options: PlanOptions,
@@ -155,19 +164,23 @@ def _plan_world(world: PlanningWorld, options: PlanOptions, t_begin: float | Non
             pieces = [p for r in results for leg in r.legs for p in leg.pieces]
             heading_met = end_tangents_met(pieces, start, goal)
     legs = [leg for r in results for leg in r.legs]  # a failed pair adds none
-    curve = _curve(world, results) if ok else np.empty((0, 2))
-    if ok and start is not None and goal is not None:
-        curve = _exact_ends(curve, start, goal)
     nodes = _join_nodes(legs) if ok else np.empty((0, 2))
     engine = legs[0].engine if len(legs) == 1 and ok else None
     if engine == () and len(legs[0].nodes) > 1:  # diagonal moves have no PRF engine
         engine = None
-    metrics = replace(_metrics(world, options, status, legs, results, t_begin),
-                      start_node=_node_xy(world, start), goal_node=_node_xy(world, goal),
-                      heading_met=heading_met)
+    ends = dict(start_node=_node_xy(world, start), goal_node=_node_xy(world, goal),
+                heading_met=heading_met)
     if ok and options.curve == "smooth" and start is not None and goal is not None:
-        return _smooth_plan(Plan(status, engine, nodes, curve, tuple(legs), metrics), world,
-                            options, results, t_begin, (start, goal))
+        smooth = _smooth_fit(world, options, results, (start, goal))
+        if smooth is not None:  # the BC-PRF curve and its metrics are not needed
+            metrics = _metrics(world, options, status, legs, results, t_begin, ends, smooth)
+            return Plan(status, engine, nodes, _exact_ends(smooth.samples, start, goal),
+                        tuple(legs), metrics, smooth_pieces=smooth.pieces)
+        ends["turn_radius_met"] = False  # the smooth curve fell back to BC-PRF
+    curve = _curve(world, results) if ok else np.empty((0, 2))
+    if ok and start is not None and goal is not None:
+        curve = _exact_ends(curve, start, goal)
+    metrics = _metrics(world, options, status, legs, results, t_begin, ends)
     return Plan(status, engine, nodes, curve, tuple(legs), metrics)
 
 
@@ -190,13 +203,13 @@ def _node_xy(world: PlanningWorld, end: Endpoint | None) -> tuple[float, float] 
     return None if end is None else world.node_point(end.node)
 
 
-def _smooth_plan(bezier: Plan, world: PlanningWorld, options: PlanOptions,
-                 results: list[PairResult], t_begin: float,
-                 ends: tuple[Endpoint, Endpoint]) -> Plan:
-    """``bezier`` (the PRF plan) with its curve replaced by the certified smooth curve,
-    else kept (``turn_radius_met`` False).  The relaxed polygon starts and ends at the
-    given points; with a heading, the smooth curve is kept only if its end tangents
-    match it (else the BC-PRF curve, which places a control point along the heading)."""
+def _smooth_fit(world: PlanningWorld, options: PlanOptions, results: list[PairResult],
+                ends: tuple[Endpoint, Endpoint]) -> SmoothFit | None:
+    """The certified smooth curve over the PRF plan's ``results`` (ok), or ``None`` when
+    it cannot be used (the plan keeps the BC-PRF curve, ``turn_radius_met`` False).  The
+    relaxed polygon starts and ends at the given points; with a heading, the smooth curve
+    is kept only if its end tangents match it (else the BC-PRF curve, which places a
+    control point along the heading)."""
     grid = world.grid
     tolerance, spacing = options.tolerance_for(grid.cell), options.spacing_for(grid.cell)
     radius = options.turn_radius_for(grid.cell)
@@ -211,18 +224,8 @@ def _smooth_plan(bezier: Plan, world: PlanningWorld, options: PlanOptions,
     fit = join_fits(fits)
     headings = start.heading is not None or goal.heading is not None
     if not fits or not fit.ok or (headings and not end_tangents_met(fit.pieces, start, goal)):
-        metrics = replace(bezier.metrics, turn_radius_met=False,
-                          plan_seconds=time.perf_counter() - t_begin)
-        return replace(bezier, metrics=metrics)
-    corners = corner_count(fit.pieces)
-    metrics = replace(bezier.metrics, pieces=len(fit.pieces), polyline_pieces=0,
-                      curve="smooth", curve_length=fit.length, corners=corners,
-                      max_curvature=_max_curvature([fit.max_curvature], corners),
-                      min_clearance=world.gap(fit.min_clearance),
-                      collision_free=True, turn_radius_met=fit.radius_met,
-                      plan_seconds=time.perf_counter() - t_begin)
-    return replace(bezier, curve=_exact_ends(fit.samples, start, goal), metrics=metrics,
-                   smooth_pieces=fit.pieces)
+        return None
+    return fit
 
 
 def _exact_ends(curve: np.ndarray, start: Endpoint, goal: Endpoint) -> np.ndarray:
@@ -243,16 +246,17 @@ def _curve(world: PlanningWorld, results: list[PairResult]) -> np.ndarray:
 
 
 def _metrics(world: PlanningWorld, options: PlanOptions, status: PlanStatus,
-             legs: list[Leg], results: list[PairResult], t_begin: float) -> PlanMetrics:
+             legs: list[Leg], results: list[PairResult], t_begin: float,
+             ends: dict[str, Any], smooth: SmoothFit | None = None) -> PlanMetrics:
+    """The plan's metrics; its curve's from the ``smooth`` fit when given, else from the
+    legs' BC-PRF pieces.  ``ends``: the remaining keyword fields (start / goal node,
+    heading_met, turn_radius_met)."""
     ok = status == PlanStatus.OK
-    pieces = [p for leg in legs for p in leg.pieces]
     fits = [f for r in results for f in r.fits]
     searches = [s for r in results for s in r.searches]
     chosen = [c for r in results for c in r.candidates]
-    shape = _piece_shapes(pieces, fits) if ok else []
-    corners = corner_count(pieces) if ok else 0
     methods = sorted({s.method for s in searches})
-    return PlanMetrics(
+    common = dict(
         name=world.name,
         method=methods[0] if len(methods) == 1 else methods,
         legs=len(legs),
@@ -266,18 +270,41 @@ def _metrics(world: PlanningWorld, options: PlanOptions, status: PlanStatus,
         feasible_paths=_sum_or_none([s.feasible_paths for s in searches]) if ok else 0,
         feasible_paths_log10=searches[0].feasible_paths_log10 if len(searches) == 1 else None,
         candidates_tried=int(sum(r.tried for r in results)),
+        required_clearance=float(world.required),
+        search_seconds=float(sum(s.seconds for s in searches)
+                             + sum(r.extra_seconds for r in results)),
+        legs_from=_legs_from(results),
+        **ends,
+    )
+    curve = _smooth_curve_fields(world, smooth) if smooth is not None \
+        else _bezier_curve_fields(world, legs, fits, ok)
+    return PlanMetrics(**common, **curve, plan_seconds=time.perf_counter() - t_begin)
+
+
+def _smooth_curve_fields(world: PlanningWorld, fit: SmoothFit) -> dict[str, Any]:
+    """The curve's metrics of a certified smooth curve."""
+    corners = corner_count(fit.pieces)
+    return dict(pieces=len(fit.pieces), polyline_pieces=0, curve="smooth",
+                curve_length=fit.length, max_curvature=_max_curvature([fit.max_curvature],
+                                                                      corners),
+                min_clearance=world.gap(fit.min_clearance), collision_free=True,
+                turn_radius_met=fit.radius_met, corners=corners)
+
+
+def _bezier_curve_fields(world: PlanningWorld, legs: list[Leg], fits: list[CurveFit],
+                         ok: bool) -> dict[str, Any]:
+    """The curve's metrics of the legs' pieces and their fits."""
+    pieces = [p for leg in legs for p in leg.pieces]
+    shape = _piece_shapes(pieces, fits) if ok else []
+    corners = corner_count(pieces) if ok else 0
+    return dict(
         pieces=len(pieces),
         polyline_pieces=int(sum(len(f.polyline_pieces) for f in fits)),
         curve=_one_or_list([f.kind for f in fits]),
         curve_length=float(sum(length for length, _k in shape)) if ok else None,
         max_curvature=_max_curvature([k for _l, k in shape], corners) if ok else None,
         min_clearance=world.gap(min((f.min_clearance for f in fits), default=float("inf"))),
-        required_clearance=float(world.required),
         collision_free=bool(ok and all(f.ok for f in fits)),
-        search_seconds=float(sum(s.seconds for s in searches)
-                             + sum(r.extra_seconds for r in results)),
-        plan_seconds=time.perf_counter() - t_begin,
-        legs_from=_legs_from(results),
         corners=corners,
     )
 

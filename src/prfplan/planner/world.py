@@ -8,6 +8,7 @@ collision checker of the true geometry and the required clearance (m).
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass, replace
 from pathlib import Path
@@ -160,6 +161,11 @@ def world_from_map_scenario(scenario: Scenario,
 
 
 def _as_point(value: object, name: str) -> Point:
+    if isinstance(value, (tuple, list)) and len(value) == 2 \
+            and all(type(v) in (float, int) for v in value):  # the common case, no numpy
+        x, y = float(value[0]), float(value[1])
+        if math.isfinite(x) and math.isfinite(y):
+            return x, y
     p = np.asarray(value, dtype=float).reshape(-1)
     if p.shape != (2,) or not np.all(np.isfinite(p)):
         raise InputError(f"{name}: expected two finite numbers [x, y] (m), found {value!r}")
