@@ -162,7 +162,8 @@ def world_from_map_scenario(scenario: Scenario,
 
 def _as_point(value: object, name: str) -> Point:
     if isinstance(value, (tuple, list)) and len(value) == 2 \
-            and all(type(v) in (float, int) for v in value):  # the common case, no numpy
+            and all(isinstance(v, (float, int)) and not isinstance(v, bool)
+                    for v in value):  # the common case (numpy floats too), no numpy
         x, y = float(value[0]), float(value[1])
         if math.isfinite(x) and math.isfinite(y):
             return x, y
