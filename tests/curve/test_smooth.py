@@ -449,7 +449,8 @@ def test_numeric_push_puts_the_blend_exactly_slack_away(phi: float, slack: float
 @pytest.mark.parametrize("case", ["touched corner", "outer wall"])
 def test_batch_certify_certifies_the_same_pieces_and_gives_the_same_curve(case):
     """``certify_batch`` is handed, round by round, exactly the pieces ``certify`` would be
-    called on (each control polygon once, in travel order), and the curve is the same."""
+    called on (each control polygon once, in travel order, as read-only float64 arrays),
+    and the curve is the same."""
     obstacle = box(5.0, -1.0, 6.0, 0.0) if case == "touched corner" else box(4.0, -3.0, 8.0,
                                                                              -0.1)
     route = np.array([[0, 0], [10, 0], [6, 10], [12, 12]], float)
@@ -462,9 +463,11 @@ def test_batch_certify_certifies_the_same_pieces_and_gives_the_same_curve(case):
 
     batches: list[list[bytes]] = []
 
-    def batch(pieces: list[BezierCurve]) -> list[tuple[bool, float]]:
-        batches.append([p.control.tobytes() for p in pieces])
-        return [certify(p) for p in pieces]
+    def batch(controls: list[np.ndarray]) -> list[tuple[bool, float]]:
+        assert all(c.dtype == float and c.ndim == 2 and not c.flags.writeable
+                   for c in controls)
+        batches.append([c.tobytes() for c in controls])
+        return [certify(BezierCurve(c)) for c in controls]
 
     kw = dict(min_turn_radius=2.0, slack=0.01, locate=corner_locate(obstacle))
     plain = smooth_route(route, logged, **kw)

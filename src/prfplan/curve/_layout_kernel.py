@@ -38,8 +38,8 @@ __all__ = ["CONVERGED", "DIVERGED", "RUNNING", "advance", "blends", "cubic_terms
 RUNNING, CONVERGED, DIVERGED = 0, 1, 2
 
 
-@numba.njit(cache=True, nogil=True)
-def geometry(V, u, L, cross, dot):  # pragma: no cover - compiled
+@register_jitable
+def _geometry(V, u, L, cross, dot):  # pragma: no cover - compiled
     """Fill ``L`` (K-1,) segment lengths, ``u`` (K-1, 2) unit directions (a zero-length
     segment keeps its zero vector) and ``cross``/``dot`` (K-2,) of consecutive directions
     of the polygon ``V`` (K, 2)."""
@@ -56,8 +56,8 @@ def geometry(V, u, L, cross, dot):  # pragma: no cover - compiled
         dot[i] = u[i, 0] * u[i + 1, 0] + u[i, 1] * u[i + 1, 1]
 
 
-@numba.njit(cache=True, nogil=True)
-def blends(phi, L, cross, sigma, scale, fixed, R, consts, tphi, tratio, K, E, need, d,
+@register_jitable
+def _blends(phi, L, cross, sigma, scale, fixed, R, consts, tphi, tratio, K, E, need, d,
            bad):  # noqa: C901  # pragma: no cover - compiled
     """Fill ``K``, ``E`` (the blend factors of the turn angles ``phi`` (K-2,) rad),
     ``need`` (blend sizes m the radius ``R`` asks; 0 at a fixed vertex that does not
@@ -129,8 +129,8 @@ def _nmax(a, b):
     return a if a > b else b
 
 
-@numba.njit(cache=True, nogil=True)
-def push(u, K, E, d, sigma, slack, fixed, p, nvec, numeric):  # pragma: no cover - compiled
+@register_jitable
+def _push(u, K, E, d, sigma, slack, fixed, p, nvec, numeric):  # pragma: no cover - compiled
     """Fill ``nvec`` (K-2, 2) (outward unit bisectors; for a nearly straight vertex the
     normal on the ``sigma`` side) and ``p`` (K-2,) (push m: ``E d + slack``, 0 at a fixed
     vertex, ``slack`` when the blend vanished), and flag in ``numeric`` the vertices
@@ -160,8 +160,8 @@ def push(u, K, E, d, sigma, slack, fixed, p, nvec, numeric):  # pragma: no cover
     return count
 
 
-@numba.njit(cache=True, nogil=True)
-def advance(V, W, p, nvec, damped, tol, far):  # pragma: no cover - compiled
+@register_jitable
+def _advance(V, W, p, nvec, damped, tol, far):  # pragma: no cover - compiled
     """Move the interior vertices of ``V`` (K, 2) towards ``W + p nvec`` (all the way, or
     half way when ``damped``); :data:`DIVERGED` when a vertex is not finite or further
     than ``far`` (m) from its route point ``W``, :data:`CONVERGED` when no step exceeded
@@ -191,8 +191,8 @@ def advance(V, W, p, nvec, damped, tol, far):  # pragma: no cover - compiled
     return RUNNING
 
 
-@numba.njit(cache=True, nogil=True)
-def cubic_terms(P, t, cross, sp):  # pragma: no cover - compiled
+@register_jitable
+def _cubic_terms(P, t, cross, sp):  # pragma: no cover - compiled
     """Fill ``cross`` (n, m) (``|velocity x acceleration|``) and ``sp`` (n, m) (speed)
     of the cubics ``P`` (n, 4, 2) at parameters ``t`` (n, m), or (1, m) for the same
     ``m`` at every cubic, so that ``|curvature| = cross / sp**3`` (left to numpy, whose
@@ -200,33 +200,40 @@ def cubic_terms(P, t, cross, sp):  # pragma: no cover - compiled
     0 and ``sp`` 1 (curvature 0)."""
     shared = t.shape[0] == 1
     for i in range(P.shape[0]):
-        D = np.empty((3, 2))
-        for k in range(3):
-            for c in range(2):
-                D[k, c] = P[i, k + 1, c] - P[i, k, c]
-        DD = np.empty((2, 2))
-        for k in range(2):
-            for c in range(2):
-                DD[k, c] = D[k + 1, c] - D[k, c]
-        for j in range(t.shape[1]):
-            tj = t[0, j] if shared else t[i, j]
-            s = 1.0 - tj
-            c0, c1, c2 = s * s, 2.0 * s * tj, tj * tj
-            v0 = 3.0 * (c0 * D[0, 0] + c1 * D[1, 0] + c2 * D[2, 0])
-            v1 = 3.0 * (c0 * D[0, 1] + c1 * D[1, 1] + c2 * D[2, 1])
-            w0 = 6.0 * (s * DD[0, 0] + tj * DD[1, 0])
-            w1 = 6.0 * (s * DD[0, 1] + tj * DD[1, 1])
-            speed = np.hypot(v0, v1)
-            if speed > 0.0:
-                cross[i, j] = abs(v0 * w1 - v1 * w0)
-                sp[i, j] = speed
-            else:
-                cross[i, j] = 0.0
-                sp[i, j] = 1.0
+        _cubic_row(P, i, t[0] if shared else t[i], cross[i], sp[i])
 
 
-@numba.njit(cache=True, nogil=True)
-def spirals(W, a, b, d, g, q, B, E):  # pragma: no cover - compiled
+@register_jitable
+def _cubic_row(P, i, t, cross, sp):  # pragma: no cover - compiled
+    """:func:`cubic_terms` of the cubic ``P[i]`` at the parameters ``t`` (m,), into
+    ``cross`` and ``sp`` (m,)."""
+    D = np.empty((3, 2))
+    for k in range(3):
+        for c in range(2):
+            D[k, c] = P[i, k + 1, c] - P[i, k, c]
+    DD = np.empty((2, 2))
+    for k in range(2):
+        for c in range(2):
+            DD[k, c] = D[k + 1, c] - D[k, c]
+    for j in range(t.shape[0]):
+        tj = t[j]
+        s = 1.0 - tj
+        c0, c1, c2 = s * s, 2.0 * s * tj, tj * tj
+        v0 = 3.0 * (c0 * D[0, 0] + c1 * D[1, 0] + c2 * D[2, 0])
+        v1 = 3.0 * (c0 * D[0, 1] + c1 * D[1, 1] + c2 * D[2, 1])
+        w0 = 6.0 * (s * DD[0, 0] + tj * DD[1, 0])
+        w1 = 6.0 * (s * DD[0, 1] + tj * DD[1, 1])
+        speed = np.hypot(v0, v1)
+        if speed > 0.0:
+            cross[j] = abs(v0 * w1 - v1 * w0)
+            sp[j] = speed
+        else:
+            cross[j] = 0.0
+            sp[j] = 1.0
+
+
+@register_jitable
+def _spirals(W, a, b, d, g, q, B, E):  # pragma: no cover - compiled
     """Fill ``B`` and ``E`` (n, 4, 2) with the spiral pairs of
     :func:`prfplan.curve.smooth.blend_controls` (``g``/``q``: SPIRAL_G/SPIRAL_Q) at the
     vertices ``W`` (n, 2), unit directions ``a``/``b`` (n, 2), sizes ``d`` (n,)."""
@@ -244,3 +251,193 @@ def spirals(W, a, b, d, g, q, B, E):  # pragma: no cover - compiled
             mid = 0.5 * (B[i, 2, c] + E[i, 1, c])
             B[i, 3, c] = mid
             E[i, 0, c] = mid
+
+
+# --------------------------------------------------------------------------- whole rounds
+
+#: rows of the per-vertex work array ``T`` (rows, K-2) of :func:`layout_step`: turn angle
+#: rad, cross / |cross| / dot of consecutive directions, blend factors, blend sizes asked
+#: and used m, push m, and the state's side, slack m and blend scale
+PHI, CROSS, ABS_CROSS, DOT, KF, EF, NEED, SIZE, PUSH, SIGMA, SLACK, SCALE = range(12)
+ROWS = 12
+#: rows of the per-vertex flags ``flags`` (3, K-2): fixed, bad (flipped or reversed),
+#: numeric push wanted
+FIXED, BAD, NUMERIC = range(3)
+#: :func:`layout_step` results besides RUNNING, CONVERGED, DIVERGED
+FLIPPED, NUMERIC_PUSH = 3, 4
+
+
+@register_jitable
+def _turns(V, u, L, T):  # pragma: no cover - compiled
+    """:func:`geometry` of ``V`` into ``u``, ``L`` and ``T``'s CROSS and DOT rows, and
+    ``|cross|`` into ABS_CROSS (the caller's ``np.arctan2`` reads it)."""
+    _geometry(V, u, L, T[CROSS], T[DOT])
+    for i in range(T.shape[1]):
+        T[ABS_CROSS, i] = abs(T[CROSS, i])
+
+
+@register_jitable
+def _advance_turns(V, W, u, L, nvec, T, damped, tol, far):  # pragma: no cover - compiled
+    """:func:`advance`, then (unless it diverged) :func:`_turns` of the moved polygon."""
+    status = _advance(V, W, T[PUSH], nvec, damped, tol, far)
+    if status != DIVERGED:
+        _turns(V, u, L, T)
+    return status
+
+
+@register_jitable
+def _layout_step(V, W, u, L, nvec, T, flags, R, consts, tphi, tratio, limits, damped,
+                 finish):  # pragma: no cover - compiled
+    """One round of the layout's fixed point from the turn angles in ``T[PHI]``:
+    :func:`blends` (:data:`FLIPPED` when a turn flipped or reversed), then unless
+    ``finish`` (:data:`CONVERGED` at once) :func:`push` (:data:`NUMERIC_PUSH` when some
+    push is the caller's to fill in, see :func:`layout_advance`) and
+    :func:`layout_advance`.  ``limits``: ``(tol, far)`` m of :func:`advance`."""
+    nbad = _blends(T[PHI], L, T[CROSS], T[SIGMA], T[SCALE], flags[FIXED], R, consts, tphi,
+                   tratio, T[KF], T[EF], T[NEED], T[SIZE], flags[BAD])
+    if nbad > 0:
+        return FLIPPED
+    if finish:
+        return CONVERGED
+    if _push(u, T[KF], T[EF], T[SIZE], T[SIGMA], T[SLACK], flags[FIXED], T[PUSH], nvec,
+             flags[NUMERIC]) > 0:
+        return NUMERIC_PUSH
+    return _advance_turns(V, W, u, L, nvec, T, damped, limits[0], limits[1])
+
+
+@register_jitable
+def _layout_advance(V, W, u, L, nvec, T, limits, damped):  # pragma: no cover - compiled
+    """The rest of :func:`layout_step` after :data:`NUMERIC_PUSH` (the caller filled in
+    those pushes): :func:`advance` and the moved polygon's turns."""
+    return _advance_turns(V, W, u, L, nvec, T, damped, limits[0], limits[1])
+
+
+@register_jitable
+def _argmax(row):  # pragma: no cover - compiled
+    """``np.argmax`` of a float row: the first maximum, or the first NaN."""
+    j = 0
+    best = row[0]
+    if best != best:
+        return 0
+    for q in range(1, row.shape[0]):
+        v = row[q]
+        if not v <= best:
+            best = v
+            j = q
+            if best != best:
+                break
+    return j
+
+
+@register_jitable
+def _zoom(P, k, t, best, centre, h, offsets, tt, cross, sp):  # pragma: no cover - compiled
+    """One step of :func:`prfplan.curve.smooth._max_abs_curvature`: for each cubic ``i``,
+    ``best[i] = np.maximum(best[i], k[i, j])`` and ``centre[i] = t[i, j]`` (``t`` (n, m),
+    or (1, m) shared) at ``j = argmax(k[i])``; then, when ``h > 0``, the next parameters
+    ``tt[i] = clip(centre[i] + h * offsets, 0, 1)`` and their :func:`cubic_terms`
+    (``tt`` may be ``t``: a row is read before it is written)."""
+    shared = t.shape[0] == 1
+    for i in range(P.shape[0]):
+        j = _argmax(k[i])
+        best[i] = _nmax(best[i], k[i, j])
+        centre[i] = t[0, j] if shared else t[i, j]
+        if h > 0.0:
+            for q in range(offsets.shape[0]):
+                tt[i, q] = _nmin(_nmax(centre[i] + h * offsets[q], 0.0), 1.0)
+            _cubic_row(P, i, tt[i], cross[i], sp[i])
+
+
+@register_jitable
+def _line_and_cubic_sums(flat, off, c0, c1, c2, columns):  # pragma: no cover - compiled
+    """Arc-length sums of the pieces ``flat[off[p]:off[p + 1]]`` of
+    :func:`prfplan.curve.smooth._lengths`: returns the segments' lengths summed in
+    order (as Python's ``sum`` adds them), and sets ``columns`` to the cubics' speeds at the
+    Gauss-Legendre nodes (``c0``/``c1``/``c2``: the hodograph's Bernstein weights at them)
+    summed cubic after cubic (as numpy's sum over the first axis adds the rows); returns
+    ``(line sum m, number of cubics)``."""
+    total = 0.0
+    cubics = 0
+    for p in range(off.shape[0] - 1):
+        a = off[p]
+        if off[p + 1] - a == 2:
+            total += np.hypot(flat[a + 1, 0] - flat[a, 0], flat[a + 1, 1] - flat[a, 1])
+        else:
+            d0x, d0y = 3.0 * (flat[a + 1, 0] - flat[a, 0]), 3.0 * (flat[a + 1, 1] - flat[a, 1])
+            d1x, d1y = (3.0 * (flat[a + 2, 0] - flat[a + 1, 0]),
+                        3.0 * (flat[a + 2, 1] - flat[a + 1, 1]))
+            d2x, d2y = (3.0 * (flat[a + 3, 0] - flat[a + 2, 0]),
+                        3.0 * (flat[a + 3, 1] - flat[a + 2, 1]))
+            for j in range(columns.shape[0]):
+                vx = c0[j] * d0x + c1[j] * d1x + c2[j] * d2x
+                vy = c0[j] * d0y + c1[j] * d1y + c2[j] * d2y
+                speed = np.hypot(vx, vy)
+                columns[j] = speed if cubics == 0 else columns[j] + speed
+            cubics += 1
+    return total, cubics
+
+
+@register_jitable
+def _copy_rows(src, dst, m):  # pragma: no cover - compiled
+    """Copy the rows of ``src`` (r, 2) into ``dst`` from row ``m``; returns ``m + r``."""
+    for r in range(src.shape[0]):
+        dst[m + r, 0] = src[r, 0]
+        dst[m + r, 1] = src[r, 1]
+    return m + src.shape[0]
+
+
+@register_jitable
+def _build(V, u, d, eps, g, q, B, E, flat, off, owners):  # pragma: no cover - compiled
+    """The pieces of :func:`prfplan.curve.smooth._build` for the pushed polygon ``V``
+    (K, 2) with directions ``u`` and blend sizes ``d``: the spirals (:func:`spirals`,
+    into ``B``/``E`` (K-2, 4, 2)), then piece ``p``'s control points into
+    ``flat[off[p]:off[p + 1]]`` and its owner ``(0, segment)``/``(1, vertex)`` into
+    ``owners[p]``; returns the number of pieces."""
+    k = V.shape[0]
+    _spirals(V[1:-1], u[:-1], u[1:], d, g, q, B, E)
+    m = 0
+    count = 0
+    off[0] = 0
+    sx, sy = V[0, 0], V[0, 1]
+    for i in range(k - 1):
+        blend = i + 1 < k - 1 and d[i] > 0
+        ex, ey = (B[i, 0, 0], B[i, 0, 1]) if blend else (V[i + 1, 0], V[i + 1, 1])
+        apart = np.hypot(ex - sx, ey - sy) > eps
+        if apart:
+            flat[m, 0], flat[m, 1], flat[m + 1, 0], flat[m + 1, 1] = sx, sy, ex, ey
+            m += 2
+            owners[count, 0], owners[count, 1] = 0, i
+            count += 1
+            off[count] = m
+        elif blend:
+            B[i, 0, 0], B[i, 0, 1] = sx, sy  # the segment vanished: join exactly
+        if blend:
+            for piece in (B[i], E[i]):
+                m = _copy_rows(piece, flat, m)
+                owners[count, 0], owners[count, 1] = 1, i + 1
+                count += 1
+                off[count] = m
+            sx, sy = E[i, 3, 0], E[i, 3, 1]
+        elif apart:  # a vertex without a blend (a fixed one)
+            sx, sy = ex, ey
+    if count > 0 and owners[count - 1, 0] == 1:
+        flat[m - 1, 0], flat[m - 1, 1] = V[k - 1, 0], V[k - 1, 1]
+    if count == 0:  # start == goal to within eps cannot happen after cleaning
+        flat[0, 0], flat[0, 1], flat[1, 0], flat[1, 1] = V[0, 0], V[0, 1], V[k - 1, 0], V[k - 1, 1]
+        owners[0, 0], owners[0, 1] = 0, 0
+        count, off[1] = 1, 2
+    return count
+
+
+_jit = numba.njit(cache=True, nogil=True)
+geometry = _jit(_geometry)
+blends = _jit(_blends)
+push = _jit(_push)
+advance = _jit(_advance)
+cubic_terms = _jit(_cubic_terms)
+spirals = _jit(_spirals)
+turns = _jit(_turns)
+layout_step = _jit(_layout_step)
+layout_advance = _jit(_layout_advance)
+zoom = _jit(_zoom)
+line_and_cubic_sums = _jit(_line_and_cubic_sums)
+build = _jit(_build)

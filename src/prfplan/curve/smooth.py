@@ -72,8 +72,9 @@ SPIRAL_Q = 0.4534
 
 #: certify(piece) -> (ok, certified clearance m)
 Certify = Callable[[BezierCurve], tuple[bool, float]]
-#: certify_batch(pieces) -> [(ok, certified clearance m)] of each piece, in order
-CertifyBatch = Callable[[list[BezierCurve]], list[tuple[bool, float]]]
+#: certify_batch(controls) -> [(ok, certified clearance m)] of each piece, in order, given
+#: the pieces' control points (read-only (K, 2) float64 arrays)
+CertifyBatch = Callable[[list[np.ndarray]], list[tuple[bool, float]]]
 #: locate(points (S, 2) of a failing piece) -> the obstacle point (2,) it violates
 #: (e.g. the obstacle corner it cuts), or None when unknown
 Locate = Callable[[np.ndarray], "np.ndarray | None"]
@@ -168,14 +169,42 @@ _CURVE_ENDS = np.array([[0.0, 1.0]])
 
 
 def _max_abs_curvature(P: np.ndarray) -> np.ndarray:
-    """Max ``|curvature|`` of each cubic ``(n, 4, 2)``: a grid, then 5 zooms on the peak."""
+    """Max ``|curvature|`` of each cubic ``(n, 4, 2)``: a grid, then 5 zooms on the peak.
+
+    Each step's argmax and the zoomed parameters are one compiled call
+    (:func:`_layout_kernel.zoom`); the curvature ``cross / speed**3`` stays with numpy's
+    vectorised power.  Above :data:`SMALL_WORK` numpy's vectorised form (the same
+    numbers)."""
     n = P.shape[0]
     if n == 0:
         return np.zeros(0)
     P = np.ascontiguousarray(P, dtype=float)
-    rows = np.arange(n)
+    work = n * _CURVATURE_GRID.shape[1]
+    if work > SMALL_WORK:
+        return _max_abs_curvature_numpy(P)
+    zoom = kernel_for(_kernel.zoom, work)
+    cross, sp = np.empty((n, _CURVATURE_GRID.shape[1])), np.empty((n, _CURVATURE_GRID.shape[1]))
+    kernel_for(_kernel.cubic_terms, work)(P, _CURVATURE_GRID, cross, sp)
+    best, centre = np.full(n, -np.inf), np.empty(n)
+    tt = np.empty((n, _ZOOM_OFFSETS.size))
+    cross_z, sp_z = np.empty((n, _ZOOM_OFFSETS.size)), np.empty((n, _ZOOM_OFFSETS.size))
+    t, h = _CURVATURE_GRID, 1.0 / 128
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-        k = _abs_curvature(P, _CURVATURE_GRID)
+        k = cross / sp**3
+        for _ in range(5):
+            zoom(P, k, t, best, centre, h, _ZOOM_OFFSETS, tt, cross_z, sp_z)
+            k = cross_z / sp_z**3
+            t, h = tt, h * (4.0 / 32.0)
+        zoom(P, k, t, best, centre, 0.0, _ZOOM_OFFSETS, tt, cross_z, sp_z)
+    # the ends t = 0 and 1 are grid points, so ``best`` already holds their curvature
+    return best
+
+
+def _max_abs_curvature_numpy(P: np.ndarray) -> np.ndarray:
+    """:func:`_max_abs_curvature` in numpy's vectorised form (finite contiguous ``P``)."""
+    rows = np.arange(P.shape[0])
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        k = _abs_curvature_numpy(P, _CURVATURE_GRID)
         best = k.max(axis=1)
         centre = _CURVATURE_GRID[0, k.argmax(axis=1)]
         h = 1.0 / 128
@@ -298,7 +327,9 @@ _BLEND_CONSTS = np.array([(2.0 / 3.0) * (1.0 - SPIRAL_G - SPIRAL_Q) / SPIRAL_Q**
 
 class _Rounds:
     """The rounds of one :func:`_layout` call: work arrays for a polygon ``V`` (K, 2)
-    (moved in place) and the kernels' argument lists, bound once."""
+    (moved in place), the per-vertex rows of :mod:`~prfplan.curve._layout_kernel`
+    (``T``, ``flags``) and the kernels' argument lists, bound once.  A round is numpy's
+    ``arctan2`` (see :mod:`~prfplan.curve._layout_kernel`) and one compiled call."""
 
     def __init__(self, V: np.ndarray, st: _State, R: float, tol: float):
         k = len(V)
@@ -306,67 +337,76 @@ class _Rounds:
         self.V, self.st = V, st
         self.u = np.zeros((k - 1, 2))  # unit segment directions
         L = np.zeros(k - 1)  # segment lengths m
-        self.cross, dot = np.zeros(n), np.zeros(n)  # of consecutive directions
-        self.abs_cross, self.phi = np.zeros(n), np.zeros(n)  # turn angles rad
-        self.K, E = np.zeros(n), np.zeros(n)  # blend factors
-        self.need, self.d = np.zeros(n), np.zeros(n)  # blend sizes asked / used m
-        self.bad = np.zeros(n, bool)  # flipped or reversed turns
-        self.p, nvec = np.zeros(n), np.zeros((n, 2))  # push m, direction
-        self.numeric = np.zeros(n, bool)  # push to be found numerically
-        self.dot = dot
+        self.T = T = np.zeros((_kernel.ROWS, n))
+        T[_kernel.SIGMA], T[_kernel.SLACK], T[_kernel.SCALE] = st.sigma, st.slack, st.scale
+        self.flags = np.zeros((3, n), bool)
+        self.flags[_kernel.FIXED] = st.fixed
+        nvec = np.zeros((n, 2))  # push directions
+        self.phi, self._abs_cross, self._dot = T[_kernel.PHI], T[_kernel.ABS_CROSS], T[_kernel.DOT]
         work = 4 * k
-        self._geometry = kernel_for(_kernel.geometry, work)
-        self._blends = kernel_for(_kernel.blends, work)
-        self._push = kernel_for(_kernel.push, work)
-        self._advance = kernel_for(_kernel.advance, work)
-        self._geometry_args = (V, self.u, L, self.cross, dot)
-        self._blends_args = (self.phi, L, self.cross, st.sigma, st.scale, st.fixed, R,
-                             _BLEND_CONSTS, _TABLE_PHI, _peak_to_joint(), self.K, E,
-                             self.need, self.d, self.bad)
-        self._push_args = (self.u, self.K, E, self.d, st.sigma, st.slack, st.fixed, self.p,
-                           nvec, self.numeric)
-        self._advance_args = (V, st.W, self.p, nvec)
-        self._limits = (tol, _far(st.W))
+        self._step = kernel_for(_kernel.layout_step, work)
+        self._advance = kernel_for(_kernel.layout_advance, work)
+        limits = np.array([tol, _far(st.W)])
+        self._step_args = (V, st.W, self.u, L, nvec, T, self.flags, R, _BLEND_CONSTS,
+                           _TABLE_PHI, _peak_to_joint(), limits)
+        self._advance_args = (V, st.W, self.u, L, nvec, T, limits)
+        kernel_for(_kernel.turns, work)(V, self.u, L, T)
 
-    def blends(self) -> int:
-        """Directions, turn angles, blend factors and sizes of the polygon (no blend at a
-        fixed vertex that does not turn: it lies on a straight run); returns how many
-        turns flipped side or reversed (``self.bad``)."""
-        self._geometry(*self._geometry_args)
-        # numpy's arctan2 (see _layout_kernel), into the array the kernel reads
-        np.arctan2(np.abs(self.cross, out=self.abs_cross), self.dot, out=self.phi)
-        return int(self._blends(*self._blends_args))
+    def _angles(self) -> None:
+        # numpy's arctan2 (see _layout_kernel), into the row the kernel reads
+        np.arctan2(self._abs_cross, self._dot, out=self.phi)
 
     def step(self, damped: bool) -> int:
-        """One step of the interior vertices towards their pushed-out positions for the
-        current blends; the :mod:`~prfplan.curve._layout_kernel` status."""
-        if self._push(*self._push_args):
-            st, d, p, phi = self.st, self.d, self.p, self.phi
-            for i in np.flatnonzero(self.numeric):  # slack beyond the radius
-                p[i] = d[i] * _numeric_push(float(phi[i]), float(st.slack[i] / d[i]))
-        return int(self._advance(*self._advance_args, damped, *self._limits))
+        """One round: turn angles, blends, pushes (numeric ones filled in here) and the
+        step of the interior vertices; the :mod:`~prfplan.curve._layout_kernel` status
+        (FLIPPED: a turn flipped side or reversed, ``bad``)."""
+        self._angles()
+        status = int(self._step(*self._step_args, damped, False))
+        if status == _kernel.NUMERIC_PUSH:
+            T, phi = self.T, self.phi
+            d, slack, p = T[_kernel.SIZE], T[_kernel.SLACK], T[_kernel.PUSH]
+            for i in np.flatnonzero(self.flags[_kernel.NUMERIC]):  # slack beyond the radius
+                p[i] = d[i] * _numeric_push(float(phi[i]), float(slack[i] / d[i]))
+            status = int(self._advance(*self._advance_args, damped))
+        return status
+
+    def finish(self) -> bool:
+        """The blends of the polygon as it stands; True when a turn flipped or reversed."""
+        self._angles()
+        return int(self._step(*self._step_args, False, True)) == _kernel.FLIPPED
+
+    @property
+    def bad(self) -> np.ndarray:
+        return self.flags[_kernel.BAD]
+
+    @property
+    def cross(self) -> np.ndarray:
+        return self.T[_kernel.CROSS]
+
+    def layout(self) -> _Layout:
+        T = self.T
+        return _Layout(self.V, self.u, T[_kernel.SIZE], T[_kernel.NEED], T[_kernel.KF])
 
 
 def _layout(st: _State, R: float, tol: float) -> _Layout | tuple[np.ndarray, np.ndarray]:
     """Fixed point of directions -> blends -> pushes, or ``(bad, gentle)``: the vertices
     (0-based among the interior ones) where a push reversed the turn or flipped its side,
     and of those, the nearly straight ones (:func:`_gentle_flips`)."""
-    V = st.V.copy()
-    rounds = _Rounds(V, st, R, tol)
+    rounds = _Rounds(st.V.copy(), st, R, tol)
     for it in range(200):
-        if rounds.blends():
+        status = rounds.step(it >= 30)
+        if status == _kernel.FLIPPED:
             bad = np.flatnonzero(rounds.bad)
             return bad, _gentle_flips(st, bad, rounds.cross)
-        status = rounds.step(it >= 30)
         if status == _kernel.DIVERGED:
             # diverging pushes (tiny blends between near U-turns): smaller blends and slack
             return np.arange(len(st.slack)), np.zeros(0, int)
         if status == _kernel.CONVERGED:
             break
-    if rounds.blends():
+    if rounds.finish():
         bad = np.flatnonzero(rounds.bad)
         return bad, _gentle_flips(st, bad, rounds.cross)
-    return _Layout(V, rounds.u, rounds.d, rounds.need, rounds.K)
+    return rounds.layout()
 
 
 def _far(W: np.ndarray) -> float:
@@ -422,35 +462,45 @@ def _drop_vertices(st: _State, interior: list[int]) -> None:
         setattr(st, name, np.delete(getattr(st, name), interior))
 
 
-def _build(lay: _Layout, eps: float) -> tuple[list[np.ndarray], list[tuple[int, int]]]:
-    """Piece controls in travel order and their owners ``(0, segment i)``/``(1, vertex j)``."""
+@dataclass(frozen=True)
+class _Pieces:
+    """One round's pieces: control points ``flat[off[p]:off[p + 1]]`` (read-only) of
+    piece ``p`` in travel order (``controls``: those views), and the owners ``(P, 2)``:
+    ``(0, segment i)`` or ``(1, vertex j)``."""
+
+    flat: np.ndarray
+    off: np.ndarray
+    owners: np.ndarray
+    controls: list[np.ndarray]
+
+    def curve(self, p: int) -> BezierCurve:
+        """Piece ``p`` as a curve (sharing the read-only control points)."""
+        return trusted_curve(self.controls[p], copy=False)
+
+    def cubics(self) -> np.ndarray:
+        """The control points ``(n, 4, 2)`` of the cubic pieces, in travel order."""
+        first = self.off[:-1][np.diff(self.off) == 4]
+        return self.flat[first[:, None] + np.arange(4)]
+
+
+def _build(lay: _Layout, eps: float) -> _Pieces:
+    """Piece controls in travel order and their owners (see :class:`_Pieces`), in one
+    compiled call (:func:`_layout_kernel.build`)."""
     V, u, d = lay.V, lay.u, lay.d
-    B, E = blend_controls(V[1:-1], u[:-1], u[1:], d)
-    controls: list[np.ndarray] = []
-    owners: list[tuple[int, int]] = []
-    start = V[0]
-    for i in range(len(V) - 1):
-        blend = i + 1 < len(V) - 1 and d[i] > 0
-        end = B[i, 0] if blend else V[i + 1]
-        apart = np.hypot(end[0] - start[0], end[1] - start[1]) > eps
-        if apart:
-            controls.append(np.array((start, end)))
-            owners.append((0, i))
-        elif blend:
-            B[i, 0] = start  # the segment vanished: join exactly
-        if blend:
-            controls += [B[i], E[i]]
-            owners += [(1, i + 1), (1, i + 1)]
-            start = E[i, 3]
-        elif apart:  # a vertex without a blend (a fixed one)
-            start = end
-    if owners and owners[-1][0] == 1:
-        controls[-1] = controls[-1].copy()
-        controls[-1][3] = V[-1]
-    if not controls:  # start == goal to within eps cannot happen after cleaning
-        controls.append(np.vstack((V[0], V[-1])))
-        owners.append((0, 0))
-    return controls, owners
+    k = len(V)
+    n = k - 2
+    flat = np.empty((2 * (k - 1) + 8 * n + 2, 2))
+    off = np.empty(k + 2 * n + 1, np.int64)
+    owners = np.empty((k + 2 * n, 2), np.int64)
+    count = int(kernel_for(_kernel.build, 8 * k)(
+        V, u, np.ascontiguousarray(d), eps, SPIRAL_G, SPIRAL_Q, np.empty((n, 4, 2)),
+        np.empty((n, 4, 2)), flat, off, owners))
+    off = off[:count + 1]
+    flat = flat[:int(off[-1])]
+    flat.setflags(write=False)
+    bounds = off.tolist()
+    return _Pieces(flat, off, owners[:count],
+                   [flat[i:j] for i, j in zip(bounds[:-1], bounds[1:], strict=True)])
 
 
 # --------------------------------------------------------------------------- input
@@ -466,15 +516,22 @@ def _clean(route, fixed=None) -> tuple[np.ndarray, np.ndarray]:
         raise InputError(f"route: expected a (K, 2) array of floats, found {route!r}") from exc
     require(P.ndim == 2 and P.shape[1:] == (2,) and P.shape[0] >= 2, "route",
             "shape (K, 2) with K >= 2", getattr(P, "shape", P))
-    require(bool(np.all(np.isfinite(P))), "route", "finite values", "NaN or inf")
+    require(bool(np.isfinite(P).all()), "route", "finite values", "NaN or inf")
     F = _fixed_flags(fixed, len(P))
     eps = 1e-12 * max(1.0, float(np.abs(P).max()))
     while True:
-        P, F = _drop_repeats(P, F, eps)
+        seg = np.diff(P, axis=0)
+        length = np.hypot(seg[:, 0], seg[:, 1])
+        if (length > eps).all():  # no repeats (_drop_repeats would keep every point)
+            F = F.copy()
+            F[0] = F[-1] = False
+        else:
+            P, F = _drop_repeats(P, F, eps)
+            seg = np.diff(P, axis=0)
+            length = np.hypot(seg[:, 0], seg[:, 1])
         if len(P) == 2:
             return P, F
-        seg = np.diff(P, axis=0)
-        u = seg / np.hypot(seg[:, 0], seg[:, 1])[:, None]
+        u = seg / length[:, None]
         a, b = u[:-1], u[1:]
         phi = np.arctan2(np.abs(a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]),
                          np.einsum("ij,ij->i", a, b))
@@ -579,19 +636,20 @@ def _inside(C: np.ndarray | None, kind: int, idx: int, v: int, st: _State) -> bo
     return float(st.sigma[v - 1] * (u[0] * r[1] - u[1] * r[0])) >= 0.0
 
 
-def _repair(failed: list[int], owners: list[tuple[int, int]], pieces: list[BezierCurve],
-            st: _State, lay: _Layout, locate: Locate | None, base: float) -> _State:
+def _repair(failed: list[int], pieces: _Pieces, st: _State, lay: _Layout,
+            locate: Locate | None, base: float) -> _State:
     """A new state with local repairs for the failing pieces."""
     st = _State(st.W.copy(), st.sigma.copy(), st.slack.copy(), st.scale.copy(),
                 st.tries.copy(), lay.V.copy(), st.fixed.copy())
     inserts: dict[int, tuple[int, np.ndarray, float]] = {}
     adjusted: set[int] = set()
     K = len(st.W)
+    owners = pieces.owners.tolist()
     for f in failed:
         kind, idx = owners[f]
         C = None
         if locate is not None:
-            found = locate(pieces[f].evaluate(np.linspace(0.0, 1.0, 65)))
+            found = locate(pieces.curve(f).evaluate(_LOCATE_T))
             C = None if found is None else np.asarray(found, dtype=float).reshape(2)
         ins = _insertion(C, idx, st, lay, max(base, 1e-9)) if kind == 0 else None
         if ins is not None and idx not in inserts:
@@ -617,42 +675,36 @@ def _repair(failed: list[int], owners: list[tuple[int, int]], pieces: list[Bezie
 # --------------------------------------------------------------------------- main
 
 
+#: parameters at which a failing piece is sampled for ``locate``
+_LOCATE_T = np.linspace(0.0, 1.0, 65)
+
+
 #: ``_lengths``' 8 panels x 16-point Gauss-Legendre rule on [0, 1]: parameters ``(128,)``,
-#: Bernstein weights of the hodograph ``(1, 128, 1)`` each, and the node weights ``(128,)``
+#: Bernstein weights of the hodograph ``(128,)`` each, and the node weights ``(128,)``
 _GL_X, _GL_W = np.polynomial.legendre.leggauss(16)
 _LEN_T = ((np.arange(8)[:, None] + 0.5 * (_GL_X[None, :] + 1.0)) / 8.0).reshape(-1)
 _LEN_S = 1.0 - _LEN_T
-_LEN_C0 = (_LEN_S * _LEN_S)[None, :, None]
-_LEN_C1 = (2 * _LEN_S * _LEN_T)[None, :, None]
-_LEN_C2 = (_LEN_T * _LEN_T)[None, :, None]
+_LEN_C0 = _LEN_S * _LEN_S
+_LEN_C1 = 2 * _LEN_S * _LEN_T
+_LEN_C2 = _LEN_T * _LEN_T
 _LEN_W = np.tile(_GL_W, 8)
 
 
-def _lengths(controls: list[np.ndarray]) -> float:
-    """Sum of arc lengths: exact for segments, 8 x 16-point Gauss-Legendre for cubics."""
-    lines = np.array([c for c in controls if len(c) == 2]).reshape(-1, 2, 2)
-    cubics = np.array([c for c in controls if len(c) == 4]).reshape(-1, 4, 2)
-    step = lines[:, 1] - lines[:, 0]
-    total = float(sum(np.hypot(step[:, 0], step[:, 1])))  # in order, as Python adds them
-    if cubics.size:
-        D = 3.0 * np.diff(cubics, axis=1)
-        v = _LEN_C0 * D[:, None, 0] + _LEN_C1 * D[:, None, 1] + _LEN_C2 * D[:, None, 2]
-        total += float(np.hypot(v[..., 0], v[..., 1]).sum(axis=0) @ _LEN_W) / 16.0
+def _lengths(pieces: _Pieces) -> float:
+    """Sum of arc lengths: exact for segments, 8 x 16-point Gauss-Legendre for cubics (the
+    speeds summed in one compiled call, the weighted sum numpy's dot product)."""
+    columns = np.empty(_LEN_W.size)
+    total, cubics = kernel_for(_kernel.line_and_cubic_sums, 8 * len(pieces.flat))(
+        pieces.flat, pieces.off, _LEN_C0, _LEN_C1, _LEN_C2, columns)
+    total = float(total)
+    if cubics:
+        total += float(columns @ _LEN_W) / 16.0
     return total
 
 
-def _pieces(controls: list[np.ndarray]) -> list[BezierCurve]:
-    """``[BezierCurve(c) for c in controls]`` for the layout's finite float64 controls:
-    the same read-only copies, validated at once instead of one by one (a non-finite
-    control point still raises, from :class:`BezierCurve`)."""
-    if not np.isfinite(np.concatenate(controls)).all():
-        return [BezierCurve(c) for c in controls]
-    return [trusted_curve(c) for c in controls]
-
-
-def _result(controls: list[np.ndarray], pieces: list[BezierCurve],
-            verdicts: list[tuple[bool, float]], lay: _Layout, repairs: int) -> SmoothCurve:
-    cubics = np.array([c for c in controls if len(c) == 4]).reshape(-1, 4, 2)
+def _result(pieces: _Pieces, verdicts: list[tuple[bool, float]], lay: _Layout,
+            repairs: int) -> SmoothCurve:
+    cubics = pieces.cubics()
     kmax = float(_max_abs_curvature(cubics).max()) * (1.0 + 1e-9) if cubics.size else 0.0
     met = bool(np.all(lay.d >= lay.need * (1.0 - 1e-9)))
     clearance = min((c for _, c in verdicts), default=-math.inf)
@@ -660,35 +712,54 @@ def _result(controls: list[np.ndarray], pieces: list[BezierCurve],
     V.setflags(write=False)
     d = lay.d.copy()
     d.setflags(write=False)
-    return SmoothCurve(tuple(pieces), all(ok for ok, _ in verdicts),
-                       float(clearance), kmax, _lengths(controls), met, V, d, repairs)
+    return SmoothCurve(tuple(pieces.curve(p) for p in range(len(pieces.controls))),
+                       all(ok for ok, _ in verdicts), float(clearance), kmax,
+                       _lengths(pieces), met, V, d, repairs)
 
 
-def _certify_round(controls: list[np.ndarray], pieces: list[BezierCurve],
-                   cache: dict[bytes, tuple[bool, float]], certify: Certify,
-                   certify_batch: CertifyBatch | None) -> list[tuple[bool, float]]:
+def _certify_round(pieces: _Pieces, cache: dict[bytes, tuple[bool, float]],
+                   certify: Certify, certify_batch: CertifyBatch | None
+                   ) -> list[tuple[bool, float]]:
     """The verdicts of one round's pieces, in order: each piece not in ``cache`` (by
     control points) is certified once, first occurrence first -- by ``certify`` piece by
     piece or, given ``certify_batch``, all of them in one call (the same pieces in the same
-    order, so the same verdicts)."""
-    keys = [c.tobytes() for c in controls]
+    order, so the same verdicts).  Control points that are not finite raise
+    :class:`InputError` (from :class:`BezierCurve`)."""
+    if not np.isfinite(pieces.flat).all():
+        for c in pieces.controls:
+            BezierCurve(c)
+    keys = [c.tobytes() for c in pieces.controls]
     if certify_batch is not None:
-        todo: dict[bytes, BezierCurve] = {}
-        for key, p in zip(keys, pieces, strict=True):
+        todo: dict[bytes, np.ndarray] = {}
+        for key, c in zip(keys, pieces.controls, strict=True):
             if key not in cache and key not in todo:
-                todo[key] = p
+                todo[key] = c
         if todo:
             found = certify_batch(list(todo.values()))
             for key, (ok, clr) in zip(todo, found, strict=True):  # strict: one per piece
                 cache[key] = (bool(ok), float(clr))
         return [cache[key] for key in keys]
     verdicts = []
-    for key, p in zip(keys, pieces, strict=True):
+    for p, key in enumerate(keys):
         if key not in cache:
-            ok, clr = certify(p)
+            ok, clr = certify(pieces.curve(p))
             cache[key] = (bool(ok), float(clr))
         verdicts.append(cache[key])
     return verdicts
+
+
+def _unsettled(W: np.ndarray, max_repairs: int) -> SmoothCurve:
+    """No layout at all: the route itself, uncertified."""
+    n = len(W) - 2
+    lay = _Layout(W.copy(), np.zeros((len(W) - 1, 2)), np.zeros(n), np.full(n, np.inf),
+                  np.zeros(n))
+    flat = np.repeat(W, 2, axis=0)[1:-1].copy()
+    flat.setflags(write=False)
+    off = np.arange(0, len(flat) + 1, 2)
+    bounds = off.tolist()
+    pieces = _Pieces(flat, off, np.column_stack((np.zeros(n + 1, np.int64), np.arange(n + 1))),
+                     [flat[i:j] for i, j in zip(bounds[:-1], bounds[1:], strict=True)])
+    return _result(pieces, [(False, -math.inf)] * len(pieces.controls), lay, max_repairs)
 
 
 def smooth_route(route, certify: Certify, *, min_turn_radius: float, slack: float,
@@ -706,9 +777,10 @@ def smooth_route(route, certify: Certify, *, min_turn_radius: float, slack: floa
     given line: between two fixed points, and along collinear fixed points, it is a
     straight segment.  Repeated and collinear route points are dropped; a U-turn raises
     :class:`InputError`.  Failure (no certified curve) is a
-    result with ``ok=False``.  ``certify_batch(pieces) -> [(ok, clearance m)]``
-    (optional) certifies a round's uncertified pieces in one call, in travel order, with
-    the verdicts ``certify`` would give them one by one (it is then used instead).
+    result with ``ok=False``.  ``certify_batch(controls) -> [(ok, clearance m)]``
+    (optional) certifies a round's uncertified pieces, given by their control points
+    (read-only ``(K, 2)`` arrays), in one call, in travel order, with the verdicts
+    ``certify`` would give them one by one (it is then used instead).
     """
     R = non_negative_metres(min_turn_radius, "min_turn_radius")
     s = non_negative_metres(slack, "slack")
@@ -723,23 +795,18 @@ def smooth_route(route, certify: Certify, *, min_turn_radius: float, slack: floa
                 F[1:-1].copy())
     cache: dict[bytes, tuple[bool, float]] = {}
     base = max(s, 1e-6 * scale)
-    last: tuple | None = None  # the latest round's (controls, pieces, verdicts, layout, round)
+    last: tuple | None = None  # the latest round's (pieces, verdicts, layout, round)
     for rnd in range(int(max_repairs) + 1):
         lay = _settle(st, R, 1e-10 * scale)
         if lay is None:
             break
-        controls, owners = _build(lay, 1e-12 * scale)
-        pieces = _pieces(controls)
-        verdicts = _certify_round(controls, pieces, cache, certify, certify_batch)
-        last = (controls, pieces, verdicts, lay, rnd)
+        pieces = _build(lay, 1e-12 * scale)
+        verdicts = _certify_round(pieces, cache, certify, certify_batch)
+        last = (pieces, verdicts, lay, rnd)
         failed = [k for k, (ok, _) in enumerate(verdicts) if not ok]
         if not failed:
             break
-        st = _repair(failed, owners, pieces, st, lay, locate, base)
-    if last is None:  # no layout at all: the route itself, uncertified
-        lay = _Layout(W.copy(), np.zeros((len(W) - 1, 2)), np.zeros(n), np.full(n, np.inf),
-                      np.zeros(n))
-        controls = [np.vstack((p, q)) for p, q in zip(W[:-1], W[1:], strict=True)]
-        return _result(controls, [BezierCurve(c) for c in controls],
-                       [(False, -math.inf)] * len(controls), lay, int(max_repairs))
+        st = _repair(failed, pieces, st, lay, locate, base)
+    if last is None:
+        return _unsettled(W, int(max_repairs))
     return _result(*last)  # the metrics of the returned round only

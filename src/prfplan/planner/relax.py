@@ -45,7 +45,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from prfplan.curve.bcprf import certify_piece, join_samples, piece_metrics
-from prfplan.curve.bezier import BezierCurve
+from prfplan.curve.bezier import BezierCurve, trusted_curve
 from prfplan.curve.collision import Checker
 from prfplan.curve.fused import certify_pieces_occupancy
 from prfplan.curve.occupancy import OccupancyChecker
@@ -484,13 +484,12 @@ def _batch_certifier(checker: OccupancyChecker, required: float, tolerance: floa
     kept in ``samples`` by control points; ``certify`` piece by piece before numba is set
     up."""
 
-    def certify_batch(pieces: list[BezierCurve]) -> list[tuple[bool, float]]:
-        found = certify_pieces_occupancy([p.control for p in pieces], checker, required,
-                                         tolerance, spacing)
+    def certify_batch(controls: list[np.ndarray]) -> list[tuple[bool, float]]:
+        found = certify_pieces_occupancy(controls, checker, required, tolerance, spacing)
         if found is None:  # numba not set up yet: the Python path, piece by piece
-            return [certify(p) for p in pieces]
-        for p, (_, _, points) in zip(pieces, found, strict=True):
-            samples[p.control.tobytes()] = points
+            return [certify(trusted_curve(c, copy=False)) for c in controls]
+        for c, (_, _, points) in zip(controls, found, strict=True):
+            samples[c.tobytes()] = points
         return [(ok, clearance) for ok, clearance, _ in found]
 
     return certify_batch
