@@ -194,3 +194,111 @@ def test_big_calls_take_numpy_and_give_the_kernels_numbers():
     B0, E0 = smooth.blend_controls(W, a, b, d)
     assert 8 * len(d) > jit.SMALL_WORK
     assert np.array_equal(B0, B) and np.array_equal(E0, E)
+
+
+def _cubics(n: int) -> np.ndarray:
+    """Spiral pairs of random turns and sizes, random cubics, straight and degenerate ones."""
+    phi = RNG.uniform(1e-4, math.pi - 1e-3, n)
+    th = RNG.uniform(0.0, 2.0 * math.pi, n)
+    a = np.column_stack((np.cos(th), np.sin(th)))
+    b = np.column_stack((np.cos(th + phi), np.sin(th + phi)))
+    B, E = smooth.blend_controls(RNG.normal(size=(n, 2)) * 50.0, a, b, RNG.uniform(0.01, 5, n))
+    free = RNG.normal(size=(n, 4, 2)) * RNG.uniform(0.01, 50.0, (n, 1, 1))
+    straight = RNG.normal(size=(n, 1, 2)) + RNG.normal(size=(n, 1, 2)) * np.linspace(
+        0.0, 1.0, 4)[None, :, None]
+    straight[0] = 1.0  # all control points equal
+    P = np.concatenate((B, E, free, straight))
+    return P[RNG.permutation(len(P))]
+
+
+@pytest.mark.parametrize("body", ["compiled", "python"])
+def test_max_abs_curvature_is_the_numpy_zooms(body, monkeypatch):
+    """The zoom path decided on approximations (and, where it cannot be, the exact steps)
+    gives numpy's grid-and-zoom maximum bit for bit, compiled and as Python bodies."""
+    monkeypatch.setattr(jit, "_compiled_in_use", body == "compiled")
+    monkeypatch.setattr(jit, "_python_seconds", 0.0)
+    undecided = 0
+    for n in (1, 3, 7):  # at most SMALL_WORK / 129 cubics: the kernels' path
+        P = _cubics(n)
+        got = smooth._max_abs_curvature(P)
+        with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+            want = smooth._max_abs_curvature_numpy(P)
+        assert np.array_equal(got, want) and np.array_equal(smooth._zoomed_curvature(P), want)
+        path, flags = np.zeros((len(P), smooth._DECIDED + 33)), np.empty(len(P), bool)
+        K.zoom_path(P, smooth._CURVATURE_GRID[0], smooth._ZOOM_OFFSETS, smooth._PATH_BAND,
+                    path, flags)
+        undecided += int(flags.sum())
+    assert 0 < undecided < 4 * (1 + 3 + 7)  # the straight ones, at least, are undecided
+
+
+def test_pick_decides_only_clear_maxima():
+    t = np.linspace(0.0, 1.0, 5)
+    sp = np.ones(5)
+    assert K._pick(t, np.array([0.1, 0.5, 0.2, 0.5 * (1 - 1e-11), 0.0]), sp, 1e-12) == 1
+    assert K._pick(t, np.array([0.1, 0.5, 0.2, 0.5 * (1 - 1e-13), 0.0]), sp, 1e-12) == -1
+    same = np.array([0.2, 0.7, 1.0, 1.0, 1.0])  # clipped parameters: equal values
+    assert K._pick(same, np.array([0.1, 0.5, 0.9, 0.9, 0.9]), sp, 1e-12) == 2
+    assert K._pick(t, np.zeros(5), sp, 1e-12) == -1  # no curvature: no maximum to zoom on
+    assert K._pick(t, np.array([0.1, np.inf, 0.2, 0.3, 0.0]), sp, 1e-12) == -1
+    assert K._pick(t, np.array([0.1, 0.5, 0.2, 0.3, 0.0]), np.full(5, 1e95), 1e-12) == -1
+
+
+def _old_pieces(V, u, d, eps):
+    """The pieces as the Python loop before :func:`K.build` made them."""
+    B, E = smooth.blend_controls(V[1:-1], u[:-1], u[1:], d)
+    controls, owners, start = [], [], V[0]
+    for i in range(len(V) - 1):
+        blend = i + 1 < len(V) - 1 and d[i] > 0
+        end = B[i, 0] if blend else V[i + 1]
+        apart = np.hypot(end[0] - start[0], end[1] - start[1]) > eps
+        if apart:
+            controls.append(np.array((start, end)))
+            owners.append((0, i))
+        elif blend:
+            B[i, 0] = start
+        if blend:
+            controls += [B[i], E[i]]
+            owners += [(1, i + 1), (1, i + 1)]
+            start = E[i, 3]
+        elif apart:
+            start = end
+    if owners and owners[-1][0] == 1:
+        controls[-1] = controls[-1].copy()
+        controls[-1][3] = V[-1]
+    return controls, owners
+
+
+@pytest.mark.parametrize("body", ["compiled", "python"])
+def test_build_lengths_and_pieces_match_the_python_loop(body):
+    k = 12
+    V = _polygon(k)
+    u, L = np.zeros((k - 1, 2)), np.zeros(k - 1)
+    K.geometry(V, u, L, np.zeros(k - 2), np.zeros(k - 2))
+    d = np.minimum(RNG.uniform(0.0, 1.0, k - 2), 0.4 * np.minimum(L[:-1], L[1:]))
+    d[[2, 7]] = 0.0  # vertices without a blend
+    d[4] = 0.5 * L[5]
+    d[5] = 0.5 * L[5]  # blends meeting: the segment between them vanishes
+    lay = smooth._Layout(V, u, d, d, d)
+    want, owners = _old_pieces(V, u, d.copy(), 1e-12)
+    build = K.build if body == "compiled" else K.build.py_func
+    n = k - 2
+    flat, off = np.empty((2 * (k - 1) + 8 * n + 2, 2)), np.empty(k + 2 * n + 1, np.int64)
+    own = np.empty((k + 2 * n, 2), np.int64)
+    count = build(V, u, d, 1e-12, smooth.SPIRAL_G, smooth.SPIRAL_Q, np.empty((n, 4, 2)),
+                  np.empty((n, 4, 2)), flat, off, own)
+    assert count == len(want) and own[:count].tolist() == [list(o) for o in owners]
+    got = [flat[off[p]:off[p + 1]] for p in range(count)]
+    assert all(np.array_equal(g, w) for g, w in zip(got, want, strict=True))
+    pieces = smooth._build(lay, 1e-12)
+    assert all(np.array_equal(g, w) for g, w in zip(pieces.controls, want, strict=True))
+    assert not pieces.flat.flags.writeable
+    # lengths: the segments summed in order, the cubics' Gauss-Legendre speeds as numpy
+    lines = np.array([c for c in want if len(c) == 2])
+    cubics = np.array([c for c in want if len(c) == 4])
+    step = lines[:, 1] - lines[:, 0]
+    total = float(sum(np.hypot(step[:, 0], step[:, 1])))
+    D = 3.0 * np.diff(cubics, axis=1)
+    c0, c1, c2 = (c[None, :, None] for c in (smooth._LEN_C0, smooth._LEN_C1, smooth._LEN_C2))
+    v = c0 * D[:, None, 0] + c1 * D[:, None, 1] + c2 * D[:, None, 2]
+    total += float(np.hypot(v[..., 0], v[..., 1]).sum(axis=0) @ smooth._LEN_W) / 16.0
+    assert smooth._lengths(pieces) == total

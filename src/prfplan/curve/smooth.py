@@ -168,13 +168,29 @@ _ZOOM_OFFSETS = np.linspace(-2.0, 2.0, 33)
 _CURVE_ENDS = np.array([[0.0, 1.0]])
 
 
+#: relative band within which :func:`_layout_kernel.zoom_path` takes two curvatures for a
+#: possible tie (its approximations are within ~3e-15 of numpy's values, relative: the
+#: speed's square root vs hypot, two products vs numpy's power, a few units in the last
+#: place each)
+_PATH_BAND = 1e-12
+#: argmaxes :func:`_layout_kernel.zoom_path` decides (the grid's and the first three
+#: zooms'; the fourth zoom's is too flat a peak for the band, so it is numpy's)
+_DECIDED = 4
+#: the zoom half-width (units of t) of the last zoom, ``(1 / 128) (4 / 32)**4`` (exact)
+_LAST_H = (1.0 / 128) * (4.0 / 32.0) ** 4
+
+
 def _max_abs_curvature(P: np.ndarray) -> np.ndarray:
     """Max ``|curvature|`` of each cubic ``(n, 4, 2)``: a grid, then 5 zooms on the peak.
 
-    Each step's argmax and the zoomed parameters are one compiled call
-    (:func:`_layout_kernel.zoom`); the curvature ``cross / speed**3`` stays with numpy's
-    vectorised power.  Above :data:`SMALL_WORK` numpy's vectorised form (the same
-    numbers)."""
+    The curvature is ``cross / speed**3`` with numpy's vectorised power.  The argmax of
+    the grid and of the first three zooms (each the centre of the next zoom) come from
+    one compiled call on close approximations (:func:`_layout_kernel.zoom_path`: within
+    ~3e-15 relative of numpy's values, so an argmax is decided exactly unless two
+    candidates lie within :data:`_PATH_BAND`); then the fourth zoom's argmax and the last
+    zoom are evaluated as numpy does.  A cubic with an undecided argmax takes the exact
+    steps (:func:`_zoomed_curvature`).  Above :data:`SMALL_WORK` numpy's vectorised form.
+    All three give the same numbers."""
     n = P.shape[0]
     if n == 0:
         return np.zeros(0)
@@ -182,6 +198,29 @@ def _max_abs_curvature(P: np.ndarray) -> np.ndarray:
     work = n * _CURVATURE_GRID.shape[1]
     if work > SMALL_WORK:
         return _max_abs_curvature_numpy(P)
+    m = _ZOOM_OFFSETS.size
+    path, undecided = np.zeros((n, _DECIDED + m)), np.empty(n, bool)
+    kernel_for(_kernel.zoom_path, work)(P, _CURVATURE_GRID[0], _ZOOM_OFFSETS, _PATH_BAND,
+                                        path, undecided)
+    cross, sp = np.empty(path.shape), np.empty(path.shape)
+    kernel_for(_kernel.cubic_terms, path.size)(P, path, cross, sp)
+    centre, tt, cross_z, sp_z = np.empty(n), np.empty((n, m)), np.empty((n, m)), np.empty((n, m))
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        k = cross / sp**3
+        best = k[:, :_DECIDED].max(axis=1)  # as np.maximum step by step
+        kernel_for(_kernel.zoom, work)(P, k[:, _DECIDED:], path[:, _DECIDED:], best, centre,
+                                       _LAST_H, _ZOOM_OFFSETS, tt, cross_z, sp_z)
+        best = np.maximum(best, (cross_z / sp_z**3).max(axis=1))
+    if undecided.any():
+        best[undecided] = _zoomed_curvature(P[undecided])
+    return best
+
+
+def _zoomed_curvature(P: np.ndarray) -> np.ndarray:
+    """:func:`_max_abs_curvature` step by step: each step's argmax and the zoomed
+    parameters one compiled call (:func:`_layout_kernel.zoom`), the curvature numpy's."""
+    n = P.shape[0]
+    work = n * _CURVATURE_GRID.shape[1]
     zoom = kernel_for(_kernel.zoom, work)
     cross, sp = np.empty((n, _CURVATURE_GRID.shape[1])), np.empty((n, _CURVATURE_GRID.shape[1]))
     kernel_for(_kernel.cubic_terms, work)(P, _CURVATURE_GRID, cross, sp)
