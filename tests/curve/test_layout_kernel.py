@@ -213,34 +213,17 @@ def _cubics(n: int) -> np.ndarray:
 
 @pytest.mark.parametrize("body", ["compiled", "python"])
 def test_max_abs_curvature_is_the_numpy_zooms(body, monkeypatch):
-    """The zoom path decided on approximations (and, where it cannot be, the exact steps)
-    gives numpy's grid-and-zoom maximum bit for bit, compiled and as Python bodies."""
+    """The compiled zoom steps give numpy's grid-and-zoom maximum bit for bit, compiled
+    and as Python bodies."""
     monkeypatch.setattr(jit, "_compiled_in_use", body == "compiled")
     monkeypatch.setattr(jit, "_python_seconds", 0.0)
-    undecided = 0
     for n in (1, 3, 7):  # at most SMALL_WORK / 129 cubics: the kernels' path
         P = _cubics(n)
-        got = smooth._max_abs_curvature(P)
+        assert 129 * len(P) <= jit.SMALL_WORK
         with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
             want = smooth._max_abs_curvature_numpy(P)
-        assert np.array_equal(got, want) and np.array_equal(smooth._zoomed_curvature(P), want)
-        path, flags = np.zeros((len(P), smooth._DECIDED + 33)), np.empty(len(P), bool)
-        K.zoom_path(P, smooth._CURVATURE_GRID[0], smooth._ZOOM_OFFSETS, smooth._PATH_BAND,
-                    path, flags)
-        undecided += int(flags.sum())
-    assert 0 < undecided < 4 * (1 + 3 + 7)  # the straight ones, at least, are undecided
-
-
-def test_pick_decides_only_clear_maxima():
-    t = np.linspace(0.0, 1.0, 5)
-    sp = np.ones(5)
-    assert K._pick(t, np.array([0.1, 0.5, 0.2, 0.5 * (1 - 1e-11), 0.0]), sp, 1e-12) == 1
-    assert K._pick(t, np.array([0.1, 0.5, 0.2, 0.5 * (1 - 1e-13), 0.0]), sp, 1e-12) == -1
-    same = np.array([0.2, 0.7, 1.0, 1.0, 1.0])  # clipped parameters: equal values
-    assert K._pick(same, np.array([0.1, 0.5, 0.9, 0.9, 0.9]), sp, 1e-12) == 2
-    assert K._pick(t, np.zeros(5), sp, 1e-12) == -1  # no curvature: no maximum to zoom on
-    assert K._pick(t, np.array([0.1, np.inf, 0.2, 0.3, 0.0]), sp, 1e-12) == -1
-    assert K._pick(t, np.array([0.1, 0.5, 0.2, 0.3, 0.0]), np.full(5, 1e95), 1e-12) == -1
+        assert np.array_equal(smooth._max_abs_curvature(P), want)
+        assert np.all(want[np.all(P == P[:, :1], axis=(1, 2))] == 0.0)
 
 
 def _old_pieces(V, u, d, eps):

@@ -348,95 +348,6 @@ def _zoom(P, k, t, best, centre, h, offsets, tt, cross, sp):  # pragma: no cover
 
 
 @register_jitable
-def _approx_row(P, i, t, k, sp):  # pragma: no cover - compiled
-    """``|curvature|`` of the cubic ``P[i]`` at ``t`` (m,) into ``k``, and the speed into
-    ``sp``, with the velocity and acceleration of :func:`cubic_terms` but the speed a
-    square root and its cube two products (within a few units in the last place of
-    ``cross / hypot**3`` in numpy's power, away from overflow and underflow)."""
-    ax, ay = P[i, 1, 0] - P[i, 0, 0], P[i, 1, 1] - P[i, 0, 1]
-    bx, by = P[i, 2, 0] - P[i, 1, 0], P[i, 2, 1] - P[i, 1, 1]
-    cx, cy = P[i, 3, 0] - P[i, 2, 0], P[i, 3, 1] - P[i, 2, 1]
-    ex, ey = bx - ax, by - ay
-    fx, fy = cx - bx, cy - by
-    for j in range(t.shape[0]):
-        tj = t[j]
-        s = 1.0 - tj
-        c0, c1, c2 = s * s, 2.0 * s * tj, tj * tj
-        v0 = 3.0 * (c0 * ax + c1 * bx + c2 * cx)
-        v1 = 3.0 * (c0 * ay + c1 * by + c2 * cy)
-        w0 = 6.0 * (s * ex + tj * fx)
-        w1 = 6.0 * (s * ey + tj * fy)
-        speed = math.sqrt(v0 * v0 + v1 * v1)
-        sp[j] = speed
-        cube = speed * speed * speed
-        k[j] = abs(v0 * w1 - v1 * w0) / (cube if speed > 0.0 else 1.0)
-
-
-#: speeds outside this range make :func:`_approx_row` no safe guide (its squares and cubes
-#: could overflow or lose precision)
-_SAFE_SPEED = (1e-90, 1e90)
-
-
-@register_jitable
-def _pick(t, k, sp, band):  # pragma: no cover - compiled
-    """The index ``np.argmax`` gives on the exact curvatures of which ``k`` (at ``t``) are
-    approximations within relative ``band / 2``: the first of the entries within
-    ``band`` of the largest ``k`` when they all share one parameter (equal parameters
-    give equal exact values, all others are below), else -1 (undecided, also for any
-    speed outside :data:`_SAFE_SPEED` or a curvature that is not finite)."""
-    top = -1.0
-    for j in range(k.shape[0]):
-        if not (math.isfinite(k[j]) and (sp[j] == 0.0 or _SAFE_SPEED[0] < sp[j] < _SAFE_SPEED[1])):
-            return -1
-        if k[j] > top:
-            top = k[j]
-    if not top > 0.0:
-        return -1
-    low = top * (1.0 - band)
-    first = -1
-    for j in range(k.shape[0]):
-        if k[j] >= low:
-            if first < 0:
-                first = j
-            elif t[j] != t[first]:
-                return -1
-    return first
-
-
-@register_jitable
-def _zoom_path(P, grid, offsets, band, path, undecided):  # pragma: no cover - compiled
-    """Parameters at which :func:`prfplan.curve.smooth._max_abs_curvature` evaluates each
-    cubic ``P[i]``, decided on :func:`_approx_row`'s curvatures (:func:`_pick`):
-    ``path[i, :z]`` the argmax of the grid and of the next ``z - 1`` zooms (each the
-    centre of the next zoom), ``path[i, z:]`` the parameters of the zoom after them
-    (``path`` (n, z + len(offsets))).  ``undecided[i]`` when some argmax cannot be
-    decided so (that cubic needs the exact zooms)."""
-    zooms = path.shape[1] - offsets.shape[0]
-    k0, s0 = np.empty(grid.shape[0]), np.empty(grid.shape[0])
-    k1, s1 = np.empty(offsets.shape[0]), np.empty(offsets.shape[0])
-    for i in range(P.shape[0]):
-        tt = path[i, zooms:]
-        _approx_row(P, i, grid, k0, s0)
-        j = _pick(grid, k0, s0, band)
-        undecided[i] = j < 0
-        centre = grid[j]
-        path[i, 0] = centre
-        h = 1.0 / 128
-        for stage in range(1, zooms + 1):
-            if undecided[i]:
-                break
-            for q in range(offsets.shape[0]):
-                tt[q] = _nmin(_nmax(centre + h * offsets[q], 0.0), 1.0)
-            if stage < zooms:
-                _approx_row(P, i, tt, k1, s1)
-                j = _pick(tt, k1, s1, band)
-                undecided[i] = j < 0
-                centre = tt[j]
-                path[i, stage] = centre
-                h = h * (4.0 / 32.0)
-
-
-@register_jitable
 def _line_and_cubic_sums(flat, off, c0, c1, c2, columns):  # pragma: no cover - compiled
     """Arc-length sums of the pieces ``flat[off[p]:off[p + 1]]`` of
     :func:`prfplan.curve.smooth._lengths`: returns the segments' lengths summed in
@@ -528,6 +439,5 @@ turns = _jit(_turns)
 layout_step = _jit(_layout_step)
 layout_advance = _jit(_layout_advance)
 zoom = _jit(_zoom)
-zoom_path = _jit(_zoom_path)
 line_and_cubic_sums = _jit(_line_and_cubic_sums)
 build = _jit(_build)

@@ -168,29 +168,13 @@ _ZOOM_OFFSETS = np.linspace(-2.0, 2.0, 33)
 _CURVE_ENDS = np.array([[0.0, 1.0]])
 
 
-#: relative band within which :func:`_layout_kernel.zoom_path` takes two curvatures for a
-#: possible tie (its approximations are within ~3e-15 of numpy's values, relative: the
-#: speed's square root vs hypot, two products vs numpy's power, a few units in the last
-#: place each)
-_PATH_BAND = 1e-12
-#: argmaxes :func:`_layout_kernel.zoom_path` decides (the grid's and the first three
-#: zooms'; the fourth zoom's is too flat a peak for the band, so it is numpy's)
-_DECIDED = 4
-#: the zoom half-width (units of t) of the last zoom, ``(1 / 128) (4 / 32)**4`` (exact)
-_LAST_H = (1.0 / 128) * (4.0 / 32.0) ** 4
-
-
 def _max_abs_curvature(P: np.ndarray) -> np.ndarray:
     """Max ``|curvature|`` of each cubic ``(n, 4, 2)``: a grid, then 5 zooms on the peak.
 
-    The curvature is ``cross / speed**3`` with numpy's vectorised power.  The argmax of
-    the grid and of the first three zooms (each the centre of the next zoom) come from
-    one compiled call on close approximations (:func:`_layout_kernel.zoom_path`: within
-    ~3e-15 relative of numpy's values, so an argmax is decided exactly unless two
-    candidates lie within :data:`_PATH_BAND`); then the fourth zoom's argmax and the last
-    zoom are evaluated as numpy does.  A cubic with an undecided argmax takes the exact
-    steps (:func:`_zoomed_curvature`).  Above :data:`SMALL_WORK` numpy's vectorised form.
-    All three give the same numbers."""
+    Each step's argmax and the next zoom's parameters and terms are one compiled call
+    (:func:`_layout_kernel.zoom`); the curvature ``cross / speed**3`` stays with numpy's
+    vectorised power.  Above :data:`SMALL_WORK` numpy's vectorised form (the same
+    numbers)."""
     n = P.shape[0]
     if n == 0:
         return np.zeros(0)
@@ -198,29 +182,6 @@ def _max_abs_curvature(P: np.ndarray) -> np.ndarray:
     work = n * _CURVATURE_GRID.shape[1]
     if work > SMALL_WORK:
         return _max_abs_curvature_numpy(P)
-    m = _ZOOM_OFFSETS.size
-    path, undecided = np.zeros((n, _DECIDED + m)), np.empty(n, bool)
-    kernel_for(_kernel.zoom_path, work)(P, _CURVATURE_GRID[0], _ZOOM_OFFSETS, _PATH_BAND,
-                                        path, undecided)
-    cross, sp = np.empty(path.shape), np.empty(path.shape)
-    kernel_for(_kernel.cubic_terms, path.size)(P, path, cross, sp)
-    centre, tt, cross_z, sp_z = np.empty(n), np.empty((n, m)), np.empty((n, m)), np.empty((n, m))
-    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-        k = cross / sp**3
-        best = k[:, :_DECIDED].max(axis=1)  # as np.maximum step by step
-        kernel_for(_kernel.zoom, work)(P, k[:, _DECIDED:], path[:, _DECIDED:], best, centre,
-                                       _LAST_H, _ZOOM_OFFSETS, tt, cross_z, sp_z)
-        best = np.maximum(best, (cross_z / sp_z**3).max(axis=1))
-    if undecided.any():
-        best[undecided] = _zoomed_curvature(P[undecided])
-    return best
-
-
-def _zoomed_curvature(P: np.ndarray) -> np.ndarray:
-    """:func:`_max_abs_curvature` step by step: each step's argmax and the zoomed
-    parameters one compiled call (:func:`_layout_kernel.zoom`), the curvature numpy's."""
-    n = P.shape[0]
-    work = n * _CURVATURE_GRID.shape[1]
     zoom = kernel_for(_kernel.zoom, work)
     cross, sp = np.empty((n, _CURVATURE_GRID.shape[1])), np.empty((n, _CURVATURE_GRID.shape[1]))
     kernel_for(_kernel.cubic_terms, work)(P, _CURVATURE_GRID, cross, sp)
@@ -391,28 +352,34 @@ class _Rounds:
         self._advance_args = (V, st.W, self.u, L, nvec, T, limits)
         kernel_for(_kernel.turns, work)(V, self.u, L, T)
 
-    def _angles(self) -> None:
-        # numpy's arctan2 (see _layout_kernel), into the row the kernel reads
-        np.arctan2(self._abs_cross, self._dot, out=self.phi)
+    def run(self) -> int:
+        """Rounds until the fixed point (at most 200, damped after 30): each is numpy's
+        ``arctan2`` of the turns and one compiled call (blends, pushes, the step of the
+        interior vertices and the new turns; numeric pushes filled in here), then the
+        blends of the final polygon.  Returns the :mod:`~prfplan.curve._layout_kernel`
+        status: CONVERGED (also after 200 rounds), FLIPPED (a turn flipped side or
+        reversed, :attr:`bad`) or DIVERGED."""
+        step, args = self._step, self._step_args
+        arctan2, ab, dot, phi = np.arctan2, self._abs_cross, self._dot, self.phi
+        for it in range(200):
+            arctan2(ab, dot, out=phi)  # numpy's arctan2, into the row the kernel reads
+            status = step(*args, it >= 30, False)
+            if status == _kernel.NUMERIC_PUSH:
+                status = self._numeric(it >= 30)
+            if status != _kernel.RUNNING:
+                break
+        if status == _kernel.CONVERGED or status == _kernel.RUNNING:
+            arctan2(ab, dot, out=phi)
+            status = step(*args, False, True)
+        return int(status)
 
-    def step(self, damped: bool) -> int:
-        """One round: turn angles, blends, pushes (numeric ones filled in here) and the
-        step of the interior vertices; the :mod:`~prfplan.curve._layout_kernel` status
-        (FLIPPED: a turn flipped side or reversed, ``bad``)."""
-        self._angles()
-        status = int(self._step(*self._step_args, damped, False))
-        if status == _kernel.NUMERIC_PUSH:
-            T, phi = self.T, self.phi
-            d, slack, p = T[_kernel.SIZE], T[_kernel.SLACK], T[_kernel.PUSH]
-            for i in np.flatnonzero(self.flags[_kernel.NUMERIC]):  # slack beyond the radius
-                p[i] = d[i] * _numeric_push(float(phi[i]), float(slack[i] / d[i]))
-            status = int(self._advance(*self._advance_args, damped))
-        return status
-
-    def finish(self) -> bool:
-        """The blends of the polygon as it stands; True when a turn flipped or reversed."""
-        self._angles()
-        return int(self._step(*self._step_args, False, True)) == _kernel.FLIPPED
+    def _numeric(self, damped: bool) -> int:
+        """The pushes whose slack is beyond the blend's radius (numeric), then the step."""
+        T, phi = self.T, self.phi
+        d, slack, p = T[_kernel.SIZE], T[_kernel.SLACK], T[_kernel.PUSH]
+        for i in np.flatnonzero(self.flags[_kernel.NUMERIC]):
+            p[i] = d[i] * _numeric_push(float(phi[i]), float(slack[i] / d[i]))
+        return self._advance(*self._advance_args, damped)
 
     @property
     def bad(self) -> np.ndarray:
@@ -432,26 +399,20 @@ def _layout(st: _State, R: float, tol: float) -> _Layout | tuple[np.ndarray, np.
     (0-based among the interior ones) where a push reversed the turn or flipped its side,
     and of those, the nearly straight ones (:func:`_gentle_flips`)."""
     rounds = _Rounds(st.V.copy(), st, R, tol)
-    for it in range(200):
-        status = rounds.step(it >= 30)
-        if status == _kernel.FLIPPED:
-            bad = np.flatnonzero(rounds.bad)
-            return bad, _gentle_flips(st, bad, rounds.cross)
-        if status == _kernel.DIVERGED:
-            # diverging pushes (tiny blends between near U-turns): smaller blends and slack
-            return np.arange(len(st.slack)), np.zeros(0, int)
-        if status == _kernel.CONVERGED:
-            break
-    if rounds.finish():
+    status = rounds.run()
+    if status == _kernel.FLIPPED:
         bad = np.flatnonzero(rounds.bad)
         return bad, _gentle_flips(st, bad, rounds.cross)
+    if status == _kernel.DIVERGED:
+        # diverging pushes (tiny blends between near U-turns): smaller blends and slack
+        return np.arange(len(st.slack)), np.zeros(0, int)
     return rounds.layout()
 
 
 def _far(W: np.ndarray) -> float:
     """How far (m) a pushed vertex may move from its route point: ten times the route's
     extent (a push is at most a few blend sizes, each at most a segment long)."""
-    return 10.0 * max(float(np.ptp(W, axis=0).max()), 1e-300)
+    return 10.0 * max(float((W.max(axis=0) - W.min(axis=0)).max()), 1e-300)  # np.ptp
 
 
 def _gentle_flips(st: _State, bad: np.ndarray, cross: np.ndarray) -> np.ndarray:
