@@ -217,9 +217,8 @@ def test_max_abs_curvature_is_the_numpy_zooms(body, monkeypatch):
     and as Python bodies."""
     monkeypatch.setattr(jit, "_compiled_in_use", body == "compiled")
     monkeypatch.setattr(jit, "_python_seconds", 0.0)
-    for n in (1, 3, 7):  # at most SMALL_WORK / 129 cubics: the kernels' path
-        P = _cubics(n)
-        assert 129 * len(P) <= jit.SMALL_WORK
+    for n in (1, 3, 7, 12):  # more than SMALL_WORK / 129 cubics: numpy's form until
+        P = _cubics(n)  # numba is set up, then the kernels'
         with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
             want = smooth._max_abs_curvature_numpy(P)
         assert np.array_equal(smooth._max_abs_curvature(P), want)
@@ -266,10 +265,11 @@ def test_build_lengths_and_pieces_match_the_python_loop(body):
     build = K.build if body == "compiled" else K.build.py_func
     n = k - 2
     flat, off = np.empty((2 * (k - 1) + 8 * n + 2, 2)), np.empty(k + 2 * n + 1, np.int64)
-    own = np.empty((k + 2 * n, 2), np.int64)
-    count = build(V, u, d, 1e-12, smooth.SPIRAL_G, smooth.SPIRAL_Q, np.empty((n, 4, 2)),
-                  np.empty((n, 4, 2)), flat, off, own)
+    own, cub = np.empty((k + 2 * n, 2), np.int64), np.empty((2 * n, 4, 2))
+    count, nc = build(V, u, d, 1e-12, smooth.SPIRAL_G, smooth.SPIRAL_Q, np.empty((n, 4, 2)),
+                      np.empty((n, 4, 2)), flat, off, own, cub)
     assert count == len(want) and own[:count].tolist() == [list(o) for o in owners]
+    assert np.array_equal(cub[:nc], np.array([c for c in want if len(c) == 4]))
     got = [flat[off[p]:off[p + 1]] for p in range(count)]
     assert all(np.array_equal(g, w) for g, w in zip(got, want, strict=True))
     pieces = smooth._build(lay, 1e-12)
@@ -278,6 +278,7 @@ def test_build_lengths_and_pieces_match_the_python_loop(body):
     # lengths: the segments summed in order, the cubics' Gauss-Legendre speeds as numpy
     lines = np.array([c for c in want if len(c) == 2])
     cubics = np.array([c for c in want if len(c) == 4])
+    assert np.array_equal(pieces.cubics, cubics)
     step = lines[:, 1] - lines[:, 0]
     total = float(sum(np.hypot(step[:, 0], step[:, 1])))
     D = 3.0 * np.diff(cubics, axis=1)

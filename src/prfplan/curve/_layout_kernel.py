@@ -386,16 +386,18 @@ def _copy_rows(src, dst, m):  # pragma: no cover - compiled
 
 
 @register_jitable
-def _build(V, u, d, eps, g, q, B, E, flat, off, owners):  # pragma: no cover - compiled
+def _build(V, u, d, eps, g, q, B, E, flat, off, owners, cubics):  # pragma: no cover
     """The pieces of :func:`prfplan.curve.smooth._build` for the pushed polygon ``V``
     (K, 2) with directions ``u`` and blend sizes ``d``: the spirals (:func:`spirals`,
     into ``B``/``E`` (K-2, 4, 2)), then piece ``p``'s control points into
     ``flat[off[p]:off[p + 1]]`` and its owner ``(0, segment)``/``(1, vertex)`` into
-    ``owners[p]``; returns the number of pieces."""
+    ``owners[p]``, and the cubic pieces' control points, in order, also into ``cubics``
+    (2 (K-2), 4, 2); returns the numbers of pieces and of cubics."""
     k = V.shape[0]
     _spirals(V[1:-1], u[:-1], u[1:], d, g, q, B, E)
     m = 0
     count = 0
+    nc = 0
     off[0] = 0
     sx, sy = V[0, 0], V[0, 1]
     for i in range(k - 1):
@@ -413,6 +415,8 @@ def _build(V, u, d, eps, g, q, B, E, flat, off, owners):  # pragma: no cover - c
         if blend:
             for piece in (B[i], E[i]):
                 m = _copy_rows(piece, flat, m)
+                _copy_rows(piece, cubics[nc], 0)
+                nc += 1
                 owners[count, 0], owners[count, 1] = 1, i + 1
                 count += 1
                 off[count] = m
@@ -421,11 +425,12 @@ def _build(V, u, d, eps, g, q, B, E, flat, off, owners):  # pragma: no cover - c
             sx, sy = ex, ey
     if count > 0 and owners[count - 1, 0] == 1:
         flat[m - 1, 0], flat[m - 1, 1] = V[k - 1, 0], V[k - 1, 1]
+        cubics[nc - 1, 3, 0], cubics[nc - 1, 3, 1] = V[k - 1, 0], V[k - 1, 1]
     if count == 0:  # start == goal to within eps cannot happen after cleaning
         flat[0, 0], flat[0, 1], flat[1, 0], flat[1, 1] = V[0, 0], V[0, 1], V[k - 1, 0], V[k - 1, 1]
         owners[0, 0], owners[0, 1] = 0, 0
         count, off[1] = 1, 2
-    return count
+    return count, nc
 
 
 _jit = numba.njit(cache=True, nogil=True)

@@ -173,16 +173,17 @@ def _max_abs_curvature(P: np.ndarray) -> np.ndarray:
 
     Each step's argmax and the next zoom's parameters and terms are one compiled call
     (:func:`_layout_kernel.zoom`); the curvature ``cross / speed**3`` stays with numpy's
-    vectorised power.  Above :data:`SMALL_WORK` numpy's vectorised form (the same
-    numbers)."""
+    vectorised power.  Above :data:`SMALL_WORK`, until numba is set up, numpy's
+    vectorised form (the same numbers; a big first call, such as the table of
+    :func:`_peak_to_joint`, must not set numba up for a small plan)."""
     n = P.shape[0]
     if n == 0:
         return np.zeros(0)
     P = np.ascontiguousarray(P, dtype=float)
     work = n * _CURVATURE_GRID.shape[1]
-    if work > SMALL_WORK:
+    zoom = kernel_for(_kernel.zoom, min(work, SMALL_WORK))  # the kernel once numba is set up
+    if work > SMALL_WORK and zoom is not _kernel.zoom:
         return _max_abs_curvature_numpy(P)
-    zoom = kernel_for(_kernel.zoom, work)
     cross, sp = np.empty((n, _CURVATURE_GRID.shape[1])), np.empty((n, _CURVATURE_GRID.shape[1]))
     kernel_for(_kernel.cubic_terms, work)(P, _CURVATURE_GRID, cross, sp)
     best, centre = np.full(n, -np.inf), np.empty(n)
@@ -465,22 +466,19 @@ def _drop_vertices(st: _State, interior: list[int]) -> None:
 @dataclass(frozen=True)
 class _Pieces:
     """One round's pieces: control points ``flat[off[p]:off[p + 1]]`` (read-only) of
-    piece ``p`` in travel order (``controls``: those views), and the owners ``(P, 2)``:
-    ``(0, segment i)`` or ``(1, vertex j)``."""
+    piece ``p`` in travel order (``controls``: those views), the owners ``(P, 2)``:
+    ``(0, segment i)`` or ``(1, vertex j)``, and the cubic pieces' control points
+    ``cubics`` ``(n, 4, 2)`` in travel order."""
 
     flat: np.ndarray
     off: np.ndarray
     owners: np.ndarray
     controls: list[np.ndarray]
+    cubics: np.ndarray
 
     def curve(self, p: int) -> BezierCurve:
         """Piece ``p`` as a curve (sharing the read-only control points)."""
         return trusted_curve(self.controls[p], copy=False)
-
-    def cubics(self) -> np.ndarray:
-        """The control points ``(n, 4, 2)`` of the cubic pieces, in travel order."""
-        first = self.off[:-1][np.diff(self.off) == 4]
-        return self.flat[first[:, None] + np.arange(4)]
 
 
 def _build(lay: _Layout, eps: float) -> _Pieces:
@@ -492,15 +490,17 @@ def _build(lay: _Layout, eps: float) -> _Pieces:
     flat = np.empty((2 * (k - 1) + 8 * n + 2, 2))
     off = np.empty(k + 2 * n + 1, np.int64)
     owners = np.empty((k + 2 * n, 2), np.int64)
-    count = int(kernel_for(_kernel.build, 8 * k)(
+    cubics = np.empty((2 * n, 4, 2))
+    count, nc = kernel_for(_kernel.build, 8 * k)(
         V, u, np.ascontiguousarray(d), eps, SPIRAL_G, SPIRAL_Q, np.empty((n, 4, 2)),
-        np.empty((n, 4, 2)), flat, off, owners))
+        np.empty((n, 4, 2)), flat, off, owners, cubics)
     off = off[:count + 1]
     flat = flat[:int(off[-1])]
     flat.setflags(write=False)
     bounds = off.tolist()
     return _Pieces(flat, off, owners[:count],
-                   [flat[i:j] for i, j in zip(bounds[:-1], bounds[1:], strict=True)])
+                   [flat[i:j] for i, j in zip(bounds[:-1], bounds[1:], strict=True)],
+                   cubics[:nc])
 
 
 # --------------------------------------------------------------------------- input
@@ -704,7 +704,7 @@ def _lengths(pieces: _Pieces) -> float:
 
 def _result(pieces: _Pieces, verdicts: list[tuple[bool, float]], lay: _Layout,
             repairs: int) -> SmoothCurve:
-    cubics = pieces.cubics()
+    cubics = pieces.cubics
     kmax = float(_max_abs_curvature(cubics).max()) * (1.0 + 1e-9) if cubics.size else 0.0
     met = bool(np.all(lay.d >= lay.need * (1.0 - 1e-9)))
     clearance = min((c for _, c in verdicts), default=-math.inf)
@@ -758,7 +758,8 @@ def _unsettled(W: np.ndarray, max_repairs: int) -> SmoothCurve:
     off = np.arange(0, len(flat) + 1, 2)
     bounds = off.tolist()
     pieces = _Pieces(flat, off, np.column_stack((np.zeros(n + 1, np.int64), np.arange(n + 1))),
-                     [flat[i:j] for i, j in zip(bounds[:-1], bounds[1:], strict=True)])
+                     [flat[i:j] for i, j in zip(bounds[:-1], bounds[1:], strict=True)],
+                     np.zeros((0, 4, 2)))
     return _result(pieces, [(False, -math.inf)] * len(pieces.controls), lay, max_repairs)
 
 
