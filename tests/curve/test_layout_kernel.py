@@ -286,3 +286,27 @@ def test_build_lengths_and_pieces_match_the_python_loop(body):
     v = c0 * D[:, None, 0] + c1 * D[:, None, 1] + c2 * D[:, None, 2]
     total += float(np.hypot(v[..., 0], v[..., 1]).sum(axis=0) @ smooth._LEN_W) / 16.0
     assert smooth._lengths(pieces) == total
+
+
+def test_route_terms_and_checks_match_numpy():
+    P = _polygon(30)  # one zero-length segment
+    k = len(P)
+    out = _both(K.route_terms, P, 1e-12, np.zeros(k - 1), np.zeros(k - 2), np.zeros(k - 2))
+    (apart, comp), (apart_py, py) = out
+    assert _same(comp, py) and apart is apart_py is False
+    Q = np.delete(P, k // 2, axis=0)
+    (apart, comp), _ = _both(K.route_terms, Q, 1e-12, np.zeros(k - 2), np.zeros(k - 3),
+                             np.zeros(k - 3))
+    seg = np.diff(Q, axis=0)
+    length = np.hypot(seg[:, 0], seg[:, 1])
+    u = seg / length[:, None]
+    a, b = u[:-1], u[1:]
+    assert apart and np.array_equal(comp[2], length)
+    assert np.array_equal(comp[3], np.abs(a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]))
+    assert np.array_equal(comp[4], np.einsum("ij,ij->i", a, b))
+    phi = np.array([0.5, 1e-12, 2.0, math.pi - 1e-7, 1e-12])
+    fixed = np.array([False, False, True, False, False, False, False])  # point 2 (turn 1)
+    for body in (K.route_checks, K.route_checks.py_func):
+        assert tuple(body(phi, fixed, 1e-9, math.pi - 1e-6)) == (3, -1)
+        assert tuple(body(phi[:3], fixed[:5], 1e-9, math.pi - 1e-6)) == (-1, -1)
+        assert tuple(body(phi[:3], np.zeros(5, bool), 1e-9, math.pi - 1e-6)) == (-1, 1)

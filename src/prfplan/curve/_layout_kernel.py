@@ -377,6 +377,44 @@ def _line_and_cubic_sums(flat, off, c0, c1, c2, columns):  # pragma: no cover - 
 
 
 @register_jitable
+def _route_terms(P, eps, length, abs_cross, dot):  # pragma: no cover - compiled
+    """For :func:`prfplan.curve.smooth._clean`: the segment lengths ``length`` (K-1,) of
+    the route ``P`` (K, 2), and ``|cross|``/``dot`` (K-2,) of consecutive unit
+    directions (``seg / length``, as numpy divides); returns whether every segment is
+    longer than ``eps`` (the directions of the others are not used)."""
+    apart = True
+    for i in range(P.shape[0] - 1):
+        sx = P[i + 1, 0] - P[i, 0]
+        sy = P[i + 1, 1] - P[i, 1]
+        L = np.hypot(sx, sy)
+        length[i] = L
+        if not L > eps:
+            apart = False
+    for i in range(P.shape[0] - 2):
+        den0 = length[i] if length[i] > 0.0 else 1.0
+        den1 = length[i + 1] if length[i + 1] > 0.0 else 1.0
+        ax, ay = (P[i + 1, 0] - P[i, 0]) / den0, (P[i + 1, 1] - P[i, 1]) / den0
+        bx, by = (P[i + 2, 0] - P[i + 1, 0]) / den1, (P[i + 2, 1] - P[i + 1, 1]) / den1
+        abs_cross[i] = abs(ax * by - ay * bx)
+        dot[i] = ax * bx + ay * by
+    return apart
+
+
+@register_jitable
+def _route_checks(phi, fixed, collinear, uturn):  # pragma: no cover - compiled
+    """``(first turn above uturn, first turn below collinear at a point not fixed)``
+    among the turn angles ``phi`` (K-2,) rad of a route with flags ``fixed`` (K,), each
+    -1 when there is none (0-based among the interior points)."""
+    for i in range(phi.shape[0]):
+        if phi[i] > uturn:
+            return i, -1
+    for i in range(phi.shape[0]):
+        if phi[i] < collinear and not fixed[i + 1]:
+            return -1, i
+    return -1, -1
+
+
+@register_jitable
 def _copy_rows(src, dst, m):  # pragma: no cover - compiled
     """Copy the rows of ``src`` (r, 2) into ``dst`` from row ``m``; returns ``m + r``."""
     for r in range(src.shape[0]):
@@ -446,3 +484,5 @@ layout_advance = _jit(_layout_advance)
 zoom = _jit(_zoom)
 line_and_cubic_sums = _jit(_line_and_cubic_sums)
 build = _jit(_build)
+route_terms = _jit(_route_terms)
+route_checks = _jit(_route_checks)

@@ -519,30 +519,29 @@ def _clean(route, fixed=None) -> tuple[np.ndarray, np.ndarray]:
     require(bool(np.isfinite(P).all()), "route", "finite values", "NaN or inf")
     F = _fixed_flags(fixed, len(P))
     eps = 1e-12 * max(1.0, float(np.abs(P).max()))
+    terms = kernel_for(_kernel.route_terms, 4 * len(P))
+    checks = kernel_for(_kernel.route_checks, 4 * len(P))
     while True:
-        seg = np.diff(P, axis=0)
-        length = np.hypot(seg[:, 0], seg[:, 1])
-        if (length > eps).all():  # no repeats (_drop_repeats would keep every point)
+        k = len(P)
+        length, abs_cross, dot = np.empty(k - 1), np.empty(k - 2), np.empty(k - 2)
+        if terms(P, eps, length, abs_cross, dot):  # no repeats (_drop_repeats keeps all)
             F = F.copy()
             F[0] = F[-1] = False
         else:
             P, F = _drop_repeats(P, F, eps)
-            seg = np.diff(P, axis=0)
-            length = np.hypot(seg[:, 0], seg[:, 1])
-        if len(P) == 2:
+            k = len(P)
+            length, abs_cross, dot = np.empty(k - 1), np.empty(k - 2), np.empty(k - 2)
+            terms(P, eps, length, abs_cross, dot)
+        if k == 2:
             return P, F
-        u = seg / length[:, None]
-        a, b = u[:-1], u[1:]
-        phi = np.arctan2(np.abs(a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]),
-                         np.einsum("ij,ij->i", a, b))
-        bad = np.flatnonzero(phi > math.pi - _UTURN)
-        if bad.size:
-            raise InputError(f"route: expected no U-turns, found one at point {bad[0] + 1} "
-                             f"{P[bad[0] + 1].tolist()}")
-        flat = np.flatnonzero((phi < _COLLINEAR) & ~F[1:-1])
-        if flat.size == 0:
+        phi = np.arctan2(abs_cross, dot)  # numpy's (see _layout_kernel)
+        uturn, flat = checks(phi, F, _COLLINEAR, math.pi - _UTURN)
+        if uturn >= 0:
+            raise InputError(f"route: expected no U-turns, found one at point {uturn + 1} "
+                             f"{P[uturn + 1].tolist()}")
+        if flat < 0:
             return P, F
-        P, F = np.delete(P, flat[0] + 1, axis=0), np.delete(F, flat[0] + 1)
+        P, F = np.delete(P, flat + 1, axis=0), np.delete(F, flat + 1)
 
 
 def _fixed_flags(fixed, k: int) -> np.ndarray:
@@ -551,10 +550,10 @@ def _fixed_flags(fixed, k: int) -> np.ndarray:
     if fixed is None:
         return F
     idx = np.asarray(fixed)
-    require(idx.ndim == 1 and (idx.size == 0 or np.issubdtype(idx.dtype, np.integer)),
+    require(idx.ndim == 1 and (idx.size == 0 or idx.dtype.kind in "iu"),  # integers
             "fixed", "a sequence of route indices", fixed)
-    require(bool(np.all((idx > 0) & (idx < k - 1))), "fixed",
-            f"interior route indices (1 to {k - 2})", idx.tolist())
+    if not ((idx > 0) & (idx < k - 1)).all():
+        require(False, "fixed", f"interior route indices (1 to {k - 2})", idx.tolist())
     F[idx] = True
     return F
 
