@@ -1,9 +1,9 @@
-"""Compiled steps of the smooth layout's fixed point (:func:`prfplan.curve.smooth._layout`).
+"""Compiled steps of the smooth curve (:mod:`prfplan.curve.smooth`).
 
-One round of the fixed point (directions -> blends -> pushes) is a handful of arithmetic
-operations per vertex, which numpy spreads over some forty small-array calls.  These
-kernels do the same operations vertex by vertex, in the same order, so they give the same
-bits as the vectorised formulation they replace:
+One round of the layout's fixed point (directions -> blends -> pushes) is a handful of
+arithmetic operations per vertex, which numpy spreads over some forty small-array calls.
+These kernels do the same operations vertex by vertex, in the same order, so they give
+the same bits as the vectorised formulation they replace:
 
 * :func:`geometry`: segment lengths and unit directions of the pushed polygon, and the
   cross and dot products of consecutive directions;
@@ -14,13 +14,22 @@ bits as the vectorised formulation they replace:
   the blend's radius of curvature (their push is the numeric root of
   :mod:`prfplan.curve._push_kernel`, filled in by the caller);
 * :func:`advance`: the damped step towards the pushed vertices, with the divergence and
-  convergence tests.
+  convergence tests;
+* :func:`layout_step` (with :func:`turns` and :func:`layout_advance`): a whole round,
+  blends, pushes, step and the new turns, in one call on the per-vertex rows ``T``;
+* :func:`build`: the pieces of a layout (spirals and segments) into one array;
+* :func:`zoom`: one step of the curvature's grid-and-zoom maximum;
+  :func:`line_and_cubic_sums`: the sums of the arc length; :func:`route_terms` and
+  :func:`route_checks`: the cleaning of a route.
 
-The turn angles themselves (``np.arctan2``) stay with numpy: its vectorised ``arctan2``
-differs from the C library's in the last bit for a few percent of inputs.  ``np.hypot``
-is the C library's ``hypot`` in both numpy and numba (Python's ``math.hypot`` is not).
-The minimum/maximum follow numpy's rules (NaN propagates; of equal values the second).
-The Python bodies run while numba is not set up (:func:`prfplan.jit.kernel_for`).
+The turn angles themselves (``np.arctan2``) and the curvature's ``speed**3`` stay with
+numpy, between the calls: its vectorised ``arctan2`` and power differ from the C
+library's in the last bit for a few percent of inputs.  ``np.hypot`` is the C library's
+``hypot`` in both numpy and numba (Python's ``math.hypot`` is not).  The minimum/maximum
+follow numpy's rules (NaN propagates; of equal values the second).  The bodies are
+:func:`~numba.extending.register_jitable` functions, compiled into each kernel that
+calls them; the Python bodies (``kernel.py_func``) run while numba is not set up
+(:func:`prfplan.jit.kernel_for`).
 """
 
 from __future__ import annotations
@@ -31,8 +40,10 @@ import numba
 import numpy as np
 from numba.extending import register_jitable
 
-__all__ = ["CONVERGED", "DIVERGED", "RUNNING", "advance", "blends", "cubic_terms", "geometry",
-           "push", "spirals"]
+__all__ = ["CONVERGED", "DIVERGED", "FLIPPED", "NUMERIC_PUSH", "RUNNING", "advance", "blends",
+           "build", "cubic_terms", "geometry", "layout_advance", "layout_step",
+           "line_and_cubic_sums", "push", "route_checks", "route_terms", "spirals", "turns",
+           "zoom"]
 
 #: :func:`advance` results
 RUNNING, CONVERGED, DIVERGED = 0, 1, 2
