@@ -310,3 +310,14 @@ def test_route_terms_and_checks_match_numpy():
         assert tuple(body(phi, fixed, 1e-9, math.pi - 1e-6)) == (3, -1)
         assert tuple(body(phi[:3], fixed[:5], 1e-9, math.pi - 1e-6)) == (-1, -1)
         assert tuple(body(phi[:3], np.zeros(5, bool), 1e-9, math.pi - 1e-6)) == (-1, 1)
+
+
+def test_sides_are_numpys_sign_of_the_segment_cross_products():
+    W = _polygon(25)  # one zero-length segment: straight (0) turns
+    W[7] = W[6] + 0.5 * (W[6] - W[5])  # collinear
+    seg = np.diff(W, axis=0)
+    want = np.sign(seg[:-1, 0] * seg[1:, 1] - seg[:-1, 1] * seg[1:, 0])
+    assert np.count_nonzero(want == 0.0) >= 2
+    (_, comp), (_, py) = _both(K.sides, W, np.zeros(len(W) - 2))
+    assert _same(comp, py) and np.array_equal(comp[1], want)
+    assert np.array_equal(np.signbit(comp[1]), np.signbit(want))

@@ -42,8 +42,8 @@ from numba.extending import register_jitable
 
 __all__ = ["CONVERGED", "DIVERGED", "FLIPPED", "NUMERIC_PUSH", "RUNNING", "advance", "blends",
            "build", "cubic_terms", "geometry", "layout_advance", "layout_step",
-           "line_and_cubic_sums", "push", "route_checks", "route_terms", "spirals", "turns",
-           "zoom"]
+           "line_and_cubic_sums", "push", "route_checks", "route_terms", "sides", "spirals",
+           "turns", "zoom"]
 
 #: :func:`advance` results
 RUNNING, CONVERGED, DIVERGED = 0, 1, 2
@@ -412,6 +412,16 @@ def _route_terms(P, eps, length, abs_cross, dot):  # pragma: no cover - compiled
 
 
 @register_jitable
+def _sides(W, sigma):  # pragma: no cover - compiled
+    """``sigma`` (K-2,) = ``np.sign`` of the cross products of consecutive segments of
+    ``W`` (K, 2): +1 left turn, -1 right turn (0 straight, NaN propagates)."""
+    for i in range(W.shape[0] - 2):
+        x = ((W[i + 1, 0] - W[i, 0]) * (W[i + 2, 1] - W[i + 1, 1])
+             - (W[i + 1, 1] - W[i, 1]) * (W[i + 2, 0] - W[i + 1, 0]))
+        sigma[i] = 1.0 if x > 0.0 else (-1.0 if x < 0.0 else (0.0 if x == 0.0 else x))
+
+
+@register_jitable
 def _route_checks(phi, fixed, collinear, uturn):  # pragma: no cover - compiled
     """``(first turn above uturn, first turn below collinear at a point not fixed)``
     among the turn angles ``phi`` (K-2,) rad of a route with flags ``fixed`` (K,), each
@@ -497,3 +507,4 @@ line_and_cubic_sums = _jit(_line_and_cubic_sums)
 build = _jit(_build)
 route_terms = _jit(_route_terms)
 route_checks = _jit(_route_checks)
+sides = _jit(_sides)

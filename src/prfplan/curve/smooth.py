@@ -711,7 +711,7 @@ def _result(pieces: _Pieces, verdicts: list[tuple[bool, float]], lay: _Layout,
     V.setflags(write=False)
     d = lay.d.copy()
     d.setflags(write=False)
-    return SmoothCurve(tuple(pieces.curve(p) for p in range(len(pieces.controls))),
+    return SmoothCurve(tuple([trusted_curve(c, copy=False) for c in pieces.controls]),
                        all(ok for ok, _ in verdicts), float(clearance), kmax,
                        _lengths(pieces), met, V, d, repairs)
 
@@ -789,8 +789,8 @@ def smooth_route(route, certify: Certify, *, min_turn_radius: float, slack: floa
     W, F = _clean(route, fixed)
     scale = max(1.0, float(np.abs(W).max()))
     n = len(W) - 2
-    seg = np.diff(W, axis=0)
-    sigma = np.sign(seg[:-1, 0] * seg[1:, 1] - seg[:-1, 1] * seg[1:, 0])
+    sigma = np.empty(n)
+    kernel_for(_kernel.sides, 4 * len(W))(W, sigma)
     st = _State(W, sigma, np.where(F[1:-1], 0.0, s), np.ones(n), np.zeros(n, int), W.copy(),
                 F[1:-1].copy())
     cache: dict[bytes, tuple[bool, float]] = {}

@@ -524,10 +524,10 @@ def fit_route(world: PlanningWorld, route: np.ndarray, tolerance: float, spacing
                              certify_batch=batch)
     except InputError:
         return _FAILED
-    if any(p.control.tobytes() not in samples for p in curve.pieces):
+    chunks = [samples.get(p.control.tobytes()) for p in curve.pieces]
+    if any(c is None for c in chunks):
         # no layout settled: the route itself came back, never certified
         return _FAILED
-    chunks = [samples[p.control.tobytes()] for p in curve.pieces]
     # a straight piece's curvature is 0 (piece_metrics says so without being asked)
     kappa = max((piece_metrics(p)[1] if p.degree > 1 else 0.0 for p in curve.pieces),
                 default=0.0)
