@@ -485,3 +485,28 @@ def test_batch_certify_certifies_the_same_pieces_and_gives_the_same_curve(case):
             np.float64(getattr(plain, name)).tobytes()
     assert np.array_equal(batched.vertices, plain.vertices)
     assert np.array_equal(batched.blend_sizes, plain.blend_sizes)
+
+
+@pytest.mark.parametrize("slack", [0.05, 1.5])  # 1.5: beyond the blend radius (numeric)
+def test_python_bodies_give_the_compiled_curve(slack, monkeypatch):
+    """Before numba is set up the kernels' Python bodies run (prfplan.jit): the same
+    curve, bit for bit, as the compiled kernels give, repairs included."""
+    from prfplan import jit
+
+    obstacle = box(5.0, -1.0, 6.0, 0.0)
+    route = np.array([[0, 0], [10, 0], [6, 10], [12, 12], [20, 9], [25, 14]], float)
+    kw = dict(min_turn_radius=2.0, slack=slack, locate=corner_locate(obstacle))
+    curves = []
+    for compiled in (True, False):
+        monkeypatch.setattr(jit, "_compiled_in_use", compiled)
+        monkeypatch.setattr(jit, "_python_seconds", 0.0)
+        monkeypatch.setattr(jit, "PYTHON_BODY_BUDGET", 1e9)  # no switch half way
+        curves.append(smooth_route(route, shapely_certify(obstacle), **kw))
+        assert jit._compiled_in_use is compiled
+    a, b = curves
+    assert a.repairs >= 1 or slack > 1.0
+    assert [p.control.tobytes() for p in a.pieces] == [p.control.tobytes() for p in b.pieces]
+    assert (a.ok, a.repairs, a.radius_met, a.min_clearance, a.max_curvature, a.length) == \
+        (b.ok, b.repairs, b.radius_met, b.min_clearance, b.max_curvature, b.length)
+    assert np.array_equal(a.vertices, b.vertices) and np.array_equal(a.blend_sizes,
+                                                                     b.blend_sizes)
