@@ -449,7 +449,8 @@ def test_numeric_push_puts_the_blend_exactly_slack_away(phi: float, slack: float
 @pytest.mark.parametrize("case", ["touched corner", "outer wall"])
 def test_batch_certify_certifies_the_same_pieces_and_gives_the_same_curve(case):
     """``certify_batch`` is handed, round by round, exactly the pieces ``certify`` would be
-    called on (each control polygon once, in travel order), and the curve is the same."""
+    called on (each control polygon once, in travel order, as read-only float64 arrays),
+    and the curve is the same."""
     obstacle = box(5.0, -1.0, 6.0, 0.0) if case == "touched corner" else box(4.0, -3.0, 8.0,
                                                                              -0.1)
     route = np.array([[0, 0], [10, 0], [6, 10], [12, 12]], float)
@@ -462,9 +463,11 @@ def test_batch_certify_certifies_the_same_pieces_and_gives_the_same_curve(case):
 
     batches: list[list[bytes]] = []
 
-    def batch(pieces: list[BezierCurve]) -> list[tuple[bool, float]]:
-        batches.append([p.control.tobytes() for p in pieces])
-        return [certify(p) for p in pieces]
+    def batch(controls: list[np.ndarray]) -> list[tuple[bool, float]]:
+        assert all(c.dtype == float and c.ndim == 2 and not c.flags.writeable
+                   for c in controls)
+        batches.append([c.tobytes() for c in controls])
+        return [certify(BezierCurve(c)) for c in controls]
 
     kw = dict(min_turn_radius=2.0, slack=0.01, locate=corner_locate(obstacle))
     plain = smooth_route(route, logged, **kw)
@@ -482,3 +485,28 @@ def test_batch_certify_certifies_the_same_pieces_and_gives_the_same_curve(case):
             np.float64(getattr(plain, name)).tobytes()
     assert np.array_equal(batched.vertices, plain.vertices)
     assert np.array_equal(batched.blend_sizes, plain.blend_sizes)
+
+
+@pytest.mark.parametrize("slack", [0.05, 1.5])  # 1.5: beyond the blend radius (numeric)
+def test_python_bodies_give_the_compiled_curve(slack, monkeypatch):
+    """Before numba is set up the kernels' Python bodies run (prfplan.jit): the same
+    curve, bit for bit, as the compiled kernels give, repairs included."""
+    from prfplan import jit
+
+    obstacle = box(5.0, -1.0, 6.0, 0.0)
+    route = np.array([[0, 0], [10, 0], [6, 10], [12, 12], [20, 9], [25, 14]], float)
+    kw = dict(min_turn_radius=2.0, slack=slack, locate=corner_locate(obstacle))
+    curves = []
+    for compiled in (True, False):
+        monkeypatch.setattr(jit, "_compiled_in_use", compiled)
+        monkeypatch.setattr(jit, "_python_seconds", 0.0)
+        monkeypatch.setattr(jit, "PYTHON_BODY_BUDGET", 1e9)  # no switch half way
+        curves.append(smooth_route(route, shapely_certify(obstacle), **kw))
+        assert jit._compiled_in_use is compiled
+    a, b = curves
+    assert a.repairs >= 1 or slack > 1.0
+    assert [p.control.tobytes() for p in a.pieces] == [p.control.tobytes() for p in b.pieces]
+    assert (a.ok, a.repairs, a.radius_met, a.min_clearance, a.max_curvature, a.length) == \
+        (b.ok, b.repairs, b.radius_met, b.min_clearance, b.max_curvature, b.length)
+    assert np.array_equal(a.vertices, b.vertices) and np.array_equal(a.blend_sizes,
+                                                                     b.blend_sizes)
