@@ -151,3 +151,19 @@ def test_corner_count_finds_tangent_jumps_only():
                 BezierCurve(np.array([[2.0, 1.0], [3.0, 2.0]]))]
     assert corner_count(polyline) == 1  # the 45-degree kink, not the straight join
     assert corner_count(polyline[:1]) == 0
+
+
+@pytest.mark.parametrize("compiled", [True, False])
+def test_piece_curvatures_are_piece_metrics(monkeypatch, compiled):
+    """The batched curvatures equal ``piece_metrics`` piece by piece, bit for bit, with
+    straight pieces 0, in both the compiled and the Python state."""
+    from prfplan import jit
+    from prfplan.curve.bcprf import piece_curvatures
+
+    monkeypatch.setattr(jit, "_compiled_in_use", compiled)
+    rng = np.random.default_rng(7)
+    pieces = [BezierCurve(np.cumsum(rng.uniform(0.1, 1.0, (k, 2)), axis=0))
+              for k in (2, 3, 4, 7, 2, 12, 40, 3)]
+    expected = [piece_metrics(p)[1] if p.degree > 1 else 0.0 for p in pieces]
+    assert piece_curvatures(pieces) == expected
+    assert piece_curvatures([]) == []

@@ -325,6 +325,43 @@ def _piece_metrics_kernel(P, panels, glx, glw):  # pragma: no cover - compiled
     return _speed_curvature_kernel(v1, v2, weights)
 
 
+def piece_curvatures(pieces) -> list[float]:
+    """``piece_metrics(p)[1]`` (max |curvature|, 1/m) of each piece, 0 for a straight one;
+    once numba is set up, the pieces small enough for :func:`_piece_metrics_kernel` are
+    measured in one compiled call (the same kernel, so the same numbers)."""
+    out = [0.0] * len(pieces)
+    batch = []
+    for k, piece in enumerate(pieces):
+        if piece.degree <= 1:
+            continue
+        if _compiled() and max(4, (piece.degree + 1) // 2) * len(_GL_X) < PARALLEL_SAMPLES:
+            batch.append(k)
+        else:
+            out[k] = piece_metrics(piece)[1]
+    if batch:
+        controls = [pieces[k].control for k in batch]
+        offsets = np.zeros(len(controls) + 1, np.int64)
+        np.cumsum([len(c) for c in controls], out=offsets[1:])
+        kappas = _curvatures_kernel(np.ascontiguousarray(np.concatenate(controls), float),
+                                    offsets, _GL_X, _GL_W)
+        for k, kappa in zip(batch, kappas.tolist(), strict=True):
+            out[k] = kappa
+    return out
+
+
+@numba.njit(cache=True, nogil=True)
+def _curvatures_kernel(flat, offsets, glx, glw):  # pragma: no cover - compiled
+    """:func:`_piece_metrics_kernel`'s curvature of each piece ``flat[offsets[k]:
+    offsets[k + 1]]`` (degree >= 2)."""
+    count = offsets.shape[0] - 1
+    kappas = np.empty(count)
+    for k in range(count):
+        P = np.ascontiguousarray(flat[offsets[k]:offsets[k + 1]])
+        N = P.shape[0] - 1
+        kappas[k] = _piece_metrics_kernel(P, max(4, (N + 1) // 2), glx, glw)[1]
+    return kappas
+
+
 #: a join whose unit tangents differ by more than this (rad) is a corner (G1 broken)
 CORNER_RADIANS = 1e-6
 

@@ -44,7 +44,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from prfplan.curve.bcprf import certify_piece, join_samples, piece_metrics
+from prfplan.curve.bcprf import certify_piece, join_samples, piece_curvatures
 from prfplan.curve.bezier import BezierCurve, trusted_curve
 from prfplan.curve.collision import Checker
 from prfplan.curve.fused import certify_pieces_occupancy
@@ -528,9 +528,7 @@ def fit_route(world: PlanningWorld, route: np.ndarray, tolerance: float, spacing
     if any(c is None for c in chunks):
         # no layout settled: the route itself came back, never certified
         return _FAILED
-    # a straight piece's curvature is 0 (piece_metrics says so without being asked)
-    kappa = max((piece_metrics(p)[1] if p.degree > 1 else 0.0 for p in curve.pieces),
-                default=0.0)
+    kappa = max(piece_curvatures(curve.pieces), default=0.0)
     return SmoothFit(curve.pieces, join_samples(chunks), curve.ok, curve.min_clearance,
                      curve.length, max(curve.max_curvature, kappa), curve.radius_met)
 
