@@ -283,6 +283,45 @@ def _los(occ, px, py, qx, qy):
             ly += sy
 
 
+@njit(cache=True)
+def _los_lattice(occ, a, b, c, d):
+    """:func:`_los` of a segment between lattice points ``(a, b)`` and ``(c, d)`` (integer
+    cell coordinates in the map rectangle, ``a != c`` and ``b != d``): the same walk with
+    the same decisions in integer arithmetic (the floats of :func:`_los` are integers
+    there, so they are exact), without its per-step bounds and end tests."""
+    adx, ady = abs(c - a), abs(d - b)
+    sx = 1 if c > a else -1
+    sy = 1 if d > b else -1
+    i = a if sx > 0 else a - 1
+    j = b if sy > 0 else b - 1
+    kx, ky = 1, 1  # x / y grid lines reached so far, counted from the start
+    ex, ey = ady, adx  # kx * ady, ky * adx: the two distances of _los, scaled alike
+    while True:
+        if occ[j, i]:  # the cells walked lie in the segment's box, inside the map
+            return False
+        if kx >= adx and ky >= ady:
+            return True
+        step_y = ey <= ex
+        if ex <= ey:
+            i += sx
+            kx += 1
+            ex += ady
+        if step_y:
+            j += sy
+            ky += 1
+            ey += adx
+
+
+@njit(cache=True)
+def _sight(occ, px, py, qx, qy):
+    """:func:`_los`, by :func:`_los_lattice` when both ends are lattice points off a
+    common axis line (all vertices, and the start and goal of a plan's node queries)."""
+    if px != qx and py != qy and px == math.floor(px) and py == math.floor(py) \
+            and qx == math.floor(qx) and qy == math.floor(qy):
+        return _los_lattice(occ, int(px), int(py), int(qx), int(qy))
+    return _los(occ, px, py, qx, qy)
+
+
 # ------------------------------------------------------------------------ direction classes
 # A direction's class: 2m exactly along special direction m (angle 45 m deg: the axes and
 # the diagonals), 2m + 1 strictly between m and m + 1.  The cone tests above depend on a
@@ -366,7 +405,7 @@ def _relax(st, c, n, nx, ny, heap):
         return
     if n < nv and not _tangent(pats[n], cx - nx, cy - ny):
         return
-    if not _los(occ, cx, cy, nx, ny):
+    if not _sight(occ, cx, cy, nx, ny):
         return
     g[n] = nd
     parent[n] = c
@@ -424,13 +463,16 @@ def _collect_all(st, c, tmp, lists, edges):
         if n == c:
             continue
         nx, ny = px[n], py[n]
-        to_n, to_c = _dir_class(nx - cx, ny - cy), _dir_class(cx - nx, cy - ny)
-        if not (out[pc, to_n] and tan[pats[n], to_c]):
+        to_n = _dir_class(nx - cx, ny - cy)
+        if not out[pc, to_n]:
+            continue
+        to_c = (to_n + 8) & 15  # the opposite direction's class
+        if not tan[pats[n], to_c]:
             continue
         if first[n] >= 0 and out[pats[n], to_c] and tan[pc, to_n]:
             seen = _on_list(edges, first[n], count[n], c)
         else:
-            seen = _los(occ, cx, cy, nx, ny)
+            seen = _sight(occ, cx, cy, nx, ny)
         if seen:
             tmp[cnt] = n
             cnt += 1
@@ -474,14 +516,14 @@ def _expand_start(st, heap):
     g, parent, px, py, goal, occ, pats, nv, tan = (
         st[0], st[1], st[3], st[4], st[5], st[6], st[7], st[8], st[9])
     sx, sy, gx, gy = px[nv], py[nv], px[goal], py[goal]
-    if _los(occ, sx, sy, gx, gy):
+    if _sight(occ, sx, sy, gx, gy):
         _relax(st, nv, goal, gx, gy, heap)
         return
     for n in range(nv):
         nx, ny = px[n], py[n]
         if sx == nx and sy == ny:
             continue
-        if not tan[pats[n], _dir_class(sx - nx, sy - ny)] or not _los(occ, sx, sy, nx, ny):
+        if not tan[pats[n], _dir_class(sx - nx, sy - ny)] or not _sight(occ, sx, sy, nx, ny):
             continue
         nd = g[nv] + math.hypot(nx - sx, ny - sy)
         g[n] = nd
