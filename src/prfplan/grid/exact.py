@@ -554,7 +554,26 @@ def _search(occ, vx, vy, pats, tables, sx, sy, gx, gy, lists, edges, tmp, budget
             _expand_start(st, heap)
         else:
             edges = _expand_vertex(st, c, heap, lists, edges, tmp, budget)
-    return g[goal], parent, px, py, edges
+    return g[goal], _chain(parent, px, py, goal), edges
+
+
+@njit(cache=True)
+def _chain(parent, px, py, goal):
+    """Cell coordinates ``(K, 2)`` of the path from the start to ``goal`` by ``parent``
+    links (``(0, 2)`` when the goal was not reached)."""
+    if parent[goal] < 0:
+        return np.zeros((0, 2))
+    count = 1
+    node = goal
+    while parent[node] >= 0:
+        node = parent[node]
+        count += 1
+    cells = np.empty((count, 2))
+    node = goal
+    for k in range(count - 1, -1, -1):
+        cells[k, 0], cells[k, 1] = px[node], py[node]
+        node = parent[node]
+    return cells
 
 
 # ---------------------------------------------------------------------------- public API
@@ -676,17 +695,13 @@ class ExactReference:
 
     def _search(self, sx: float, sy: float, gx: float, gy: float) -> ExactPath:
         with self._lock:
-            length, parent, px, py, self._edges = _search(
+            length, cells, self._edges = _search(
                 self._walled, self._vx, self._vy, self._pats, _class_table(),
                 sx + 1.0, sy + 1.0, gx + 1.0, gy + 1.0,
                 self._lists, self._edges, self._tmp, EDGES_KEPT,
             )
         if not math.isfinite(length):
             return ExactPath(math.inf, np.zeros((0, 2)))
-        chain = [px.shape[0] - 1]
-        while parent[chain[-1]] >= 0:
-            chain.append(int(parent[chain[-1]]))
-        cells = np.column_stack((px[chain[::-1]], py[chain[::-1]]))
         points = self.origin + (cells - 1.5) * self.cell
         points.flags.writeable = False  # answers are shared by the memo of recent queries
         return ExactPath(float(length) * self.cell, points)

@@ -33,7 +33,8 @@ def world_point(value, name: str) -> np.ndarray:
     except (TypeError, ValueError):
         raise InputError(f"{name}: expected a point (x, y) in metres, found {value!r}") from None
     require(p.shape == (2,), name, "a point (x, y) in metres", f"shape {p.shape}")
-    require(bool(np.all(np.isfinite(p))), name, "finite coordinates (m)", tuple(p))
+    require(math.isfinite(p[0]) and math.isfinite(p[1]), name, "finite coordinates (m)",
+            tuple(p))
     return p
 
 

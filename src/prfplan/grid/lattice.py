@@ -212,6 +212,17 @@ class Grid:
         x, y = self.node_xy([ij])[0]
         return float(x), float(y)
 
+    def with_fault_array(self, fault) -> Grid:
+        """A copy whose fault nodes are ``fault`` (bool ``[j, i]`` of :attr:`shape`,
+        checked and frozen as the constructor does; no copy of a frozen C-contiguous bool
+        array).  The other fields are this grid's, already valid, so they are not checked
+        again: the cheap way to derive many grids (e.g. one per corridor) from one."""
+        frozen = _frozen_bool(fault, "fault", self.shape)
+        grid = object.__new__(Grid)
+        grid.__dict__.update(self.__dict__)
+        grid.__dict__["fault"] = frozen
+        return grid
+
     def with_faults(self, faults) -> Grid:
         """A copy with the extra fault nodes ``(i, j)`` in ``faults``."""
         fault = self.fault.copy()

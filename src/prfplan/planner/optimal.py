@@ -31,7 +31,7 @@ handled (:func:`optimal_legs` returns ``None`` above it, or when no exact path e
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -192,7 +192,7 @@ def _corridor_grid(grid: Grid, hop: _Hop) -> Grid:
     np.logical_not(fault, out=fault)
     np.logical_or(fault, grid.fault, out=fault)  # grid.fault | ~allowed, in place
     fault.setflags(write=False)  # frozen already: the Grid keeps it without a copy
-    return replace(grid, fault=fault)
+    return grid.with_fault_array(fault)
 
 
 def _hops(grid: Grid, nodes: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
