@@ -14,6 +14,7 @@ from prfplan.engine import engine_to_moves, moves_to_engine, rank_of_moves
 from prfplan.grid.lattice import Grid, Lattice
 from prfplan.grid.route import monotone_path_exists
 from prfplan.planner.corridor import (
+    corridor_faults,
     corridor_fill,
     corridor_reach,
     hop_widths,
@@ -74,6 +75,21 @@ def test_corridor_fill_is_the_numpy_formula_bit_for_bit():
         allowed = np.zeros(shape, bool)
         corridor_fill(allowed, segment_array(segments), width)
         np.testing.assert_array_equal(allowed, numpy_corridor(shape, segments, width))
+
+
+def test_corridor_faults_are_the_faults_or_outside_the_corridor():
+    rng = np.random.default_rng(4)
+    kept = 0
+    for _ in range(300):
+        shape = (int(rng.integers(1, 40)), int(rng.integers(1, 40)))
+        fault = rng.random(shape) < rng.uniform(0.0, 0.5)
+        segments = random_segments(rng, shape, int(rng.integers(1, 4)))
+        width = float(rng.choice([2.0, 4.0, 8.0, 0.0, 1.5, rng.uniform(0, 6)]))
+        out = corridor_faults(fault, segment_array(segments), width)
+        expected = fault | ~numpy_corridor(shape, segments, width)
+        np.testing.assert_array_equal(out, expected)
+        kept += int((~out).sum())
+    assert kept > 1000  # corridors with free nodes inside were exercised
 
 
 def test_corridor_boundary_nodes_at_exactly_the_width_are_inside():

@@ -39,7 +39,7 @@ from prfplan.grid.cache import GridCache
 from prfplan.grid.exact import ExactReference
 from prfplan.grid.lattice import Grid
 from prfplan.grid.route import plan_legs
-from prfplan.planner.corridor import corridor_fill, hop_widths, merge_hops, snap_walk
+from prfplan.planner.corridor import corridor_faults, hop_widths, merge_hops, snap_walk
 from prfplan.planner.defaults import CORRIDOR_CELLS, CORRIDOR_MAX_CELLS, EXACT_LEGS_MAX_NODES
 
 __all__ = ["clear_cache", "exact_reference", "obstacle_points", "open_reference", "optimal_legs",
@@ -176,21 +176,11 @@ class _Hop:
     width: float | None
 
 
-def _corridor_mask(shape: tuple[int, int], segments: np.ndarray, width: float) -> np.ndarray:
-    """Nodes ``[j, i]`` within ``width`` cells of one of the node ``segments`` (``(K, 4)``
-    rows ``(pi, pj, qi, qj)``)."""
-    allowed = np.zeros(shape, bool)
-    corridor_fill(allowed, segments, float(width))
-    return allowed
-
-
 def _corridor_grid(grid: Grid, hop: _Hop) -> Grid:
     """``grid`` with the nodes outside ``hop``'s corridor made faults."""
     if hop.width is None:
         return grid
-    fault = _corridor_mask(grid.fault.shape, hop.segments, hop.width)
-    np.logical_not(fault, out=fault)
-    np.logical_or(fault, grid.fault, out=fault)  # grid.fault | ~allowed, in place
+    fault = corridor_faults(grid.fault, hop.segments, float(hop.width))
     fault.setflags(write=False)  # frozen already: the Grid keeps it without a copy
     return grid.with_fault_array(fault)
 
