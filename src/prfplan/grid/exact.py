@@ -286,21 +286,29 @@ def _los(occ, px, py, qx, qy):
 @njit(cache=True)
 def _los_lattice(occ, a, b, c, d):
     """:func:`_los` of a segment between lattice points ``(a, b)`` and ``(c, d)`` (integer
-    cell coordinates in the map rectangle, ``a != c`` and ``b != d``): the same walk with
-    the same decisions in integer arithmetic (the floats of :func:`_los` are integers
-    there, so they are exact), without its per-step bounds and end tests."""
+    cell coordinates in the map rectangle, ``a != c`` and ``b != d``): the cells of its
+    walk (the same decisions in integer arithmetic: the floats of :func:`_los` are
+    integers there, so they are exact), without its per-step bounds and end tests, walked
+    from both ends in turn until the two walks meet.  The walk's cells are those whose
+    interior the segment meets (it crosses both lines at once through a lattice point),
+    so the walk from ``(c, d)`` back to ``(a, b)`` visits the same cells in reverse; a
+    blocked cell near either end is found early."""
     adx, ady = abs(c - a), abs(d - b)
     sx = 1 if c > a else -1
     sy = 1 if d > b else -1
+    # forward from (a, b): cell (i, j), grid lines reached (kx, ky), kx * ady, ky * adx
     i = a if sx > 0 else a - 1
     j = b if sy > 0 else b - 1
-    kx, ky = 1, 1  # x / y grid lines reached so far, counted from the start
-    ex, ey = ady, adx  # kx * ady, ky * adx: the two distances of _los, scaled alike
+    kx, ky, ex, ey = 1, 1, ady, adx
+    # backward from (c, d), the same counts from that end
+    bi = c - 1 if sx > 0 else c
+    bj = d - 1 if sy > 0 else d
+    bx, by, fx, fy = 1, 1, ady, adx
     while True:
-        if occ[j, i]:  # the cells walked lie in the segment's box, inside the map
+        if occ[j, i] or occ[bj, bi]:
             return False
-        if kx >= adx and ky >= ady:
-            return True
+        if kx + bx >= adx + 1 and ky + by >= ady + 1:
+            return True  # the two walks are on the same cell (or the segment is one cell)
         step_y = ey <= ex
         if ex <= ey:
             i += sx
@@ -310,6 +318,17 @@ def _los_lattice(occ, a, b, c, d):
             j += sy
             ky += 1
             ey += adx
+        if kx + bx >= adx + 1 and ky + by >= ady + 1:
+            return True  # the forward walk reached the backward walk's cell
+        step_y = fy <= fx
+        if fx <= fy:
+            bi -= sx
+            bx += 1
+            fx += ady
+        if step_y:
+            bj -= sy
+            by += 1
+            fy += adx
 
 
 @njit(cache=True)
