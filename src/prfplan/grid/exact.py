@@ -23,7 +23,9 @@ checks, per listed edge, that the bend from the actual parent is taut (it turns 
 obstacle at the vertex) and relaxes.  The start's neighbours are the vertices in sight and
 tangent from it (none but the goal when the goal is in sight); the goal is tried from every
 expanded vertex.  Sight is decided by an exact line-of-sight walk (integer / half-integer
-coordinates are decided exactly by cross products).  Internally coordinates are in cells
+coordinates are decided exactly by cross products; between two lattice points, such as two
+vertices, the same walk runs in integer arithmetic from both ends at once, meeting in the
+middle).  Internally coordinates are in cells
 with the map's lower-left corner at ``(0, 0)``.  :class:`ExactReference` precomputes the
 per-map data once and grows its neighbour lists over queries (at most :data:`EDGES_KEPT`
 entries); ``exact_shortest_path`` is a thin wrapper.  A disc robot of radius below
