@@ -23,7 +23,9 @@ checks, per listed edge, that the bend from the actual parent is taut (it turns 
 obstacle at the vertex) and relaxes.  The start's neighbours are the vertices in sight and
 tangent from it (none but the goal when the goal is in sight); the goal is tried from every
 expanded vertex.  Sight is decided by an exact line-of-sight walk (integer / half-integer
-coordinates are decided exactly by cross products).  Internally coordinates are in cells
+coordinates are decided exactly by cross products; between two lattice points, such as two
+vertices, the same walk runs in integer arithmetic from both ends at once, meeting in the
+middle).  Internally coordinates are in cells
 with the map's lower-left corner at ``(0, 0)``.  :class:`ExactReference` precomputes the
 per-map data once and grows its neighbour lists over queries (at most :data:`EDGES_KEPT`
 entries); ``exact_shortest_path`` is a thin wrapper.  A disc robot of radius below
@@ -283,6 +285,64 @@ def _los(occ, px, py, qx, qy):
             ly += sy
 
 
+@njit(cache=True)
+def _los_lattice(occ, a, b, c, d):
+    """:func:`_los` of a segment between lattice points ``(a, b)`` and ``(c, d)`` (integer
+    cell coordinates in the map rectangle, ``a != c`` and ``b != d``): the cells of its
+    walk (the same decisions in integer arithmetic: the floats of :func:`_los` are
+    integers there, so they are exact), without its per-step bounds and end tests, walked
+    from both ends in turn until the two walks meet.  The walk's cells are those whose
+    interior the segment meets (it crosses both lines at once through a lattice point),
+    so the walk from ``(c, d)`` back to ``(a, b)`` visits the same cells in reverse; a
+    blocked cell near either end is found early."""
+    adx, ady = abs(c - a), abs(d - b)
+    sx = 1 if c > a else -1
+    sy = 1 if d > b else -1
+    # forward from (a, b): cell (i, j), grid lines reached (kx, ky), kx * ady, ky * adx
+    i = a if sx > 0 else a - 1
+    j = b if sy > 0 else b - 1
+    kx, ky, ex, ey = 1, 1, ady, adx
+    # backward from (c, d), the same counts from that end
+    bi = c - 1 if sx > 0 else c
+    bj = d - 1 if sy > 0 else d
+    bx, by, fx, fy = 1, 1, ady, adx
+    while True:
+        if occ[j, i] or occ[bj, bi]:
+            return False
+        if kx + bx >= adx + 1 and ky + by >= ady + 1:
+            return True  # the two walks are on the same cell (or the segment is one cell)
+        step_y = ey <= ex
+        if ex <= ey:
+            i += sx
+            kx += 1
+            ex += ady
+        if step_y:
+            j += sy
+            ky += 1
+            ey += adx
+        if kx + bx >= adx + 1 and ky + by >= ady + 1:
+            return True  # the forward walk reached the backward walk's cell
+        step_y = fy <= fx
+        if fx <= fy:
+            bi -= sx
+            bx += 1
+            fx += ady
+        if step_y:
+            bj -= sy
+            by += 1
+            fy += adx
+
+
+@njit(cache=True)
+def _sight(occ, px, py, qx, qy):
+    """:func:`_los`, by :func:`_los_lattice` when both ends are lattice points off a
+    common axis line (all vertices, and the start and goal of a plan's node queries)."""
+    if px != qx and py != qy and px == math.floor(px) and py == math.floor(py) \
+            and qx == math.floor(qx) and qy == math.floor(qy):
+        return _los_lattice(occ, int(px), int(py), int(qx), int(qy))
+    return _los(occ, px, py, qx, qy)
+
+
 # ------------------------------------------------------------------------ direction classes
 # A direction's class: 2m exactly along special direction m (angle 45 m deg: the axes and
 # the diagonals), 2m + 1 strictly between m and m + 1.  The cone tests above depend on a
@@ -366,7 +426,7 @@ def _relax(st, c, n, nx, ny, heap):
         return
     if n < nv and not _tangent(pats[n], cx - nx, cy - ny):
         return
-    if not _los(occ, cx, cy, nx, ny):
+    if not _sight(occ, cx, cy, nx, ny):
         return
     g[n] = nd
     parent[n] = c
@@ -424,13 +484,16 @@ def _collect_all(st, c, tmp, lists, edges):
         if n == c:
             continue
         nx, ny = px[n], py[n]
-        to_n, to_c = _dir_class(nx - cx, ny - cy), _dir_class(cx - nx, cy - ny)
-        if not (out[pc, to_n] and tan[pats[n], to_c]):
+        to_n = _dir_class(nx - cx, ny - cy)
+        if not out[pc, to_n]:
+            continue
+        to_c = (to_n + 8) & 15  # the opposite direction's class
+        if not tan[pats[n], to_c]:
             continue
         if first[n] >= 0 and out[pats[n], to_c] and tan[pc, to_n]:
             seen = _on_list(edges, first[n], count[n], c)
         else:
-            seen = _los(occ, cx, cy, nx, ny)
+            seen = _sight(occ, cx, cy, nx, ny)
         if seen:
             tmp[cnt] = n
             cnt += 1
@@ -474,14 +537,14 @@ def _expand_start(st, heap):
     g, parent, px, py, goal, occ, pats, nv, tan = (
         st[0], st[1], st[3], st[4], st[5], st[6], st[7], st[8], st[9])
     sx, sy, gx, gy = px[nv], py[nv], px[goal], py[goal]
-    if _los(occ, sx, sy, gx, gy):
+    if _sight(occ, sx, sy, gx, gy):
         _relax(st, nv, goal, gx, gy, heap)
         return
     for n in range(nv):
         nx, ny = px[n], py[n]
         if sx == nx and sy == ny:
             continue
-        if not tan[pats[n], _dir_class(sx - nx, sy - ny)] or not _los(occ, sx, sy, nx, ny):
+        if not tan[pats[n], _dir_class(sx - nx, sy - ny)] or not _sight(occ, sx, sy, nx, ny):
             continue
         nd = g[nv] + math.hypot(nx - sx, ny - sy)
         g[n] = nd
@@ -512,7 +575,26 @@ def _search(occ, vx, vy, pats, tables, sx, sy, gx, gy, lists, edges, tmp, budget
             _expand_start(st, heap)
         else:
             edges = _expand_vertex(st, c, heap, lists, edges, tmp, budget)
-    return g[goal], parent, px, py, edges
+    return g[goal], _chain(parent, px, py, goal), edges
+
+
+@njit(cache=True)
+def _chain(parent, px, py, goal):
+    """Cell coordinates ``(K, 2)`` of the path from the start to ``goal`` by ``parent``
+    links (``(0, 2)`` when the goal was not reached)."""
+    if parent[goal] < 0:
+        return np.zeros((0, 2))
+    count = 1
+    node = goal
+    while parent[node] >= 0:
+        node = parent[node]
+        count += 1
+    cells = np.empty((count, 2))
+    node = goal
+    for k in range(count - 1, -1, -1):
+        cells[k, 0], cells[k, 1] = px[node], py[node]
+        node = parent[node]
+    return cells
 
 
 # ---------------------------------------------------------------------------- public API
@@ -634,17 +716,13 @@ class ExactReference:
 
     def _search(self, sx: float, sy: float, gx: float, gy: float) -> ExactPath:
         with self._lock:
-            length, parent, px, py, self._edges = _search(
+            length, cells, self._edges = _search(
                 self._walled, self._vx, self._vy, self._pats, _class_table(),
                 sx + 1.0, sy + 1.0, gx + 1.0, gy + 1.0,
                 self._lists, self._edges, self._tmp, EDGES_KEPT,
             )
         if not math.isfinite(length):
             return ExactPath(math.inf, np.zeros((0, 2)))
-        chain = [px.shape[0] - 1]
-        while parent[chain[-1]] >= 0:
-            chain.append(int(parent[chain[-1]]))
-        cells = np.column_stack((px[chain[::-1]], py[chain[::-1]]))
         points = self.origin + (cells - 1.5) * self.cell
         points.flags.writeable = False  # answers are shared by the memo of recent queries
         return ExactPath(float(length) * self.cell, points)
