@@ -131,12 +131,9 @@ def _warm() -> None:
     """Compile or load the numba kernels once per process, before any query is timed."""
     if _WARM["done"]:
         return
-    from prfplan.engine.warmup import warm_up
-    from prfplan.grid.lattice import Grid
-    from prfplan.planner import plan
+    from prfplan.planner.warmup import warm_planner
 
-    warm_up()
-    plan(Grid.from_occupancy(np.zeros((3, 3), bool)), (0.0, 0.0), (2.0, 2.0))
+    warm_planner()
     _WARM["done"] = True
 
 

@@ -194,12 +194,7 @@ def _prepare_prfplan_optimal(occ, diagonal, grid=None, plan_options=None):
 def _prepare_prfplan_smooth(occ, diagonal, grid=None, plan_options=None):
     options = {"legs": "manhattan", **(plan_options or {}), "curve": "smooth"}
     solver = _PrfplanSolver(occ, diagonal, grid, options)
-    _warm_prfplan()
-    if not _WARM["smooth"]:  # JIT of the smooth-curve kernels is not a query cost
-        warm = np.zeros((24, 24), bool)
-        warm[5:9, 5:9] = True
-        _PrfplanSolver(warm, False, None, {"curve": "smooth"})((0, 0), (23, 23))
-        _WARM["smooth"] = True
+    _warm_prfplan()  # the smooth curve's kernels too
     return solver
 
 
@@ -209,21 +204,18 @@ def _prepare_astar_los(occ, diagonal, **options):
     return prepare_astar_los(occ, diagonal, **options)
 
 
-_WARM = {"prfplan": False, "smooth": False}
+_WARM = {"prfplan": False}
 
 
 def _warm_prfplan() -> None:
-    """Compile / load the numba kernels once (JIT time is not a query cost)."""
+    """Set numba up and load the planner's kernels once
+    (:func:`prfplan.planner.warmup.warm_planner`): that is the process's start-up
+    (``prfplan bench core`` times it apart), not a query cost."""
     if _WARM["prfplan"]:
         return
-    from prfplan.grid.lattice import Grid
-    from prfplan.planner import plan
+    from prfplan.planner.warmup import warm_planner
 
-    occ = np.zeros((24, 24), bool)
-    occ[5:9, 5:9] = True
-    g = Grid.from_occupancy(occ)
-    plan(g, (0.0, 0.0), (23.0, 23.0))
-    plan(g, (0.0, 0.0), (23.0, 23.0), method="dp")
+    warm_planner()
     _WARM["prfplan"] = True
 
 
