@@ -127,32 +127,57 @@ def _collides(pts, occ, sat, ox, oy, c, outside, empty, required):  # pragma: no
 
 
 @numba.njit(cache=True, nogil=True)
+def _search_cap(required, deviation, known, h):  # pragma: no cover - compiled
+    """The least distance (m) a piece's verdict has to resolve exactly, given ``known``:
+    the least clearance of the pieces already kept (``inf``: none, or every piece's own
+    clearance is wanted).
+
+    Its result counts only through ``min(known, clearance)`` and ``clearance >= required``;
+    a least distance ``d >= K`` gives ``clearance = d - deviation >= max(known,
+    required)`` (the subtraction rounds monotonically, and ``K`` is stepped up until its own
+    difference clears both), which decides both.  So the search may start at ``K``
+    instead of ``h``: a piece with nothing nearer than ``K`` returns ``K - deviation``
+    (a clearance that changes neither answer), any nearer distance is found exactly."""
+    if known == math.inf:
+        return h
+    target = max(known, required)
+    k = target + deviation
+    while k - deviation < target:
+        k = np.nextafter(k, math.inf)
+    return min(k, h)
+
+
+@numba.njit(cache=True, nogil=True)
 def _verdict(pts, deviation, occ, sat, ox, oy, c, horizon, outside, empty,
-             required, decide_only):  # pragma: no cover - compiled
+             required, decide_only, known=math.inf):  # pragma: no cover - compiled
     """:meth:`OccupancyChecker.verdict`: ``(ok, certified clearance m)``.
 
     With ``decide_only`` only ``ok`` counts (the caller drops the clearance of a rejected
     piece): the search stops at the first segment that proves a collision, and then
-    returns a clearance below ``required`` that is not the least one.
+    returns a clearance below ``required`` that is not the least one.  With ``known``
+    (see :func:`_search_cap`) only ``ok`` and ``min(known, clearance)`` count.
 
     The clearance is the least segment distance (each clamped to the horizon ``h``): a
     segment :func:`_far` by more than the least distance found so far (which starts at
-    ``h``) cannot lower it, and (farther than the interior test's tolerance too) meets no
-    interior, so its query is skipped -- the same minimum and verdict."""
+    ``h``, or the cap of ``known``) cannot lower it, and (farther than the interior test's
+    tolerance too) meets no interior, so its query is skipped; the query of any other
+    segment is capped at that distance too (a distance below the cap is found exactly,
+    and so is a meeting with the interior) -- the same minimum and verdict."""
     h = max(horizon, required + deviation + c)
     want_inside = required == 0.0
-    best = h
     floor = 2.0 * _TOL * c
     inside = False
     stop = required + deviation if decide_only and not empty else -1.0
+    best = max(_search_cap(required, deviation, known, h), stop)  # a collision is found
     for s in range(pts.shape[0] - 1):
         ax = pts[s, 0]
         ay = pts[s, 1]
         bx = pts[s + 1, 0]
         by = pts[s + 1, 1]
-        if _far(ax, ay, bx, by, max(best, floor), sat, ox, oy, c, outside):
+        cap = max(best, floor)
+        if _far(ax, ay, bx, by, cap, sat, ox, oy, c, outside):
             continue
-        d, _ci, ins = _query(ax, ay, bx, by, occ, sat, ox, oy, c, h, outside, want_inside,
+        d, _ci, ins = _query(ax, ay, bx, by, occ, sat, ox, oy, c, cap, outside, want_inside,
                              stop)
         if d < best:
             best = d
@@ -168,10 +193,11 @@ def _verdict(pts, deviation, occ, sat, ox, oy, c, horizon, outside, empty,
 
 @numba.njit(cache=True, nogil=True)
 def _certify(P, tolerance, max_spacing, reject, occ, sat, ox, oy, c, horizon, outside,
-             empty, required, decide_only):  # pragma: no cover - compiled
+             empty, required, decide_only, known):  # pragma: no cover - compiled
     """:func:`prfplan.curve.bcprf.certify_piece` (with the compiled probe):
-    ``(ok, clearance m or -inf, sample points)``; ``decide_only``: see :func:`_verdict`
-    (for a piece that is split when rejected)."""
+    ``(ok, clearance m or -inf, sample points)``; ``decide_only``, ``known``: see
+    :func:`_verdict` (for a piece that is split when rejected; the least clearance of the
+    pieces kept so far)."""
     samples, deviation = _sampling_kernel(P, tolerance, max_spacing)
     degree = P.shape[0] - 1
     if reject and samples > 64:
@@ -186,7 +212,7 @@ def _certify(P, tolerance, max_spacing, reject, occ, sat, ox, oy, c, horizon, ou
             return False, -math.inf, coarse
     points = _evaluate(P, _unit_grid(samples))
     ok, clearance = _verdict(points, deviation, occ, sat, ox, oy, c, horizon, outside,
-                             empty, required, decide_only)
+                             empty, required, decide_only, known)
     return ok, clearance, points
 
 
@@ -294,12 +320,13 @@ def _fit_kernel(P, occ, sat, ox, oy, c, horizon, outside, empty, required, toler
     clearances.pop()
     fallback.pop()
     all_ok = True
+    known = math.inf  # the least clearance kept so far: only the least one is returned
     while len(stack):
         P = stack.pop()
         depth = depth_stack.pop()
         ok, clearance, pts = _certify(P, tolerance, max_spacing, reject, occ, sat, ox, oy, c,
                                       horizon, outside, empty, required,
-                                      split and P.shape[0] > 2)
+                                      split and P.shape[0] > 2, known)
         if ok or P.shape[0] <= 2 or not split:
             pieces.append(P)
             samples.append(pts)
@@ -307,6 +334,7 @@ def _fit_kernel(P, occ, sat, ox, oy, c, horizon, outside, empty, required, toler
             clearances.append(clearance)
             fallback.append(False)
             all_ok = all_ok and ok
+            known = min(known, clearance)
             continue
         if depth >= max_depth:
             for r in range(P.shape[0] - 1):
@@ -315,13 +343,14 @@ def _fit_kernel(P, occ, sat, ox, oy, c, horizon, outside, empty, required, toler
                 segment = P[r:r + 2].copy()
                 seg_ok, seg_clearance, seg_pts = _certify(
                     segment, tolerance, max_spacing, False, occ, sat, ox, oy, c, horizon,
-                    outside, empty, required, False)
+                    outside, empty, required, False, known)
                 pieces.append(segment)
                 samples.append(seg_pts)
                 oks.append(seg_ok)
                 clearances.append(seg_clearance)
                 fallback.append(True)
                 all_ok = all_ok and seg_ok
+                known = min(known, seg_clearance)
             continue
         if chunk_edges > 0 and depth == 0 and P.shape[0] - 1 > 2 * chunk_edges:
             _push_chunks(P, chunk_edges, stack, depth_stack)
@@ -367,7 +396,7 @@ def _certify_many(controls, control_off, occ, sat, ox, oy, c, horizon, outside, 
     for k in range(n):
         P = controls[control_off[k]:control_off[k + 1]].copy()
         ok, clearance, pts = _certify(P, tolerance, max_spacing, False, occ, sat, ox, oy, c,
-                                      horizon, outside, empty, required, False)
+                                      horizon, outside, empty, required, False, math.inf)
         oks[k] = ok
         clearances[k] = clearance
         samples.append(pts)

@@ -133,8 +133,8 @@ def moves_to_engine(moves) -> tuple[int, ...]:
 def engine_of_valid_moves(moves: np.ndarray) -> tuple[int, ...]:
     """:func:`moves_to_engine` of an already valid 0/1 array (not checked again): the gaps
     between the Up positions, the first from position -1 (Python ints)."""
-    ups = np.flatnonzero(moves == MOVE_UP).tolist()
-    return tuple(b - a for a, b in zip([-1, *ups], ups, strict=False))  # one longer
+    ups = np.flatnonzero(moves == MOVE_UP)
+    return tuple(np.diff(ups, prepend=-1).tolist())
 
 
 def up_positions(moves) -> np.ndarray:
