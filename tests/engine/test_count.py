@@ -38,3 +38,17 @@ def test_count_symmetric_and_pascal(m, n):
 def test_bad_arguments_name_the_argument(args, name):
     with pytest.raises(InputError, match=rf"^{name}: expected an integer >= 0"):
         path_count(*args)
+
+
+def test_path_count_at_most_is_the_exact_comparison():
+    from prfplan.engine.count import path_count_at_most
+
+    for m in range(0, 30):
+        for n in range(0, 30):
+            total = path_count(m, n)
+            for limit in (0, 1, total - 1, total, total + 1, 200_000):
+                assert path_count_at_most(m, n, limit) == (total <= limit)
+    assert not path_count_at_most(999, 999, 200_000)
+    assert path_count_at_most(999, 0, 1) and path_count_at_most(0, 999, 1)
+    with pytest.raises(InputError):
+        path_count_at_most(-1, 3, 10)

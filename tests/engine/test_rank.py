@@ -78,3 +78,50 @@ def test_out_of_range_rank():
         engine_of_rank(1.0, 4, 3)
     with pytest.raises(InputError, match=r"^n: expected an integer >= 0"):
         moves_of_rank(0, 4, -3)
+
+
+def _python_rank(moves) -> int:
+    """The rank by its definition: for every Right at t, the strings agreeing before t
+    with an Up at t (math.comb, no shared code with the engine)."""
+    moves = [int(v) for v in moves]
+    rank, ups_left = 0, moves.count(0)
+    for t, v in enumerate(moves):
+        if v == 0:
+            ups_left -= 1
+        elif ups_left:
+            rank += math.comb(len(moves) - t - 1, ups_left - 1)
+    return rank
+
+
+def test_compiled_rank_limbs_equal_python_integers():
+    from prfplan.engine._rank_kernel import rank_limbs
+
+    rng = np.random.default_rng(8)
+    cases = [np.zeros(0, np.uint8), np.zeros(300, np.uint8), np.ones(300, np.uint8),
+             np.array([1] * 150 + [0] * 150, np.uint8), np.array([0, 1] * 1000, np.uint8),
+             np.array([1, 0] * 1000, np.uint8)]
+    for length in [1, 2, 3, 7, 31, 32, 33, 64, 65, 97, 500, 2001, 5000]:
+        for p in (0.02, 0.3, 0.5, 0.9):
+            cases.append((rng.random(length) < p).astype(np.uint8))
+    for moves in cases:
+        limbs = rank_limbs(moves)
+        assert limbs.dtype == np.uint64 and limbs.size >= 1 and int(limbs.max()) < 2**32
+        want = _python_rank(moves)
+        assert int.from_bytes(limbs.astype("<u4").tobytes(), "little") == want
+        assert rank_of_moves(moves) == want  # whichever path this process takes
+
+
+def test_long_ranks_use_the_compiled_path_once_numba_is_in_use(monkeypatch):
+    from prfplan import jit
+    from prfplan.engine import rank as rank_module
+
+    moves = (np.random.default_rng(3).random(1500) < 0.5).astype(np.uint8)
+    calls = []
+    real = rank_module.rank_limbs
+    monkeypatch.setattr(rank_module, "rank_limbs", lambda a: calls.append(1) or real(a))
+    monkeypatch.setattr(jit, "_compiled_in_use", False)
+    cold = rank_of_moves(moves)
+    assert calls == []
+    monkeypatch.setattr(jit, "_compiled_in_use", True)
+    assert rank_of_moves(moves) == cold == _python_rank(moves)
+    assert calls == [1]

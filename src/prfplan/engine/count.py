@@ -44,6 +44,20 @@ def path_count(m, n) -> int:
     return math.comb(m + n, n)
 
 
+def path_count_at_most(m, n, limit: int) -> bool:
+    """``path_count(m, n) <= limit``, without building the whole count: ``C(k + j, j)``
+    grows with ``j``, so the exact products stop as soon as one passes ``limit`` (a few
+    steps for a big grid, where ``C(2000, 1000)`` alone is a 2000-bit number)."""
+    m, n = check_grid(m, n)
+    big, small = max(m, n), min(m, n)
+    count = 1
+    for j in range(1, small + 1):
+        count = count * (big + j) // j  # C(big + j, j), exact
+        if count > limit:
+            return False
+    return count <= limit
+
+
 def short_count(count: int | None) -> str:
     """An exact count for display, or its order of magnitude beyond 12 digits (``-``: none)."""
     if count is None:

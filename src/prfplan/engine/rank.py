@@ -20,6 +20,8 @@ from math import comb
 
 import numpy as np
 
+from prfplan import jit
+from prfplan.engine._rank_kernel import rank_limbs
 from prfplan.engine.codes import MOVE_UP, MOVES_DTYPE, as_moves, check_engine
 from prfplan.engine.count import check_count, check_grid
 from prfplan.errors import InputError
@@ -75,9 +77,20 @@ def _rank_of_ups(ups, length: int) -> int:
     return rank
 
 
+#: From this many moves on, a process that has numba set up ranks in compiled code.
+COMPILED_RANK_MOVES = 64
+
+
 def rank_of_moves(moves) -> int:
-    """0-based PRF rank of a move sequence (0/1 array, list or string ``"0110101"``)."""
+    """0-based PRF rank of a move sequence (0/1 array, list or string ``"0110101"``).
+
+    Long strings in a process that has numba set up (:mod:`prfplan.jit`) are ranked by the
+    compiled limb arithmetic of :mod:`prfplan.engine._rank_kernel` (the same integer,
+    several times faster than Python integers); otherwise by :func:`_rank_of_ups`."""
     a = as_moves(moves)
+    if a.size >= COMPILED_RANK_MOVES and jit._compiled_in_use:
+        limbs = rank_limbs(np.ascontiguousarray(a))
+        return int.from_bytes(limbs.astype("<u4").tobytes(), "little")
     ups = np.flatnonzero(a == MOVE_UP).tolist()
     return _rank_of_ups(ups, int(a.size))
 

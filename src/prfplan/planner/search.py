@@ -13,10 +13,10 @@ from prfplan.engine import (
     check_enumeration_limit,
     dp,
     engine_to_moves,
-    path_count,
     rank_of_moves,
 )
 from prfplan.engine.codes import engine_of_valid_moves
+from prfplan.engine.count import path_count_at_most
 from prfplan.engine.multinomial import best_multinomial_path, feasible_multinomial_count
 from prfplan.grid.diagonal import blocked_frame_diagonals
 from prfplan.grid.frames import Frame
@@ -139,7 +139,7 @@ def search_lattice(lattice: Lattice, options: PlanOptions) -> SearchResult:
     """Binomial candidates of ``lattice``: enumerated when small (or asked), else DP."""
     method = options.method
     if method == "auto":
-        small = path_count(lattice.m, lattice.n) <= ENUMERATION_THRESHOLD
+        small = path_count_at_most(lattice.m, lattice.n, ENUMERATION_THRESHOLD)
         method = "enumerate" if small else "dp"
     if method == "enumerate":
         return enumerated_search(lattice, options)
