@@ -250,3 +250,80 @@ def test_batch_certification_of_long_pieces_equals_piece_by_piece():
         assert (ok, np.float64(clearance).tobytes()) == \
             (bool(want[0]), np.float64(want[1]).tobytes())
         assert np.array_equal(points, want[2])
+
+
+def test_paired_evaluation_equals_the_kernel():
+    """:func:`prfplan.curve.fused._evaluate_pairs` (two points' sums stepped together) and
+    :func:`_evaluate` give :func:`_eval_kernel`'s points bit for bit: ends, degree 0 and 1,
+    windows cut by the tolerance (high degree near the ends), odd and even counts."""
+    from prfplan.curve.fused import _evaluate, _evaluate_pairs
+
+    rng = np.random.default_rng(21)
+    for degree_a, degree_b in [(0, 0), (0, 5), (1, 1), (2, 40), (33, 31), (200, 3), (900, 899)]:
+        A = np.cumsum(rng.normal(size=(degree_a + 1, 2)), axis=0)
+        B = np.cumsum(rng.normal(size=(degree_b + 1, 2)), axis=0)
+        ts = np.concatenate(([0.0, 1.0, 1e-9, 1 - 1e-9], rng.random(60),
+                             np.linspace(0, 1, 37)))
+        ss = rng.permutation(ts)
+        got_a, got_b = np.empty((ts.size, 2)), np.empty((ts.size, 2))
+        _evaluate_pairs(A, ts, got_a, B, ss, got_b)
+        want_a, want_b = np.empty((ts.size, 2)), np.empty((ts.size, 2))
+        _eval_kernel(A, ts, WINDOW_TOL, want_a)
+        _eval_kernel(B, ss, WINDOW_TOL, want_b)
+        assert np.array_equal(got_a, want_a) and np.array_equal(got_b, want_b)
+        for count in (0, 1, 2, 7, 64):
+            grid = _unit_grid(count) if count else np.zeros(0)
+            want = np.empty((count, 2))
+            if count:
+                _eval_kernel(A, grid, WINDOW_TOL, want)
+            assert np.array_equal(_evaluate(A, grid), want)
+
+
+def test_fused_piece_metrics_equal_the_kernel():
+    from prfplan.curve.bcprf import _piece_metrics_kernel
+    from prfplan.curve.bezier import _GL_W, _GL_X
+    from prfplan.curve.fused import _shape
+
+    rng = np.random.default_rng(22)
+    for degree in [1, 2, 3, 5, 9, 17, 33, 64, 150]:
+        for _ in range(5):
+            P = np.cumsum(rng.random((degree + 1, 2)) * rng.uniform(0.01, 3), axis=0)
+            got = _shape(P, _GL_X, _GL_W)
+            if degree == 1:
+                assert got == (float(np.hypot(*(P[1] - P[0]))), 0.0)
+                continue
+            want = _piece_metrics_kernel(P, max(4, (degree + 1) // 2), _GL_X, _GL_W)
+            assert np.float64(got[0]).tobytes() == np.float64(want[0]).tobytes()
+            assert np.float64(got[1]).tobytes() == np.float64(want[1]).tobytes()
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_verdict_with_a_known_clearance_keeps_the_verdict_and_the_least_clearance(seed):
+    """With ``known`` (the least clearance of the pieces kept so far) the verdict searches
+    only what can change it: the same ``ok``, and ``min(known, clearance)`` bit for bit."""
+    from prfplan.curve.fused import _verdict
+
+    rng = np.random.default_rng(300 + seed)
+    rows, cols = (int(v) for v in rng.integers(4, 40, size=2))
+    occ = rng.random((rows, cols)) < rng.uniform(0.05, 0.4)
+    cell = float(rng.choice([1.0, 0.05]))
+    origin = rng.uniform(-3, 3, 2)
+    checker = OccupancyChecker(occ, cell=cell, origin=origin,
+                               outside_blocked=bool(rng.integers(0, 2)))
+    args = (checker.occupied, checker._sat, checker.origin[0], checker.origin[1], cell,
+            checker.horizon, checker.outside_blocked, checker.empty)
+    for _ in range(60):
+        start = origin + cell * rng.uniform(0, [cols, rows])
+        steps = rng.normal(0, 0.1 * cell, size=(int(rng.integers(2, 40)), 2))
+        pts = np.ascontiguousarray(start + np.cumsum(steps, axis=0))
+        required = float(rng.choice([0.0, 0.0, 0.1 * cell, 0.3 * cell]))
+        deviation = float(rng.choice([0.0, 1e-3 * cell, 0.0123 * cell]))
+        ok, clearance = _verdict(pts, deviation, *args, required, False)
+        for known in (clearance, np.nextafter(clearance, -np.inf), np.nextafter(clearance, np.inf),
+                      clearance - 0.3 * cell, clearance + 0.3 * cell, required, -np.inf, 0.0):
+            for decide_only in (False, True):
+                got_ok, got = _verdict(pts, deviation, *args, required, decide_only, known)
+                assert got_ok == ok
+                if not decide_only or ok:
+                    assert np.float64(min(known, got)).tobytes() == \
+                        np.float64(min(known, clearance)).tobytes()

@@ -36,7 +36,6 @@ from prfplan.curve.bcprf import (
     PROBE_STRIDE,
     CurveFit,
     _compiled,
-    _piece_metrics_kernel,
     _sampling_kernel,
     fit_curve,
 )
@@ -46,6 +45,7 @@ from prfplan.curve.bezier import (
     PARALLEL_SAMPLES,
     WINDOW_TOL,
     _eval_kernel,
+    _speed_curvature_kernel,
     trusted_curve,
 )
 from prfplan.curve.occupancy import _TOL, OccupancyChecker, _cell_index, _query
@@ -71,10 +71,147 @@ def _unit_grid(samples):  # pragma: no cover - compiled
 
 
 @numba.njit(cache=True, nogil=True)
+def _ratio_tables(N):  # pragma: no cover - compiled
+    """``(up, down)``: ``up[k] = C(N, k+1) / C(N, k)``, ``down[k] = C(N, k-1) / C(N, k)``,
+    the ratios of :func:`~prfplan.curve.bezier._eval_kernel` (the same divisions)."""
+    up = np.empty(max(N, 1))
+    down = np.empty(N + 1)
+    for k in range(N):
+        up[k] = (N - k) / (k + 1.0)
+    for k in range(1, N + 1):
+        down[k] = k / (N - k + 1.0)
+    return up, down
+
+
+@numba.njit(cache=True, nogil=True)
+def _evaluate_pairs(A, ts, out_a, B, ss, out_b):  # noqa: C901 - pragma: no cover
+    """``_eval_kernel(A, ts, WINDOW_TOL, out_a)`` and ``_eval_kernel(B, ss, WINDOW_TOL,
+    out_b)`` of two planar curves (``ts``, ``ss`` of one length), a point of each at a time.
+
+    A point's weighted sums are chains of dependent multiplications and additions; two
+    points' chains stepped together run in about the time of one.  Each number is made by
+    the kernel's operations in its order, so the points are the kernel's, bit for bit."""
+    N = A.shape[0] - 1
+    M = B.shape[0] - 1
+    aup, adown = _ratio_tables(N)
+    bup, bdown = _ratio_tables(M)
+    for i in range(ts.shape[0]):
+        t = ts[i]
+        s = ss[i]
+        # the ends (and a degree-0 curve) are control points, as in the kernel
+        fixed_a = N == 0 or t == 0.0 or t == 1.0
+        fixed_b = M == 0 or s == 0.0 or s == 1.0
+        qa = qia = qb = qib = 1.0
+        ma = N if (N > 0 and t == 1.0) else 0
+        mb = M if (M > 0 and s == 1.0) else 0
+        if not fixed_a:
+            u = 1.0 - t
+            qa = t / u
+            qia = u / t
+            ma = min(int((N + 1) * t), N)
+        if not fixed_b:
+            u = 1.0 - s
+            qb = s / u
+            qib = u / s
+            mb = min(int((M + 1) * s), M)
+        xa = A[ma, 0]
+        ya = A[ma, 1]
+        xb = B[mb, 0]
+        yb = B[mb, 1]
+        swa = 1.0
+        swb = 1.0
+        wa = 1.0
+        wb = 1.0
+        ka = ma
+        kb = mb
+        run_a = not fixed_a and ka < N
+        run_b = not fixed_b and kb < M
+        while run_a and run_b:  # upwards from the modes
+            wa *= aup[ka] * qa
+            wb *= bup[kb] * qb
+            ka += 1
+            kb += 1
+            swa += wa
+            swb += wb
+            xa += wa * A[ka, 0]
+            xb += wb * B[kb, 0]
+            ya += wa * A[ka, 1]
+            yb += wb * B[kb, 1]
+            run_a = ka < N and not wa < WINDOW_TOL
+            run_b = kb < M and not wb < WINDOW_TOL
+        while run_a:
+            wa *= aup[ka] * qa
+            ka += 1
+            swa += wa
+            xa += wa * A[ka, 0]
+            ya += wa * A[ka, 1]
+            run_a = ka < N and not wa < WINDOW_TOL
+        while run_b:
+            wb *= bup[kb] * qb
+            kb += 1
+            swb += wb
+            xb += wb * B[kb, 0]
+            yb += wb * B[kb, 1]
+            run_b = kb < M and not wb < WINDOW_TOL
+        wa = 1.0
+        wb = 1.0
+        ka = ma
+        kb = mb
+        run_a = not fixed_a and ka > 0
+        run_b = not fixed_b and kb > 0
+        while run_a and run_b:  # downwards
+            wa *= adown[ka] * qia
+            wb *= bdown[kb] * qib
+            ka -= 1
+            kb -= 1
+            swa += wa
+            swb += wb
+            xa += wa * A[ka, 0]
+            xb += wb * B[kb, 0]
+            ya += wa * A[ka, 1]
+            yb += wb * B[kb, 1]
+            run_a = ka > 0 and not wa < WINDOW_TOL
+            run_b = kb > 0 and not wb < WINDOW_TOL
+        while run_a:
+            wa *= adown[ka] * qia
+            ka -= 1
+            swa += wa
+            xa += wa * A[ka, 0]
+            ya += wa * A[ka, 1]
+            run_a = ka > 0 and not wa < WINDOW_TOL
+        while run_b:
+            wb *= bdown[kb] * qib
+            kb -= 1
+            swb += wb
+            xb += wb * B[kb, 0]
+            yb += wb * B[kb, 1]
+            run_b = kb > 0 and not wb < WINDOW_TOL
+        if fixed_a:
+            out_a[i, 0] = xa
+            out_a[i, 1] = ya
+        else:
+            out_a[i, 0] = xa / swa
+            out_a[i, 1] = ya / swa
+        if fixed_b:
+            out_b[i, 0] = xb
+            out_b[i, 1] = yb
+        else:
+            out_b[i, 0] = xb / swb
+            out_b[i, 1] = yb / swb
+
+
+@numba.njit(cache=True, nogil=True)
 def _evaluate(P, ts):  # pragma: no cover - compiled
-    out = np.empty((ts.shape[0], 2))
-    if ts.shape[0]:
-        _eval_kernel(P, ts, WINDOW_TOL, out)
+    """``_eval_kernel(P, ts, WINDOW_TOL, out)`` of a planar ``P``: the same points, two
+    parameters at a time (:func:`_evaluate_pairs`)."""
+    S = ts.shape[0]
+    out = np.empty((S, 2))
+    half = S // 2
+    if half:
+        _evaluate_pairs(P, ts[0:2 * half:2], out[0:2 * half:2], P, ts[1:2 * half:2],
+                        out[1:2 * half:2])
+    if S % 2:
+        _eval_kernel(P, ts[S - 1:], WINDOW_TOL, out[S - 1:])
     return out
 
 
@@ -410,7 +547,37 @@ def _shape(P, glx, glw):  # pragma: no cover - compiled
     N = P.shape[0] - 1
     if N <= 1:
         return np.hypot(P[N, 0] - P[0, 0], P[N, 1] - P[0, 1]), 0.0
-    return _piece_metrics_kernel(P, max(4, (N + 1) // 2), glx, glw)
+    return _planar_metrics(P, max(4, (N + 1) // 2), glx, glw)
+
+
+@numba.njit(cache=True, nogil=True)
+def _planar_metrics(P, panels, glx, glw):  # pragma: no cover - compiled
+    """:func:`~prfplan.curve.bcprf._piece_metrics_kernel` of a planar piece of degree >= 2:
+    the same nodes, weights, hodographs and sums; the two hodographs are evaluated
+    together (:func:`_evaluate_pairs`, the same points)."""
+    N = P.shape[0] - 1
+    G = glx.shape[0]
+    step = 1.0 / panels  # np.linspace(0, 1, panels + 1): edge p is p * step (p < panels)
+    width = 1.0 / panels
+    nodes = np.empty(panels * G)
+    weights = np.empty(panels * G)
+    for p in range(panels):
+        edge = p * step
+        for k in range(G):
+            nodes[p * G + k] = edge + width * glx[k]
+            weights[p * G + k] = glw[k] / panels
+    d1 = np.empty((N, 2))
+    for k in range(N):
+        for c in range(2):
+            d1[k, c] = N * (P[k + 1, c] - P[k, c])
+    d2 = np.empty((N - 1, 2))
+    for k in range(N - 1):
+        for c in range(2):
+            d2[k, c] = (N - 1) * (d1[k + 1, c] - d1[k, c])
+    v1 = np.empty((nodes.shape[0], 2))
+    v2 = np.empty((nodes.shape[0], 2))
+    _evaluate_pairs(d1, nodes, v1, d2, nodes, v2)
+    return _speed_curvature_kernel(v1, v2, weights)
 
 
 # --------------------------------------------------------------------------- API
