@@ -356,3 +356,15 @@ def test_long_thin_lattice_uses_wide_table():
     assert dp.feasible_path_count(lat) == 40001
     first = list(itertools.islice(dp.iter_sorted_paths(lat), 3))
     assert [e.rank for e in first] == [1, 2, 3] and all(e.vertices == 2 for e in first)
+
+
+def test_max_table_on_bigger_random_lattices_equals_the_numpy_baseline():
+    """The compiled sweep (one maximum for both arrival moves) against the plain numpy
+    recurrence, with random faults and blocked edges, beyond the strategies' sizes."""
+    rng = np.random.default_rng(12)
+    for m, n, density in [(0, 40, 0.2), (40, 0, 0.2), (1, 1, 0.0), (57, 33, 0.0),
+                          (64, 64, 0.2), (90, 31, 0.35), (33, 120, 0.5)]:
+        fault = rng.random((n + 1, m + 1)) < density
+        lat = Lattice(m, n, fault, rng.random((n + 1, m)) < density / 2,
+                      rng.random((n, m + 1)) < density / 2)
+        assert np.array_equal(dp.max_vertices_table(lat), numpy_max_turn_table(lat))

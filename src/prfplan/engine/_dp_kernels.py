@@ -20,11 +20,16 @@ from numba import njit
 
 @njit(cache=True, nogil=True)
 def max_turn_table(fault, br, bu, out):
-    """Fill ``out`` (``(n+1, m+1, 2)`` int16/int32) with max remaining turns; backward sweep.
+    """Fill ``out`` (C-contiguous ``(n+1, m+1, 2)`` int16/int32) with max remaining turns;
+    backward sweep.
 
-    Branch-free inner loop (selects instead of jumps: random faults would otherwise
+    Branch-free inner loop (masks instead of selects: random faults would otherwise
     mispredict); the top row and the right column are swept apart so the interior needs no
-    boundary tests, and the Right neighbour's value is carried in a register.
+    boundary tests, and the Right neighbour's value is carried in a register.  With ``U``
+    (``R``) the value after an Up (a Right) move, ``-1`` when that move is blocked, and
+    ``M = max(U, R)``: arriving by Up, the best is ``max(U, R + 1) = M + (R >= U)``;
+    by Right ``max(R, U + 1) = M + (U >= R)`` (a ``-1`` operand never wins unless both
+    are, and then ``M < 0`` marks the node infeasible) -- one maximum for both.
     """
     n = fault.shape[0] - 1
     m = fault.shape[1] - 1
@@ -37,6 +42,9 @@ def max_turn_table(fault, br, bu, out):
         fl = fault[n, i]
         out[n, i, 0] = -1 if fl else r1
         out[n, i, 1] = -1 if fl else right
+    f8 = fault.view(np.uint8)
+    br8 = br.view(np.uint8)
+    bu8 = bu.view(np.uint8)
     for j in range(n - 1, -1, -1):
         # right column i = m: only Up moves remain
         up = -1 if bu[j, m] else np.int32(out[j + 1, m, 0])
@@ -44,19 +52,20 @@ def max_turn_table(fault, br, bu, out):
         fl = fault[j, m]
         out[j, m, 0] = -1 if fl else up
         out[j, m, 1] = -1 if fl else u1
-        right = np.int32(out[j, m, 1])
+        right = np.int64(out[j, m, 1])
+        above = out[j + 1].reshape(-1)  # (i, d) at 2 i + d
+        row = out[j].reshape(-1)
+        faults = f8[j]
+        rights = br8[j]
+        ups = bu8[j]
         for i in range(m - 1, -1, -1):
-            up = -1 if bu[j, i] else np.int32(out[j + 1, i, 0])
-            right = -1 if br[j, i] else right
-            r1 = right + (right >= 0)  # -1 stays -1 (infeasible), else one more turn
-            u1 = up + (up >= 0)
-            a0 = max(up, r1)  # arrived by Up: Up is straight, Right turns
-            a1 = max(right, u1)  # arrived by Right
-            fl = fault[j, i]
-            a0 = -1 if fl else a0
-            a1 = -1 if fl else a1
-            out[j, i, 0] = a0
-            out[j, i, 1] = a1
+            U = np.int64(above[2 * i]) | -np.int64(ups[i])
+            R = right | -np.int64(rights[i])
+            M = U if U > R else R
+            bad = (M >> 63) | -np.int64(faults[i])  # all ones: infeasible
+            a1 = (M + np.int64(U >= R)) | bad
+            row[2 * i] = (M + np.int64(R >= U)) | bad
+            row[2 * i + 1] = a1
             right = a1
 
 
