@@ -19,17 +19,72 @@ from numba import njit
 
 
 @njit(cache=True, nogil=True)
+def _step(above0, upb, right, rightb, faultb):
+    """One interior node of the max table: ``(arrived by Up, arrived by Right)`` from the
+    Up neighbour's arrived-by-Up value ``above0``, the Right neighbour's arrived-by-Right
+    value ``right`` and the node's flags (0/1: Up edge blocked, Right edge blocked,
+    fault).
+
+    With ``U`` (``R``) the value after an Up (a Right) move, ``-1`` when that move is
+    blocked, and ``M = max(U, R)``: arriving by Up the best is ``max(U, R + 1) = M +
+    (R >= U)``, by Right ``max(R, U + 1) = M + (U >= R)`` (a ``-1`` operand never wins
+    unless both are, and then ``M < 0`` marks the node infeasible: all-ones masks, no
+    branches, which random faults would mispredict)."""
+    U = np.int64(above0) | -np.int64(upb)
+    R = right | -np.int64(rightb)
+    M = U if U > R else R
+    bad = (M >> 63) | -np.int64(faultb)
+    return (M + np.int64(R >= U)) | bad, (M + np.int64(U >= R)) | bad
+
+
+@njit(cache=True, nogil=True)
+def _right_column(fault, bu, out, j, m):
+    """Node ``(m, j)`` of the max table (``j < n``): only Up moves remain."""
+    up = -1 if bu[j, m] else np.int32(out[j + 1, m, 0])
+    u1 = up + (up >= 0)
+    fl = fault[j, m]
+    out[j, m, 0] = -1 if fl else up
+    out[j, m, 1] = -1 if fl else u1
+
+
+@njit(cache=True, nogil=True)
+def _one_row(above, row, faults, rights, ups, m):
+    """Row ``j`` of the max table left of the right column, from row ``j + 1``
+    (``above``, ``row``: the rows flattened, ``(i, d)`` at ``2 i + d``; flags of row j)."""
+    right = np.int64(row[2 * m + 1])
+    for i in range(m - 1, -1, -1):
+        a0, a1 = _step(above[2 * i], ups[i], right, rights[i], faults[i])
+        row[2 * i] = a0
+        row[2 * i + 1] = a1
+        right = a1
+
+
+@njit(cache=True, nogil=True)
+def _two_rows(above, row, fa, ra, ua, below, fb, rb, ub, m):
+    """Rows ``j`` (``row``) and ``j - 1`` (``below``) in one sweep: the lower row's node
+    takes its Up neighbour's value straight from the upper row's step, and the two chains
+    of Right neighbours overlap (see :func:`_one_row`)."""
+    right = np.int64(row[2 * m + 1])
+    right_b = np.int64(below[2 * m + 1])
+    for i in range(m - 1, -1, -1):
+        a0, a1 = _step(above[2 * i], ua[i], right, ra[i], fa[i])
+        row[2 * i] = a0
+        row[2 * i + 1] = a1
+        right = a1
+        b0, b1 = _step(a0, ub[i], right_b, rb[i], fb[i])
+        below[2 * i] = b0
+        below[2 * i + 1] = b1
+        right_b = b1
+
+
+@njit(cache=True, nogil=True)
 def max_turn_table(fault, br, bu, out):
     """Fill ``out`` (C-contiguous ``(n+1, m+1, 2)`` int16/int32) with max remaining turns;
-    backward sweep.
+    backward sweep, two rows at a time.
 
-    Branch-free inner loop (masks instead of selects: random faults would otherwise
-    mispredict); the top row and the right column are swept apart so the interior needs no
-    boundary tests, and the Right neighbour's value is carried in a register.  With ``U``
-    (``R``) the value after an Up (a Right) move, ``-1`` when that move is blocked, and
-    ``M = max(U, R)``: arriving by Up, the best is ``max(U, R + 1) = M + (R >= U)``;
-    by Right ``max(R, U + 1) = M + (U >= R)`` (a ``-1`` operand never wins unless both
-    are, and then ``M < 0`` marks the node infeasible) -- one maximum for both.
+    Branch-free interior (:func:`_step`); the top row and the right column are swept
+    apart so the interior needs no boundary tests, and the Right neighbour's value is
+    carried in a register.
     """
     n = fault.shape[0] - 1
     m = fault.shape[1] - 1
@@ -45,28 +100,16 @@ def max_turn_table(fault, br, bu, out):
     f8 = fault.view(np.uint8)
     br8 = br.view(np.uint8)
     bu8 = bu.view(np.uint8)
-    for j in range(n - 1, -1, -1):
-        # right column i = m: only Up moves remain
-        up = -1 if bu[j, m] else np.int32(out[j + 1, m, 0])
-        u1 = up + (up >= 0)
-        fl = fault[j, m]
-        out[j, m, 0] = -1 if fl else up
-        out[j, m, 1] = -1 if fl else u1
-        right = np.int64(out[j, m, 1])
-        above = out[j + 1].reshape(-1)  # (i, d) at 2 i + d
-        row = out[j].reshape(-1)
-        faults = f8[j]
-        rights = br8[j]
-        ups = bu8[j]
-        for i in range(m - 1, -1, -1):
-            U = np.int64(above[2 * i]) | -np.int64(ups[i])
-            R = right | -np.int64(rights[i])
-            M = U if U > R else R
-            bad = (M >> 63) | -np.int64(faults[i])  # all ones: infeasible
-            a1 = (M + np.int64(U >= R)) | bad
-            row[2 * i] = (M + np.int64(R >= U)) | bad
-            row[2 * i + 1] = a1
-            right = a1
+    j = n - 1
+    while j >= 1:
+        _right_column(fault, bu, out, j, m)
+        _right_column(fault, bu, out, j - 1, m)
+        _two_rows(out[j + 1].reshape(-1), out[j].reshape(-1), f8[j], br8[j], bu8[j],
+                  out[j - 1].reshape(-1), f8[j - 1], br8[j - 1], bu8[j - 1], m)
+        j -= 2
+    if j == 0:
+        _right_column(fault, bu, out, 0, m)
+        _one_row(out[1].reshape(-1), out[0].reshape(-1), f8[0], br8[0], bu8[0], m)
 
 
 @njit(cache=True, nogil=True)
