@@ -327,3 +327,31 @@ def test_verdict_with_a_known_clearance_keeps_the_verdict_and_the_least_clearanc
                 if not decide_only or ok:
                     assert np.float64(min(known, got)).tobytes() == \
                         np.float64(min(known, clearance)).tobytes()
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_split_fit_after_a_failed_unsplit_fit_equals_python_path(seed):
+    """The planner fits a leg unsplit, then split: the split fit skips the whole-curve
+    certification that just failed, and still equals the Python path bit for bit."""
+    from prfplan.curve import fused
+
+    rng = np.random.default_rng(400 + seed)
+    nodes, occ = _random_leg(rng, int(rng.integers(30, 120)))
+    checker = OccupancyChecker(occ)
+    required = float(rng.choice([0.0, 0.2]))
+    kw = dict(max_spacing=0.25, chunk_edges=int(rng.choice([4, 32])))
+    whole = fit_curve_occupancy(nodes, checker, required, 0.01, split=False, **kw)
+    if whole.ok:
+        return
+    assert fused._rejected_before(np.array(nodes, float), checker,
+                                  (required, 0.01, 0.25, True))
+    assert not fused._rejected_before(np.array(nodes, float) + 1e-9, checker,
+                                      (required, 0.01, 0.25, True))
+    assert not fused._rejected_before(np.array(nodes, float), OccupancyChecker(occ),
+                                      (required, 0.01, 0.25, True))
+    assert not fused._rejected_before(np.array(nodes, float), checker,
+                                      (required, 0.02, 0.25, True))
+    split = fit_curve_occupancy(nodes, checker, required, 0.01, split=True, **kw)
+    _assert_same(split, _python_fit(nodes, checker, required, 0.01, split=True, **kw))
+    for piece, shape in zip(split.pieces, split.shapes, strict=False):
+        assert shape == piece_metrics(piece)

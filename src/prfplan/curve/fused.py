@@ -28,6 +28,7 @@ Python bodies) the Python path is used, so the numbers never depend on which ran
 from __future__ import annotations
 
 import math
+import weakref
 
 import numba
 import numpy as np
@@ -434,9 +435,11 @@ def _push_chunks(P, edges, stack, depth_stack):  # pragma: no cover - compiled
 @numba.njit(cache=True, nogil=True)
 def _fit_kernel(P, occ, sat, ox, oy, c, horizon, outside, empty, required, tolerance,
                 max_spacing, max_depth, split, reject, chunk_edges,
-                glx, glw):  # noqa: C901 - one compiled loop; pragma: no cover
+                glx, glw, whole_rejected):  # noqa: C901 - one compiled loop; pragma: no cover
     """The loop of :func:`prfplan.curve.bcprf.fit_curve` over the control polygon ``P``
-    (``chunk_edges`` 0: None).
+    (``chunk_edges`` 0: None); ``whole_rejected``: the curve over all of ``P`` is known
+    not to certify (:func:`_rejected_before`), so its certification is skipped when its
+    outcome would only be split (more than 2 control points).
 
     Returns ``(controls, control offsets, samples, sample offsets, ok, clearance,
     fallback, lengths, kappas)``: the accepted pieces' control points and certified
@@ -461,9 +464,13 @@ def _fit_kernel(P, occ, sat, ox, oy, c, horizon, outside, empty, required, toler
     while len(stack):
         P = stack.pop()
         depth = depth_stack.pop()
-        ok, clearance, pts = _certify(P, tolerance, max_spacing, reject, occ, sat, ox, oy, c,
-                                      horizon, outside, empty, required,
-                                      split and P.shape[0] > 2, known)
+        if whole_rejected and depth == 0 and split and P.shape[0] > 2:
+            whole_rejected = False
+            ok, clearance, pts = False, -math.inf, P[:0].copy()  # split below, dropped
+        else:
+            ok, clearance, pts = _certify(P, tolerance, max_spacing, reject, occ, sat, ox,
+                                          oy, c, horizon, outside, empty, required,
+                                          split and P.shape[0] > 2, known)
         if ok or P.shape[0] <= 2 or not split:
             pieces.append(P)
             samples.append(pts)
@@ -597,11 +604,15 @@ def fit_curve_occupancy(control: np.ndarray, checker: OccupancyChecker, required
         return fit_curve(P, lambda pts, dev: checker.verdict(pts, required, dev), tolerance,
                          max_depth, split, max_spacing, chunk_edges,
                          (lambda pts: checker.collides_at(pts, required)) if reject else None)
+    terms = (float(required), float(tolerance), float(max_spacing), bool(reject))
     controls, control_off, points, point_off, oks, clearances, fallback, lengths, kappas = \
         _fit_kernel(P, checker.occupied, checker._sat, checker.origin[0], checker.origin[1],
                     checker.cell, checker.horizon, checker.outside_blocked, checker.empty,
-                    float(required), float(tolerance), float(max_spacing), int(max_depth),
-                    bool(split), bool(reject), int(chunk_edges or 0), _GL_X, _GL_W)
+                    terms[0], terms[1], terms[2], int(max_depth), bool(split), terms[3],
+                    int(chunk_edges or 0), _GL_X, _GL_W,
+                    bool(split) and _rejected_before(P, checker, terms))
+    if not split and not oks[0]:
+        _remember_rejected(P, checker, terms)
     controls.setflags(write=False)
     bounds = control_off.tolist()
     curves = tuple(trusted_curve(controls[a:b], copy=False)
@@ -611,6 +622,30 @@ def fit_curve_occupancy(control: np.ndarray, checker: OccupancyChecker, required
     shapes = tuple(zip(lengths.tolist(), kappas.tolist(), strict=True))
     return CurveFit(curves, bool(oks.all()), float(min(clearances.tolist())),
                     tuple(np.flatnonzero(fallback).tolist()), samples, shapes=shapes)
+
+
+#: ``(checker, (required, tolerance, max_spacing, reject), control)`` of the last whole
+#: curve that an unsplit fit did not certify (``checker`` weakly referenced).
+_last_rejected: tuple | None = None
+
+
+def _remember_rejected(P: np.ndarray, checker: OccupancyChecker, terms: tuple) -> None:
+    global _last_rejected
+    _last_rejected = (weakref.ref(checker), terms, P)
+
+
+def _rejected_before(P: np.ndarray, checker: OccupancyChecker, terms: tuple) -> bool:
+    """True when the whole curve over ``P`` was just fitted unsplit with the same checker
+    and terms and not certified: a split fit's first step (that same curve, whose verdict
+    the split mode's early stops do not change) is then known to fail.  The planner
+    tries a leg's best candidate unsplit and then splits it, so this skips a doomed
+    whole-curve certification of degree ~2000 per big leg."""
+    last = _last_rejected
+    if last is None:
+        return False
+    ref, known_terms, known = last
+    return (ref() is checker and known_terms == terms and known.shape == P.shape
+            and bool(np.array_equal(known, P)))
 
 
 def certify_pieces_occupancy(controls: list[np.ndarray], checker: OccupancyChecker,
