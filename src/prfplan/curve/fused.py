@@ -91,11 +91,17 @@ def _evaluate_pairs(A, ts, out_a, B, ss, out_b):  # noqa: C901 - pragma: no cove
 
     A point's weighted sums are chains of dependent multiplications and additions; two
     points' chains stepped together run in about the time of one.  Each number is made by
-    the kernel's operations in its order, so the points are the kernel's, bit for bit."""
+    the kernel's operations in its order, so the points are the kernel's, bit for bit.
+    The weight indices are unsigned (numba then adds no negative-index wrap-around to
+    the loops' array reads)."""
     N = A.shape[0] - 1
     M = B.shape[0] - 1
     aup, adown = _ratio_tables(N)
     bup, bdown = _ratio_tables(M)
+    top_a = np.uint64(N)
+    top_b = np.uint64(M)
+    one = np.uint64(1)
+    zero = np.uint64(0)
     for i in range(ts.shape[0]):
         t = ts[i]
         s = ss[i]
@@ -123,70 +129,70 @@ def _evaluate_pairs(A, ts, out_a, B, ss, out_b):  # noqa: C901 - pragma: no cove
         swb = 1.0
         wa = 1.0
         wb = 1.0
-        ka = ma
-        kb = mb
-        run_a = not fixed_a and ka < N
-        run_b = not fixed_b and kb < M
+        ka = np.uint64(ma)
+        kb = np.uint64(mb)
+        run_a = not fixed_a and ka < top_a
+        run_b = not fixed_b and kb < top_b
         while run_a and run_b:  # upwards from the modes
             wa *= aup[ka] * qa
             wb *= bup[kb] * qb
-            ka += 1
-            kb += 1
+            ka += one
+            kb += one
             swa += wa
             swb += wb
             xa += wa * A[ka, 0]
             xb += wb * B[kb, 0]
             ya += wa * A[ka, 1]
             yb += wb * B[kb, 1]
-            run_a = ka < N and not wa < WINDOW_TOL
-            run_b = kb < M and not wb < WINDOW_TOL
+            run_a = ka < top_a and not wa < WINDOW_TOL
+            run_b = kb < top_b and not wb < WINDOW_TOL
         while run_a:
             wa *= aup[ka] * qa
-            ka += 1
+            ka += one
             swa += wa
             xa += wa * A[ka, 0]
             ya += wa * A[ka, 1]
-            run_a = ka < N and not wa < WINDOW_TOL
+            run_a = ka < top_a and not wa < WINDOW_TOL
         while run_b:
             wb *= bup[kb] * qb
-            kb += 1
+            kb += one
             swb += wb
             xb += wb * B[kb, 0]
             yb += wb * B[kb, 1]
-            run_b = kb < M and not wb < WINDOW_TOL
+            run_b = kb < top_b and not wb < WINDOW_TOL
         wa = 1.0
         wb = 1.0
-        ka = ma
-        kb = mb
-        run_a = not fixed_a and ka > 0
-        run_b = not fixed_b and kb > 0
+        ka = np.uint64(ma)
+        kb = np.uint64(mb)
+        run_a = not fixed_a and ka > zero
+        run_b = not fixed_b and kb > zero
         while run_a and run_b:  # downwards
             wa *= adown[ka] * qia
             wb *= bdown[kb] * qib
-            ka -= 1
-            kb -= 1
+            ka -= one
+            kb -= one
             swa += wa
             swb += wb
             xa += wa * A[ka, 0]
             xb += wb * B[kb, 0]
             ya += wa * A[ka, 1]
             yb += wb * B[kb, 1]
-            run_a = ka > 0 and not wa < WINDOW_TOL
-            run_b = kb > 0 and not wb < WINDOW_TOL
+            run_a = ka > zero and not wa < WINDOW_TOL
+            run_b = kb > zero and not wb < WINDOW_TOL
         while run_a:
             wa *= adown[ka] * qia
-            ka -= 1
+            ka -= one
             swa += wa
             xa += wa * A[ka, 0]
             ya += wa * A[ka, 1]
-            run_a = ka > 0 and not wa < WINDOW_TOL
+            run_a = ka > zero and not wa < WINDOW_TOL
         while run_b:
             wb *= bdown[kb] * qib
-            kb -= 1
+            kb -= one
             swb += wb
             xb += wb * B[kb, 0]
             yb += wb * B[kb, 1]
-            run_b = kb > 0 and not wb < WINDOW_TOL
+            run_b = kb > zero and not wb < WINDOW_TOL
         if fixed_a:
             out_a[i, 0] = xa
             out_a[i, 1] = ya
