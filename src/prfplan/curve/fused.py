@@ -6,15 +6,22 @@ rejecter ``checker.collides_at(points, required)`` of an
 :class:`~prfplan.curve.occupancy.OccupancyChecker` -- the same pieces, splits, sample
 points, clearances and flags, bit for bit -- but the split recursion runs inside one numba
 kernel instead of one Python round trip (curve object, sampling, probe, coarse and fine
-evaluation, checker query) per piece.  The kernel calls the very kernels the Python path
-uses (:func:`~prfplan.curve.bcprf._sampling_kernel`, the serial Bezier evaluation
-:func:`~prfplan.curve.bezier._eval_kernel`, whose planar parallel twin gives the same
-numbers, and the checker's segment query), in the same order.  Two shortcuts skip work
-whose outcome is already known, so they change no answer (the tests compare every field):
-a segment or point with no blocked cell near its bounding box (one summed-area lookup,
-:func:`_far`) cannot lower the least distance found so far nor touch the interior, so its
-exact query is skipped; and a piece that is split when rejected stops checking at the first
-segment that proves a collision (its clearance is thrown away).
+evaluation, checker query) per piece.  It makes the numbers the Python path makes
+(:func:`~prfplan.curve.bcprf._sampling_kernel`, the Bezier evaluation of
+:func:`~prfplan.curve.bezier._eval_kernel` -- here two points' sums stepped together,
+:func:`_evaluate_pairs`, the same operations in the same order -- and the checker's
+segment query), in the same order.  Four shortcuts skip work whose outcome is already
+known, so they change no answer (the tests compare every field):
+
+* a segment or point with no blocked cell near its bounding box (one summed-area lookup,
+  :func:`_far`) cannot lower the least distance found so far nor touch the interior, so
+  its exact query is skipped, and the other queries search no farther than that distance;
+* a piece that is split when rejected stops checking at the first segment that proves a
+  collision (its clearance is thrown away);
+* only the least clearance of the kept pieces is returned, so a piece's search starts at
+  the distance that could still lower it or decide its verdict (:func:`_search_cap`);
+* a split fit right after the same curve failed an unsplit fit does not certify that
+  whole curve again (:func:`_rejected_before`).
 
 It also computes, in the same call, each piece's ``(arc length m, max |curvature| 1/m)``
 (:func:`~prfplan.curve.bcprf.piece_metrics`, the same numbers) when every piece was

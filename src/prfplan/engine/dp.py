@@ -291,8 +291,9 @@ def iter_sorted_paths(lattice: Lattice) -> Iterator[SortedEntry]:
       child) plus one, so each entry costs 2 pushes and 1 pop, O(log k) comparisons of
       O(L/8)-byte keys, and O(L) bytes to build the pushed keys;
     * the exact PRF ``rank`` (and the engine) of an entry is computed only when read
-      (:class:`SortedEntry`): O(L) big-integer steps (multiply/divide of an O(L)-bit
-      number by a small integer), O(L^2 / 64) machine words, about 1 ms for L = 2000;
+      (:class:`SortedEntry`): O(L) steps (multiply/divide of an O(L)-bit number by a
+      small integer), O(L^2 / 32) machine words, in compiled 32-bit limbs once numba is
+      set up (:mod:`prfplan.engine._rank_kernel`, about 0.25 ms for L = 2000);
     * memory O(k L) for the produced paths that still have unopened children.
 
     So the first k entries cost O(k (L + log k)) (amortised O(L + log k) per entry; the
