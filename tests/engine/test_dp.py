@@ -363,7 +363,8 @@ def test_max_table_on_bigger_random_lattices_equals_the_numpy_baseline():
     recurrence, with random faults and blocked edges, beyond the strategies' sizes."""
     rng = np.random.default_rng(12)
     for m, n, density in [(0, 40, 0.2), (40, 0, 0.2), (1, 1, 0.0), (57, 33, 0.0),
-                          (64, 64, 0.2), (90, 31, 0.35), (33, 120, 0.5)]:
+                          (64, 64, 0.2), (90, 31, 0.35), (33, 120, 0.5),
+                          (33000, 3, 0.05)]:  # the last one: an int32 table
         fault = rng.random((n + 1, m + 1)) < density
         lat = Lattice(m, n, fault, rng.random((n + 1, m)) < density / 2,
                       rng.random((n, m + 1)) < density / 2)
