@@ -237,27 +237,57 @@ def _flip_value(br, bu, T, moves, t, i, j, turns):
 
 
 @njit(cache=True, nogil=True)
-def _child_values(br, bu, T, moves, q, val):
-    """``val[t]`` (``q <= t < L = m + n``): the value of the child flipping move ``t`` (-1:
-    none); returns the largest value (-1 if no child)."""
-    L = val.shape[0]
+def _complete_with_children(fault, br, bu, T, moves, q, target, val):
+    """:func:`complete_path` of ``moves[q:]`` and, in the same walk, ``val[t]`` (``q <= t
+    < L``): the value of the child flipping move ``t`` (``-1``: none).  Returns ``(turns
+    of the whole path, largest child value or -1)``.
+
+    One walk instead of a completion and then a second pass: each step reads the table
+    near the path once, while its rows are still in cache."""
+    n = fault.shape[0] - 1
+    m = fault.shape[1] - 1
+    L = m + n
     i = 0
     j = 0
     turns = 0  # turns of moves[:t]
-    vmax = -1
-    for t in range(L):
-        if t >= q:
-            v = _flip_value(br, bu, T, moves, t, i, j, turns)
-            val[t] = v
-            if v > vmax:
-                vmax = v
+    for t in range(q):
         if t > 0 and moves[t] != moves[t - 1]:
             turns += 1
         if moves[t] == 0:
             j += 1
         else:
             i += 1
-    return vmax
+    d = -1
+    if q > 0:
+        d = moves[q - 1]
+    cur = target
+    vmax = -1
+    for t in range(q, L):
+        moved = False  # the greedy move of complete_path
+        if j < n and not bu[j, i]:
+            v = T[j + 1, i, 0]
+            if v >= 0:
+                add = 1 if d == 1 else 0
+                if v + add == cur:
+                    moves[t] = 0
+                    moved = True
+        if not moved:
+            moves[t] = 1  # the table guarantees Right attains the value here
+        v = _flip_value(br, bu, T, moves, t, i, j, turns)
+        val[t] = v
+        if v > vmax:
+            vmax = v
+        if moved:
+            j += 1
+            cur = T[j, i, 0]
+            turns += 1 if d == 1 else 0
+            d = 0
+        else:
+            cur = T[j, i + 1, 1]
+            i += 1
+            turns += 1 if d == 0 else 0
+            d = 1
+    return turns, vmax
 
 
 @njit(cache=True, nogil=True)
@@ -307,9 +337,8 @@ def expand(fault, br, bu, T, moves, q, target, child_t, child_v):
     so the whole call is O(L).  Returns ``(turns of p, number of children)``.
     """
     L = fault.shape[0] + fault.shape[1] - 2  # m + n
-    total = complete_path(fault, br, bu, T, moves, q, target)
     val = np.full(L, -1, np.int64)  # values of the children by t (-1 = none)
-    vmax = _child_values(br, bu, T, moves, q, val)
+    total, vmax = _complete_with_children(fault, br, bu, T, moves, q, target, val)
     order = np.empty(L, np.int64)
     k = _lexicographic_children(moves, val, q, order)
     if k == 0:
