@@ -355,3 +355,42 @@ def test_split_fit_after_a_failed_unsplit_fit_equals_python_path(seed):
     _assert_same(split, _python_fit(nodes, checker, required, 0.01, split=True, **kw))
     for piece, shape in zip(split.pieces, split.shapes, strict=False):
         assert shape == piece_metrics(piece)
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_certify_before_the_coarse_test_keeps_every_answer(seed):
+    """A piece that is split when rejected is certified before its coarse points are
+    tested; the verdict, and when certified the clearance and samples, equal the
+    coarse-test-first order (``decide_only=False``), and a certified margin proves the
+    coarse points clear (:func:`prfplan.curve.fused._coarse_clear`)."""
+    from prfplan.curve.bcprf import _sampling_kernel
+    from prfplan.curve.fused import _certify, _coarse_clear, _collides, _evaluate
+
+    rng = np.random.default_rng(500 + seed)
+    rows, cols = (int(v) for v in rng.integers(8, 40, size=2))
+    occ = rng.random((rows, cols)) < rng.uniform(0.02, 0.3)
+    cell = float(rng.choice([1.0, 0.05]))
+    origin = rng.uniform(-3, 3, 2)
+    checker = OccupancyChecker(occ, cell=cell, origin=origin,
+                               outside_blocked=bool(rng.integers(0, 2)))
+    args = (checker.occupied, checker._sat, checker.origin[0], checker.origin[1], cell,
+            checker.horizon, checker.outside_blocked, checker.empty)
+    clear = long = 0
+    for piece in _random_pieces(rng, cols, rows, cell, origin, 60):
+        P = np.ascontiguousarray(piece.control)
+        if len(P) < 3:
+            continue
+        required = float(rng.choice([0.0, 0.0, 0.1 * cell]))
+        tolerance = float(rng.choice([cell / 20, cell / 2000]))
+        long += _sampling_kernel(P, tolerance, cell / 4)[0] > 64  # the coarse test runs
+        fast = _certify(P, tolerance, cell / 4, True, *args, required, True, np.inf)
+        slow = _certify(P, tolerance, cell / 4, True, *args, required, False, np.inf)
+        assert fast[0] == slow[0]
+        if slow[0]:
+            assert np.float64(fast[1]).tobytes() == np.float64(slow[1]).tobytes()
+            assert np.array_equal(fast[2], slow[2])
+            if _coarse_clear(P, slow[1], required, cell):
+                clear += 1
+                coarse = _evaluate(P, _unit_grid(min(len(slow[2]), 32 + len(P) - 1)))
+                assert not _collides(coarse, *args[:5], args[6], args[7], required)
+    assert long >= 5 and clear  # the reordered path ran, and its shortcut was taken

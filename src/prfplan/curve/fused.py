@@ -10,7 +10,7 @@ evaluation, checker query) per piece.  It makes the numbers the Python path make
 (:func:`~prfplan.curve.bcprf._sampling_kernel`, the Bezier evaluation of
 :func:`~prfplan.curve.bezier._eval_kernel` -- here two points' sums stepped together,
 :func:`_evaluate_pairs`, the same operations in the same order -- and the checker's
-segment query), in the same order.  Four shortcuts skip work whose outcome is already
+segment query), in the same order.  Five shortcuts skip work whose outcome is already
 known, so they change no answer (the tests compare every field):
 
 * a segment or point with no blocked cell near its bounding box (one summed-area lookup,
@@ -21,7 +21,9 @@ known, so they change no answer (the tests compare every field):
 * only the least clearance of the kept pieces is returned, so a piece's search starts at
   the distance that could still lower it or decide its verdict (:func:`_search_cap`);
 * a split fit right after the same curve failed an unsplit fit does not certify that
-  whole curve again (:func:`_rejected_before`).
+  whole curve again (:func:`_rejected_before`);
+* a piece that is split when rejected is certified before its coarse points are
+  tested, and a certified margin proves them clear (:func:`_coarse_clear`).
 
 It also computes, in the same call, each piece's ``(arc length m, max |curvature| 1/m)``
 (:func:`~prfplan.curve.bcprf.piece_metrics`, the same numbers) when every piece was
@@ -343,12 +345,31 @@ def _verdict(pts, deviation, occ, sat, ox, oy, c, horizon, outside, empty,
 
 
 @numba.njit(cache=True, nogil=True)
+def _coarse_clear(P, clearance, required, c):  # pragma: no cover - compiled
+    """True when a certified ``clearance`` (m) of the curve over ``P`` leaves no point of
+    the curve, as evaluated, closer than ``required`` to the blocked region nor within the
+    interior test's tolerance of it: every curve point lies within the deviation bound of
+    the certified polyline, whose segments are at least ``clearance + deviation`` away;
+    the margin ``1e-5`` cell (ten times that tolerance) plus ``1e-9`` of the largest
+    coordinate covers the rounding of the evaluation and of the distances."""
+    size = 0.0
+    for k in range(P.shape[0]):
+        size = max(size, abs(P[k, 0]), abs(P[k, 1]))
+    return clearance >= required + 1e-5 * c + 1e-9 * size
+
+
+@numba.njit(cache=True, nogil=True)
 def _certify(P, tolerance, max_spacing, reject, occ, sat, ox, oy, c, horizon, outside,
              empty, required, decide_only, known):  # pragma: no cover - compiled
     """:func:`prfplan.curve.bcprf.certify_piece` (with the compiled probe):
     ``(ok, clearance m or -inf, sample points)``; ``decide_only``, ``known``: see
     :func:`_verdict` (for a piece that is split when rejected; the least clearance of the
-    pieces kept so far)."""
+    pieces kept so far).
+
+    A piece that is split when rejected (``decide_only``) is certified before its coarse
+    points are tested: a rejection is only split, whichever test made it, and a verdict
+    with room to spare (:func:`_coarse_clear`) proves that no coarse point collides, so
+    the coarse test is run only when the margin is thin -- the same answer either way."""
     samples, deviation = _sampling_kernel(P, tolerance, max_spacing)
     degree = P.shape[0] - 1
     if reject and samples > 64:
@@ -358,6 +379,16 @@ def _certify(P, tolerance, max_spacing, reject, occ, sat, ox, oy, c, horizon, ou
             probe = _evaluate(P, ts[::PROBE_STRIDE].copy())
             if _collides(probe, occ, sat, ox, oy, c, outside, empty, required):
                 return False, -math.inf, probe
+        if decide_only:
+            points = _evaluate(P, _unit_grid(samples))
+            ok, clearance = _verdict(points, deviation, occ, sat, ox, oy, c, horizon,
+                                     outside, empty, required, True, known)
+            if not ok or _coarse_clear(P, clearance, required, c):
+                return ok, clearance, points
+            coarse = _evaluate(P, ts)
+            if _collides(coarse, occ, sat, ox, oy, c, outside, empty, required):
+                return False, -math.inf, coarse
+            return ok, clearance, points
         coarse = _evaluate(P, ts)
         if _collides(coarse, occ, sat, ox, oy, c, outside, empty, required):
             return False, -math.inf, coarse
