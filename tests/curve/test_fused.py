@@ -250,3 +250,147 @@ def test_batch_certification_of_long_pieces_equals_piece_by_piece():
         assert (ok, np.float64(clearance).tobytes()) == \
             (bool(want[0]), np.float64(want[1]).tobytes())
         assert np.array_equal(points, want[2])
+
+
+def test_paired_evaluation_equals_the_kernel():
+    """:func:`prfplan.curve.fused._evaluate_pairs` (two points' sums stepped together) and
+    :func:`_evaluate` give :func:`_eval_kernel`'s points bit for bit: ends, degree 0 and 1,
+    windows cut by the tolerance (high degree near the ends), odd and even counts."""
+    from prfplan.curve.fused import _evaluate, _evaluate_pairs
+
+    rng = np.random.default_rng(21)
+    for degree_a, degree_b in [(0, 0), (0, 5), (1, 1), (2, 40), (33, 31), (200, 3), (900, 899)]:
+        A = np.cumsum(rng.normal(size=(degree_a + 1, 2)), axis=0)
+        B = np.cumsum(rng.normal(size=(degree_b + 1, 2)), axis=0)
+        ts = np.concatenate(([0.0, 1.0, 1e-9, 1 - 1e-9], rng.random(60),
+                             np.linspace(0, 1, 37)))
+        ss = rng.permutation(ts)
+        got_a, got_b = np.empty((ts.size, 2)), np.empty((ts.size, 2))
+        _evaluate_pairs(A, ts, got_a, B, ss, got_b)
+        want_a, want_b = np.empty((ts.size, 2)), np.empty((ts.size, 2))
+        _eval_kernel(A, ts, WINDOW_TOL, want_a)
+        _eval_kernel(B, ss, WINDOW_TOL, want_b)
+        assert np.array_equal(got_a, want_a) and np.array_equal(got_b, want_b)
+        for count in (0, 1, 2, 7, 64):
+            grid = _unit_grid(count) if count else np.zeros(0)
+            want = np.empty((count, 2))
+            if count:
+                _eval_kernel(A, grid, WINDOW_TOL, want)
+            assert np.array_equal(_evaluate(A, grid), want)
+
+
+def test_fused_piece_metrics_equal_the_kernel():
+    from prfplan.curve.bcprf import _piece_metrics_kernel
+    from prfplan.curve.bezier import _GL_W, _GL_X
+    from prfplan.curve.fused import _shape
+
+    rng = np.random.default_rng(22)
+    for degree in [1, 2, 3, 5, 9, 17, 33, 64, 150]:
+        for _ in range(5):
+            P = np.cumsum(rng.random((degree + 1, 2)) * rng.uniform(0.01, 3), axis=0)
+            got = _shape(P, _GL_X, _GL_W)
+            if degree == 1:
+                assert got == (float(np.hypot(*(P[1] - P[0]))), 0.0)
+                continue
+            want = _piece_metrics_kernel(P, max(4, (degree + 1) // 2), _GL_X, _GL_W)
+            assert np.float64(got[0]).tobytes() == np.float64(want[0]).tobytes()
+            assert np.float64(got[1]).tobytes() == np.float64(want[1]).tobytes()
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_verdict_with_a_known_clearance_keeps_the_verdict_and_the_least_clearance(seed):
+    """With ``known`` (the least clearance of the pieces kept so far) the verdict searches
+    only what can change it: the same ``ok``, and ``min(known, clearance)`` bit for bit."""
+    from prfplan.curve.fused import _verdict
+
+    rng = np.random.default_rng(300 + seed)
+    rows, cols = (int(v) for v in rng.integers(4, 40, size=2))
+    occ = rng.random((rows, cols)) < rng.uniform(0.05, 0.4)
+    cell = float(rng.choice([1.0, 0.05]))
+    origin = rng.uniform(-3, 3, 2)
+    checker = OccupancyChecker(occ, cell=cell, origin=origin,
+                               outside_blocked=bool(rng.integers(0, 2)))
+    args = (checker.occupied, checker._sat, checker.origin[0], checker.origin[1], cell,
+            checker.horizon, checker.outside_blocked, checker.empty)
+    for _ in range(60):
+        start = origin + cell * rng.uniform(0, [cols, rows])
+        steps = rng.normal(0, 0.1 * cell, size=(int(rng.integers(2, 40)), 2))
+        pts = np.ascontiguousarray(start + np.cumsum(steps, axis=0))
+        required = float(rng.choice([0.0, 0.0, 0.1 * cell, 0.3 * cell]))
+        deviation = float(rng.choice([0.0, 1e-3 * cell, 0.0123 * cell]))
+        ok, clearance = _verdict(pts, deviation, *args, required, False)
+        for known in (clearance, np.nextafter(clearance, -np.inf), np.nextafter(clearance, np.inf),
+                      clearance - 0.3 * cell, clearance + 0.3 * cell, required, -np.inf, 0.0):
+            for decide_only in (False, True):
+                got_ok, got = _verdict(pts, deviation, *args, required, decide_only, known)
+                assert got_ok == ok
+                if not decide_only or ok:
+                    assert np.float64(min(known, got)).tobytes() == \
+                        np.float64(min(known, clearance)).tobytes()
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_split_fit_after_a_failed_unsplit_fit_equals_python_path(seed):
+    """The planner fits a leg unsplit, then split: the split fit skips the whole-curve
+    certification that just failed, and still equals the Python path bit for bit."""
+    from prfplan.curve import fused
+
+    rng = np.random.default_rng(400 + seed)
+    nodes, occ = _random_leg(rng, int(rng.integers(30, 120)))
+    checker = OccupancyChecker(occ)
+    required = float(rng.choice([0.0, 0.2]))
+    kw = dict(max_spacing=0.25, chunk_edges=int(rng.choice([4, 32])))
+    whole = fit_curve_occupancy(nodes, checker, required, 0.01, split=False, **kw)
+    if whole.ok:
+        return
+    assert fused._rejected_before(np.array(nodes, float), checker,
+                                  (required, 0.01, 0.25, True))
+    assert not fused._rejected_before(np.array(nodes, float) + 1e-9, checker,
+                                      (required, 0.01, 0.25, True))
+    assert not fused._rejected_before(np.array(nodes, float), OccupancyChecker(occ),
+                                      (required, 0.01, 0.25, True))
+    assert not fused._rejected_before(np.array(nodes, float), checker,
+                                      (required, 0.02, 0.25, True))
+    split = fit_curve_occupancy(nodes, checker, required, 0.01, split=True, **kw)
+    _assert_same(split, _python_fit(nodes, checker, required, 0.01, split=True, **kw))
+    for piece, shape in zip(split.pieces, split.shapes, strict=False):
+        assert shape == piece_metrics(piece)
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_certify_before_the_coarse_test_keeps_every_answer(seed):
+    """A piece that is split when rejected is certified before its coarse points are
+    tested; the verdict, and when certified the clearance and samples, equal the
+    coarse-test-first order (``decide_only=False``), and a certified margin proves the
+    coarse points clear (:func:`prfplan.curve.fused._coarse_clear`)."""
+    from prfplan.curve.bcprf import _sampling_kernel
+    from prfplan.curve.fused import _certify, _coarse_clear, _collides, _evaluate
+
+    rng = np.random.default_rng(500 + seed)
+    rows, cols = (int(v) for v in rng.integers(8, 40, size=2))
+    occ = rng.random((rows, cols)) < rng.uniform(0.02, 0.3)
+    cell = float(rng.choice([1.0, 0.05]))
+    origin = rng.uniform(-3, 3, 2)
+    checker = OccupancyChecker(occ, cell=cell, origin=origin,
+                               outside_blocked=bool(rng.integers(0, 2)))
+    args = (checker.occupied, checker._sat, checker.origin[0], checker.origin[1], cell,
+            checker.horizon, checker.outside_blocked, checker.empty)
+    clear = long = 0
+    for piece in _random_pieces(rng, cols, rows, cell, origin, 60):
+        P = np.ascontiguousarray(piece.control)
+        if len(P) < 3:
+            continue
+        required = float(rng.choice([0.0, 0.0, 0.1 * cell]))
+        tolerance = float(rng.choice([cell / 20, cell / 2000]))
+        long += _sampling_kernel(P, tolerance, cell / 4)[0] > 64  # the coarse test runs
+        fast = _certify(P, tolerance, cell / 4, True, *args, required, True, np.inf)
+        slow = _certify(P, tolerance, cell / 4, True, *args, required, False, np.inf)
+        assert fast[0] == slow[0]
+        if slow[0]:
+            assert np.float64(fast[1]).tobytes() == np.float64(slow[1]).tobytes()
+            assert np.array_equal(fast[2], slow[2])
+            if _coarse_clear(P, slow[1], required, cell):
+                clear += 1
+                coarse = _evaluate(P, _unit_grid(min(len(slow[2]), 32 + len(P) - 1)))
+                assert not _collides(coarse, *args[:5], args[6], args[7], required)
+    assert long >= 5 and clear  # the reordered path ran, and its shortcut was taken

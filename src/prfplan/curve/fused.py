@@ -6,15 +6,24 @@ rejecter ``checker.collides_at(points, required)`` of an
 :class:`~prfplan.curve.occupancy.OccupancyChecker` -- the same pieces, splits, sample
 points, clearances and flags, bit for bit -- but the split recursion runs inside one numba
 kernel instead of one Python round trip (curve object, sampling, probe, coarse and fine
-evaluation, checker query) per piece.  The kernel calls the very kernels the Python path
-uses (:func:`~prfplan.curve.bcprf._sampling_kernel`, the serial Bezier evaluation
-:func:`~prfplan.curve.bezier._eval_kernel`, whose planar parallel twin gives the same
-numbers, and the checker's segment query), in the same order.  Two shortcuts skip work
-whose outcome is already known, so they change no answer (the tests compare every field):
-a segment or point with no blocked cell near its bounding box (one summed-area lookup,
-:func:`_far`) cannot lower the least distance found so far nor touch the interior, so its
-exact query is skipped; and a piece that is split when rejected stops checking at the first
-segment that proves a collision (its clearance is thrown away).
+evaluation, checker query) per piece.  It makes the numbers the Python path makes
+(:func:`~prfplan.curve.bcprf._sampling_kernel`, the Bezier evaluation of
+:func:`~prfplan.curve.bezier._eval_kernel` -- here two points' sums stepped together,
+:func:`_evaluate_pairs`, the same operations in the same order -- and the checker's
+segment query), in the same order.  Five shortcuts skip work whose outcome is already
+known, so they change no answer (the tests compare every field):
+
+* a segment or point with no blocked cell near its bounding box (one summed-area lookup,
+  :func:`_far`) cannot lower the least distance found so far nor touch the interior, so
+  its exact query is skipped, and the other queries search no farther than that distance;
+* a piece that is split when rejected stops checking at the first segment that proves a
+  collision (its clearance is thrown away);
+* only the least clearance of the kept pieces is returned, so a piece's search starts at
+  the distance that could still lower it or decide its verdict (:func:`_search_cap`);
+* a split fit right after the same curve failed an unsplit fit does not certify that
+  whole curve again (:func:`_rejected_before`);
+* a piece that is split when rejected is certified before its coarse points are
+  tested, and a certified margin proves them clear (:func:`_coarse_clear`).
 
 It also computes, in the same call, each piece's ``(arc length m, max |curvature| 1/m)``
 (:func:`~prfplan.curve.bcprf.piece_metrics`, the same numbers) when every piece was
@@ -28,6 +37,7 @@ Python bodies) the Python path is used, so the numbers never depend on which ran
 from __future__ import annotations
 
 import math
+import weakref
 
 import numba
 import numpy as np
@@ -36,7 +46,6 @@ from prfplan.curve.bcprf import (
     PROBE_STRIDE,
     CurveFit,
     _compiled,
-    _piece_metrics_kernel,
     _sampling_kernel,
     fit_curve,
 )
@@ -46,6 +55,7 @@ from prfplan.curve.bezier import (
     PARALLEL_SAMPLES,
     WINDOW_TOL,
     _eval_kernel,
+    _speed_curvature_kernel,
     trusted_curve,
 )
 from prfplan.curve.occupancy import _TOL, OccupancyChecker, _cell_index, _query
@@ -71,10 +81,153 @@ def _unit_grid(samples):  # pragma: no cover - compiled
 
 
 @numba.njit(cache=True, nogil=True)
+def _ratio_tables(N):  # pragma: no cover - compiled
+    """``(up, down)``: ``up[k] = C(N, k+1) / C(N, k)``, ``down[k] = C(N, k-1) / C(N, k)``,
+    the ratios of :func:`~prfplan.curve.bezier._eval_kernel` (the same divisions)."""
+    up = np.empty(max(N, 1))
+    down = np.empty(N + 1)
+    for k in range(N):
+        up[k] = (N - k) / (k + 1.0)
+    for k in range(1, N + 1):
+        down[k] = k / (N - k + 1.0)
+    return up, down
+
+
+@numba.njit(cache=True, nogil=True)
+def _evaluate_pairs(A, ts, out_a, B, ss, out_b):  # noqa: C901 - pragma: no cover
+    """``_eval_kernel(A, ts, WINDOW_TOL, out_a)`` and ``_eval_kernel(B, ss, WINDOW_TOL,
+    out_b)`` of two planar curves (``ts``, ``ss`` of one length), a point of each at a time.
+
+    A point's weighted sums are chains of dependent multiplications and additions; two
+    points' chains stepped together run in about the time of one.  Each number is made by
+    the kernel's operations in its order, so the points are the kernel's, bit for bit.
+    The weight indices are unsigned (numba then adds no negative-index wrap-around to
+    the loops' array reads)."""
+    N = A.shape[0] - 1
+    M = B.shape[0] - 1
+    aup, adown = _ratio_tables(N)
+    bup, bdown = _ratio_tables(M)
+    top_a = np.uint64(N)
+    top_b = np.uint64(M)
+    one = np.uint64(1)
+    zero = np.uint64(0)
+    for i in range(ts.shape[0]):
+        t = ts[i]
+        s = ss[i]
+        # the ends (and a degree-0 curve) are control points, as in the kernel
+        fixed_a = N == 0 or t == 0.0 or t == 1.0
+        fixed_b = M == 0 or s == 0.0 or s == 1.0
+        qa = qia = qb = qib = 1.0
+        ma = N if (N > 0 and t == 1.0) else 0
+        mb = M if (M > 0 and s == 1.0) else 0
+        if not fixed_a:
+            u = 1.0 - t
+            qa = t / u
+            qia = u / t
+            ma = min(int((N + 1) * t), N)
+        if not fixed_b:
+            u = 1.0 - s
+            qb = s / u
+            qib = u / s
+            mb = min(int((M + 1) * s), M)
+        xa = A[ma, 0]
+        ya = A[ma, 1]
+        xb = B[mb, 0]
+        yb = B[mb, 1]
+        swa = 1.0
+        swb = 1.0
+        wa = 1.0
+        wb = 1.0
+        ka = np.uint64(ma)
+        kb = np.uint64(mb)
+        run_a = not fixed_a and ka < top_a
+        run_b = not fixed_b and kb < top_b
+        while run_a and run_b:  # upwards from the modes
+            wa *= aup[ka] * qa
+            wb *= bup[kb] * qb
+            ka += one
+            kb += one
+            swa += wa
+            swb += wb
+            xa += wa * A[ka, 0]
+            xb += wb * B[kb, 0]
+            ya += wa * A[ka, 1]
+            yb += wb * B[kb, 1]
+            run_a = ka < top_a and not wa < WINDOW_TOL
+            run_b = kb < top_b and not wb < WINDOW_TOL
+        while run_a:
+            wa *= aup[ka] * qa
+            ka += one
+            swa += wa
+            xa += wa * A[ka, 0]
+            ya += wa * A[ka, 1]
+            run_a = ka < top_a and not wa < WINDOW_TOL
+        while run_b:
+            wb *= bup[kb] * qb
+            kb += one
+            swb += wb
+            xb += wb * B[kb, 0]
+            yb += wb * B[kb, 1]
+            run_b = kb < top_b and not wb < WINDOW_TOL
+        wa = 1.0
+        wb = 1.0
+        ka = np.uint64(ma)
+        kb = np.uint64(mb)
+        run_a = not fixed_a and ka > zero
+        run_b = not fixed_b and kb > zero
+        while run_a and run_b:  # downwards
+            wa *= adown[ka] * qia
+            wb *= bdown[kb] * qib
+            ka -= one
+            kb -= one
+            swa += wa
+            swb += wb
+            xa += wa * A[ka, 0]
+            xb += wb * B[kb, 0]
+            ya += wa * A[ka, 1]
+            yb += wb * B[kb, 1]
+            run_a = ka > zero and not wa < WINDOW_TOL
+            run_b = kb > zero and not wb < WINDOW_TOL
+        while run_a:
+            wa *= adown[ka] * qia
+            ka -= one
+            swa += wa
+            xa += wa * A[ka, 0]
+            ya += wa * A[ka, 1]
+            run_a = ka > zero and not wa < WINDOW_TOL
+        while run_b:
+            wb *= bdown[kb] * qib
+            kb -= one
+            swb += wb
+            xb += wb * B[kb, 0]
+            yb += wb * B[kb, 1]
+            run_b = kb > zero and not wb < WINDOW_TOL
+        if fixed_a:
+            out_a[i, 0] = xa
+            out_a[i, 1] = ya
+        else:
+            out_a[i, 0] = xa / swa
+            out_a[i, 1] = ya / swa
+        if fixed_b:
+            out_b[i, 0] = xb
+            out_b[i, 1] = yb
+        else:
+            out_b[i, 0] = xb / swb
+            out_b[i, 1] = yb / swb
+
+
+@numba.njit(cache=True, nogil=True)
 def _evaluate(P, ts):  # pragma: no cover - compiled
-    out = np.empty((ts.shape[0], 2))
-    if ts.shape[0]:
-        _eval_kernel(P, ts, WINDOW_TOL, out)
+    """``_eval_kernel(P, ts, WINDOW_TOL, out)`` of a planar ``P``: the same points, two
+    parameters at a time (:func:`_evaluate_pairs`)."""
+    S = ts.shape[0]
+    out = np.empty((S, 2))
+    half = S // 2
+    if half:
+        _evaluate_pairs(P, ts[0:2 * half:2], out[0:2 * half:2], P, ts[1:2 * half:2],
+                        out[1:2 * half:2])
+    if S % 2:
+        _eval_kernel(P, ts[S - 1:], WINDOW_TOL, out[S - 1:])
     return out
 
 
@@ -127,32 +280,57 @@ def _collides(pts, occ, sat, ox, oy, c, outside, empty, required):  # pragma: no
 
 
 @numba.njit(cache=True, nogil=True)
+def _search_cap(required, deviation, known, h):  # pragma: no cover - compiled
+    """The least distance (m) a piece's verdict has to resolve exactly, given ``known``:
+    the least clearance of the pieces already kept (``inf``: none, or every piece's own
+    clearance is wanted).
+
+    Its result counts only through ``min(known, clearance)`` and ``clearance >= required``;
+    a least distance ``d >= K`` gives ``clearance = d - deviation >= max(known,
+    required)`` (the subtraction rounds monotonically, and ``K`` is stepped up until its own
+    difference clears both), which decides both.  So the search may start at ``K``
+    instead of ``h``: a piece with nothing nearer than ``K`` returns ``K - deviation``
+    (a clearance that changes neither answer), any nearer distance is found exactly."""
+    if known == math.inf:
+        return h
+    target = max(known, required)
+    k = target + deviation
+    while k - deviation < target:
+        k = np.nextafter(k, math.inf)
+    return min(k, h)
+
+
+@numba.njit(cache=True, nogil=True)
 def _verdict(pts, deviation, occ, sat, ox, oy, c, horizon, outside, empty,
-             required, decide_only):  # pragma: no cover - compiled
+             required, decide_only, known=math.inf):  # pragma: no cover - compiled
     """:meth:`OccupancyChecker.verdict`: ``(ok, certified clearance m)``.
 
     With ``decide_only`` only ``ok`` counts (the caller drops the clearance of a rejected
     piece): the search stops at the first segment that proves a collision, and then
-    returns a clearance below ``required`` that is not the least one.
+    returns a clearance below ``required`` that is not the least one.  With ``known``
+    (see :func:`_search_cap`) only ``ok`` and ``min(known, clearance)`` count.
 
     The clearance is the least segment distance (each clamped to the horizon ``h``): a
     segment :func:`_far` by more than the least distance found so far (which starts at
-    ``h``) cannot lower it, and (farther than the interior test's tolerance too) meets no
-    interior, so its query is skipped -- the same minimum and verdict."""
+    ``h``, or the cap of ``known``) cannot lower it, and (farther than the interior test's
+    tolerance too) meets no interior, so its query is skipped; the query of any other
+    segment is capped at that distance too (a distance below the cap is found exactly,
+    and so is a meeting with the interior) -- the same minimum and verdict."""
     h = max(horizon, required + deviation + c)
     want_inside = required == 0.0
-    best = h
     floor = 2.0 * _TOL * c
     inside = False
     stop = required + deviation if decide_only and not empty else -1.0
+    best = max(_search_cap(required, deviation, known, h), stop)  # a collision is found
     for s in range(pts.shape[0] - 1):
         ax = pts[s, 0]
         ay = pts[s, 1]
         bx = pts[s + 1, 0]
         by = pts[s + 1, 1]
-        if _far(ax, ay, bx, by, max(best, floor), sat, ox, oy, c, outside):
+        cap = max(best, floor)
+        if _far(ax, ay, bx, by, cap, sat, ox, oy, c, outside):
             continue
-        d, _ci, ins = _query(ax, ay, bx, by, occ, sat, ox, oy, c, h, outside, want_inside,
+        d, _ci, ins = _query(ax, ay, bx, by, occ, sat, ox, oy, c, cap, outside, want_inside,
                              stop)
         if d < best:
             best = d
@@ -167,11 +345,31 @@ def _verdict(pts, deviation, occ, sat, ox, oy, c, horizon, outside, empty,
 
 
 @numba.njit(cache=True, nogil=True)
+def _coarse_clear(P, clearance, required, c):  # pragma: no cover - compiled
+    """True when a certified ``clearance`` (m) of the curve over ``P`` leaves no point of
+    the curve, as evaluated, closer than ``required`` to the blocked region nor within the
+    interior test's tolerance of it: every curve point lies within the deviation bound of
+    the certified polyline, whose segments are at least ``clearance + deviation`` away;
+    the margin ``1e-5`` cell (ten times that tolerance) plus ``1e-9`` of the largest
+    coordinate covers the rounding of the evaluation and of the distances."""
+    size = 0.0
+    for k in range(P.shape[0]):
+        size = max(size, abs(P[k, 0]), abs(P[k, 1]))
+    return clearance >= required + 1e-5 * c + 1e-9 * size
+
+
+@numba.njit(cache=True, nogil=True)
 def _certify(P, tolerance, max_spacing, reject, occ, sat, ox, oy, c, horizon, outside,
-             empty, required, decide_only):  # pragma: no cover - compiled
+             empty, required, decide_only, known):  # pragma: no cover - compiled
     """:func:`prfplan.curve.bcprf.certify_piece` (with the compiled probe):
-    ``(ok, clearance m or -inf, sample points)``; ``decide_only``: see :func:`_verdict`
-    (for a piece that is split when rejected)."""
+    ``(ok, clearance m or -inf, sample points)``; ``decide_only``, ``known``: see
+    :func:`_verdict` (for a piece that is split when rejected; the least clearance of the
+    pieces kept so far).
+
+    A piece that is split when rejected (``decide_only``) is certified before its coarse
+    points are tested: a rejection is only split, whichever test made it, and a verdict
+    with room to spare (:func:`_coarse_clear`) proves that no coarse point collides, so
+    the coarse test is run only when the margin is thin -- the same answer either way."""
     samples, deviation = _sampling_kernel(P, tolerance, max_spacing)
     degree = P.shape[0] - 1
     if reject and samples > 64:
@@ -181,12 +379,22 @@ def _certify(P, tolerance, max_spacing, reject, occ, sat, ox, oy, c, horizon, ou
             probe = _evaluate(P, ts[::PROBE_STRIDE].copy())
             if _collides(probe, occ, sat, ox, oy, c, outside, empty, required):
                 return False, -math.inf, probe
+        if decide_only:
+            points = _evaluate(P, _unit_grid(samples))
+            ok, clearance = _verdict(points, deviation, occ, sat, ox, oy, c, horizon,
+                                     outside, empty, required, True, known)
+            if not ok or _coarse_clear(P, clearance, required, c):
+                return ok, clearance, points
+            coarse = _evaluate(P, ts)
+            if _collides(coarse, occ, sat, ox, oy, c, outside, empty, required):
+                return False, -math.inf, coarse
+            return ok, clearance, points
         coarse = _evaluate(P, ts)
         if _collides(coarse, occ, sat, ox, oy, c, outside, empty, required):
             return False, -math.inf, coarse
     points = _evaluate(P, _unit_grid(samples))
     ok, clearance = _verdict(points, deviation, occ, sat, ox, oy, c, horizon, outside,
-                             empty, required, decide_only)
+                             empty, required, decide_only, known)
     return ok, clearance, points
 
 
@@ -271,9 +479,11 @@ def _push_chunks(P, edges, stack, depth_stack):  # pragma: no cover - compiled
 @numba.njit(cache=True, nogil=True)
 def _fit_kernel(P, occ, sat, ox, oy, c, horizon, outside, empty, required, tolerance,
                 max_spacing, max_depth, split, reject, chunk_edges,
-                glx, glw):  # noqa: C901 - one compiled loop; pragma: no cover
+                glx, glw, whole_rejected):  # noqa: C901 - one compiled loop; pragma: no cover
     """The loop of :func:`prfplan.curve.bcprf.fit_curve` over the control polygon ``P``
-    (``chunk_edges`` 0: None).
+    (``chunk_edges`` 0: None); ``whole_rejected``: the curve over all of ``P`` is known
+    not to certify (:func:`_rejected_before`), so its certification is skipped when its
+    outcome would only be split (more than 2 control points).
 
     Returns ``(controls, control offsets, samples, sample offsets, ok, clearance,
     fallback, lengths, kappas)``: the accepted pieces' control points and certified
@@ -294,12 +504,17 @@ def _fit_kernel(P, occ, sat, ox, oy, c, horizon, outside, empty, required, toler
     clearances.pop()
     fallback.pop()
     all_ok = True
+    known = math.inf  # the least clearance kept so far: only the least one is returned
     while len(stack):
         P = stack.pop()
         depth = depth_stack.pop()
-        ok, clearance, pts = _certify(P, tolerance, max_spacing, reject, occ, sat, ox, oy, c,
-                                      horizon, outside, empty, required,
-                                      split and P.shape[0] > 2)
+        if whole_rejected and depth == 0 and split and P.shape[0] > 2:
+            whole_rejected = False
+            ok, clearance, pts = False, -math.inf, P[:0].copy()  # split below, dropped
+        else:
+            ok, clearance, pts = _certify(P, tolerance, max_spacing, reject, occ, sat, ox,
+                                          oy, c, horizon, outside, empty, required,
+                                          split and P.shape[0] > 2, known)
         if ok or P.shape[0] <= 2 or not split:
             pieces.append(P)
             samples.append(pts)
@@ -307,6 +522,7 @@ def _fit_kernel(P, occ, sat, ox, oy, c, horizon, outside, empty, required, toler
             clearances.append(clearance)
             fallback.append(False)
             all_ok = all_ok and ok
+            known = min(known, clearance)
             continue
         if depth >= max_depth:
             for r in range(P.shape[0] - 1):
@@ -315,13 +531,14 @@ def _fit_kernel(P, occ, sat, ox, oy, c, horizon, outside, empty, required, toler
                 segment = P[r:r + 2].copy()
                 seg_ok, seg_clearance, seg_pts = _certify(
                     segment, tolerance, max_spacing, False, occ, sat, ox, oy, c, horizon,
-                    outside, empty, required, False)
+                    outside, empty, required, False, known)
                 pieces.append(segment)
                 samples.append(seg_pts)
                 oks.append(seg_ok)
                 clearances.append(seg_clearance)
                 fallback.append(True)
                 all_ok = all_ok and seg_ok
+                known = min(known, seg_clearance)
             continue
         if chunk_edges > 0 and depth == 0 and P.shape[0] - 1 > 2 * chunk_edges:
             _push_chunks(P, chunk_edges, stack, depth_stack)
@@ -367,7 +584,7 @@ def _certify_many(controls, control_off, occ, sat, ox, oy, c, horizon, outside, 
     for k in range(n):
         P = controls[control_off[k]:control_off[k + 1]].copy()
         ok, clearance, pts = _certify(P, tolerance, max_spacing, False, occ, sat, ox, oy, c,
-                                      horizon, outside, empty, required, False)
+                                      horizon, outside, empty, required, False, math.inf)
         oks[k] = ok
         clearances[k] = clearance
         samples.append(pts)
@@ -381,7 +598,37 @@ def _shape(P, glx, glw):  # pragma: no cover - compiled
     N = P.shape[0] - 1
     if N <= 1:
         return np.hypot(P[N, 0] - P[0, 0], P[N, 1] - P[0, 1]), 0.0
-    return _piece_metrics_kernel(P, max(4, (N + 1) // 2), glx, glw)
+    return _planar_metrics(P, max(4, (N + 1) // 2), glx, glw)
+
+
+@numba.njit(cache=True, nogil=True)
+def _planar_metrics(P, panels, glx, glw):  # pragma: no cover - compiled
+    """:func:`~prfplan.curve.bcprf._piece_metrics_kernel` of a planar piece of degree >= 2:
+    the same nodes, weights, hodographs and sums; the two hodographs are evaluated
+    together (:func:`_evaluate_pairs`, the same points)."""
+    N = P.shape[0] - 1
+    G = glx.shape[0]
+    step = 1.0 / panels  # np.linspace(0, 1, panels + 1): edge p is p * step (p < panels)
+    width = 1.0 / panels
+    nodes = np.empty(panels * G)
+    weights = np.empty(panels * G)
+    for p in range(panels):
+        edge = p * step
+        for k in range(G):
+            nodes[p * G + k] = edge + width * glx[k]
+            weights[p * G + k] = glw[k] / panels
+    d1 = np.empty((N, 2))
+    for k in range(N):
+        for c in range(2):
+            d1[k, c] = N * (P[k + 1, c] - P[k, c])
+    d2 = np.empty((N - 1, 2))
+    for k in range(N - 1):
+        for c in range(2):
+            d2[k, c] = (N - 1) * (d1[k + 1, c] - d1[k, c])
+    v1 = np.empty((nodes.shape[0], 2))
+    v2 = np.empty((nodes.shape[0], 2))
+    _evaluate_pairs(d1, nodes, v1, d2, nodes, v2)
+    return _speed_curvature_kernel(v1, v2, weights)
 
 
 # --------------------------------------------------------------------------- API
@@ -401,11 +648,15 @@ def fit_curve_occupancy(control: np.ndarray, checker: OccupancyChecker, required
         return fit_curve(P, lambda pts, dev: checker.verdict(pts, required, dev), tolerance,
                          max_depth, split, max_spacing, chunk_edges,
                          (lambda pts: checker.collides_at(pts, required)) if reject else None)
+    terms = (float(required), float(tolerance), float(max_spacing), bool(reject))
     controls, control_off, points, point_off, oks, clearances, fallback, lengths, kappas = \
         _fit_kernel(P, checker.occupied, checker._sat, checker.origin[0], checker.origin[1],
                     checker.cell, checker.horizon, checker.outside_blocked, checker.empty,
-                    float(required), float(tolerance), float(max_spacing), int(max_depth),
-                    bool(split), bool(reject), int(chunk_edges or 0), _GL_X, _GL_W)
+                    terms[0], terms[1], terms[2], int(max_depth), bool(split), terms[3],
+                    int(chunk_edges or 0), _GL_X, _GL_W,
+                    bool(split) and _rejected_before(P, checker, terms))
+    if not split and not oks[0]:
+        _remember_rejected(P, checker, terms)
     controls.setflags(write=False)
     bounds = control_off.tolist()
     curves = tuple(trusted_curve(controls[a:b], copy=False)
@@ -415,6 +666,30 @@ def fit_curve_occupancy(control: np.ndarray, checker: OccupancyChecker, required
     shapes = tuple(zip(lengths.tolist(), kappas.tolist(), strict=True))
     return CurveFit(curves, bool(oks.all()), float(min(clearances.tolist())),
                     tuple(np.flatnonzero(fallback).tolist()), samples, shapes=shapes)
+
+
+#: ``(checker, (required, tolerance, max_spacing, reject), control)`` of the last whole
+#: curve that an unsplit fit did not certify (``checker`` weakly referenced).
+_last_rejected: tuple | None = None
+
+
+def _remember_rejected(P: np.ndarray, checker: OccupancyChecker, terms: tuple) -> None:
+    global _last_rejected
+    _last_rejected = (weakref.ref(checker), terms, P)
+
+
+def _rejected_before(P: np.ndarray, checker: OccupancyChecker, terms: tuple) -> bool:
+    """True when the whole curve over ``P`` was just fitted unsplit with the same checker
+    and terms and not certified: a split fit's first step (that same curve, whose verdict
+    the split mode's early stops do not change) is then known to fail.  The planner
+    tries a leg's best candidate unsplit and then splits it, so this skips a doomed
+    whole-curve certification of degree ~2000 per big leg."""
+    last = _last_rejected
+    if last is None:
+        return False
+    ref, known_terms, known = last
+    return (ref() is checker and known_terms == terms and known.shape == P.shape
+            and bool(np.array_equal(known, P)))
 
 
 def certify_pieces_occupancy(controls: list[np.ndarray], checker: OccupancyChecker,

@@ -19,12 +19,72 @@ from numba import njit
 
 
 @njit(cache=True, nogil=True)
-def max_turn_table(fault, br, bu, out):
-    """Fill ``out`` (``(n+1, m+1, 2)`` int16/int32) with max remaining turns; backward sweep.
+def _step(above0, upb, right, rightb, faultb):
+    """One interior node of the max table: ``(arrived by Up, arrived by Right)`` from the
+    Up neighbour's arrived-by-Up value ``above0``, the Right neighbour's arrived-by-Right
+    value ``right`` and the node's flags (0/1: Up edge blocked, Right edge blocked,
+    fault).
 
-    Branch-free inner loop (selects instead of jumps: random faults would otherwise
-    mispredict); the top row and the right column are swept apart so the interior needs no
-    boundary tests, and the Right neighbour's value is carried in a register.
+    With ``U`` (``R``) the value after an Up (a Right) move, ``-1`` when that move is
+    blocked, and ``M = max(U, R)``: arriving by Up the best is ``max(U, R + 1) = M +
+    (R >= U)``, by Right ``max(R, U + 1) = M + (U >= R)`` (a ``-1`` operand never wins
+    unless both are, and then ``M < 0`` marks the node infeasible: all-ones masks, no
+    branches, which random faults would mispredict)."""
+    U = np.int64(above0) | -np.int64(upb)
+    R = right | -np.int64(rightb)
+    M = U if U > R else R
+    bad = (M >> 63) | -np.int64(faultb)
+    return (M + np.int64(R >= U)) | bad, (M + np.int64(U >= R)) | bad
+
+
+@njit(cache=True, nogil=True)
+def _right_column(fault, bu, out, j, m):
+    """Node ``(m, j)`` of the max table (``j < n``): only Up moves remain."""
+    up = -1 if bu[j, m] else np.int32(out[j + 1, m, 0])
+    u1 = up + (up >= 0)
+    fl = fault[j, m]
+    out[j, m, 0] = -1 if fl else up
+    out[j, m, 1] = -1 if fl else u1
+
+
+@njit(cache=True, nogil=True)
+def _one_row(above, row, faults, rights, ups, m):
+    """Row ``j`` of the max table left of the right column, from row ``j + 1``
+    (``above``, ``row``: the rows flattened, ``(i, d)`` at ``2 i + d``; flags of row j)."""
+    right = np.int64(row[2 * m + 1])
+    for i in range(m - 1, -1, -1):
+        a0, a1 = _step(above[2 * i], ups[i], right, rights[i], faults[i])
+        row[2 * i] = a0
+        row[2 * i + 1] = a1
+        right = a1
+
+
+@njit(cache=True, nogil=True)
+def _two_rows(above, row, fa, ra, ua, below, fb, rb, ub, m):
+    """Rows ``j`` (``row``) and ``j - 1`` (``below``) in one sweep: the lower row's node
+    takes its Up neighbour's value straight from the upper row's step, and the two chains
+    of Right neighbours overlap (see :func:`_one_row`)."""
+    right = np.int64(row[2 * m + 1])
+    right_b = np.int64(below[2 * m + 1])
+    for i in range(m - 1, -1, -1):
+        a0, a1 = _step(above[2 * i], ua[i], right, ra[i], fa[i])
+        row[2 * i] = a0
+        row[2 * i + 1] = a1
+        right = a1
+        b0, b1 = _step(a0, ub[i], right_b, rb[i], fb[i])
+        below[2 * i] = b0
+        below[2 * i + 1] = b1
+        right_b = b1
+
+
+@njit(cache=True, nogil=True)
+def max_turn_table(fault, br, bu, out):
+    """Fill ``out`` (C-contiguous ``(n+1, m+1, 2)`` int16/int32) with max remaining turns;
+    backward sweep, two rows at a time.
+
+    Branch-free interior (:func:`_step`); the top row and the right column are swept
+    apart so the interior needs no boundary tests, and the Right neighbour's value is
+    carried in a register.
     """
     n = fault.shape[0] - 1
     m = fault.shape[1] - 1
@@ -37,27 +97,19 @@ def max_turn_table(fault, br, bu, out):
         fl = fault[n, i]
         out[n, i, 0] = -1 if fl else r1
         out[n, i, 1] = -1 if fl else right
-    for j in range(n - 1, -1, -1):
-        # right column i = m: only Up moves remain
-        up = -1 if bu[j, m] else np.int32(out[j + 1, m, 0])
-        u1 = up + (up >= 0)
-        fl = fault[j, m]
-        out[j, m, 0] = -1 if fl else up
-        out[j, m, 1] = -1 if fl else u1
-        right = np.int32(out[j, m, 1])
-        for i in range(m - 1, -1, -1):
-            up = -1 if bu[j, i] else np.int32(out[j + 1, i, 0])
-            right = -1 if br[j, i] else right
-            r1 = right + (right >= 0)  # -1 stays -1 (infeasible), else one more turn
-            u1 = up + (up >= 0)
-            a0 = max(up, r1)  # arrived by Up: Up is straight, Right turns
-            a1 = max(right, u1)  # arrived by Right
-            fl = fault[j, i]
-            a0 = -1 if fl else a0
-            a1 = -1 if fl else a1
-            out[j, i, 0] = a0
-            out[j, i, 1] = a1
-            right = a1
+    f8 = fault.view(np.uint8)
+    br8 = br.view(np.uint8)
+    bu8 = bu.view(np.uint8)
+    j = n - 1
+    while j >= 1:
+        _right_column(fault, bu, out, j, m)
+        _right_column(fault, bu, out, j - 1, m)
+        _two_rows(out[j + 1].reshape(-1), out[j].reshape(-1), f8[j], br8[j], bu8[j],
+                  out[j - 1].reshape(-1), f8[j - 1], br8[j - 1], bu8[j - 1], m)
+        j -= 2
+    if j == 0:
+        _right_column(fault, bu, out, 0, m)
+        _one_row(out[1].reshape(-1), out[0].reshape(-1), f8[0], br8[0], bu8[0], m)
 
 
 @njit(cache=True, nogil=True)
@@ -185,27 +237,57 @@ def _flip_value(br, bu, T, moves, t, i, j, turns):
 
 
 @njit(cache=True, nogil=True)
-def _child_values(br, bu, T, moves, q, val):
-    """``val[t]`` (``q <= t < L = m + n``): the value of the child flipping move ``t`` (-1:
-    none); returns the largest value (-1 if no child)."""
-    L = val.shape[0]
+def _complete_with_children(fault, br, bu, T, moves, q, target, val):
+    """:func:`complete_path` of ``moves[q:]`` and, in the same walk, ``val[t]`` (``q <= t
+    < L``): the value of the child flipping move ``t`` (``-1``: none).  Returns ``(turns
+    of the whole path, largest child value or -1)``.
+
+    One walk instead of a completion and then a second pass: each step reads the table
+    near the path once, while its rows are still in cache."""
+    n = fault.shape[0] - 1
+    m = fault.shape[1] - 1
+    L = m + n
     i = 0
     j = 0
     turns = 0  # turns of moves[:t]
-    vmax = -1
-    for t in range(L):
-        if t >= q:
-            v = _flip_value(br, bu, T, moves, t, i, j, turns)
-            val[t] = v
-            if v > vmax:
-                vmax = v
+    for t in range(q):
         if t > 0 and moves[t] != moves[t - 1]:
             turns += 1
         if moves[t] == 0:
             j += 1
         else:
             i += 1
-    return vmax
+    d = -1
+    if q > 0:
+        d = moves[q - 1]
+    cur = target
+    vmax = -1
+    for t in range(q, L):
+        moved = False  # the greedy move of complete_path
+        if j < n and not bu[j, i]:
+            v = T[j + 1, i, 0]
+            if v >= 0:
+                add = 1 if d == 1 else 0
+                if v + add == cur:
+                    moves[t] = 0
+                    moved = True
+        if not moved:
+            moves[t] = 1  # the table guarantees Right attains the value here
+        v = _flip_value(br, bu, T, moves, t, i, j, turns)
+        val[t] = v
+        if v > vmax:
+            vmax = v
+        if moved:
+            j += 1
+            cur = T[j, i, 0]
+            turns += 1 if d == 1 else 0
+            d = 0
+        else:
+            cur = T[j, i + 1, 1]
+            i += 1
+            turns += 1 if d == 0 else 0
+            d = 1
+    return turns, vmax
 
 
 @njit(cache=True, nogil=True)
@@ -255,9 +337,8 @@ def expand(fault, br, bu, T, moves, q, target, child_t, child_v):
     so the whole call is O(L).  Returns ``(turns of p, number of children)``.
     """
     L = fault.shape[0] + fault.shape[1] - 2  # m + n
-    total = complete_path(fault, br, bu, T, moves, q, target)
     val = np.full(L, -1, np.int64)  # values of the children by t (-1 = none)
-    vmax = _child_values(br, bu, T, moves, q, val)
+    total, vmax = _complete_with_children(fault, br, bu, T, moves, q, target, val)
     order = np.empty(L, np.int64)
     k = _lexicographic_children(moves, val, q, order)
     if k == 0:
