@@ -15,7 +15,6 @@ from prfplan.grid.lattice import Grid, Lattice
 from prfplan.grid.route import monotone_path_exists
 from prfplan.planner.corridor import (
     corridor_faults,
-    corridor_fill,
     corridor_reach,
     hop_widths,
     merge_hops,
@@ -66,17 +65,6 @@ def random_grid(rng, h, w, density) -> Grid:
                 blocked_up=rng.random((h - 1, w)) < 0.05)
 
 
-def test_corridor_fill_is_the_numpy_formula_bit_for_bit():
-    rng = np.random.default_rng(3)
-    for _ in range(400):
-        shape = (int(rng.integers(1, 40)), int(rng.integers(1, 40)))
-        segments = random_segments(rng, shape, int(rng.integers(1, 4)))
-        width = float(rng.choice([2.0, 4.0, 8.0, 0.0, 1.5, rng.uniform(0, 6)]))
-        allowed = np.zeros(shape, bool)
-        corridor_fill(allowed, segment_array(segments), width)
-        np.testing.assert_array_equal(allowed, numpy_corridor(shape, segments, width))
-
-
 def test_corridor_faults_are_the_faults_or_outside_the_corridor():
     rng = np.random.default_rng(4)
     kept = 0
@@ -93,8 +81,7 @@ def test_corridor_faults_are_the_faults_or_outside_the_corridor():
 
 
 def test_corridor_boundary_nodes_at_exactly_the_width_are_inside():
-    allowed = np.zeros((7, 13), bool)
-    corridor_fill(allowed, segment_array([((2, 2), (8, 2))]), 2.0)
+    allowed = ~corridor_faults(np.zeros((7, 13), bool), segment_array([((2, 2), (8, 2))]), 2.0)
     assert allowed[0, 2:9].all() and allowed[4, 2:9].all()  # exactly 2 from the side
     assert allowed[2, 0] and allowed[2, 10]  # exactly 2 beyond either end
     assert not allowed[4, 9] and not allowed[3, 0] and not allowed[2, 11] and not allowed[5, 5]

@@ -20,8 +20,8 @@ from numba import njit
 
 from prfplan.grid.route import in_corridor, near_segment, sweep_row
 
-__all__ = ["corridor_faults", "corridor_fill", "corridor_reach", "hop_widths", "merge_hops",
-           "segment_array", "snap_walk"]
+__all__ = ["corridor_faults", "corridor_reach", "hop_widths", "merge_hops", "segment_array",
+           "snap_walk"]
 
 
 def segment_array(segments) -> np.ndarray:
@@ -30,25 +30,10 @@ def segment_array(segments) -> np.ndarray:
 
 
 @njit(cache=True, nogil=True)
-def corridor_fill(allowed, segments, width):  # pragma: no cover - compiled
-    """Set ``allowed[j, i]`` (bool ``(H, W)``, in place) for every node of the corridor."""
-    h, w = allowed.shape
-    pad = int(math.ceil(width))
-    for k in range(segments.shape[0]):
-        pi, pj, qi, qj = segments[k, 0], segments[k, 1], segments[k, 2], segments[k, 3]
-        i0, i1 = max(0, min(pi, qi) - pad), min(w - 1, max(pi, qi) + pad)
-        j0, j1 = max(0, min(pj, qj) - pad), min(h - 1, max(pj, qj) + pad)
-        for j in range(j0, j1 + 1):
-            for i in range(i0, i1 + 1):
-                if not allowed[j, i] and near_segment(i, j, pi, pj, qi, qj, width):
-                    allowed[j, i] = True
-
-
-@njit(cache=True, nogil=True)
 def corridor_faults(fault, segments, width):  # pragma: no cover - compiled
     """``fault | ~corridor`` (bool ``(H, W)``, a new array): the node faults ``fault`` with
-    every node outside the corridor made a fault, in one pass over the corridor's boxes
-    (the nodes :func:`corridor_fill` would set keep their ``fault``)."""
+    every node farther than ``width`` cells from all the node ``segments`` (``(K, 4)``
+    rows ``(pi, pj, qi, qj)``) made a fault, in one pass over the corridor's boxes."""
     h, w = fault.shape
     out = np.ones((h, w), np.bool_)
     pad = int(math.ceil(width))
