@@ -296,9 +296,11 @@ def piece_metrics(piece: BezierCurve) -> tuple[float, float]:
 
 
 @numba.njit(cache=True, nogil=True)
-def _piece_metrics_kernel(P, panels, glx, glw):  # pragma: no cover - compiled
-    """:func:`piece_metrics` of a piece of degree >= 2 in one compiled call: the same
-    nodes, weights and hodographs, evaluated by the same kernels."""
+def _metric_terms(P, panels, glx, glw):  # pragma: no cover - compiled
+    """What :func:`piece_metrics` evaluates for control points ``P`` (degree N >= 2): the
+    Gauss-Legendre nodes and weights on ``panels`` panels of [0, 1] (as numpy's
+    ``linspace`` edges give them) and the first and second hodographs ``(N, 2)``,
+    ``(N - 1, 2)``."""
     N = P.shape[0] - 1
     G = glx.shape[0]
     step = 1.0 / panels  # np.linspace(0, 1, panels + 1): edge p is p * step (p < panels)
@@ -318,6 +320,14 @@ def _piece_metrics_kernel(P, panels, glx, glw):  # pragma: no cover - compiled
     for k in range(N - 1):
         for c in range(2):
             d2[k, c] = (N - 1) * (d1[k + 1, c] - d1[k, c])
+    return nodes, weights, d1, d2
+
+
+@numba.njit(cache=True, nogil=True)
+def _piece_metrics_kernel(P, panels, glx, glw):  # pragma: no cover - compiled
+    """:func:`piece_metrics` of a piece of degree >= 2 in one compiled call: the same
+    nodes, weights and hodographs, evaluated by the same kernels."""
+    nodes, weights, d1, d2 = _metric_terms(P, panels, glx, glw)
     v1 = np.empty((nodes.shape[0], 2))
     v2 = np.empty((nodes.shape[0], 2))
     _eval_kernel(d1, nodes, WINDOW_TOL, v1)

@@ -46,6 +46,7 @@ from prfplan.curve.bcprf import (
     PROBE_STRIDE,
     CurveFit,
     _compiled,
+    _metric_terms,
     _sampling_kernel,
     fit_curve,
 )
@@ -606,25 +607,7 @@ def _planar_metrics(P, panels, glx, glw):  # pragma: no cover - compiled
     """:func:`~prfplan.curve.bcprf._piece_metrics_kernel` of a planar piece of degree >= 2:
     the same nodes, weights, hodographs and sums; the two hodographs are evaluated
     together (:func:`_evaluate_pairs`, the same points)."""
-    N = P.shape[0] - 1
-    G = glx.shape[0]
-    step = 1.0 / panels  # np.linspace(0, 1, panels + 1): edge p is p * step (p < panels)
-    width = 1.0 / panels
-    nodes = np.empty(panels * G)
-    weights = np.empty(panels * G)
-    for p in range(panels):
-        edge = p * step
-        for k in range(G):
-            nodes[p * G + k] = edge + width * glx[k]
-            weights[p * G + k] = glw[k] / panels
-    d1 = np.empty((N, 2))
-    for k in range(N):
-        for c in range(2):
-            d1[k, c] = N * (P[k + 1, c] - P[k, c])
-    d2 = np.empty((N - 1, 2))
-    for k in range(N - 1):
-        for c in range(2):
-            d2[k, c] = (N - 1) * (d1[k + 1, c] - d1[k, c])
+    nodes, weights, d1, d2 = _metric_terms(P, panels, glx, glw)
     v1 = np.empty((nodes.shape[0], 2))
     v2 = np.empty((nodes.shape[0], 2))
     _evaluate_pairs(d1, nodes, v1, d2, nodes, v2)
