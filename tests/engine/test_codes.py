@@ -125,3 +125,23 @@ def test_bad_moves():
         moves_from_engines([[1, 3]], 1)
     with pytest.raises(InputError, match=r"2-D"):
         moves_from_engines([1, 2], 3)
+
+
+def test_engine_of_valid_moves_matches_the_array_form():
+    """The byte-search form (uint8 1-D moves) gives the gaps of the numpy form, for short and
+    long paths, no Ups, only Ups, and for other dtypes / views (the numpy form itself)."""
+    from prfplan.engine.codes import engine_of_valid_moves
+
+    def reference(moves):
+        ups = np.flatnonzero(np.asarray(moves) == 0)
+        return tuple(int(g) for g in np.diff(ups, prepend=-1))
+
+    rng = np.random.default_rng(7)
+    cases = [np.zeros(0, np.uint8), np.ones(5, np.uint8), np.zeros(4, np.uint8)]
+    cases += [rng.integers(0, 2, size, dtype=np.uint8) for size in (1, 2, 9, 40, 300)]
+    for moves in cases:
+        for form in (moves, moves.astype(np.int64), moves[::-1], moves[::2]):
+            got = engine_of_valid_moves(form)
+            assert got == reference(form)
+            assert all(type(g) is int for g in got)
+    assert engine_of_valid_moves(np.array([1, 0, 0, 1, 0], np.uint8)) == (2, 1, 2)

@@ -642,13 +642,15 @@ def fit_curve_occupancy(control: np.ndarray, checker: OccupancyChecker, required
         _remember_rejected(P, checker, terms)
     controls.setflags(write=False)
     bounds = control_off.tolist()
-    curves = tuple(trusted_curve(controls[a:b], copy=False)
-                   for a, b in zip(bounds[:-1], bounds[1:], strict=True))
+    curves = tuple([trusted_curve(controls[a:b], copy=False)
+                    for a, b in zip(bounds[:-1], bounds[1:], strict=True)])
     cuts = point_off.tolist()
-    samples = tuple(points[a:b] for a, b in zip(cuts[:-1], cuts[1:], strict=True))
+    samples = tuple([points[a:b] for a, b in zip(cuts[:-1], cuts[1:], strict=True)])
     shapes = tuple(zip(lengths.tolist(), kappas.tolist(), strict=True))
-    return CurveFit(curves, bool(oks.all()), float(min(clearances.tolist())),
-                    tuple(np.flatnonzero(fallback).tolist()), samples, shapes=shapes)
+    # Python reductions of the per-piece lists: numpy's calls cost more on so few pieces
+    polyline = tuple([k for k, used in enumerate(fallback.tolist()) if used])
+    return CurveFit(curves, all(oks.tolist()), float(min(clearances.tolist())),
+                    polyline, samples, shapes=shapes)
 
 
 #: ``(checker, (required, tolerance, max_spacing, reject), control)`` of the last whole

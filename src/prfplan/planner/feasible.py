@@ -19,8 +19,8 @@ from math import comb
 import numpy as np
 from numba import njit
 
-from prfplan.engine.codes import engine_of_valid_moves
-from prfplan.engine.rank import moves_of_rank
+from prfplan.engine.codes import MOVE_UP, MOVES_DTYPE
+from prfplan.engine.rank import ups_of_rank
 from prfplan.grid.lattice import Lattice
 from prfplan.jit import kernel_for
 
@@ -127,8 +127,10 @@ def unrank_moves(rank: int, m: int, n: int) -> tuple[np.ndarray, tuple[int, ...]
     """Moves ``(m + n,)`` uint8 (0 Up, 1 Right) and engine ``(i_n, ..., i_1)`` (the gaps
     between Up moves) of the path of 0-based PRF ``rank``
     (:func:`prfplan.engine.moves_of_rank`, :func:`prfplan.engine.moves_to_engine`)."""
-    moves = moves_of_rank(rank, m, n)
-    return moves, engine_of_valid_moves(moves)
+    ups = ups_of_rank(rank, m, n)  # checks m, n and rank
+    moves = np.ones(int(m) + int(n), dtype=MOVES_DTYPE)  # as moves_of_rank builds them
+    moves[ups] = MOVE_UP
+    return moves, tuple([u - p for u, p in zip(ups, [-1, *ups], strict=False)])
 
 
 def feasible_vector(lattice: Lattice) -> FeasibleVector:
