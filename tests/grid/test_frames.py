@@ -7,6 +7,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from prfplan.grid import Grid, frame_for
+from prfplan.grid.lattice import Lattice
 
 
 def brute_lattice(grid: Grid, start, goal):
@@ -54,3 +55,23 @@ def test_pair_names():
     assert frame_for((3, 0), (0, 2)).pair == "up/left"
     assert frame_for((0, 2), (3, 0)).pair == "down/right"
     assert frame_for((3, 2), (0, 0)).pair == "down/left"
+
+
+def test_lattice_of_a_frozen_grid_is_the_validated_lattice():
+    """Frame.lattice skips Lattice's checks for a Grid's frozen arrays: the same arrays,
+    read-only and C-contiguous, as the validated constructor keeps, in every direction."""
+    rng = np.random.default_rng(3)
+    grid = Grid(9, 7, fault=rng.random((8, 10)) < 0.3,
+                blocked_right=rng.random((8, 9)) < 0.2, blocked_up=rng.random((7, 10)) < 0.2)
+    for start, goal in (((1, 2), (8, 6)), ((8, 6), (1, 2)), ((0, 7), (9, 0)), ((9, 0), (0, 7)),
+                        ((4, 4), (4, 0)), ((4, 4), (0, 4)), ((3, 3), (3, 3))):
+        frame = frame_for(start, goal)
+        got = frame.lattice(grid)
+        want = Lattice(frame.m, frame.n, got.fault.copy(), got.blocked_right.copy(),
+                       got.blocked_up.copy())
+        assert (got.m, got.n) == (want.m, want.n)
+        for name in ("fault", "blocked_right", "blocked_up"):
+            a, b = getattr(got, name), getattr(want, name)
+            assert a.dtype == np.bool_ and a.shape == b.shape and np.array_equal(a, b)
+            assert a.flags.c_contiguous and not a.flags.writeable
+        assert np.array_equal(got.fault, frame.local_field(grid.fault))

@@ -15,9 +15,9 @@ from prfplan.planner.world import PlanningWorld
 
 
 def _step_table(sx: int, sy: int) -> np.ndarray:
-    """Grid steps ``(3, 2)`` int64 of the local moves 0 Up, 1 Right, 2 Diagonal in a frame
+    """Grid steps ``(3, 2)`` float64 of the local moves 0 Up, 1 Right, 2 Diagonal in a frame
     with signs ``sx``, ``sy`` (read-only, one per sign pair)."""
-    table = np.array([[0, sy], [sx, 0], [sx, sy]], np.int64)
+    table = np.array([[0, sy], [sx, 0], [sx, sy]], np.float64)
     table.setflags(write=False)
     return table
 
@@ -30,12 +30,18 @@ def control_points(world: PlanningWorld, frame: Frame, moves: np.ndarray) -> np.
 
     ``moves`` come from a search (valid, unchecked here): the grid nodes are the running
     sums of the moves' grid steps from ``frame.start`` (what ``prfplan.engine.
-    moves_to_nodes`` / ``multinomial_moves_to_nodes`` and ``Frame.to_grid`` give)."""
+    moves_to_nodes`` / ``multinomial_moves_to_nodes`` and ``Frame.to_grid`` give), here
+    summed in float64 (exact: small integers), then placed as ``Grid.node_xy`` places
+    them: ``origin + node * cell``, the same floats."""
     moves = np.asarray(moves)
-    nodes = np.empty((moves.size + 1, 2), np.int64)
+    nodes = np.empty((moves.size + 1, 2))
     nodes[0] = frame.start
     np.take(_STEPS[frame.sx, frame.sy], moves, axis=0, out=nodes[1:])
-    return world.grid.node_xy(np.cumsum(nodes, axis=0, out=nodes))
+    np.cumsum(nodes, axis=0, out=nodes)
+    grid = world.grid
+    nodes *= grid.cell
+    nodes += grid.origin
+    return nodes
 
 
 def fit_control(world: PlanningWorld, control: np.ndarray, options: PlanOptions,
