@@ -45,13 +45,15 @@ def junction_friendly(candidates: Iterable[Candidate], frame: Frame,
         if following.sy != frame.sy:
             flips.add("y")
     first = usable = None
+    moves_of = (world_move(frame, 0), world_move(frame, 1), world_move(frame, 2))
+    back = None if arrive is None else (arrive[0], -arrive[1])  # straight back
     for candidate in itertools.islice(candidates, limit):
         first = first or candidate
-        axis, sign = world_move(frame, int(candidate.moves[0]))
-        if arrive is not None and axis == arrive[0] and sign == -arrive[1]:
+        moves = candidate.moves
+        if moves_of[int(moves[0])] == back:
             continue
         usable = usable or candidate
-        if world_move(frame, int(candidate.moves[-1]))[0] not in flips:
+        if moves_of[int(moves[-1])][0] not in flips:
             return candidate
     return usable or first
 

@@ -22,11 +22,14 @@ from prfplan.grid.diagonal import blocked_frame_diagonals
 from prfplan.grid.frames import Frame
 from prfplan.grid.lattice import Lattice
 from prfplan.planner.defaults import ENUMERATION_THRESHOLD, EXACT_COUNT_MAX_NODES
-from prfplan.planner.feasible import MAX_RANKED_PATHS, feasible_vector
+from prfplan.planner.feasible import MAX_RANKED_PATHS, feasible_vector, unrank_moves
 from prfplan.planner.objectives import get_objective
 from prfplan.planner.options import PlanOptions
 from prfplan.planner.world import PlanningWorld
 from prfplan.ranking import sorted_paths
+
+#: Sorted-vector entries converted to Python ints together (few legs try more).
+_CHUNK = 8
 
 
 @dataclass(frozen=True)
@@ -82,9 +85,13 @@ def enumerated_search(lattice: Lattice, options: PlanOptions) -> SearchResult:
     count = len(vector)
 
     def generate() -> Iterator[Candidate]:  # moves built only for the paths tried
-        for k in range(count):
-            moves, engine = vector.path(k)
-            yield Candidate(moves, int(vector.vertices[k]), int(vector.ranks[k]), engine)
+        m, n = vector.m, vector.n
+        for first in range(0, count, _CHUNK):  # Python ints of a few entries at a time
+            ranks = vector.ranks[first:first + _CHUNK].tolist()
+            vertices = vector.vertices[first:first + _CHUNK].tolist()
+            for rank, vertex_count in zip(ranks, vertices, strict=True):
+                moves, engine = unrank_moves(rank, m, n)
+                yield Candidate(moves, vertex_count, rank, engine)
 
     seconds = time.perf_counter() - t0
     log10 = math.log10(count) if count else None  # an exact int, beyond float64 too

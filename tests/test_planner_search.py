@@ -1,0 +1,30 @@
+"""planner.search: the enumerated candidates are the sorted vector's entries, in order."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from prfplan.engine import moves_of_rank, moves_to_engine
+from prfplan.grid.lattice import Lattice
+from prfplan.planner.feasible import feasible_vector
+from prfplan.planner.options import PlanOptions
+from prfplan.planner.search import enumerated_search
+
+
+def test_enumerated_candidates_are_the_vector_entries_across_chunks():
+    rng = np.random.default_rng(11)
+    fault = rng.random((6, 8)) < 0.15
+    fault[0, 0] = fault[-1, -1] = False
+    lattice = Lattice(7, 5, fault, np.zeros((6, 7), bool), np.zeros((5, 8), bool))
+    vector = feasible_vector(lattice)
+    assert len(vector) > 20  # several chunks of Python ints
+    search = enumerated_search(lattice, PlanOptions())
+    candidates = list(search.candidates)
+    assert search.feasible_paths == len(vector) == len(candidates)
+    for k, candidate in enumerate(candidates):
+        rank = int(vector.ranks[k])
+        assert candidate.rank == rank and type(candidate.rank) is int
+        assert candidate.vertices == int(vector.vertices[k])
+        assert type(candidate.vertices) is int
+        assert np.array_equal(candidate.moves, moves_of_rank(rank, 7, 5))
+        assert candidate.engine == moves_to_engine(candidate.moves)
