@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from prfplan.engine import moves_of_rank, moves_to_engine
-from prfplan.planner.feasible import unrank_moves
+from prfplan.planner.feasible import descending_order, unrank_moves
 
 
 def test_unrank_moves_is_moves_of_rank_and_its_engine():
@@ -34,3 +34,15 @@ def test_unrank_moves_rejects_a_rank_beyond_the_grid():
     for rank in (10, -1):  # C(5, 2) = 10 paths: ranks 0..9
         with pytest.raises(ValueError, match="rank"):
             unrank_moves(rank, 3, 2)
+
+
+def test_descending_order_is_the_stable_sort_of_minus_vertices():
+    rng = np.random.default_rng(2)
+    cases = [np.zeros(0, np.int32), np.array([3], np.int32), np.full(50, 7, np.int32)]
+    cases += [rng.integers(low, low + span, size).astype(np.int32)
+              for low, span, size in ((0, 5, 300), (10, 256, 1000), (0, 257, 1000),
+                                      (100, 65536, 2000), (0, 70000, 2000))]
+    for vertices in cases:
+        want = np.argsort(-vertices.astype(np.int64), kind="stable")
+        got = descending_order(vertices)
+        assert got.dtype == want.dtype and np.array_equal(got, want)

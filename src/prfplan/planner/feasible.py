@@ -23,7 +23,8 @@ from prfplan.engine.codes import MOVE_UP, MOVES_DTYPE
 from prfplan.grid.lattice import Lattice
 from prfplan.jit import kernel_for
 
-__all__ = ["FeasibleVector", "MAX_RANKED_PATHS", "feasible_vector", "unrank_moves"]
+__all__ = ["FeasibleVector", "MAX_RANKED_PATHS", "descending_order", "feasible_vector",
+           "unrank_moves"]
 
 #: Lattices with more paths than this (all paths, feasible or not) are beyond int64 ranks.
 MAX_RANKED_PATHS = 2**62
@@ -166,5 +167,18 @@ def feasible_vector(lattice: Lattice) -> FeasibleVector:
     work = (m + 1) * (n + 1) + paths * (m + n)  # at most: every path walked
     ranks, verts = kernel_for(_walk, work)(lattice.fault, lattice.blocked_right,
                                            lattice.blocked_up)
-    order = np.argsort(-verts.astype(np.int64), kind="stable")  # ranks already ascending
+    order = descending_order(verts)  # ranks already ascending
     return FeasibleVector(m, n, ranks[order], verts[order])
+
+
+def descending_order(vertices: np.ndarray) -> np.ndarray:
+    """The stable argsort of integer ``vertices`` (N,) descending.  Sorted as small unsigned
+    keys ``max - vertices`` when they fit in 8 or 16 bits (numpy's stable sort of those is a
+    radix sort, several times faster): the same permutation as the sort of ``-vertices``."""
+    if vertices.size:
+        top = int(vertices.max())
+        span = top - int(vertices.min())
+        for dtype, limit in ((np.uint8, 0xFF), (np.uint16, 0xFFFF)):
+            if span <= limit:
+                return np.argsort((top - vertices).astype(dtype), kind="stable")
+    return np.argsort(-vertices.astype(np.int64), kind="stable")
