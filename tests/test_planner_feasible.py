@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 from prfplan.engine import moves_of_rank, moves_to_engine
+from prfplan.errors import InputError
 from prfplan.planner.feasible import descending_order, unrank_moves
 
 
@@ -32,7 +33,7 @@ def test_unrank_moves_is_moves_of_rank_and_its_engine():
 
 def test_unrank_moves_rejects_a_rank_beyond_the_grid():
     for rank in (10, -1):  # C(5, 2) = 10 paths: ranks 0..9
-        with pytest.raises(ValueError, match="rank"):
+        with pytest.raises(InputError, match="rank"):
             unrank_moves(rank, 3, 2)
 
 

@@ -20,6 +20,7 @@ import numpy as np
 from numba import njit
 
 from prfplan.engine.codes import MOVE_UP, MOVES_DTYPE
+from prfplan.errors import InputError
 from prfplan.grid.lattice import Lattice
 from prfplan.jit import kernel_for
 
@@ -139,7 +140,7 @@ def _ups_of_rank(rank: int, m: int, n: int) -> list[int]:
     length = m + n
     count = comb(length, n)  # paths of the rest: C(length - pos, ups left)
     if not 0 <= rank < count:
-        raise ValueError(f"unrank_moves: expected a rank in [0, {count}), found {rank}")
+        raise InputError(f"unrank_moves: expected a rank in [0, {count}), found {rank}")
     ups: list[int] = []
     z = n  # Up moves still to place
     pos = 0
