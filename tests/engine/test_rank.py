@@ -125,3 +125,30 @@ def test_long_ranks_use_the_compiled_path_once_numba_is_in_use(monkeypatch):
     monkeypatch.setattr(jit, "_compiled_in_use", True)
     assert rank_of_moves(moves) == cold == _python_rank(moves)
     assert calls == [1]
+
+
+def test_ups_of_valid_rank_is_the_per_position_binomial_unranking():
+    """The running binomials give the Up positions the textbook unranking does (a
+    ``comb`` per position), for every rank of small grids and sampled ranks of big ones."""
+    from math import comb
+
+    from prfplan.engine.rank import ups_of_valid_rank
+
+    def textbook(rank, m, n):
+        ups, z, pos = [], n, 0
+        while z:
+            count = comb(m + n - pos - 1, z - 1)
+            if rank < count:
+                ups.append(pos)
+                z -= 1
+            else:
+                rank -= count
+            pos += 1
+        return ups
+
+    for m, n in ((0, 0), (3, 0), (0, 4), (4, 3), (6, 6)):
+        for rank in range(comb(m + n, n)):
+            assert ups_of_valid_rank(rank, m, n) == textbook(rank, m, n)
+    total = comb(1999, 1000)
+    for rank in (0, 1, total // 3, total - 1):
+        assert ups_of_valid_rank(rank, 999, 1000) == textbook(rank, 999, 1000)

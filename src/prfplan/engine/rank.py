@@ -108,19 +108,28 @@ def rank_of_engine(engine, m) -> int:
 def ups_of_rank(rank, m, n) -> list[int]:
     """0-based Up positions ``u_1 < ... < u_n`` of the path of PRF ``rank`` (Python ints)."""
     m, n = check_grid(m, n)
-    rank = check_rank(rank, m, n)
+    return ups_of_valid_rank(check_rank(rank, m, n), m, n)
+
+
+def ups_of_valid_rank(rank: int, m: int, n: int) -> list[int]:
+    """:func:`ups_of_rank` of checked Python ints (``0 <= rank < C(m + n, n)``), not
+    checked again.  The binomials are updated from one position to the next: with ``z``
+    Ups left among the ``L`` moves from ``pos`` on, ``C(L - 1, z - 1) = C(L, z) z / L``
+    paths have an Up at ``pos`` (exact integer division)."""
     length = m + n
+    count = comb(length, n)  # paths of the moves from pos on, with z Ups among them
     ups = []
     z = n  # Up moves still to place
     pos = 0
     while z:
-        # Paths with the next Up at ``pos``: the rest (length - pos - 1 moves) has z - 1 Ups.
-        count = comb(length - pos - 1, z - 1)
-        if rank < count:
+        with_up = count * z // (length - pos)
+        if rank < with_up:
             ups.append(pos)
+            count = with_up
             z -= 1
         else:
-            rank -= count
+            rank -= with_up
+            count -= with_up
         pos += 1
     return ups
 

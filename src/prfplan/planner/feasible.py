@@ -20,7 +20,7 @@ import numpy as np
 from numba import njit
 
 from prfplan.engine.codes import MOVE_UP, MOVES_DTYPE
-from prfplan.errors import InputError
+from prfplan.engine.rank import ups_of_rank
 from prfplan.grid.lattice import Lattice
 from prfplan.jit import kernel_for
 
@@ -128,33 +128,10 @@ def unrank_moves(rank: int, m: int, n: int) -> tuple[np.ndarray, tuple[int, ...]
     """Moves ``(m + n,)`` uint8 (0 Up, 1 Right) and engine ``(i_n, ..., i_1)`` (the gaps
     between Up moves) of the path of 0-based PRF ``rank``
     (:func:`prfplan.engine.moves_of_rank`, :func:`prfplan.engine.moves_to_engine`)."""
-    ups = _ups_of_rank(rank, m, n)
+    ups = ups_of_rank(rank, m, n)
     moves = np.ones(m + n, dtype=MOVES_DTYPE)  # as moves_of_rank builds them
     moves[ups] = MOVE_UP
     return moves, tuple([u - p for u, p in zip(ups, [-1, *ups], strict=False)])
-
-
-def _ups_of_rank(rank: int, m: int, n: int) -> list[int]:
-    """:func:`prfplan.engine.ups_of_rank` for ints ``m``, ``n`` >= 0, the binomials updated
-    from one to the next instead of each computed afresh."""
-    length = m + n
-    count = comb(length, n)  # paths of the rest: C(length - pos, ups left)
-    if not 0 <= rank < count:
-        raise InputError(f"unrank_moves: expected a rank in [0, {count}), found {rank}")
-    ups: list[int] = []
-    z = n  # Up moves still to place
-    pos = 0
-    while z:
-        with_up = count * z // (length - pos)  # the rest's paths with an Up at pos
-        if rank < with_up:
-            ups.append(pos)
-            count = with_up
-            z -= 1
-        else:
-            rank -= with_up
-            count -= with_up
-        pos += 1
-    return ups
 
 
 def feasible_vector(lattice: Lattice) -> FeasibleVector:
