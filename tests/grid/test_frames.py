@@ -58,8 +58,8 @@ def test_pair_names():
 
 
 def test_lattice_of_a_frozen_grid_is_the_validated_lattice():
-    """Frame.lattice skips Lattice's checks for a Grid's frozen arrays: the same arrays,
-    read-only and C-contiguous, as the validated constructor keeps, in every direction."""
+    """Frame.lattice of a Grid's frozen arrays: read-only, C-contiguous arrays equal to the
+    validated constructor's of copies, in every direction."""
     rng = np.random.default_rng(3)
     grid = Grid(9, 7, fault=rng.random((8, 10)) < 0.3,
                 blocked_right=rng.random((8, 9)) < 0.2, blocked_up=rng.random((7, 10)) < 0.2)

@@ -74,29 +74,8 @@ class Frame:
         # stored at the smaller column: the same slice shortened by one at its far end.
         edge_cols = _edge_axis(self.start[0], self.goal[0])
         edge_rows = _edge_axis(self.start[1], self.goal[1])
-        fault = grid.fault[rows, cols]
-        right = grid.blocked_right[rows, edge_cols]
-        up = grid.blocked_up[edge_rows, cols]
-        if not (fault.dtype == right.dtype == up.dtype == np.bool_) or (
-                fault.flags.writeable or right.flags.writeable or up.flags.writeable):
-            return Lattice(self.m, self.n, fault, right, up)  # not a frozen Grid's arrays
-        # views of a Grid's frozen bool arrays, of the shapes Lattice checks: what its
-        # validation would keep (contiguous views) or copy (the others), without it
-        lattice = object.__new__(Lattice)
-        for name, value in (("m", self.m), ("n", self.n), ("fault", _frozen(fault)),
-                            ("blocked_right", _frozen(right)), ("blocked_up", _frozen(up))):
-            object.__setattr__(lattice, name, value)
-        return lattice
-
-
-def _frozen(view: np.ndarray) -> np.ndarray:
-    """A read-only bool view as Lattice keeps it: itself when C-contiguous, else a
-    read-only C-contiguous copy."""
-    if view.flags.c_contiguous:
-        return view
-    copy = np.array(view, dtype=bool, copy=True)
-    copy.setflags(write=False)
-    return copy
+        return Lattice(self.m, self.n, grid.fault[rows, cols],
+                       grid.blocked_right[rows, edge_cols], grid.blocked_up[edge_rows, cols])
 
 
 def _axis(a: int, b: int) -> slice:
