@@ -128,8 +128,8 @@ def test_bad_moves():
 
 
 def test_engine_of_valid_moves_matches_the_array_form():
-    """The byte-search form (uint8 1-D moves) gives the gaps of the numpy form, for short and
-    long paths, no Ups, only Ups, and for other dtypes / views (the numpy form itself)."""
+    """The byte search gives the gaps of the numpy form, for short and long paths, no Ups,
+    only Ups, other integer dtypes and strided views."""
     from prfplan.engine.codes import engine_of_valid_moves
 
     def reference(moves):

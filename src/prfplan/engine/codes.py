@@ -133,11 +133,8 @@ def moves_to_engine(moves) -> tuple[int, ...]:
 def engine_of_valid_moves(moves: np.ndarray) -> tuple[int, ...]:
     """:func:`moves_to_engine` of an already valid 0/1 array (not checked again): the gaps
     between the Up positions, the first from position -1 (Python ints)."""
-    if moves.dtype != MOVES_DTYPE or moves.ndim != 1:
-        ups = np.flatnonzero(moves == MOVE_UP)
-        return tuple(np.diff(ups, prepend=-1).tolist())
     # a byte search per Up: far cheaper than numpy's calls on the short arrays of a leg
-    data = moves.tobytes()
+    data = moves.astype(MOVES_DTYPE, copy=False).tobytes()
     gaps = []
     prev = -1
     pos = data.find(MOVE_UP)
