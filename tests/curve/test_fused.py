@@ -297,6 +297,21 @@ def test_fused_piece_metrics_equal_the_kernel():
             assert np.float64(got[1]).tobytes() == np.float64(want[1]).tobytes()
 
 
+def _random_map(rng, min_size: int, density: tuple[float, float]):
+    """``(rows, cols, cell, origin, checker, kernel args)`` of a random occupancy map of
+    ``min_size`` to 39 cells a side and a density drawn from ``density``: the checker's
+    arrays as the fused kernels take them."""
+    rows, cols = (int(v) for v in rng.integers(min_size, 40, size=2))
+    occ = rng.random((rows, cols)) < rng.uniform(*density)
+    cell = float(rng.choice([1.0, 0.05]))
+    origin = rng.uniform(-3, 3, 2)
+    checker = OccupancyChecker(occ, cell=cell, origin=origin,
+                               outside_blocked=bool(rng.integers(0, 2)))
+    args = (checker.occupied, checker._sat, checker.origin[0], checker.origin[1], cell,
+            checker.horizon, checker.outside_blocked, checker.empty)
+    return rows, cols, cell, origin, checker, args
+
+
 @pytest.mark.parametrize("seed", range(6))
 def test_verdict_with_a_known_clearance_keeps_the_verdict_and_the_least_clearance(seed):
     """With ``known`` (the least clearance of the pieces kept so far) the verdict searches
@@ -304,14 +319,7 @@ def test_verdict_with_a_known_clearance_keeps_the_verdict_and_the_least_clearanc
     from prfplan.curve.fused import _verdict
 
     rng = np.random.default_rng(300 + seed)
-    rows, cols = (int(v) for v in rng.integers(4, 40, size=2))
-    occ = rng.random((rows, cols)) < rng.uniform(0.05, 0.4)
-    cell = float(rng.choice([1.0, 0.05]))
-    origin = rng.uniform(-3, 3, 2)
-    checker = OccupancyChecker(occ, cell=cell, origin=origin,
-                               outside_blocked=bool(rng.integers(0, 2)))
-    args = (checker.occupied, checker._sat, checker.origin[0], checker.origin[1], cell,
-            checker.horizon, checker.outside_blocked, checker.empty)
+    rows, cols, cell, origin, checker, args = _random_map(rng, 4, (0.05, 0.4))
     for _ in range(60):
         start = origin + cell * rng.uniform(0, [cols, rows])
         steps = rng.normal(0, 0.1 * cell, size=(int(rng.integers(2, 40)), 2))
@@ -367,14 +375,7 @@ def test_certify_before_the_coarse_test_keeps_every_answer(seed):
     from prfplan.curve.fused import _certify, _coarse_clear, _collides, _evaluate
 
     rng = np.random.default_rng(500 + seed)
-    rows, cols = (int(v) for v in rng.integers(8, 40, size=2))
-    occ = rng.random((rows, cols)) < rng.uniform(0.02, 0.3)
-    cell = float(rng.choice([1.0, 0.05]))
-    origin = rng.uniform(-3, 3, 2)
-    checker = OccupancyChecker(occ, cell=cell, origin=origin,
-                               outside_blocked=bool(rng.integers(0, 2)))
-    args = (checker.occupied, checker._sat, checker.origin[0], checker.origin[1], cell,
-            checker.horizon, checker.outside_blocked, checker.empty)
+    rows, cols, cell, origin, checker, args = _random_map(rng, 8, (0.02, 0.3))
     clear = long = 0
     for piece in _random_pieces(rng, cols, rows, cell, origin, 60):
         P = np.ascontiguousarray(piece.control)
