@@ -42,8 +42,8 @@ from prfplan.grid.route import plan_legs
 from prfplan.planner.corridor import corridor_faults, hop_widths, merge_hops, snap_walk
 from prfplan.planner.defaults import CORRIDOR_CELLS, CORRIDOR_MAX_CELLS, EXACT_LEGS_MAX_NODES
 
-__all__ = ["clear_cache", "exact_reference", "obstacle_points", "open_reference", "optimal_legs",
-           "pinch_closed", "snap_candidates", "snap_vertex"]
+__all__ = ["clear_cache", "diagonal_pinches", "exact_reference", "obstacle_points",
+           "open_reference", "optimal_legs", "pinch_closed", "snap_candidates", "snap_vertex"]
 
 Node = tuple[int, int]
 
@@ -106,12 +106,22 @@ def pinch_closed(fault: np.ndarray) -> np.ndarray:
     obstacle.  The free region shrinks by that quarter-square only."""
     f = np.asarray(fault, bool)
     out = np.kron(f, np.ones((2, 2), bool))
-    a, b, c, d = f[:-1, :-1], f[:-1, 1:], f[1:, :-1], f[1:, 1:]  # around corner (i+1, j+1)
-    jj, ii = np.nonzero(a & d & ~b & ~c)
+    (jj, ii), (kk, ll) = diagonal_pinches(f)
     out[2 * jj + 1, 2 * ii + 2] = True  # the quarter of square (i+1, j) at the corner
-    jj, ii = np.nonzero(b & c & ~a & ~d)
-    out[2 * jj + 1, 2 * ii + 1] = True  # the quarter of square (i, j) at the corner
+    out[2 * kk + 1, 2 * ll + 1] = True  # the quarter of square (i, j) at the corner
     return out
+
+
+def diagonal_pinches(fault: np.ndarray) -> tuple[tuple[np.ndarray, np.ndarray],
+                                                 tuple[np.ndarray, np.ndarray]]:
+    """The diagonal pinches of ``fault`` ``[j, i]`` (bool): indices ``(jj, ii)`` of the
+    square corners ``(i + 1, j + 1)`` where squares ``(i, j)`` and ``(i + 1, j + 1)`` are
+    blocked and the other two free, then those where ``(i + 1, j)`` and ``(i, j + 1)``
+    are."""
+    a, b, c, d = fault[:-1, :-1], fault[:-1, 1:], fault[1:, :-1], fault[1:, 1:]
+    jj, ii = np.nonzero(a & d & ~b & ~c)
+    kk, ll = np.nonzero(b & c & ~a & ~d)
+    return (jj, ii), (kk, ll)
 
 
 def clear_cache() -> None:

@@ -54,7 +54,12 @@ from prfplan.errors import InputError
 from prfplan.grid.cache import GridCache
 from prfplan.grid.exact import ExactPath, ExactReference
 from prfplan.grid.lattice import Grid
-from prfplan.planner.optimal import exact_reference, obstacle_points, open_reference
+from prfplan.planner.optimal import (
+    diagonal_pinches,
+    exact_reference,
+    obstacle_points,
+    open_reference,
+)
 from prfplan.planner.world import PlanningWorld
 
 #: slack of the smooth curve outside each relaxed vertex: ``tolerance + cell / this``
@@ -403,10 +408,9 @@ def pinch_corners(grid: Grid) -> np.ndarray:
     border the outside blocks two neighbouring quadrants, so no pinch lies there).
     Cached per grid content."""
     def build() -> np.ndarray:
-        f = np.asarray(grid.fault, bool)
-        a, b, c, d = f[:-1, :-1], f[:-1, 1:], f[1:, :-1], f[1:, 1:]
-        jj, ii = np.nonzero((a & d & ~b & ~c) | (b & c & ~a & ~d))
-        corners = np.asarray(grid.origin, float) + (np.column_stack((ii, jj)) + 0.5) * grid.cell
+        (jj, ii), (kk, ll) = diagonal_pinches(np.asarray(grid.fault, bool))
+        nodes = np.column_stack((np.concatenate((ii, ll)), np.concatenate((jj, kk))))
+        corners = np.asarray(grid.origin, float) + (nodes + 0.5) * grid.cell
         corners.setflags(write=False)
         return corners
 
