@@ -264,7 +264,8 @@ def _metrics(world: PlanningWorld, options: PlanOptions, status: PlanStatus,
         engines=[list(leg.engine) for leg in legs],
         index=_one_index(chosen) if ok else None,
         vertices=int(sum(leg.vertices for leg in legs)) if ok else None,
-        diagonals=int(sum(int(np.count_nonzero(c.moves == 2)) for c in chosen)),
+        diagonals=int(sum(int(np.count_nonzero(c.moves == 2)) for c in chosen))
+        if options.moves == "multinomial" else 0,  # binomial moves are Up/Right only
         moves=["".join(map(str, c.moves.tolist())) for c in chosen]
         if options.moves == "multinomial" else None,
         feasible_paths=_sum_or_none([s.feasible_paths for s in searches]) if ok else 0,

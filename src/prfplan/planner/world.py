@@ -79,9 +79,11 @@ class PlanningWorld:
         return self.checker.collides_at(points, self.required)
 
     def node_point(self, node: tuple[int, int]) -> Point:
-        """World position (m) of grid node ``(i, j)``."""
-        x, y = self.grid.node_xy([node])[0]
-        return float(x), float(y)
+        """World position (m) of grid node ``(i, j)`` (the floats of ``Grid.node_xy``:
+        ``origin + (i, j) * cell`` in float64)."""
+        grid = self.grid
+        return (grid.origin[0] + float(node[0]) * grid.cell,
+                grid.origin[1] + float(node[1]) * grid.cell)
 
 
 def _fault_squares_grid(grid: Grid) -> Grid:
