@@ -80,6 +80,22 @@ def test_fused_fit_equals_python_path(seed):
         assert fused.shapes == ()
 
 
+@pytest.mark.parametrize("seed", range(4))
+def test_fused_fit_without_shapes_is_the_same_fit(seed):
+    """``shapes=False`` leaves :attr:`CurveFit.shapes` empty and changes nothing else."""
+    rng = np.random.default_rng(300 + seed)
+    nodes, occ = _random_leg(rng, int(rng.integers(8, 60)))
+    checker = OccupancyChecker(occ)
+    for split in (False, True):
+        kw = dict(max_spacing=0.25, split=split, chunk_edges=4 if split else None)
+        with_shapes = fit_curve_occupancy(nodes, checker, 0.0, 0.01, **kw)
+        without = fit_curve_occupancy(nodes, checker, 0.0, 0.01, shapes=False, **kw)
+        _assert_same(without, with_shapes)
+        assert without.shapes == ()
+        if with_shapes.ok:
+            assert with_shapes.shapes == tuple(piece_metrics(p) for p in without.pieces)
+
+
 def test_fused_fit_on_an_empty_map_and_a_big_leg():
     rng = np.random.default_rng(7)
     nodes, occ = _random_leg(rng, 400)  # degree ~800: parallel-size evaluations

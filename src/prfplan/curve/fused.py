@@ -480,7 +480,7 @@ def _push_chunks(P, edges, stack, depth_stack):  # pragma: no cover - compiled
 @numba.njit(cache=True, nogil=True)
 def _fit_kernel(P, occ, sat, ox, oy, c, horizon, outside, empty, required, tolerance,
                 max_spacing, max_depth, split, reject, chunk_edges,
-                glx, glw, whole_rejected):  # noqa: C901 - one compiled loop; pragma: no cover
+                glx, glw, whole_rejected, shapes):  # noqa: C901 - one compiled loop; pragma: no cover
     """The loop of :func:`prfplan.curve.bcprf.fit_curve` over the control polygon ``P``
     (``chunk_edges`` 0: None); ``whole_rejected``: the curve over all of ``P`` is known
     not to certify (:func:`_rejected_before`), so its certification is skipped when its
@@ -490,7 +490,7 @@ def _fit_kernel(P, occ, sat, ox, oy, c, horizon, outside, empty, required, toler
     fallback, lengths, kappas)``: the accepted pieces' control points and certified
     samples, concatenated; per piece its verdict, clearance and whether it is a fallback
     segment; ``lengths`` / ``kappas``: :func:`piece_metrics` of every piece when all were
-    certified (else empty).
+    certified and ``shapes`` is True (else empty).
     """
     stack = [P.copy()]
     depth_stack = [0]
@@ -549,7 +549,7 @@ def _fit_kernel(P, occ, sat, ox, oy, c, horizon, outside, empty, required, toler
         depth_stack.append(depth + 1)
         stack.append(left)
         depth_stack.append(depth + 1)
-    count = len(pieces) if all_ok else 0
+    count = len(pieces) if all_ok and shapes else 0
     lengths = np.empty(count)
     kappas = np.empty(count)
     for k in range(count):
@@ -620,37 +620,52 @@ def _planar_metrics(P, panels, glx, glw):  # pragma: no cover - compiled
 def fit_curve_occupancy(control: np.ndarray, checker: OccupancyChecker, required: float,
                         tolerance: float, max_depth: int = 40, split: bool = True,
                         max_spacing: float = np.inf, chunk_edges: int | None = None,
-                        reject: bool = True) -> CurveFit:
+                        reject: bool = True, shapes: bool = True) -> CurveFit:
     """:func:`prfplan.curve.bcprf.fit_curve` of ``control`` (K >= 2, 2) finite node
     coordinates with ``checker.verdict(.., required, ..)`` and (``reject``)
-    ``checker.collides_at(.., required)``, certified in one compiled call; also fills
-    :attr:`CurveFit.shapes` when every piece was certified.  Trusted input: ``required``,
-    ``tolerance`` (> 0) and ``max_spacing`` finite or inf, in m."""
+    ``checker.collides_at(.., required)``, certified in one compiled call; with ``shapes``
+    it also fills :attr:`CurveFit.shapes` when every piece was certified (without, the
+    fit leaves them to :func:`~prfplan.curve.bcprf.piece_metrics`, the same numbers).
+    Trusted input: ``required``, ``tolerance`` (> 0) and ``max_spacing`` finite or inf,
+    in m."""
     P = np.array(control, dtype=float, order="C", copy=True)
     if not _compiled() or P.ndim != 2 or P.shape[0] < 2 or P.shape[1] != 2:
         return fit_curve(P, lambda pts, dev: checker.verdict(pts, required, dev), tolerance,
                          max_depth, split, max_spacing, chunk_edges,
                          (lambda pts: checker.collides_at(pts, required)) if reject else None)
+    split = bool(split)
     terms = (float(required), float(tolerance), float(max_spacing), bool(reject))
+    origin = checker.origin
     controls, control_off, points, point_off, oks, clearances, fallback, lengths, kappas = \
-        _fit_kernel(P, checker.occupied, checker._sat, checker.origin[0], checker.origin[1],
+        _fit_kernel(P, checker.occupied, checker._sat, origin[0], origin[1],
                     checker.cell, checker.horizon, checker.outside_blocked, checker.empty,
-                    terms[0], terms[1], terms[2], int(max_depth), bool(split), terms[3],
+                    terms[0], terms[1], terms[2], int(max_depth), split, terms[3],
                     int(chunk_edges or 0), _GL_X, _GL_W,
-                    bool(split) and _rejected_before(P, checker, terms))
-    if not split and not oks[0]:
+                    split and _rejected_before(P, checker, terms), bool(shapes))
+    ok_list = oks.tolist()
+    if not split and not ok_list[0]:
         _remember_rejected(P, checker, terms)
+    return _curve_fit(controls, control_off.tolist(), points, point_off.tolist(), ok_list,
+                      clearances.tolist(), fallback.tolist(), lengths.tolist(),
+                      kappas.tolist())
+
+
+def _curve_fit(controls: np.ndarray, bounds: list[int], points: np.ndarray, cuts: list[int],
+               oks: list[bool], clearances: list[float], fallback: list[bool],
+               lengths: list[float], kappas: list[float]) -> CurveFit:
+    """The :class:`CurveFit` of :func:`_fit_kernel`'s outputs (offsets and per-piece
+    values as Python lists: numpy's calls cost more on so few pieces)."""
     controls.setflags(write=False)
-    bounds = control_off.tolist()
-    curves = tuple([trusted_curve(controls[a:b], copy=False)
-                    for a, b in zip(bounds[:-1], bounds[1:], strict=True)])
-    cuts = point_off.tolist()
-    samples = tuple([points[a:b] for a, b in zip(cuts[:-1], cuts[1:], strict=True)])
-    shapes = tuple(zip(lengths.tolist(), kappas.tolist(), strict=True))
-    # Python reductions of the per-piece lists: numpy's calls cost more on so few pieces
-    polyline = tuple([k for k, used in enumerate(fallback.tolist()) if used])
-    return CurveFit(curves, all(oks.tolist()), float(min(clearances.tolist())),
-                    polyline, samples, shapes=shapes)
+    if len(bounds) == 2:  # one piece: no slicing loops
+        curves: tuple = (trusted_curve(controls, copy=False),)
+        samples: tuple = (points,)
+    else:
+        curves = tuple([trusted_curve(controls[a:b], copy=False)
+                        for a, b in zip(bounds[:-1], bounds[1:], strict=True)])
+        samples = tuple([points[a:b] for a, b in zip(cuts[:-1], cuts[1:], strict=True)])
+    polyline = tuple([k for k, used in enumerate(fallback) if used])
+    return CurveFit(curves, all(oks), float(min(clearances)), polyline, samples,
+                    shapes=tuple(zip(lengths, kappas, strict=True)))
 
 
 #: ``(checker, (required, tolerance, max_spacing, reject), control)`` of the last whole
@@ -673,8 +688,9 @@ def _rejected_before(P: np.ndarray, checker: OccupancyChecker, terms: tuple) -> 
     if last is None:
         return False
     ref, known_terms, known = last
+    # the same bytes: the same numbers (a -0.0 for 0.0 only misses the shortcut)
     return (ref() is checker and known_terms == terms and known.shape == P.shape
-            and bool(np.array_equal(known, P)))
+            and known.tobytes() == P.tobytes())
 
 
 def certify_pieces_occupancy(controls: list[np.ndarray], checker: OccupancyChecker,

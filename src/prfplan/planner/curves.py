@@ -56,9 +56,12 @@ def fit_control(world: PlanningWorld, control: np.ndarray, options: PlanOptions,
         if fit.ok or not split:
             return fit
     if type(world.checker) is OccupancyChecker:  # the same fit, certified in one call
+        # a smooth plan reads the pieces' shapes only when its smooth curve fails, and
+        # then piece_metrics gives the same numbers: not computed here
         return fit_curve_occupancy(control, world.checker, world.required, tolerance,
                                    split=split and options.split, max_spacing=spacing,
-                                   chunk_edges=CHUNK_EDGES if split else None)
+                                   chunk_edges=CHUNK_EDGES if split else None,
+                                   shapes=options.curve != "smooth")
     return fit_curve(control, world.verdict, tolerance, split=split and options.split,
                      max_spacing=spacing, chunk_edges=CHUNK_EDGES if split else None,
                      reject=world.collides_at)
