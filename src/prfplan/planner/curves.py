@@ -3,26 +3,41 @@
 from __future__ import annotations
 
 import numpy as np
+from numba import njit
 
 from prfplan.curve.bcprf import CurveFit, fit_curve
 from prfplan.curve.bspline import fit_bspline
 from prfplan.curve.fused import fit_curve_occupancy
 from prfplan.curve.occupancy import OccupancyChecker
 from prfplan.grid.frames import Frame
+from prfplan.jit import kernel_for
 from prfplan.planner.defaults import CHUNK_EDGES
 from prfplan.planner.options import PlanOptions
 from prfplan.planner.world import PlanningWorld
 
 
-def _step_table(sx: int, sy: int) -> np.ndarray:
-    """Grid steps ``(3, 2)`` float64 of the local moves 0 Up, 1 Right, 2 Diagonal in a frame
-    with signs ``sx``, ``sy`` (read-only, one per sign pair)."""
-    table = np.array([[0, sy], [sx, 0], [sx, sy]], np.float64)
-    table.setflags(write=False)
-    return table
-
-
-_STEPS = {(sx, sy): _step_table(sx, sy) for sx in (1, -1) for sy in (1, -1)}
+@njit(cache=True, nogil=True)
+def _control_kernel(moves, i0, j0, sx, sy, cell, ox, oy):  # pragma: no cover - compiled
+    """World xy ``(K + 1, 2)`` of the nodes of local ``moves`` (0 Up, 1 Right, 2
+    Diagonal) from grid node ``(i0, j0)`` in a frame with signs ``sx``, ``sy``: the
+    running grid coordinates (float64 sums of the steps, exact: small integers), each
+    placed as ``Grid.node_xy`` places it, ``coordinate * cell + origin``."""
+    out = np.empty((moves.shape[0] + 1, 2))
+    x = float(i0)
+    y = float(j0)
+    dx = float(sx)
+    dy = float(sy)
+    out[0, 0] = x * cell + ox
+    out[0, 1] = y * cell + oy
+    for k in range(moves.shape[0]):
+        move = moves[k]
+        if move != 0:  # Right or Diagonal
+            x += dx
+        if move != 1:  # Up or Diagonal
+            y += dy
+        out[k + 1, 0] = x * cell + ox
+        out[k + 1, 1] = y * cell + oy
+    return out
 
 
 def control_points(world: PlanningWorld, frame: Frame, moves: np.ndarray) -> np.ndarray:
@@ -32,16 +47,15 @@ def control_points(world: PlanningWorld, frame: Frame, moves: np.ndarray) -> np.
     sums of the moves' grid steps from ``frame.start`` (what ``prfplan.engine.
     moves_to_nodes`` / ``multinomial_moves_to_nodes`` and ``Frame.to_grid`` give), here
     summed in float64 (exact: small integers), then placed as ``Grid.node_xy`` places
-    them: ``origin + node * cell``, the same floats."""
+    them: ``origin + node * cell``, the same floats; in one compiled call
+    (:func:`_control_kernel`)."""
     moves = np.asarray(moves)
-    nodes = np.empty((moves.size + 1, 2))
-    nodes[0] = frame.start
-    np.take(_STEPS[frame.sx, frame.sy], moves, axis=0, out=nodes[1:])
-    np.cumsum(nodes, axis=0, out=nodes)
     grid = world.grid
-    nodes *= grid.cell
-    nodes += grid.origin
-    return nodes
+    (i0, j0), (i1, j1) = frame.start, frame.goal
+    ox, oy = grid.origin
+    return kernel_for(_control_kernel, moves.shape[0])(
+        moves, i0, j0, 1 if i1 >= i0 else -1, 1 if j1 >= j0 else -1, float(grid.cell),
+        float(ox), float(oy))
 
 
 def fit_control(world: PlanningWorld, control: np.ndarray, options: PlanOptions,

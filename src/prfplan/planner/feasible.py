@@ -20,12 +20,13 @@ import numpy as np
 from numba import njit
 
 from prfplan.engine.codes import MOVE_UP, MOVES_DTYPE
-from prfplan.engine.rank import ups_of_rank
+from prfplan.engine.count import check_grid
+from prfplan.engine.rank import check_rank, ups_of_valid_rank
 from prfplan.grid.lattice import Lattice
 from prfplan.jit import kernel_for
 
 __all__ = ["FeasibleVector", "MAX_RANKED_PATHS", "descending_order", "feasible_vector",
-           "unrank_moves"]
+           "unrank_moves", "unrank_valid_moves"]
 
 #: Lattices with more paths than this (all paths, feasible or not) are beyond int64 ranks.
 MAX_RANKED_PATHS = 2**62
@@ -117,18 +118,25 @@ class FeasibleVector:
 
     def moves(self, k: int) -> np.ndarray:
         """Moves ``(m + n,)`` uint8 of the ``k``-th path of the vector."""
-        return unrank_moves(int(self.ranks[k]), self.m, self.n)[0]
+        return unrank_valid_moves(int(self.ranks[k]), self.m, self.n)[0]
 
     def path(self, k: int) -> tuple[np.ndarray, tuple[int, ...]]:
         """Moves ``(m + n,)`` uint8 and engine (Python ints) of the ``k``-th path."""
-        return unrank_moves(int(self.ranks[k]), self.m, self.n)
+        return unrank_valid_moves(int(self.ranks[k]), self.m, self.n)
 
 
 def unrank_moves(rank: int, m: int, n: int) -> tuple[np.ndarray, tuple[int, ...]]:
     """Moves ``(m + n,)`` uint8 (0 Up, 1 Right) and engine ``(i_n, ..., i_1)`` (the gaps
     between Up moves) of the path of 0-based PRF ``rank``
     (:func:`prfplan.engine.moves_of_rank`, :func:`prfplan.engine.moves_to_engine`)."""
-    ups = ups_of_rank(rank, m, n)
+    m, n = check_grid(m, n)
+    return unrank_valid_moves(check_rank(rank, m, n), m, n)
+
+
+def unrank_valid_moves(rank: int, m: int, n: int) -> tuple[np.ndarray, tuple[int, ...]]:
+    """:func:`unrank_moves` of checked Python ints (``0 <= rank < C(m + n, n)``, e.g. a
+    rank of the vector's own walk), not checked again."""
+    ups = ups_of_valid_rank(rank, m, n)
     moves = np.ones(m + n, dtype=MOVES_DTYPE)  # as moves_of_rank builds them
     moves[ups] = MOVE_UP
     return moves, tuple([u - p for u, p in zip(ups, [-1, *ups], strict=False)])
@@ -149,14 +157,35 @@ def feasible_vector(lattice: Lattice) -> FeasibleVector:
     return FeasibleVector(m, n, ranks[order], verts[order])
 
 
+#: :func:`descending_order` counts keys up to this span (else numpy's stable sort).
+_COUNTING_SPAN = 1 << 20
+
+
+@njit(cache=True, nogil=True)
+def _descending_kernel(vertices, top, span):  # pragma: no cover - compiled
+    """The stable order of ``vertices`` (N,) descending by a counting sort of the keys
+    ``top - vertices`` (``0 .. span``)."""
+    starts = np.zeros(span + 2, np.int64)
+    for k in range(vertices.shape[0]):
+        starts[top - np.int64(vertices[k]) + 1] += 1
+    for key in range(1, span + 2):
+        starts[key] += starts[key - 1]
+    order = np.empty(vertices.shape[0], np.int64)
+    for k in range(vertices.shape[0]):
+        key = top - np.int64(vertices[k])
+        order[starts[key]] = k
+        starts[key] += 1
+    return order
+
+
 def descending_order(vertices: np.ndarray) -> np.ndarray:
-    """The stable argsort of integer ``vertices`` (N,) descending.  Sorted as small unsigned
-    keys ``max - vertices`` when they fit in 8 or 16 bits (numpy's stable sort of those is a
-    radix sort, several times faster): the same permutation as the sort of ``-vertices``."""
+    """The stable argsort of integer ``vertices`` (N,) descending: the same permutation
+    (int64) as ``np.argsort(-vertices, kind="stable")``, by a compiled counting sort of
+    the keys ``max - vertices`` when their span is at most :data:`_COUNTING_SPAN`."""
     if vertices.size:
         top = int(vertices.max())
         span = top - int(vertices.min())
-        for dtype, limit in ((np.uint8, 0xFF), (np.uint16, 0xFFFF)):
-            if span <= limit:
-                return np.argsort((top - vertices).astype(dtype), kind="stable")
+        if span <= _COUNTING_SPAN:
+            return kernel_for(_descending_kernel, vertices.size + span)(
+                vertices, top, span)
     return np.argsort(-vertices.astype(np.int64), kind="stable")

@@ -14,6 +14,7 @@ import numpy as np
 from prfplan.curve.bcprf import CurveFit
 from prfplan.engine import moves_to_engine
 from prfplan.grid.frames import Frame, frame_for
+from prfplan.grid.lattice import Grid
 from prfplan.planner.curves import control_points, end_points, fit_control
 from prfplan.planner.objectives import get_objective
 from prfplan.planner.optimal import optimal_legs
@@ -119,7 +120,7 @@ def _plan_optimal(world: PlanningWorld, start_node: Node, goal_node: Node,
     seconds = time.perf_counter() - t0
     if cut is None:
         return None
-    worlds = [replace(world, grid=grid) for _a, _b, grid in cut]
+    worlds = [_with_grid(world, grid) for _a, _b, grid in cut]
     if len(cut) == 1:  # one monotone leg in its corridor: the sorted vector's best curve
         result = _plan_direct(worlds[0], start_node, goal_node, options, tolerance, spacing,
                               False)
@@ -130,6 +131,17 @@ def _plan_optimal(world: PlanningWorld, start_node: Node, goal_node: Node,
     result = plan_leg_list(world, [(a, b) for a, b, _g in cut], options, tolerance,
                            spacing, 0, seconds, worlds, "optimal")
     return result if result.status == PlanStatus.OK else None
+
+
+def _with_grid(world: PlanningWorld, grid: Grid) -> PlanningWorld:
+    """``dataclasses.replace(world, grid=grid)`` (``world`` itself for its own grid): a
+    field copy, as ``PlanningWorld`` checks and derives nothing from its fields."""
+    if grid is world.grid:
+        return world
+    copy = object.__new__(PlanningWorld)
+    copy.__dict__.update(world.__dict__)
+    copy.__dict__["grid"] = grid
+    return copy
 
 
 def _plan_direct(world: PlanningWorld, start_node: Node, goal_node: Node, options: PlanOptions,

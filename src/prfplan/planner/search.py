@@ -5,7 +5,7 @@ from __future__ import annotations
 import math
 import time
 from collections.abc import Iterator
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -22,7 +22,7 @@ from prfplan.grid.diagonal import blocked_frame_diagonals
 from prfplan.grid.frames import Frame
 from prfplan.grid.lattice import Lattice
 from prfplan.planner.defaults import ENUMERATION_THRESHOLD, EXACT_COUNT_MAX_NODES
-from prfplan.planner.feasible import MAX_RANKED_PATHS, feasible_vector, unrank_moves
+from prfplan.planner.feasible import MAX_RANKED_PATHS, feasible_vector, unrank_valid_moves
 from prfplan.planner.objectives import get_objective
 from prfplan.planner.options import PlanOptions
 from prfplan.planner.world import PlanningWorld
@@ -61,7 +61,8 @@ def with_rank(candidate: Candidate) -> Candidate:
     """``candidate`` with its 0-based PRF rank computed (DP candidates come without)."""
     if candidate.rank is not None:
         return candidate
-    return replace(candidate, rank=rank_of_moves(candidate.moves))
+    return Candidate(candidate.moves, candidate.vertices, rank_of_moves(candidate.moves),
+                     candidate.engine)
 
 
 def _exact_count_wanted(lattice: Lattice, options: PlanOptions) -> bool:
@@ -90,7 +91,7 @@ def enumerated_search(lattice: Lattice, options: PlanOptions) -> SearchResult:
             ranks = vector.ranks[first:first + _CHUNK].tolist()
             vertices = vector.vertices[first:first + _CHUNK].tolist()
             for rank, vertex_count in zip(ranks, vertices, strict=True):
-                moves, engine = unrank_moves(rank, m, n)
+                moves, engine = unrank_valid_moves(rank, m, n)
                 yield Candidate(moves, vertex_count, rank, engine)
 
     seconds = time.perf_counter() - t0
