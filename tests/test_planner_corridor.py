@@ -15,10 +15,12 @@ from prfplan.grid.lattice import Grid, Lattice
 from prfplan.grid.route import monotone_path_exists
 from prfplan.planner.corridor import (
     corridor_faults,
+    corridor_legs,
     corridor_reach,
     hop_widths,
     merge_hops,
     segment_array,
+    snap_hops,
     snap_walk,
 )
 from prfplan.planner.feasible import feasible_vector, unrank_moves
@@ -226,6 +228,47 @@ def corridor_holds(grid: Grid, segments, width: float, a, b) -> bool:
     return monotone_path_exists(Grid(grid.m, grid.n, fault=fault,
                                      blocked_right=grid.blocked_right,
                                      blocked_up=grid.blocked_up), a, b)
+
+
+def test_snap_hops_and_corridor_legs_are_their_parts():
+    """The two calls of optimal_legs: snap_walk of the world points' cells then
+    hop_widths; merge_hops then each corridor group's corridor_faults."""
+    rng = np.random.default_rng(21)
+    corridors = 0
+    for _ in range(300):
+        h, w = int(rng.integers(2, 30)), int(rng.integers(2, 30))
+        grid = random_grid(rng, h, w, rng.uniform(0.0, 0.4))
+        free = np.argwhere(~grid.fault)
+        if len(free) < 2:
+            continue
+        (sj, si), (gj, gi) = free[rng.choice(len(free), 2, replace=False)]
+        cell, origin = float(rng.choice([1.0, 0.05, 0.3])), rng.uniform(-5, 5, 2)
+        inner = rng.integers(0, 2 * max(h, w), (int(rng.integers(0, 6)), 2)) / 2.0
+        cells = np.vstack(([si + 0.5, sj + 0.5], inner % [w + 0.5, h + 0.5],
+                           [gi + 0.5, gj + 0.5]))
+        points = origin + (cells - 0.5) * cell
+        segments, widths, all_found = snap_hops(
+            grid.fault, grid.blocked_right, grid.blocked_up, points, float(origin[0]),
+            float(origin[1]), cell, int(si), int(sj), int(gi), int(gj), WIDTHS)
+        nodes = snap_walk(grid.fault, grid.blocked_right, grid.blocked_up,
+                          (points - origin) / cell + 0.5, int(si), int(sj), int(gi), int(gj))
+        if len(nodes) == 0:
+            assert segments.shape == (0, 4)
+            continue
+        np.testing.assert_array_equal(segments, np.hstack((nodes[:-1], nodes[1:])))
+        expected = hop_widths(grid.fault, grid.blocked_right, grid.blocked_up, nodes, WIDTHS)
+        assert widths.tolist() == expected.tolist()
+        assert all_found == bool((expected >= 0).all())
+        groups, faults = corridor_legs(grid.fault, grid.blocked_right, grid.blocked_up,
+                                       segments, widths)
+        merged = merge_hops(grid.fault, grid.blocked_right, grid.blocked_up, segments, widths)
+        assert groups.tolist() == merged.tolist()
+        for g, (first, last, width) in enumerate(groups.tolist()):
+            if width >= 0:
+                np.testing.assert_array_equal(faults[g], corridor_faults(
+                    grid.fault, segments[int(first):int(last) + 1], width))
+                corridors += 1
+    assert corridors > 100
 
 
 def test_hop_widths_and_merging_are_the_python_loops():

@@ -20,8 +20,8 @@ from numba import njit
 
 from prfplan.grid.route import in_corridor, near_segment, sweep_row
 
-__all__ = ["corridor_faults", "corridor_reach", "hop_widths", "merge_hops", "segment_array",
-           "snap_walk"]
+__all__ = ["corridor_faults", "corridor_legs", "corridor_reach", "hop_widths", "merge_hops",
+           "segment_array", "snap_hops", "snap_walk"]
 
 
 def segment_array(segments) -> np.ndarray:
@@ -200,3 +200,42 @@ def merge_hops(fault, br, bu, segments, widths):  # pragma: no cover - compiled
         groups[g, 0], groups[g, 1], groups[g, 2] = first, count - 1, width
         g += 1
     return groups[:g].copy()
+
+
+@njit(cache=True, nogil=True)
+def snap_hops(fault, br, bu, points, ox, oy, cell, si, sj, gi, gj,
+              widths):  # pragma: no cover - compiled
+    """:func:`snap_walk` of the exact path's vertices ``points`` ``(V, 2)`` (world m; a
+    grid of ``cell`` m with node ``(0, 0)`` at ``(ox, oy)``: cell coordinates
+    ``(p - o) / cell + 0.5``, as numpy computes them), then :func:`hop_widths` of the
+    snapped nodes: ``(segments (H, 4) int64 rows (pi, pj, qi, qj), widths (H,), all
+    found)`` (``all found``: no width is ``-1``; ``H = 0``: a vertex without a free
+    node around it)."""
+    cells = np.empty((points.shape[0], 2))
+    for k in range(points.shape[0]):
+        cells[k, 0] = (points[k, 0] - ox) / cell + 0.5
+        cells[k, 1] = (points[k, 1] - oy) / cell + 0.5
+    nodes = snap_walk(fault, br, bu, cells, si, sj, gi, gj)
+    hops = max(nodes.shape[0] - 1, 0)
+    segments = np.empty((hops, 4), np.int64)
+    for k in range(hops):
+        segments[k, 0], segments[k, 1] = nodes[k, 0], nodes[k, 1]
+        segments[k, 2], segments[k, 3] = nodes[k + 1, 0], nodes[k + 1, 1]
+    found = hop_widths(fault, br, bu, nodes, widths)
+    return segments, found, bool(np.all(found >= 0))
+
+
+@njit(cache=True, nogil=True)
+def corridor_legs(fault, br, bu, segments, widths):  # pragma: no cover - compiled
+    """:func:`merge_hops` of the hops ``segments`` / ``widths``, and each group's
+    :func:`corridor_faults` (around its hops, at its width): ``(groups (G, 3), faults
+    (G, H, W) bool)``; a full-grid group's (width ``< 0``) faults are left unset."""
+    groups = merge_hops(fault, br, bu, segments, widths)
+    h, w = fault.shape
+    faults = np.empty((groups.shape[0], h, w), np.bool_)
+    for g in range(groups.shape[0]):
+        width = groups[g, 2]
+        if width >= 0:
+            first, last = int(groups[g, 0]), int(groups[g, 1])
+            faults[g] = corridor_faults(fault, segments[first:last + 1], width)
+    return groups, faults

@@ -21,8 +21,8 @@ Euclidean shortest path, each leg confined to a corridor around its segment.
    inside the union of their corridors (fewer legs, fewer joins).
 
 The snapping and every corridor test run in compiled code on the grid's own arrays
-(:mod:`prfplan.planner.corridor`: no grid copy per test); only the chosen legs get their
-corridor grids.
+(:mod:`prfplan.planner.corridor`: no grid copy per test; two calls in all when every hop
+has a corridor); only the chosen legs get their corridor grids.
 
 Only grids of at most :data:`~prfplan.planner.defaults.EXACT_LEGS_MAX_NODES` nodes are
 handled (:func:`optimal_legs` returns ``None`` above it, or when no exact path exists).
@@ -31,7 +31,6 @@ handled (:func:`optimal_legs` returns ``None`` above it, or when no exact path e
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 
 import numpy as np
 
@@ -39,7 +38,7 @@ from prfplan.grid.cache import GridCache
 from prfplan.grid.exact import ExactReference
 from prfplan.grid.lattice import Grid
 from prfplan.grid.route import plan_legs
-from prfplan.planner.corridor import corridor_faults, hop_widths, merge_hops, snap_walk
+from prfplan.planner.corridor import corridor_legs, snap_hops
 from prfplan.planner.defaults import CORRIDOR_CELLS, CORRIDOR_MAX_CELLS, EXACT_LEGS_MAX_NODES
 
 __all__ = ["clear_cache", "diagonal_pinches", "exact_reference", "obstacle_points",
@@ -157,56 +156,38 @@ def snap_vertex(fault: np.ndarray, prev: np.ndarray, corner: np.ndarray,
     return free[0] if free else None
 
 
-def _snapped_nodes(grid: Grid, ref: ExactReference, start: Node,
-                   goal: Node) -> np.ndarray | None:
-    """``start``, the exact path's snapped interior vertices, ``goal`` (no repeats), as
-    ``(K, 2)`` int64 nodes.
+def _snapped_hops(grid: Grid, ref: ExactReference, start: Node,
+                  goal: Node) -> tuple[np.ndarray, np.ndarray, bool] | None:
+    """The hops between ``start``, the exact path's snapped interior vertices and
+    ``goal`` (no repeats): segments ``(H, 4)`` int64, widths ``(H,)`` (cells; ``-1``: no
+    corridor of :data:`WIDTHS` holds a monotone path) and whether every hop has a width.
 
     Each vertex takes the best of its :func:`snap_candidates` that a monotone path joins
-    to the previous snapped node (the best one when none does); one compiled walk
-    (:func:`prfplan.planner.corridor.snap_walk`)."""
-    xy = grid.node_xy([start, goal])
-    path = ref.path(xy[0], xy[1])
+    to the previous snapped node (the best one when none does); each hop the narrowest
+    corridor holding a monotone path; one compiled call
+    (:func:`prfplan.planner.corridor.snap_hops`).  ``None``: no exact path, or a vertex
+    without a free node around it."""
+    (si, sj), (gi, gj) = start, goal
+    cell = grid.cell
+    ox, oy = grid.origin
+    # the nodes' world points as Grid.node_xy places them: origin + node * cell
+    path = ref.path((ox + si * cell, oy + sj * cell), (ox + gi * cell, oy + gj * cell))
     if not path.found:
         return None
-    cells = (path.points - np.asarray(grid.origin)) / grid.cell + 0.5
-    nodes = snap_walk(grid.fault, grid.blocked_right, grid.blocked_up, cells,
-                      start[0], start[1], goal[0], goal[1])
-    return nodes if len(nodes) else None
+    segments, widths, all_found = snap_hops(
+        grid.fault, grid.blocked_right, grid.blocked_up, path.points, float(ox), float(oy),
+        float(cell), si, sj, gi, gj, WIDTHS)
+    return (segments, widths, all_found) if len(segments) else None
 
 
-@dataclass(frozen=True, eq=False)
-class _Hop:
-    """A leg between two nodes: its corridor's segments ``(K, 4)`` int64 rows
-    ``(pi, pj, qi, qj)`` and half-width (cells), or ``width`` ``None`` for the full grid."""
-
-    start: Node
-    goal: Node
-    segments: np.ndarray
-    width: float | None
-
-
-def _corridor_grid(grid: Grid, hop: _Hop) -> Grid:
-    """``grid`` with the nodes outside ``hop``'s corridor made faults."""
-    if hop.width is None:
-        return grid
-    fault = corridor_faults(grid.fault, hop.segments, float(hop.width))
-    fault.setflags(write=False)  # frozen already: the Grid keeps it without a copy
-    return grid.with_fault_array(fault)
-
-
-def _hops(grid: Grid, nodes: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
-    """The hops between consecutive ``nodes`` ``(N, 2)``: segments ``(H, 4)`` and widths
-    ``(H,)`` (cells; ``-1``: a full-grid hop).  Each pair in the narrowest corridor of
-    :data:`WIDTHS` holding a monotone path, else as the Manhattan route legs of the pair
-    (:func:`~prfplan.grid.route.plan_legs`, full-grid hops); ``None``: unreachable."""
-    widths = hop_widths(grid.fault, grid.blocked_right, grid.blocked_up, nodes, WIDTHS)
-    if (widths >= 0).all():
-        return np.hstack((nodes[:-1], nodes[1:])), widths
+def _route_hops(grid: Grid, segments: np.ndarray,
+                widths: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
+    """``segments`` / ``widths`` with each hop of width ``-1`` replaced by the Manhattan
+    route legs of its two nodes (:func:`~prfplan.grid.route.plan_legs`, full-grid hops);
+    ``None``: unreachable."""
     rows: list[tuple[int, int, int, int]] = []
     out: list[float] = []
-    for k, width in enumerate(widths.tolist()):
-        (ai, aj), (bi, bj) = nodes[k].tolist(), nodes[k + 1].tolist()
+    for (ai, aj, bi, bj), width in zip(segments.tolist(), widths.tolist(), strict=True):
         pairs = [((ai, aj), (bi, bj))] if width >= 0 else plan_legs(grid, (ai, aj), (bi, bj))
         if pairs is None:
             return None
@@ -220,22 +201,32 @@ def optimal_legs(grid: Grid, start: Node, goal: Node) -> list[tuple[Node, Node, 
     along the exact Euclidean optimum (module docstring); ``leg_grid`` is ``grid`` with
     the nodes outside the leg's corridor made faults (``grid`` itself for a full-grid
     leg).  ``None`` when the grid is too large for the exact optimum, no exact path
-    exists or the snapped nodes cannot be joined."""
+    exists or the snapped nodes cannot be joined.
+
+    The hops come from :func:`_snapped_hops` (in the narrowest corridor of
+    :data:`WIDTHS` holding a monotone path, else as :func:`_route_hops`); they are merged
+    and each leg's corridor faults made in one compiled call
+    (:func:`prfplan.planner.corridor.corridor_legs`)."""
     ref = exact_reference(grid)
     if ref is None:
         return None
-    nodes = _snapped_nodes(grid, ref, start, goal)
-    if nodes is None:
-        return None
-    hops = _hops(grid, nodes)
+    hops = _snapped_hops(grid, ref, (int(start[0]), int(start[1])),
+                         (int(goal[0]), int(goal[1])))
     if hops is None:
         return None
-    segments, widths = hops
-    groups = merge_hops(grid.fault, grid.blocked_right, grid.blocked_up, segments, widths)
+    segments, widths, all_found = hops
+    if not all_found:
+        routed = _route_hops(grid, segments, widths)
+        if routed is None:
+            return None
+        segments, widths = routed
+    groups, faults = corridor_legs(grid.fault, grid.blocked_right, grid.blocked_up, segments,
+                                   widths)
+    faults.setflags(write=False)  # frozen: each leg's Grid keeps its view without a copy
+    rows = segments.tolist()
     legs = []
-    for first, last, width in groups.tolist():
-        rows = segments[int(first):int(last) + 1]
-        hop = _Hop((int(rows[0, 0]), int(rows[0, 1])), (int(rows[-1, 2]), int(rows[-1, 3])),
-                   rows, None if width < 0 else width)
-        legs.append((hop.start, hop.goal, _corridor_grid(grid, hop)))
+    for g, (first, last, width) in enumerate(groups.tolist()):
+        a, b = rows[int(first)], rows[int(last)]
+        leg_grid = grid if width < 0 else grid.with_fault_array(faults[g])
+        legs.append(((a[0], a[1]), (b[2], b[3]), leg_grid))
     return legs
