@@ -80,6 +80,34 @@ def test_fused_fit_equals_python_path(seed):
         assert fused.shapes == ()
 
 
+def test_split_fit_after_several_failed_unsplit_fits_skips_the_first_curve_too():
+    """The planner may try several candidates unsplit before splitting the first: each
+    of the last REJECTED_KEPT rejected curves is remembered, and the split fit of any of
+    them still equals the Python path."""
+    from prfplan.curve import fused
+
+    rng = np.random.default_rng(77)
+    rejected = []
+    while len(rejected) < 3:
+        nodes, occ = _random_leg(rng, int(rng.integers(30, 90)))
+        checker = OccupancyChecker(occ)
+        if not fit_curve_occupancy(nodes, checker, 0.0, 0.01, split=False,
+                                   max_spacing=0.25).ok:
+            rejected.append((nodes, checker))
+    terms = (0.0, 0.01, 0.25, True)
+    for nodes, checker in rejected:
+        assert fused._rejected_before(np.array(nodes, float), checker, terms)
+        assert not fused._rejected_before(np.array(nodes, float), checker,
+                                          (0.0, 0.02, 0.25, True))
+    for _ in range(fused.REJECTED_KEPT):  # older ones are forgotten
+        fused._remember_rejected(np.zeros((2, 2)), rejected[0][1], terms)
+    assert not fused._rejected_before(np.array(rejected[1][0], float), rejected[1][1], terms)
+    nodes, checker = rejected[0]
+    kw = dict(max_spacing=0.25, chunk_edges=32)
+    _assert_same(fit_curve_occupancy(nodes, checker, 0.0, 0.01, split=True, **kw),
+                 _python_fit(nodes, checker, 0.0, 0.01, split=True, **kw))
+
+
 @pytest.mark.parametrize("seed", range(4))
 def test_fused_fit_without_shapes_is_the_same_fit(seed):
     """``shapes=False`` leaves :attr:`CurveFit.shapes` empty and changes nothing else."""

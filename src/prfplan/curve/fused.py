@@ -668,29 +668,35 @@ def _curve_fit(controls: np.ndarray, bounds: list[int], points: np.ndarray, cuts
                     shapes=tuple(zip(lengths, kappas, strict=True)))
 
 
-#: ``(checker, (required, tolerance, max_spacing, reject), control)`` of the last whole
-#: curve that an unsplit fit did not certify (``checker`` weakly referenced).
-_last_rejected: tuple | None = None
+#: How many whole curves that unsplit fits did not certify are remembered.
+REJECTED_KEPT = 8
+#: ``(checker, (required, tolerance, max_spacing, reject), control)`` of the last
+#: :data:`REJECTED_KEPT` whole curves that an unsplit fit did not certify, oldest first
+#: (``checker`` weakly referenced; the tuple is replaced, never changed in place).
+_recent_rejected: tuple = ()
 
 
 def _remember_rejected(P: np.ndarray, checker: OccupancyChecker, terms: tuple) -> None:
-    global _last_rejected
-    _last_rejected = (weakref.ref(checker), terms, P)
+    global _recent_rejected
+    _recent_rejected = (*_recent_rejected[1 - REJECTED_KEPT:],
+                        (weakref.ref(checker), terms, P))
 
 
 def _rejected_before(P: np.ndarray, checker: OccupancyChecker, terms: tuple) -> bool:
-    """True when the whole curve over ``P`` was just fitted unsplit with the same checker
-    and terms and not certified: a split fit's first step (that same curve, whose verdict
-    the split mode's early stops do not change) is then known to fail.  The planner
-    tries a leg's best candidate unsplit and then splits it, so this skips a doomed
-    whole-curve certification of degree ~2000 per big leg."""
-    last = _last_rejected
-    if last is None:
-        return False
-    ref, known_terms, known = last
-    # the same bytes: the same numbers (a -0.0 for 0.0 only misses the shortcut)
-    return (ref() is checker and known_terms == terms and known.shape == P.shape
-            and known.tobytes() == P.tobytes())
+    """True when the whole curve over ``P`` was fitted unsplit with the same checker and
+    terms, not certified, among the last :data:`REJECTED_KEPT` such fits: a split fit's
+    first step (that same curve, whose verdict the split mode's early stops do not
+    change) is then known to fail.  The planner tries a leg's best candidates unsplit
+    and then splits the first, so this skips a doomed whole-curve certification (of
+    degree ~2000 per big leg)."""
+    data = None
+    for ref, known_terms, known in reversed(_recent_rejected):
+        if ref() is checker and known_terms == terms and known.shape == P.shape:
+            data = P.tobytes() if data is None else data
+            # the same bytes: the same numbers (a -0.0 for 0.0 only misses the shortcut)
+            if known.tobytes() == data:
+                return True
+    return False
 
 
 def certify_pieces_occupancy(controls: list[np.ndarray], checker: OccupancyChecker,
