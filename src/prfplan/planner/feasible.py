@@ -13,7 +13,7 @@ the moves of a path rebuilt from its rank only when a candidate is asked for.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from math import comb
 
 import numpy as np
@@ -25,8 +25,8 @@ from prfplan.engine.rank import check_rank, ups_of_valid_rank
 from prfplan.grid.lattice import Lattice
 from prfplan.jit import kernel_for
 
-__all__ = ["FeasibleVector", "MAX_RANKED_PATHS", "descending_order", "feasible_vector",
-           "unrank_moves", "unrank_valid_moves"]
+__all__ = ["FeasibleVector", "HEAD_PATHS", "MAX_RANKED_PATHS", "descending_order",
+           "feasible_vector", "unrank_moves", "unrank_valid_moves"]
 
 #: Lattices with more paths than this (all paths, feasible or not) are beyond int64 ranks.
 MAX_RANKED_PATHS = 2**62
@@ -103,25 +103,44 @@ def _walk(fault, br, bu):  # noqa: C901 pragma: no cover - compiled
     return ranks, verts
 
 
+#: The vector's first entries whose moves and engines :func:`feasible_vector` unranks in
+#: its compiled call (the candidates a leg tries first).
+HEAD_PATHS = 8
+
+
+def _no_moves() -> np.ndarray:
+    return np.zeros((0, 0), MOVES_DTYPE)
+
+
+def _no_engines() -> np.ndarray:
+    return np.zeros((0, 0), np.int64)
+
+
 @dataclass(frozen=True, eq=False)
 class FeasibleVector:
     """The sorted optimum-paths vector of an ``m`` x ``n`` lattice: the 0-based PRF
-    ``ranks`` and ``vertices`` of its feasible paths, by vertices descending, ties by rank."""
+    ``ranks`` and ``vertices`` of its feasible paths, by vertices descending, ties by rank;
+    ``head_moves`` ``(k, m + n)`` uint8 and ``head_engines`` ``(k, n)`` int64: the moves
+    and engines of its first ``k`` entries, unranked already (``k`` may be 0)."""
 
     m: int
     n: int
     ranks: np.ndarray
     vertices: np.ndarray
+    head_moves: np.ndarray = field(default_factory=_no_moves)
+    head_engines: np.ndarray = field(default_factory=_no_engines)
 
     def __len__(self) -> int:
         return int(self.ranks.shape[0])
 
     def moves(self, k: int) -> np.ndarray:
         """Moves ``(m + n,)`` uint8 of the ``k``-th path of the vector."""
-        return unrank_valid_moves(int(self.ranks[k]), self.m, self.n)[0]
+        return self.path(k)[0]
 
     def path(self, k: int) -> tuple[np.ndarray, tuple[int, ...]]:
         """Moves ``(m + n,)`` uint8 and engine (Python ints) of the ``k``-th path."""
+        if 0 <= k < self.head_moves.shape[0]:
+            return self.head_moves[k], tuple(self.head_engines[k].tolist())
         return unrank_valid_moves(int(self.ranks[k]), self.m, self.n)
 
 
@@ -154,24 +173,78 @@ def feasible_vector(lattice: Lattice) -> FeasibleVector:
     ranks, verts = kernel_for(_walk, work)(lattice.fault, lattice.blocked_right,
                                            lattice.blocked_up)
     order = descending_order(verts)  # ranks already ascending
-    return FeasibleVector(m, n, ranks[order], verts[order])
+    head = min(HEAD_PATHS, len(order))
+    ranks, verts, moves, engines = kernel_for(_sorted_head, len(order) + head * (m + n))(
+        ranks, verts, order, m, n, head)
+    return FeasibleVector(m, n, ranks, verts, moves, engines)
 
 
-#: :func:`descending_order` counts keys up to this span (else numpy's stable sort).
+@njit(cache=True, nogil=True)
+def _sorted_head(ranks, verts, order, m, n, head):  # pragma: no cover - compiled
+    """``(ranks[order], verts[order], moves (head, m + n) uint8, engines (head, n)
+    int64)``: the sorted entries and the moves / engines of the first ``head`` of them,
+    unranked as :func:`unrank_valid_moves` does (an Up at ``pos`` when the rank is below
+    the count of the paths that put one there, from a table of path counts
+    ``C(r + u, u)``, all at most ``C(m + n, n)``: no overflow)."""
+    count = order.shape[0]
+    out_ranks = np.empty(count, np.int64)
+    out_verts = np.empty(count, verts.dtype)
+    for k in range(count):
+        out_ranks[k] = ranks[order[k]]
+        out_verts[k] = verts[order[k]]
+    length = m + n
+    moves = np.ones((head, length), np.uint8)
+    engines = np.zeros((head, n), np.int64)
+    if head == 0 or n == 0:
+        return out_ranks, out_verts, moves, engines
+    paths = np.ones((m + 1, n), np.int64)  # paths[r, u] = C(r + u, u)
+    for r in range(1, m + 1):
+        for u in range(1, n):
+            paths[r, u] = paths[r - 1, u] + paths[r, u - 1]
+    for e in range(head):
+        rank = out_ranks[e]
+        ups = n  # Up moves still to place
+        prev = -1
+        pos = 0
+        while ups:
+            with_up = paths[length - pos - ups, ups - 1]  # C(length - pos - 1, ups - 1)
+            if rank < with_up:
+                moves[e, pos] = 0
+                engines[e, n - ups] = pos - prev
+                prev = pos
+                ups -= 1
+            else:
+                rank -= with_up
+            pos += 1
+    return out_ranks, out_verts, moves, engines
+
+
+#: :func:`descending_order` counts keys up to this span (else a stable merge sort).
 _COUNTING_SPAN = 1 << 20
 
 
 @njit(cache=True, nogil=True)
-def _descending_kernel(vertices, top, span):  # pragma: no cover - compiled
-    """The stable order of ``vertices`` (N,) descending by a counting sort of the keys
-    ``top - vertices`` (``0 .. span``)."""
+def _descending_kernel(vertices, max_span):  # pragma: no cover - compiled
+    """The stable order of ``vertices`` (N,) descending: a counting sort of the keys
+    ``max - vertices`` when they span at most ``max_span``, else a stable sort of
+    ``-vertices``."""
+    count = vertices.shape[0]
+    if count == 0:
+        return np.empty(0, np.int64)
+    top = low = np.int64(vertices[0])
+    for k in range(count):
+        top = max(top, np.int64(vertices[k]))
+        low = min(low, np.int64(vertices[k]))
+    span = top - low
+    if span > max_span:
+        return np.argsort(-vertices.astype(np.int64), kind="mergesort")
     starts = np.zeros(span + 2, np.int64)
-    for k in range(vertices.shape[0]):
+    for k in range(count):
         starts[top - np.int64(vertices[k]) + 1] += 1
     for key in range(1, span + 2):
         starts[key] += starts[key - 1]
-    order = np.empty(vertices.shape[0], np.int64)
-    for k in range(vertices.shape[0]):
+    order = np.empty(count, np.int64)
+    for k in range(count):
         key = top - np.int64(vertices[k])
         order[starts[key]] = k
         starts[key] += 1
@@ -180,12 +253,7 @@ def _descending_kernel(vertices, top, span):  # pragma: no cover - compiled
 
 def descending_order(vertices: np.ndarray) -> np.ndarray:
     """The stable argsort of integer ``vertices`` (N,) descending: the same permutation
-    (int64) as ``np.argsort(-vertices, kind="stable")``, by a compiled counting sort of
-    the keys ``max - vertices`` when their span is at most :data:`_COUNTING_SPAN`."""
-    if vertices.size:
-        top = int(vertices.max())
-        span = top - int(vertices.min())
-        if span <= _COUNTING_SPAN:
-            return kernel_for(_descending_kernel, vertices.size + span)(
-                vertices, top, span)
-    return np.argsort(-vertices.astype(np.int64), kind="stable")
+    (int64) as ``np.argsort(-vertices, kind="stable")``, in one compiled call (a counting
+    sort of the keys ``max - vertices`` when their span is at most
+    :data:`_COUNTING_SPAN`)."""
+    return kernel_for(_descending_kernel, 2 * vertices.size)(vertices, _COUNTING_SPAN)

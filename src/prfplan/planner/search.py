@@ -87,7 +87,13 @@ def enumerated_search(lattice: Lattice, options: PlanOptions) -> SearchResult:
 
     def generate() -> Iterator[Candidate]:  # moves built only for the paths tried
         m, n = vector.m, vector.n
-        for first in range(0, count, _CHUNK):  # Python ints of a few entries at a time
+        head = vector.head_moves.shape[0]  # unranked by feasible_vector already
+        ranks = vector.ranks[:head].tolist()
+        vertices = vector.vertices[:head].tolist()
+        engines = vector.head_engines.tolist()
+        for k in range(head):
+            yield Candidate(vector.head_moves[k], vertices[k], ranks[k], tuple(engines[k]))
+        for first in range(head, count, _CHUNK):  # Python ints of a few entries at a time
             ranks = vector.ranks[first:first + _CHUNK].tolist()
             vertices = vector.vertices[first:first + _CHUNK].tolist()
             for rank, vertex_count in zip(ranks, vertices, strict=True):
