@@ -486,11 +486,12 @@ def _fit_kernel(P, occ, sat, ox, oy, c, horizon, outside, empty, required, toler
     not to certify (:func:`_rejected_before`), so its certification is skipped when its
     outcome would only be split (more than 2 control points).
 
-    Returns ``(controls, control offsets, samples, sample offsets, ok, clearance,
-    fallback, lengths, kappas)``: the accepted pieces' control points and certified
-    samples, concatenated; per piece its verdict, clearance and whether it is a fallback
-    segment; ``lengths`` / ``kappas``: :func:`piece_metrics` of every piece when all were
-    certified and ``shapes`` is True (else empty).
+    Returns ``(controls, samples, offsets, values, shaped)``: the accepted pieces' control
+    points and certified samples, concatenated, with their offsets (rows 0 and 1 of
+    ``offsets`` ``(2, pieces + 1)``); per piece (a column of ``values`` ``(5, pieces)``)
+    its verdict (1.0 / 0.0), clearance, whether it is a fallback segment (1.0 / 0.0) and
+    its :func:`piece_metrics` (length, kappa) -- ``shaped``: how many pieces have them,
+    all when every piece was certified and ``shapes`` is True, else 0.
     """
     stack = [P.copy()]
     depth_stack = [0]
@@ -556,8 +557,17 @@ def _fit_kernel(P, occ, sat, ox, oy, c, horizon, outside, empty, required, toler
         lengths[k], kappas[k] = _shape(pieces[k], glx, glw)
     control_flat, control_off = _concatenate(pieces)
     sample_flat, sample_off = _concatenate(samples)
-    return (control_flat, control_off, sample_flat, sample_off, np.array(oks),
-            np.array(clearances), np.array(fallback), lengths, kappas)
+    offsets = np.empty((2, control_off.shape[0]), np.int64)
+    offsets[0] = control_off
+    offsets[1] = sample_off
+    values = np.empty((5, len(oks)))  # one array returned: each one costs a boxing
+    for k in range(len(oks)):
+        values[0, k] = 1.0 if oks[k] else 0.0
+        values[1, k] = clearances[k]
+        values[2, k] = 1.0 if fallback[k] else 0.0
+        values[3, k] = lengths[k] if k < count else 0.0
+        values[4, k] = kappas[k] if k < count else 0.0
+    return control_flat, sample_flat, offsets, values, count
 
 
 @numba.njit(cache=True, nogil=True)
@@ -636,25 +646,26 @@ def fit_curve_occupancy(control: np.ndarray, checker: OccupancyChecker, required
     split = bool(split)
     terms = (float(required), float(tolerance), float(max_spacing), bool(reject))
     origin = checker.origin
-    controls, control_off, points, point_off, oks, clearances, fallback, lengths, kappas = \
+    controls, points, offsets, values, shaped = \
         _fit_kernel(P, checker.occupied, checker._sat, origin[0], origin[1],
                     checker.cell, checker.horizon, checker.outside_blocked, checker.empty,
                     terms[0], terms[1], terms[2], int(max_depth), split, terms[3],
                     int(chunk_edges or 0), _GL_X, _GL_W,
                     split and _rejected_before(P, checker, terms), bool(shapes))
-    ok_list = oks.tolist()
-    if not split and not ok_list[0]:
+    oks, clearances, fallback, lengths, kappas = values.tolist()
+    if not split and not oks[0]:
         _remember_rejected(P, checker, terms)
-    return _curve_fit(controls, control_off.tolist(), points, point_off.tolist(), ok_list,
-                      clearances.tolist(), fallback.tolist(), lengths.tolist(),
-                      kappas.tolist())
+    bounds, cuts = offsets.tolist()
+    return _curve_fit(controls, bounds, points, cuts, oks, clearances, fallback,
+                      lengths[:shaped], kappas[:shaped])
 
 
 def _curve_fit(controls: np.ndarray, bounds: list[int], points: np.ndarray, cuts: list[int],
-               oks: list[bool], clearances: list[float], fallback: list[bool],
+               oks: list[float], clearances: list[float], fallback: list[float],
                lengths: list[float], kappas: list[float]) -> CurveFit:
     """The :class:`CurveFit` of :func:`_fit_kernel`'s outputs (offsets and per-piece
-    values as Python lists: numpy's calls cost more on so few pieces)."""
+    values as Python lists: numpy's calls cost more on so few pieces; verdicts and
+    fallback flags as 1.0 / 0.0)."""
     controls.setflags(write=False)
     if len(bounds) == 2:  # one piece: no slicing loops
         curves: tuple = (trusted_curve(controls, copy=False),)
