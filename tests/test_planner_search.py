@@ -28,3 +28,18 @@ def test_enumerated_candidates_are_the_vector_entries_across_chunks():
         assert type(candidate.vertices) is int
         assert np.array_equal(candidate.moves, moves_of_rank(rank, 7, 5))
         assert candidate.engine == moves_to_engine(candidate.moves)
+
+
+def test_dp_search_without_log10_is_the_same_search():
+    """A plan of several legs asks its searches for no log10 count: only that is left out."""
+    from prfplan.planner.search import dp_search
+
+    rng = np.random.default_rng(5)
+    fault = rng.random((12, 14)) < 0.1
+    fault[0, 0] = fault[-1, -1] = False
+    lattice = Lattice(13, 11, fault, np.zeros((12, 13), bool), np.zeros((11, 14), bool))
+    full, bare = dp_search(lattice, PlanOptions()), dp_search(lattice, PlanOptions(), False)
+    assert full.feasible_paths_log10 is not None and bare.feasible_paths_log10 is None
+    assert (bare.method, bare.feasible_paths) == (full.method, full.feasible_paths)
+    for a, b in zip(full.candidates, bare.candidates, strict=True):
+        assert np.array_equal(a.moves, b.moves) and (a.vertices, a.engine) == (b.vertices, b.engine)

@@ -96,7 +96,9 @@ def plan_leg_list(world: PlanningWorld, pairs: Sequence[tuple[Node, Node]],
     """Plan the chained monotone legs ``pairs`` and join their curves with G1 continuity.
 
     Each leg's path is searched in ``leg_worlds[k]`` (default ``world``; e.g. ``world``
-    with the nodes outside a corridor made faults) and its curve certified in ``world``.
+    with the nodes outside a corridor made faults) and its curve certified in ``world``;
+    with several legs the searches count no ``feasible_paths_log10`` (the plan reports
+    none for several searches).
     ``tried`` / ``seconds``: candidates tried and search seconds spent before (added to
     the result); ``legs_from`` is recorded in the result.
     """
@@ -104,9 +106,11 @@ def plan_leg_list(world: PlanningWorld, pairs: Sequence[tuple[Node, Node]],
     chosen: list[Candidate] = []
     controls: list[np.ndarray] = []
     frames = [frame_for(a, b) for a, b in pairs]
+    single = len(frames) == 1  # a plan of several searches reports no log10 count
     arrive: Move | None = None  # the move that ends the previous leg
     for k, frame in enumerate(frames):
-        search = leg_search(world if leg_worlds is None else leg_worlds[k], frame, options)
+        search = leg_search(world if leg_worlds is None else leg_worlds[k], frame, options,
+                            log10=single)
         following = frames[k + 1] if k + 1 < len(frames) else None
         candidate = junction_friendly(search.candidates, frame, following, arrive,
                                       options.candidate_limit(search.method))

@@ -122,17 +122,19 @@ def _scanned_search(lattice: Lattice, limit: int | None, t0: float) -> SearchRes
                         seconds)
 
 
-def dp_search(lattice: Lattice, options: PlanOptions) -> SearchResult:
-    """The same order as :func:`enumerated_search` by dynamic programming (lazily)."""
+def dp_search(lattice: Lattice, options: PlanOptions, log10: bool = True) -> SearchResult:
+    """The same order as :func:`enumerated_search` by dynamic programming (lazily);
+    ``log10`` False: no ``feasible_paths_log10`` (a plan of several searches reports
+    none), which saves its log-space count."""
     t0 = time.perf_counter()
     iterator = dp.iter_sorted_paths(lattice)
     first = next(iterator, None)
     seconds = time.perf_counter() - t0
     exact = _exact_count_wanted(lattice, options)
     count = dp.feasible_path_count(lattice) if exact else None
-    log10 = None
-    if first is not None and (exact or options.count_paths is True):
-        log10 = dp.log10_feasible_path_count(lattice)
+    count_log10 = None
+    if log10 and first is not None and (exact or options.count_paths is True):
+        count_log10 = dp.log10_feasible_path_count(lattice)
 
     def generate() -> Iterator[Candidate]:
         if first is None:
@@ -141,7 +143,7 @@ def dp_search(lattice: Lattice, options: PlanOptions) -> SearchResult:
         for entry in iterator:
             yield _dp_candidate(entry)
 
-    return SearchResult("dp", generate(), count, log10, seconds)
+    return SearchResult("dp", generate(), count, count_log10, seconds)
 
 
 def _dp_candidate(entry: dp.SortedEntry) -> Candidate:
@@ -149,15 +151,16 @@ def _dp_candidate(entry: dp.SortedEntry) -> Candidate:
                      engine_of_valid_moves(entry.moves))
 
 
-def search_lattice(lattice: Lattice, options: PlanOptions) -> SearchResult:
-    """Binomial candidates of ``lattice``: enumerated when small (or asked), else DP."""
+def search_lattice(lattice: Lattice, options: PlanOptions, log10: bool = True) -> SearchResult:
+    """Binomial candidates of ``lattice``: enumerated when small (or asked), else DP
+    (``log10``: see :func:`dp_search`)."""
     method = options.method
     if method == "auto":
         small = path_count_at_most(lattice.m, lattice.n, ENUMERATION_THRESHOLD)
         method = "enumerate" if small else "dp"
     if method == "enumerate":
         return enumerated_search(lattice, options)
-    return dp_search(lattice, options)
+    return dp_search(lattice, options, log10)
 
 
 def local_blocked_diagonals(world: PlanningWorld, frame: Frame,
@@ -184,13 +187,14 @@ def multinomial_search(world: PlanningWorld, frame: Frame, lattice: Lattice,
     return SearchResult("dp-multinomial", iter(chosen), count, log10, seconds)
 
 
-def leg_search(world: PlanningWorld, frame: Frame, options: PlanOptions) -> SearchResult:
+def leg_search(world: PlanningWorld, frame: Frame, options: PlanOptions,
+               log10: bool = True) -> SearchResult:
     """The candidates of one monotone leg (``frame``'s box), after the objective's
-    restriction of the lattice."""
+    restriction of the lattice (``log10``: see :func:`dp_search`)."""
     objective = get_objective(options.objective)
     lattice = frame.lattice(world.grid)
     if objective.restrict is not None:
         lattice = objective.restrict(world, frame, lattice)
     if options.moves == "multinomial":
         return multinomial_search(world, frame, lattice, options)
-    return search_lattice(lattice, options)
+    return search_lattice(lattice, options, log10)
