@@ -34,8 +34,16 @@ def corridor_faults(fault, segments, width):  # pragma: no cover - compiled
     """``fault | ~corridor`` (bool ``(H, W)``, a new array): the node faults ``fault`` with
     every node farther than ``width`` cells from all the node ``segments`` (``(K, 4)``
     rows ``(pi, pj, qi, qj)``) made a fault, in one pass over the corridor's boxes."""
+    out = np.ones(fault.shape, np.bool_)
+    _clear_corridor(fault, segments, width, out)
+    return out
+
+
+@njit(cache=True, nogil=True)
+def _clear_corridor(fault, segments, width, out):  # pragma: no cover - compiled
+    """Clear in ``out`` (bool ``(H, W)``) the free nodes of ``fault`` within ``width``
+    cells of one of the node ``segments``, in one pass over the corridor's boxes."""
     h, w = fault.shape
-    out = np.ones((h, w), np.bool_)
     pad = int(math.ceil(width))
     for k in range(segments.shape[0]):
         pi, pj, qi, qj = segments[k, 0], segments[k, 1], segments[k, 2], segments[k, 3]
@@ -45,7 +53,6 @@ def corridor_faults(fault, segments, width):  # pragma: no cover - compiled
             for i in range(i0, i1 + 1):
                 if out[j, i] and not fault[j, i] and near_segment(i, j, pi, pj, qi, qj, width):
                     out[j, i] = False
-    return out
 
 
 @njit(cache=True, nogil=True)
@@ -229,13 +236,13 @@ def snap_hops(fault, br, bu, points, ox, oy, cell, si, sj, gi, gj,
 def corridor_legs(fault, br, bu, segments, widths):  # pragma: no cover - compiled
     """:func:`merge_hops` of the hops ``segments`` / ``widths``, and each group's
     :func:`corridor_faults` (around its hops, at its width): ``(groups (G, 3), faults
-    (G, H, W) bool)``; a full-grid group's (width ``< 0``) faults are left unset."""
+    (G, H, W) bool)``; a full-grid group's (width ``< 0``) faults are all True (unused)."""
     groups = merge_hops(fault, br, bu, segments, widths)
     h, w = fault.shape
-    faults = np.empty((groups.shape[0], h, w), np.bool_)
+    faults = np.ones((groups.shape[0], h, w), np.bool_)
     for g in range(groups.shape[0]):
         width = groups[g, 2]
         if width >= 0:
             first, last = int(groups[g, 0]), int(groups[g, 1])
-            faults[g] = corridor_faults(fault, segments[first:last + 1], width)
+            _clear_corridor(fault, segments[first:last + 1], width, faults[g])
     return groups, faults
