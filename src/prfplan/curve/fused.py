@@ -20,15 +20,16 @@ known, so they change no answer (the tests compare every field):
   collision (its clearance is thrown away);
 * only the least clearance of the kept pieces is returned, so a piece's search starts at
   the distance that could still lower it or decide its verdict (:func:`_search_cap`);
-* a split fit right after the same curve failed an unsplit fit does not certify that
-  whole curve again (:func:`_rejected_before`);
+* a split fit of a curve that one of the last few unsplit fits rejected does not
+  certify that whole curve again (:func:`_rejected_before`);
 * a piece that is split when rejected is certified before its coarse points are
   tested, and a certified margin proves them clear (:func:`_coarse_clear`).
 
 It also computes, in the same call, each piece's ``(arc length m, max |curvature| 1/m)``
 (:func:`~prfplan.curve.bcprf.piece_metrics`, the same numbers) when every piece was
-certified: :attr:`CurveFit.shapes`, which the planner's metrics read instead of
-recomputing them.
+certified and ``shapes`` is asked: :attr:`CurveFit.shapes`, which the planner's metrics
+read instead of recomputing them (a smooth plan, which reads them only when its smooth
+curve fails, does not ask).
 
 Before numba is set up in the process (:mod:`prfplan.jit`: small problems run the kernels'
 Python bodies) the Python path is used, so the numbers never depend on which ran.
