@@ -20,15 +20,16 @@ known, so they change no answer (the tests compare every field):
   collision (its clearance is thrown away);
 * only the least clearance of the kept pieces is returned, so a piece's search starts at
   the distance that could still lower it or decide its verdict (:func:`_search_cap`);
-* a split fit right after the same curve failed an unsplit fit does not certify that
-  whole curve again (:func:`_rejected_before`);
+* a split fit of a curve that one of the last few unsplit fits rejected does not
+  certify that whole curve again (:func:`_rejected_before`);
 * a piece that is split when rejected is certified before its coarse points are
   tested, and a certified margin proves them clear (:func:`_coarse_clear`).
 
 It also computes, in the same call, each piece's ``(arc length m, max |curvature| 1/m)``
 (:func:`~prfplan.curve.bcprf.piece_metrics`, the same numbers) when every piece was
-certified: :attr:`CurveFit.shapes`, which the planner's metrics read instead of
-recomputing them.
+certified and ``shapes`` is asked: :attr:`CurveFit.shapes`, which the planner's metrics
+read instead of recomputing them (a smooth plan, which reads them only when its smooth
+curve fails, does not ask).
 
 Before numba is set up in the process (:mod:`prfplan.jit`: small problems run the kernels'
 Python bodies) the Python path is used, so the numbers never depend on which ran.
@@ -480,17 +481,18 @@ def _push_chunks(P, edges, stack, depth_stack):  # pragma: no cover - compiled
 @numba.njit(cache=True, nogil=True)
 def _fit_kernel(P, occ, sat, ox, oy, c, horizon, outside, empty, required, tolerance,
                 max_spacing, max_depth, split, reject, chunk_edges,
-                glx, glw, whole_rejected):  # noqa: C901 - one compiled loop; pragma: no cover
+                glx, glw, whole_rejected, shapes):  # noqa: C901 - one compiled loop; pragma: no cover
     """The loop of :func:`prfplan.curve.bcprf.fit_curve` over the control polygon ``P``
     (``chunk_edges`` 0: None); ``whole_rejected``: the curve over all of ``P`` is known
     not to certify (:func:`_rejected_before`), so its certification is skipped when its
     outcome would only be split (more than 2 control points).
 
-    Returns ``(controls, control offsets, samples, sample offsets, ok, clearance,
-    fallback, lengths, kappas)``: the accepted pieces' control points and certified
-    samples, concatenated; per piece its verdict, clearance and whether it is a fallback
-    segment; ``lengths`` / ``kappas``: :func:`piece_metrics` of every piece when all were
-    certified (else empty).
+    Returns ``(controls, samples, offsets, values, shaped)``: the accepted pieces' control
+    points and certified samples, concatenated, with their offsets (rows 0 and 1 of
+    ``offsets`` ``(2, pieces + 1)``); per piece (a column of ``values`` ``(5, pieces)``)
+    its verdict (1.0 / 0.0), clearance, whether it is a fallback segment (1.0 / 0.0) and
+    its :func:`piece_metrics` (length, kappa) -- ``shaped``: how many pieces have them,
+    all when every piece was certified and ``shapes`` is True, else 0.
     """
     stack = [P.copy()]
     depth_stack = [0]
@@ -549,15 +551,24 @@ def _fit_kernel(P, occ, sat, ox, oy, c, horizon, outside, empty, required, toler
         depth_stack.append(depth + 1)
         stack.append(left)
         depth_stack.append(depth + 1)
-    count = len(pieces) if all_ok else 0
+    count = len(pieces) if all_ok and shapes else 0
     lengths = np.empty(count)
     kappas = np.empty(count)
     for k in range(count):
         lengths[k], kappas[k] = _shape(pieces[k], glx, glw)
     control_flat, control_off = _concatenate(pieces)
     sample_flat, sample_off = _concatenate(samples)
-    return (control_flat, control_off, sample_flat, sample_off, np.array(oks),
-            np.array(clearances), np.array(fallback), lengths, kappas)
+    offsets = np.empty((2, control_off.shape[0]), np.int64)
+    offsets[0] = control_off
+    offsets[1] = sample_off
+    values = np.empty((5, len(oks)))  # one array returned: each one costs a boxing
+    for k in range(len(oks)):
+        values[0, k] = 1.0 if oks[k] else 0.0
+        values[1, k] = clearances[k]
+        values[2, k] = 1.0 if fallback[k] else 0.0
+        values[3, k] = lengths[k] if k < count else 0.0
+        values[4, k] = kappas[k] if k < count else 0.0
+    return control_flat, sample_flat, offsets, values, count
 
 
 @numba.njit(cache=True, nogil=True)
@@ -620,61 +631,84 @@ def _planar_metrics(P, panels, glx, glw):  # pragma: no cover - compiled
 def fit_curve_occupancy(control: np.ndarray, checker: OccupancyChecker, required: float,
                         tolerance: float, max_depth: int = 40, split: bool = True,
                         max_spacing: float = np.inf, chunk_edges: int | None = None,
-                        reject: bool = True) -> CurveFit:
+                        reject: bool = True, shapes: bool = True) -> CurveFit:
     """:func:`prfplan.curve.bcprf.fit_curve` of ``control`` (K >= 2, 2) finite node
     coordinates with ``checker.verdict(.., required, ..)`` and (``reject``)
-    ``checker.collides_at(.., required)``, certified in one compiled call; also fills
-    :attr:`CurveFit.shapes` when every piece was certified.  Trusted input: ``required``,
-    ``tolerance`` (> 0) and ``max_spacing`` finite or inf, in m."""
+    ``checker.collides_at(.., required)``, certified in one compiled call; with ``shapes``
+    it also fills :attr:`CurveFit.shapes` when every piece was certified (without, the
+    fit leaves them to :func:`~prfplan.curve.bcprf.piece_metrics`, the same numbers).
+    Trusted input: ``required``, ``tolerance`` (> 0) and ``max_spacing`` finite or inf,
+    in m."""
     P = np.array(control, dtype=float, order="C", copy=True)
     if not _compiled() or P.ndim != 2 or P.shape[0] < 2 or P.shape[1] != 2:
         return fit_curve(P, lambda pts, dev: checker.verdict(pts, required, dev), tolerance,
                          max_depth, split, max_spacing, chunk_edges,
                          (lambda pts: checker.collides_at(pts, required)) if reject else None)
+    split = bool(split)
     terms = (float(required), float(tolerance), float(max_spacing), bool(reject))
-    controls, control_off, points, point_off, oks, clearances, fallback, lengths, kappas = \
-        _fit_kernel(P, checker.occupied, checker._sat, checker.origin[0], checker.origin[1],
+    origin = checker.origin
+    controls, points, offsets, values, shaped = \
+        _fit_kernel(P, checker.occupied, checker._sat, origin[0], origin[1],
                     checker.cell, checker.horizon, checker.outside_blocked, checker.empty,
-                    terms[0], terms[1], terms[2], int(max_depth), bool(split), terms[3],
+                    terms[0], terms[1], terms[2], int(max_depth), split, terms[3],
                     int(chunk_edges or 0), _GL_X, _GL_W,
-                    bool(split) and _rejected_before(P, checker, terms))
+                    split and _rejected_before(P, checker, terms), bool(shapes))
+    oks, clearances, fallback, lengths, kappas = values.tolist()
     if not split and not oks[0]:
         _remember_rejected(P, checker, terms)
+    bounds, cuts = offsets.tolist()
+    return _curve_fit(controls, bounds, points, cuts, oks, clearances, fallback,
+                      lengths[:shaped], kappas[:shaped])
+
+
+def _curve_fit(controls: np.ndarray, bounds: list[int], points: np.ndarray, cuts: list[int],
+               oks: list[float], clearances: list[float], fallback: list[float],
+               lengths: list[float], kappas: list[float]) -> CurveFit:
+    """The :class:`CurveFit` of :func:`_fit_kernel`'s outputs (offsets and per-piece
+    values as Python lists: numpy's calls cost more on so few pieces; verdicts and
+    fallback flags as 1.0 / 0.0)."""
     controls.setflags(write=False)
-    bounds = control_off.tolist()
-    curves = tuple([trusted_curve(controls[a:b], copy=False)
-                    for a, b in zip(bounds[:-1], bounds[1:], strict=True)])
-    cuts = point_off.tolist()
-    samples = tuple([points[a:b] for a, b in zip(cuts[:-1], cuts[1:], strict=True)])
-    shapes = tuple(zip(lengths.tolist(), kappas.tolist(), strict=True))
-    # Python reductions of the per-piece lists: numpy's calls cost more on so few pieces
-    polyline = tuple([k for k, used in enumerate(fallback.tolist()) if used])
-    return CurveFit(curves, all(oks.tolist()), float(min(clearances.tolist())),
-                    polyline, samples, shapes=shapes)
+    if len(bounds) == 2:  # one piece: no slicing loops
+        curves: tuple = (trusted_curve(controls, copy=False),)
+        samples: tuple = (points,)
+    else:
+        curves = tuple([trusted_curve(controls[a:b], copy=False)
+                        for a, b in zip(bounds[:-1], bounds[1:], strict=True)])
+        samples = tuple([points[a:b] for a, b in zip(cuts[:-1], cuts[1:], strict=True)])
+    polyline = tuple([k for k, used in enumerate(fallback) if used])
+    return CurveFit(curves, all(oks), float(min(clearances)), polyline, samples,
+                    shapes=tuple(zip(lengths, kappas, strict=True)))
 
 
-#: ``(checker, (required, tolerance, max_spacing, reject), control)`` of the last whole
-#: curve that an unsplit fit did not certify (``checker`` weakly referenced).
-_last_rejected: tuple | None = None
+#: How many whole curves that unsplit fits did not certify are remembered.
+REJECTED_KEPT = 8
+#: ``(checker, (required, tolerance, max_spacing, reject), control)`` of the last
+#: :data:`REJECTED_KEPT` whole curves that an unsplit fit did not certify, oldest first
+#: (``checker`` weakly referenced; the tuple is replaced, never changed in place).
+_recent_rejected: tuple = ()
 
 
 def _remember_rejected(P: np.ndarray, checker: OccupancyChecker, terms: tuple) -> None:
-    global _last_rejected
-    _last_rejected = (weakref.ref(checker), terms, P)
+    global _recent_rejected
+    _recent_rejected = (*_recent_rejected[1 - REJECTED_KEPT:],
+                        (weakref.ref(checker), terms, P))
 
 
 def _rejected_before(P: np.ndarray, checker: OccupancyChecker, terms: tuple) -> bool:
-    """True when the whole curve over ``P`` was just fitted unsplit with the same checker
-    and terms and not certified: a split fit's first step (that same curve, whose verdict
-    the split mode's early stops do not change) is then known to fail.  The planner
-    tries a leg's best candidate unsplit and then splits it, so this skips a doomed
-    whole-curve certification of degree ~2000 per big leg."""
-    last = _last_rejected
-    if last is None:
-        return False
-    ref, known_terms, known = last
-    return (ref() is checker and known_terms == terms and known.shape == P.shape
-            and bool(np.array_equal(known, P)))
+    """True when the whole curve over ``P`` was fitted unsplit with the same checker and
+    terms, not certified, among the last :data:`REJECTED_KEPT` such fits: a split fit's
+    first step (that same curve, whose verdict the split mode's early stops do not
+    change) is then known to fail.  The planner tries a leg's best candidates unsplit
+    and then splits the first, so this skips a doomed whole-curve certification (of
+    degree ~2000 per big leg)."""
+    data = None
+    for ref, known_terms, known in reversed(_recent_rejected):
+        if ref() is checker and known_terms == terms and known.shape == P.shape:
+            data = P.tobytes() if data is None else data
+            # the same bytes: the same numbers (a -0.0 for 0.0 only misses the shortcut)
+            if known.tobytes() == data:
+                return True
+    return False
 
 
 def certify_pieces_occupancy(controls: list[np.ndarray], checker: OccupancyChecker,
