@@ -41,7 +41,7 @@ import numpy as np
 from numba.extending import register_jitable
 
 __all__ = ["CONVERGED", "DIVERGED", "FLIPPED", "NUMERIC_PUSH", "RUNNING", "advance", "blends",
-           "build", "cubic_terms", "geometry", "layout_advance", "layout_step",
+           "build", "cubic_terms", "curvature_peaks", "geometry", "layout_advance", "layout_step",
            "line_and_cubic_sums", "push", "route_checks", "route_terms", "sides", "spirals",
            "turns", "zoom"]
 
@@ -359,6 +359,79 @@ def _zoom(P, k, t, best, centre, h, offsets, tt, cross, sp):  # pragma: no cover
 
 
 @register_jitable
+def _peak(cross, sp, m, tol):  # pragma: no cover - compiled
+    """The index numpy's ``argmax(cross[:m] / sp[:m]**3)`` gives, from this module's
+    ``cross / pow(sp, 3)`` (the C library's power, not numpy's vectorised one): the
+    first maximum, when every value of other terms is below it by more than the
+    relative ``tol`` (far beyond the few ulp either power may be off, so numpy's power
+    gives the same index); else -1 (also for a speed outside [1e-100, 1e100] or a
+    ``cross`` that is not finite).  Equal terms give equal values in both."""
+    j = 0
+    top = -1.0
+    for q in range(m):
+        s = sp[q]
+        if not (1e-100 <= s <= 1e100) or not math.isfinite(cross[q]):
+            return -1
+        k = cross[q] / math.pow(s, 3.0)
+        if k > top:
+            top = k
+            j = q
+    if top == 0.0:  # every value is 0 (cross >= 0): numpy's first
+        return 0
+    floor = top * (1.0 - tol)
+    for q in range(m):
+        if q != j and cross[q] / math.pow(sp[q], 3.0) >= floor \
+                and (cross[q] != cross[j] or sp[q] != sp[j]):
+            return -1
+    return j
+
+
+@register_jitable
+def _curvature_peaks(P, grid, offsets, h, zooms, tol, cross_at, sp_at,
+                     certain):  # pragma: no cover - compiled
+    """All the steps of :func:`zoom` for every cubic ``P[i]`` (n, 4, 2): the grid ``grid``
+    (m0,), then ``zooms`` zooms of ``offsets`` (m,) around the peak, the first of half-width
+    ``2 h``, each next one 8 times narrower.  Into ``cross_at``/``sp_at`` (n, zooms + m):
+    the ``cross`` and speed terms of the peaks (:func:`_peak`) of the grid and of every
+    zoom but the last, then the terms of all the last zoom's parameters (only its
+    maximum counts), for numpy's ``cross / sp**3``; ``certain[i]`` False (the caller
+    takes the step-by-step zooms for that cubic, and its row is 0 curvature) when one of
+    its peaks is not certain.  Returns how many are not."""
+    m0, m = grid.shape[0], offsets.shape[0]
+    cross = np.empty(max(m0, m))
+    sp = np.empty(max(m0, m))
+    tt = np.empty(m)
+    uncertain = 0
+    for i in range(P.shape[0]):
+        _cubic_row(P, i, grid, cross, sp)
+        j = _peak(cross, sp, m0, tol)
+        centre = grid[j]
+        step = h
+        for z in range(zooms):
+            if j < 0:
+                break
+            cross_at[i, z], sp_at[i, z] = cross[j], sp[j]
+            for q in range(m):
+                tt[q] = _nmin(_nmax(centre + step * offsets[q], 0.0), 1.0)
+            _cubic_row(P, i, tt, cross, sp)
+            if z + 1 < zooms:
+                j = _peak(cross, sp, m, tol)
+                centre = tt[j]
+                step = step * (4.0 / 32.0)
+        for q in range(m):
+            cross_at[i, zooms + q], sp_at[i, zooms + q] = cross[q], sp[q]
+        certain[i] = j >= 0
+        for q in range(zooms + m):
+            if not (1e-100 <= sp_at[i, q] <= 1e100) or not math.isfinite(cross_at[i, q]):
+                certain[i] = False
+        if not certain[i]:
+            uncertain += 1
+            for q in range(zooms + m):
+                cross_at[i, q], sp_at[i, q] = 0.0, 1.0
+    return uncertain
+
+
+@register_jitable
 def _line_and_cubic_sums(flat, off, c0, c1, c2, columns):  # pragma: no cover - compiled
     """Arc-length sums of the pieces ``flat[off[p]:off[p + 1]]`` of
     :func:`prfplan.curve.smooth._lengths`: returns the segments' lengths summed in
@@ -503,6 +576,7 @@ turns = _jit(_turns)
 layout_step = _jit(_layout_step)
 layout_advance = _jit(_layout_advance)
 zoom = _jit(_zoom)
+curvature_peaks = _jit(_curvature_peaks)
 line_and_cubic_sums = _jit(_line_and_cubic_sums)
 build = _jit(_build)
 route_terms = _jit(_route_terms)

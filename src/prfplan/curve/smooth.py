@@ -171,10 +171,11 @@ _CURVE_ENDS = np.array([[0.0, 1.0]])
 def _max_abs_curvature(P: np.ndarray) -> np.ndarray:
     """Max ``|curvature|`` of each cubic ``(n, 4, 2)``: a grid, then 5 zooms on the peak.
 
-    Each step's argmax and the next zoom's parameters and terms are one compiled call
-    (:func:`_layout_kernel.zoom`); the curvature ``cross / speed**3`` stays with numpy's
-    vectorised power.  Above :data:`SMALL_WORK`, until numba is set up, numpy's
-    vectorised form (the same numbers; a big first call, such as the table of
+    Once numba is set up, one compiled call (:func:`_layout_kernel.curvature_peaks`)
+    finds every step's peak (when it is certain to be numpy's; else the steps one by one,
+    :func:`_max_abs_curvature_steps`), and numpy's ``cross / speed**3`` (its vectorised
+    power) gives the peaks' values.  Above :data:`SMALL_WORK`, until numba is set up,
+    numpy's vectorised form (the same numbers; a big first call, such as the table of
     :func:`_peak_to_joint`, must not set numba up for a small plan)."""
     n = P.shape[0]
     if n == 0:
@@ -184,6 +185,31 @@ def _max_abs_curvature(P: np.ndarray) -> np.ndarray:
     zoom = kernel_for(_kernel.zoom, min(work, SMALL_WORK))  # the kernel once numba is set up
     if work > SMALL_WORK and zoom is not _kernel.zoom:
         return _max_abs_curvature_numpy(P)
+    if zoom is not _kernel.zoom:
+        return _max_abs_curvature_steps(P, zoom)
+    columns = 5 + _ZOOM_OFFSETS.size
+    cross, sp, certain = np.empty((n, columns)), np.empty((n, columns)), np.empty(n, bool)
+    uncertain = _kernel.curvature_peaks(P, _CURVATURE_GRID[0], _ZOOM_OFFSETS, 1.0 / 128, 5,
+                                        _PEAK_TOL, cross, sp, certain)
+    best = (cross / sp**3).max(axis=1)  # finite speeds: the max of the steps' maxima
+    if uncertain:  # those cubics step by step (each cubic's steps are its own)
+        best[~certain] = _max_abs_curvature_steps(P[~certain], zoom)
+    return best
+
+
+#: relative gap below which :func:`_layout_kernel.curvature_peaks` leaves a peak to
+#: numpy's power: about 45 ulp, where the two curvatures differ by at most about 3 (numpy's
+#: vectorised power and the C library's are within 1 ulp, measured 0.68 and 0.50, and the
+#: divisions are correctly rounded)
+_PEAK_TOL = 1e-14
+
+
+def _max_abs_curvature_steps(P: np.ndarray, zoom) -> np.ndarray:
+    """:func:`_max_abs_curvature` step by step: each step's argmax and the next zoom's
+    parameters and terms are one call of ``zoom`` (:func:`_layout_kernel.zoom` or its
+    Python body), the curvature ``cross / speed**3`` numpy's vectorised power."""
+    n = P.shape[0]
+    work = n * _CURVATURE_GRID.shape[1]
     cross, sp = np.empty((n, _CURVATURE_GRID.shape[1])), np.empty((n, _CURVATURE_GRID.shape[1]))
     kernel_for(_kernel.cubic_terms, work)(P, _CURVATURE_GRID, cross, sp)
     best, centre = np.full(n, -np.inf), np.empty(n)
