@@ -225,6 +225,30 @@ def test_max_abs_curvature_is_the_numpy_zooms(body, monkeypatch):
         assert np.all(want[np.all(P == P[:, :1], axis=(1, 2))] == 0.0)
 
 
+def test_one_call_curvature_peaks_are_numpys_on_flat_and_clipped_peaks(monkeypatch):
+    """The one-call peaks (:func:`K.curvature_peaks`) give numpy's maximum bit for bit on
+    many spirals (whose curvature peak is very flat: about 1 % of them are left to the
+    step-by-step zooms), peaks at an end (clipped zooms) and straight cubics."""
+    monkeypatch.setattr(jit, "_compiled_in_use", True)
+    rng = np.random.default_rng(7)
+    uncertain = total = 0
+    for trial in range(300):
+        P = _cubics(int(rng.integers(1, 5)))
+        if trial % 3 == 0:
+            P = P[:, ::-1].copy()  # the second spiral's peak is at t = 0
+        with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+            want = smooth._max_abs_curvature_numpy(P)
+        assert np.array_equal(smooth._max_abs_curvature(P), want)
+        n = len(P)
+        rows = 5 + smooth._ZOOM_OFFSETS.size
+        certain = np.empty(n, bool)
+        uncertain += K.curvature_peaks(P, smooth._CURVATURE_GRID[0], smooth._ZOOM_OFFSETS,
+                                       1.0 / 128, 5, smooth._PEAK_TOL, np.empty((n, rows)),
+                                       np.empty((n, rows)), certain)
+        total += n
+    assert uncertain < 0.2 * total
+
+
 def _old_pieces(V, u, d, eps):
     """The pieces as the Python loop before :func:`K.build` made them."""
     B, E = smooth.blend_controls(V[1:-1], u[:-1], u[1:], d)

@@ -218,6 +218,14 @@ def _cubic_terms(P, t, cross, sp):  # pragma: no cover - compiled
 def _cubic_row(P, i, t, cross, sp):  # pragma: no cover - compiled
     """:func:`cubic_terms` of the cubic ``P[i]`` at the parameters ``t`` (m,), into
     ``cross`` and ``sp`` (m,)."""
+    D, DD = _differences(P, i)
+    for j in range(t.shape[0]):
+        cross[j], sp[j] = _terms_at(D, DD, t[j])
+
+
+@register_jitable
+def _differences(P, i):  # pragma: no cover - compiled
+    """The first (3, 2) and second (2, 2) differences of the control points of ``P[i]``."""
     D = np.empty((3, 2))
     for k in range(3):
         for c in range(2):
@@ -226,21 +234,31 @@ def _cubic_row(P, i, t, cross, sp):  # pragma: no cover - compiled
     for k in range(2):
         for c in range(2):
             DD[k, c] = D[k + 1, c] - D[k, c]
-    for j in range(t.shape[0]):
-        tj = t[j]
-        s = 1.0 - tj
-        c0, c1, c2 = s * s, 2.0 * s * tj, tj * tj
-        v0 = 3.0 * (c0 * D[0, 0] + c1 * D[1, 0] + c2 * D[2, 0])
-        v1 = 3.0 * (c0 * D[0, 1] + c1 * D[1, 1] + c2 * D[2, 1])
-        w0 = 6.0 * (s * DD[0, 0] + tj * DD[1, 0])
-        w1 = 6.0 * (s * DD[0, 1] + tj * DD[1, 1])
-        speed = np.hypot(v0, v1)
-        if speed > 0.0:
-            cross[j] = abs(v0 * w1 - v1 * w0)
-            sp[j] = speed
-        else:
-            cross[j] = 0.0
-            sp[j] = 1.0
+    return D, DD
+
+
+@register_jitable
+def _hodographs(D, DD, tj):  # pragma: no cover - compiled
+    """Velocity ``(v0, v1)`` and acceleration ``(w0, w1)`` of the cubic with differences
+    ``D``/``DD`` (:func:`_differences`) at the parameter ``tj``."""
+    s = 1.0 - tj
+    c0, c1, c2 = s * s, 2.0 * s * tj, tj * tj
+    v0 = 3.0 * (c0 * D[0, 0] + c1 * D[1, 0] + c2 * D[2, 0])
+    v1 = 3.0 * (c0 * D[0, 1] + c1 * D[1, 1] + c2 * D[2, 1])
+    w0 = 6.0 * (s * DD[0, 0] + tj * DD[1, 0])
+    w1 = 6.0 * (s * DD[0, 1] + tj * DD[1, 1])
+    return v0, v1, w0, w1
+
+
+@register_jitable
+def _terms_at(D, DD, tj):  # pragma: no cover - compiled
+    """``(cross, speed)`` of :func:`cubic_terms` at the parameter ``tj`` (0 and 1 where
+    the speed is not > 0)."""
+    v0, v1, w0, w1 = _hodographs(D, DD, tj)
+    speed = np.hypot(v0, v1)
+    if speed > 0.0:
+        return abs(v0 * w1 - v1 * w0), speed
+    return 0.0, 1.0
 
 
 @register_jitable
@@ -359,29 +377,42 @@ def _zoom(P, k, t, best, centre, h, offsets, tt, cross, sp):  # pragma: no cover
 
 
 @register_jitable
-def _peak(cross, sp, m, tol):  # pragma: no cover - compiled
-    """The index numpy's ``argmax(cross[:m] / sp[:m]**3)`` gives, from this module's
-    ``cross / pow(sp, 3)`` (the C library's power, not numpy's vectorised one): the
-    first maximum, when every value of other terms is below it by more than the
-    relative ``tol`` (far beyond the few ulp either power may be off, so numpy's power
-    gives the same index); else -1 (also for a speed outside [1e-100, 1e100] or a
-    ``cross`` that is not finite).  Equal terms give equal values in both."""
+def _estimates(D, DD, t, m, est):  # pragma: no cover - compiled
+    """``est[:m]``: the curvature ``|v x w| / |v|**3`` of the cubic with differences
+    ``D``/``DD`` at the parameters ``t[:m]``, cheaply (the square root of the squared
+    speed, one division: within about 5 ulp of the exact value, as numpy's
+    ``cross / hypot**3`` is within about 4); -1 where that is not a normal number or the
+    speed is outside [1e-100, 1e100] (no estimate)."""
+    for q in range(m):
+        v0, v1, w0, w1 = _hodographs(D, DD, t[q])
+        s2 = v0 * v0 + v1 * v1
+        if not 1e-200 <= s2 <= 1e200:
+            est[q] = -1.0
+            continue
+        k = abs(v0 * w1 - v1 * w0) / (s2 * math.sqrt(s2))
+        est[q] = k if math.isfinite(k) else -1.0
+
+
+@register_jitable
+def _peak(est, t, m, tol):  # pragma: no cover - compiled
+    """The index of numpy's ``argmax(cross / sp**3)`` over the ``m`` parameters ``t``,
+    from the estimates ``est`` (:func:`_estimates`): their first maximum, when the value
+    at every other parameter is below it by more than the relative ``tol`` (far beyond
+    the few ulp either may be off), else -1 (also when some estimate is missing).  Equal
+    parameters (clipped to an end) give equal values: numpy's first is the first."""
     j = 0
     top = -1.0
     for q in range(m):
-        s = sp[q]
-        if not (1e-100 <= s <= 1e100) or not math.isfinite(cross[q]):
+        if est[q] < 0.0:
             return -1
-        k = cross[q] / math.pow(s, 3.0)
-        if k > top:
-            top = k
+        if est[q] > top:
+            top = est[q]
             j = q
-    if top == 0.0:  # every value is 0 (cross >= 0): numpy's first
+    if top == 0.0:  # every value is 0: numpy's first
         return 0
     floor = top * (1.0 - tol)
     for q in range(m):
-        if q != j and cross[q] / math.pow(sp[q], 3.0) >= floor \
-                and (cross[q] != cross[j] or sp[q] != sp[j]):
+        if q != j and est[q] >= floor and t[q] != t[j]:
             return -1
     return j
 
@@ -392,38 +423,38 @@ def _curvature_peaks(P, grid, offsets, h, zooms, tol, cross_at, sp_at,
     """All the steps of :func:`zoom` for every cubic ``P[i]`` (n, 4, 2): the grid ``grid``
     (m0,), then ``zooms`` zooms of ``offsets`` (m,) around the peak, the first of half-width
     ``2 h``, each next one 8 times narrower.  Into ``cross_at``/``sp_at`` (n, zooms + m):
-    the ``cross`` and speed terms of the peaks (:func:`_peak`) of the grid and of every
-    zoom but the last, then the terms of all the last zoom's parameters (only its
-    maximum counts), for numpy's ``cross / sp**3``; ``certain[i]`` False (the caller
-    takes the step-by-step zooms for that cubic, and its row is 0 curvature) when one of
-    its peaks is not certain.  Returns how many are not."""
+    the :func:`cubic_terms` of the peaks (:func:`_peak`) of the grid and of every zoom
+    but the last, then those of all the last zoom's parameters (only its maximum counts),
+    for numpy's ``cross / sp**3``; ``certain[i]`` False (the caller takes the
+    step-by-step zooms for that cubic, and its row is 0 curvature) when one of its peaks
+    is not certain.  Returns how many are not."""
     m0, m = grid.shape[0], offsets.shape[0]
-    cross = np.empty(max(m0, m))
-    sp = np.empty(max(m0, m))
+    est = np.empty(max(m0, m))
     tt = np.empty(m)
     uncertain = 0
     for i in range(P.shape[0]):
-        _cubic_row(P, i, grid, cross, sp)
-        j = _peak(cross, sp, m0, tol)
+        D, DD = _differences(P, i)
+        _estimates(D, DD, grid, m0, est)
+        j = _peak(est, grid, m0, tol)
         centre = grid[j]
         step = h
         for z in range(zooms):
             if j < 0:
                 break
-            cross_at[i, z], sp_at[i, z] = cross[j], sp[j]
+            cross_at[i, z], sp_at[i, z] = _terms_at(D, DD, centre)
             for q in range(m):
                 tt[q] = _nmin(_nmax(centre + step * offsets[q], 0.0), 1.0)
-            _cubic_row(P, i, tt, cross, sp)
             if z + 1 < zooms:
-                j = _peak(cross, sp, m, tol)
+                _estimates(D, DD, tt, m, est)
+                j = _peak(est, tt, m, tol)
                 centre = tt[j]
                 step = step * (4.0 / 32.0)
-        for q in range(m):
-            cross_at[i, zooms + q], sp_at[i, zooms + q] = cross[q], sp[q]
         certain[i] = j >= 0
-        for q in range(zooms + m):
-            if not (1e-100 <= sp_at[i, q] <= 1e100) or not math.isfinite(cross_at[i, q]):
-                certain[i] = False
+        if certain[i]:
+            for q in range(m):
+                cross_at[i, zooms + q], sp_at[i, zooms + q] = _terms_at(D, DD, tt[q])
+                if not 1e-100 <= sp_at[i, zooms + q] <= 1e100:
+                    certain[i] = False
         if not certain[i]:
             uncertain += 1
             for q in range(zooms + m):
