@@ -13,6 +13,7 @@ polygon (straight segments along free lattice edges, a turn in place at the corn
 from __future__ import annotations
 
 import functools
+import itertools
 from collections.abc import Callable
 from dataclasses import dataclass
 
@@ -340,18 +341,21 @@ def piece_curvatures(pieces) -> list[float]:
     once numba is set up, the pieces small enough for :func:`_piece_metrics_kernel` are
     measured in one compiled call (the same kernel, so the same numbers)."""
     out = [0.0] * len(pieces)
-    batch = []
+    compiled = _compiled()
+    batch: list[int] = []
+    controls: list[np.ndarray] = []
     for k, piece in enumerate(pieces):
-        if piece.degree <= 1:
+        control = piece.control
+        degree = len(control) - 1
+        if degree <= 1:
             continue
-        if _compiled() and max(4, (piece.degree + 1) // 2) * len(_GL_X) < PARALLEL_SAMPLES:
+        if compiled and max(4, (degree + 1) // 2) * len(_GL_X) < PARALLEL_SAMPLES:
             batch.append(k)
+            controls.append(control)
         else:
             out[k] = piece_metrics(piece)[1]
     if batch:
-        controls = [pieces[k].control for k in batch]
-        offsets = np.zeros(len(controls) + 1, np.int64)
-        np.cumsum([len(c) for c in controls], out=offsets[1:])
+        offsets = np.array([0, *itertools.accumulate(len(c) for c in controls)], np.int64)
         kappas = _curvatures_kernel(np.ascontiguousarray(np.concatenate(controls), float),
                                     offsets, _GL_X, _GL_W)
         for k, kappa in zip(batch, kappas.tolist(), strict=True):
@@ -459,7 +463,7 @@ def _corner_count_reference(pieces) -> int:
 def join_samples(chunks) -> np.ndarray:
     """Concatenate per-piece point arrays (S_i, 2), dropping each repeated join point."""
     parts = [c if k == 0 else c[1:] for k, c in enumerate(chunks)]
-    return np.vstack(parts) if parts else np.empty((0, 2))
+    return np.concatenate(parts) if parts else np.empty((0, 2))
 
 
 def sample_pieces(pieces, max_spacing: float) -> np.ndarray:

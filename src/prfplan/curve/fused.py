@@ -692,8 +692,10 @@ def certify_pieces_occupancy(controls: list[np.ndarray], checker: OccupancyCheck
     if not controls:
         return []
     flat = np.ascontiguousarray(np.concatenate(controls), dtype=float)
-    off = np.zeros(len(controls) + 1, np.int64)
-    np.cumsum([len(p) for p in controls], out=off[1:])
+    ends = [0]
+    for p in controls:
+        ends.append(ends[-1] + len(p))
+    off = np.array(ends, np.int64)
     oks, clearances, points, point_off = _certify_many(
         flat, off, checker.occupied, checker._sat, checker.origin[0], checker.origin[1],
         checker.cell, checker.horizon, checker.outside_blocked, checker.empty,

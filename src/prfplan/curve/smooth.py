@@ -672,6 +672,8 @@ def _repair(failed: list[int], pieces: _Pieces, st: _State, lay: _Layout,
     owners = pieces.owners.tolist()
     for f in failed:
         kind, idx = owners[f]
+        if kind == 1 and idx in adjusted:  # the other spiral of an adjusted blend
+            continue
         C = None
         if locate is not None:
             found = locate(pieces.curve(f).evaluate(_LOCATE_T))

@@ -40,6 +40,7 @@ All checks are vectorised: the checkers take many segments per call.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -206,20 +207,27 @@ def _length(P: np.ndarray) -> float:
     return float(np.hypot(*np.diff(P, axis=0).T).sum())
 
 
-def _lattice_points(p: np.ndarray, q: np.ndarray) -> np.ndarray:
-    """Square corners ``(n, 2)`` (integer corner coordinates, see :func:`pinch_gates`)
-    on the segment ``p -> q`` (corner coordinates), ends included, in travel order."""
-    d = q - p
-    axis = 0 if abs(d[0]) >= abs(d[1]) else 1
-    if d[axis] == 0:
-        return np.zeros((0, 2))
-    lo, hi = sorted((p[axis], q[axis]))
-    ticks = np.arange(np.ceil(lo - 1e-9), np.floor(hi + 1e-9) + 1)
-    t = (ticks - p[axis]) / d[axis]
-    pts = p + t[:, None] * d
-    on = np.all(np.abs(pts - np.round(pts)) <= 1e-9, axis=1)
-    pts = np.round(pts[on])
-    return pts[np.argsort(t[on])]
+def _lattice_points(p: np.ndarray, q: np.ndarray) -> list[tuple[float, float]]:
+    """Square corners ``(x, y)`` (integer corner coordinates, see :func:`pinch_gates`)
+    on the segment ``p -> q`` (corner coordinates), ends included, in travel order.
+    Plain float arithmetic on the two coordinates (numpy's operations, element by
+    element: the same numbers as its vectorised form, which costs more on so few)."""
+    px, py, qx, qy = float(p[0]), float(p[1]), float(q[0]), float(q[1])
+    dx, dy = qx - px, qy - py
+    start, end, delta = (px, qx, dx) if abs(dx) >= abs(dy) else (py, qy, dy)
+    if delta == 0:
+        return []
+    lo, hi = sorted((start, end))
+    first, last = math.ceil(lo - 1e-9), math.floor(hi + 1e-9)
+    found = []
+    for tick in range(first, last + 1):
+        t = (float(tick) - start) / delta
+        x, y = px + t * dx, py + t * dy
+        rx, ry = float(round(x)), float(round(y))  # round half to even, as numpy's
+        if abs(x - rx) <= 1e-9 and abs(y - ry) <= 1e-9:
+            found.append((t, rx, ry))
+    found.sort()
+    return [(x, y) for _, x, y in found]
 
 
 def _pinch_sign(occ: np.ndarray, a: int, b: int) -> tuple[int, int] | None:
@@ -271,17 +279,24 @@ def pinch_gates(world: PlanningWorld, path: np.ndarray
     occ = np.asarray(grid.fault, bool)
     q = (path - origin) / cell + 0.5  # square corners at integers
     stops: list[tuple[int, np.ndarray, tuple[int, int]]] = []  # (segment, corner, sign)
+    seen: list[tuple[float, float]] = []  # the stops' corners
     for k in range(len(q) - 1):
+        here = (float(np.round(q[k, 0])), float(np.round(q[k, 1])))
         for c in _lattice_points(q[k], q[k + 1]):
-            if k > 0 and np.array_equal(c, np.round(q[k])) and stops \
-                    and np.array_equal(stops[-1][1], c):
+            if k > 0 and c == here and seen and seen[-1] == c:
                 continue
             sign = _pinch_sign(occ, int(c[0]), int(c[1]))
-            if sign is not None and not any(np.array_equal(c, s[1]) for s in stops):
-                stops.append((k, c, sign))
+            if sign is not None and c not in seen:
+                stops.append((k, np.array(c), sign))
+                seen.append(c)
     if not stops:
         return None
     return _gate_routes(path, q, stops, origin, cell)
+
+
+def _near(a: np.ndarray, b: np.ndarray, tol: float) -> bool:
+    """``np.allclose(a, b, rtol=0, atol=tol)`` of two finite points (m)."""
+    return abs(float(a[0]) - float(b[0])) <= tol and abs(float(a[1]) - float(b[1])) <= tol
 
 
 def _gate_routes(path: np.ndarray, q: np.ndarray, stops, origin: np.ndarray,
@@ -293,12 +308,12 @@ def _gate_routes(path: np.ndarray, q: np.ndarray, stops, origin: np.ndarray,
         inner = [s for s in stops if s[0] == k]
         for _, c, sign in inner:
             P = origin + (c - 0.5) * cell  # exactly as the checker computes corners
-            if np.allclose(P, points[-1][0], rtol=0.0, atol=1e-9 * cell):
+            if _near(P, points[-1][0], 1e-9 * cell):
                 points[-1] = (P, sign)
             else:
                 points.append((P, sign))
         end = path[k + 1]
-        if not np.allclose(end, points[-1][0], rtol=0.0, atol=1e-9 * cell):
+        if not _near(end, points[-1][0], 1e-9 * cell):
             points.append((end, None))
     routes: list[tuple[np.ndarray, list[int]]] = []
     current: list[np.ndarray] = [points[0][0]]
