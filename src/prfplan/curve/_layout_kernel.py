@@ -382,15 +382,25 @@ def _estimates(D, DD, t, m, est):  # pragma: no cover - compiled
     ``D``/``DD`` at the parameters ``t[:m]``, cheaply (the square root of the squared
     speed, one division: within about 5 ulp of the exact value, as numpy's
     ``cross / hypot**3`` is within about 4); -1 where that is not a normal number or the
-    speed is outside [1e-100, 1e100] (no estimate)."""
+    speed is outside [1e-100, 1e100] (no estimate).  A loop without branches (the
+    compiler vectorises it), then the checks."""
+    d00, d01, d10, d11, d20, d21 = D[0, 0], D[0, 1], D[1, 0], D[1, 1], D[2, 0], D[2, 1]
+    e00, e01, e10, e11 = DD[0, 0], DD[0, 1], DD[1, 0], DD[1, 1]
     for q in range(m):
-        v0, v1, w0, w1 = _hodographs(D, DD, t[q])
+        tj = t[q]
+        s = 1.0 - tj
+        c0, c1, c2 = s * s, 2.0 * s * tj, tj * tj
+        v0 = 3.0 * (c0 * d00 + c1 * d10 + c2 * d20)
+        v1 = 3.0 * (c0 * d01 + c1 * d11 + c2 * d21)
+        w0 = 6.0 * (s * e00 + tj * e10)
+        w1 = 6.0 * (s * e01 + tj * e11)
         s2 = v0 * v0 + v1 * v1
-        if not 1e-200 <= s2 <= 1e200:
+        den = s2 * math.sqrt(s2)
+        est[q] = abs(v0 * w1 - v1 * w0) / (den if den > 0.0 else 1.0)
+        est[m + q] = s2
+    for q in range(m):
+        if not (1e-200 <= est[m + q] <= 1e200 and math.isfinite(est[q])):
             est[q] = -1.0
-            continue
-        k = abs(v0 * w1 - v1 * w0) / (s2 * math.sqrt(s2))
-        est[q] = k if math.isfinite(k) else -1.0
 
 
 @register_jitable
@@ -429,7 +439,7 @@ def _curvature_peaks(P, grid, offsets, h, zooms, tol, cross_at, sp_at,
     step-by-step zooms for that cubic, and its row is 0 curvature) when one of its peaks
     is not certain.  Returns how many are not."""
     m0, m = grid.shape[0], offsets.shape[0]
-    est = np.empty(max(m0, m))
+    est = np.empty(2 * max(m0, m))  # the estimates, then the squared speeds
     tt = np.empty(m)
     uncertain = 0
     for i in range(P.shape[0]):
@@ -607,7 +617,8 @@ turns = _jit(_turns)
 layout_step = _jit(_layout_step)
 layout_advance = _jit(_layout_advance)
 zoom = _jit(_zoom)
-curvature_peaks = _jit(_curvature_peaks)
+# numpy's error model: a division by zero is not checked, so the estimates' loop vectorises
+curvature_peaks = numba.njit(cache=True, nogil=True, error_model="numpy")(_curvature_peaks)
 line_and_cubic_sums = _jit(_line_and_cubic_sums)
 build = _jit(_build)
 route_terms = _jit(_route_terms)
