@@ -40,7 +40,8 @@ import numba
 import numpy as np
 from numba.extending import register_jitable
 
-__all__ = ["CONVERGED", "DIVERGED", "FLIPPED", "NUMERIC_PUSH", "RUNNING", "advance", "blends",
+__all__ = ["CONVERGED", "DIVERGED", "FLIPPED", "G_L", "G_NVEC", "G_U", "G_V", "G_W",
+           "NUMERIC_PUSH", "P_CONSTS", "P_FAR", "P_R", "P_TOL", "RUNNING", "advance", "blends",
            "build", "cubic_terms", "curvature_peaks", "geometry", "layout_advance", "layout_step",
            "line_and_cubic_sums", "push", "route_checks", "route_terms", "sides", "spirals",
            "turns", "zoom"]
@@ -296,8 +297,25 @@ FIXED, BAD, NUMERIC = range(3)
 FLIPPED, NUMERIC_PUSH = 3, 4
 
 
+#: planes of the polygon work array ``G`` (5, K, 2) of :func:`layout_step`: the pushed
+#: vertices ``V`` (moved in place), the route points ``W``, the unit directions ``u``
+#: (first K-1 rows), the push directions (first K-2 rows), the segment lengths (first
+#: K-1 rows, column 0)
+G_V, G_W, G_U, G_NVEC, G_L = range(5)
+#: entries of ``params`` (8,) of :func:`layout_step`: the radius ``R`` m, the tolerance
+#: and the far limit m of :func:`advance`, then the five constants of :func:`blends`
+P_R, P_TOL, P_FAR, P_CONSTS = 0, 1, 2, 3
+
+
 @register_jitable
-def _turns(V, u, L, T):  # pragma: no cover - compiled
+def _views(G):  # pragma: no cover - compiled
+    """``(V, W, u, L, nvec)`` of the polygon work array ``G`` (see :data:`G_V`)."""
+    k = G.shape[1]
+    return G[G_V], G[G_W], G[G_U, :k - 1], G[G_L, :k - 1, 0], G[G_NVEC, :k - 2]
+
+
+@register_jitable
+def _turns_of(V, u, L, T):  # pragma: no cover - compiled
     """:func:`geometry` of ``V`` into ``u``, ``L`` and ``T``'s CROSS and DOT rows, and
     ``|cross|`` into ABS_CROSS (the caller's ``np.arctan2`` reads it)."""
     _geometry(V, u, L, T[CROSS], T[DOT])
@@ -306,24 +324,34 @@ def _turns(V, u, L, T):  # pragma: no cover - compiled
 
 
 @register_jitable
+def _turns(G, T):  # pragma: no cover - compiled
+    """:func:`_turns_of` the polygon of the work array ``G``."""
+    V, _W, u, L, _nvec = _views(G)
+    _turns_of(V, u, L, T)
+
+
+@register_jitable
 def _advance_turns(V, W, u, L, nvec, T, damped, tol, far):  # pragma: no cover - compiled
-    """:func:`advance`, then (unless it diverged) :func:`_turns` of the moved polygon."""
+    """:func:`advance`, then (unless it diverged) :func:`_turns_of` of the moved polygon."""
     status = _advance(V, W, T[PUSH], nvec, damped, tol, far)
     if status != DIVERGED:
-        _turns(V, u, L, T)
+        _turns_of(V, u, L, T)
     return status
 
 
 @register_jitable
-def _layout_step(V, W, u, L, nvec, T, flags, R, consts, tphi, tratio, limits, damped,
-                 finish):  # pragma: no cover - compiled
+def _layout_step(G, T, flags, table, params, damped, finish):  # pragma: no cover - compiled
     """One round of the layout's fixed point from the turn angles in ``T[PHI]``:
     :func:`blends` (:data:`FLIPPED` when a turn flipped or reversed), then unless
     ``finish`` (:data:`CONVERGED` at once) :func:`push` (:data:`NUMERIC_PUSH` when some
     push is the caller's to fill in, see :func:`layout_advance`) and
-    :func:`layout_advance`.  ``limits``: ``(tol, far)`` m of :func:`advance`."""
-    nbad = _blends(T[PHI], L, T[CROSS], T[SIGMA], T[SCALE], flags[FIXED], R, consts, tphi,
-                   tratio, T[KF], T[EF], T[NEED], T[SIZE], flags[BAD])
+    :func:`layout_advance`.  ``G``: the polygon work array (:data:`G_V`); ``table``
+    (2, m): the turn angles and peak ratios of the blend factors' table; ``params``: see
+    :data:`P_R` (a few arrays, not a dozen: each argument costs the call some time)."""
+    V, W, u, L, nvec = _views(G)
+    nbad = _blends(T[PHI], L, T[CROSS], T[SIGMA], T[SCALE], flags[FIXED], params[P_R],
+                   params[P_CONSTS:], table[0], table[1], T[KF], T[EF], T[NEED], T[SIZE],
+                   flags[BAD])
     if nbad > 0:
         return FLIPPED
     if finish:
@@ -331,14 +359,15 @@ def _layout_step(V, W, u, L, nvec, T, flags, R, consts, tphi, tratio, limits, da
     if _push(u, T[KF], T[EF], T[SIZE], T[SIGMA], T[SLACK], flags[FIXED], T[PUSH], nvec,
              flags[NUMERIC]) > 0:
         return NUMERIC_PUSH
-    return _advance_turns(V, W, u, L, nvec, T, damped, limits[0], limits[1])
+    return _advance_turns(V, W, u, L, nvec, T, damped, params[P_TOL], params[P_FAR])
 
 
 @register_jitable
-def _layout_advance(V, W, u, L, nvec, T, limits, damped):  # pragma: no cover - compiled
+def _layout_advance(G, T, params, damped):  # pragma: no cover - compiled
     """The rest of :func:`layout_step` after :data:`NUMERIC_PUSH` (the caller filled in
     those pushes): :func:`advance` and the moved polygon's turns."""
-    return _advance_turns(V, W, u, L, nvec, T, damped, limits[0], limits[1])
+    V, W, u, L, nvec = _views(G)
+    return _advance_turns(V, W, u, L, nvec, T, damped, params[P_TOL], params[P_FAR])
 
 
 @register_jitable

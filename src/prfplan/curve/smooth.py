@@ -353,31 +353,33 @@ _BLEND_CONSTS = np.array([(2.0 / 3.0) * (1.0 - SPIRAL_G - SPIRAL_Q) / SPIRAL_Q**
 
 
 class _Rounds:
-    """The rounds of one :func:`_layout` call: work arrays for a polygon ``V`` (K, 2)
-    (moved in place), the per-vertex rows of :mod:`~prfplan.curve._layout_kernel`
-    (``T``, ``flags``) and the kernels' argument lists, bound once.  A round is numpy's
-    ``arctan2`` (see :mod:`~prfplan.curve._layout_kernel`) and one compiled call."""
+    """The rounds of one :func:`_layout` call: work arrays for the polygon (``G``, starting
+    from the state's warm start ``st.V``, moved in place), the per-vertex rows of
+    :mod:`~prfplan.curve._layout_kernel` (``T``, ``flags``) and the kernels' argument
+    lists, bound once.  A round is numpy's ``arctan2`` (see
+    :mod:`~prfplan.curve._layout_kernel`) and one compiled call."""
 
-    def __init__(self, V: np.ndarray, st: _State, R: float, tol: float):
-        k = len(V)
+    def __init__(self, st: _State, R: float, tol: float):
+        k = len(st.V)
         n = k - 2
-        self.V, self.st = V, st
-        self.u = np.zeros((k - 1, 2))  # unit segment directions
-        L = np.zeros(k - 1)  # segment lengths m
+        self.st = st
+        G = np.zeros((5, k, 2))  # the polygon work array (_layout_kernel.G_V)
+        G[_kernel.G_V], G[_kernel.G_W] = st.V, st.W
+        self.V, self.u = G[_kernel.G_V], G[_kernel.G_U, :k - 1]
         self.T = T = np.zeros((_kernel.ROWS, n))
         T[_kernel.SIGMA], T[_kernel.SLACK], T[_kernel.SCALE] = st.sigma, st.slack, st.scale
         self.flags = np.zeros((3, n), bool)
         self.flags[_kernel.FIXED] = st.fixed
-        nvec = np.zeros((n, 2))  # push directions
         self.phi, self._abs_cross, self._dot = T[_kernel.PHI], T[_kernel.ABS_CROSS], T[_kernel.DOT]
         work = 4 * k
         self._step = kernel_for(_kernel.layout_step, work)
         self._advance = kernel_for(_kernel.layout_advance, work)
-        limits = np.array([tol, _far(st.W)])
-        self._step_args = (V, st.W, self.u, L, nvec, T, self.flags, R, _BLEND_CONSTS,
-                           _TABLE_PHI, _peak_to_joint(), limits)
-        self._advance_args = (V, st.W, self.u, L, nvec, T, limits)
-        kernel_for(_kernel.turns, work)(V, self.u, L, T)
+        params = np.empty(_kernel.P_CONSTS + len(_BLEND_CONSTS))
+        params[:_kernel.P_CONSTS] = R, tol, _far(st.W)
+        params[_kernel.P_CONSTS:] = _BLEND_CONSTS
+        self._step_args = (G, T, self.flags, _blend_table(), params)
+        self._advance_args = (G, T, params)
+        kernel_for(_kernel.turns, work)(G, T)
 
     def run(self) -> int:
         """Rounds until the fixed point (at most 200, damped after 30): each is numpy's
@@ -389,14 +391,14 @@ class _Rounds:
         step, args = self._step, self._step_args
         arctan2, ab, dot, phi = np.arctan2, self._abs_cross, self._dot, self.phi
         for it in range(200):
-            arctan2(ab, dot, out=phi)  # numpy's arctan2, into the row the kernel reads
+            arctan2(ab, dot, phi)  # numpy's arctan2, into the row the kernel reads
             status = step(*args, it >= 30, False)
             if status == _kernel.NUMERIC_PUSH:
                 status = self._numeric(it >= 30)
             if status != _kernel.RUNNING:
                 break
         if status == _kernel.CONVERGED or status == _kernel.RUNNING:
-            arctan2(ab, dot, out=phi)
+            arctan2(ab, dot, phi)
             status = step(*args, False, True)
         return int(status)
 
@@ -425,7 +427,7 @@ def _layout(st: _State, R: float, tol: float) -> _Layout | tuple[np.ndarray, np.
     """Fixed point of directions -> blends -> pushes, or ``(bad, gentle)``: the vertices
     (0-based among the interior ones) where a push reversed the turn or flipped its side,
     and of those, the nearly straight ones (:func:`_gentle_flips`)."""
-    rounds = _Rounds(st.V.copy(), st, R, tol)
+    rounds = _Rounds(st, R, tol)
     status = rounds.run()
     if status == _kernel.FLIPPED:
         bad = np.flatnonzero(rounds.bad)
@@ -438,8 +440,19 @@ def _layout(st: _State, R: float, tol: float) -> _Layout | tuple[np.ndarray, np.
 
 def _far(W: np.ndarray) -> float:
     """How far (m) a pushed vertex may move from its route point: ten times the route's
-    extent (a push is at most a few blend sizes, each at most a segment long)."""
-    return 10.0 * max(float((W.max(axis=0) - W.min(axis=0)).max()), 1e-300)  # np.ptp
+    extent (a push is at most a few blend sizes, each at most a segment long; numpy's
+    ``np.ptp`` of the finite coordinates, in plain floats)."""
+    xs, ys = W.T.tolist()
+    return 10.0 * max(max(max(xs) - min(xs), max(ys) - min(ys)), 1e-300)
+
+
+@cache
+def _blend_table() -> np.ndarray:
+    """The blend factors' table ``(2, 513)`` for the layout kernels: the turn angles
+    :data:`_TABLE_PHI` and the peak ratios :func:`_peak_to_joint` (not to be written;
+    not flagged read-only either: numba's dispatch takes about 1 us longer over a
+    read-only array)."""
+    return np.stack((_TABLE_PHI, _peak_to_joint()))
 
 
 def _gentle_flips(st: _State, bad: np.ndarray, cross: np.ndarray) -> np.ndarray:
