@@ -390,14 +390,16 @@ class _Rounds:
         reversed, :attr:`bad`) or DIVERGED."""
         step, args = self._step, self._step_args
         arctan2, ab, dot, phi = np.arctan2, self._abs_cross, self._dot, self.phi
+        numeric, running = _kernel.NUMERIC_PUSH, _kernel.RUNNING
         for it in range(200):
+            damped = it >= 30
             arctan2(ab, dot, phi)  # numpy's arctan2, into the row the kernel reads
-            status = step(*args, it >= 30, False)
-            if status == _kernel.NUMERIC_PUSH:
-                status = self._numeric(it >= 30)
-            if status != _kernel.RUNNING:
+            status = step(*args, damped, False)
+            if status == numeric:
+                status = self._numeric(damped)
+            if status != running:
                 break
-        if status == _kernel.CONVERGED or status == _kernel.RUNNING:
+        if status == _kernel.CONVERGED or status == running:
             arctan2(ab, dot, phi)
             status = step(*args, False, True)
         return int(status)
@@ -406,8 +408,10 @@ class _Rounds:
         """The pushes whose slack is beyond the blend's radius (numeric), then the step."""
         T, phi = self.T, self.phi
         d, slack, p = T[_kernel.SIZE], T[_kernel.SLACK], T[_kernel.PUSH]
-        for i in np.flatnonzero(self.flags[_kernel.NUMERIC]):
-            p[i] = d[i] * _numeric_push(float(phi[i]), float(slack[i] / d[i]))
+        for i, wanted in enumerate(self.flags[_kernel.NUMERIC].tolist()):
+            if wanted:  # d > 0 there; plain floats: the same products and quotients
+                size = d.item(i)
+                p[i] = size * _numeric_push(phi.item(i), slack.item(i) / size)
         return self._advance(*self._advance_args, damped)
 
     @property

@@ -347,15 +347,17 @@ def square_corner(world: PlanningWorld, point: np.ndarray) -> np.ndarray:
     taut route touches gets that corner back as its repair vertex (the point where the
     curve meets the square says little about the side to pass it on)."""
     grid = world.grid
-    origin = np.asarray(grid.origin, float)
-    k = np.floor((point - origin) / grid.cell).astype(int)  # corner between nodes k, k + 1
+    cell = grid.cell
+    (ox, oy), (px, py) = np.asarray(grid.origin, float).tolist(), np.asarray(point, float).tolist()
+    # the corner between nodes k and k + 1, in plain floats (numpy's operations)
+    kx, ky = math.floor((px - ox) / cell), math.floor((py - oy) / cell)
     occ = np.asarray(grid.occupied if grid.occupied is not None else grid.fault, bool)
     h, w = occ.shape
-    around = [occ[j, i] for i in (k[0], k[0] + 1) for j in (k[1], k[1] + 1)
-              if 0 <= i < w and 0 <= j < h]
-    corner = origin + (k + 0.5) * grid.cell
-    if any(around) and float(np.hypot(*(corner - point))) <= 0.5 * grid.cell:
-        return corner
+    near = any(occ[j, i] for i in (kx, kx + 1) for j in (ky, ky + 1)
+               if 0 <= i < w and 0 <= j < h)
+    cx, cy = ox + (kx + 0.5) * cell, oy + (ky + 0.5) * cell
+    if near and float(np.hypot(cx - px, cy - py)) <= 0.5 * cell:
+        return np.array([cx, cy])
     return point
 
 
