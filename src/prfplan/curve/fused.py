@@ -685,17 +685,22 @@ def certify_pieces_occupancy(controls: list[np.ndarray], checker: OccupancyCheck
     points ``controls[k]`` (K >= 2, 2) finite, with ``checker.verdict(.., required, ..)``,
     in one compiled call: ``[(ok, clearance m, sample points (S, 2))]`` in order, the same
     bits.  ``None`` before numba is set up in the process (the caller certifies piece by
-    piece then, so the numbers never depend on which ran).  Trusted input: ``required``,
-    ``tolerance`` (> 0) and ``max_spacing`` finite or inf, in m."""
+    piece then, so the numbers never depend on which ran).  When ``controls`` also holds
+    them as rows (``controls.flat`` (R, 2) float64 C-contiguous, piece ``k`` in
+    ``flat[controls.off[k]:controls.off[k + 1]]``, such as
+    :class:`prfplan.curve.smooth.PieceControls`), those are used as they are.  Trusted
+    input: ``required``, ``tolerance`` (> 0) and ``max_spacing`` finite or inf, in m."""
     if not _compiled():
         return None
     if not controls:
         return []
-    flat = np.ascontiguousarray(np.concatenate(controls), dtype=float)
-    ends = [0]
-    for p in controls:
-        ends.append(ends[-1] + len(p))
-    off = np.array(ends, np.int64)
+    flat, off = getattr(controls, "flat", None), getattr(controls, "off", None)
+    if flat is None or off is None:
+        flat = np.ascontiguousarray(np.concatenate(controls), dtype=float)
+        ends = [0]
+        for p in controls:
+            ends.append(ends[-1] + len(p))
+        off = np.array(ends, np.int64)
     oks, clearances, points, point_off = _certify_many(
         flat, off, checker.occupied, checker._sat, checker.origin[0], checker.origin[1],
         checker.cell, checker.horizon, checker.outside_blocked, checker.empty,

@@ -58,6 +58,7 @@ __all__ = [
     "Certify",
     "CertifyBatch",
     "Locate",
+    "PieceControls",
     "SmoothCurve",
     "blend_factors",
     "tabulated_blend_factors",
@@ -75,6 +76,23 @@ Certify = Callable[[BezierCurve], tuple[bool, float]]
 #: certify_batch(controls) -> [(ok, certified clearance m)] of each piece, in order, given
 #: the pieces' control points (read-only (K, 2) float64 arrays)
 CertifyBatch = Callable[[list[np.ndarray]], list[tuple[bool, float]]]
+
+
+class PieceControls(list):
+    """What :func:`smooth_route` hands ``certify_batch`` when it certifies all of a round's
+    pieces: their control points, a list of read-only (K, 2) float64 arrays in travel
+    order, that also holds them as rows -- piece ``p`` is ``flat[off[p]:off[p + 1]]``
+    (``flat`` (R, 2) float64 C-contiguous, ``off`` (P + 1,) int64; not to be written) --
+    so a batch certifier may take those instead of concatenating the list."""
+
+    __slots__ = ("flat", "off")
+
+    def __init__(self, controls: list[np.ndarray], flat: np.ndarray, off: np.ndarray):
+        super().__init__(controls)
+        self.flat = flat
+        self.off = off
+
+
 #: locate(points (S, 2) of a failing piece) -> the obstacle point (2,) it violates
 #: (e.g. the obstacle corner it cuts), or None when unknown
 Locate = Callable[[np.ndarray], "np.ndarray | None"]
@@ -510,14 +528,17 @@ def _drop_vertices(st: _State, interior: list[int]) -> None:
 class _Pieces:
     """One round's pieces: control points ``flat[off[p]:off[p + 1]]`` (read-only) of
     piece ``p`` in travel order (``controls``: those views), the owners ``(P, 2)``:
-    ``(0, segment i)`` or ``(1, vertex j)``, and the cubic pieces' control points
-    ``cubics`` ``(n, 4, 2)`` in travel order."""
+    ``(0, segment i)`` or ``(1, vertex j)``, the cubic pieces' control points
+    ``cubics`` ``(n, 4, 2)`` in travel order, and ``rows``: ``flat`` not flagged
+    read-only, for compiled calls (numba's dispatch takes about 1 us longer over a
+    read-only array; nothing writes it)."""
 
     flat: np.ndarray
     off: np.ndarray
     owners: np.ndarray
     controls: list[np.ndarray]
     cubics: np.ndarray
+    rows: np.ndarray
 
     def curve(self, p: int) -> BezierCurve:
         """Piece ``p`` as a curve (sharing the read-only control points)."""
@@ -538,12 +559,13 @@ def _build(lay: _Layout, eps: float) -> _Pieces:
         V, u, np.ascontiguousarray(d), eps, SPIRAL_G, SPIRAL_Q, np.empty((n, 4, 2)),
         np.empty((n, 4, 2)), flat, off, owners, cubics)
     off = off[:count + 1]
-    flat = flat[:int(off[-1])]
+    rows = flat[:int(off[-1])]
+    flat = rows.view()
     flat.setflags(write=False)
     bounds = off.tolist()
     return _Pieces(flat, off, owners[:count],
                    [flat[i:j] for i, j in zip(bounds[:-1], bounds[1:], strict=True)],
-                   cubics[:nc])
+                   cubics[:nc], rows)
 
 
 # --------------------------------------------------------------------------- input
@@ -739,7 +761,7 @@ def _lengths(pieces: _Pieces) -> float:
     speeds summed in one compiled call, the weighted sum numpy's dot product)."""
     columns = np.empty(_LEN_W.size)
     total, cubics = kernel_for(_kernel.line_and_cubic_sums, 8 * len(pieces.flat))(
-        pieces.flat, pieces.off, _LEN_C0, _LEN_C1, _LEN_C2, columns)
+        pieces.rows, pieces.off, _LEN_C0, _LEN_C1, _LEN_C2, columns)
     total = float(total)
     if cubics:
         total += float(columns @ _LEN_W) / 16.0
@@ -779,7 +801,9 @@ def _certify_round(pieces: _Pieces, cache: dict[bytes, tuple[bool, float]],
             if key not in cache and key not in todo:
                 todo[key] = c
         if todo:
-            found = certify_batch(list(todo.values()))
+            found = certify_batch(
+                PieceControls(pieces.controls, pieces.rows, pieces.off)  # all, in order
+                if len(todo) == len(keys) else list(todo.values()))
             for key, (ok, clr) in zip(todo, found, strict=True):  # strict: one per piece
                 cache[key] = (bool(ok), float(clr))
         return [cache[key] for key in keys]
@@ -803,7 +827,7 @@ def _unsettled(W: np.ndarray, max_repairs: int) -> SmoothCurve:
     bounds = off.tolist()
     pieces = _Pieces(flat, off, np.column_stack((np.zeros(n + 1, np.int64), np.arange(n + 1))),
                      [flat[i:j] for i, j in zip(bounds[:-1], bounds[1:], strict=True)],
-                     np.zeros((0, 4, 2)))
+                     np.zeros((0, 4, 2)), flat)
     return _result(pieces, [(False, -math.inf)] * len(pieces.controls), lay, max_repairs)
 
 
@@ -824,8 +848,9 @@ def smooth_route(route, certify: Certify, *, min_turn_radius: float, slack: floa
     :class:`InputError`.  Failure (no certified curve) is a
     result with ``ok=False``.  ``certify_batch(controls) -> [(ok, clearance m)]``
     (optional) certifies a round's uncertified pieces, given by their control points
-    (read-only ``(K, 2)`` arrays), in one call, in travel order, with the verdicts
-    ``certify`` would give them one by one (it is then used instead).
+    (read-only ``(K, 2)`` arrays; a :class:`PieceControls` when they are all the
+    round's pieces), in one call, in travel order, with the verdicts ``certify`` would
+    give them one by one (it is then used instead).
     """
     R = non_negative_metres(min_turn_radius, "min_turn_radius")
     s = non_negative_metres(slack, "slack")
