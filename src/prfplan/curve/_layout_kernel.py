@@ -16,19 +16,23 @@ the same bits as the vectorised formulation they replace:
 * :func:`advance`: the damped step towards the pushed vertices, with the divergence and
   convergence tests;
 * :func:`layout_step` (with :func:`turns` and :func:`layout_advance`): a whole round,
-  blends, pushes, step and the new turns, in one call on the per-vertex rows ``T``;
+  blends, pushes, step and the new turns, in one call on the per-vertex rows ``T`` and
+  the polygon work array ``G`` (few arguments: numba's dispatch costs per argument);
 * :func:`build`: the pieces of a layout (spirals and segments) into one array;
-* :func:`zoom`: one step of the curvature's grid-and-zoom maximum;
+* :func:`curvature_peaks`: the curvature's grid-and-zoom maximum, every step's peak in
+  one call (:func:`zoom`: one step, for the peaks it cannot be sure of);
   :func:`line_and_cubic_sums`: the sums of the arc length; :func:`route_terms` and
   :func:`route_checks`: the cleaning of a route.
 
 The turn angles themselves (``np.arctan2``) and the curvature's ``speed**3`` stay with
 numpy, between the calls: its vectorised ``arctan2`` and power differ from the C
-library's in the last bit for a few percent of inputs.  ``np.hypot`` is the C library's
-``hypot`` in both numpy and numba (Python's ``math.hypot`` is not).  The minimum/maximum
-follow numpy's rules (NaN propagates; of equal values the second).  The bodies are
-:func:`~numba.extending.register_jitable` functions, compiled into each kernel that
-calls them; the Python bodies (``kernel.py_func``) run while numba is not set up
+library's in the last bit for a few percent of inputs.  (A peak needs only the order of
+the curvatures: :func:`curvature_peaks` chooses it from estimates when no other value
+comes within 1e-14 of it, and numpy's power gives the chosen values.)  ``np.hypot`` is
+the C library's ``hypot`` in both numpy and numba (Python's ``math.hypot`` is not).  The
+minimum/maximum follow numpy's rules (NaN propagates; of equal values the second).  The
+bodies are :func:`~numba.extending.register_jitable` functions, compiled into each kernel
+that calls them; the Python bodies (``kernel.py_func``) run while numba is not set up
 (:func:`prfplan.jit.kernel_for`).
 """
 
@@ -410,8 +414,9 @@ def _estimates(D, DD, t, m, est):  # pragma: no cover - compiled
     """``est[:m]``: the curvature ``|v x w| / |v|**3`` of the cubic with differences
     ``D``/``DD`` at the parameters ``t[:m]``, cheaply (the square root of the squared
     speed, one division: within about 5 ulp of the exact value, as numpy's
-    ``cross / hypot**3`` is within about 4); -1 where that is not a normal number or the
-    speed is outside [1e-100, 1e100] (no estimate).  A loop without branches (the
+    ``cross / hypot**3`` is within about 4); -1 where the speed is outside [1e-100,
+    1e100] or the estimate above 1e300 or NaN (no estimate: numpy's division might
+    overflow).  A loop without branches (the
     compiler vectorises it), then the checks."""
     d00, d01, d10, d11, d20, d21 = D[0, 0], D[0, 1], D[1, 0], D[1, 1], D[2, 0], D[2, 1]
     e00, e01, e10, e11 = DD[0, 0], DD[0, 1], DD[1, 0], DD[1, 1]
@@ -428,7 +433,7 @@ def _estimates(D, DD, t, m, est):  # pragma: no cover - compiled
         est[q] = abs(v0 * w1 - v1 * w0) / (den if den > 0.0 else 1.0)
         est[m + q] = s2
     for q in range(m):
-        if not (1e-200 <= est[m + q] <= 1e200 and math.isfinite(est[q])):
+        if not (1e-200 <= est[m + q] <= 1e200 and est[q] <= 1e300):  # NaN fails too
             est[q] = -1.0
 
 
@@ -491,8 +496,9 @@ def _curvature_peaks(P, grid, offsets, h, zooms, tol, cross_at, sp_at,
         certain[i] = j >= 0
         if certain[i]:
             for q in range(m):
-                cross_at[i, zooms + q], sp_at[i, zooms + q] = _terms_at(D, DD, tt[q])
-                if not 1e-100 <= sp_at[i, zooms + q] <= 1e100:
+                cross, sp = _terms_at(D, DD, tt[q])
+                cross_at[i, zooms + q], sp_at[i, zooms + q] = cross, sp
+                if not (1e-100 <= sp <= 1e100 and cross / (sp * sp * sp) <= 1e300):
                     certain[i] = False
         if not certain[i]:
             uncertain += 1

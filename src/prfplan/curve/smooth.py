@@ -715,7 +715,7 @@ def _repair(failed: list[int], pieces: _Pieces, st: _State, lay: _Layout,
             continue
         C = None
         if locate is not None:
-            found = locate(pieces.curve(f).evaluate(_LOCATE_T))
+            found = locate(pieces.curve(f).evaluate_unchecked(_LOCATE_T))  # trusted t
             C = None if found is None else np.asarray(found, dtype=float).reshape(2)
         ins = _insertion(C, idx, st, lay, max(base, 1e-9)) if kind == 0 else None
         if ins is not None and idx not in inserts:
