@@ -12,6 +12,7 @@ from shapely.geometry import LineString, Point, box
 
 from prfplan.curve.bezier import BezierCurve
 from prfplan.curve.smooth import (
+    PieceControls,
     SmoothCurve,
     blend_controls,
     blend_factors,
@@ -462,10 +463,17 @@ def test_batch_certify_certifies_the_same_pieces_and_gives_the_same_curve(case):
         return certify(piece)
 
     batches: list[list[bytes]] = []
+    whole: list[bool] = []
 
     def batch(controls: list[np.ndarray]) -> list[tuple[bool, float]]:
         assert all(c.dtype == float and c.ndim == 2 and not c.flags.writeable
                    for c in controls)
+        if isinstance(controls, PieceControls):  # all of a round's pieces, also as rows
+            off = controls.off.tolist()
+            assert off[0] == 0 and off[-1] == len(controls.flat) == sum(map(len, controls))
+            assert all(np.array_equal(controls.flat[a:b], c)
+                       for a, b, c in zip(off[:-1], off[1:], controls, strict=True))
+        whole.append(isinstance(controls, PieceControls))
         batches.append([c.tobytes() for c in controls])
         return [certify(BezierCurve(c)) for c in controls]
 
@@ -474,6 +482,7 @@ def test_batch_certify_certifies_the_same_pieces_and_gives_the_same_curve(case):
     batched = smooth_route(route, lambda p: pytest.fail("certify called"), **kw,
                            certify_batch=batch)
     assert plain.repairs >= 1 and len(batches) == plain.repairs + 1
+    assert whole[0]  # the first round certifies every piece
     assert [k for b in batches for k in b] == one_by_one
     assert len(set(one_by_one)) == len(one_by_one)
     assert (batched.ok, batched.repairs, batched.radius_met) == \
@@ -510,3 +519,30 @@ def test_python_bodies_give_the_compiled_curve(slack, monkeypatch):
         (b.ok, b.repairs, b.radius_met, b.min_clearance, b.max_curvature, b.length)
     assert np.array_equal(a.vertices, b.vertices) and np.array_equal(a.blend_sizes,
                                                                      b.blend_sizes)
+
+
+def test_certify_pieces_occupancy_takes_the_rows_of_piece_controls(monkeypatch):
+    """Given a :class:`PieceControls`, the compiled batch certification uses its rows as
+    they are: the same verdicts and samples as for the plain list of the same pieces."""
+    from prfplan import jit
+    from prfplan.curve.fused import certify_pieces_occupancy
+    from prfplan.curve.occupancy import OccupancyChecker
+
+    monkeypatch.setattr(jit, "_compiled_in_use", True)
+    occ = np.zeros((12, 12), bool)
+    occ[4:7, 5:8] = True
+    occ[0:3, 4:6] = True  # across the first segment: some pieces fail
+    checker = OccupancyChecker(occ)
+    route = np.array([[0.5, 0.5], [10.0, 1.0], [9.0, 10.0], [2.0, 8.0]])
+    pieces = smooth_route(route, always, min_turn_radius=1.0, slack=0.05).pieces
+    controls = [p.control for p in pieces]
+    flat = np.concatenate(controls)
+    off = np.cumsum([0] + [len(c) for c in controls])
+    rows = PieceControls(controls, flat, off.astype(np.int64))
+    plain = certify_pieces_occupancy(controls, checker, 0.0, 0.01, 0.2)
+    given = certify_pieces_occupancy(rows, checker, 0.0, 0.01, 0.2)
+    assert plain is not None and given is not None and len(plain) == len(given) == len(pieces)
+    assert any(not ok for ok, _, _ in plain) and any(ok for ok, _, _ in plain)
+    for (ok, clr, pts), (ok2, clr2, pts2) in zip(plain, given, strict=True):
+        assert ok == ok2 and np.float64(clr).tobytes() == np.float64(clr2).tobytes()
+        assert np.array_equal(pts, pts2)
