@@ -16,19 +16,23 @@ the same bits as the vectorised formulation they replace:
 * :func:`advance`: the damped step towards the pushed vertices, with the divergence and
   convergence tests;
 * :func:`layout_step` (with :func:`turns` and :func:`layout_advance`): a whole round,
-  blends, pushes, step and the new turns, in one call on the per-vertex rows ``T``;
+  blends, pushes, step and the new turns, in one call on the per-vertex rows ``T`` and
+  the polygon work array ``G`` (few arguments: numba's dispatch costs per argument);
 * :func:`build`: the pieces of a layout (spirals and segments) into one array;
-* :func:`zoom`: one step of the curvature's grid-and-zoom maximum;
+* :func:`curvature_peaks`: the curvature's grid-and-zoom maximum, every step's peak in
+  one call (:func:`zoom`: one step, for the peaks it cannot be sure of);
   :func:`line_and_cubic_sums`: the sums of the arc length; :func:`route_terms` and
   :func:`route_checks`: the cleaning of a route.
 
 The turn angles themselves (``np.arctan2``) and the curvature's ``speed**3`` stay with
 numpy, between the calls: its vectorised ``arctan2`` and power differ from the C
-library's in the last bit for a few percent of inputs.  ``np.hypot`` is the C library's
-``hypot`` in both numpy and numba (Python's ``math.hypot`` is not).  The minimum/maximum
-follow numpy's rules (NaN propagates; of equal values the second).  The bodies are
-:func:`~numba.extending.register_jitable` functions, compiled into each kernel that
-calls them; the Python bodies (``kernel.py_func``) run while numba is not set up
+library's in the last bit for a few percent of inputs.  (A peak needs only the order of
+the curvatures: :func:`curvature_peaks` chooses it from estimates when no other value
+comes within 1e-14 of it, and numpy's power gives the chosen values.)  ``np.hypot`` is
+the C library's ``hypot`` in both numpy and numba (Python's ``math.hypot`` is not).  The
+minimum/maximum follow numpy's rules (NaN propagates; of equal values the second).  The
+bodies are :func:`~numba.extending.register_jitable` functions, compiled into each kernel
+that calls them; the Python bodies (``kernel.py_func``) run while numba is not set up
 (:func:`prfplan.jit.kernel_for`).
 """
 
@@ -40,8 +44,9 @@ import numba
 import numpy as np
 from numba.extending import register_jitable
 
-__all__ = ["CONVERGED", "DIVERGED", "FLIPPED", "NUMERIC_PUSH", "RUNNING", "advance", "blends",
-           "build", "cubic_terms", "geometry", "layout_advance", "layout_step",
+__all__ = ["CONVERGED", "DIVERGED", "FLIPPED", "G_L", "G_NVEC", "G_U", "G_V", "G_W",
+           "NUMERIC_PUSH", "P_CONSTS", "P_FAR", "P_R", "P_TOL", "RUNNING", "advance", "blends",
+           "build", "cubic_terms", "curvature_peaks", "geometry", "layout_advance", "layout_step",
            "line_and_cubic_sums", "push", "route_checks", "route_terms", "sides", "spirals",
            "turns", "zoom"]
 
@@ -218,6 +223,14 @@ def _cubic_terms(P, t, cross, sp):  # pragma: no cover - compiled
 def _cubic_row(P, i, t, cross, sp):  # pragma: no cover - compiled
     """:func:`cubic_terms` of the cubic ``P[i]`` at the parameters ``t`` (m,), into
     ``cross`` and ``sp`` (m,)."""
+    D, DD = _differences(P, i)
+    for j in range(t.shape[0]):
+        cross[j], sp[j] = _terms_at(D, DD, t[j])
+
+
+@register_jitable
+def _differences(P, i):  # pragma: no cover - compiled
+    """The first (3, 2) and second (2, 2) differences of the control points of ``P[i]``."""
     D = np.empty((3, 2))
     for k in range(3):
         for c in range(2):
@@ -226,21 +239,31 @@ def _cubic_row(P, i, t, cross, sp):  # pragma: no cover - compiled
     for k in range(2):
         for c in range(2):
             DD[k, c] = D[k + 1, c] - D[k, c]
-    for j in range(t.shape[0]):
-        tj = t[j]
-        s = 1.0 - tj
-        c0, c1, c2 = s * s, 2.0 * s * tj, tj * tj
-        v0 = 3.0 * (c0 * D[0, 0] + c1 * D[1, 0] + c2 * D[2, 0])
-        v1 = 3.0 * (c0 * D[0, 1] + c1 * D[1, 1] + c2 * D[2, 1])
-        w0 = 6.0 * (s * DD[0, 0] + tj * DD[1, 0])
-        w1 = 6.0 * (s * DD[0, 1] + tj * DD[1, 1])
-        speed = np.hypot(v0, v1)
-        if speed > 0.0:
-            cross[j] = abs(v0 * w1 - v1 * w0)
-            sp[j] = speed
-        else:
-            cross[j] = 0.0
-            sp[j] = 1.0
+    return D, DD
+
+
+@register_jitable
+def _hodographs(D, DD, tj):  # pragma: no cover - compiled
+    """Velocity ``(v0, v1)`` and acceleration ``(w0, w1)`` of the cubic with differences
+    ``D``/``DD`` (:func:`_differences`) at the parameter ``tj``."""
+    s = 1.0 - tj
+    c0, c1, c2 = s * s, 2.0 * s * tj, tj * tj
+    v0 = 3.0 * (c0 * D[0, 0] + c1 * D[1, 0] + c2 * D[2, 0])
+    v1 = 3.0 * (c0 * D[0, 1] + c1 * D[1, 1] + c2 * D[2, 1])
+    w0 = 6.0 * (s * DD[0, 0] + tj * DD[1, 0])
+    w1 = 6.0 * (s * DD[0, 1] + tj * DD[1, 1])
+    return v0, v1, w0, w1
+
+
+@register_jitable
+def _terms_at(D, DD, tj):  # pragma: no cover - compiled
+    """``(cross, speed)`` of :func:`cubic_terms` at the parameter ``tj`` (0 and 1 where
+    the speed is not > 0)."""
+    v0, v1, w0, w1 = _hodographs(D, DD, tj)
+    speed = np.hypot(v0, v1)
+    if speed > 0.0:
+        return abs(v0 * w1 - v1 * w0), speed
+    return 0.0, 1.0
 
 
 @register_jitable
@@ -278,8 +301,25 @@ FIXED, BAD, NUMERIC = range(3)
 FLIPPED, NUMERIC_PUSH = 3, 4
 
 
+#: planes of the polygon work array ``G`` (5, K, 2) of :func:`layout_step`: the pushed
+#: vertices ``V`` (moved in place), the route points ``W``, the unit directions ``u``
+#: (first K-1 rows), the push directions (first K-2 rows), the segment lengths (first
+#: K-1 rows, column 0)
+G_V, G_W, G_U, G_NVEC, G_L = range(5)
+#: entries of ``params`` (8,) of :func:`layout_step`: the radius ``R`` m, the tolerance
+#: and the far limit m of :func:`advance`, then the five constants of :func:`blends`
+P_R, P_TOL, P_FAR, P_CONSTS = 0, 1, 2, 3
+
+
 @register_jitable
-def _turns(V, u, L, T):  # pragma: no cover - compiled
+def _views(G):  # pragma: no cover - compiled
+    """``(V, W, u, L, nvec)`` of the polygon work array ``G`` (see :data:`G_V`)."""
+    k = G.shape[1]
+    return G[G_V], G[G_W], G[G_U, :k - 1], G[G_L, :k - 1, 0], G[G_NVEC, :k - 2]
+
+
+@register_jitable
+def _turns_of(V, u, L, T):  # pragma: no cover - compiled
     """:func:`geometry` of ``V`` into ``u``, ``L`` and ``T``'s CROSS and DOT rows, and
     ``|cross|`` into ABS_CROSS (the caller's ``np.arctan2`` reads it)."""
     _geometry(V, u, L, T[CROSS], T[DOT])
@@ -288,24 +328,34 @@ def _turns(V, u, L, T):  # pragma: no cover - compiled
 
 
 @register_jitable
+def _turns(G, T):  # pragma: no cover - compiled
+    """:func:`_turns_of` the polygon of the work array ``G``."""
+    V, _W, u, L, _nvec = _views(G)
+    _turns_of(V, u, L, T)
+
+
+@register_jitable
 def _advance_turns(V, W, u, L, nvec, T, damped, tol, far):  # pragma: no cover - compiled
-    """:func:`advance`, then (unless it diverged) :func:`_turns` of the moved polygon."""
+    """:func:`advance`, then (unless it diverged) :func:`_turns_of` of the moved polygon."""
     status = _advance(V, W, T[PUSH], nvec, damped, tol, far)
     if status != DIVERGED:
-        _turns(V, u, L, T)
+        _turns_of(V, u, L, T)
     return status
 
 
 @register_jitable
-def _layout_step(V, W, u, L, nvec, T, flags, R, consts, tphi, tratio, limits, damped,
-                 finish):  # pragma: no cover - compiled
+def _layout_step(G, T, flags, table, params, damped, finish):  # pragma: no cover - compiled
     """One round of the layout's fixed point from the turn angles in ``T[PHI]``:
     :func:`blends` (:data:`FLIPPED` when a turn flipped or reversed), then unless
     ``finish`` (:data:`CONVERGED` at once) :func:`push` (:data:`NUMERIC_PUSH` when some
     push is the caller's to fill in, see :func:`layout_advance`) and
-    :func:`layout_advance`.  ``limits``: ``(tol, far)`` m of :func:`advance`."""
-    nbad = _blends(T[PHI], L, T[CROSS], T[SIGMA], T[SCALE], flags[FIXED], R, consts, tphi,
-                   tratio, T[KF], T[EF], T[NEED], T[SIZE], flags[BAD])
+    :func:`layout_advance`.  ``G``: the polygon work array (:data:`G_V`); ``table``
+    (2, m): the turn angles and peak ratios of the blend factors' table; ``params``: see
+    :data:`P_R` (a few arrays, not a dozen: each argument costs the call some time)."""
+    V, W, u, L, nvec = _views(G)
+    nbad = _blends(T[PHI], L, T[CROSS], T[SIGMA], T[SCALE], flags[FIXED], params[P_R],
+                   params[P_CONSTS:], table[0], table[1], T[KF], T[EF], T[NEED], T[SIZE],
+                   flags[BAD])
     if nbad > 0:
         return FLIPPED
     if finish:
@@ -313,14 +363,15 @@ def _layout_step(V, W, u, L, nvec, T, flags, R, consts, tphi, tratio, limits, da
     if _push(u, T[KF], T[EF], T[SIZE], T[SIGMA], T[SLACK], flags[FIXED], T[PUSH], nvec,
              flags[NUMERIC]) > 0:
         return NUMERIC_PUSH
-    return _advance_turns(V, W, u, L, nvec, T, damped, limits[0], limits[1])
+    return _advance_turns(V, W, u, L, nvec, T, damped, params[P_TOL], params[P_FAR])
 
 
 @register_jitable
-def _layout_advance(V, W, u, L, nvec, T, limits, damped):  # pragma: no cover - compiled
+def _layout_advance(G, T, params, damped):  # pragma: no cover - compiled
     """The rest of :func:`layout_step` after :data:`NUMERIC_PUSH` (the caller filled in
     those pushes): :func:`advance` and the moved polygon's turns."""
-    return _advance_turns(V, W, u, L, nvec, T, damped, limits[0], limits[1])
+    V, W, u, L, nvec = _views(G)
+    return _advance_turns(V, W, u, L, nvec, T, damped, params[P_TOL], params[P_FAR])
 
 
 @register_jitable
@@ -356,6 +407,104 @@ def _zoom(P, k, t, best, centre, h, offsets, tt, cross, sp):  # pragma: no cover
             for q in range(offsets.shape[0]):
                 tt[i, q] = _nmin(_nmax(centre[i] + h * offsets[q], 0.0), 1.0)
             _cubic_row(P, i, tt[i], cross[i], sp[i])
+
+
+@register_jitable
+def _estimates(D, DD, t, m, est):  # pragma: no cover - compiled
+    """``est[:m]``: the curvature ``|v x w| / |v|**3`` of the cubic with differences
+    ``D``/``DD`` at the parameters ``t[:m]``, cheaply (the square root of the squared
+    speed, one division: within about 5 ulp of the exact value, as numpy's
+    ``cross / hypot**3`` is within about 4); -1 where the speed is outside [1e-100,
+    1e100] or the estimate above 1e300 or NaN (no estimate: numpy's division might
+    overflow).  A loop without branches (the
+    compiler vectorises it), then the checks."""
+    d00, d01, d10, d11, d20, d21 = D[0, 0], D[0, 1], D[1, 0], D[1, 1], D[2, 0], D[2, 1]
+    e00, e01, e10, e11 = DD[0, 0], DD[0, 1], DD[1, 0], DD[1, 1]
+    for q in range(m):
+        tj = t[q]
+        s = 1.0 - tj
+        c0, c1, c2 = s * s, 2.0 * s * tj, tj * tj
+        v0 = 3.0 * (c0 * d00 + c1 * d10 + c2 * d20)
+        v1 = 3.0 * (c0 * d01 + c1 * d11 + c2 * d21)
+        w0 = 6.0 * (s * e00 + tj * e10)
+        w1 = 6.0 * (s * e01 + tj * e11)
+        s2 = v0 * v0 + v1 * v1
+        den = s2 * math.sqrt(s2)
+        est[q] = abs(v0 * w1 - v1 * w0) / (den if den > 0.0 else 1.0)
+        est[m + q] = s2
+    for q in range(m):
+        if not (1e-200 <= est[m + q] <= 1e200 and est[q] <= 1e300):  # NaN fails too
+            est[q] = -1.0
+
+
+@register_jitable
+def _peak(est, t, m, tol):  # pragma: no cover - compiled
+    """The index of numpy's ``argmax(cross / sp**3)`` over the ``m`` parameters ``t``,
+    from the estimates ``est`` (:func:`_estimates`): their first maximum, when the value
+    at every other parameter is below it by more than the relative ``tol`` (far beyond
+    the few ulp either may be off), else -1 (also when some estimate is missing).  Equal
+    parameters (clipped to an end) give equal values: numpy's first is the first."""
+    j = 0
+    top = -1.0
+    for q in range(m):
+        if est[q] < 0.0:
+            return -1
+        if est[q] > top:
+            top = est[q]
+            j = q
+    if top == 0.0:  # every value is 0: numpy's first
+        return 0
+    floor = top * (1.0 - tol)
+    for q in range(m):
+        if q != j and est[q] >= floor and t[q] != t[j]:
+            return -1
+    return j
+
+
+@register_jitable
+def _curvature_peaks(P, grid, offsets, h, zooms, tol, cross_at, sp_at,
+                     certain):  # pragma: no cover - compiled
+    """All the steps of :func:`zoom` for every cubic ``P[i]`` (n, 4, 2): the grid ``grid``
+    (m0,), then ``zooms`` zooms of ``offsets`` (m,) around the peak, the first of half-width
+    ``2 h``, each next one 8 times narrower.  Into ``cross_at``/``sp_at`` (n, zooms + m):
+    the :func:`cubic_terms` of the peaks (:func:`_peak`) of the grid and of every zoom
+    but the last, then those of all the last zoom's parameters (only its maximum counts),
+    for numpy's ``cross / sp**3``; ``certain[i]`` False (the caller takes the
+    step-by-step zooms for that cubic, and its row is 0 curvature) when one of its peaks
+    is not certain.  Returns how many are not."""
+    m0, m = grid.shape[0], offsets.shape[0]
+    est = np.empty(2 * max(m0, m))  # the estimates, then the squared speeds
+    tt = np.empty(m)
+    uncertain = 0
+    for i in range(P.shape[0]):
+        D, DD = _differences(P, i)
+        _estimates(D, DD, grid, m0, est)
+        j = _peak(est, grid, m0, tol)
+        centre = grid[j]
+        step = h
+        for z in range(zooms):
+            if j < 0:
+                break
+            cross_at[i, z], sp_at[i, z] = _terms_at(D, DD, centre)
+            for q in range(m):
+                tt[q] = _nmin(_nmax(centre + step * offsets[q], 0.0), 1.0)
+            if z + 1 < zooms:
+                _estimates(D, DD, tt, m, est)
+                j = _peak(est, tt, m, tol)
+                centre = tt[j]
+                step = step * (4.0 / 32.0)
+        certain[i] = j >= 0
+        if certain[i]:
+            for q in range(m):
+                cross, sp = _terms_at(D, DD, tt[q])
+                cross_at[i, zooms + q], sp_at[i, zooms + q] = cross, sp
+                if not (1e-100 <= sp <= 1e100 and cross / (sp * sp * sp) <= 1e300):
+                    certain[i] = False
+        if not certain[i]:
+            uncertain += 1
+            for q in range(zooms + m):
+                cross_at[i, q], sp_at[i, q] = 0.0, 1.0
+    return uncertain
 
 
 @register_jitable
@@ -503,6 +652,8 @@ turns = _jit(_turns)
 layout_step = _jit(_layout_step)
 layout_advance = _jit(_layout_advance)
 zoom = _jit(_zoom)
+# numpy's error model: a division by zero is not checked, so the estimates' loop vectorises
+curvature_peaks = numba.njit(cache=True, nogil=True, error_model="numpy")(_curvature_peaks)
 line_and_cubic_sums = _jit(_line_and_cubic_sums)
 build = _jit(_build)
 route_terms = _jit(_route_terms)

@@ -58,6 +58,7 @@ __all__ = [
     "Certify",
     "CertifyBatch",
     "Locate",
+    "PieceControls",
     "SmoothCurve",
     "blend_factors",
     "tabulated_blend_factors",
@@ -75,6 +76,23 @@ Certify = Callable[[BezierCurve], tuple[bool, float]]
 #: certify_batch(controls) -> [(ok, certified clearance m)] of each piece, in order, given
 #: the pieces' control points (read-only (K, 2) float64 arrays)
 CertifyBatch = Callable[[list[np.ndarray]], list[tuple[bool, float]]]
+
+
+class PieceControls(list):
+    """What :func:`smooth_route` hands ``certify_batch`` when it certifies all of a round's
+    pieces: their control points, a list of read-only (K, 2) float64 arrays in travel
+    order, that also holds them as rows -- piece ``p`` is ``flat[off[p]:off[p + 1]]``
+    (``flat`` (R, 2) float64 C-contiguous, ``off`` (P + 1,) int64; not to be written) --
+    so a batch certifier may take those instead of concatenating the list."""
+
+    __slots__ = ("flat", "off")
+
+    def __init__(self, controls: list[np.ndarray], flat: np.ndarray, off: np.ndarray):
+        super().__init__(controls)
+        self.flat = flat
+        self.off = off
+
+
 #: locate(points (S, 2) of a failing piece) -> the obstacle point (2,) it violates
 #: (e.g. the obstacle corner it cuts), or None when unknown
 Locate = Callable[[np.ndarray], "np.ndarray | None"]
@@ -171,10 +189,11 @@ _CURVE_ENDS = np.array([[0.0, 1.0]])
 def _max_abs_curvature(P: np.ndarray) -> np.ndarray:
     """Max ``|curvature|`` of each cubic ``(n, 4, 2)``: a grid, then 5 zooms on the peak.
 
-    Each step's argmax and the next zoom's parameters and terms are one compiled call
-    (:func:`_layout_kernel.zoom`); the curvature ``cross / speed**3`` stays with numpy's
-    vectorised power.  Above :data:`SMALL_WORK`, until numba is set up, numpy's
-    vectorised form (the same numbers; a big first call, such as the table of
+    Once numba is set up, one compiled call (:func:`_layout_kernel.curvature_peaks`)
+    finds every step's peak (when it is certain to be numpy's; else the steps one by one,
+    :func:`_max_abs_curvature_steps`), and numpy's ``cross / speed**3`` (its vectorised
+    power) gives the peaks' values.  Above :data:`SMALL_WORK`, until numba is set up,
+    numpy's vectorised form (the same numbers; a big first call, such as the table of
     :func:`_peak_to_joint`, must not set numba up for a small plan)."""
     n = P.shape[0]
     if n == 0:
@@ -184,6 +203,31 @@ def _max_abs_curvature(P: np.ndarray) -> np.ndarray:
     zoom = kernel_for(_kernel.zoom, min(work, SMALL_WORK))  # the kernel once numba is set up
     if work > SMALL_WORK and zoom is not _kernel.zoom:
         return _max_abs_curvature_numpy(P)
+    if zoom is not _kernel.zoom:
+        return _max_abs_curvature_steps(P, zoom)
+    columns = 5 + _ZOOM_OFFSETS.size
+    cross, sp, certain = np.empty((n, columns)), np.empty((n, columns)), np.empty(n, bool)
+    uncertain = _kernel.curvature_peaks(P, _CURVATURE_GRID[0], _ZOOM_OFFSETS, 1.0 / 128, 5,
+                                        _PEAK_TOL, cross, sp, certain)
+    best = (cross / sp**3).max(axis=1)  # finite speeds: the max of the steps' maxima
+    if uncertain:  # those cubics step by step (each cubic's steps are its own)
+        best[~certain] = _max_abs_curvature_steps(P[~certain], zoom)
+    return best
+
+
+#: relative gap below which :func:`_layout_kernel.curvature_peaks` leaves a peak to
+#: numpy's power: about 45 ulp, where the two curvatures differ by at most about 3 (numpy's
+#: vectorised power and the C library's are within 1 ulp, measured 0.68 and 0.50, and the
+#: divisions are correctly rounded)
+_PEAK_TOL = 1e-14
+
+
+def _max_abs_curvature_steps(P: np.ndarray, zoom) -> np.ndarray:
+    """:func:`_max_abs_curvature` step by step: each step's argmax and the next zoom's
+    parameters and terms are one call of ``zoom`` (:func:`_layout_kernel.zoom` or its
+    Python body), the curvature ``cross / speed**3`` numpy's vectorised power."""
+    n = P.shape[0]
+    work = n * _CURVATURE_GRID.shape[1]
     cross, sp = np.empty((n, _CURVATURE_GRID.shape[1])), np.empty((n, _CURVATURE_GRID.shape[1]))
     kernel_for(_kernel.cubic_terms, work)(P, _CURVATURE_GRID, cross, sp)
     best, centre = np.full(n, -np.inf), np.empty(n)
@@ -327,31 +371,33 @@ _BLEND_CONSTS = np.array([(2.0 / 3.0) * (1.0 - SPIRAL_G - SPIRAL_Q) / SPIRAL_Q**
 
 
 class _Rounds:
-    """The rounds of one :func:`_layout` call: work arrays for a polygon ``V`` (K, 2)
-    (moved in place), the per-vertex rows of :mod:`~prfplan.curve._layout_kernel`
-    (``T``, ``flags``) and the kernels' argument lists, bound once.  A round is numpy's
-    ``arctan2`` (see :mod:`~prfplan.curve._layout_kernel`) and one compiled call."""
+    """The rounds of one :func:`_layout` call: work arrays for the polygon (``G``, starting
+    from the state's warm start ``st.V``, moved in place), the per-vertex rows of
+    :mod:`~prfplan.curve._layout_kernel` (``T``, ``flags``) and the kernels' argument
+    lists, bound once.  A round is numpy's ``arctan2`` (see
+    :mod:`~prfplan.curve._layout_kernel`) and one compiled call."""
 
-    def __init__(self, V: np.ndarray, st: _State, R: float, tol: float):
-        k = len(V)
+    def __init__(self, st: _State, R: float, tol: float):
+        k = len(st.V)
         n = k - 2
-        self.V, self.st = V, st
-        self.u = np.zeros((k - 1, 2))  # unit segment directions
-        L = np.zeros(k - 1)  # segment lengths m
+        self.st = st
+        G = np.zeros((5, k, 2))  # the polygon work array (_layout_kernel.G_V)
+        G[_kernel.G_V], G[_kernel.G_W] = st.V, st.W
+        self.V, self.u = G[_kernel.G_V], G[_kernel.G_U, :k - 1]
         self.T = T = np.zeros((_kernel.ROWS, n))
         T[_kernel.SIGMA], T[_kernel.SLACK], T[_kernel.SCALE] = st.sigma, st.slack, st.scale
         self.flags = np.zeros((3, n), bool)
         self.flags[_kernel.FIXED] = st.fixed
-        nvec = np.zeros((n, 2))  # push directions
         self.phi, self._abs_cross, self._dot = T[_kernel.PHI], T[_kernel.ABS_CROSS], T[_kernel.DOT]
         work = 4 * k
         self._step = kernel_for(_kernel.layout_step, work)
         self._advance = kernel_for(_kernel.layout_advance, work)
-        limits = np.array([tol, _far(st.W)])
-        self._step_args = (V, st.W, self.u, L, nvec, T, self.flags, R, _BLEND_CONSTS,
-                           _TABLE_PHI, _peak_to_joint(), limits)
-        self._advance_args = (V, st.W, self.u, L, nvec, T, limits)
-        kernel_for(_kernel.turns, work)(V, self.u, L, T)
+        params = np.empty(_kernel.P_CONSTS + len(_BLEND_CONSTS))
+        params[:_kernel.P_CONSTS] = R, tol, _far(st.W)
+        params[_kernel.P_CONSTS:] = _BLEND_CONSTS
+        self._step_args = (G, T, self.flags, _blend_table(), params)
+        self._advance_args = (G, T, params)
+        kernel_for(_kernel.turns, work)(G, T)
 
     def run(self) -> int:
         """Rounds until the fixed point (at most 200, damped after 30): each is numpy's
@@ -362,15 +408,17 @@ class _Rounds:
         reversed, :attr:`bad`) or DIVERGED."""
         step, args = self._step, self._step_args
         arctan2, ab, dot, phi = np.arctan2, self._abs_cross, self._dot, self.phi
+        numeric, running = _kernel.NUMERIC_PUSH, _kernel.RUNNING
         for it in range(200):
-            arctan2(ab, dot, out=phi)  # numpy's arctan2, into the row the kernel reads
-            status = step(*args, it >= 30, False)
-            if status == _kernel.NUMERIC_PUSH:
-                status = self._numeric(it >= 30)
-            if status != _kernel.RUNNING:
+            damped = it >= 30
+            arctan2(ab, dot, phi)  # numpy's arctan2, into the row the kernel reads
+            status = step(*args, damped, False)
+            if status == numeric:
+                status = self._numeric(damped)
+            if status != running:
                 break
-        if status == _kernel.CONVERGED or status == _kernel.RUNNING:
-            arctan2(ab, dot, out=phi)
+        if status == _kernel.CONVERGED or status == running:
+            arctan2(ab, dot, phi)
             status = step(*args, False, True)
         return int(status)
 
@@ -378,8 +426,10 @@ class _Rounds:
         """The pushes whose slack is beyond the blend's radius (numeric), then the step."""
         T, phi = self.T, self.phi
         d, slack, p = T[_kernel.SIZE], T[_kernel.SLACK], T[_kernel.PUSH]
-        for i in np.flatnonzero(self.flags[_kernel.NUMERIC]):
-            p[i] = d[i] * _numeric_push(float(phi[i]), float(slack[i] / d[i]))
+        for i, wanted in enumerate(self.flags[_kernel.NUMERIC].tolist()):
+            if wanted:  # d > 0 there; plain floats: the same products and quotients
+                size = d.item(i)
+                p[i] = size * _numeric_push(phi.item(i), slack.item(i) / size)
         return self._advance(*self._advance_args, damped)
 
     @property
@@ -399,7 +449,7 @@ def _layout(st: _State, R: float, tol: float) -> _Layout | tuple[np.ndarray, np.
     """Fixed point of directions -> blends -> pushes, or ``(bad, gentle)``: the vertices
     (0-based among the interior ones) where a push reversed the turn or flipped its side,
     and of those, the nearly straight ones (:func:`_gentle_flips`)."""
-    rounds = _Rounds(st.V.copy(), st, R, tol)
+    rounds = _Rounds(st, R, tol)
     status = rounds.run()
     if status == _kernel.FLIPPED:
         bad = np.flatnonzero(rounds.bad)
@@ -412,8 +462,19 @@ def _layout(st: _State, R: float, tol: float) -> _Layout | tuple[np.ndarray, np.
 
 def _far(W: np.ndarray) -> float:
     """How far (m) a pushed vertex may move from its route point: ten times the route's
-    extent (a push is at most a few blend sizes, each at most a segment long)."""
-    return 10.0 * max(float((W.max(axis=0) - W.min(axis=0)).max()), 1e-300)  # np.ptp
+    extent (a push is at most a few blend sizes, each at most a segment long; numpy's
+    ``np.ptp`` of the finite coordinates, in plain floats)."""
+    xs, ys = W.T.tolist()
+    return 10.0 * max(max(max(xs) - min(xs), max(ys) - min(ys)), 1e-300)
+
+
+@cache
+def _blend_table() -> np.ndarray:
+    """The blend factors' table ``(2, 513)`` for the layout kernels: the turn angles
+    :data:`_TABLE_PHI` and the peak ratios :func:`_peak_to_joint` (not to be written;
+    not flagged read-only either: numba's dispatch takes about 1 us longer over a
+    read-only array)."""
+    return np.stack((_TABLE_PHI, _peak_to_joint()))
 
 
 def _gentle_flips(st: _State, bad: np.ndarray, cross: np.ndarray) -> np.ndarray:
@@ -467,14 +528,17 @@ def _drop_vertices(st: _State, interior: list[int]) -> None:
 class _Pieces:
     """One round's pieces: control points ``flat[off[p]:off[p + 1]]`` (read-only) of
     piece ``p`` in travel order (``controls``: those views), the owners ``(P, 2)``:
-    ``(0, segment i)`` or ``(1, vertex j)``, and the cubic pieces' control points
-    ``cubics`` ``(n, 4, 2)`` in travel order."""
+    ``(0, segment i)`` or ``(1, vertex j)``, the cubic pieces' control points
+    ``cubics`` ``(n, 4, 2)`` in travel order, and ``rows``: ``flat`` not flagged
+    read-only, for compiled calls (numba's dispatch takes about 1 us longer over a
+    read-only array; nothing writes it)."""
 
     flat: np.ndarray
     off: np.ndarray
     owners: np.ndarray
     controls: list[np.ndarray]
     cubics: np.ndarray
+    rows: np.ndarray
 
     def curve(self, p: int) -> BezierCurve:
         """Piece ``p`` as a curve (sharing the read-only control points)."""
@@ -495,12 +559,13 @@ def _build(lay: _Layout, eps: float) -> _Pieces:
         V, u, np.ascontiguousarray(d), eps, SPIRAL_G, SPIRAL_Q, np.empty((n, 4, 2)),
         np.empty((n, 4, 2)), flat, off, owners, cubics)
     off = off[:count + 1]
-    flat = flat[:int(off[-1])]
+    rows = flat[:int(off[-1])]
+    flat = rows.view()
     flat.setflags(write=False)
     bounds = off.tolist()
     return _Pieces(flat, off, owners[:count],
                    [flat[i:j] for i, j in zip(bounds[:-1], bounds[1:], strict=True)],
-                   cubics[:nc])
+                   cubics[:nc], rows)
 
 
 # --------------------------------------------------------------------------- input
@@ -646,9 +711,11 @@ def _repair(failed: list[int], pieces: _Pieces, st: _State, lay: _Layout,
     owners = pieces.owners.tolist()
     for f in failed:
         kind, idx = owners[f]
+        if kind == 1 and idx in adjusted:  # the other spiral of an adjusted blend
+            continue
         C = None
         if locate is not None:
-            found = locate(pieces.curve(f).evaluate(_LOCATE_T))
+            found = locate(pieces.curve(f).evaluate_unchecked(_LOCATE_T))  # trusted t
             C = None if found is None else np.asarray(found, dtype=float).reshape(2)
         ins = _insertion(C, idx, st, lay, max(base, 1e-9)) if kind == 0 else None
         if ins is not None and idx not in inserts:
@@ -694,7 +761,7 @@ def _lengths(pieces: _Pieces) -> float:
     speeds summed in one compiled call, the weighted sum numpy's dot product)."""
     columns = np.empty(_LEN_W.size)
     total, cubics = kernel_for(_kernel.line_and_cubic_sums, 8 * len(pieces.flat))(
-        pieces.flat, pieces.off, _LEN_C0, _LEN_C1, _LEN_C2, columns)
+        pieces.rows, pieces.off, _LEN_C0, _LEN_C1, _LEN_C2, columns)
     total = float(total)
     if cubics:
         total += float(columns @ _LEN_W) / 16.0
@@ -734,7 +801,9 @@ def _certify_round(pieces: _Pieces, cache: dict[bytes, tuple[bool, float]],
             if key not in cache and key not in todo:
                 todo[key] = c
         if todo:
-            found = certify_batch(list(todo.values()))
+            found = certify_batch(
+                PieceControls(pieces.controls, pieces.rows, pieces.off)  # all, in order
+                if len(todo) == len(keys) else list(todo.values()))
             for key, (ok, clr) in zip(todo, found, strict=True):  # strict: one per piece
                 cache[key] = (bool(ok), float(clr))
         return [cache[key] for key in keys]
@@ -758,7 +827,7 @@ def _unsettled(W: np.ndarray, max_repairs: int) -> SmoothCurve:
     bounds = off.tolist()
     pieces = _Pieces(flat, off, np.column_stack((np.zeros(n + 1, np.int64), np.arange(n + 1))),
                      [flat[i:j] for i, j in zip(bounds[:-1], bounds[1:], strict=True)],
-                     np.zeros((0, 4, 2)))
+                     np.zeros((0, 4, 2)), flat)
     return _result(pieces, [(False, -math.inf)] * len(pieces.controls), lay, max_repairs)
 
 
@@ -779,8 +848,9 @@ def smooth_route(route, certify: Certify, *, min_turn_radius: float, slack: floa
     :class:`InputError`.  Failure (no certified curve) is a
     result with ``ok=False``.  ``certify_batch(controls) -> [(ok, clearance m)]``
     (optional) certifies a round's uncertified pieces, given by their control points
-    (read-only ``(K, 2)`` arrays), in one call, in travel order, with the verdicts
-    ``certify`` would give them one by one (it is then used instead).
+    (read-only ``(K, 2)`` arrays; a :class:`PieceControls` when they are all the
+    round's pieces), in one call, in travel order, with the verdicts ``certify`` would
+    give them one by one (it is then used instead).
     """
     R = non_negative_metres(min_turn_radius, "min_turn_radius")
     s = non_negative_metres(slack, "slack")
