@@ -602,9 +602,16 @@ def _in_wall(occ: np.ndarray, x: float, y: float) -> bool:
     """Whether cell-coordinate point (x, y) lies in the interior of the union of blocked
     cells: every cell whose closure holds it is in the map and blocked."""
     h, w = occ.shape
-    cols = [int(x) - 1, int(x)] if x == math.floor(x) else [int(math.floor(x))]
-    rows = [int(y) - 1, int(y)] if y == math.floor(y) else [int(math.floor(y))]
-    return all(0 <= i < w and 0 <= j < h and occ[j, i] for i in cols for j in rows)
+    fx, fy = math.floor(x), math.floor(y)
+    cols = (fx - 1, fx) if x == fx else (fx,)
+    rows = (fy - 1, fy) if y == fy else (fy,)
+    for i in cols:
+        if not 0 <= i < w:
+            return False
+        for j in rows:
+            if not (0 <= j < h and occ[j, i]):
+                return False
+    return True
 
 
 class ExactReference:
@@ -670,8 +677,10 @@ class ExactReference:
 
     def _to_cells(self, p: np.ndarray, name: str) -> tuple[float, float]:
         # scalar arithmetic (the same IEEE operations as on arrays, without their overhead)
-        ux = (float(p[0]) - float(self.origin[0])) / self.cell + 0.5
-        uy = (float(p[1]) - float(self.origin[1])) / self.cell + 0.5
+        px, py = p.tolist()
+        ox, oy = self.origin.tolist()
+        ux = (px - ox) / self.cell + 0.5
+        uy = (py - oy) / self.cell + 0.5
         h, w = self.occupied.shape
         if not (0 <= ux <= w and 0 <= uy <= h):
             require(False, name, f"a point inside the map rectangle ({self._extent()})",

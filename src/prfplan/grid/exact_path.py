@@ -32,9 +32,11 @@ def world_point(value, name: str) -> np.ndarray:
         p = np.asarray(value, dtype=float)
     except (TypeError, ValueError):
         raise InputError(f"{name}: expected a point (x, y) in metres, found {value!r}") from None
-    require(p.shape == (2,), name, "a point (x, y) in metres", f"shape {p.shape}")
-    require(math.isfinite(p[0]) and math.isfinite(p[1]), name, "finite coordinates (m)",
-            tuple(p))
+    if p.shape != (2,):
+        require(False, name, "a point (x, y) in metres", f"shape {p.shape}")
+    x, y = p.tolist()
+    if not (math.isfinite(x) and math.isfinite(y)):
+        require(False, name, "finite coordinates (m)", tuple(p))
     return p
 
 
