@@ -28,16 +28,19 @@ _ALL_FREE = cast(np.ndarray, None)
 
 def _segments(value, name: str) -> int:
     """Validate a segment count (integer >= 0)."""
+    if type(value) is int and value >= 0:  # the usual case, checked without the general test
+        return value
     ok = isinstance(value, (int, np.integer)) and not isinstance(value, bool) and bool(value >= 0)
     require(ok, name, "an integer >= 0", value)
     return int(value)
 
 
 def _frozen_bool(array, name: str, shape: tuple[int, int]) -> np.ndarray:
-    a = np.asarray(array)
+    a = array if type(array) is np.ndarray else np.asarray(array)
     if a.shape != shape:
         raise InputError(f"{name}: expected shape {shape} (rows=y, cols=x), found {a.shape}")
-    if a.dtype == np.bool_ and a.flags.c_contiguous and not a.flags.writeable:
+    flags = a.flags
+    if a.dtype == np.bool_ and flags.c_contiguous and not flags.writeable:
         return a  # e.g. a frame's view of a Grid's frozen array: no copy
     a = np.array(a, dtype=bool, copy=True)
     a.setflags(write=False)
@@ -60,15 +63,11 @@ class Lattice:
 
     def __post_init__(self):
         m, n = _segments(self.m, "m"), _segments(self.n, "n")
-        object.__setattr__(self, "m", m)
-        object.__setattr__(self, "n", n)
-        object.__setattr__(self, "fault", _frozen_bool(self.fault, "fault", (n + 1, m + 1)))
-        object.__setattr__(
-            self, "blocked_right", _frozen_bool(self.blocked_right, "blocked_right", (n + 1, m))
-        )
-        object.__setattr__(
-            self, "blocked_up", _frozen_bool(self.blocked_up, "blocked_up", (n, m + 1))
-        )
+        fields = self.__dict__  # frozen: set through the instance dict, as __init__ does
+        fields["m"], fields["n"] = m, n
+        fields["fault"] = _frozen_bool(self.fault, "fault", (n + 1, m + 1))
+        fields["blocked_right"] = _frozen_bool(self.blocked_right, "blocked_right", (n + 1, m))
+        fields["blocked_up"] = _frozen_bool(self.blocked_up, "blocked_up", (n, m + 1))
 
     @classmethod
     def free(cls, m: int, n: int) -> Lattice:
