@@ -31,6 +31,13 @@ T = TypeVar("T")
 #: how many ``(grid, key)`` entries :data:`GRID_CACHE` keeps (least recently used dropped)
 DEFAULT_MAX_ENTRIES = 4
 
+_ABSENT = object()  # an entry not in the cache (any value, None too, may be cached)
+
+
+def _no_grid() -> Grid | None:
+    """A dead reference: :attr:`GridCache._last` before any fingerprint."""
+    return None
+
 
 def _array_digest(h: hashlib.blake2b, array: np.ndarray | None) -> None:
     """Feed ``array`` (bool, any shape, or None) into ``h`` unambiguously."""
@@ -61,28 +68,34 @@ class GridCache:
         self._lock = threading.Lock()
         self._entries: OrderedDict[tuple[bytes, Hashable], object] = OrderedDict()
         self._prints: weakref.WeakKeyDictionary[Grid, bytes] = weakref.WeakKeyDictionary()
+        # the grid asked last (weakly) and its fingerprint: one plan asks several times
+        self._last: tuple[Callable[[], Grid | None], bytes] = (_no_grid, b"")
         self.hits = 0
         self.misses = 0
 
     def fingerprint(self, grid: Grid) -> bytes:
         """:func:`grid_fingerprint` of ``grid``, computed once per grid object."""
+        last = self._last  # one read: the pair is replaced whole, never changed
+        if last[0]() is grid:
+            return last[1]
         with self._lock:
             known = self._prints.get(grid)
-        if known is not None:
-            return known
-        digest = grid_fingerprint(grid)
-        with self._lock:
-            self._prints[grid] = digest
-        return digest
+        if known is None:
+            known = grid_fingerprint(grid)
+            with self._lock:
+                self._prints[grid] = known
+        self._last = (weakref.ref(grid), known)
+        return known
 
     def get(self, grid: Grid, key: Hashable, build: Callable[[], T]) -> T:
         """The value cached for ``(grid content, key)``, else ``build()`` (stored)."""
         entry = (self.fingerprint(grid), key)
         with self._lock:
-            if entry in self._entries:
+            value = self._entries.get(entry, _ABSENT)
+            if value is not _ABSENT:
                 self._entries.move_to_end(entry)
                 self.hits += 1
-                return self._entries[entry]  # type: ignore[return-value]
+                return value  # type: ignore[return-value]
             self.misses += 1
         value = build()
         with self._lock:
@@ -97,6 +110,7 @@ class GridCache:
         with self._lock:
             self._entries.clear()
             self._prints = weakref.WeakKeyDictionary()
+            self._last = (_no_grid, b"")
             self.hits = self.misses = 0
 
     def __len__(self) -> int:
