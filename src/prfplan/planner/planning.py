@@ -171,7 +171,7 @@ def _plan_world(world: PlanningWorld, options: PlanOptions, t_begin: float | Non
     ends = dict(start_node=_node_xy(world, start), goal_node=_node_xy(world, goal),
                 heading_met=heading_met)
     if ok and options.curve == "smooth" and start is not None and goal is not None:
-        smooth = _smooth_fit(world, options, results, (start, goal))
+        smooth = _smooth_fit(world, options, results, (start, goal), (tolerance, spacing))
         if smooth is not None:  # the BC-PRF curve and its metrics are not needed
             metrics = _metrics(world, options, status, legs, results, t_begin, ends, smooth)
             return Plan(status, engine, nodes, _exact_ends(smooth.samples, start, goal),
@@ -204,15 +204,16 @@ def _node_xy(world: PlanningWorld, end: Endpoint | None) -> tuple[float, float] 
 
 
 def _smooth_fit(world: PlanningWorld, options: PlanOptions, results: list[PairResult],
-                ends: tuple[Endpoint, Endpoint]) -> SmoothFit | None:
+                ends: tuple[Endpoint, Endpoint],
+                steps: tuple[float, float]) -> SmoothFit | None:
     """The certified smooth curve over the PRF plan's ``results`` (ok), or ``None`` when
     it cannot be used (the plan keeps the BC-PRF curve, ``turn_radius_met`` False).  The
     relaxed polygon starts and ends at the given points; with a heading, the smooth curve
     is kept only if its end tangents match it (else the BC-PRF curve, which places a
-    control point along the heading)."""
-    grid = world.grid
-    tolerance, spacing = options.tolerance_for(grid.cell), options.spacing_for(grid.cell)
-    radius = options.turn_radius_for(grid.cell)
+    control point along the heading).  ``steps``: the options' ``(tolerance, spacing)``
+    (m) on the world's grid."""
+    tolerance, spacing = steps
+    radius = options.turn_radius_for(world.grid.cell)
     pair_nodes = [_join_nodes(list(r.legs)) for r in results]
     start, goal = ends
     if not start.on_node:
@@ -277,9 +278,10 @@ def _metrics(world: PlanningWorld, options: PlanOptions, status: PlanStatus,
         legs_from=_legs_from(results),
         **ends,
     )
-    curve = _smooth_curve_fields(world, smooth) if smooth is not None \
-        else _bezier_curve_fields(world, legs, fits, ok)
-    return PlanMetrics(**common, **curve, plan_seconds=time.perf_counter() - t_begin)
+    common.update(_smooth_curve_fields(world, smooth) if smooth is not None
+                  else _bezier_curve_fields(world, legs, fits, ok))
+    common["plan_seconds"] = time.perf_counter() - t_begin
+    return PlanMetrics.from_fields(common)
 
 
 def _smooth_curve_fields(world: PlanningWorld, fit: SmoothFit) -> dict[str, Any]:
@@ -349,5 +351,8 @@ def _sum_or_none(values: list[int | None]) -> int | None:
 
 
 def _join_nodes(legs: list[Leg]) -> np.ndarray:
+    """The legs' nodes (K, 2) end to end, each join once (a new array)."""
+    if len(legs) == 1:
+        return np.array(legs[0].nodes, order="C")  # what vstack of one chunk gives
     chunks = [leg.nodes if k == 0 else leg.nodes[1:] for k, leg in enumerate(legs)]
     return np.vstack(chunks) if chunks else np.empty((0, 2))
