@@ -163,6 +163,10 @@ def world_from_map_scenario(scenario: Scenario,
 
 
 def _as_point(value: object, name: str) -> Point:
+    if type(value) is tuple and len(value) == 2 and type(value[0]) is float \
+            and type(value[1]) is float and math.isfinite(value[0]) \
+            and math.isfinite(value[1]):  # already a point: the tuple itself
+        return value
     if isinstance(value, (tuple, list)) and len(value) == 2 \
             and all(isinstance(v, (float, int)) and not isinstance(v, bool)
                     for v in value):  # the common case (numpy floats too), no numpy
@@ -188,6 +192,8 @@ def _heading(value: object, name: str) -> float | None:
 def _with_headings(world: PlanningWorld, start_heading: object,
                    goal_heading: object) -> PlanningWorld:
     """``world`` with the given headings (rad) replacing its own; None keeps them."""
+    if start_heading is None and goal_heading is None:
+        return world
     start_h, goal_h = _heading(start_heading, "start_heading"), _heading(goal_heading,
                                                                          "goal_heading")
     if start_h is None and goal_h is None:
