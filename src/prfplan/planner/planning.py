@@ -257,27 +257,27 @@ def _metrics(world: PlanningWorld, options: PlanOptions, status: PlanStatus,
     searches = [s for r in results for s in r.searches]
     chosen = [c for r in results for c in r.candidates]
     methods = sorted({s.method for s in searches})
-    common = dict(
-        name=world.name,
-        method=methods[0] if len(methods) == 1 else methods,
-        legs=len(legs),
-        direction_pair=legs[0].pair if len(legs) == 1 else [leg.pair for leg in legs],
-        engines=[list(leg.engine) for leg in legs],
-        index=_one_index(chosen) if ok else None,
-        vertices=int(sum(leg.vertices for leg in legs)) if ok else None,
-        diagonals=int(sum(int(np.count_nonzero(c.moves == 2)) for c in chosen))
-        if options.moves == "multinomial" else 0,  # binomial moves are Up/Right only
-        moves=["".join(map(str, c.moves.tolist())) for c in chosen]
-        if options.moves == "multinomial" else None,
-        feasible_paths=_sum_or_none([s.feasible_paths for s in searches]) if ok else 0,
-        feasible_paths_log10=searches[0].feasible_paths_log10 if len(searches) == 1 else None,
-        candidates_tried=int(sum(r.tried for r in results)),
-        required_clearance=float(world.required),
-        search_seconds=float(sum(s.seconds for s in searches)
-                             + sum(r.extra_seconds for r in results)),
-        legs_from=_legs_from(results),
+    multinomial = options.moves == "multinomial"  # binomial moves are Up/Right only
+    common = {
+        "name": world.name,
+        "method": methods[0] if len(methods) == 1 else methods,
+        "legs": len(legs),
+        "direction_pair": legs[0].pair if len(legs) == 1 else [leg.pair for leg in legs],
+        "engines": [list(leg.engine) for leg in legs],
+        "index": _one_index(chosen) if ok else None,
+        "vertices": int(sum([leg.vertices for leg in legs])) if ok else None,
+        "diagonals": int(sum([int(np.count_nonzero(c.moves == 2)) for c in chosen]))
+        if multinomial else 0,
+        "moves": ["".join(map(str, c.moves.tolist())) for c in chosen] if multinomial else None,
+        "feasible_paths": _sum_or_none([s.feasible_paths for s in searches]) if ok else 0,
+        "feasible_paths_log10": searches[0].feasible_paths_log10 if len(searches) == 1 else None,
+        "candidates_tried": int(sum([r.tried for r in results])),
+        "required_clearance": float(world.required),
+        "search_seconds": float(sum([s.seconds for s in searches])
+                                + sum([r.extra_seconds for r in results])),
+        "legs_from": _legs_from(results),
         **ends,
-    )
+    }
     common.update(_smooth_curve_fields(world, smooth) if smooth is not None
                   else _bezier_curve_fields(world, legs, fits, ok))
     common["plan_seconds"] = time.perf_counter() - t_begin
