@@ -61,13 +61,14 @@ class Lattice:
     blocked_right: np.ndarray = field(repr=False)
     blocked_up: np.ndarray = field(repr=False)
 
-    def __post_init__(self):
-        m, n = _segments(self.m, "m"), _segments(self.n, "n")
-        fields = self.__dict__  # frozen: set through the instance dict, as __init__ does
-        fields["m"], fields["n"] = m, n
-        fields["fault"] = _frozen_bool(self.fault, "fault", (n + 1, m + 1))
-        fields["blocked_right"] = _frozen_bool(self.blocked_right, "blocked_right", (n + 1, m))
-        fields["blocked_up"] = _frozen_bool(self.blocked_up, "blocked_up", (n, m + 1))
+    def __init__(self, m: int, n: int, fault, blocked_right, blocked_up) -> None:
+        # written out (not generated): each field checked and set once, through the
+        # instance dict (the class is frozen), not set and then set again checked
+        m, n = _segments(m, "m"), _segments(n, "n")
+        self.__dict__.update(
+            m=m, n=n, fault=_frozen_bool(fault, "fault", (n + 1, m + 1)),
+            blocked_right=_frozen_bool(blocked_right, "blocked_right", (n + 1, m)),
+            blocked_up=_frozen_bool(blocked_up, "blocked_up", (n, m + 1)))
 
     @classmethod
     def free(cls, m: int, n: int) -> Lattice:
