@@ -143,8 +143,7 @@ def _plan_world(world: PlanningWorld, options: PlanOptions, t_begin: float | Non
     grid = world.grid
     options = options.for_grid(int(grid.fault.size), world.occupancy_only)
     tolerance, spacing = options.tolerance_for(grid.cell), options.spacing_for(grid.cell)
-    names = [f"waypoint {k}" for k in range(1, len(world.route) - 1)]
-    inner = [grid.node_of(p, name) for p, name in zip(world.route[1:-1], names, strict=True)]
+    inner = [grid.node_of(p, f"waypoint {k}") for k, p in enumerate(world.route[1:-1], 1)]
     start = locate(world, world.route[0], "start", world.start_heading, world.route[1])
     goal = locate(world, world.route[-1], "goal", world.goal_heading, world.route[-2])
     results: list[PairResult] = []
@@ -168,8 +167,8 @@ def _plan_world(world: PlanningWorld, options: PlanOptions, t_begin: float | Non
     engine = legs[0].engine if len(legs) == 1 and ok else None
     if engine == () and len(legs[0].nodes) > 1:  # diagonal moves have no PRF engine
         engine = None
-    ends = dict(start_node=_node_xy(world, start), goal_node=_node_xy(world, goal),
-                heading_met=heading_met)
+    ends = {"start_node": _node_xy(world, start), "goal_node": _node_xy(world, goal),
+            "heading_met": heading_met}
     if ok and options.curve == "smooth" and start is not None and goal is not None:
         smooth = _smooth_fit(world, options, results, (start, goal), (tolerance, spacing))
         if smooth is not None:  # the BC-PRF curve and its metrics are not needed
@@ -345,9 +344,9 @@ def _one_or_list(values: list[str]) -> str | list[str] | None:
 
 
 def _sum_or_none(values: list[int | None]) -> int | None:
-    if not values or any(v is None for v in values):
+    if not values or None in values:
         return None
-    return int(sum(v for v in values if v is not None))
+    return int(sum(values))  # type: ignore[arg-type]  # no None left
 
 
 def _join_nodes(legs: list[Leg]) -> np.ndarray:
