@@ -143,8 +143,7 @@ def _plan_world(world: PlanningWorld, options: PlanOptions, t_begin: float | Non
     grid = world.grid
     options = options.for_grid(int(grid.fault.size), world.occupancy_only)
     tolerance, spacing = options.tolerance_for(grid.cell), options.spacing_for(grid.cell)
-    names = [f"waypoint {k}" for k in range(1, len(world.route) - 1)]
-    inner = [grid.node_of(p, name) for p, name in zip(world.route[1:-1], names, strict=True)]
+    inner = [grid.node_of(p, f"waypoint {k}") for k, p in enumerate(world.route[1:-1], 1)]
     start = locate(world, world.route[0], "start", world.start_heading, world.route[1])
     goal = locate(world, world.route[-1], "goal", world.goal_heading, world.route[-2])
     results: list[PairResult] = []
@@ -168,10 +167,10 @@ def _plan_world(world: PlanningWorld, options: PlanOptions, t_begin: float | Non
     engine = legs[0].engine if len(legs) == 1 and ok else None
     if engine == () and len(legs[0].nodes) > 1:  # diagonal moves have no PRF engine
         engine = None
-    ends = dict(start_node=_node_xy(world, start), goal_node=_node_xy(world, goal),
-                heading_met=heading_met)
+    ends = {"start_node": _node_xy(world, start), "goal_node": _node_xy(world, goal),
+            "heading_met": heading_met}
     if ok and options.curve == "smooth" and start is not None and goal is not None:
-        smooth = _smooth_fit(world, options, results, (start, goal))
+        smooth = _smooth_fit(world, options, results, (start, goal), (tolerance, spacing))
         if smooth is not None:  # the BC-PRF curve and its metrics are not needed
             metrics = _metrics(world, options, status, legs, results, t_begin, ends, smooth)
             return Plan(status, engine, nodes, _exact_ends(smooth.samples, start, goal),
@@ -204,15 +203,16 @@ def _node_xy(world: PlanningWorld, end: Endpoint | None) -> tuple[float, float] 
 
 
 def _smooth_fit(world: PlanningWorld, options: PlanOptions, results: list[PairResult],
-                ends: tuple[Endpoint, Endpoint]) -> SmoothFit | None:
+                ends: tuple[Endpoint, Endpoint],
+                steps: tuple[float, float]) -> SmoothFit | None:
     """The certified smooth curve over the PRF plan's ``results`` (ok), or ``None`` when
     it cannot be used (the plan keeps the BC-PRF curve, ``turn_radius_met`` False).  The
     relaxed polygon starts and ends at the given points; with a heading, the smooth curve
     is kept only if its end tangents match it (else the BC-PRF curve, which places a
-    control point along the heading)."""
-    grid = world.grid
-    tolerance, spacing = options.tolerance_for(grid.cell), options.spacing_for(grid.cell)
-    radius = options.turn_radius_for(grid.cell)
+    control point along the heading).  ``steps``: the options' ``(tolerance, spacing)``
+    (m) on the world's grid."""
+    tolerance, spacing = steps
+    radius = options.turn_radius_for(world.grid.cell)
     pair_nodes = [_join_nodes(list(r.legs)) for r in results]
     start, goal = ends
     if not start.on_node:
@@ -256,30 +256,31 @@ def _metrics(world: PlanningWorld, options: PlanOptions, status: PlanStatus,
     searches = [s for r in results for s in r.searches]
     chosen = [c for r in results for c in r.candidates]
     methods = sorted({s.method for s in searches})
-    common = dict(
-        name=world.name,
-        method=methods[0] if len(methods) == 1 else methods,
-        legs=len(legs),
-        direction_pair=legs[0].pair if len(legs) == 1 else [leg.pair for leg in legs],
-        engines=[list(leg.engine) for leg in legs],
-        index=_one_index(chosen) if ok else None,
-        vertices=int(sum(leg.vertices for leg in legs)) if ok else None,
-        diagonals=int(sum(int(np.count_nonzero(c.moves == 2)) for c in chosen))
-        if options.moves == "multinomial" else 0,  # binomial moves are Up/Right only
-        moves=["".join(map(str, c.moves.tolist())) for c in chosen]
-        if options.moves == "multinomial" else None,
-        feasible_paths=_sum_or_none([s.feasible_paths for s in searches]) if ok else 0,
-        feasible_paths_log10=searches[0].feasible_paths_log10 if len(searches) == 1 else None,
-        candidates_tried=int(sum(r.tried for r in results)),
-        required_clearance=float(world.required),
-        search_seconds=float(sum(s.seconds for s in searches)
-                             + sum(r.extra_seconds for r in results)),
-        legs_from=_legs_from(results),
+    multinomial = options.moves == "multinomial"  # binomial moves are Up/Right only
+    common = {
+        "name": world.name,
+        "method": methods[0] if len(methods) == 1 else methods,
+        "legs": len(legs),
+        "direction_pair": legs[0].pair if len(legs) == 1 else [leg.pair for leg in legs],
+        "engines": [list(leg.engine) for leg in legs],
+        "index": _one_index(chosen) if ok else None,
+        "vertices": int(sum([leg.vertices for leg in legs])) if ok else None,
+        "diagonals": int(sum([int(np.count_nonzero(c.moves == 2)) for c in chosen]))
+        if multinomial else 0,
+        "moves": ["".join(map(str, c.moves.tolist())) for c in chosen] if multinomial else None,
+        "feasible_paths": _sum_or_none([s.feasible_paths for s in searches]) if ok else 0,
+        "feasible_paths_log10": searches[0].feasible_paths_log10 if len(searches) == 1 else None,
+        "candidates_tried": int(sum([r.tried for r in results])),
+        "required_clearance": float(world.required),
+        "search_seconds": float(sum([s.seconds for s in searches])
+                                + sum([r.extra_seconds for r in results])),
+        "legs_from": _legs_from(results),
         **ends,
-    )
-    curve = _smooth_curve_fields(world, smooth) if smooth is not None \
-        else _bezier_curve_fields(world, legs, fits, ok)
-    return PlanMetrics(**common, **curve, plan_seconds=time.perf_counter() - t_begin)
+    }
+    common.update(_smooth_curve_fields(world, smooth) if smooth is not None
+                  else _bezier_curve_fields(world, legs, fits, ok))
+    common["plan_seconds"] = time.perf_counter() - t_begin
+    return PlanMetrics.from_fields(common)
 
 
 def _smooth_curve_fields(world: PlanningWorld, fit: SmoothFit) -> dict[str, Any]:
@@ -343,11 +344,14 @@ def _one_or_list(values: list[str]) -> str | list[str] | None:
 
 
 def _sum_or_none(values: list[int | None]) -> int | None:
-    if not values or any(v is None for v in values):
+    if not values or None in values:
         return None
-    return int(sum(v for v in values if v is not None))
+    return int(sum(values))  # type: ignore[arg-type]  # no None left
 
 
 def _join_nodes(legs: list[Leg]) -> np.ndarray:
+    """The legs' nodes (K, 2) end to end, each join once (a new array)."""
+    if len(legs) == 1:
+        return np.array(legs[0].nodes, order="C")  # what vstack of one chunk gives
     chunks = [leg.nodes if k == 0 else leg.nodes[1:] for k, leg in enumerate(legs)]
     return np.vstack(chunks) if chunks else np.empty((0, 2))
