@@ -280,7 +280,7 @@ def _metrics(world: PlanningWorld, options: PlanOptions, status: PlanStatus,
     common.update(_smooth_curve_fields(world, smooth) if smooth is not None
                   else _bezier_curve_fields(world, legs, fits, ok))
     common["plan_seconds"] = time.perf_counter() - t_begin
-    return PlanMetrics.from_fields(common)
+    return PlanMetrics(**common)
 
 
 def _smooth_curve_fields(world: PlanningWorld, fit: SmoothFit) -> dict[str, Any]:

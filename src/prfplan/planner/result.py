@@ -4,7 +4,7 @@
 from __future__ import annotations
 
 from collections.abc import Iterator, Mapping
-from dataclasses import MISSING, dataclass, field, fields
+from dataclasses import dataclass, field, fields
 from enum import Enum
 from typing import Any
 
@@ -134,19 +134,6 @@ class PlanMetrics(Mapping[str, Any]):
     def __len__(self) -> int:
         return len(_METRIC_KEYS)
 
-    @classmethod
-    def from_fields(cls, values: Mapping[str, Any]) -> PlanMetrics:
-        """``PlanMetrics(**values)``: the same object, made without the frozen
-        ``__init__``'s per-field ``setattr`` when ``values`` names every field without a
-        default and nothing else (fields with a default may be left out); otherwise by the
-        constructor (and its ``TypeError``)."""
-        full = {**_METRIC_DEFAULTS, **values}
-        if full.keys() != _METRIC_KEY_SET:
-            return cls(**values)
-        metrics = object.__new__(cls)
-        metrics.__dict__.update(full)
-        return metrics
-
     def to_dict(self) -> dict[str, Any]:
         """A plain dict of the fields (Python values, ``inf`` kept)."""
         return {key: getattr(self, key) for key in _METRIC_KEYS}
@@ -157,10 +144,6 @@ class PlanMetrics(Mapping[str, Any]):
 
 
 _METRIC_KEYS: tuple[str, ...] = tuple(f.name for f in fields(PlanMetrics))
-_METRIC_KEY_SET = frozenset(_METRIC_KEYS)
-#: the fields with a default (all immutable values) and that default
-_METRIC_DEFAULTS: dict[str, Any] = {f.name: f.default for f in fields(PlanMetrics)
-                                    if f.default is not MISSING}
 
 
 @dataclass(frozen=True)
