@@ -1,7 +1,8 @@
-"""The integer line-of-sight walk of the exact reference (prfplan.grid.exact._los_lattice,
-used through _sight for lattice-point ends, walked from both ends until the walks meet)
-decides every segment as the float walk _los does, on random maps, for every pair of lattice
-points (map corners and borders included; long segments across open maps too)."""
+"""The integer line-of-sight test of the exact reference (prfplan.grid.exact._los_runs, used
+through _sight for lattice-point ends: one blocked-run look-up per line of cells, taken from
+both ends until they meet) decides every segment as the float walk _los does, on random maps,
+for every pair of lattice points (map corners and borders included; long segments across open
+maps too)."""
 
 from __future__ import annotations
 
@@ -19,13 +20,14 @@ def _agree_on_every_pair(occ: np.ndarray) -> tuple[int, int]:
     """(pairs checked, pairs in sight) of ``occ``, asserting agreement on each."""
     checked = seen = 0
     pts = _points(*occ.shape)
+    runs = exact._run_tables(occ)
     for px, py in pts:
         for qx, qy in pts:
             if px == qx or py == qy:
                 continue
             a = exact._los(occ, px, py, qx, qy)
-            assert exact._los_lattice(occ, int(px), int(py), int(qx), int(qy)) == a
-            assert exact._sight(occ, px, py, qx, qy) == a
+            assert exact._los_runs(*runs, int(px), int(py), int(qx), int(qy)) == a
+            assert exact._sight(occ, runs, px, py, qx, qy) == a
             checked += 1
             seen += bool(a)
     return checked, seen
@@ -56,11 +58,12 @@ def test_walks_from_both_ends_meet_on_long_open_segments():
 
 def test_sight_falls_back_to_the_float_walk_off_the_lattice():
     occ = np.pad(np.array([[False, True], [False, False]]), 1, constant_values=True)
+    runs = exact._run_tables(occ)
     cases = [((1.5, 1.5), (3.0, 3.0)), ((1.0, 1.0), (1.0, 3.0)), ((1.0, 2.0), (3.0, 2.0)),
              ((1.25, 1.0), (2.0, 3.0)), ((1.0, 1.0), (3.0, 3.0)), ((1.0, 3.0), (3.0, 1.0))]
     seen = set()
     for (px, py), (qx, qy) in cases:
         a = exact._los(occ, px, py, qx, qy)
-        assert exact._sight(occ, px, py, qx, qy) == a
+        assert exact._sight(occ, runs, px, py, qx, qy) == a
         seen.add(a)
     assert seen == {True, False}  # the cases exercise both answers

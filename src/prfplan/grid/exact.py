@@ -61,6 +61,18 @@ DISCS_KEPT = 4
 #: expanded without keeping its list.
 EDGES_KEPT = 1 << 21
 
+#: Sight prefilter: a vertex's shadow mask marks the directions (bins of the diamond angle
+#: :func:`_diamond`) whose ray from the vertex meets the interior of a blocked cell lying
+#: within SHADOW_REACH cells (Chebyshev) of it; a segment to a point farther away in such a
+#: direction is out of sight without a walk.  SHADOW_WORDS uint64 words (64 bins each).
+SHADOW_REACH = 8
+SHADOW_WORDS = 8
+_BINS = 64 * SHADOW_WORDS
+_BIN_SCALE = _BINS / 4.0  # bins per unit of diamond angle (a power of two: exact)
+#: bins are marked only when they lie inside a shadow by this much (the diamond angles of
+#: integer directions carry rounding errors of about 1e-15)
+_SHADOW_MARGIN = 1e-9
+
 #: the memo of :func:`remembered_queries` (None outside such a block); a context variable,
 #: so threads and tasks each have their own
 _MEMO: ContextVar[dict | None] = ContextVar("prfplan_exact_queries", default=None)
@@ -285,63 +297,158 @@ def _los(occ, px, py, qx, qy):
             ly += sy
 
 
+def _run_tables(occ: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The blocked-run tables of :func:`_los_runs`: ``rows[j, i]`` the blocked cells of row j
+    left of column i, ``cols[i, j]`` those of column i below row j (int32)."""
+    h, w = occ.shape
+    rows = np.zeros((h, w + 1), np.int32)
+    cols = np.zeros((w, h + 1), np.int32)
+    np.cumsum(occ, axis=1, out=rows[:, 1:])
+    np.cumsum(occ.T, axis=1, out=cols[:, 1:])
+    return rows, cols
+
+
 @njit(cache=True)
-def _los_lattice(occ, a, b, c, d):
+def _los_runs(rows, cols, a, b, c, d):
     """:func:`_los` of a segment between lattice points ``(a, b)`` and ``(c, d)`` (integer
-    cell coordinates in the map rectangle, ``a != c`` and ``b != d``): the cells of its
-    walk (the same decisions in integer arithmetic: the floats of :func:`_los` are
-    integers there, so they are exact), without its per-step bounds and end tests, walked
-    from both ends in turn until the two walks meet.  The walk's cells are those whose
-    interior the segment meets (it crosses both lines at once through a lattice point),
-    so the walk from ``(c, d)`` back to ``(a, b)`` visits the same cells in reverse; a
-    blocked cell near either end is found early."""
-    adx, ady = abs(c - a), abs(d - b)
-    sx = 1 if c > a else -1
-    sy = 1 if d > b else -1
-    # forward from (a, b): cell (i, j), grid lines reached (kx, ky), kx * ady, ky * adx
-    i = a if sx > 0 else a - 1
-    j = b if sy > 0 else b - 1
-    kx, ky, ex, ey = 1, 1, ady, adx
-    # backward from (c, d), the same counts from that end
-    bi = c - 1 if sx > 0 else c
-    bj = d - 1 if sy > 0 else d
-    bx, by, fx, fy = 1, 1, ady, adx
+    cell coordinates in the map rectangle, ``a != c`` and ``b != d``), decided line by
+    line of the minor axis in integer arithmetic.  Take the major axis u (x unless the
+    segment is steeper than 45 degrees), ends ordered by u, extent ``du`` along u and
+    ``e <= du`` along the minor axis v.  Between the minor grid lines k and k + 1 from the
+    start (k = 0 .. e - 1) the open segment spans u in the open interval
+    ``(u0 + k du / e, u0 + (k + 1) du / e)``, so the cells whose interior it meets there (the
+    cells :func:`_los` walks) are the run of columns ``floor(k du / e)`` to
+    ``ceil((k + 1) du / e) - 1`` from ``u0`` in that line of cells: one look-up in the
+    blocked-run table of that line (``rows`` for a major x, ``cols`` for a major y, see
+    :func:`_run_tables`).  Lines are taken from both ends in turn (a blocked cell near
+    either end is found early); the floors and ceilings step by ``du // e`` with the
+    remainder carried, no division per line."""
+    shallow = abs(d - b) <= abs(c - a)
+    if shallow:
+        u0, v0, u1, v1 = a, b, c, d
+        pre = rows
+    else:
+        u0, v0, u1, v1 = b, a, d, c
+        pre = cols
+    if u0 > u1:
+        u0, v0, u1, v1 = u1, v1, u0, v0
+    du = u1 - u0
+    s = 1 if v1 > v0 else -1
+    e = (v1 - v0) * s
+    base = v0 if s > 0 else v0 - 1  # line k of cells is base + s * k
+    dq, dr = du // e, du % e
+    # front line kf: floor(kf du / e) = f0; (kf + 1) du = f1 * e + r1
+    kf, f0, f1, r1 = 0, 0, dq, dr
+    # back line kb: ceil((kb + 1) du / e) = b1; kb du = b0 * e + r0
+    kb, b1, b0, r0 = e - 1, du, du - dq, -dr
+    if r0 < 0:
+        b0 -= 1
+        r0 += e
     while True:
-        if occ[j, i] or occ[bj, bi]:
+        line = base + s * kf
+        if pre[line, u0 + f1 + (1 if r1 > 0 else 0)] != pre[line, u0 + f0]:
             return False
-        if kx + bx >= adx + 1 and ky + by >= ady + 1:
-            return True  # the two walks are on the same cell (or the segment is one cell)
-        step_y = ey <= ex
-        if ex <= ey:
-            i += sx
-            kx += 1
-            ex += ady
-        if step_y:
-            j += sy
-            ky += 1
-            ey += adx
-        if kx + bx >= adx + 1 and ky + by >= ady + 1:
-            return True  # the forward walk reached the backward walk's cell
-        step_y = fy <= fx
-        if fx <= fy:
-            bi -= sx
-            bx += 1
-            fx += ady
-        if step_y:
-            bj -= sy
-            by += 1
-            fy += adx
+        line = base + s * kb
+        if pre[line, u0 + b1] != pre[line, u0 + b0]:
+            return False
+        kf += 1
+        kb -= 1
+        if kf > kb:
+            return True
+        f0 = f1
+        f1 += dq
+        r1 += dr
+        if r1 >= e:
+            f1 += 1
+            r1 -= e
+        b1 = b0 + (1 if r0 > 0 else 0)
+        b0 -= dq
+        r0 -= dr
+        if r0 < 0:
+            b0 -= 1
+            r0 += e
 
 
 @njit(cache=True)
-def _sight(occ, px, py, qx, qy):
-    """:func:`_los`, by :func:`_los_lattice` when both ends are lattice points off a
-    common axis line (all vertices, and the start and goal of a plan's node queries)."""
+def _sight(occ, runs, px, py, qx, qy):
+    """:func:`_los`, by :func:`_los_runs` (``runs``: the tables of :func:`_run_tables`) when
+    both ends are lattice points off a common axis line (all vertices, and the start and
+    goal of a plan's node queries)."""
     if px != qx and py != qy and px == math.floor(px) and py == math.floor(py) \
             and qx == math.floor(qx) and qy == math.floor(qy):
-        return _los_lattice(occ, int(px), int(py), int(qx), int(qy))
+        return _los_runs(runs[0], runs[1], int(px), int(py), int(qx), int(qy))
     return _los(occ, px, py, qx, qy)
 
+
+# ------------------------------------------------------------------- shadows (a prefilter)
+@njit(cache=True, inline="always")
+def _diamond(dx, dy):
+    """The diamond angle of the direction (dx, dy) != (0, 0): in [0, 4), 0 along +x, strictly
+    increasing with the angle counter-clockwise (1 along +y, 2 along -x, 3 along -y)."""
+    if dy >= 0:
+        if dx > 0:
+            return dy / (dx + dy)
+        return 1.0 + (-dx) / (dy - dx)
+    if dx < 0:
+        return 2.0 + (-dy) / (-dx - dy)
+    return 3.0 + dx / (dx - dy)
+
+
+@njit(cache=True)
+def _shadow_mask(occ, cx, cy, words, diff):
+    """The shadow mask of the point (cx, cy) (not inside a blocked cell) into ``words``
+    (SHADOW_WORDS uint64): bin k (diamond angles [k, k + 1) / _BIN_SCALE) is set iff it lies,
+    with _SHADOW_MARGIN to spare, inside the open angle under which some blocked cell with
+    every corner within SHADOW_REACH (Chebyshev) of the point is seen from it (cells whose
+    row holds the point strictly inside are left out: their angle may wrap around 0).  A
+    ray in that angle enters the cell's interior (a convex square; the point is not inside
+    it), so a segment from the point in a set bin's direction, reaching farther than
+    SHADOW_REACH, meets the interior of a blocked square: it is out of sight.  ``diff`` is
+    scratch (_BINS + 1 int32)."""
+    h, w = occ.shape
+    diff[:] = 0
+    j0, j1 = max(int(math.ceil(cy - SHADOW_REACH)), 0), min(int(cy + SHADOW_REACH), h)
+    i0, i1 = max(int(math.ceil(cx - SHADOW_REACH)), 0), min(int(cx + SHADOW_REACH), w)
+    for j in range(j0, j1):
+        if j < cy < j + 1:
+            continue
+        below = j + 1 <= cy  # angles in [2, 4]: the direction +x is 4 here, not 0
+        for i in range(i0, i1):
+            if not occ[j, i]:
+                continue
+            lo, hi = 4.0, 0.0
+            for corner in range(4):
+                dx, dy = i + (corner & 1) - cx, j + (corner >> 1) - cy
+                if dx == 0.0 and dy == 0.0:
+                    continue
+                ang = _diamond(dx, dy)
+                if below and ang == 0.0:
+                    ang = 4.0
+                lo, hi = min(lo, ang), max(hi, ang)
+            k0 = int(math.ceil((lo + _SHADOW_MARGIN) * _BIN_SCALE))
+            k1 = int(math.floor((hi - _SHADOW_MARGIN) * _BIN_SCALE))  # bins k0 .. k1 - 1
+            if k0 < k1:
+                diff[k0] += 1
+                diff[k1] -= 1
+    run = 0
+    for wd in range(SHADOW_WORDS):
+        bits = np.uint64(0)
+        for k in range(64):
+            run += diff[wd * 64 + k]
+            if run > 0:
+                bits |= np.uint64(1) << np.uint64(k)
+        words[wd] = bits
+
+
+@njit(cache=True, inline="always")
+def _in_shadow(masks, v, dx, dy):
+    """Whether the segment from node v by (dx, dy) is out of sight by v's shadow mask
+    ``masks[v]`` (made): it reaches farther than SHADOW_REACH and its direction's bin is
+    set.  False means undecided (walk)."""
+    if max(abs(dx), abs(dy)) <= SHADOW_REACH:
+        return False
+    k = min(int(_diamond(dx, dy) * _BIN_SCALE), _BINS - 1)
+    return (masks[v, k >> 6] >> np.uint64(k & 63)) & np.uint64(1) != 0
 
 # ------------------------------------------------------------------------ direction classes
 # A direction's class: 2m exactly along special direction m (angle 45 m deg: the axes and
@@ -405,8 +512,11 @@ def _class_tables():
 
 
 # ------------------------------------------------------------------------------------ A*
-# st: (g, parent, closed, px, py, goal, occ, pats, nv, tan, out); nodes 0..nv-1 are the
-# vertices, nv the start, nv + 1 the goal.
+# st: (g, parent, closed, px, py, goal, occ, pats, nv, tan, out, masks, made, diff, runs)
+# (runs: the tables of :func:`_run_tables`); nodes
+# 0..nv-1 are the vertices, nv the start, nv + 1 the goal; masks[v] is node v's shadow mask
+# if made[v] (a vertex's is kept across queries, the start's and the goal's are made per
+# query), diff the scratch of :func:`_shadow_mask`.
 @njit(cache=True)
 def _relax(st, c, n, nx, ny, heap):
     """Try the edge c -> n (n a node id with position (nx, ny)); push on improvement."""
@@ -426,11 +536,23 @@ def _relax(st, c, n, nx, ny, heap):
         return
     if n < nv and not _tangent(pats[n], cx - nx, cy - ny):
         return
-    if not _sight(occ, cx, cy, nx, ny):
+    masks, made = st[11], st[12]
+    if made[c] and _in_shadow(masks, c, nx - cx, ny - cy):
+        return
+    if made[n] and _in_shadow(masks, n, cx - nx, cy - ny):
+        return
+    if not _sight(occ, st[14], cx, cy, nx, ny):
         return
     g[n] = nd
     parent[n] = c
     heapq.heappush(heap, (f, np.int64(n)))
+
+
+@njit(cache=True)
+def _make_mask(st, v):
+    """Node v's shadow mask ``st[11][v]`` (call when not made)."""
+    _shadow_mask(st[6], st[3][v], st[4][v], st[11][v], st[13])
+    st[12][v] = True
 
 
 @njit(cache=True)
@@ -477,8 +599,11 @@ def _collect_all(st, c, tmp, lists, edges):
     sight.  Sight is symmetric: when n's list is made and the reverse edge passes the same
     cone tests, c is in sight iff it is on that list (no second walk)."""
     px, py, occ, pats, tan, out, nv = st[3], st[4], st[6], st[7], st[9], st[10], st[8]
+    masks, made = st[11], st[12]
     first, count = lists[0], lists[1]
     cx, cy, pc = px[c], py[c], pats[c]
+    if not made[c]:
+        _make_mask(st, c)
     cnt = 0
     for n in range(nv):
         if n == c:
@@ -493,7 +618,11 @@ def _collect_all(st, c, tmp, lists, edges):
         if first[n] >= 0 and out[pats[n], to_c] and tan[pc, to_n]:
             seen = _on_list(edges, first[n], count[n], c)
         else:
-            seen = _sight(occ, cx, cy, nx, ny)
+            if not made[n]:
+                _make_mask(st, n)
+            seen = not (_in_shadow(masks, c, nx - cx, ny - cy)
+                        or _in_shadow(masks, n, cx - nx, cy - ny)) \
+                and _sight(occ, st[14], cx, cy, nx, ny)
         if seen:
             tmp[cnt] = n
             cnt += 1
@@ -536,15 +665,21 @@ def _expand_start(st, heap):
     bound yet), its tangency test by table, unrolled."""
     g, parent, px, py, goal, occ, pats, nv, tan = (
         st[0], st[1], st[3], st[4], st[5], st[6], st[7], st[8], st[9])
+    masks, made = st[11], st[12]
     sx, sy, gx, gy = px[nv], py[nv], px[goal], py[goal]
-    if _sight(occ, sx, sy, gx, gy):
+    if _sight(occ, st[14], sx, sy, gx, gy):
         _relax(st, nv, goal, gx, gy, heap)
         return
     for n in range(nv):
         nx, ny = px[n], py[n]
         if sx == nx and sy == ny:
             continue
-        if not tan[pats[n], _dir_class(sx - nx, sy - ny)] or not _sight(occ, sx, sy, nx, ny):
+        if not tan[pats[n], _dir_class(sx - nx, sy - ny)]:
+            continue
+        if not made[n]:
+            _make_mask(st, n)
+        if _in_shadow(masks, nv, nx - sx, ny - sy) or _in_shadow(masks, n, sx - nx, sy - ny) \
+                or not _sight(occ, st[14], sx, sy, nx, ny):
             continue
         nd = g[nv] + math.hypot(nx - sx, ny - sy)
         g[n] = nd
@@ -553,7 +688,8 @@ def _expand_start(st, heap):
 
 
 @njit(cache=True)
-def _search(occ, vx, vy, pats, tables, sx, sy, gx, gy, lists, edges, tmp, budget):
+def _search(occ, runs, vx, vy, pats, tables, sx, sy, gx, gy, lists, edges, tmp, budget,
+            shadows):
     nv = vx.shape[0]
     px = np.concatenate((vx, np.array([sx, gx])))
     py = np.concatenate((vy, np.array([sy, gy])))
@@ -561,7 +697,10 @@ def _search(occ, vx, vy, pats, tables, sx, sy, gx, gy, lists, edges, tmp, budget
     parent = -np.ones(nv + 2, np.int64)
     closed = np.zeros(nv + 2, np.bool_)
     start, goal = nv, nv + 1
-    st = (g, parent, closed, px, py, goal, occ, pats, nv, tables[0], tables[1])
+    st = (g, parent, closed, px, py, goal, occ, pats, nv, tables[0], tables[1],
+          shadows[0], shadows[1], shadows[2], runs)
+    _make_mask(st, start)
+    _make_mask(st, goal)
     g[start] = 0.0
     heap = [(math.hypot(gx - sx, gy - sy), np.int64(start))]
     while len(heap) > 0:
@@ -628,6 +767,7 @@ class ExactReference:
         # internal cell coordinates are shifted by one.
         self._walled = np.pad(self.occupied, 1, constant_values=True)
         self._vx, self._vy, self._pats = _vertices(self._walled, _table())
+        self._runs = _run_tables(self._walled)
         self._discs: dict[float, DiscReference] = {}
         # Each vertex's neighbour list (the vertices in sight and tangent at both ends), made
         # on its first expansion and kept for every later query: entries first[v] ..
@@ -640,6 +780,11 @@ class ExactReference:
         size = min(EDGES_KEPT, max(4096, 16 * nv))
         self._edges = np.empty(size, np.int32)
         self._tmp = np.empty(max(nv, 1), np.int32)
+        # Each vertex's shadow mask (a sight prefilter, the same for every query), made on
+        # first use and kept; rows nv, nv + 1: the start's and the goal's, made per query.
+        # (masks, made, scratch); searches hold the lock.
+        self._shadows = (np.zeros((nv + 2, SHADOW_WORDS), np.uint64),
+                         np.zeros(nv + 2, np.bool_), np.zeros(_BINS + 1, np.int32))
         self._lock = threading.Lock()
 
     def __getstate__(self) -> dict:
@@ -717,9 +862,9 @@ class ExactReference:
     def _search(self, sx: float, sy: float, gx: float, gy: float) -> ExactPath:
         with self._lock:
             length, cells, self._edges = _search(
-                self._walled, self._vx, self._vy, self._pats, _class_table(),
+                self._walled, self._runs, self._vx, self._vy, self._pats, _class_table(),
                 sx + 1.0, sy + 1.0, gx + 1.0, gy + 1.0,
-                self._lists, self._edges, self._tmp, EDGES_KEPT,
+                self._lists, self._edges, self._tmp, EDGES_KEPT, self._shadows,
             )
         if not math.isfinite(length):
             return ExactPath(math.inf, np.zeros((0, 2)))
