@@ -17,7 +17,7 @@ import prfplan.grid.exact as exact
 
 def _mask(occ: np.ndarray, x: float, y: float) -> np.ndarray:
     words = np.zeros((1, exact.SHADOW_WORDS), np.uint64)
-    exact._shadow_mask(occ, x, y, words[0], np.zeros(exact._BINS + 1, np.int32))
+    exact._shadow_mask(occ, x, y, words[0])
     return words
 
 

@@ -395,18 +395,19 @@ def _diamond(dx, dy):
 
 
 @njit(cache=True)
-def _shadow_mask(occ, cx, cy, words, diff):
+def _shadow_mask(occ, cx, cy, words):
     """The shadow mask of the point (cx, cy) (not inside a blocked cell) into ``words``
     (SHADOW_WORDS uint64): bin k (diamond angles [k, k + 1) / _BIN_SCALE) is set iff it lies,
     with _SHADOW_MARGIN to spare, inside the open angle under which some blocked cell with
-    every corner within SHADOW_REACH (Chebyshev) of the point is seen from it (cells whose
-    row holds the point strictly inside are left out: their angle may wrap around 0).  A
-    ray in that angle enters the cell's interior (a convex square; the point is not inside
-    it), so a segment from the point in a set bin's direction, reaching farther than
-    SHADOW_REACH, meets the interior of a blocked square: it is out of sight.  ``diff`` is
-    scratch (_BINS + 1 int32)."""
+    every corner within SHADOW_REACH (Chebyshev) of the point is seen from it.  A ray in
+    that angle enters the cell's interior (a convex square; the point is not inside it),
+    so a segment from the point in a set bin's direction, reaching farther than
+    SHADOW_REACH, meets the interior of a blocked square: it is out of sight.  Left out
+    (the mask only decides less): cells whose row holds the point strictly inside (their
+    angle may wrap around 0) and cells whose four edge neighbours are blocked (a ray into
+    one crosses a neighbour first, but for single directions through corners)."""
     h, w = occ.shape
-    diff[:] = 0
+    words[:] = 0
     j0, j1 = max(int(math.ceil(cy - SHADOW_REACH)), 0), min(int(cy + SHADOW_REACH), h)
     i0, i1 = max(int(math.ceil(cx - SHADOW_REACH)), 0), min(int(cx + SHADOW_REACH), w)
     for j in range(j0, j1):
@@ -416,28 +417,38 @@ def _shadow_mask(occ, cx, cy, words, diff):
         for i in range(i0, i1):
             if not occ[j, i]:
                 continue
-            lo, hi = 4.0, 0.0
-            for corner in range(4):
-                dx, dy = i + (corner & 1) - cx, j + (corner >> 1) - cy
-                if dx == 0.0 and dy == 0.0:
-                    continue
-                ang = _diamond(dx, dy)
-                if below and ang == 0.0:
-                    ang = 4.0
-                lo, hi = min(lo, ang), max(hi, ang)
+            if 0 < i < w - 1 and 0 < j < h - 1 and occ[j, i - 1] and occ[j, i + 1] \
+                    and occ[j - 1, i] and occ[j + 1, i]:
+                continue
+            # the corners seen at the least and the greatest angle (never the point)
+            if below:
+                if i + 1 <= cx:  # left
+                    lo, hi = _diamond(i - cx, j + 1 - cy), _diamond(i + 1 - cx, j - cy)
+                elif i >= cx:  # right
+                    lo, hi = _diamond(i - cx, j - cy), _diamond(i + 1 - cx, j + 1 - cy)
+                else:  # across the point's column
+                    lo, hi = _diamond(i - cx, j + 1 - cy), _diamond(i + 1 - cx, j + 1 - cy)
+                if hi == 0.0:
+                    hi = 4.0  # the direction +x, after the angles below the point
+            elif i + 1 <= cx:
+                lo, hi = _diamond(i + 1 - cx, j + 1 - cy), _diamond(i - cx, j - cy)
+            elif i >= cx:
+                lo, hi = _diamond(i + 1 - cx, j - cy), _diamond(i - cx, j + 1 - cy)
+            else:
+                lo, hi = _diamond(i + 1 - cx, j - cy), _diamond(i - cx, j - cy)
             k0 = int(math.ceil((lo + _SHADOW_MARGIN) * _BIN_SCALE))
             k1 = int(math.floor((hi - _SHADOW_MARGIN) * _BIN_SCALE))  # bins k0 .. k1 - 1
-            if k0 < k1:
-                diff[k0] += 1
-                diff[k1] -= 1
-    run = 0
-    for wd in range(SHADOW_WORDS):
-        bits = np.uint64(0)
-        for k in range(64):
-            run += diff[wd * 64 + k]
-            if run > 0:
-                bits |= np.uint64(1) << np.uint64(k)
-        words[wd] = bits
+            _set_bins(words, k0, k1)
+
+
+@njit(cache=True)
+def _set_bins(words, k0, k1):
+    """Set bins k0 .. k1 - 1 of the mask ``words``."""
+    ones = ~np.uint64(0)
+    for wd in range(k0 >> 6, ((k1 - 1) >> 6) + 1 if k1 > k0 else 0):
+        lo, hi = max(k0 - 64 * wd, 0), min(k1 - 64 * wd, 64)
+        bits = ones if hi - lo == 64 else ((np.uint64(1) << np.uint64(hi - lo)) - np.uint64(1))
+        words[wd] |= bits << np.uint64(lo)
 
 
 @njit(cache=True, inline="always")
@@ -512,11 +523,11 @@ def _class_tables():
 
 
 # ------------------------------------------------------------------------------------ A*
-# st: (g, parent, closed, px, py, goal, occ, pats, nv, tan, out, masks, made, diff, runs)
+# st: (g, parent, closed, px, py, goal, occ, pats, nv, tan, out, masks, made, runs)
 # (runs: the tables of :func:`_run_tables`); nodes
 # 0..nv-1 are the vertices, nv the start, nv + 1 the goal; masks[v] is node v's shadow mask
 # if made[v] (a vertex's is kept across queries, the start's and the goal's are made per
-# query), diff the scratch of :func:`_shadow_mask`.
+# query).
 @njit(cache=True)
 def _relax(st, c, n, nx, ny, heap):
     """Try the edge c -> n (n a node id with position (nx, ny)); push on improvement."""
@@ -541,7 +552,7 @@ def _relax(st, c, n, nx, ny, heap):
         return
     if made[n] and _in_shadow(masks, n, cx - nx, cy - ny):
         return
-    if not _sight(occ, st[14], cx, cy, nx, ny):
+    if not _sight(occ, st[13], cx, cy, nx, ny):
         return
     g[n] = nd
     parent[n] = c
@@ -549,10 +560,10 @@ def _relax(st, c, n, nx, ny, heap):
 
 
 @njit(cache=True)
-def _make_mask(st, v):
-    """Node v's shadow mask ``st[11][v]`` (call when not made)."""
-    _shadow_mask(st[6], st[3][v], st[4][v], st[11][v], st[13])
-    st[12][v] = True
+def _make_mask(occ, px, py, masks, made, v):
+    """Node v's shadow mask ``masks[v]`` (call when not ``made[v]``)."""
+    _shadow_mask(occ, px[v], py[v], masks[v])
+    made[v] = True
 
 
 @njit(cache=True)
@@ -603,7 +614,7 @@ def _collect_all(st, c, tmp, lists, edges):
     first, count = lists[0], lists[1]
     cx, cy, pc = px[c], py[c], pats[c]
     if not made[c]:
-        _make_mask(st, c)
+        _make_mask(occ, px, py, masks, made, c)
     cnt = 0
     for n in range(nv):
         if n == c:
@@ -619,10 +630,10 @@ def _collect_all(st, c, tmp, lists, edges):
             seen = _on_list(edges, first[n], count[n], c)
         else:
             if not made[n]:
-                _make_mask(st, n)
+                _make_mask(occ, px, py, masks, made, n)
             seen = not (_in_shadow(masks, c, nx - cx, ny - cy)
                         or _in_shadow(masks, n, cx - nx, cy - ny)) \
-                and _sight(occ, st[14], cx, cy, nx, ny)
+                and _sight(occ, st[13], cx, cy, nx, ny)
         if seen:
             tmp[cnt] = n
             cnt += 1
@@ -642,6 +653,8 @@ def _expand_vertex(st, c, heap, lists, edges, tmp, budget):
     unless the store would pass ``budget`` entries; returns the (maybe grown) store."""
     first, count, used = lists
     px, py, goal = st[3], st[4], st[5]
+    if not st[12][goal]:
+        _make_mask(st[6], px, py, st[11], st[12], goal)
     _relax(st, c, goal, px[goal], py[goal], heap)
     if first[c] < 0:
         cnt = _collect_all(st, c, tmp, lists, edges)
@@ -667,9 +680,10 @@ def _expand_start(st, heap):
         st[0], st[1], st[3], st[4], st[5], st[6], st[7], st[8], st[9])
     masks, made = st[11], st[12]
     sx, sy, gx, gy = px[nv], py[nv], px[goal], py[goal]
-    if _sight(occ, st[14], sx, sy, gx, gy):
+    if _sight(occ, st[13], sx, sy, gx, gy):
         _relax(st, nv, goal, gx, gy, heap)
         return
+    _make_mask(occ, px, py, masks, made, nv)
     for n in range(nv):
         nx, ny = px[n], py[n]
         if sx == nx and sy == ny:
@@ -677,9 +691,9 @@ def _expand_start(st, heap):
         if not tan[pats[n], _dir_class(sx - nx, sy - ny)]:
             continue
         if not made[n]:
-            _make_mask(st, n)
+            _make_mask(occ, px, py, masks, made, n)
         if _in_shadow(masks, nv, nx - sx, ny - sy) or _in_shadow(masks, n, sx - nx, sy - ny) \
-                or not _sight(occ, st[14], sx, sy, nx, ny):
+                or not _sight(occ, st[13], sx, sy, nx, ny):
             continue
         nd = g[nv] + math.hypot(nx - sx, ny - sy)
         g[n] = nd
@@ -698,9 +712,8 @@ def _search(occ, runs, vx, vy, pats, tables, sx, sy, gx, gy, lists, edges, tmp, 
     closed = np.zeros(nv + 2, np.bool_)
     start, goal = nv, nv + 1
     st = (g, parent, closed, px, py, goal, occ, pats, nv, tables[0], tables[1],
-          shadows[0], shadows[1], shadows[2], runs)
-    _make_mask(st, start)
-    _make_mask(st, goal)
+          shadows[0], shadows[1], runs)
+    shadows[1][start] = shadows[1][goal] = False  # made when first needed
     g[start] = 0.0
     heap = [(math.hypot(gx - sx, gy - sy), np.int64(start))]
     while len(heap) > 0:
@@ -782,9 +795,9 @@ class ExactReference:
         self._tmp = np.empty(max(nv, 1), np.int32)
         # Each vertex's shadow mask (a sight prefilter, the same for every query), made on
         # first use and kept; rows nv, nv + 1: the start's and the goal's, made per query.
-        # (masks, made, scratch); searches hold the lock.
+        # (masks, made); searches hold the lock.
         self._shadows = (np.zeros((nv + 2, SHADOW_WORDS), np.uint64),
-                         np.zeros(nv + 2, np.bool_), np.zeros(_BINS + 1, np.int32))
+                         np.zeros(nv + 2, np.bool_))
         self._lock = threading.Lock()
 
     def __getstate__(self) -> dict:
