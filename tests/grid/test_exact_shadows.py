@@ -13,6 +13,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import prfplan.grid.exact as exact
+from prfplan.errors import InputError
 
 
 def _mask(occ: np.ndarray, x: float, y: float) -> np.ndarray:
@@ -108,3 +109,31 @@ def test_diamond_angle_increases_with_the_angle():
     for k in range(len(dirs) - 1):
         if turns[k] < turns[k + 1]:
             assert angles[k] <= angles[k + 1]
+
+
+def test_a_reference_asked_in_turn_answers_as_fresh_ones():
+    """One reference asked many queries in turn (its vertices' masks kept, the ends' made
+    per query) answers each as a fresh reference does."""
+    rng = np.random.default_rng(14)
+    for _ in range(12):
+        h, w = (int(v) for v in rng.integers(12, 30, 2))
+        occ = rng.random((h, w)) < rng.choice([0.1, 0.25, 0.4])
+        free = np.argwhere(~occ)
+        pairs = []
+        for k in range(10):
+            (j0, i0), (j1, i1) = free[rng.integers(len(free))], free[rng.integers(len(free))]
+            off = (0.0, 0.5)[k % 2]  # cell centres, cell corners
+            pairs.append(((i0 - off, j0 - off), (i1 - off, j1 - off)))
+        fresh = [_answer(exact.ExactReference(occ), s, g) for s, g in pairs]
+        kept = exact.ExactReference(occ)
+        for (s, g), want in zip(pairs + pairs, fresh + fresh, strict=True):
+            got = _answer(kept, s, g)
+            assert (got is None and want is None) or (
+                got.length == want.length and np.array_equal(got.points, want.points))
+
+
+def _answer(ref, start, goal):
+    try:
+        return ref.path(start, goal)
+    except InputError:  # a corner may sit in a wall between blocked cells
+        return None

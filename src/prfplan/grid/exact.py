@@ -384,14 +384,11 @@ def _sight(occ, runs, px, py, qx, qy):
 @njit(cache=True, inline="always")
 def _diamond(dx, dy):
     """The diamond angle of the direction (dx, dy) != (0, 0): in [0, 4), 0 along +x, strictly
-    increasing with the angle counter-clockwise (1 along +y, 2 along -x, 3 along -y)."""
-    if dy >= 0:
-        if dx > 0:
-            return dy / (dx + dy)
-        return 1.0 + (-dx) / (dy - dx)
-    if dx < 0:
-        return 2.0 + (-dy) / (-dx - dy)
-    return 3.0 + dx / (dx - dy)
+    increasing with the angle counter-clockwise (1 along +y, 2 along -x, 3 along -y), up to
+    rounding (a few 1e-16).  Selects, no branches (it is asked per candidate)."""
+    t = dy / (abs(dx) + abs(dy))
+    p = t if dx >= 0 else 2.0 - t
+    return p + 4.0 if p < 0 else p
 
 
 @njit(cache=True)
@@ -683,7 +680,8 @@ def _expand_start(st, heap):
     if _sight(occ, st[13], sx, sy, gx, gy):
         _relax(st, nv, goal, gx, gy, heap)
         return
-    _make_mask(occ, px, py, masks, made, nv)
+    if not made[nv]:
+        _make_mask(occ, px, py, masks, made, nv)
     for n in range(nv):
         nx, ny = px[n], py[n]
         if sx == nx and sy == ny:
