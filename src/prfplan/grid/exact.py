@@ -297,14 +297,21 @@ def _los(occ, px, py, qx, qy):
             ly += sy
 
 
-def _run_tables(occ: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+@njit(cache=True)
+def _run_tables(occ):
     """The blocked-run tables of :func:`_los_runs`: ``rows[j, i]`` the blocked cells of row j
     left of column i, ``cols[i, j]`` those of column i below row j (int32)."""
     h, w = occ.shape
-    rows = np.zeros((h, w + 1), np.int32)
-    cols = np.zeros((w, h + 1), np.int32)
-    np.cumsum(occ, axis=1, out=rows[:, 1:])
-    np.cumsum(occ.T, axis=1, out=cols[:, 1:])
+    rows = np.empty((h, w + 1), np.int32)
+    cols = np.empty((w, h + 1), np.int32)
+    for j in range(h):
+        rows[j, 0] = 0
+        for i in range(w):
+            rows[j, i + 1] = rows[j, i] + occ[j, i]
+    for i in range(w):
+        cols[i, 0] = 0
+        for j in range(h):
+            cols[i, j + 1] = cols[i, j] + occ[j, i]
     return rows, cols
 
 
