@@ -126,20 +126,29 @@ def python_snapped(grid: Grid, cells: np.ndarray, start, goal):
     return nodes
 
 
+def random_route(rng, size: int, density: float):
+    """A random grid (sides 2..size-1, fault density up to ``density``), two distinct free
+    nodes and the cells (.0 / .5 coordinates) of a route between them through up to five
+    random points; None when the grid has fewer than two free nodes."""
+    h, w = int(rng.integers(2, size)), int(rng.integers(2, size))
+    grid = random_grid(rng, h, w, rng.uniform(0.0, density))
+    free = np.argwhere(~grid.fault)
+    if len(free) < 2:
+        return None
+    (sj, si), (gj, gi) = free[rng.choice(len(free), 2, replace=False)]
+    inner = rng.integers(0, 2 * max(h, w), (int(rng.integers(0, 6)), 2)) / 2.0
+    cells = np.vstack(([si + 0.5, sj + 0.5], inner % [w + 0.5, h + 0.5], [gi + 0.5, gj + 0.5]))
+    return grid, (int(si), int(sj)), (int(gi), int(gj)), cells
+
+
 def test_snap_walk_is_the_python_snapping():
     rng = np.random.default_rng(11)
     lengths = set()
     for _ in range(400):
-        h, w = int(rng.integers(2, 25)), int(rng.integers(2, 25))
-        grid = random_grid(rng, h, w, rng.uniform(0.0, 0.5))
-        free = np.argwhere(~grid.fault)
-        if len(free) < 2:
+        drawn = random_route(rng, 25, 0.5)
+        if drawn is None:
             continue
-        (sj, si), (gj, gi) = free[rng.choice(len(free), 2, replace=False)]
-        start, goal = (int(si), int(sj)), (int(gi), int(gj))
-        inner = rng.integers(0, 2 * max(h, w), (int(rng.integers(0, 6)), 2)) / 2.0  # .0 / .5
-        inner = inner % [w + 0.5, h + 0.5]
-        cells = np.vstack(([si + 0.5, sj + 0.5], inner, [gi + 0.5, gj + 0.5]))
+        grid, start, goal, cells = drawn
         expected = python_snapped(grid, cells, start, goal)
         found = snap_walk(grid.fault, grid.blocked_right, grid.blocked_up, cells, *start, *goal)
         if expected is None:
@@ -236,16 +245,11 @@ def test_snap_hops_and_corridor_legs_are_their_parts():
     rng = np.random.default_rng(21)
     corridors = 0
     for _ in range(300):
-        h, w = int(rng.integers(2, 30)), int(rng.integers(2, 30))
-        grid = random_grid(rng, h, w, rng.uniform(0.0, 0.4))
-        free = np.argwhere(~grid.fault)
-        if len(free) < 2:
+        drawn = random_route(rng, 30, 0.4)
+        if drawn is None:
             continue
-        (sj, si), (gj, gi) = free[rng.choice(len(free), 2, replace=False)]
+        grid, (si, sj), (gi, gj), cells = drawn
         cell, origin = float(rng.choice([1.0, 0.05, 0.3])), rng.uniform(-5, 5, 2)
-        inner = rng.integers(0, 2 * max(h, w), (int(rng.integers(0, 6)), 2)) / 2.0
-        cells = np.vstack(([si + 0.5, sj + 0.5], inner % [w + 0.5, h + 0.5],
-                           [gi + 0.5, gj + 0.5]))
         points = origin + (cells - 0.5) * cell
         segments, widths, all_found = snap_hops(
             grid.fault, grid.blocked_right, grid.blocked_up, points, float(origin[0]),
