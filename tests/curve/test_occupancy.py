@@ -440,3 +440,41 @@ def test_large_map_window_is_exact():
     np.testing.assert_allclose(mine.distances, np.minimum(theirs.distances, oc.horizon),
                                atol=1e-9)
     np.testing.assert_array_equal(mine.violations, theirs.violations)
+
+
+# --------------------------------------------------------------------- worst point
+
+
+@settings(max_examples=300, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(_cases(), st.sampled_from([0.0, 0.1, 0.6, 2.5]), st.sampled_from([0.5, 1.0, 3.0]),
+       st.booleans())
+def test_property_worst_point_is_the_reports(case, req_cells, h_cells, outside):
+    """The compiled worst point is the full check's, bit for bit (ties, the outside
+    region, nothing within the horizon)."""
+    occ, cell, origin, pts, _exact = case
+    oc = OccupancyChecker(occ, cell=cell, origin=origin, horizon=h_cells * cell,
+                          outside_blocked=outside)
+    req = req_cells * cell
+    np.testing.assert_array_equal(oc.worst_point(pts, req), oc.check(pts, req).worst_point)
+
+
+def test_worst_point_on_random_maps_and_polylines():
+    rng = np.random.default_rng(5)
+    for _ in range(300):
+        grid = _random_case(rng)
+        pts = _random_polyline(rng, grid, int(rng.integers(1, 40)))
+        oc = OccupancyChecker(grid, horizon=float(rng.uniform(0.2, 4.0)) * grid.cell,
+                              outside_blocked=bool(rng.random() < 0.3))
+        req = float(rng.choice([0.0, 0.2, 1.0])) * grid.cell
+        np.testing.assert_array_equal(oc.worst_point(pts, req),
+                                      oc.check(pts, req).worst_point)
+
+
+def test_worst_point_validates_like_check():
+    oc = OccupancyChecker(np.eye(3, dtype=bool))
+    for bad in ([], [[0.0, np.nan]], [[1.0, 2.0, 3.0]]):
+        with pytest.raises(InputError):
+            oc.worst_point(bad)
+    with pytest.raises(InputError):
+        oc.worst_point([[0.0, 0.0]], -1.0)
+    assert np.all(np.isnan(OccupancyChecker(np.zeros((2, 2), bool)).worst_point([[0, 0]])))

@@ -451,6 +451,85 @@ def _closest_on_segment(ax, ay, bx, by, x0, y0, x1, y1):  # pragma: no cover - c
     return px, py
 
 
+@numba.njit(cache=True, nogil=True)
+def _far_box(x0, y0, x1, y1, r, sat, ox, oy, c, outside):  # pragma: no cover - compiled
+    """True when no blocked square (nor, ``outside``, the outside region) comes within
+    ``r`` (m) of the box ``[x0, x1] x [y0, y1]``: one summed-area lookup over the cells
+    meeting the box grown by ``r`` (and a margin of 1e-9 cell for rounding).  Every
+    blocked square is then farther than ``r`` from anything in the box (in L-inf, hence
+    in Euclidean distance), so its exact query can only give more than ``r``."""
+    rows = sat.shape[0] - 1
+    cols = sat.shape[1] - 1
+    g = r + 1e-9 * c
+    u0 = (x0 - g - ox) / c
+    u1 = (x1 + g - ox) / c
+    v0 = (y0 - g - oy) / c
+    v1 = (y1 + g - oy) / c
+    if outside and (u0 <= -0.5 or v0 <= -0.5 or u1 >= cols - 0.5 or v1 >= rows - 0.5):
+        return False
+    if u1 < -0.5 or v1 < -0.5 or u0 > cols - 0.5 or v0 > rows - 0.5:
+        return True  # the grown box misses the map: no square comes near
+    i0 = _cell_index(u0, 0, cols - 1)
+    i1 = _cell_index(u1, 0, cols - 1)
+    j0 = _cell_index(v0, 0, rows - 1)
+    j1 = _cell_index(v1, 0, rows - 1)
+    return sat[j1 + 1, i1 + 1] - sat[j0, i1 + 1] - sat[j1 + 1, i0] + sat[j0, i0] == 0
+
+
+@numba.njit(cache=True, nogil=True)
+def _worst_point_kernel(pts, occ, sat, ox, oy, c, h, outside):  # pragma: no cover
+    """The ``worst_point`` of :meth:`OccupancyChecker.check` (zero deviation, horizon
+    ``h``) of the polyline ``pts`` (S >= 1, 2) on a map with something blocked: ``(x,
+    y)``, ``nan`` when nothing lies within ``h``.
+
+    ``check`` takes the first segment of least distance (``np.argmin``); a segment
+    :func:`_far_box` by more than the least distance found so far cannot be that one
+    (its distance is larger), so its query is skipped.  Every other segment is queried
+    as ``check`` queries it (the same horizon: the same cells, in the same order), and
+    replaces the best only when strictly nearer -- the same segment, distance and
+    cell.  The interior test does not change distances or cells, so it is not run."""
+    rows, cols = occ.shape
+    n = max(pts.shape[0] - 1, 1)
+    last = pts.shape[0] - 1
+    best = h
+    best_k = -1
+    best_cell = -1
+    for s in range(n):
+        ax = pts[s, 0]
+        ay = pts[s, 1]
+        bx = pts[min(s + 1, last), 0]
+        by = pts[min(s + 1, last), 1]
+        if _far_box(min(ax, bx), min(ay, by), max(ax, bx), max(ay, by),
+                                    best, sat, ox, oy, c, outside):
+            continue
+        d, ci, _ins = _query(ax, ay, bx, by, occ, sat, ox, oy, c, h, outside, False, -1.0)
+        if d < best:
+            best = d
+            best_k = s
+            best_cell = ci
+    if best_k < 0:  # every distance is the horizon: nothing within it
+        return math.nan, math.nan
+    ax = pts[best_k, 0]
+    ay = pts[best_k, 1]
+    bx = pts[min(best_k + 1, last), 0]
+    by = pts[min(best_k + 1, last), 1]
+    if best_cell >= 0:
+        j = best_cell // cols
+        i = best_cell - j * cols
+        return _closest_on_segment(ax, ay, bx, by, ox + (i - 0.5) * c, oy + (j - 0.5) * c,
+                                   ox + (i + 0.5) * c, oy + (j + 0.5) * c)
+    # the outside region: the end point nearest to (or beyond) the map's rim
+    lx = ox - 0.5 * c
+    ly = oy - 0.5 * c
+    hx = ox + (cols - 0.5) * c
+    hy = oy + (rows - 0.5) * c
+    ma = min(ax - lx, ay - ly, hx - ax, hy - ay)
+    mb = min(bx - lx, by - ly, hx - bx, hy - by)
+    if ma <= mb:
+        return ax, ay
+    return bx, by
+
+
 # --------------------------------------------------------------------------- API
 
 
@@ -648,6 +727,24 @@ class OccupancyChecker:
         clearance = float(dist.min()) - deviation
         ok = clearance >= required and not (required == 0 and bool(inside.any()))
         return ok, clearance
+
+    def worst_point(self, points, required: float = 0.0) -> np.ndarray:
+        """``check(points, required).worst_point`` (m, ``(2,)``), in one compiled call
+        without the report: a point of the polyline nearest to the blocked region (``nan``
+        when nothing lies within the horizon or nothing is blocked)."""
+        req = _nonneg(required, "required")
+        pts = as_points(points)
+        if len(pts) == 0:
+            raise InputError("points: expected at least one point, found an empty array")
+        if not np.all(np.isfinite(pts)):
+            raise InputError("points: expected finite coordinates, found nan or inf")
+        if self.empty:
+            return np.full(2, np.nan)
+        h = max(self.horizon, req + self.cell)
+        x, y = _worst_point_kernel(np.ascontiguousarray(pts), self.occupied, self._sat,
+                                   self.origin[0], self.origin[1], self.cell, h,
+                                   self.outside_blocked)
+        return np.array((x, y))
 
     def check(self, points, required=0.0, deviation=0.0) -> CollisionReport:
         """Check the polyline ``points`` ``(S, 2)`` for required clearance ``required`` (m).

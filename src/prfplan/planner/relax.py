@@ -528,8 +528,10 @@ def fit_route(world: PlanningWorld, route: np.ndarray, tolerance: float, spacing
         return ok, clearance
 
     def locate(points: np.ndarray) -> np.ndarray | None:
-        report = world.checker.check(points, world.required)
-        point = np.asarray(report.worst_point, float)
+        checker = world.checker
+        point = checker.worst_point(points, world.required) \
+            if type(checker) is OccupancyChecker else \
+            np.asarray(checker.check(points, world.required).worst_point, float)
         if not np.all(np.isfinite(point)):
             return None
         return square_corner(world, point) if point_robot_on_squares(world) else point
