@@ -439,3 +439,33 @@ def test_certify_before_the_coarse_test_keeps_every_answer(seed):
                 coarse = _evaluate(P, _unit_grid(min(len(slow[2]), 32 + len(P) - 1)))
                 assert not _collides(coarse, *args[:5], args[6], args[7], required)
     assert long >= 5 and clear  # the reordered path ran, and its shortcut was taken
+
+
+@pytest.mark.parametrize("seed", range(8))
+def test_chunked_split_verdict_equals_evaluate_then_verdict(seed):
+    """:func:`prfplan.curve.fused._verdict_split` (points evaluated a chunk at a time,
+    stopping at the first chunk that proves a collision) gives the verdict of all the
+    points, and, when it certifies, that clearance and all the points bit for bit; a
+    rejection returns the first points exactly."""
+    from prfplan.curve.fused import _evaluate, _verdict, _verdict_split
+
+    rng = np.random.default_rng(700 + seed)
+    rows, cols, cell, origin, checker, args = _random_map(rng, 4, (0.0, 0.4))
+    for _ in range(40):
+        degree = int(rng.integers(2, 40))
+        start = origin + cell * rng.uniform(0, [cols, rows])
+        P = np.ascontiguousarray(start + np.cumsum(rng.normal(0, 0.6 * cell, (degree + 1, 2)),
+                                                   axis=0))
+        samples = int(rng.choice([2, 3, 31, 32, 33, 64, 65, 97, 200]))
+        required = float(rng.choice([0.0, 0.0, 0.1 * cell, 0.3 * cell]))
+        deviation = float(rng.choice([0.0, 1e-3 * cell]))
+        points = _evaluate(P, _unit_grid(samples))
+        for known in (np.inf, 0.2 * cell, required):
+            ok, clearance = _verdict(points, deviation, *args, required, True, known)
+            got_ok, got, got_points = _verdict_split(P, samples, deviation, *args, required,
+                                                     known)
+            assert got_ok == ok
+            assert np.array_equal(got_points, points[:len(got_points)])
+            if ok:
+                assert np.float64(got).tobytes() == np.float64(clearance).tobytes()
+                assert len(got_points) == samples

@@ -219,17 +219,23 @@ def _evaluate_pairs(A, ts, out_a, B, ss, out_b):  # noqa: C901 - pragma: no cove
 
 
 @numba.njit(cache=True, nogil=True)
-def _evaluate(P, ts):  # pragma: no cover - compiled
+def _evaluate_into(P, ts, out):  # pragma: no cover - compiled
     """``_eval_kernel(P, ts, WINDOW_TOL, out)`` of a planar ``P``: the same points, two
     parameters at a time (:func:`_evaluate_pairs`)."""
     S = ts.shape[0]
-    out = np.empty((S, 2))
     half = S // 2
     if half:
         _evaluate_pairs(P, ts[0:2 * half:2], out[0:2 * half:2], P, ts[1:2 * half:2],
                         out[1:2 * half:2])
     if S % 2:
         _eval_kernel(P, ts[S - 1:], WINDOW_TOL, out[S - 1:])
+
+
+@numba.njit(cache=True, nogil=True)
+def _evaluate(P, ts):  # pragma: no cover - compiled
+    """:func:`_evaluate_into` a new ``(len(ts), 2)`` array."""
+    out = np.empty((ts.shape[0], 2))
+    _evaluate_into(P, ts, out)
     return out
 
 
@@ -303,6 +309,50 @@ def _search_cap(required, deviation, known, h):  # pragma: no cover - compiled
 
 
 @numba.njit(cache=True, nogil=True)
+def _scan(pts, s0, s1, best, inside, occ, sat, ox, oy, c, outside, want_inside, stop,
+          floor):  # pragma: no cover - compiled
+    """Segments ``s0 .. s1 - 1`` of :func:`_verdict`'s loop from its state ``(best,
+    inside)``: ``(best, inside, collided)``, ``collided`` when a segment proves a
+    collision (``stop >= 0``; the scan stops there)."""
+    for s in range(s0, s1):
+        ax = pts[s, 0]
+        ay = pts[s, 1]
+        bx = pts[s + 1, 0]
+        by = pts[s + 1, 1]
+        cap = max(best, floor)
+        if _far(ax, ay, bx, by, cap, sat, ox, oy, c, outside):
+            continue
+        d, _ci, ins = _query(ax, ay, bx, by, occ, sat, ox, oy, c, cap, outside, want_inside,
+                             stop)
+        if d < best:
+            best = d
+        inside = inside or ins
+        if stop >= 0.0 and (d < stop or (want_inside and ins)):
+            return best, inside, True  # a collision: ``ok`` is False whatever follows
+    return best, inside, False
+
+
+@numba.njit(cache=True, nogil=True)
+def _verdict_start(deviation, c, horizon, empty, required, decide_only,
+                   known):  # pragma: no cover - compiled
+    """``(best, stop, floor)``: the starting state of :func:`_verdict`'s loop."""
+    h = max(horizon, required + deviation + c)
+    stop = required + deviation if decide_only and not empty else -1.0
+    best = max(_search_cap(required, deviation, known, h), stop)  # a collision is found
+    return best, stop, 2.0 * _TOL * c
+
+
+@numba.njit(cache=True, nogil=True)
+def _verdict_end(best, inside, deviation, empty, required):  # pragma: no cover - compiled
+    """``(ok, clearance m)`` of :func:`_verdict`'s loop state after every segment."""
+    if empty:
+        best = math.inf
+    clearance = best - deviation
+    ok = clearance >= required and not (required == 0.0 and inside)
+    return ok, clearance
+
+
+@numba.njit(cache=True, nogil=True)
 def _verdict(pts, deviation, occ, sat, ox, oy, c, horizon, outside, empty,
              required, decide_only, known=math.inf):  # pragma: no cover - compiled
     """:meth:`OccupancyChecker.verdict`: ``(ok, certified clearance m)``.
@@ -318,32 +368,47 @@ def _verdict(pts, deviation, occ, sat, ox, oy, c, horizon, outside, empty,
     tolerance too) meets no interior, so its query is skipped; the query of any other
     segment is capped at that distance too (a distance below the cap is found exactly,
     and so is a meeting with the interior) -- the same minimum and verdict."""
-    h = max(horizon, required + deviation + c)
+    best, stop, floor = _verdict_start(deviation, c, horizon, empty, required, decide_only,
+                                       known)
+    best, inside, collided = _scan(pts, 0, pts.shape[0] - 1, best, False, occ, sat, ox, oy,
+                                   c, outside, required == 0.0, stop, floor)
+    if collided:
+        return False, best - deviation
+    return _verdict_end(best, inside, deviation, empty, required)
+
+
+#: Points evaluated at a time by :func:`_verdict_split` before their segments are tested.
+SPLIT_CHUNK = 32
+
+
+@numba.njit(cache=True, nogil=True)
+def _verdict_split(P, samples, deviation, occ, sat, ox, oy, c, horizon, outside, empty,
+                   required, known):  # pragma: no cover - compiled
+    """``points = _evaluate(P, _unit_grid(samples))`` and ``_verdict(points, ..., True,
+    known)`` (a piece split when rejected): ``(ok, clearance, points)``.
+
+    The points are evaluated :data:`SPLIT_CHUNK` at a time (each point's numbers do not
+    depend on the others: the same bits), and the segments between the points evaluated
+    so far are tested before the next chunk is: :func:`_verdict`'s loop in its order, so
+    the first segment that proves a collision is the same, and the points after it,
+    whose only use is the samples of a piece that is then split, are not evaluated (the
+    points returned are then only the first ones)."""
+    ts = _unit_grid(samples)
+    points = np.empty((samples, 2))
+    best, stop, floor = _verdict_start(deviation, c, horizon, empty, required, True, known)
     want_inside = required == 0.0
-    floor = 2.0 * _TOL * c
     inside = False
-    stop = required + deviation if decide_only and not empty else -1.0
-    best = max(_search_cap(required, deviation, known, h), stop)  # a collision is found
-    for s in range(pts.shape[0] - 1):
-        ax = pts[s, 0]
-        ay = pts[s, 1]
-        bx = pts[s + 1, 0]
-        by = pts[s + 1, 1]
-        cap = max(best, floor)
-        if _far(ax, ay, bx, by, cap, sat, ox, oy, c, outside):
-            continue
-        d, _ci, ins = _query(ax, ay, bx, by, occ, sat, ox, oy, c, cap, outside, want_inside,
-                             stop)
-        if d < best:
-            best = d
-        inside = inside or ins
-        if stop >= 0.0 and (d < stop or (want_inside and ins)):
-            return False, best - deviation  # a collision: ``ok`` is False whatever follows
-    if empty:
-        best = math.inf
-    clearance = best - deviation
-    ok = clearance >= required and not (required == 0.0 and inside)
-    return ok, clearance
+    done = 0
+    while done < samples:
+        top = min(done + SPLIT_CHUNK, samples)
+        _evaluate_into(P, ts[done:top], points[done:top])
+        best, inside, collided = _scan(points, max(done - 1, 0), top - 1, best, inside, occ,
+                                       sat, ox, oy, c, outside, want_inside, stop, floor)
+        if collided:
+            return False, best - deviation, points[:top]
+        done = top
+    ok, clearance = _verdict_end(best, inside, deviation, empty, required)
+    return ok, clearance, points
 
 
 @numba.njit(cache=True, nogil=True)
@@ -382,9 +447,9 @@ def _certify(P, tolerance, max_spacing, reject, occ, sat, ox, oy, c, horizon, ou
             if _collides(probe, occ, sat, ox, oy, c, outside, empty, required):
                 return False, -math.inf, probe
         if decide_only:
-            points = _evaluate(P, _unit_grid(samples))
-            ok, clearance = _verdict(points, deviation, occ, sat, ox, oy, c, horizon,
-                                     outside, empty, required, True, known)
+            ok, clearance, points = _verdict_split(P, samples, deviation, occ, sat, ox, oy,
+                                                   c, horizon, outside, empty, required,
+                                                   known)
             if not ok or _coarse_clear(P, clearance, required, c):
                 return ok, clearance, points
             coarse = _evaluate(P, ts)
@@ -394,9 +459,12 @@ def _certify(P, tolerance, max_spacing, reject, occ, sat, ox, oy, c, horizon, ou
         coarse = _evaluate(P, ts)
         if _collides(coarse, occ, sat, ox, oy, c, outside, empty, required):
             return False, -math.inf, coarse
+    if decide_only:
+        return _verdict_split(P, samples, deviation, occ, sat, ox, oy, c, horizon, outside,
+                              empty, required, known)
     points = _evaluate(P, _unit_grid(samples))
     ok, clearance = _verdict(points, deviation, occ, sat, ox, oy, c, horizon, outside,
-                             empty, required, decide_only, known)
+                             empty, required, False, known)
     return ok, clearance, points
 
 
