@@ -309,12 +309,12 @@ def _search_cap(required, deviation, known, h):  # pragma: no cover - compiled
 
 
 @numba.njit(cache=True, nogil=True)
-def _scan(pts, s0, s1, best, inside, occ, sat, ox, oy, c, outside, want_inside, stop,
+def _scan(pts, s0, s1, step, best, inside, occ, sat, ox, oy, c, outside, want_inside, stop,
           floor):  # pragma: no cover - compiled
-    """Segments ``s0 .. s1 - 1`` of :func:`_verdict`'s loop from its state ``(best,
-    inside)``: ``(best, inside, collided)``, ``collided`` when a segment proves a
+    """Segments ``s0, s0 + step, .. < s1`` of :func:`_verdict`'s loop from its state
+    ``(best, inside)``: ``(best, inside, collided)``, ``collided`` when a segment proves a
     collision (``stop >= 0``; the scan stops there)."""
-    for s in range(s0, s1):
+    for s in range(s0, s1, step):
         ax = pts[s, 0]
         ay = pts[s, 1]
         bx = pts[s + 1, 0]
@@ -370,12 +370,22 @@ def _verdict(pts, deviation, occ, sat, ox, oy, c, horizon, outside, empty,
     and so is a meeting with the interior) -- the same minimum and verdict."""
     best, stop, floor = _verdict_start(deviation, c, horizon, empty, required, decide_only,
                                        known)
-    best, inside, collided = _scan(pts, 0, pts.shape[0] - 1, best, False, occ, sat, ox, oy,
-                                   c, outside, required == 0.0, stop, floor)
+    n = pts.shape[0] - 1
+    step = SCAN_STRIDE if n > 2 * SCAN_STRIDE else 1
+    inside = False
+    collided = False
+    for first in range(step):
+        best, inside, collided = _scan(pts, first, n, step, best, inside, occ, sat, ox, oy,
+                                       c, outside, required == 0.0, stop, floor)
+        if collided:
+            break
     if collided:
         return False, best - deviation
     return _verdict_end(best, inside, deviation, empty, required)
 
+
+#: Segments apart of :func:`_verdict`'s first pass (then the ones between).
+SCAN_STRIDE = 8
 
 #: Points evaluated at a time by :func:`_verdict_split` before their segments are tested.
 SPLIT_CHUNK = 32
@@ -402,7 +412,7 @@ def _verdict_split(P, samples, deviation, occ, sat, ox, oy, c, horizon, outside,
     while done < samples:
         top = min(done + SPLIT_CHUNK, samples)
         _evaluate_into(P, ts[done:top], points[done:top])
-        best, inside, collided = _scan(points, max(done - 1, 0), top - 1, best, inside, occ,
+        best, inside, collided = _scan(points, max(done - 1, 0), top - 1, 1, best, inside, occ,
                                        sat, ox, oy, c, outside, want_inside, stop, floor)
         if collided:
             return False, best - deviation, points[:top]
