@@ -478,3 +478,38 @@ def test_worst_point_validates_like_check():
     with pytest.raises(InputError):
         oc.worst_point([[0.0, 0.0]], -1.0)
     assert np.all(np.isnan(OccupancyChecker(np.zeros((2, 2), bool)).worst_point([[0, 0]])))
+
+
+def test_segment_query_is_the_least_square_distance_bit_for_bit():
+    """The ring search (with its summed-area skips and the bounding-box gap test that
+    spares a square's exact distance) finds exactly the least of the exact
+    segment-to-square distances below the horizon, and names a square at it."""
+    from prfplan.curve.occupancy import _query, _seg_box
+
+    rng = np.random.default_rng(17)
+    for _ in range(150):
+        rows, cols = (int(v) for v in rng.integers(1, 14, 2))
+        occ = rng.random((rows, cols)) < rng.uniform(0.05, 0.7)
+        if not occ.any():
+            continue
+        cell = float(rng.choice([1.0, 0.05, 0.3, 2.5]))
+        origin = rng.choice([0.0, 1e3, -1e5]) + rng.uniform(-3, 3, 2)
+        oc = OccupancyChecker(occ, cell=cell, origin=origin)
+        h = float(rng.uniform(0.1, 6.0)) * cell
+        boxes = [(origin[0] + (i - 0.5) * cell, origin[1] + (j - 0.5) * cell,
+                  origin[0] + (i + 0.5) * cell, origin[1] + (j + 0.5) * cell, j * cols + i)
+                 for j, i in zip(*np.nonzero(occ), strict=True)]
+        for _ in range(20):
+            a = origin + cell * rng.uniform(-2, [cols + 1, rows + 1])
+            if rng.random() < 0.3:  # on the lattice of half cells: ties and touching
+                a = origin + cell * np.round(2 * (a - origin) / cell) / 2
+            b = a + cell * rng.normal(0, rng.choice([0.05, 0.5, 3.0]), 2)
+            d, ci, _ins = _query(a[0], a[1], b[0], b[1], oc.occupied, oc._sat, origin[0],
+                                 origin[1], cell, h, False, False, -1.0)
+            exact = {k: _seg_box(a[0], a[1], b[0], b[1], x0, y0, x1, y1)
+                     for x0, y0, x1, y1, k in boxes}
+            least = min(exact.values())
+            if least < h:
+                assert d == least and exact[ci] == least
+            else:
+                assert d == h and ci == -1

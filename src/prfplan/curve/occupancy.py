@@ -191,12 +191,27 @@ def _strip(ax, ay, bx, by, occ, sat, ox, oy, c, i0, i1, j0, j1, best, bcell):  #
         return best, bcell
     if sat[j1 + 1, i1 + 1] - sat[j0, i1 + 1] - sat[j1 + 1, i0] + sat[j0, i0] == 0:
         return best, bcell
+    # a square whose gap to the segment's bounding box (along x or y) exceeds ``best`` by
+    # more than the rounding of these numbers (``slack``) is farther than ``best``: its
+    # exact distance could not replace it, so it is not computed
+    sx0 = min(ax, bx)
+    sx1 = max(ax, bx)
+    sy0 = min(ay, by)
+    sy1 = max(ay, by)
+    scale = abs(ax) + abs(ay) + abs(bx) + abs(by) + abs(ox) + abs(oy) + (rows + cols + 2) * c
+    slack = 1e-9 * c + 1e-12 * scale
     for j in range(j0, j1 + 1):
         y0 = oy + (j - 0.5) * c
         y1 = oy + (j + 0.5) * c
+        if max(y0 - sy1, sy0 - y1) > best + slack:
+            continue
         for i in range(i0, i1 + 1):
             if occ[j, i]:
-                d = _seg_box(ax, ay, bx, by, ox + (i - 0.5) * c, y0, ox + (i + 0.5) * c, y1)
+                x0 = ox + (i - 0.5) * c
+                x1 = ox + (i + 0.5) * c
+                if max(x0 - sx1, sx0 - x1) > best + slack:
+                    continue
+                d = _seg_box(ax, ay, bx, by, x0, y0, x1, y1)
                 if d < best:
                     best = d
                     bcell = j * cols + i
