@@ -10,7 +10,7 @@ evaluation, checker query) per piece.  It makes the numbers the Python path make
 (:func:`~prfplan.curve.bcprf._sampling_kernel`, the Bezier evaluation of
 :func:`~prfplan.curve.bezier._eval_kernel` -- here two points' sums stepped together,
 :func:`_evaluate_pairs`, the same operations in the same order -- and the checker's
-segment query), in the same order.  Five shortcuts skip work whose outcome is already
+segment query), in the same order.  Seven shortcuts skip work whose outcome is already
 known, so they change no answer (the tests compare every field):
 
 * a segment or point with no blocked cell near its bounding box (one summed-area lookup,
@@ -23,7 +23,13 @@ known, so they change no answer (the tests compare every field):
 * a split fit of a curve that one of the last few unsplit fits rejected does not
   certify that whole curve again (:func:`_rejected_before`);
 * a piece that is split when rejected is certified before its coarse points are
-  tested, and a certified margin proves them clear (:func:`_coarse_clear`).
+  tested, and a certified margin proves them clear (:func:`_coarse_clear`);
+* such a piece's points are evaluated a chunk at a time, each chunk's segments tested
+  before the next is evaluated, so a collision ends the evaluation too
+  (:func:`_verdict_split`);
+* a verdict tests every 16th segment first, then the ones halfway between, and so on
+  (:func:`_verdict`): the least distance and the interior flag do not depend on the
+  order, and a small distance found early lets the summed-area test skip more segments.
 
 It also computes, in the same call, each piece's ``(arc length m, max |curvature| 1/m)``
 (:func:`~prfplan.curve.bcprf.piece_metrics`, the same numbers) when every piece was
@@ -367,14 +373,23 @@ def _verdict(pts, deviation, occ, sat, ox, oy, c, horizon, outside, empty,
     ``h``, or the cap of ``known``) cannot lower it, and (farther than the interior test's
     tolerance too) meets no interior, so its query is skipped; the query of any other
     segment is capped at that distance too (a distance below the cap is found exactly,
-    and so is a meeting with the interior) -- the same minimum and verdict."""
+    and so is a meeting with the interior) -- the same minimum and verdict.  The
+    segments are tested coarse to fine (every ``2**b``-th first, :data:`SCAN_BITS`):
+    neither the minimum nor the interior flag depends on the order, and ``ok`` is False
+    at any segment that proves a collision, wherever it lies."""
     best, stop, floor = _verdict_start(deviation, c, horizon, empty, required, decide_only,
                                        known)
     n = pts.shape[0] - 1
-    step = SCAN_STRIDE if n > 2 * SCAN_STRIDE else 1
+    bits = SCAN_BITS
+    while bits and n <= 2 << bits:
+        bits -= 1
+    step = 1 << bits
     inside = False
     collided = False
-    for first in range(step):
+    for k in range(step):
+        first = 0  # k's bits reversed: the offsets fill the gaps coarse to fine
+        for b in range(bits):
+            first |= ((k >> b) & 1) << (bits - 1 - b)
         best, inside, collided = _scan(pts, first, n, step, best, inside, occ, sat, ox, oy,
                                        c, outside, required == 0.0, stop, floor)
         if collided:
@@ -384,8 +399,9 @@ def _verdict(pts, deviation, occ, sat, ox, oy, c, horizon, outside, empty,
     return _verdict_end(best, inside, deviation, empty, required)
 
 
-#: Segments apart of :func:`_verdict`'s first pass (then the ones between).
-SCAN_STRIDE = 8
+#: :func:`_verdict` of ``n > 2 * 2**b`` segments (the largest ``b <= SCAN_BITS``) tests
+#: every ``2**b``-th segment first, then the ones halfway between, and so on.
+SCAN_BITS = 4
 
 #: Points evaluated at a time by :func:`_verdict_split` before their segments are tested.
 SPLIT_CHUNK = 32
