@@ -748,17 +748,19 @@ class OccupancyChecker:
         without the report: a point of the polyline nearest to the blocked region (``nan``
         when nothing lies within the horizon or nothing is blocked)."""
         req = _nonneg(required, "required")
-        pts = as_points(points)
+        pts = points
+        if not (type(pts) is np.ndarray and pts.dtype == np.float64 and pts.ndim == 2
+                and pts.shape[1] == 2 and pts.flags.c_contiguous):
+            pts = np.ascontiguousarray(as_points(points))
         if len(pts) == 0:
             raise InputError("points: expected at least one point, found an empty array")
-        if not np.all(np.isfinite(pts)):
+        if not np.isfinite(pts).all():
             raise InputError("points: expected finite coordinates, found nan or inf")
         if self.empty:
             return np.full(2, np.nan)
         h = max(self.horizon, req + self.cell)
-        x, y = _worst_point_kernel(np.ascontiguousarray(pts), self.occupied, self._sat,
-                                   self.origin[0], self.origin[1], self.cell, h,
-                                   self.outside_blocked)
+        x, y = _worst_point_kernel(pts, self.occupied, self._sat, self.origin[0],
+                                   self.origin[1], self.cell, h, self.outside_blocked)
         return np.array((x, y))
 
     def check(self, points, required=0.0, deviation=0.0) -> CollisionReport:
