@@ -440,3 +440,76 @@ def test_large_map_window_is_exact():
     np.testing.assert_allclose(mine.distances, np.minimum(theirs.distances, oc.horizon),
                                atol=1e-9)
     np.testing.assert_array_equal(mine.violations, theirs.violations)
+
+
+# --------------------------------------------------------------------- worst point
+
+
+@settings(max_examples=300, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(_cases(), st.sampled_from([0.0, 0.1, 0.6, 2.5]), st.sampled_from([0.5, 1.0, 3.0]),
+       st.booleans())
+def test_property_worst_point_is_the_reports(case, req_cells, h_cells, outside):
+    """The compiled worst point is the full check's, bit for bit (ties, the outside
+    region, nothing within the horizon)."""
+    occ, cell, origin, pts, _exact = case
+    oc = OccupancyChecker(occ, cell=cell, origin=origin, horizon=h_cells * cell,
+                          outside_blocked=outside)
+    req = req_cells * cell
+    np.testing.assert_array_equal(oc.worst_point(pts, req), oc.check(pts, req).worst_point)
+
+
+def test_worst_point_on_random_maps_and_polylines():
+    rng = np.random.default_rng(5)
+    for _ in range(300):
+        grid = _random_case(rng)
+        pts = _random_polyline(rng, grid, int(rng.integers(1, 40)))
+        oc = OccupancyChecker(grid, horizon=float(rng.uniform(0.2, 4.0)) * grid.cell,
+                              outside_blocked=bool(rng.random() < 0.3))
+        req = float(rng.choice([0.0, 0.2, 1.0])) * grid.cell
+        np.testing.assert_array_equal(oc.worst_point(pts, req),
+                                      oc.check(pts, req).worst_point)
+
+
+def test_worst_point_validates_like_check():
+    oc = OccupancyChecker(np.eye(3, dtype=bool))
+    for bad in ([], [[0.0, np.nan]], [[1.0, 2.0, 3.0]]):
+        with pytest.raises(InputError):
+            oc.worst_point(bad)
+    with pytest.raises(InputError):
+        oc.worst_point([[0.0, 0.0]], -1.0)
+    assert np.all(np.isnan(OccupancyChecker(np.zeros((2, 2), bool)).worst_point([[0, 0]])))
+
+
+def test_segment_query_is_the_least_square_distance_bit_for_bit():
+    """The ring search (with its summed-area skips and the bounding-box gap test that
+    spares a square's exact distance) finds exactly the least of the exact
+    segment-to-square distances below the horizon, and names a square at it."""
+    from prfplan.curve.occupancy import _query, _seg_box
+
+    rng = np.random.default_rng(17)
+    for _ in range(150):
+        rows, cols = (int(v) for v in rng.integers(1, 14, 2))
+        occ = rng.random((rows, cols)) < rng.uniform(0.05, 0.7)
+        if not occ.any():
+            continue
+        cell = float(rng.choice([1.0, 0.05, 0.3, 2.5]))
+        origin = rng.choice([0.0, 1e3, -1e5]) + rng.uniform(-3, 3, 2)
+        oc = OccupancyChecker(occ, cell=cell, origin=origin)
+        h = float(rng.uniform(0.1, 6.0)) * cell
+        boxes = [(origin[0] + (i - 0.5) * cell, origin[1] + (j - 0.5) * cell,
+                  origin[0] + (i + 0.5) * cell, origin[1] + (j + 0.5) * cell, j * cols + i)
+                 for j, i in zip(*np.nonzero(occ), strict=True)]
+        for _ in range(20):
+            a = origin + cell * rng.uniform(-2, [cols + 1, rows + 1])
+            if rng.random() < 0.3:  # on the lattice of half cells: ties and touching
+                a = origin + cell * np.round(2 * (a - origin) / cell) / 2
+            b = a + cell * rng.normal(0, rng.choice([0.05, 0.5, 3.0]), 2)
+            d, ci, _ins = _query(a[0], a[1], b[0], b[1], oc.occupied, oc._sat, origin[0],
+                                 origin[1], cell, h, False, False, -1.0)
+            exact = {k: _seg_box(a[0], a[1], b[0], b[1], x0, y0, x1, y1)
+                     for x0, y0, x1, y1, k in boxes}
+            least = min(exact.values())
+            if least < h:
+                assert d == least and exact[ci] == least
+            else:
+                assert d == h and ci == -1
