@@ -360,7 +360,9 @@ def test_property_distances_match_shapely_union(case, req_cells, dev_cells):
         return
     union = _union(occ, cell, origin)
     a, b = (pts, pts) if len(pts) == 1 else (pts[:-1], pts[1:])
-    geoms = np.array([shapely.linestrings([p, q]) if not np.array_equal(p, q)
+    # a segment whose squared length underflows is its point to far below atol; GEOS
+    # would divide by that zero (hypothesis draws such ends, e.g. 0 and 3e-235)
+    geoms = np.array([shapely.linestrings([p, q]) if float(np.sum((q - p) ** 2)) > 0
                       else shapely.points(p) for p, q in zip(a, b, strict=True)])
     true = shapely.distance(geoms, union)
     h = max(3 * cell, (req_cells + dev_cells + 1) * cell)
