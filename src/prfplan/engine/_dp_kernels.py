@@ -167,17 +167,9 @@ def start_value(fault, br, bu, T, maximize):
 
 
 @njit(cache=True, nogil=True)
-def complete_path(fault, br, bu, T, moves, q, target):
-    """Fill ``moves[q:]`` greedily (Up first when it attains the table value).
-
-    ``moves[:q]`` is a given feasible prefix whose remaining-turn value is ``target``
-    (for ``q == 0``: the start value).  The greedy choice keeps the table value, so the
-    completion is optimal and, preferring ``0``, lexicographically smallest.
-    Returns the number of turns of the whole path.
-    """
-    n = fault.shape[0] - 1
-    m = fault.shape[1] - 1
-    L = m + n
+def _walk_prefix(moves, q):
+    """``(i, j, turns, d)`` after the prefix ``moves[:q]``: its end node, its turns and its
+    last move (``-1`` for ``q == 0``)."""
     i = 0
     j = 0
     turns = 0
@@ -191,29 +183,45 @@ def complete_path(fault, br, bu, T, moves, q, target):
     d = -1
     if q > 0:
         d = moves[q - 1]
+    return i, j, turns, d
+
+
+@njit(cache=True, nogil=True)
+def _greedy_up(bu, T, i, j, d, cur):
+    """The greedy completion's choice at node ``(i, j)`` after move ``d`` with remaining
+    value ``cur``: True when Up attains it (else Right does: the table guarantees it)."""
+    n = T.shape[0] - 1
+    if j < n and not bu[j, i]:
+        v = T[j + 1, i, 0]
+        if v >= 0 and v + (1 if d == 1 else 0) == cur:
+            return True
+    return False
+
+
+@njit(cache=True, nogil=True)
+def _greedy_step(T, i, j, turns, d, up):
+    """``(i, j, cur, turns, d)`` after the greedy move (Up when ``up``) from ``(i, j)``."""
+    if up:
+        return i, j + 1, T[j + 1, i, 0], turns + (1 if d == 1 else 0), 0
+    return i + 1, j, T[j, i + 1, 1], turns + (1 if d == 0 else 0), 1
+
+
+@njit(cache=True, nogil=True)
+def complete_path(fault, br, bu, T, moves, q, target):
+    """Fill ``moves[q:]`` greedily (Up first when it attains the table value).
+
+    ``moves[:q]`` is a given feasible prefix whose remaining-turn value is ``target``
+    (for ``q == 0``: the start value).  The greedy choice keeps the table value, so the
+    completion is optimal and, preferring ``0``, lexicographically smallest.
+    Returns the number of turns of the whole path.
+    """
+    L = fault.shape[0] + fault.shape[1] - 2  # m + n
+    i, j, turns, d = _walk_prefix(moves, q)
     cur = target
     for t in range(q, L):
-        moved = False
-        if j < n and not bu[j, i]:
-            v = T[j + 1, i, 0]
-            if v >= 0:
-                add = 1 if d == 1 else 0
-                if v + add == cur:
-                    moves[t] = 0
-                    j += 1
-                    cur = v
-                    turns += add
-                    d = 0
-                    moved = True
-        if not moved:
-            # the table guarantees Right attains the value here
-            v = T[j, i + 1, 1]
-            add = 1 if d == 0 else 0
-            moves[t] = 1
-            i += 1
-            cur = v
-            turns += add
-            d = 1
+        up = _greedy_up(bu, T, i, j, d, cur)
+        moves[t] = 0 if up else 1
+        i, j, cur, turns, d = _greedy_step(T, i, j, turns, d, up)
     return turns
 
 
@@ -244,49 +252,18 @@ def _complete_with_children(fault, br, bu, T, moves, q, target, val):
 
     One walk instead of a completion and then a second pass: each step reads the table
     near the path once, while its rows are still in cache."""
-    n = fault.shape[0] - 1
-    m = fault.shape[1] - 1
-    L = m + n
-    i = 0
-    j = 0
-    turns = 0  # turns of moves[:t]
-    for t in range(q):
-        if t > 0 and moves[t] != moves[t - 1]:
-            turns += 1
-        if moves[t] == 0:
-            j += 1
-        else:
-            i += 1
-    d = -1
-    if q > 0:
-        d = moves[q - 1]
+    L = fault.shape[0] + fault.shape[1] - 2  # m + n
+    i, j, turns, d = _walk_prefix(moves, q)
     cur = target
     vmax = -1
     for t in range(q, L):
-        moved = False  # the greedy move of complete_path
-        if j < n and not bu[j, i]:
-            v = T[j + 1, i, 0]
-            if v >= 0:
-                add = 1 if d == 1 else 0
-                if v + add == cur:
-                    moves[t] = 0
-                    moved = True
-        if not moved:
-            moves[t] = 1  # the table guarantees Right attains the value here
+        up = _greedy_up(bu, T, i, j, d, cur)  # the greedy move of complete_path
+        moves[t] = 0 if up else 1
         v = _flip_value(br, bu, T, moves, t, i, j, turns)
         val[t] = v
         if v > vmax:
             vmax = v
-        if moved:
-            j += 1
-            cur = T[j, i, 0]
-            turns += 1 if d == 1 else 0
-            d = 0
-        else:
-            cur = T[j, i + 1, 1]
-            i += 1
-            turns += 1 if d == 0 else 0
-            d = 1
+        i, j, cur, turns, d = _greedy_step(T, i, j, turns, d, up)
     return turns, vmax
 
 
