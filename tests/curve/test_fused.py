@@ -179,14 +179,7 @@ def test_compiled_verdict_and_rejecter_equal_the_checker(seed):
     from prfplan.curve.fused import _collides, _verdict
 
     rng = np.random.default_rng(100 + seed)
-    rows, cols = rng.integers(3, 40, size=2)
-    occ = rng.random((rows, cols)) < rng.uniform(0.0, 0.5)
-    cell = float(rng.choice([1.0, 0.05]))
-    origin = rng.uniform(-3, 3, 2)
-    checker = OccupancyChecker(occ, cell=cell, origin=origin,
-                               outside_blocked=bool(rng.integers(0, 2)))
-    args = (checker.occupied, checker._sat, checker.origin[0], checker.origin[1], cell,
-            checker.horizon, checker.outside_blocked, checker.empty)
+    rows, cols, cell, origin, checker, args = _random_map(rng, 3, (0.0, 0.5))
     for _ in range(40):
         start = origin + cell * rng.uniform(-2, [cols + 1, rows + 1])
         steps = rng.normal(0, 0.15 * cell, size=(int(rng.integers(2, 60)), 2))
