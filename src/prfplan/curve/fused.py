@@ -66,7 +66,7 @@ from prfplan.curve.bezier import (
     _speed_curvature_kernel,
     trusted_curve,
 )
-from prfplan.curve.occupancy import _TOL, OccupancyChecker, _cell_index, _query
+from prfplan.curve.occupancy import _TOL, OccupancyChecker, _far_box, _query
 
 __all__ = ["certify_pieces_occupancy", "fit_curve_occupancy"]
 
@@ -248,26 +248,12 @@ def _evaluate(P, ts):  # pragma: no cover - compiled
 @numba.njit(cache=True, nogil=True)
 def _far(ax, ay, bx, by, r, sat, ox, oy, c, outside):  # pragma: no cover - compiled
     """True when no blocked square (nor, ``outside``, the outside region) comes within
-    ``r`` (m) of the bounding box of the segment ``a``-``b``: one summed-area lookup over
-    the cells meeting the box grown by ``r`` (and a margin of 1e-9 cell for rounding).
-    Every blocked square is then farther than ``r`` from the segment (in L-inf, hence in
-    Euclidean distance), so its exact query can only give more than ``r``."""
-    rows = sat.shape[0] - 1
-    cols = sat.shape[1] - 1
-    g = r + 1e-9 * c
-    x0 = (min(ax, bx) - g - ox) / c
-    x1 = (max(ax, bx) + g - ox) / c
-    y0 = (min(ay, by) - g - oy) / c
-    y1 = (max(ay, by) + g - oy) / c
-    if outside and (x0 <= -0.5 or y0 <= -0.5 or x1 >= cols - 0.5 or y1 >= rows - 0.5):
-        return False
-    i0 = _cell_index(x0, 0, cols - 1)
-    i1 = _cell_index(x1, 0, cols - 1)
-    j0 = _cell_index(y0, 0, rows - 1)
-    j1 = _cell_index(y1, 0, rows - 1)
-    if x1 < -0.5 or y1 < -0.5 or x0 > cols - 0.5 or y0 > rows - 0.5:
-        return True  # the grown box misses the map: no square comes near
-    return sat[j1 + 1, i1 + 1] - sat[j0, i1 + 1] - sat[j1 + 1, i0] + sat[j0, i0] == 0
+    ``r`` (m) of the bounding box of the segment ``a``-``b``
+    (:func:`prfplan.curve.occupancy._far_box` of that box): every blocked square is then
+    farther than ``r`` from the segment, so its exact query can only give more than
+    ``r``."""
+    return _far_box(min(ax, bx), min(ay, by), max(ax, bx), max(ay, by), r, sat, ox, oy, c,
+                    outside)
 
 
 @numba.njit(cache=True, nogil=True)
