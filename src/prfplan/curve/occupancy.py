@@ -524,16 +524,22 @@ def _worst_point_kernel(pts, occ, sat, ox, oy, c, h, outside):  # pragma: no cov
             best_cell = ci
     if best_k < 0:  # every distance is the horizon: nothing within it
         return math.nan, math.nan
-    ax = pts[best_k, 0]
-    ay = pts[best_k, 1]
-    bx = pts[min(best_k + 1, last), 0]
-    by = pts[min(best_k + 1, last), 1]
-    if best_cell >= 0:
-        j = best_cell // cols
-        i = best_cell - j * cols
+    return _segment_worst_point(pts[best_k, 0], pts[best_k, 1], pts[min(best_k + 1, last), 0],
+                                pts[min(best_k + 1, last), 1], best_cell, rows, cols, ox,
+                                oy, c)
+
+
+@numba.njit(cache=True, nogil=True)
+def _segment_worst_point(ax, ay, bx, by, cell, rows, cols, ox, oy, c):  # pragma: no cover
+    """The worst point ``(x, y)`` of segment ``a``-``b`` whose nearest blocked cell is the
+    flat index ``cell`` (``j * cols + i``; negative: the outside region): the segment's
+    point closest to that square, else the end point nearest to (or beyond) the map's
+    rim."""
+    if cell >= 0:
+        j = cell // cols
+        i = cell - j * cols
         return _closest_on_segment(ax, ay, bx, by, ox + (i - 0.5) * c, oy + (j - 0.5) * c,
                                    ox + (i + 0.5) * c, oy + (j + 0.5) * c)
-    # the outside region: the end point nearest to (or beyond) the map's rim
     lx = ox - 0.5 * c
     ly = oy - 0.5 * c
     hx = ox + (cols - 0.5) * c
@@ -675,19 +681,10 @@ class OccupancyChecker:
         return int(i), int(j)
 
     def _worst_point(self, a, b, cell: int, dist: float) -> np.ndarray:
-        if cell >= 0:
-            i, j = self.cell_of(cell)
-            (ox, oy), c = self.origin, self.cell
-            p = _closest_on_segment(a[0], a[1], b[0], b[1], ox + (i - 0.5) * c,
-                                    oy + (j - 0.5) * c, ox + (i + 0.5) * c, oy + (j + 0.5) * c)
-            return np.array(p, float)
-        # the outside region: the end point nearest to (or beyond) the map's rim
         rows, cols = self.shape
-        (ox, oy), c = self.origin, self.cell
-        lo = np.array([ox - 0.5 * c, oy - 0.5 * c])
-        hi = np.array([ox + (cols - 0.5) * c, oy + (rows - 0.5) * c])
-        margins = [float(np.min(np.concatenate([p - lo, hi - p]))) for p in (a, b)]
-        return np.array(a if margins[0] <= margins[1] else b, float)
+        p = _segment_worst_point(float(a[0]), float(a[1]), float(b[0]), float(b[1]), cell,
+                                 rows, cols, self.origin[0], self.origin[1], self.cell)
+        return np.array(p, float)
 
     def collides_at(self, points: np.ndarray, required: float) -> bool:
         """True if some point itself is in collision (closer than ``required`` m, or for
