@@ -436,10 +436,10 @@ def test_certify_before_the_coarse_test_keeps_every_answer(seed):
 
 @pytest.mark.parametrize("seed", range(8))
 def test_chunked_split_verdict_equals_evaluate_then_verdict(seed):
-    """:func:`prfplan.curve.fused._verdict_split` (points evaluated a chunk at a time,
-    stopping at the first chunk that proves a collision) gives the verdict of all the
-    points, and, when it certifies, that clearance and all the points bit for bit; a
-    rejection returns the first points exactly."""
+    """:func:`prfplan.curve.fused._verdict_split` (points evaluated round by round of the
+    verdict's coarse-to-fine order, stopping at the first segment that proves a
+    collision) gives the verdict of all the points, and, when it certifies, that
+    clearance and all the points bit for bit; a rejection returns no wrong point."""
     from prfplan.curve.fused import _evaluate, _verdict, _verdict_split
 
     rng = np.random.default_rng(700 + seed)

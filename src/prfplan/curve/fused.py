@@ -24,8 +24,9 @@ known, so they change no answer (the tests compare every field):
   certify that whole curve again (:func:`_rejected_before`);
 * a piece that is split when rejected is certified before its coarse points are
   tested, and a certified margin proves them clear (:func:`_coarse_clear`);
-* such a piece's points are evaluated a chunk at a time, each chunk's segments tested
-  before the next is evaluated, so a collision ends the evaluation too
+* such a piece of many samples tests its segments coarse to fine, and only the two ends
+  of each segment of the first round (every 16th) are evaluated before it: a collision
+  found there ends the evaluation too; a rejected piece's points are not returned
   (:func:`_verdict_split`);
 * a verdict tests every 16th segment first, then the ones halfway between, and so on
   (:func:`_verdict`): the least distance and the interior flag do not depend on the
@@ -366,16 +367,12 @@ def _verdict(pts, deviation, occ, sat, ox, oy, c, horizon, outside, empty,
     best, stop, floor = _verdict_start(deviation, c, horizon, empty, required, decide_only,
                                        known)
     n = pts.shape[0] - 1
-    bits = SCAN_BITS
-    while bits and n <= 2 << bits:
-        bits -= 1
+    bits = _scan_bits(n)
     step = 1 << bits
     inside = False
     collided = False
     for k in range(step):
-        first = 0  # k's bits reversed: the offsets fill the gaps coarse to fine
-        for b in range(bits):
-            first |= ((k >> b) & 1) << (bits - 1 - b)
+        first = _reversed_bits(k, bits)
         best, inside, collided = _scan(pts, first, n, step, best, inside, occ, sat, ox, oy,
                                        c, outside, required == 0.0, stop, floor)
         if collided:
@@ -389,8 +386,47 @@ def _verdict(pts, deviation, occ, sat, ox, oy, c, horizon, outside, empty,
 #: every ``2**b``-th segment first, then the ones halfway between, and so on.
 SCAN_BITS = 4
 
-#: Points evaluated at a time by :func:`_verdict_split` before their segments are tested.
-SPLIT_CHUNK = 32
+
+@numba.njit(cache=True, nogil=True)
+def _scan_bits(n):  # pragma: no cover - compiled
+    """``b`` of :data:`SCAN_BITS` for ``n`` segments: the largest ``b <= SCAN_BITS`` with
+    ``n > 2 * 2**b`` (0 when there is none)."""
+    bits = SCAN_BITS
+    while bits and n <= 2 << bits:
+        bits -= 1
+    return bits
+
+
+@numba.njit(cache=True, nogil=True)
+def _reversed_bits(k, bits):  # pragma: no cover - compiled
+    """``k``'s low ``bits`` bits reversed: the offsets ``0 .. 2**bits - 1`` fill the gaps
+    between every ``2**bits``-th segment coarse to fine."""
+    first = 0
+    for b in range(bits):
+        first |= ((k >> b) & 1) << (bits - 1 - b)
+    return first
+
+
+@numba.njit(cache=True, nogil=True)
+def _evaluate_at(P, ts, points, done, want, count):  # pragma: no cover - compiled
+    """Evaluate into ``points`` the ``count`` rows ``want[:count]`` (indices into ``ts``)
+    not ``done`` yet (:func:`_evaluate_into` of those parameters: each point's numbers do
+    not depend on the others, the same bits), and mark them done."""
+    todo = np.empty(count, np.int64)
+    fresh = 0
+    for q in range(count):
+        r = want[q]
+        if not done[r]:
+            done[r] = True
+            todo[fresh] = r
+            fresh += 1
+    if fresh == 0:
+        return
+    sub = np.empty((fresh, 2))
+    _evaluate_into(P, ts[todo[:fresh]], sub)
+    for q in range(fresh):
+        points[todo[q], 0] = sub[q, 0]
+        points[todo[q], 1] = sub[q, 1]
 
 
 @numba.njit(cache=True, nogil=True)
@@ -399,28 +435,55 @@ def _verdict_split(P, samples, deviation, occ, sat, ox, oy, c, horizon, outside,
     """``points = _evaluate(P, _unit_grid(samples))`` and ``_verdict(points, ..., True,
     known)`` (a piece split when rejected): ``(ok, clearance, points)``.
 
-    The points are evaluated :data:`SPLIT_CHUNK` at a time (each point's numbers do not
-    depend on the others: the same bits), and the segments between the points evaluated
-    so far are tested before the next chunk is: :func:`_verdict`'s loop in its order, so
-    the first segment that proves a collision is the same, and the points after it,
-    whose only use is the samples of a piece that is then split, are not evaluated (the
-    points returned are then only the first ones)."""
+    A piece of at most :data:`LAZY_SAMPLES` samples evaluates its points in one call and
+    tests its segments in order.  A longer one tests them in :func:`_verdict`'s
+    coarse-to-fine order (its verdict, and when it certifies its clearance: neither
+    depends on the order); the two ends of each segment of the first round (every
+    ``2**b``-th) are evaluated before it, the other points only when it proves no
+    collision (in one call; each point's numbers do not depend on the others: the same
+    bits), so a collision found by the first round ends the evaluation too.  The points
+    of a rejected piece, whose only use would be the samples of a piece that is then
+    split, are not returned (``(0, 2)``); a certified piece returns all of them."""
     ts = _unit_grid(samples)
     points = np.empty((samples, 2))
     best, stop, floor = _verdict_start(deviation, c, horizon, empty, required, True, known)
     want_inside = required == 0.0
+    n = samples - 1
     inside = False
-    done = 0
-    while done < samples:
-        top = min(done + SPLIT_CHUNK, samples)
-        _evaluate_into(P, ts[done:top], points[done:top])
-        best, inside, collided = _scan(points, max(done - 1, 0), top - 1, 1, best, inside, occ,
-                                       sat, ox, oy, c, outside, want_inside, stop, floor)
+    if samples <= LAZY_SAMPLES:
+        _evaluate_into(P, ts, points)
+        best, inside, collided = _scan(points, 0, n, 1, best, inside, occ, sat, ox, oy, c,
+                                       outside, want_inside, stop, floor)
         if collided:
-            return False, best - deviation, points[:top]
-        done = top
+            return False, best - deviation, points[:0]
+        ok, clearance = _verdict_end(best, inside, deviation, empty, required)
+        return ok, clearance, points
+    done = np.zeros(samples, np.bool_)
+    want = np.empty(samples, np.int64)
+    bits = _scan_bits(n)  # SCAN_BITS: more than 2 * 2**SCAN_BITS segments
+    step = 1 << bits
+    count = 0
+    for s in range(0, n, step):  # the first round's segments' ends
+        want[count] = s
+        want[count + 1] = s + 1
+        count += 2
+    _evaluate_at(P, ts, points, done, want, count)
+    for k in range(step):
+        if k == 1:  # the first round proved no collision: every other point
+            for r in range(samples):
+                want[r] = r
+            _evaluate_at(P, ts, points, done, want, samples)
+        first = _reversed_bits(k, bits)
+        best, inside, collided = _scan(points, first, n, step, best, inside, occ, sat, ox,
+                                       oy, c, outside, want_inside, stop, floor)
+        if collided:
+            return False, best - deviation, points[:0]
     ok, clearance = _verdict_end(best, inside, deviation, empty, required)
     return ok, clearance, points
+
+
+#: :func:`_verdict_split` of more samples than this evaluates them lazily (see there).
+LAZY_SAMPLES = 64
 
 
 @numba.njit(cache=True, nogil=True)
