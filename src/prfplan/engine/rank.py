@@ -87,12 +87,17 @@ def rank_of_moves(moves) -> int:
     Long strings in a process that has numba set up (:mod:`prfplan.jit`) are ranked by the
     compiled limb arithmetic of :mod:`prfplan.engine._rank_kernel` (the same integer,
     several times faster than Python integers); otherwise by :func:`_rank_of_ups`."""
-    a = as_moves(moves)
-    if a.size >= COMPILED_RANK_MOVES and jit._compiled_in_use:
-        limbs = rank_limbs(np.ascontiguousarray(a))
+    return rank_of_valid_moves(as_moves(moves))
+
+
+def rank_of_valid_moves(moves: np.ndarray) -> int:
+    """:func:`rank_of_moves` of an already valid 1-D ``uint8`` 0/1 array (e.g. a search's
+    candidate), not checked again."""
+    if moves.size >= COMPILED_RANK_MOVES and jit._compiled_in_use:
+        limbs = rank_limbs(np.ascontiguousarray(moves))
         return int.from_bytes(limbs.astype("<u4").tobytes(), "little")
-    ups = np.flatnonzero(a == MOVE_UP).tolist()
-    return _rank_of_ups(ups, int(a.size))
+    ups = np.flatnonzero(moves == MOVE_UP).tolist()
+    return _rank_of_ups(ups, int(moves.size))
 
 
 def rank_of_engine(engine, m) -> int:
@@ -160,6 +165,7 @@ def index_of_rank(rank) -> int:
 __all__ = [
     "check_rank",
     "rank_of_moves",
+    "rank_of_valid_moves",
     "rank_of_engine",
     "ups_of_rank",
     "moves_of_rank",

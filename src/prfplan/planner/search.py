@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import itertools
 import math
 import time
 from collections.abc import Iterator
@@ -13,11 +14,11 @@ from prfplan.engine import (
     check_enumeration_limit,
     dp,
     engine_to_moves,
-    rank_of_moves,
 )
 from prfplan.engine.codes import engine_of_valid_moves
 from prfplan.engine.count import path_count_at_most
 from prfplan.engine.multinomial import best_multinomial_path, feasible_multinomial_count
+from prfplan.engine.rank import rank_of_valid_moves
 from prfplan.grid.diagonal import blocked_frame_diagonals
 from prfplan.grid.frames import Frame
 from prfplan.grid.lattice import Lattice
@@ -30,6 +31,9 @@ from prfplan.ranking import sorted_paths
 
 #: Sorted-vector entries converted to Python ints together (few legs try more).
 _CHUNK = 8
+#: :func:`enumerated_search` of a lattice of more paths than this (feasible or not) walks
+#: the sorted vector lazily by DP (:func:`_lazy_enumerated_search`) instead of building it.
+WALKED_PATHS = 4096
 
 
 @dataclass(frozen=True)
@@ -61,7 +65,7 @@ def with_rank(candidate: Candidate) -> Candidate:
     """``candidate`` with its 0-based PRF rank computed (DP candidates come without)."""
     if candidate.rank is not None:
         return candidate
-    return Candidate(candidate.moves, candidate.vertices, rank_of_moves(candidate.moves),
+    return Candidate(candidate.moves, candidate.vertices, rank_of_valid_moves(candidate.moves),
                      candidate.engine)
 
 
@@ -82,6 +86,8 @@ def enumerated_search(lattice: Lattice, options: PlanOptions) -> SearchResult:
     total = check_enumeration_limit(lattice.m, lattice.n, limit)  # C(m + n, n)
     if total > MAX_RANKED_PATHS:  # pragma: no cover - 2**62 paths
         return _scanned_search(lattice, limit, t0)
+    if total > WALKED_PATHS:
+        return _lazy_enumerated_search(lattice, t0)
     vector = feasible_vector(lattice)
     count = len(vector)
 
@@ -99,6 +105,29 @@ def enumerated_search(lattice: Lattice, options: PlanOptions) -> SearchResult:
             for rank, vertex_count in zip(ranks, vertices, strict=True):
                 moves, engine = unrank_valid_moves(rank, m, n)
                 yield Candidate(moves, vertex_count, rank, engine)
+
+    seconds = time.perf_counter() - t0
+    log10 = math.log10(count) if count else None  # an exact int, beyond float64 too
+    return SearchResult("enumerate", generate(), count, log10, seconds)
+
+
+def _lazy_enumerated_search(lattice: Lattice, t0: float) -> SearchResult:
+    """:func:`enumerated_search` of a lattice of many paths: the same candidates (moves,
+    vertices, rank, engine) in the same order, from :func:`prfplan.engine.dp.
+    iter_sorted_paths` (exactly the sorted vector's order, lazily: most of a big vector
+    is never tried), and the vector's length from :func:`prfplan.engine.dp.
+    feasible_path_count` (the same exact count)."""
+    iterator = dp.iter_sorted_paths(lattice)
+    first = next(iterator, None)
+    count = dp.feasible_path_count(lattice) if first is not None else 0
+
+    def generate() -> Iterator[Candidate]:
+        if first is None:
+            return
+        for entry in itertools.chain((first,), iterator):
+            moves = entry.moves
+            yield Candidate(moves, int(entry.vertices), rank_of_valid_moves(moves),
+                            engine_of_valid_moves(moves))
 
     seconds = time.perf_counter() - t0
     log10 = math.log10(count) if count else None  # an exact int, beyond float64 too
