@@ -145,3 +145,24 @@ def test_engine_of_valid_moves_matches_the_array_form():
             assert got == reference(form)
             assert all(type(g) is int for g in got)
     assert engine_of_valid_moves(np.array([1, 0, 0, 1, 0], np.uint8)) == (2, 1, 2)
+
+
+def test_compiled_engine_of_long_moves_is_the_byte_search():
+    """From ``COMPILED_ENGINE_MOVES`` moves on the engine comes from one compiled call:
+    the same Python ints as the byte search (the kernel's Python body)."""
+    from prfplan import jit
+    from prfplan.engine.codes import (
+        COMPILED_ENGINE_MOVES,
+        _engine_kernel,
+        engine_of_valid_moves,
+    )
+
+    jit.use_compiled()
+    rng = np.random.default_rng(8)
+    for length in (COMPILED_ENGINE_MOVES, COMPILED_ENGINE_MOVES + 1, 200, 999):
+        for density in (0.0, 0.3, 0.5, 1.0):
+            moves = (rng.random(length) >= density).astype(np.uint8)
+            got = engine_of_valid_moves(moves)
+            want = tuple(np.diff(np.concatenate(([-1], np.flatnonzero(moves == 0)))).tolist())
+            assert got == want and all(type(v) is int for v in got)
+            assert got == tuple(_engine_kernel.py_func(moves).tolist())

@@ -22,7 +22,9 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 import numpy as np
+from numba import njit
 
+from prfplan import jit
 from prfplan.engine.count import check_count
 from prfplan.errors import InputError
 
@@ -130,9 +132,36 @@ def moves_to_engine(moves) -> tuple[int, ...]:
     return engine_of_valid_moves(as_moves(moves))
 
 
+#: :func:`engine_of_valid_moves` of at least this many moves runs compiled (once numba is
+#: set up): a byte search per Up costs more there.
+COMPILED_ENGINE_MOVES = 48
+
+
+@njit(cache=True, nogil=True)
+def _engine_kernel(moves):  # pragma: no cover - compiled
+    """The gaps ``(n,)`` int64 between the Up positions of 0/1 ``moves`` (uint8), the first
+    from position -1."""
+    ups = 0
+    for k in range(moves.shape[0]):
+        if moves[k] == MOVE_UP:
+            ups += 1
+    out = np.empty(ups, np.int64)
+    prev = -1
+    u = 0
+    for k in range(moves.shape[0]):
+        if moves[k] == MOVE_UP:
+            out[u] = k - prev
+            prev = k
+            u += 1
+    return out
+
+
 def engine_of_valid_moves(moves: np.ndarray) -> tuple[int, ...]:
     """:func:`moves_to_engine` of an already valid 0/1 array (not checked again): the gaps
-    between the Up positions, the first from position -1 (Python ints)."""
+    between the Up positions, the first from position -1 (Python ints); in one compiled
+    call from :data:`COMPILED_ENGINE_MOVES` moves on (the same ints)."""
+    if moves.size >= COMPILED_ENGINE_MOVES and jit._compiled_in_use:
+        return tuple(_engine_kernel(np.ascontiguousarray(moves, MOVES_DTYPE)).tolist())
     # a byte search per Up: far cheaper than numpy's calls on the short arrays of a leg
     data = moves.astype(MOVES_DTYPE, copy=False).tobytes()
     gaps = []

@@ -17,6 +17,8 @@ def check_count(value: object, name: str) -> int:
 
     Accepts ``int`` and numpy integers, rejects ``bool``, floats and everything else.
     """
+    if type(value) is int and value >= 0:  # the usual case, without the general test
+        return value
     return integer_at_least(value, name, 0)
 
 

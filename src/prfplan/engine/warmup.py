@@ -16,7 +16,7 @@ import time
 
 import numpy as np
 
-from prfplan.engine import _dp_kernels, _rank_kernel, dp
+from prfplan.engine import _dp_kernels, _rank_kernel, codes, dp
 from prfplan.engine import enumerate as enumeration
 from prfplan.engine.multinomial import best as multinomial_best
 from prfplan.engine.multinomial import (
@@ -80,6 +80,7 @@ def warm_up() -> float:
     lattice = Lattice(2, 2, fault, np.zeros((3, 2), bool), np.zeros((2, 3), bool))
     dp.best_path(lattice, with_rank=True)
     _rank_kernel.rank_limbs(np.array([0, 1, 1, 0], np.uint8))  # long paths' rank
+    codes._engine_kernel(np.array([0, 1, 1, 0], np.uint8))  # long paths' engine
     dp.min_vertices_path(lattice)
     dp.feasible_path_count(lattice)
     dp.log10_feasible_path_count(lattice)
