@@ -34,6 +34,8 @@ def _python_fit(control, checker, required, tolerance, **kw):
 
 
 def _assert_same(a, b):
+    assert set(vars(a)) == set(vars(b))  # every field of a CurveFit, however it was built
+    assert a.kind == b.kind
     assert len(a.pieces) == len(b.pieces)
     for p, q in zip(a.pieces, b.pieces, strict=True):
         assert p.control.shape == q.control.shape
