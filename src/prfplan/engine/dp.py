@@ -145,9 +145,12 @@ class SortedEntry:
 
 # --------------------------------------------------------------------------- tables
 
+#: the largest int16 (``np.iinfo`` builds an object per call: read once)
+_INT16_MAX = int(np.iinfo(np.int16).max)
+
 
 def _table_dtype(lattice: Lattice):
-    return np.int16 if lattice.m + lattice.n < np.iinfo(np.int16).max else np.int32
+    return np.int16 if lattice.m + lattice.n < _INT16_MAX else np.int32
 
 
 def _turn_table(lattice: Lattice, maximize: bool) -> np.ndarray:
