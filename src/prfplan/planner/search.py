@@ -80,7 +80,9 @@ def enumerated_search(lattice: Lattice, options: PlanOptions) -> SearchResult:
 
     The feasible paths are walked depth-first in PRF order (:mod:`prfplan.planner.
     feasible`, the vector of :func:`prfplan.ranking.sorted_paths` without scanning the
-    infeasible paths); a candidate's moves are rebuilt from its rank when it is tried."""
+    infeasible paths); a candidate's moves are rebuilt from its rank when it is tried.
+    A lattice of more than :data:`WALKED_PATHS` paths takes the same vector lazily
+    (:func:`_lazy_enumerated_search`)."""
     t0 = time.perf_counter()
     limit = options.max_paths if options.max_paths is not None else ENUMERATION_THRESHOLD
     total = check_enumeration_limit(lattice.m, lattice.n, limit)  # C(m + n, n)
