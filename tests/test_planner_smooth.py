@@ -411,3 +411,27 @@ def test_batch_certification_gives_the_same_smooth_plans(monkeypatch):
                     for p in (a, b)]
         assert a.status == b.status and timeless[0] == timeless[1]
         assert np.array_equal(np.asarray(a.curve), np.asarray(b.curve))
+
+
+@needs_maps
+def test_piece_curvature_is_the_max_of_piece_curvatures():
+    """fit_route's compiled curvature of the cubic pieces (SmoothCurve.cubics) is the
+    maximum of bcprf.piece_curvatures over all the pieces, bit for bit."""
+    import prfplan.planner.relax as relax
+    from prfplan import jit
+    from prfplan.curve.bcprf import piece_curvatures
+    from prfplan.curve.smooth import smooth_route
+
+    jit.use_compiled()
+    routes = [np.array([[0.0, 0.0], [3.0, 0.0], [3.0, 2.0], [7.0, 5.0], [9.0, 5.5]]),
+              np.array([[0.0, 0.0], [5.0, 0.0]]),
+              np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0]])]
+    for route in routes:
+        curve = smooth_route(route, lambda piece: (True, 1.0), min_turn_radius=0.5,
+                             slack=0.01)
+        cubic = [p.control for p in curve.pieces if p.degree == 3]
+        assert len(cubic) == len(curve.cubics)
+        for a, b in zip(cubic, curve.cubics, strict=True):
+            assert np.array_equal(a, b)
+        assert relax._piece_curvature(curve) == max(piece_curvatures(curve.pieces),
+                                                    default=0.0)

@@ -41,7 +41,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from functools import cache
 
 import numpy as np
@@ -114,7 +114,10 @@ class SmoothCurve:
     ``|curvature|`` over all pieces; ``length`` (m): sum of piece arc lengths;
     ``radius_met``: every blend honours ``min_turn_radius``; ``vertices`` ``(V, 2)``: the
     pushed-out vertices used (start and goal included); ``blend_sizes`` ``(V - 2,)`` (m):
-    ``d`` at each interior vertex; ``repairs``: re-certification rounds used.
+    ``d`` at each interior vertex; ``repairs``: re-certification rounds used;
+    ``cubics`` ``(n, 4, 2)``: the control points of the cubic pieces in travel order (the
+    same numbers as theirs; not to be written, and not flagged read-only either, for
+    compiled calls).
     """
 
     pieces: tuple[BezierCurve, ...]
@@ -126,6 +129,7 @@ class SmoothCurve:
     vertices: np.ndarray
     blend_sizes: np.ndarray
     repairs: int = 0
+    cubics: np.ndarray = field(default_factory=lambda: np.zeros((0, 4, 2)), repr=False)
 
 
 # --------------------------------------------------------------------------- the spiral
@@ -780,7 +784,7 @@ def _result(pieces: _Pieces, verdicts: list[tuple[bool, float]], lay: _Layout,
     d.setflags(write=False)
     return SmoothCurve(tuple([trusted_curve(c, copy=False) for c in pieces.controls]),
                        all(ok for ok, _ in verdicts), float(clearance), kmax,
-                       _lengths(pieces), met, V, d, repairs)
+                       _lengths(pieces), met, V, d, repairs, cubics)
 
 
 def _certify_round(pieces: _Pieces, cache: dict[bytes, tuple[bool, float]],

@@ -45,12 +45,18 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from prfplan.curve.bcprf import certify_piece, join_samples, piece_curvatures
-from prfplan.curve.bezier import BezierCurve, trusted_curve
+from prfplan.curve.bcprf import (
+    _compiled,
+    _curvatures_kernel,
+    certify_piece,
+    join_samples,
+    piece_curvatures,
+)
+from prfplan.curve.bezier import _GL_W, _GL_X, BezierCurve, trusted_curve
 from prfplan.curve.collision import Checker
 from prfplan.curve.fused import certify_pieces_occupancy
 from prfplan.curve.occupancy import OccupancyChecker
-from prfplan.curve.smooth import Certify, CertifyBatch, smooth_route
+from prfplan.curve.smooth import Certify, CertifyBatch, SmoothCurve, smooth_route
 from prfplan.errors import InputError
 from prfplan.grid.cache import GridCache
 from prfplan.grid.exact import ExactPath, ExactReference
@@ -551,9 +557,23 @@ def fit_route(world: PlanningWorld, route: np.ndarray, tolerance: float, spacing
     if any(c is None for c in chunks):
         # no layout settled: the route itself came back, never certified
         return _FAILED
-    kappa = max(piece_curvatures(curve.pieces), default=0.0)
+    kappa = _piece_curvature(curve)
     return SmoothFit(curve.pieces, join_samples(chunks), curve.ok, curve.min_clearance,
                      curve.length, max(curve.max_curvature, kappa), curve.radius_met)
+
+
+def _piece_curvature(curve: SmoothCurve) -> float:
+    """``max(piece_curvatures(curve.pieces), default=0.0)`` (1/m): once numba is set up,
+    one compiled call over the cubic pieces' rows (the same kernel; a straight piece
+    counts 0, and no curvature is negative or NaN)."""
+    cubics = curve.cubics
+    if not _compiled():
+        return max(piece_curvatures(curve.pieces), default=0.0)
+    if len(cubics) == 0:
+        return 0.0
+    offsets = np.arange(0, 4 * len(cubics) + 1, 4, dtype=np.int64)
+    return max(0.0, float(_curvatures_kernel(cubics.reshape(-1, 2), offsets, _GL_X,
+                                             _GL_W).max()))
 
 
 def join_fits(fits: list[SmoothFit]) -> SmoothFit:
