@@ -387,7 +387,7 @@ def test_batch_certification_gives_the_same_smooth_plans(monkeypatch):
 
     jit.use_compiled()  # the batch runs once numba is set up
     calls = []
-    batch = relax.certify_pieces_occupancy
+    batch = relax.certify_rows_occupancy
 
     def counted(controls, *args):
         calls.append(len(controls))
@@ -397,7 +397,7 @@ def test_batch_certification_gives_the_same_smooth_plans(monkeypatch):
     plans = []
     for use_batch in (True, False):
         with monkeypatch.context() as m:
-            m.setattr(relax, "certify_pieces_occupancy", counted)
+            m.setattr(relax, "certify_rows_occupancy", counted)
             if not use_batch:  # no checker is exactly an OccupancyChecker then
                 m.setattr(relax, "OccupancyChecker", type("Other", (), {}))
             plans.append([plan(grid, start, goal, curve="smooth", robot=robot)
@@ -435,3 +435,29 @@ def test_piece_curvature_is_the_max_of_piece_curvatures():
             assert np.array_equal(a, b)
         assert relax._piece_curvature(curve) == max(piece_curvatures(curve.pieces),
                                                     default=0.0)
+
+
+def test_samples_join_a_batch_at_once_or_piece_by_piece():
+    """relax._Samples.joined: the last batch's rows with each join point dropped, or the
+    per-piece samples by control points, both join_samples of the pieces' samples."""
+    from prfplan.curve.bcprf import join_samples
+    from prfplan.curve.bezier import trusted_curve
+    from prfplan.planner.relax import _Samples
+
+    rng = np.random.default_rng(3)
+    controls = [rng.random((k, 2)) for k in (2, 4, 4, 2)]
+    points = rng.random((17, 2))
+    cuts = [0, 3, 8, 12, 17]
+    chunks = [points[a:b] for a, b in zip(cuts[:-1], cuts[1:], strict=True)]
+    want = join_samples(chunks)
+    pieces = tuple(trusted_curve(c, copy=False) for c in controls)
+    fast = _Samples()
+    fast.batches.append((controls, points, cuts))
+    got = fast.joined(pieces)
+    assert got is not None and np.array_equal(got, want) and not np.shares_memory(got, points)
+    copies = tuple(trusted_curve(c) for c in controls)  # the same numbers, other arrays
+    slow = _Samples()
+    slow.batches.append((controls, points, cuts))
+    got = slow.joined(copies)
+    assert got is not None and np.array_equal(got, want)
+    assert _Samples().joined(pieces) is None

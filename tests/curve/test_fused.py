@@ -16,7 +16,12 @@ from prfplan.curve.bezier import (
     _eval_kernel,
     _eval_kernel_2d_parallel,
 )
-from prfplan.curve.fused import _unit_grid, certify_pieces_occupancy, fit_curve_occupancy
+from prfplan.curve.fused import (
+    _unit_grid,
+    certify_pieces_occupancy,
+    certify_rows_occupancy,
+    fit_curve_occupancy,
+)
 from prfplan.curve.occupancy import OccupancyChecker
 from prfplan.engine import moves_to_nodes
 
@@ -268,6 +273,13 @@ def test_batch_certification_equals_piece_by_piece(seed):
     if seed:
         assert 0 < sum(oks) < len(oks)  # both verdicts were compared
     assert certify_pieces_occupancy([], checker, required, tolerance, spacing) == []
+    rows = certify_rows_occupancy([p.control for p in pieces], checker, required, tolerance,
+                                  spacing)
+    assert rows is not None
+    row_oks, clearances, points, cuts = rows
+    assert row_oks == [ok for ok, _, _ in got] and cuts[0] == 0 and cuts[-1] == len(points)
+    for (_, clearance, want), a, b, c in zip(got, cuts[:-1], cuts[1:], clearances, strict=True):
+        assert np.array_equal(points[a:b], want) and c == clearance
 
 
 def test_batch_certification_of_long_pieces_equals_piece_by_piece():

@@ -68,7 +68,7 @@ from prfplan.curve.bezier import (
 )
 from prfplan.curve.occupancy import _TOL, OccupancyChecker, _far_box, _query
 
-__all__ = ["certify_pieces_occupancy", "fit_curve_occupancy"]
+__all__ = ["certify_pieces_occupancy", "certify_rows_occupancy", "fit_curve_occupancy"]
 
 # --------------------------------------------------------------------------- kernels
 
@@ -804,10 +804,24 @@ def certify_pieces_occupancy(controls: list[np.ndarray], checker: OccupancyCheck
     ``flat[controls.off[k]:controls.off[k + 1]]``, such as
     :class:`prfplan.curve.smooth.PieceControls`), those are used as they are.  Trusted
     input: ``required``, ``tolerance`` (> 0) and ``max_spacing`` finite or inf, in m."""
+    found = certify_rows_occupancy(controls, checker, required, tolerance, max_spacing)
+    if found is None:
+        return None
+    oks, clearances, points, cuts = found
+    return [(ok, clearance, points[a:b]) for ok, clearance, a, b in
+            zip(oks, clearances, cuts[:-1], cuts[1:], strict=True)]
+
+
+def certify_rows_occupancy(controls: list[np.ndarray], checker: OccupancyChecker,
+                           required: float, tolerance: float, max_spacing: float = np.inf
+                           ) -> tuple[list[bool], list[float], np.ndarray, list[int]] | None:
+    """:func:`certify_pieces_occupancy` as rows: ``(oks, clearances m, points (S, 2),
+    cuts)``, piece ``k``'s sample points ``points[cuts[k]:cuts[k + 1]]`` (the verdicts
+    and offsets as Python lists); ``None`` before numba is set up."""
     if not _compiled():
         return None
     if not controls:
-        return []
+        return [], [], np.empty((0, 2)), [0]
     flat, off = getattr(controls, "flat", None), getattr(controls, "off", None)
     if flat is None or off is None:
         flat = np.ascontiguousarray(np.concatenate(controls), dtype=float)
@@ -815,10 +829,9 @@ def certify_pieces_occupancy(controls: list[np.ndarray], checker: OccupancyCheck
         for p in controls:
             ends.append(ends[-1] + len(p))
         off = np.array(ends, np.int64)
+    origin = checker.origin
     oks, clearances, points, point_off = _certify_many(
-        flat, off, checker.occupied, checker._sat, checker.origin[0], checker.origin[1],
+        flat, off, checker.occupied, checker._sat, origin[0], origin[1],
         checker.cell, checker.horizon, checker.outside_blocked, checker.empty,
         float(required), float(tolerance), float(max_spacing))
-    cuts = point_off.tolist()
-    return [(ok, clearance, points[a:b]) for ok, clearance, a, b in
-            zip(oks.tolist(), clearances.tolist(), cuts[:-1], cuts[1:], strict=True)]
+    return oks.tolist(), clearances.tolist(), points, point_off.tolist()

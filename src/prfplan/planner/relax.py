@@ -54,7 +54,7 @@ from prfplan.curve.bcprf import (
 )
 from prfplan.curve.bezier import _GL_W, _GL_X, BezierCurve, trusted_curve
 from prfplan.curve.collision import Checker
-from prfplan.curve.fused import certify_pieces_occupancy
+from prfplan.curve.fused import certify_rows_occupancy
 from prfplan.curve.occupancy import OccupancyChecker
 from prfplan.curve.smooth import Certify, CertifyBatch, SmoothCurve, smooth_route
 from prfplan.errors import InputError
@@ -502,22 +502,53 @@ def _through_pinches(world: PlanningWorld, nodes: np.ndarray, taut: np.ndarray,
     return join_fits(fits) if all(f.ok for f in fits) else None
 
 
+class _Samples:
+    """The certified sample points of one :func:`fit_route`'s pieces: per control points
+    (``known``, by their bytes) and per compiled batch (``batches``: the controls, the
+    points (S, 2) and the cuts, piece ``k``'s points ``points[cuts[k]:cuts[k + 1]]``), so
+    a batch's pieces need no key unless they are looked up one by one."""
+
+    __slots__ = ("batches", "known")
+
+    def __init__(self) -> None:
+        self.known: dict[bytes, np.ndarray] = {}
+        self.batches: list[tuple[list[np.ndarray], np.ndarray, list[int]]] = []
+
+    def joined(self, pieces: tuple[BezierCurve, ...]) -> np.ndarray | None:
+        """``join_samples`` of the pieces' samples (``None`` when one has none): at once
+        from the last batch when it certified exactly these control points (the same
+        arrays), else piece by piece."""
+        if self.batches:
+            controls, points, cuts = self.batches[-1]
+            if len(controls) == len(pieces) and all(
+                    p.control is c for p, c in zip(pieces, controls, strict=True)):
+                keep = np.ones(len(points), bool)
+                keep[cuts[1:-1]] = False  # each later piece's first point: the join
+                return points[keep]
+            for controls, points, cuts in self.batches:
+                for c, i, j in zip(controls, cuts[:-1], cuts[1:], strict=True):
+                    self.known[c.tobytes()] = points[i:j]
+            self.batches.clear()
+        chunks = [self.known.get(p.control.tobytes()) for p in pieces]
+        if any(c is None for c in chunks):
+            return None
+        return join_samples(chunks)
+
+
 def _batch_certifier(checker: OccupancyChecker, required: float, tolerance: float,
-                     spacing: float, certify: Certify,
-                     samples: dict[bytes, np.ndarray]) -> CertifyBatch:
+                     spacing: float, certify: Certify, samples: _Samples) -> CertifyBatch:
     """``certify_batch`` for :func:`smooth_route`: the pieces of a round certified in one
-    compiled call (:func:`certify_pieces_occupancy`, the verdicts and sample points
+    compiled call (:func:`certify_rows_occupancy`, the verdicts and sample points
     :func:`certify_piece` gives with ``checker.verdict(.., required, ..)``), their samples
-    kept in ``samples`` by control points; ``certify`` piece by piece before numba is set
-    up."""
+    kept in ``samples``; ``certify`` piece by piece before numba is set up."""
 
     def certify_batch(controls: list[np.ndarray]) -> list[tuple[bool, float]]:
-        found = certify_pieces_occupancy(controls, checker, required, tolerance, spacing)
+        found = certify_rows_occupancy(controls, checker, required, tolerance, spacing)
         if found is None:  # numba not set up yet: the Python path, piece by piece
             return [certify(trusted_curve(c, copy=False)) for c in controls]
-        for c, (_, _, points) in zip(controls, found, strict=True):
-            samples[c.tobytes()] = points
-        return [(ok, clearance) for ok, clearance, _ in found]
+        oks, clearances, points, cuts = found
+        samples.batches.append((controls, points, cuts))
+        return list(zip(oks, clearances, strict=True))
 
     return certify_batch
 
@@ -526,11 +557,11 @@ def fit_route(world: PlanningWorld, route: np.ndarray, tolerance: float, spacing
               min_turn_radius: float, margin: float, fixed=None) -> SmoothFit:
     """The certified smooth curve around the polyline ``route`` (slack ``margin`` m;
     ``fixed``: indices of route points that stay put, see :func:`smooth_route`)."""
-    samples: dict[bytes, np.ndarray] = {}
+    samples = _Samples()
 
     def certify(piece: BezierCurve) -> tuple[bool, float]:
         ok, clearance, points = certify_piece(piece, world.verdict, tolerance, spacing)
-        samples[piece.control.tobytes()] = points
+        samples.known[piece.control.tobytes()] = points
         return ok, clearance
 
     def locate(points: np.ndarray) -> np.ndarray | None:
@@ -553,12 +584,12 @@ def fit_route(world: PlanningWorld, route: np.ndarray, tolerance: float, spacing
                              certify_batch=batch)
     except InputError:
         return _FAILED
-    chunks = [samples.get(p.control.tobytes()) for p in curve.pieces]
-    if any(c is None for c in chunks):
+    joined = samples.joined(curve.pieces)
+    if joined is None:
         # no layout settled: the route itself came back, never certified
         return _FAILED
     kappa = _piece_curvature(curve)
-    return SmoothFit(curve.pieces, join_samples(chunks), curve.ok, curve.min_clearance,
+    return SmoothFit(curve.pieces, joined, curve.ok, curve.min_clearance,
                      curve.length, max(curve.max_curvature, kappa), curve.radius_met)
 
 
