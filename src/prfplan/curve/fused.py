@@ -667,20 +667,28 @@ def _concatenate(arrays):  # pragma: no cover - compiled
 def _certify_many(controls, control_off, occ, sat, ox, oy, c, horizon, outside, empty,
                   required, tolerance, max_spacing):  # pragma: no cover - compiled
     """:func:`_certify` (no rejecter, full clearance) of every piece ``controls[off[k]:
-    off[k + 1]]``, in order: ``(ok, clearance, samples, sample offsets)``."""
+    off[k + 1]]``, in order: ``(ok, clearance, samples, sample offsets)``.  That is, per
+    piece, the sampling (:func:`~prfplan.curve.bcprf._sampling_kernel`), the points
+    evaluated (:func:`_evaluate_into`) straight into the rows of the returned samples,
+    and their :func:`_verdict`: all the sample counts first, so that the points need no
+    array of their own, nor the pieces a copy."""
     n = control_off.shape[0] - 1
     oks = np.empty(n, np.bool_)
     clearances = np.empty(n)
-    samples = [controls[:0].copy()]
-    samples.pop()
+    deviations = np.empty(n)
+    off = np.empty(n + 1, np.int64)
+    off[0] = 0
     for k in range(n):
-        P = controls[control_off[k]:control_off[k + 1]].copy()
-        ok, clearance, pts = _certify(P, tolerance, max_spacing, False, occ, sat, ox, oy, c,
-                                      horizon, outside, empty, required, False, math.inf)
-        oks[k] = ok
-        clearances[k] = clearance
-        samples.append(pts)
-    flat, off = _concatenate(samples)
+        samples, deviations[k] = _sampling_kernel(controls[control_off[k]:control_off[k + 1]],
+                                                  tolerance, max_spacing)
+        off[k + 1] = off[k] + samples
+    flat = np.empty((off[n], 2))
+    for k in range(n):
+        points = flat[off[k]:off[k + 1]]
+        _evaluate_into(controls[control_off[k]:control_off[k + 1]],
+                       _unit_grid(off[k + 1] - off[k]), points)
+        oks[k], clearances[k] = _verdict(points, deviations[k], occ, sat, ox, oy, c, horizon,
+                                         outside, empty, required, False, math.inf)
     return oks, clearances, flat, off
 
 
