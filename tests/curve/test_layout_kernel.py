@@ -345,3 +345,22 @@ def test_sides_are_numpys_sign_of_the_segment_cross_products():
     (_, comp), (_, py) = _both(K.sides, W, np.zeros(len(W) - 2))
     assert _same(comp, py) and np.array_equal(comp[1], want)
     assert np.array_equal(np.signbit(comp[1]), np.signbit(want))
+
+
+@pytest.mark.parametrize("n", [0, 1, 7])
+def test_gauss_curvature_is_the_greatest_piece_metrics_curvature(n: int):
+    """gauss_curvature (compiled and as a Python body) is max(piece_curvatures, 0.0) of the
+    cubics, bit for bit, spirals and random cubics alike."""
+    from prfplan.curve.bcprf import piece_curvatures
+    from prfplan.curve.bezier import _GL_W, _GL_X, BezierCurve
+
+    jit.use_compiled()
+    cubics = np.cumsum(RNG.normal(size=(n, 4, 2)) * RNG.uniform(0.01, 5.0), axis=1)
+    if n:
+        B, _E = smooth.blend_controls(np.zeros((1, 2)), np.array([[1.0, 0.0]]),
+                                      np.array([[0.6, 0.8]]), np.array([0.7]))
+        cubics[0] = B[0]
+    want = max(piece_curvatures([BezierCurve(c) for c in cubics]), default=0.0)
+    for body in (K.gauss_curvature, K.gauss_curvature.py_func):
+        got = body(cubics, _GL_X, _GL_W)
+        assert np.float64(got).tobytes() == np.float64(want).tobytes()

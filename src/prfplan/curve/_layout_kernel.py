@@ -44,11 +44,13 @@ import numba
 import numpy as np
 from numba.extending import register_jitable
 
+from prfplan.curve.fused import _planar_metrics
+
 __all__ = ["CONVERGED", "DIVERGED", "FLIPPED", "G_L", "G_NVEC", "G_U", "G_V", "G_W",
            "NUMERIC_PUSH", "P_CONSTS", "P_FAR", "P_R", "P_TOL", "RUNNING", "advance", "blends",
-           "build", "cubic_terms", "curvature_peaks", "geometry", "layout_advance", "layout_step",
-           "line_and_cubic_sums", "push", "route_checks", "route_terms", "sides", "spirals",
-           "turns", "zoom"]
+           "build", "cubic_terms", "curvature_peaks", "gauss_curvature", "geometry",
+           "layout_advance", "layout_step", "line_and_cubic_sums", "push", "route_checks",
+           "route_terms", "sides", "spirals", "turns", "zoom"]
 
 #: :func:`advance` results
 RUNNING, CONVERGED, DIVERGED = 0, 1, 2
@@ -639,6 +641,21 @@ def _build(V, u, d, eps, g, q, B, E, flat, off, owners, cubics):  # pragma: no c
         owners[0, 0], owners[0, 1] = 0, 0
         count, off[1] = 1, 2
     return count, nc
+
+
+@numba.njit(cache=True, nogil=True)
+def gauss_curvature(cubics, glx, glw):  # pragma: no cover - compiled
+    """The greatest :func:`prfplan.curve.bcprf.piece_metrics` curvature (1/m) of the cubics
+    ``cubics`` (n, 4, 2), 0.0 for none: each one's from
+    :func:`prfplan.curve.fused._planar_metrics` (the same nodes, weights, hodographs and
+    sums, so the same number) on ``max(4, (3 + 1) // 2)`` panels of the Gauss-Legendre
+    rule ``glx``/``glw``; none is negative or NaN."""
+    best = 0.0
+    for k in range(cubics.shape[0]):
+        kappa = _planar_metrics(cubics[k], 4, glx, glw)[1]
+        if kappa > best:
+            best = kappa
+    return best
 
 
 _jit = numba.njit(cache=True, nogil=True)

@@ -40,9 +40,10 @@ alternately when there is no ``locate``).  Failure is a value (``ok=False``); mi
 from __future__ import annotations
 
 import math
+import operator
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from functools import cache
+from functools import cache, partial
 
 import numpy as np
 
@@ -732,14 +733,21 @@ def _repair(failed: list[int], pieces: _Pieces, st: _State, lay: _Layout,
                 _adjust_vertex(v, _inside(C, kind, idx, v, st), st, base)
     for i in sorted(inserts, reverse=True):
         _, C, side = inserts[i]
-        st.W = np.insert(st.W, i + 1, C, axis=0)
-        st.V = np.insert(st.V, i + 1, C, axis=0)
-        st.sigma = np.insert(st.sigma, i, side)
-        st.slack = np.insert(st.slack, i, base)
-        st.scale = np.insert(st.scale, i, 1.0)
-        st.tries = np.insert(st.tries, i, 0)
-        st.fixed = np.insert(st.fixed, i, False)
+        st.W = _inserted(st.W, i + 1, C)
+        st.V = _inserted(st.V, i + 1, C)
+        st.sigma = _inserted(st.sigma, i, side)
+        st.slack = _inserted(st.slack, i, base)
+        st.scale = _inserted(st.scale, i, 1.0)
+        st.tries = _inserted(st.tries, i, 0)
+        st.fixed = _inserted(st.fixed, i, False)
     return st
+
+
+def _inserted(a: np.ndarray, i: int, value) -> np.ndarray:
+    """``np.insert(a, i, value, axis=0)`` for ``0 <= i <= len(a)`` (``value`` one row of
+    ``a``, cast to its dtype as ``np.insert`` casts it), without its general set-up."""
+    row = np.asarray(value, dtype=a.dtype).reshape((1,) + a.shape[1:])
+    return np.concatenate((a[:i], row, a[i:]))
 
 
 # --------------------------------------------------------------------------- main
@@ -777,14 +785,19 @@ def _result(pieces: _Pieces, verdicts: list[tuple[bool, float]], lay: _Layout,
     cubics = pieces.cubics
     kmax = float(_max_abs_curvature(cubics).max()) * (1.0 + 1e-9) if cubics.size else 0.0
     met = bool(np.all(lay.d >= lay.need * (1.0 - 1e-9)))
-    clearance = min((c for _, c in verdicts), default=-math.inf)
+    clearance = min(map(_SECOND, verdicts), default=-math.inf)
     V = lay.V.copy()
     V.setflags(write=False)
     d = lay.d.copy()
     d.setflags(write=False)
-    return SmoothCurve(tuple([trusted_curve(c, copy=False) for c in pieces.controls]),
-                       all(ok for ok, _ in verdicts), float(clearance), kmax,
+    return SmoothCurve(tuple(map(_TRUSTED_VIEW, pieces.controls)),
+                       all(map(_FIRST, verdicts)), float(clearance), kmax,
                        _lengths(pieces), met, V, d, repairs, cubics)
+
+
+_FIRST, _SECOND = operator.itemgetter(0), operator.itemgetter(1)
+#: a piece's curve over its read-only control points, shared
+_TRUSTED_VIEW = partial(trusted_curve, copy=False)
 
 
 def _certify_round(pieces: _Pieces, cache: dict[bytes, tuple[bool, float]],
@@ -798,7 +811,7 @@ def _certify_round(pieces: _Pieces, cache: dict[bytes, tuple[bool, float]],
     if not np.isfinite(pieces.flat).all():
         for c in pieces.controls:
             BezierCurve(c)
-    keys = [c.tobytes() for c in pieces.controls]
+    keys = list(map(np.ndarray.tobytes, pieces.controls))
     if certify_batch is not None and cache.keys().isdisjoint(keys) \
             and len(set(keys)) == len(keys):  # every piece new: all of them, in order
         found = certify_batch(PieceControls(pieces.controls, pieces.rows, pieces.off))
@@ -883,9 +896,9 @@ def smooth_route(route, certify: Certify, *, min_turn_radius: float, slack: floa
         pieces = _build(lay, 1e-12 * scale)
         verdicts = _certify_round(pieces, cache, certify, certify_batch)
         last = (pieces, verdicts, lay, rnd)
-        failed = [k for k, (ok, _) in enumerate(verdicts) if not ok]
-        if not failed:
+        if all(map(_FIRST, verdicts)):
             break
+        failed = [k for k, (ok, _) in enumerate(verdicts) if not ok]
         st = _repair(failed, pieces, st, lay, locate, base)
     if last is None:
         return _unsettled(W, int(max_repairs))

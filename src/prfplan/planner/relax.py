@@ -41,17 +41,13 @@ All checks are vectorised: the checkers take many segments per call.
 from __future__ import annotations
 
 import math
+import operator
 from dataclasses import dataclass
 
 import numpy as np
 
-from prfplan.curve.bcprf import (
-    _compiled,
-    _curvatures_kernel,
-    certify_piece,
-    join_samples,
-    piece_curvatures,
-)
+from prfplan.curve._layout_kernel import gauss_curvature
+from prfplan.curve.bcprf import _compiled, certify_piece, join_samples, piece_curvatures
 from prfplan.curve.bezier import _GL_W, _GL_X, BezierCurve, trusted_curve
 from prfplan.curve.collision import Checker
 from prfplan.curve.fused import certify_rows_occupancy
@@ -502,6 +498,9 @@ def _through_pinches(world: PlanningWorld, nodes: np.ndarray, taut: np.ndarray,
     return join_fits(fits) if all(f.ok for f in fits) else None
 
 
+_CONTROL = operator.attrgetter("control")
+
+
 class _Samples:
     """The certified sample points of one :func:`fit_route`'s pieces: per control points
     (``known``, by their bytes) and per compiled batch (``batches``: the controls, the
@@ -521,7 +520,7 @@ class _Samples:
         if self.batches:
             controls, points, cuts = self.batches[-1]
             if len(controls) == len(pieces) and all(
-                    p.control is c for p, c in zip(pieces, controls, strict=True)):
+                    map(operator.is_, map(_CONTROL, pieces), controls)):
                 keep = np.ones(len(points), bool)
                 keep[cuts[1:-1]] = False  # each later piece's first point: the join
                 return points[keep]
@@ -595,16 +594,11 @@ def fit_route(world: PlanningWorld, route: np.ndarray, tolerance: float, spacing
 
 def _piece_curvature(curve: SmoothCurve) -> float:
     """``max(piece_curvatures(curve.pieces), default=0.0)`` (1/m): once numba is set up,
-    one compiled call over the cubic pieces' rows (the same kernel; a straight piece
-    counts 0, and no curvature is negative or NaN)."""
-    cubics = curve.cubics
+    one compiled call over the cubic pieces (:func:`_layout_kernel.gauss_curvature`, the
+    same numbers; a straight piece counts 0)."""
     if not _compiled():
         return max(piece_curvatures(curve.pieces), default=0.0)
-    if len(cubics) == 0:
-        return 0.0
-    offsets = np.arange(0, 4 * len(cubics) + 1, 4, dtype=np.int64)
-    return max(0.0, float(_curvatures_kernel(cubics.reshape(-1, 2), offsets, _GL_X,
-                                             _GL_W).max()))
+    return float(gauss_curvature(curve.cubics, _GL_X, _GL_W))
 
 
 def join_fits(fits: list[SmoothFit]) -> SmoothFit:
