@@ -207,3 +207,21 @@ def test_out_table_is_necessary_for_a_taut_bend():
         for (ux, uy), (vx, vy) in itertools.product(dirs, dirs):
             if exact._in_cone(pat, ux, uy) and exact._taut(pat, ux, uy, vx, vy):
                 assert out[pat, exact._dir_class(vx, vy)]
+
+
+def test_class_by_signs_is_the_direction_class():
+    rng = np.random.default_rng(4)
+    for x, y in _directions(rng, 300):
+        assert exact._class_of(x, y) == exact._dir_class(x, y)
+    for x, y in itertools.product(range(-3, 4), repeat=2):
+        if (x, y) != (0, 0):
+            assert exact._class_of(x, y) == exact._dir_class(float(x), float(y))
+
+
+def test_class_bits_are_the_table_rows():
+    tan, out = exact._class_table()
+    pats = np.arange(256, dtype=np.int64)
+    for table in (tan, out):
+        bits = exact._class_bits(pats, table)
+        for pat in range(256):
+            assert [(bits[pat] >> cls) & 1 == 1 for cls in range(16)] == list(table[pat])

@@ -492,6 +492,34 @@ def _dir_class(dx, dy):
     return base + 1 if near else base + 3
 
 
+#: :func:`_dir_class` by the signs of dx, dy and |dx| - |dy| (each -1, 0, 1): entry
+#: 9 (sx + 1) + 3 (sy + 1) + (sd + 1); the entries no direction has (the zero vector's
+#: among them) are 0
+_SIGN_CLASS = np.array([11, 10, 9, 0, 0, 8, 5, 6, 7,
+                        12, 0, 0, 0, 0, 0, 4, 0, 0,
+                        13, 14, 15, 0, 0, 0, 3, 2, 1], np.int64)
+
+
+@njit(cache=True, inline="always")
+def _class_of(dx, dy):
+    """:func:`_dir_class` of (dx, dy) != (0, 0) by one table look-up, no branches (it is
+    asked per candidate of a neighbour list)."""
+    ax, ay = abs(dx), abs(dy)
+    return _SIGN_CLASS[9 * (int(dx > 0) - int(dx < 0)) + 3 * (int(dy > 0) - int(dy < 0))
+                       + int(ax > ay) - int(ax < ay) + 13]
+
+
+@njit(cache=True)
+def _class_bits(pats, table):
+    """Per vertex, bit ``cls`` set iff ``table[pats[v], cls]`` (int64, 16 bits)."""
+    bits = np.zeros(pats.shape[0], np.int64)
+    for v in range(pats.shape[0]):
+        for cls in range(16):
+            if table[pats[v], cls]:
+                bits[v] |= 1 << cls
+    return bits
+
+
 @njit(cache=True)
 def _in_cone(pat, ux, uy):
     """Whether the direction u lies in the free cone ``pat`` (a free ray or free quadrant)."""
@@ -527,8 +555,9 @@ def _class_tables():
 
 
 # ------------------------------------------------------------------------------------ A*
-# st: (g, parent, closed, px, py, goal, occ, pats, nv, tan, out, masks, made, runs)
-# (runs: the tables of :func:`_run_tables`); nodes
+# st: (g, parent, closed, px, py, goal, occ, pats, nv, tan, out, masks, made, runs, vbits)
+# (runs: the tables of :func:`_run_tables`; vbits: the vertices' integer coordinates and
+# class bits, ``(ix, iy, outbits, tanbits)``, see :func:`_class_bits`); nodes
 # 0..nv-1 are the vertices, nv the start, nv + 1 the goal; masks[v] is node v's shadow mask
 # if made[v] (a vertex's is kept across queries, the start's and the goal's are made per
 # query).
@@ -612,32 +641,33 @@ def _collect_all(st, c, tmp, lists, edges):
     vertices n for which some back-direction at c makes the bend towards n taut (``out``),
     n is tangent when entered from c (``tan``, :func:`_tangent`) and the segment is in
     sight.  Sight is symmetric: when n's list is made and the reverse edge passes the same
-    cone tests, c is in sight iff it is on that list (no second walk)."""
-    px, py, occ, pats, tan, out, nv = st[3], st[4], st[6], st[7], st[9], st[10], st[8]
-    masks, made = st[11], st[12]
+    cone tests, c is in sight iff it is on that list (no second walk).  The cone tests are
+    the per-vertex class bits of ``st[14]`` (:func:`_class_bits`) on integer offsets."""
+    px, py, occ, nv = st[3], st[4], st[6], st[8]
+    masks, made, runs = st[11], st[12], st[13]
+    ix, iy, outbits, tanbits = st[14]
     first, count = lists[0], lists[1]
-    cx, cy, pc = px[c], py[c], pats[c]
+    cx, cy = ix[c], iy[c]
+    oc, tc = outbits[c], tanbits[c]
     if not made[c]:
         _make_mask(occ, px, py, masks, made, c)
     cnt = 0
     for n in range(nv):
-        if n == c:
-            continue
-        nx, ny = px[n], py[n]
-        to_n = _dir_class(nx - cx, ny - cy)
-        if not out[pc, to_n]:
-            continue
+        dx, dy = ix[n] - cx, iy[n] - cy
+        to_n = _class_of(dx, dy)
         to_c = (to_n + 8) & 15  # the opposite direction's class
-        if not tan[pats[n], to_c]:
+        if not ((oc >> to_n) & (tanbits[n] >> to_c)) & 1 or n == c:
             continue
-        if first[n] >= 0 and out[pats[n], to_c] and tan[pc, to_n]:
+        if first[n] >= 0 and (outbits[n] >> to_c) & (tc >> to_n) & 1:
             seen = _on_list(edges, first[n], count[n], c)
         else:
+            if _in_shadow(masks, c, dx, dy):
+                continue
             if not made[n]:
                 _make_mask(occ, px, py, masks, made, n)
-            seen = not (_in_shadow(masks, c, nx - cx, ny - cy)
-                        or _in_shadow(masks, n, cx - nx, cy - ny)) \
-                and _sight(occ, st[13], cx, cy, nx, ny)
+            seen = not _in_shadow(masks, n, -dx, -dy) and (
+                _los_runs(runs[0], runs[1], cx, cy, ix[n], iy[n]) if dx != 0 and dy != 0
+                else _los(occ, px[c], py[c], px[n], py[n]))
         if seen:
             tmp[cnt] = n
             cnt += 1
@@ -708,7 +738,7 @@ def _expand_start(st, heap):
 
 @njit(cache=True)
 def _search(occ, runs, vx, vy, pats, tables, sx, sy, gx, gy, lists, edges, tmp, budget,
-            shadows):
+            shadows, vbits):
     nv = vx.shape[0]
     px = np.concatenate((vx, np.array([sx, gx])))
     py = np.concatenate((vy, np.array([sy, gy])))
@@ -717,7 +747,7 @@ def _search(occ, runs, vx, vy, pats, tables, sx, sy, gx, gy, lists, edges, tmp, 
     closed = np.zeros(nv + 2, np.bool_)
     start, goal = nv, nv + 1
     st = (g, parent, closed, px, py, goal, occ, pats, nv, tables[0], tables[1],
-          shadows[0], shadows[1], runs)
+          shadows[0], shadows[1], runs, vbits)
     shadows[1][start] = shadows[1][goal] = False  # made when first needed
     g[start] = 0.0
     heap = [(math.hypot(gx - sx, gy - sy), np.int64(start))]
@@ -793,6 +823,9 @@ class ExactReference:
         self._walled = np.pad(self.occupied, 1, constant_values=True)
         self._vx, self._vy, self._pats = _vertices(self._walled, _table())
         self._runs = _run_tables(self._walled)
+        tan, out = _class_table()
+        self._vbits = (self._vx.astype(np.int64), self._vy.astype(np.int64),
+                       _class_bits(self._pats, out), _class_bits(self._pats, tan))
         self._discs: dict[float, DiscReference] = {}
         # Each vertex's neighbour list (the vertices in sight and tangent at both ends), made
         # on its first expansion and kept for every later query: entries first[v] ..
@@ -892,6 +925,7 @@ class ExactReference:
                 self._walled, self._runs, self._vx, self._vy, self._pats, _class_table(),
                 sx + 1.0, sy + 1.0, gx + 1.0, gy + 1.0,
                 self._lists, self._edges, self._tmp, EDGES_KEPT, self._shadows,
+                self._vbits,
             )
         if not math.isfinite(length):
             return ExactPath(math.inf, np.zeros((0, 2)))
