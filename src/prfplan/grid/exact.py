@@ -636,39 +636,60 @@ def _on_list(edges, first, count, c):
 
 
 @njit(cache=True)
-def _collect_all(st, c, tmp, lists, edges):
-    """Vertex c's neighbour list into ``tmp`` (ascending ids; returns its length): the
-    vertices n for which some back-direction at c makes the bend towards n taut (``out``),
-    n is tangent when entered from c (``tan``, :func:`_tangent`) and the segment is in
-    sight.  Sight is symmetric: when n's list is made and the reverse edge passes the same
-    cone tests, c is in sight iff it is on that list (no second walk).  The cone tests are
-    the per-vertex class bits of ``st[14]`` (:func:`_class_bits`) on integer offsets."""
-    px, py, occ, nv = st[3], st[4], st[6], st[8]
-    masks, made, runs = st[11], st[12], st[13]
+def _candidates(st, c, tmp):
+    """The vertices n that pass the parent-free cone tests of the edge c -> n (the class
+    bits of ``st[14]``, :func:`_class_bits`) and are not hidden by c's shadow mask (made),
+    into ``tmp`` in ascending order; returns their count.  No branches per vertex: a flag
+    per vertex, the shadow test of :func:`_in_shadow` spelled out (vectorised; most
+    vertices fail one of the tests)."""
+    masks, nv = st[11], st[8]
     ix, iy, outbits, tanbits = st[14]
-    first, count = lists[0], lists[1]
-    cx, cy = ix[c], iy[c]
-    oc, tc = outbits[c], tanbits[c]
-    if not made[c]:
-        _make_mask(occ, px, py, masks, made, c)
+    cx, cy, oc = ix[c], iy[c], outbits[c]
+    row = masks[c]
     cnt = 0
     for n in range(nv):
         dx, dy = ix[n] - cx, iy[n] - cy
         to_n = _class_of(dx, dy)
-        to_c = (to_n + 8) & 15  # the opposite direction's class
-        if not ((oc >> to_n) & (tanbits[n] >> to_c)) & 1 or n == c:
-            continue
-        if first[n] >= 0 and (outbits[n] >> to_c) & (tc >> to_n) & 1:
+        cone = (oc >> to_n) & (tanbits[n] >> ((to_n + 8) & 15)) & 1
+        ax, ay = abs(dx), abs(dy)
+        far = int(max(ax, ay) > SHADOW_REACH)
+        k = min(int(_diamond(float(dx), float(dy) if ax + ay > 0 else 1.0) * _BIN_SCALE),
+                _BINS - 1)
+        dark = (row[k >> 6] >> np.uint64(k & 63)) & np.uint64(1)
+        tmp[cnt] = n
+        cnt += cone & (1 - (far & int(dark))) & int(n != c)
+    return cnt
+
+
+@njit(cache=True)
+def _collect_all(st, c, tmp, lists, edges):
+    """Vertex c's neighbour list into ``tmp`` (ascending ids; returns its length): the
+    vertices n for which some back-direction at c makes the bend towards n taut (``out``),
+    n is tangent when entered from c (``tan``, :func:`_tangent`) and the segment is in
+    sight (:func:`_candidates`, then n's shadow mask and the walk).  Sight is symmetric:
+    when n's list is made and the reverse edge passes the same cone tests, c is in sight
+    iff it is on that list (no second walk)."""
+    px, py, occ = st[3], st[4], st[6]
+    masks, made, runs = st[11], st[12], st[13]
+    ix, iy, outbits, tanbits = st[14]
+    first, count = lists[0], lists[1]
+    cx, cy, tc = ix[c], iy[c], tanbits[c]
+    if not made[c]:
+        _make_mask(occ, px, py, masks, made, c)
+    cnt = 0
+    for i in range(_candidates(st, c, tmp)):
+        n = tmp[i]
+        dx, dy = ix[n] - cx, iy[n] - cy
+        to_n = _class_of(dx, dy)
+        if first[n] >= 0 and (outbits[n] >> ((to_n + 8) & 15)) & (tc >> to_n) & 1:
             seen = _on_list(edges, first[n], count[n], c)
         else:
-            if _in_shadow(masks, c, dx, dy):
-                continue
             if not made[n]:
                 _make_mask(occ, px, py, masks, made, n)
             seen = not _in_shadow(masks, n, -dx, -dy) and (
                 _los_runs(runs[0], runs[1], cx, cy, ix[n], iy[n]) if dx != 0 and dy != 0
                 else _los(occ, px[c], py[c], px[n], py[n]))
-        if seen:
+        if seen:  # cnt <= i: in place
             tmp[cnt] = n
             cnt += 1
     return cnt
@@ -737,8 +758,14 @@ def _expand_start(st, heap):
 
 
 @njit(cache=True)
-def _search(occ, runs, vx, vy, pats, tables, sx, sy, gx, gy, lists, edges, tmp, budget,
-            shadows, vbits):
+def _search(occ, rows, cols, vx, vy, pats, tan, out, first, count, used, tmp, masks, made,
+            ix, iy, outbits, tanbits, sx, sy, gx, gy, edges, budget):
+    """A* from (sx, sy) to (gx, gy) (cell coordinates of the walled map ``occ``): the
+    length, the path's cells ``(K, 2)`` (see :func:`_chain`) and the (maybe grown) store
+    of neighbour lists.  Arrays only, no tuples, as arguments: numba types a tuple in
+    Python on every call (microseconds), arrays in C."""
+    runs, lists, shadows = (rows, cols), (first, count, used), (masks, made)
+    vbits, tables = (ix, iy, outbits, tanbits), (tan, out)
     nv = vx.shape[0]
     px = np.concatenate((vx, np.array([sx, gx])))
     py = np.concatenate((vy, np.array([sy, gy])))
@@ -844,6 +871,9 @@ class ExactReference:
         self._shadows = (np.zeros((nv + 2, SHADOW_WORDS), np.uint64),
                          np.zeros(nv + 2, np.bool_))
         self._lock = threading.Lock()
+        self._kernel_arrays = (self._walled, *self._runs, self._vx, self._vy, self._pats,
+                               tan, out, *self._lists, self._tmp, *self._shadows,
+                               *self._vbits)
 
     def __getstate__(self) -> dict:
         state = self.__dict__.copy()
@@ -922,11 +952,8 @@ class ExactReference:
     def _search(self, sx: float, sy: float, gx: float, gy: float) -> ExactPath:
         with self._lock:
             length, cells, self._edges = _search(
-                self._walled, self._runs, self._vx, self._vy, self._pats, _class_table(),
-                sx + 1.0, sy + 1.0, gx + 1.0, gy + 1.0,
-                self._lists, self._edges, self._tmp, EDGES_KEPT, self._shadows,
-                self._vbits,
-            )
+                *self._kernel_arrays, sx + 1.0, sy + 1.0, gx + 1.0, gy + 1.0,
+                self._edges, EDGES_KEPT)
         if not math.isfinite(length):
             return ExactPath(math.inf, np.zeros((0, 2)))
         points = self.origin + (cells - 1.5) * self.cell
