@@ -557,7 +557,8 @@ def _class_tables():
 # ------------------------------------------------------------------------------------ A*
 # st: (g, parent, closed, px, py, goal, occ, pats, nv, tan, out, masks, made, runs, vbits)
 # (runs: the tables of :func:`_run_tables`; vbits: the vertices' integer coordinates and
-# class bits, ``(ix, iy, outbits, tanbits)``, see :func:`_class_bits`); nodes
+# class bits, ``(ix, iy, outbits, tanbits)``, see :func:`_class_bits`; tmp: scratch of nv
+# ids); nodes
 # 0..nv-1 are the vertices, nv the start, nv + 1 the goal; masks[v] is node v's shadow mask
 # if made[v] (a vertex's is kept across queries, the start's and the goal's are made per
 # query).
@@ -636,16 +637,15 @@ def _on_list(edges, first, count, c):
 
 
 @njit(cache=True)
-def _candidates(st, c, tmp):
-    """The vertices n that pass the parent-free cone tests of the edge c -> n (the class
-    bits of ``st[14]``, :func:`_class_bits`) and are not hidden by c's shadow mask (made),
-    into ``tmp`` in ascending order; returns their count.  No branches per vertex: a flag
-    per vertex, the shadow test of :func:`_in_shadow` spelled out (vectorised; most
-    vertices fail one of the tests)."""
-    masks, nv = st[11], st[8]
-    ix, iy, outbits, tanbits = st[14]
-    cx, cy, oc = ix[c], iy[c], outbits[c]
-    row = masks[c]
+def _candidates(st, cx, cy, oc, row, tmp):
+    """The vertices n that pass the parent-free cone tests of the edge from the point
+    (cx, cy) to n (bit ``cls`` of ``oc``: the point may be left in direction class ``cls``;
+    n's tangency bits of ``st[14]``, :func:`_class_bits`) and that the point's shadow mask
+    ``row`` (made) does not hide, into ``tmp`` in ascending order; returns their count.
+    The point itself (a vertex at it) is left out.  No branches per vertex: a flag per
+    vertex, the shadow test of :func:`_in_shadow` spelled out (most vertices fail a test)."""
+    nv = st[8]
+    ix, iy, tanbits = st[14][0], st[14][1], st[14][3]
     cnt = 0
     for n in range(nv):
         dx, dy = ix[n] - cx, iy[n] - cy
@@ -653,11 +653,11 @@ def _candidates(st, c, tmp):
         cone = (oc >> to_n) & (tanbits[n] >> ((to_n + 8) & 15)) & 1
         ax, ay = abs(dx), abs(dy)
         far = int(max(ax, ay) > SHADOW_REACH)
-        k = min(int(_diamond(float(dx), float(dy) if ax + ay > 0 else 1.0) * _BIN_SCALE),
-                _BINS - 1)
+        other = int(ax + ay > 0)
+        k = min(int(_diamond(float(dx), float(dy) if other else 1.0) * _BIN_SCALE), _BINS - 1)
         dark = (row[k >> 6] >> np.uint64(k & 63)) & np.uint64(1)
         tmp[cnt] = n
-        cnt += cone & (1 - (far & int(dark))) & int(n != c)
+        cnt += cone & (1 - (far & int(dark))) & other
     return cnt
 
 
@@ -677,7 +677,7 @@ def _collect_all(st, c, tmp, lists, edges):
     if not made[c]:
         _make_mask(occ, px, py, masks, made, c)
     cnt = 0
-    for i in range(_candidates(st, c, tmp)):
+    for i in range(_candidates(st, cx, cy, outbits[c], masks[c], tmp)):
         n = tmp[i]
         dx, dy = ix[n] - cx, iy[n] - cy
         to_n = _class_of(dx, dy)
@@ -730,9 +730,8 @@ def _expand_start(st, heap):
     """The goal if in sight (then the straight segment is the answer and nothing else is
     pushed: every vertex would come after it), else every vertex in sight and tangent when
     entered from the start: :func:`_relax` from the start (no bend there, nothing closed, no
-    bound yet), its tangency test by table, unrolled."""
-    g, parent, px, py, goal, occ, pats, nv, tan = (
-        st[0], st[1], st[3], st[4], st[5], st[6], st[7], st[8], st[9])
+    bound yet), its tangency and the start's shadow by :func:`_candidates`, unrolled."""
+    g, parent, px, py, goal, occ, nv = st[0], st[1], st[3], st[4], st[5], st[6], st[8]
     masks, made = st[11], st[12]
     sx, sy, gx, gy = px[nv], py[nv], px[goal], py[goal]
     if _sight(occ, st[13], sx, sy, gx, gy):
@@ -740,16 +739,13 @@ def _expand_start(st, heap):
         return
     if not made[nv]:
         _make_mask(occ, px, py, masks, made, nv)
-    for n in range(nv):
+    tmp = st[15]
+    for i in range(_candidates(st, sx, sy, 0xFFFF, masks[nv], tmp)):
+        n = tmp[i]
         nx, ny = px[n], py[n]
-        if sx == nx and sy == ny:
-            continue
-        if not tan[pats[n], _dir_class(sx - nx, sy - ny)]:
-            continue
         if not made[n]:
             _make_mask(occ, px, py, masks, made, n)
-        if _in_shadow(masks, nv, nx - sx, ny - sy) or _in_shadow(masks, n, sx - nx, sy - ny) \
-                or not _sight(occ, st[13], sx, sy, nx, ny):
+        if _in_shadow(masks, n, sx - nx, sy - ny) or not _sight(occ, st[13], sx, sy, nx, ny):
             continue
         nd = g[nv] + math.hypot(nx - sx, ny - sy)
         g[n] = nd
@@ -774,7 +770,7 @@ def _search(occ, rows, cols, vx, vy, pats, tan, out, first, count, used, tmp, ma
     closed = np.zeros(nv + 2, np.bool_)
     start, goal = nv, nv + 1
     st = (g, parent, closed, px, py, goal, occ, pats, nv, tables[0], tables[1],
-          shadows[0], shadows[1], runs, vbits)
+          shadows[0], shadows[1], runs, vbits, tmp)
     shadows[1][start] = shadows[1][goal] = False  # made when first needed
     g[start] = 0.0
     heap = [(math.hypot(gx - sx, gy - sy), np.int64(start))]
