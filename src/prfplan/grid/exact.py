@@ -223,17 +223,38 @@ def _vertex_table():
 
 
 @njit(cache=True)
+def _inner_patterns():
+    """:func:`_pattern` of a lattice point whose four cells are all in the map, by the code
+    ``q0 + 2 q1 + 4 q2 + 8 q3`` of their blocked flags (cells (a, b), (a - 1, b),
+    (a - 1, b - 1), (a, b - 1), as in :func:`_pattern`): int64 (16,)."""
+    out = np.zeros(16, np.int64)
+    occ = np.zeros((2, 2), np.bool_)
+    for code in range(16):
+        occ[1, 1], occ[1, 0] = code & 1 != 0, code & 2 != 0
+        occ[0, 0], occ[0, 1] = code & 4 != 0, code & 8 != 0
+        out[code] = _pattern(occ, 1, 1)
+    return out
+
+
+@njit(cache=True)
 def _vertices(occ, table):
     """The lattice points whose pattern ``table`` marks as vertices: ``(x, y, pattern)``
-    arrays, row by row."""
+    arrays, row by row.  Points off the map's rim by the four blocked flags of their cells
+    (:func:`_inner_patterns`), the rim by :func:`_pattern`."""
     h, w = occ.shape
+    inner = _inner_patterns()
     xs = np.empty((h + 1) * (w + 1))
     ys = np.empty((h + 1) * (w + 1))
     pats = np.empty((h + 1) * (w + 1), np.int64)
     n = 0
     for b in range(h + 1):
+        rim = b == 0 or b == h
         for a in range(w + 1):
-            pat = _pattern(occ, a, b)
+            if rim or a == 0 or a == w:
+                pat = _pattern(occ, a, b)
+            else:
+                pat = inner[int(occ[b, a]) + 2 * int(occ[b, a - 1])
+                            + 4 * int(occ[b - 1, a - 1]) + 8 * int(occ[b - 1, a])]
             if table[pat]:
                 xs[n], ys[n], pats[n] = a, b, pat
                 n += 1
@@ -754,8 +775,8 @@ def _expand_start(st, heap):
 
 
 @njit(cache=True)
-def _search(occ, rows, cols, vx, vy, pats, tan, out, first, count, used, tmp, masks, made,
-            ix, iy, outbits, tanbits, sx, sy, gx, gy, edges, budget):
+def _search(sx, sy, gx, gy, edges, budget, occ, rows, cols, vx, vy, pats, tan, out, first,
+            count, used, tmp, masks, made, ix, iy, outbits, tanbits):
     """A* from (sx, sy) to (gx, gy) (cell coordinates of the walled map ``occ``): the
     length, the path's cells ``(K, 2)`` (see :func:`_chain`) and the (maybe grown) store
     of neighbour lists.  Arrays only, no tuples, as arguments: numba types a tuple in
@@ -867,9 +888,10 @@ class ExactReference:
         self._shadows = (np.zeros((nv + 2, SHADOW_WORDS), np.uint64),
                          np.zeros(nv + 2, np.bool_))
         self._lock = threading.Lock()
-        self._kernel_arrays = (self._walled, *self._runs, self._vx, self._vy, self._pats,
-                               tan, out, *self._lists, self._tmp, *self._shadows,
-                               *self._vbits)
+        # the kernel's per-map array arguments, in its order
+        self._kernel_arrays: tuple[np.ndarray, ...] = (
+            self._walled, *self._runs, self._vx, self._vy, self._pats, tan, out,
+            *self._lists, self._tmp, *self._shadows, *self._vbits)
 
     def __getstate__(self) -> dict:
         state = self.__dict__.copy()
@@ -948,8 +970,8 @@ class ExactReference:
     def _search(self, sx: float, sy: float, gx: float, gy: float) -> ExactPath:
         with self._lock:
             length, cells, self._edges = _search(
-                *self._kernel_arrays, sx + 1.0, sy + 1.0, gx + 1.0, gy + 1.0,
-                self._edges, EDGES_KEPT)
+                sx + 1.0, sy + 1.0, gx + 1.0, gy + 1.0, self._edges, EDGES_KEPT,
+                *self._kernel_arrays)
         if not math.isfinite(length):
             return ExactPath(math.inf, np.zeros((0, 2)))
         points = self.origin + (cells - 1.5) * self.cell
