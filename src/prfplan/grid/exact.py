@@ -779,8 +779,8 @@ def _search(sx, sy, gx, gy, edges, budget, occ, rows, cols, vx, vy, pats, tan, o
             count, used, tmp, masks, made, ix, iy, outbits, tanbits):
     """A* from (sx, sy) to (gx, gy) (cell coordinates of the walled map ``occ``): the
     length, the path's cells ``(K, 2)`` (see :func:`_chain`) and the (maybe grown) store
-    of neighbour lists.  Arrays only, no tuples, as arguments: numba types a tuple in
-    Python on every call (microseconds), arrays in C."""
+    of neighbour lists.  The per-query values first, then the per-map arrays (flat:
+    :attr:`ExactReference._kernel_arrays`)."""
     runs, lists, shadows = (rows, cols), (first, count, used), (masks, made)
     vbits, tables = (ix, iy, outbits, tanbits), (tan, out)
     nv = vx.shape[0]
