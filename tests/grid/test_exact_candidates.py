@@ -55,7 +55,7 @@ def _state(ref: exact.ExactReference, sx: float, sy: float):
         made[v] = True
     none = np.zeros(1)
     return (none, none, none, px, py, nv + 1, ref._walled, ref._pats, nv, tan, out,
-            masks, made, ref._runs, ref._vbits, ref._tmp)
+            masks, made, ref._runs)
 
 
 def _wanted(st_, cx, cy, allowed, own):
@@ -91,13 +91,13 @@ def test_candidates_are_the_per_vertex_tests(seed, density, fx, fy):
     if exact._in_wall(ref._walled, sx, sy) or nv == 0:
         return
     st_ = _state(ref, sx, sy)
-    tmp = st_[15]
+    tmp = ref._tmp
     out = exact._class_table()[1]
-    cnt = exact._candidates(st_, sx, sy, 0xFFFF, st_[11][nv], tmp)
+    cnt = exact._candidates(st_, ref._vbits, sx, sy, 0xFFFF, st_[11][nv], tmp)
     assert tmp[:cnt].tolist() == _wanted(st_, sx, sy, lambda cls: True, nv)
     ix, iy, outbits = ref._vbits[0], ref._vbits[1], ref._vbits[2]
     for c in rng.choice(nv, size=min(nv, 6), replace=False):
-        cnt = exact._candidates(st_, ix[c], iy[c], outbits[c], st_[11][c], tmp)
+        cnt = exact._candidates(st_, ref._vbits, ix[c], iy[c], outbits[c], st_[11][c], tmp)
         want = _wanted(st_, float(ix[c]), float(iy[c]),
                        lambda cls, c=c: out[ref._pats[c], cls], c)
         assert tmp[:cnt].tolist() == want

@@ -576,10 +576,12 @@ def _class_tables():
 
 
 # ------------------------------------------------------------------------------------ A*
-# st: (g, parent, closed, px, py, goal, occ, pats, nv, tan, out, masks, made, runs, vbits)
-# (runs: the tables of :func:`_run_tables`; vbits: the vertices' integer coordinates and
-# class bits, ``(ix, iy, outbits, tanbits)``, see :func:`_class_bits`; tmp: scratch of nv
-# ids); nodes
+# st: (g, parent, closed, px, py, goal, occ, pats, nv, tan, out, masks, made, runs)
+# (runs: the tables of :func:`_run_tables`); the candidate passes also take vbits, the
+# vertices' integer coordinates and class bits ``(ix, iy, outbits, tanbits)`` (see
+# :func:`_class_bits`), and tmp, a scratch of nv ids, apart (every call of a compiled
+# function passes a tuple's members one by one: the hot _relax and _expand_listed get only
+# what they use); nodes
 # 0..nv-1 are the vertices, nv the start, nv + 1 the goal; masks[v] is node v's shadow mask
 # if made[v] (a vertex's is kept across queries, the start's and the goal's are made per
 # query).
@@ -658,15 +660,15 @@ def _on_list(edges, first, count, c):
 
 
 @njit(cache=True)
-def _candidates(st, cx, cy, oc, row, tmp):
+def _candidates(st, vbits, cx, cy, oc, row, tmp):
     """The vertices n that pass the parent-free cone tests of the edge from the point
     (cx, cy) to n (bit ``cls`` of ``oc``: the point may be left in direction class ``cls``;
-    n's tangency bits of ``st[14]``, :func:`_class_bits`) and that the point's shadow mask
+    n's tangency bits of ``vbits``, :func:`_class_bits`) and that the point's shadow mask
     ``row`` (made) does not hide, into ``tmp`` in ascending order; returns their count.
     The point itself (a vertex at it) is left out.  No branches per vertex: a flag per
     vertex, the shadow test of :func:`_in_shadow` spelled out (most vertices fail a test)."""
     nv = st[8]
-    ix, iy, tanbits = st[14][0], st[14][1], st[14][3]
+    ix, iy, tanbits = vbits[0], vbits[1], vbits[3]
     cnt = 0
     for n in range(nv):
         dx, dy = ix[n] - cx, iy[n] - cy
@@ -683,7 +685,7 @@ def _candidates(st, cx, cy, oc, row, tmp):
 
 
 @njit(cache=True)
-def _collect_all(st, c, tmp, lists, edges):
+def _collect_all(st, vbits, c, tmp, lists, edges):
     """Vertex c's neighbour list into ``tmp`` (ascending ids; returns its length): the
     vertices n for which some back-direction at c makes the bend towards n taut (``out``),
     n is tangent when entered from c (``tan``, :func:`_tangent`) and the segment is in
@@ -692,13 +694,13 @@ def _collect_all(st, c, tmp, lists, edges):
     iff it is on that list (no second walk)."""
     px, py, occ = st[3], st[4], st[6]
     masks, made, runs = st[11], st[12], st[13]
-    ix, iy, outbits, tanbits = st[14]
+    ix, iy, outbits, tanbits = vbits
     first, count = lists[0], lists[1]
     cx, cy, tc = ix[c], iy[c], tanbits[c]
     if not made[c]:
         _make_mask(occ, px, py, masks, made, c)
     cnt = 0
-    for i in range(_candidates(st, cx, cy, outbits[c], masks[c], tmp)):
+    for i in range(_candidates(st, vbits, cx, cy, outbits[c], masks[c], tmp)):
         n = tmp[i]
         dx, dy = ix[n] - cx, iy[n] - cy
         to_n = _class_of(dx, dy)
@@ -724,7 +726,7 @@ def _grown(edges, need, budget):
 
 
 @njit(cache=True)
-def _expand_vertex(st, c, heap, lists, edges, tmp, budget):
+def _expand_vertex(st, vbits, c, heap, lists, edges, tmp, budget):
     """Expand vertex c over its neighbour list, made on its first expansion (of any query)
     unless the store would pass ``budget`` entries; returns the (maybe grown) store."""
     first, count, used = lists
@@ -733,7 +735,7 @@ def _expand_vertex(st, c, heap, lists, edges, tmp, budget):
         _make_mask(st[6], px, py, st[11], st[12], goal)
     _relax(st, c, goal, px[goal], py[goal], heap)
     if first[c] < 0:
-        cnt = _collect_all(st, c, tmp, lists, edges)
+        cnt = _collect_all(st, vbits, c, tmp, lists, edges)
         o = used[0]
         if o + cnt > budget:  # the store is full: use the list once, do not keep it
             _expand_listed(st, c, tmp, 0, cnt, heap)
@@ -747,7 +749,7 @@ def _expand_vertex(st, c, heap, lists, edges, tmp, budget):
 
 
 @njit(cache=True)
-def _expand_start(st, heap):
+def _expand_start(st, vbits, tmp, heap):
     """The goal if in sight (then the straight segment is the answer and nothing else is
     pushed: every vertex would come after it), else every vertex in sight and tangent when
     entered from the start: :func:`_relax` from the start (no bend there, nothing closed, no
@@ -760,8 +762,7 @@ def _expand_start(st, heap):
         return
     if not made[nv]:
         _make_mask(occ, px, py, masks, made, nv)
-    tmp = st[15]
-    for i in range(_candidates(st, sx, sy, 0xFFFF, masks[nv], tmp)):
+    for i in range(_candidates(st, vbits, sx, sy, 0xFFFF, masks[nv], tmp)):
         n = tmp[i]
         nx, ny = px[n], py[n]
         if not made[n]:
@@ -791,7 +792,7 @@ def _search(sx, sy, gx, gy, edges, budget, occ, rows, cols, vx, vy, pats, tan, o
     closed = np.zeros(nv + 2, np.bool_)
     start, goal = nv, nv + 1
     st = (g, parent, closed, px, py, goal, occ, pats, nv, tables[0], tables[1],
-          shadows[0], shadows[1], runs, vbits, tmp)
+          shadows[0], shadows[1], runs)
     shadows[1][start] = shadows[1][goal] = False  # made when first needed
     g[start] = 0.0
     heap = [(math.hypot(gx - sx, gy - sy), np.int64(start))]
@@ -803,9 +804,9 @@ def _search(sx, sy, gx, gy, edges, budget, occ, rows, cols, vx, vy, pats, tan, o
         if c == goal:
             break
         if c == start:
-            _expand_start(st, heap)
+            _expand_start(st, vbits, tmp, heap)
         else:
-            edges = _expand_vertex(st, c, heap, lists, edges, tmp, budget)
+            edges = _expand_vertex(st, vbits, c, heap, lists, edges, tmp, budget)
     return g[goal], _chain(parent, px, py, goal), edges
 
 
