@@ -223,17 +223,38 @@ def _vertex_table():
 
 
 @njit(cache=True)
+def _inner_patterns():
+    """:func:`_pattern` of a lattice point whose four cells are all in the map, by the code
+    ``q0 + 2 q1 + 4 q2 + 8 q3`` of their blocked flags (cells (a, b), (a - 1, b),
+    (a - 1, b - 1), (a, b - 1), as in :func:`_pattern`): int64 (16,)."""
+    out = np.zeros(16, np.int64)
+    occ = np.zeros((2, 2), np.bool_)
+    for code in range(16):
+        occ[1, 1], occ[1, 0] = code & 1 != 0, code & 2 != 0
+        occ[0, 0], occ[0, 1] = code & 4 != 0, code & 8 != 0
+        out[code] = _pattern(occ, 1, 1)
+    return out
+
+
+@njit(cache=True)
 def _vertices(occ, table):
     """The lattice points whose pattern ``table`` marks as vertices: ``(x, y, pattern)``
-    arrays, row by row."""
+    arrays, row by row.  Points off the map's rim by the four blocked flags of their cells
+    (:func:`_inner_patterns`), the rim by :func:`_pattern`."""
     h, w = occ.shape
+    inner = _inner_patterns()
     xs = np.empty((h + 1) * (w + 1))
     ys = np.empty((h + 1) * (w + 1))
     pats = np.empty((h + 1) * (w + 1), np.int64)
     n = 0
     for b in range(h + 1):
+        rim = b == 0 or b == h
         for a in range(w + 1):
-            pat = _pattern(occ, a, b)
+            if rim or a == 0 or a == w:
+                pat = _pattern(occ, a, b)
+            else:
+                pat = inner[int(occ[b, a]) + 2 * int(occ[b, a - 1])
+                            + 4 * int(occ[b - 1, a - 1]) + 8 * int(occ[b - 1, a])]
             if table[pat]:
                 xs[n], ys[n], pats[n] = a, b, pat
                 n += 1
@@ -492,6 +513,34 @@ def _dir_class(dx, dy):
     return base + 1 if near else base + 3
 
 
+#: :func:`_dir_class` by the signs of dx, dy and |dx| - |dy| (each -1, 0, 1): entry
+#: 9 (sx + 1) + 3 (sy + 1) + (sd + 1); the entries no direction has (the zero vector's
+#: among them) are 0
+_SIGN_CLASS = np.array([11, 10, 9, 0, 0, 8, 5, 6, 7,
+                        12, 0, 0, 0, 0, 0, 4, 0, 0,
+                        13, 14, 15, 0, 0, 0, 3, 2, 1], np.int64)
+
+
+@njit(cache=True, inline="always")
+def _class_of(dx, dy):
+    """:func:`_dir_class` of (dx, dy) != (0, 0) by one table look-up, no branches (it is
+    asked per candidate of a neighbour list)."""
+    ax, ay = abs(dx), abs(dy)
+    return _SIGN_CLASS[9 * (int(dx > 0) - int(dx < 0)) + 3 * (int(dy > 0) - int(dy < 0))
+                       + int(ax > ay) - int(ax < ay) + 13]
+
+
+@njit(cache=True)
+def _class_bits(pats, table):
+    """Per vertex, bit ``cls`` set iff ``table[pats[v], cls]`` (int64, 16 bits)."""
+    bits = np.zeros(pats.shape[0], np.int64)
+    for v in range(pats.shape[0]):
+        for cls in range(16):
+            if table[pats[v], cls]:
+                bits[v] |= 1 << cls
+    return bits
+
+
 @njit(cache=True)
 def _in_cone(pat, ux, uy):
     """Whether the direction u lies in the free cone ``pat`` (a free ray or free quadrant)."""
@@ -528,7 +577,11 @@ def _class_tables():
 
 # ------------------------------------------------------------------------------------ A*
 # st: (g, parent, closed, px, py, goal, occ, pats, nv, tan, out, masks, made, runs)
-# (runs: the tables of :func:`_run_tables`); nodes
+# (runs: the tables of :func:`_run_tables`); the candidate passes also take vbits, the
+# vertices' integer coordinates and class bits ``(ix, iy, outbits, tanbits)`` (see
+# :func:`_class_bits`), and tmp, a scratch of nv ids, apart (every call of a compiled
+# function passes a tuple's members one by one: the hot _relax and _expand_listed get only
+# what they use); nodes
 # 0..nv-1 are the vertices, nv the start, nv + 1 the goal; masks[v] is node v's shadow mask
 # if made[v] (a vertex's is kept across queries, the start's and the goal's are made per
 # query).
@@ -607,38 +660,59 @@ def _on_list(edges, first, count, c):
 
 
 @njit(cache=True)
-def _collect_all(st, c, tmp, lists, edges):
+def _candidates(st, vbits, cx, cy, oc, row, tmp):
+    """The vertices n that pass the parent-free cone tests of the edge from the point
+    (cx, cy) to n (bit ``cls`` of ``oc``: the point may be left in direction class ``cls``;
+    n's tangency bits of ``vbits``, :func:`_class_bits`) and that the point's shadow mask
+    ``row`` (made) does not hide, into ``tmp`` in ascending order; returns their count.
+    The point itself (a vertex at it) is left out.  No branches per vertex: a flag per
+    vertex, the shadow test of :func:`_in_shadow` spelled out (most vertices fail a test)."""
+    nv = st[8]
+    ix, iy, tanbits = vbits[0], vbits[1], vbits[3]
+    cnt = 0
+    for n in range(nv):
+        dx, dy = ix[n] - cx, iy[n] - cy
+        to_n = _class_of(dx, dy)
+        cone = (oc >> to_n) & (tanbits[n] >> ((to_n + 8) & 15)) & 1
+        ax, ay = abs(dx), abs(dy)
+        far = int(max(ax, ay) > SHADOW_REACH)
+        other = int(ax + ay > 0)
+        k = min(int(_diamond(float(dx), float(dy) if other else 1.0) * _BIN_SCALE), _BINS - 1)
+        dark = (row[k >> 6] >> np.uint64(k & 63)) & np.uint64(1)
+        tmp[cnt] = n
+        cnt += cone & (1 - (far & int(dark))) & other
+    return cnt
+
+
+@njit(cache=True)
+def _collect_all(st, vbits, c, tmp, lists, edges):
     """Vertex c's neighbour list into ``tmp`` (ascending ids; returns its length): the
     vertices n for which some back-direction at c makes the bend towards n taut (``out``),
     n is tangent when entered from c (``tan``, :func:`_tangent`) and the segment is in
-    sight.  Sight is symmetric: when n's list is made and the reverse edge passes the same
-    cone tests, c is in sight iff it is on that list (no second walk)."""
-    px, py, occ, pats, tan, out, nv = st[3], st[4], st[6], st[7], st[9], st[10], st[8]
-    masks, made = st[11], st[12]
+    sight (:func:`_candidates`, then n's shadow mask and the walk).  Sight is symmetric:
+    when n's list is made and the reverse edge passes the same cone tests, c is in sight
+    iff it is on that list (no second walk)."""
+    px, py, occ = st[3], st[4], st[6]
+    masks, made, runs = st[11], st[12], st[13]
+    ix, iy, outbits, tanbits = vbits
     first, count = lists[0], lists[1]
-    cx, cy, pc = px[c], py[c], pats[c]
+    cx, cy, tc = ix[c], iy[c], tanbits[c]
     if not made[c]:
         _make_mask(occ, px, py, masks, made, c)
     cnt = 0
-    for n in range(nv):
-        if n == c:
-            continue
-        nx, ny = px[n], py[n]
-        to_n = _dir_class(nx - cx, ny - cy)
-        if not out[pc, to_n]:
-            continue
-        to_c = (to_n + 8) & 15  # the opposite direction's class
-        if not tan[pats[n], to_c]:
-            continue
-        if first[n] >= 0 and out[pats[n], to_c] and tan[pc, to_n]:
+    for i in range(_candidates(st, vbits, cx, cy, outbits[c], masks[c], tmp)):
+        n = tmp[i]
+        dx, dy = ix[n] - cx, iy[n] - cy
+        to_n = _class_of(dx, dy)
+        if first[n] >= 0 and (outbits[n] >> ((to_n + 8) & 15)) & (tc >> to_n) & 1:
             seen = _on_list(edges, first[n], count[n], c)
         else:
             if not made[n]:
                 _make_mask(occ, px, py, masks, made, n)
-            seen = not (_in_shadow(masks, c, nx - cx, ny - cy)
-                        or _in_shadow(masks, n, cx - nx, cy - ny)) \
-                and _sight(occ, st[13], cx, cy, nx, ny)
-        if seen:
+            seen = not _in_shadow(masks, n, -dx, -dy) and (
+                _los_runs(runs[0], runs[1], cx, cy, ix[n], iy[n]) if dx != 0 and dy != 0
+                else _los(occ, px[c], py[c], px[n], py[n]))
+        if seen:  # cnt <= i: in place
             tmp[cnt] = n
             cnt += 1
     return cnt
@@ -652,7 +726,7 @@ def _grown(edges, need, budget):
 
 
 @njit(cache=True)
-def _expand_vertex(st, c, heap, lists, edges, tmp, budget):
+def _expand_vertex(st, vbits, c, heap, lists, edges, tmp, budget):
     """Expand vertex c over its neighbour list, made on its first expansion (of any query)
     unless the store would pass ``budget`` entries; returns the (maybe grown) store."""
     first, count, used = lists
@@ -661,7 +735,7 @@ def _expand_vertex(st, c, heap, lists, edges, tmp, budget):
         _make_mask(st[6], px, py, st[11], st[12], goal)
     _relax(st, c, goal, px[goal], py[goal], heap)
     if first[c] < 0:
-        cnt = _collect_all(st, c, tmp, lists, edges)
+        cnt = _collect_all(st, vbits, c, tmp, lists, edges)
         o = used[0]
         if o + cnt > budget:  # the store is full: use the list once, do not keep it
             _expand_listed(st, c, tmp, 0, cnt, heap)
@@ -675,13 +749,12 @@ def _expand_vertex(st, c, heap, lists, edges, tmp, budget):
 
 
 @njit(cache=True)
-def _expand_start(st, heap):
+def _expand_start(st, vbits, tmp, heap):
     """The goal if in sight (then the straight segment is the answer and nothing else is
     pushed: every vertex would come after it), else every vertex in sight and tangent when
     entered from the start: :func:`_relax` from the start (no bend there, nothing closed, no
-    bound yet), its tangency test by table, unrolled."""
-    g, parent, px, py, goal, occ, pats, nv, tan = (
-        st[0], st[1], st[3], st[4], st[5], st[6], st[7], st[8], st[9])
+    bound yet), its tangency and the start's shadow by :func:`_candidates`, unrolled."""
+    g, parent, px, py, goal, occ, nv = st[0], st[1], st[3], st[4], st[5], st[6], st[8]
     masks, made = st[11], st[12]
     sx, sy, gx, gy = px[nv], py[nv], px[goal], py[goal]
     if _sight(occ, st[13], sx, sy, gx, gy):
@@ -689,16 +762,12 @@ def _expand_start(st, heap):
         return
     if not made[nv]:
         _make_mask(occ, px, py, masks, made, nv)
-    for n in range(nv):
+    for i in range(_candidates(st, vbits, sx, sy, 0xFFFF, masks[nv], tmp)):
+        n = tmp[i]
         nx, ny = px[n], py[n]
-        if sx == nx and sy == ny:
-            continue
-        if not tan[pats[n], _dir_class(sx - nx, sy - ny)]:
-            continue
         if not made[n]:
             _make_mask(occ, px, py, masks, made, n)
-        if _in_shadow(masks, nv, nx - sx, ny - sy) or _in_shadow(masks, n, sx - nx, sy - ny) \
-                or not _sight(occ, st[13], sx, sy, nx, ny):
+        if _in_shadow(masks, n, sx - nx, sy - ny) or not _sight(occ, st[13], sx, sy, nx, ny):
             continue
         nd = g[nv] + math.hypot(nx - sx, ny - sy)
         g[n] = nd
@@ -707,8 +776,14 @@ def _expand_start(st, heap):
 
 
 @njit(cache=True)
-def _search(occ, runs, vx, vy, pats, tables, sx, sy, gx, gy, lists, edges, tmp, budget,
-            shadows):
+def _search(sx, sy, gx, gy, edges, budget, occ, rows, cols, vx, vy, pats, tan, out, first,
+            count, used, tmp, masks, made, ix, iy, outbits, tanbits):
+    """A* from (sx, sy) to (gx, gy) (cell coordinates of the walled map ``occ``): the
+    length, the path's cells ``(K, 2)`` (see :func:`_chain`) and the (maybe grown) store
+    of neighbour lists.  The per-query values first, then the per-map arrays (flat:
+    :attr:`ExactReference._kernel_arrays`)."""
+    runs, lists, shadows = (rows, cols), (first, count, used), (masks, made)
+    vbits, tables = (ix, iy, outbits, tanbits), (tan, out)
     nv = vx.shape[0]
     px = np.concatenate((vx, np.array([sx, gx])))
     py = np.concatenate((vy, np.array([sy, gy])))
@@ -729,9 +804,9 @@ def _search(occ, runs, vx, vy, pats, tables, sx, sy, gx, gy, lists, edges, tmp, 
         if c == goal:
             break
         if c == start:
-            _expand_start(st, heap)
+            _expand_start(st, vbits, tmp, heap)
         else:
-            edges = _expand_vertex(st, c, heap, lists, edges, tmp, budget)
+            edges = _expand_vertex(st, vbits, c, heap, lists, edges, tmp, budget)
     return g[goal], _chain(parent, px, py, goal), edges
 
 
@@ -793,6 +868,9 @@ class ExactReference:
         self._walled = np.pad(self.occupied, 1, constant_values=True)
         self._vx, self._vy, self._pats = _vertices(self._walled, _table())
         self._runs = _run_tables(self._walled)
+        tan, out = _class_table()
+        self._vbits = (self._vx.astype(np.int64), self._vy.astype(np.int64),
+                       _class_bits(self._pats, out), _class_bits(self._pats, tan))
         self._discs: dict[float, DiscReference] = {}
         # Each vertex's neighbour list (the vertices in sight and tangent at both ends), made
         # on its first expansion and kept for every later query: entries first[v] ..
@@ -811,6 +889,10 @@ class ExactReference:
         self._shadows = (np.zeros((nv + 2, SHADOW_WORDS), np.uint64),
                          np.zeros(nv + 2, np.bool_))
         self._lock = threading.Lock()
+        # the kernel's per-map array arguments, in its order
+        self._kernel_arrays: tuple[np.ndarray, ...] = (
+            self._walled, *self._runs, self._vx, self._vy, self._pats, tan, out,
+            *self._lists, self._tmp, *self._shadows, *self._vbits)
 
     def __getstate__(self) -> dict:
         state = self.__dict__.copy()
@@ -889,10 +971,8 @@ class ExactReference:
     def _search(self, sx: float, sy: float, gx: float, gy: float) -> ExactPath:
         with self._lock:
             length, cells, self._edges = _search(
-                self._walled, self._runs, self._vx, self._vy, self._pats, _class_table(),
-                sx + 1.0, sy + 1.0, gx + 1.0, gy + 1.0,
-                self._lists, self._edges, self._tmp, EDGES_KEPT, self._shadows,
-            )
+                sx + 1.0, sy + 1.0, gx + 1.0, gy + 1.0, self._edges, EDGES_KEPT,
+                *self._kernel_arrays)
         if not math.isfinite(length):
             return ExactPath(math.inf, np.zeros((0, 2)))
         points = self.origin + (cells - 1.5) * self.cell
