@@ -8,10 +8,13 @@ import numpy as np
 import pytest
 import shapely
 
+from prfplan.curve.bcprf import join_samples
+from prfplan.curve.bezier import trusted_curve
 from prfplan.errors import InputError
 from prfplan.grid.inflate import grid_from_occupancy_map
 from prfplan.planner import plan
 from prfplan.planner.options import PlanOptions
+from prfplan.planner.relax import _Samples
 from prfplan.world.maps import load_movingai_map, load_movingai_scen
 from prfplan.world.scenario import Robot
 
@@ -413,37 +416,9 @@ def test_batch_certification_gives_the_same_smooth_plans(monkeypatch):
         assert np.array_equal(np.asarray(a.curve), np.asarray(b.curve))
 
 
-@needs_maps
-def test_piece_curvature_is_the_max_of_piece_curvatures():
-    """fit_route's compiled curvature of the cubic pieces (SmoothCurve.cubics) is the
-    maximum of bcprf.piece_curvatures over all the pieces, bit for bit."""
-    import prfplan.planner.relax as relax
-    from prfplan import jit
-    from prfplan.curve.bcprf import piece_curvatures
-    from prfplan.curve.smooth import smooth_route
-
-    jit.use_compiled()
-    routes = [np.array([[0.0, 0.0], [3.0, 0.0], [3.0, 2.0], [7.0, 5.0], [9.0, 5.5]]),
-              np.array([[0.0, 0.0], [5.0, 0.0]]),
-              np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0]])]
-    for route in routes:
-        curve = smooth_route(route, lambda piece: (True, 1.0), min_turn_radius=0.5,
-                             slack=0.01)
-        cubic = [p.control for p in curve.pieces if p.degree == 3]
-        assert len(cubic) == len(curve.cubics)
-        for a, b in zip(cubic, curve.cubics, strict=True):
-            assert np.array_equal(a, b)
-        assert relax._piece_curvature(curve) == max(piece_curvatures(curve.pieces),
-                                                    default=0.0)
-
-
 def test_samples_join_a_batch_at_once_or_piece_by_piece():
     """relax._Samples.joined: the last batch's rows with each join point dropped, or the
     per-piece samples by control points, both join_samples of the pieces' samples."""
-    from prfplan.curve.bcprf import join_samples
-    from prfplan.curve.bezier import trusted_curve
-    from prfplan.planner.relax import _Samples
-
     rng = np.random.default_rng(3)
     controls = [rng.random((k, 2)) for k in (2, 4, 4, 2)]
     points = rng.random((17, 2))

@@ -10,12 +10,15 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from shapely.geometry import LineString, Point, box
 
+from prfplan import jit
+from prfplan.curve.bcprf import piece_curvatures
 from prfplan.curve.bezier import BezierCurve
 from prfplan.curve.smooth import (
     PieceControls,
     SmoothCurve,
     blend_controls,
     blend_factors,
+    max_piece_curvature,
     smooth_route,
     tabulated_blend_factors,
 )
@@ -562,3 +565,26 @@ def test_inserted_is_numpys_insert():
             want, got = np.insert(a, i, value, axis=0), _inserted(a, i, value)
             assert got.dtype == want.dtype and got.shape == want.shape
             assert np.array_equal(got, want)
+
+
+@pytest.mark.parametrize("compiled", [False, True])
+def test_max_piece_curvature_is_the_max_of_piece_curvatures(monkeypatch, compiled):
+    """max_piece_curvature (compiled: one call over SmoothCurve.cubics) is the maximum of
+    bcprf.piece_curvatures over all the pieces, bit for bit; cubics are the cubic pieces'
+    control points in travel order."""
+    if compiled:
+        jit.use_compiled()
+    else:
+        monkeypatch.setattr(jit, "_compiled_in_use", False)
+    routes = [np.array([[0.0, 0.0], [3.0, 0.0], [3.0, 2.0], [7.0, 5.0], [9.0, 5.5]]),
+              np.array([[0.0, 0.0], [5.0, 0.0]]),
+              np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0]])]
+    for route in routes:
+        curve = smooth_route(route, always, min_turn_radius=0.5, slack=0.01)
+        cubic = [p.control for p in curve.pieces if p.degree == 3]
+        assert len(cubic) == len(curve.cubics)
+        for a, b in zip(cubic, curve.cubics, strict=True):
+            assert np.array_equal(a, b)
+        want = max(piece_curvatures(curve.pieces), default=0.0)
+        assert max_piece_curvature(curve) == want
+        assert (want > 0.0) == bool(cubic)

@@ -47,8 +47,12 @@ from functools import cache, partial
 
 import numpy as np
 
+from prfplan import jit
 from prfplan.curve import _layout_kernel as _kernel
 from prfplan.curve._push_kernel import unit_push
+from prfplan.curve.bcprf import piece_curvatures
+from prfplan.curve.bezier import _GL_W as _PIECE_GL_W
+from prfplan.curve.bezier import _GL_X as _PIECE_GL_X
 from prfplan.curve.bezier import BezierCurve, trusted_curve
 from prfplan.errors import InputError, non_negative_metres, require
 from prfplan.jit import SMALL_WORK, kernel_for
@@ -64,6 +68,7 @@ __all__ = [
     "blend_factors",
     "tabulated_blend_factors",
     "blend_controls",
+    "max_piece_curvature",
     "smooth_route",
 ]
 
@@ -131,6 +136,15 @@ class SmoothCurve:
     blend_sizes: np.ndarray
     repairs: int = 0
     cubics: np.ndarray = field(default_factory=lambda: np.zeros((0, 4, 2)), repr=False)
+
+
+def max_piece_curvature(curve: SmoothCurve) -> float:
+    """``max(piece_curvatures(curve.pieces), default=0.0)`` (1/m): once numba is set up,
+    one compiled call over the cubic pieces (:func:`_layout_kernel.gauss_curvature`, the
+    same numbers; a straight piece counts 0)."""
+    if not jit._compiled_in_use:
+        return max(piece_curvatures(curve.pieces), default=0.0)
+    return float(_kernel.gauss_curvature(curve.cubics, _PIECE_GL_X, _PIECE_GL_W))
 
 
 # --------------------------------------------------------------------------- the spiral

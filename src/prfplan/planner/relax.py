@@ -46,13 +46,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from prfplan.curve._layout_kernel import gauss_curvature
-from prfplan.curve.bcprf import _compiled, certify_piece, join_samples, piece_curvatures
-from prfplan.curve.bezier import _GL_W, _GL_X, BezierCurve, trusted_curve
+from prfplan.curve.bcprf import certify_piece, join_samples
+from prfplan.curve.bezier import BezierCurve, trusted_curve
 from prfplan.curve.collision import Checker
 from prfplan.curve.fused import certify_rows_occupancy
 from prfplan.curve.occupancy import OccupancyChecker
-from prfplan.curve.smooth import Certify, CertifyBatch, SmoothCurve, smooth_route
+from prfplan.curve.smooth import Certify, CertifyBatch, max_piece_curvature, smooth_route
 from prfplan.errors import InputError
 from prfplan.grid.cache import GridCache
 from prfplan.grid.exact import ExactPath, ExactReference
@@ -587,18 +586,9 @@ def fit_route(world: PlanningWorld, route: np.ndarray, tolerance: float, spacing
     if joined is None:
         # no layout settled: the route itself came back, never certified
         return _FAILED
-    kappa = _piece_curvature(curve)
+    kappa = max_piece_curvature(curve)
     return SmoothFit(curve.pieces, joined, curve.ok, curve.min_clearance,
                      curve.length, max(curve.max_curvature, kappa), curve.radius_met)
-
-
-def _piece_curvature(curve: SmoothCurve) -> float:
-    """``max(piece_curvatures(curve.pieces), default=0.0)`` (1/m): once numba is set up,
-    one compiled call over the cubic pieces (:func:`_layout_kernel.gauss_curvature`, the
-    same numbers; a straight piece counts 0)."""
-    if not _compiled():
-        return max(piece_curvatures(curve.pieces), default=0.0)
-    return float(gauss_curvature(curve.cubics, _GL_X, _GL_W))
 
 
 def join_fits(fits: list[SmoothFit]) -> SmoothFit:
