@@ -827,13 +827,8 @@ def _curve_fit(controls: np.ndarray, bounds: list[int], points: np.ndarray, cuts
                         for a, b in zip(bounds[:-1], bounds[1:], strict=True)])
         samples = tuple([points[a:b] for a, b in zip(cuts[:-1], cuts[1:], strict=True)])
     polyline = tuple([k for k, used in enumerate(fallback) if used])
-    # CurveFit's fields set as its generated __init__ sets them (it checks nothing): a
-    # frozen dataclass's __init__ costs a few microseconds per fit
-    fit = object.__new__(CurveFit)
-    fit.__dict__.update(pieces=curves, ok=all(oks), min_clearance=float(min(clearances)),
-                        polyline_pieces=polyline, samples=samples, kind="bezier",
-                        shapes=tuple(zip(lengths, kappas, strict=True)))
-    return fit
+    return CurveFit(curves, all(oks), float(min(clearances)), polyline, samples,
+                    shapes=tuple(zip(lengths, kappas, strict=True)))
 
 
 #: How many whole curves that unsplit fits did not certify are remembered.
