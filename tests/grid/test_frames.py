@@ -75,17 +75,3 @@ def test_lattice_of_a_frozen_grid_is_the_validated_lattice():
             assert a.dtype == np.bool_ and a.shape == b.shape and np.array_equal(a, b)
             assert a.flags.c_contiguous and not a.flags.writeable
         assert np.array_equal(got.fault, frame.local_field(grid.fault))
-
-
-def test_lattice_of_views_of_a_wrong_shape_raises_as_the_constructor():
-    """``Lattice._of_grid_views`` checks the shapes (the constructor raises the error)."""
-    import pytest
-
-    from prfplan.errors import InputError
-
-    ok = (np.zeros((3, 4), bool), np.zeros((3, 3), bool), np.zeros((2, 4), bool))
-    assert Lattice._of_grid_views(3, 2, *ok).fault.shape == (3, 4)
-    with pytest.raises(InputError, match="fault"):
-        Lattice._of_grid_views(3, 2, np.zeros((3, 3), bool), *ok[1:])
-    with pytest.raises(InputError, match="blocked_up"):
-        Lattice._of_grid_views(3, 2, *ok[:2], np.zeros((3, 4), bool))

@@ -74,9 +74,8 @@ class Frame:
         # stored at the smaller column: the same slice shortened by one at its far end.
         edge_cols = _edge_axis(self.start[0], self.goal[0])
         edge_rows = _edge_axis(self.start[1], self.goal[1])
-        return Lattice._of_grid_views(self.m, self.n, grid.fault[rows, cols],
-                                      grid.blocked_right[rows, edge_cols],
-                                      grid.blocked_up[edge_rows, cols])
+        return Lattice(self.m, self.n, grid.fault[rows, cols],
+                       grid.blocked_right[rows, edge_cols], grid.blocked_up[edge_rows, cols])
 
 
 def _axis(a: int, b: int) -> slice:

@@ -47,17 +47,6 @@ def _frozen_bool(array, name: str, shape: tuple[int, int]) -> np.ndarray:
     return a
 
 
-def _frozen_view(a: np.ndarray) -> np.ndarray:
-    """:func:`_frozen_bool` of a view of a frozen bool array of the right shape (the same
-    array when C-contiguous and read-only, else a frozen C-contiguous copy)."""
-    flags = a.flags
-    if flags.c_contiguous and not flags.writeable:
-        return a
-    a = a.copy()
-    a.setflags(write=False)
-    return a
-
-
 @dataclass(frozen=True, eq=False)
 class Lattice:
     """The combinatorial Up/Right problem: ``m`` Right and ``n`` Up moves from (0,0) to (m,n).
@@ -80,22 +69,6 @@ class Lattice:
             m=m, n=n, fault=_frozen_bool(fault, "fault", (n + 1, m + 1)),
             blocked_right=_frozen_bool(blocked_right, "blocked_right", (n + 1, m)),
             blocked_up=_frozen_bool(blocked_up, "blocked_up", (n, m + 1)))
-
-    @classmethod
-    def _of_grid_views(cls, m: int, n: int, fault: np.ndarray, blocked_right: np.ndarray,
-                       blocked_up: np.ndarray) -> Lattice:
-        """The lattice of a grid's sub-box: ``m``, ``n`` Python ints >= 0 and views of a
-        :class:`Grid`'s frozen bool arrays (already valid: only their shapes are checked,
-        by the constructor when one is wrong), each frozen as the constructor freezes it
-        (kept when C-contiguous, else copied)."""
-        if (fault.shape != (n + 1, m + 1) or blocked_right.shape != (n + 1, m)
-                or blocked_up.shape != (n, m + 1)):
-            return cls(m, n, fault, blocked_right, blocked_up)  # raises the shape's error
-        lattice = object.__new__(cls)
-        lattice.__dict__.update(m=m, n=n, fault=_frozen_view(fault),
-                                blocked_right=_frozen_view(blocked_right),
-                                blocked_up=_frozen_view(blocked_up))
-        return lattice
 
     @classmethod
     def free(cls, m: int, n: int) -> Lattice:
