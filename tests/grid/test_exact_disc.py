@@ -60,22 +60,40 @@ def _brute_force(occ: np.ndarray, r: float, start, goal) -> float:
     return float(dijkstra(graph, directed=False, indices=0)[1])
 
 
-CASES = [  # (seed, radius cells)
+def _free_point(rng: np.random.Generator, region, r: float, w: int, h: int):
+    """A random point of the map at least r from the blocked region (or the last tried)."""
+    for _ in range(200):
+        p = tuple(float(c) for c in rng.uniform((-0.5, -0.5), (w - 0.5, h - 0.5)))
+        if Point(p).distance(region) >= r:
+            break
+    return p
+
+
+CASES = [  # (seed, radius cells); the larger radii merge the grown squares
     (1, 0.1), (2, 0.3), (3, 0.45), (4, 0.3), (5, 0.2), (6, 0.4),
+    (7, 0.55), (8, 0.7), (9, 1.05), (10, 1.6), (12, 2.2),
 ]
+# Radii of exactly half a whole number of cells are avoided: gaps of exactly 2r between
+# squares are then common, which the exact reference passes (touching) and the brute force,
+# whose sampled arcs lie a little outside r, cannot.
 
 
 @pytest.mark.parametrize(("seed", "r"), CASES)
 def test_disc_reference_equals_brute_force_on_random_maps(seed: int, r: float):
     rng = np.random.default_rng(seed)
-    occ = rng.random((6, 7)) < 0.25
+    grow = 2 * math.ceil(r - 0.5)  # larger maps for larger discs, to leave room for them
+    occ = rng.random((6 + grow, 7 + grow)) < (0.25 if r < 0.5 else 0.15 if r < 1.5 else 0.07)
     free = np.argwhere(~occ)
     ref = DiscReference(occ, 1.0, (0.0, 0.0), r)
     region = _blocked(occ)
     checked = 0
-    for _ in range(12):
-        (sj, si), (gj, gi) = free[rng.choice(len(free), 2, replace=False)]
-        s, g = (float(si), float(sj)), (float(gi), float(gj))
+    h, w = occ.shape
+    for _ in range(12 if r < 0.5 else 4):  # the brute force is slow on the larger maps
+        if r < 0.5:  # cell centres
+            (sj, si), (gj, gi) = free[rng.choice(len(free), 2, replace=False)]
+            s, g = (float(si), float(sj)), (float(gi), float(gj))
+        else:  # free points anywhere: few cell centres keep r >= 1/2 from every square
+            s, g = (_free_point(rng, region, r, w, h) for _ in range(2))
         if Point(s).distance(region) < r or Point(g).distance(region) < r:
             continue
         exact = ref.path(s, g)
@@ -125,10 +143,53 @@ def test_metric_maps_scale_with_cell_and_origin():
     assert np.allclose(metric.points, (-2.0, 1.0) + 0.05 * unit.points, atol=1e-12)
 
 
-@pytest.mark.parametrize("radius", [0.0, 0.5, -0.1, math.nan])
-def test_radius_outside_half_a_cell_is_refused(radius: float):
+@pytest.mark.parametrize("radius", [0.0, -0.1, math.nan, math.inf, -math.inf])
+def test_bad_radii_are_refused(radius: float):
     with pytest.raises(InputError, match="radius"):
         DiscReference(np.zeros((3, 3), bool), 1.0, (0.0, 0.0), radius)
+
+
+def test_a_radius_larger_than_the_map_is_accepted_and_unreachable():
+    ref = DiscReference(np.zeros((3, 4), bool), 1.0, (0.0, 0.0), 2.5)
+    assert not ref.path((1.0, 1.0), (2.0, 1.0)).found
+    # 1.5 cells fit a 3 x 4 map only along its middle line, touching both walls
+    assert DiscReference(np.zeros((3, 4), bool), 1.0, (0.0, 0.0), 1.5).path(
+        (1.0, 1.0), (2.0, 1.0)).length == pytest.approx(1.0, rel=1e-12)
+
+
+def test_points_far_outside_the_map_are_unreachable():
+    ref = DiscReference(np.zeros((3, 4), bool), 1.0, (0.0, 0.0), 0.2)
+    assert not ref.path((-5.0, 1.0), (-5.0, 2.0)).found
+    assert not ref.path((1.0, 1.0), (1.0, 9.0)).found
+
+
+def test_merged_squares_close_a_gap_of_one_cell():
+    occ = np.zeros((9, 7), bool)
+    occ[2:4, 3] = occ[5:7, 3] = True  # a one-cell gap at y = 4, two-cell passages at the rims
+    s, g = (1.0, 4.0), (5.0, 4.0)
+    assert DiscReference(occ, 1.0, (0.0, 0.0), 0.45).path(s, g).length == pytest.approx(4.0)
+    p = DiscReference(occ, 1.0, (0.0, 0.0), 0.6).path(s, g)  # 1.2 m: around, by a rim
+    brute = _brute_force(occ, 0.6, s, g)
+    assert p.length <= brute + 1e-9 and brute <= p.length * (1 + 2e-3)
+    assert p.length > 8.0
+    assert LineString(p.points).distance(_blocked(occ)) >= 0.6 * (1 - 1e-6) - 0.6 * (
+        1 - math.cos(0.25 * math.pi / ARC_POINTS))
+
+
+def test_an_arc_partly_covered_by_another_square_is_not_travelled(monkeypatch):
+    import prfplan.grid.exact_disc as exact_disc
+
+    occ = np.zeros((12, 12), bool)
+    occ[4, 6] = True  # its upper left corner (5.5, 4.5) has the arc from 90 to 180 degrees,
+    occ[7, 3] = True  # whose middle this square covers at r = 1.7 (not its ends)
+    s, g = (3.5, 2.0), (9.0, 6.5)
+    exact = DiscReference(occ, 1.0, (0.0, 0.0), 1.7).path(s, g)
+    brute = _brute_force(occ, 1.7, s, g)
+    assert exact.length <= brute + 1e-9 and brute <= exact.length * (1 + 2e-3)
+    # with every quarter arc taken as free (as below half a cell) the covered arc is used
+    monkeypatch.setattr(exact_disc, "FREE_ARC_CELLS", math.inf)
+    cut = DiscReference(occ, 1.0, (0.0, 0.0), 1.7).path(s, g)
+    assert cut.length < exact.length - 0.05
 
 
 @pytest.mark.parametrize("block", [7, 40])  # one row of pairs per block, or several

@@ -54,8 +54,8 @@ class PlanSettings:
     ``radius``: robot radius + margin (m) for rows without their own (``None``: a point
     robot); ``objective`` / ``curve`` / ``legs`` / ``method``: the :func:`prfplan.plan`
     options of the same names; ``exact_max_cells``: compute the exact Euclidean optimum
-    (:class:`prfplan.grid.exact.ExactReference`; for a robot radius below half a cell the
-    disc's, :mod:`prfplan.grid.exact_disc`) on maps of at most this many cells (0: never).
+    (:class:`prfplan.grid.exact.ExactReference`; for a robot radius > 0 the disc's,
+    :mod:`prfplan.grid.exact_disc`) on maps of at most this many cells (0: never).
     """
 
     radius: float | None = None
@@ -184,11 +184,9 @@ def _row(q: Query, radius: float | None, worker: str) -> dict[str, Any]:
 
 def _exact_length(entry: _LoadedMap, q: Query, radius: float | None,
                   settings: PlanSettings) -> float | None:
-    from prfplan.grid.exact_disc import MAX_RADIUS_CELLS
-
     r = float(radius or 0.0)
-    if entry.occupied.size > settings.exact_max_cells or r >= MAX_RADIUS_CELLS * entry.grid.cell:
-        return None  # a disc's exact optimum is known below half a cell
+    if entry.occupied.size > settings.exact_max_cells:
+        return None
     if entry.exact is None:
         from prfplan.grid.exact import ExactReference
 

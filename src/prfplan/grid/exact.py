@@ -28,8 +28,8 @@ vertices, the same walk runs in integer arithmetic from both ends at once, meeti
 middle).  Internally coordinates are in cells
 with the map's lower-left corner at ``(0, 0)``.  :class:`ExactReference` precomputes the
 per-map data once and grows its neighbour lists over queries (at most :data:`EDGES_KEPT`
-entries); ``exact_shortest_path`` is a thin wrapper.  A disc robot of radius below
-half a cell is answered by :mod:`prfplan.grid.exact_disc` (the tangent graph of the corner
+entries); ``exact_shortest_path`` is a thin wrapper.  A disc robot of any radius
+> 0 is answered by :mod:`prfplan.grid.exact_disc` (the tangent graph of the corner
 circles).
 """
 
@@ -905,7 +905,7 @@ class ExactReference:
 
     def disc(self, radius: float) -> DiscReference:
         """The :class:`~prfplan.grid.exact_disc.DiscReference` of this map for ``radius``
-        (m, in ``(0, cell / 2)``), built on first use and kept."""
+        (m, finite and > 0), built on first use and kept."""
         found = self._discs.get(radius)
         if found is None:
             found = DiscReference(self.occupied, self.cell,
@@ -943,7 +943,7 @@ class ExactReference:
 
     def path(self, start, goal, *, radius: float = 0.0) -> ExactPath:
         """Shortest path from world ``start`` to ``goal`` (m); see the module docstring.
-        ``radius`` (m) in ``(0, cell / 2)``: a disc robot's centre path instead
+        ``radius`` (m) > 0: a disc robot's centre path instead
         (:class:`prfplan.grid.exact_disc.DiscReference`, built once per radius)."""
         if radius != 0:
             return self.disc(radius).path(start, goal)

@@ -2,23 +2,29 @@
 
 What.  The same world as :mod:`prfplan.grid.exact` (``occupied[row = y, col = x]`` blocked
 cells, closed squares of side ``cell`` m, everything outside the map rectangle blocked), and a
-disc robot of radius ``radius`` (m) with ``0 < radius < cell / 2``: its centre must keep a
-distance of at least ``radius`` from every blocked square and from the outside.  Such a centre
-path is a chain of straight segments and circular arcs of radius ``radius`` around the convex
-corners of the blocked region (a lattice point with exactly one blocked cell among the four
-around it; the arc lies in the diagonally opposite quadrant, inside a free cell).
+disc robot of any radius ``radius > 0`` (m): its centre must keep a distance of at least
+``radius`` from every blocked square and from the outside.  Such a centre path is a chain of
+straight segments and circular arcs of radius ``radius`` around the convex corners of the
+blocked region (a lattice point with exactly one blocked cell among the four around it; the
+arc lies in the diagonally opposite quadrant): a taut path only wraps convex parts of the
+grown region, and those are parts of these quarter arcs (the other lattice points, such as a
+checkerboard's corners, give concave notches, never wrapped).
 
 Method.  The tangent graph: nodes are start, goal and the tangent points on those corner arcs;
 edges are the straight tangents (start / goal to a circle, and the four common tangents of two
-circles) whose both ends lie on the arcs and whose segment keeps the clearance (a compiled
-walk over the cells near the segment, exact segment-to-square distances), and the arcs between
-consecutive nodes on one corner circle.  Every graph path is a feasible centre path and the
-shortest centre path is one of them, so Dijkstra (scipy) gives the optimum.  Below half a
-cell an arc cannot come nearer than ``radius`` to any square but its own, which is why larger
-radii are refused (the grown squares then merge and arcs can be cut).  Clearances are checked
-with a relative tolerance of :data:`CLEARANCE_RTOL` (tangent segments touch the grown squares).
-The circle-to-circle tangents are built once per map (:class:`DiscReference`); at most
-:data:`MAX_CIRCLES` corners are accepted, since the build is quadratic in them.
+circles) whose both ends lie on the arcs and whose segment, ends included, keeps the clearance
+from every square (a compiled walk over the cells within ``floor(r) + 1`` cells of the
+segment, exact segment-to-square distances), and the arcs between consecutive nodes on one
+corner circle.  Below half a cell a quarter arc cannot come nearer than ``radius`` to any
+square but its own, so every such arc piece is an edge (:data:`FREE_ARC_CELLS`); from half a
+cell on the grown squares merge and an arc piece is an edge only if it keeps the clearance
+from every square (exact arc-to-square distances: :func:`_arc_box_distance`).  Every graph
+path is then a feasible centre path and the shortest centre path is one of them, so Dijkstra
+(scipy) gives the optimum; a radius too large for the map gives unreachable ends (inf).
+Clearances are checked with a relative tolerance of :data:`CLEARANCE_RTOL` (tangent segments
+touch the grown squares).  The circle-to-circle tangents are built once per map
+(:class:`DiscReference`); at most :data:`MAX_CIRCLES` corners are accepted, since the build is
+quadratic in them.
 """
 
 from __future__ import annotations
@@ -32,12 +38,12 @@ from numba import njit
 from prfplan.errors import InputError, require
 from prfplan.grid.exact_path import ExactPath, checked_map, world_point
 
-__all__ = ["CLEARANCE_RTOL", "MAX_CIRCLES", "MAX_RADIUS_CELLS", "DiscReference"]
+__all__ = ["CLEARANCE_RTOL", "FREE_ARC_CELLS", "MAX_CIRCLES", "DiscReference"]
 
 #: Relative slack of the clearance test (a tangent touches a grown square exactly).
 CLEARANCE_RTOL = 1e-9
-#: Radii (cells) below which a disc's optimum is known exactly (module docstring).
-MAX_RADIUS_CELLS = 0.5
+#: Radii (cells) below which every quarter arc is free (no arc is checked; module docstring).
+FREE_ARC_CELLS = 0.5
 #: Corner circles accepted per map (the circle-to-circle tangents are quadratic in them).
 MAX_CIRCLES = 2000
 #: Circle pairs whose tangents are built at a time (bounds the build's memory).
@@ -85,21 +91,25 @@ def _box_distance(ax, ay, bx, by, x0, y0):  # pragma: no cover - compiled
 
 @njit(cache=True, nogil=True)
 def _clear(occ, ax, ay, bx, by, r):  # pragma: no cover - compiled
-    """Does segment a-b (cell coordinates of the padded map) keep distance >= r (< 1) from
-    every blocked cell?  Walks the cells within one cell of the segment, column by column
-    (or row by row, along its longer axis)."""
+    """Does segment a-b (cell coordinates of the padded map) keep distance >= r from every
+    blocked cell?  Walks the cells within ``k = floor(r) + 1`` cells of the segment (one cell
+    for r < 1), column by column (or row by row, along its longer axis): a cell within r of
+    the segment lies within k columns of its x range, and within k rows of its y range over
+    those columns."""
     h, w = occ.shape
+    k = int(math.floor(r)) + 1
+    fk = float(k)
     steep = abs(by - ay) > abs(bx - ax)
     if steep:  # walk rows: swap the axes
         ax, ay, bx, by = ay, ax, by, bx
     if ax > bx:
         ax, ay, bx, by = bx, by, ax, ay
     slope = (by - ay) / (bx - ax) if bx > ax else 0.0
-    for i in range(int(math.floor(ax)) - 1, int(math.floor(bx)) + 2):
-        xa = min(max(float(i) - 1.0, ax), bx)
-        xb = min(max(float(i) + 2.0, ax), bx)
+    for i in range(int(math.floor(ax)) - k, int(math.floor(bx)) + k + 1):
+        xa = min(max(float(i) - fk, ax), bx)
+        xb = min(max(float(i) + 1.0 + fk, ax), bx)
         ya, yb = ay + slope * (xa - ax), ay + slope * (xb - ax)
-        for j in range(int(math.floor(min(ya, yb))) - 1, int(math.floor(max(ya, yb))) + 2):
+        for j in range(int(math.floor(min(ya, yb))) - k, int(math.floor(max(ya, yb))) + k + 1):
             row, col = (i, j) if steep else (j, i)
             if 0 <= row < h and 0 <= col < w and occ[row, col]:
                 x0, y0 = (float(j), float(i)) if steep else (float(i), float(j))
@@ -117,6 +127,84 @@ def _clear_all(occ, seg, r):  # pragma: no cover - compiled
     out = np.empty(seg.shape[0], np.bool_)
     for k in range(seg.shape[0]):
         out[k] = _clear(occ, seg[k, 0], seg[k, 1], seg[k, 2], seg[k, 3], r)
+    return out
+
+
+@njit(cache=True, nogil=True)
+def _crossings(cand, n, cu, cv, r, e, lo, hi, vertical):  # pragma: no cover - compiled
+    """Append to ``cand[n:]`` the angles where the circle (centre ``(cu, cv)`` in the
+    edge's own axes, u across it, v along it) crosses the edge ``u = e``, ``v`` in
+    ``[lo, hi]``; returns the new count."""
+    du = e - cu
+    if abs(du) <= r:
+        s = math.sqrt(max(r * r - du * du, 0.0))
+        for v in (cv - s, cv + s):
+            if lo <= v <= hi:
+                cand[n] = math.atan2(v - cv, du) if vertical else math.atan2(du, v - cv)
+                n += 1
+    return n
+
+
+@njit(cache=True, nogil=True)
+def _arc_box_distance(cx, cy, r, t0, span, x0, y0):  # pragma: no cover - compiled
+    """Distance from the arc ``c + r (cos t, sin t)``, ``t`` in ``[t0, t0 + span]``
+    (``0 <= span <= 2 pi``), to the unit square [x0, x0 + 1] x [y0, y0 + 1].  Where the arc
+    keeps off the square, the distance from its points to the convex square is smallest at
+    an arc end, at an angle whose ray from c points at a square corner, or at an axis angle
+    (the nearest point inside an edge lies along an axis); where it meets the square, a point
+    where the circle crosses an edge (or an end) is in it.  These candidates inside the arc's
+    range are evaluated."""
+    x1 = x0 + 1.0
+    y1 = y0 + 1.0
+    cand = np.empty(18)
+    cand[0] = t0
+    cand[1] = t0 + span
+    n = 2
+    for qx, qy in ((x0, y0), (x1, y0), (x0, y1), (x1, y1)):  # rays towards the corners
+        cand[n] = math.atan2(qy - cy, qx - cx)
+        n += 1
+    for m in range(4):  # axis angles
+        cand[n] = 0.5 * math.pi * m
+        n += 1
+    for e in (x0, x1):  # the circle crosses a vertical edge, or a horizontal one
+        n = _crossings(cand, n, cx, cy, r, e, y0, y1, True)
+    for e in (y0, y1):
+        n = _crossings(cand, n, cy, cx, r, e, x0, x1, False)
+    best = math.inf
+    for k in range(n):
+        t = cand[k]
+        if k >= 2 and (t - t0) % (2.0 * math.pi) > span:
+            continue  # outside the arc's range
+        px = cx + r * math.cos(t)
+        py = cy + r * math.sin(t)
+        dx = max(x0 - px, 0.0, px - x1)
+        dy = max(y0 - py, 0.0, py - y1)
+        best = min(best, math.hypot(dx, dy))
+    return best
+
+
+@njit(cache=True, nogil=True)
+def _arcs_clear(occ, centres, t0, span, r, clearance):  # pragma: no cover - compiled
+    """Per arc ``k`` (radius r about ``centres[k]``, angles ``[t0[k], t0[k] + span[k]]``):
+    does it keep distance >= ``clearance`` from every blocked cell?  Examines the cells
+    within ``r + clearance`` of the centre's lattice point."""
+    h, w = occ.shape
+    out = np.empty(centres.shape[0], np.bool_)
+    reach = r + clearance
+    for k in range(centres.shape[0]):
+        cx, cy = centres[k, 0], centres[k, 1]
+        ok = True
+        for row in range(max(int(math.floor(cy - reach)) - 1, 0),
+                         min(int(math.floor(cy + reach)) + 1, h - 1) + 1):
+            for col in range(max(int(math.floor(cx - reach)) - 1, 0),
+                             min(int(math.floor(cx + reach)) + 1, w - 1) + 1):
+                if occ[row, col] and _arc_box_distance(cx, cy, r, t0[k], span[k], float(col),
+                                                       float(row)) < clearance:
+                    ok = False
+                    break
+            if not ok:
+                break
+        out[k] = ok
     return out
 
 
@@ -211,7 +299,7 @@ def _circle_tangents(centres: np.ndarray, starts: np.ndarray, r: float,
 class DiscReference:
     """Per-map tangent graph of a disc robot (module docstring); :meth:`path` answers
     queries.  ``occupied[y, x]`` bool, ``cell`` m, ``origin`` the centre of cell (0, 0),
-    ``radius`` m in ``(0, cell / 2)``."""
+    ``radius`` m, finite and > 0."""
 
     occupied: np.ndarray = field(repr=False)
     cell: float
@@ -225,8 +313,8 @@ class DiscReference:
     def __post_init__(self) -> None:
         occ, cell = checked_map(self.occupied, self.cell)
         r = self.radius / cell
-        require(math.isfinite(r) and 0.0 < r < MAX_RADIUS_CELLS, "radius",
-                f"a number in (0, {MAX_RADIUS_CELLS * cell:g}) m (half a cell)", self.radius)
+        require(math.isfinite(r) and r > 0.0, "radius", "a finite number > 0 (m)",
+                self.radius)
         walled = np.pad(occ, 1, constant_values=True)
         blocked = np.stack((walled[:-1, :-1], walled[:-1, 1:], walled[1:, :-1], walled[1:, 1:]))
         single = blocked.sum(axis=0) == 1  # [q, p]: the corner (p + 1, q + 1) of the padded map
@@ -255,6 +343,9 @@ class DiscReference:
         return (q - np.asarray(self.origin, float)) / self.cell + 1.5  # padded cell coords
 
     def _free(self, u: np.ndarray) -> bool:
+        h, w = self.occupied.shape
+        if not (1.0 <= u[0] <= w + 1.0 and 1.0 <= u[1] <= h + 1.0):
+            return False  # outside the map (the padded ring alone is only one cell thick)
         r = self.radius / self.cell * (1.0 - CLEARANCE_RTOL)
         return bool(_clear_all(self._walled, np.array([[u[0], u[1], u[0], u[1]]]), r)[0])
 
@@ -298,9 +389,17 @@ class DiscReference:
         order = np.lexsort((rel, circ))
         ids, circ, rel = ids[order], circ[order], rel[order]
         same = circ[1:] == circ[:-1]
-        u = np.concatenate((u, ids[:-1][same]))
-        v = np.concatenate((v, ids[1:][same]))
-        w = np.concatenate((w, r * np.maximum(np.diff(rel)[same], 0.0)))
+        span = np.maximum(np.diff(rel)[same], 0.0)
+        if r >= FREE_ARC_CELLS:  # the arc piece may pass near another square: check it
+            arc_c = circ[:-1][same]
+            free = _arcs_clear(self._walled, np.ascontiguousarray(self._centres[arc_c]),
+                               self._starts[arc_c] + rel[:-1][same], span, r,
+                               r * (1.0 - CLEARANCE_RTOL))
+        else:  # below half a cell a quarter arc keeps r from every other square
+            free = np.ones(len(span), bool)
+        u = np.concatenate((u, ids[:-1][same][free]))
+        v = np.concatenate((v, ids[1:][same][free]))
+        w = np.concatenate((w, r * span[free]))
         # scipy.sparse takes ~0.5 s to import: only a disc query needs it
         from scipy.sparse import coo_matrix
         from scipy.sparse.csgraph import dijkstra

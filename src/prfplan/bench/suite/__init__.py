@@ -148,7 +148,7 @@ def run_suite(cases: Iterable[Case] | None = None, repeats: int = 5, out_dir="be
     ``peer_limits``: apply the slow peers' ``max_cells`` / ``max_queries``.
     ``radius`` (cells, >= 0): a disc robot of that radius for the prfplan curve planners
     (the point planners are skipped), compared with the disc's exact optimum
-    (:class:`prfplan.grid.exact_disc.DiscReference`, below half a cell) and re-checked at
+    (:class:`prfplan.grid.exact_disc.DiscReference`) and re-checked at
     that clearance.
     """
     radius = float(radius)

@@ -21,7 +21,6 @@ from prfplan.bench.suite.geometry import (
 from prfplan.bench.timing import time_runs
 from prfplan.engine import dp
 from prfplan.grid.exact import ExactReference
-from prfplan.grid.exact_disc import MAX_RADIUS_CELLS
 from prfplan.grid.frames import frame_for
 from prfplan.grid.lattice import Grid
 from prfplan.progress import progress_bar
@@ -81,8 +80,6 @@ def _queries(case: Case, grid: Grid, occ: np.ndarray, radius: float = 0.0) -> li
     exact, exact_note = None, None
     if case.cells > EXACT_MAX_CELLS:
         exact_note = f"skipped: {case.cells} cells > {EXACT_MAX_CELLS} (exact search too slow)"
-    elif radius >= MAX_RADIUS_CELLS:
-        exact_note = "no exact reference for a radius of half a cell or more"
     else:
         exact = ExactReference(occ)  # one per map
     queries = []
