@@ -171,7 +171,8 @@ def test_cell_and_origin_scale():
         ({"cell": -1}, "cell"),
         ({"origin": (0, math.inf)}, "origin"),
         ({"occupied": np.zeros(4, bool)}, "occupied"),
-        ({"radius": 0.5}, "radius"),
+        ({"radius": -0.5}, "radius"),
+        ({"radius": math.inf}, "radius"),
     ],
 )
 def test_bad_input(kwargs, word):
