@@ -19,6 +19,7 @@ from prfplan.batch.store import part_name  # noqa: E402
 from prfplan.batch.summary import format_summary, ratios  # noqa: E402
 from prfplan.batch.worker import _MAPS, StoreRef, plan_chunk  # noqa: E402
 from prfplan.errors import InputError  # noqa: E402
+from prfplan.grid import exact_disc  # noqa: E402
 
 MAP = "type octile\nheight 4\nwidth 6\nmap\n......\n.@@...\n......\n......\n"
 
@@ -76,6 +77,21 @@ def test_a_chunk_loads_its_map_once_and_records_errors(tmp_path):
     assert ok["exact"] == pytest.approx(math.hypot(5, 3))
     assert ok["curve_length"] >= ok["exact"] - 1e-9
     assert ok["legs"] >= 1 and ok["plan_seconds"] > 0
+
+
+def test_a_disc_optimum_refused_by_its_corner_limit_leaves_the_row_planned(tmp_path,
+                                                                           monkeypatch):
+    (tmp_path / "tiny.map").write_text(MAP)
+    (tmp_path / "q.csv").write_text("map,sx,sy,gx,gy,radius\ntiny.map,0,0,5,3,0.3\n")
+    queries = read_queries([tmp_path / "q.csv"])
+    _MAPS.clear()
+    row = plan_chunk(queries, PlanSettings(exact_max_cells=100)).rows[0]
+    assert row["status"] == "ok" and math.hypot(5, 3) - 1e-9 <= row["exact"] <= 7.0
+    assert row["curve_length"] >= row["exact"] - 1e-9
+    monkeypatch.setattr(exact_disc, "MAX_CIRCLES", 1)  # the map has 4 convex corners
+    _MAPS.clear()
+    row = plan_chunk(queries, PlanSettings(exact_max_cells=100)).rows[0]
+    assert row["status"] == "ok" and row["error"] is None and row["exact"] is None
 
 
 def test_a_part_is_named_by_its_queries_so_a_chunk_written_twice_is_stored_once(tmp_path):

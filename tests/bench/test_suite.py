@@ -25,6 +25,7 @@ from prfplan.bench.suite import (
     run_suite,
 )
 from prfplan.errors import InputError
+from prfplan.grid import exact_disc
 from prfplan.grid.exact import ExactReference
 
 FAST = ["prfplan", "prfplan-smooth", "prfplan-optimal", "prfplan-dp", "pyastar2d", "astar-los",
@@ -223,3 +224,17 @@ def test_suite_radius_is_checked(tmp_path):
     with pytest.raises(InputError, match="radius"):
         run_suite(cases=[random_case(8, 0.1)], out_dir=tmp_path, radius=-1.0, plot=False,
                   show_progress=False)
+
+
+def test_suite_skips_the_disc_optimum_of_a_map_of_too_many_corners(tmp_path, monkeypatch):
+    """A map whose convex corners exceed the disc reference's limit keeps planning: its
+    exact column is empty with a note naming the limit (no abort)."""
+    monkeypatch.setattr(exact_disc, "MAX_CIRCLES", 3)
+    case = random_case(12, 0.2, seed=3)
+    doc = run_suite(cases=[case], repeats=1, out_dir=tmp_path / "out", plot=False,
+                    planners=["prfplan"], radius=0.3, show_progress=False)
+    records = doc["records"]
+    assert records and all(r["exact_length"] is None for r in records)
+    assert all("skipped" in r["exact_note"] and "at most 3 convex corners" in r["exact_note"]
+               for r in records)
+    assert any(r["success"] for r in records)

@@ -11,7 +11,8 @@ from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import dijkstra
 from shapely.geometry import LineString, Point, box
 
-from prfplan.errors import InputError
+from prfplan.errors import InputError, LimitError
+from prfplan.grid import exact_disc
 from prfplan.grid.exact import ExactReference
 from prfplan.grid.exact_disc import ARC_POINTS, DiscReference
 
@@ -147,6 +148,16 @@ def test_metric_maps_scale_with_cell_and_origin():
 def test_bad_radii_are_refused(radius: float):
     with pytest.raises(InputError, match="radius"):
         DiscReference(np.zeros((3, 3), bool), 1.0, (0.0, 0.0), radius)
+
+
+def test_a_map_of_too_many_corners_is_refused_as_a_limit(monkeypatch):
+    occ = np.zeros((5, 5), bool)
+    occ[1, 1] = occ[3, 3] = True  # 8 convex corners
+    monkeypatch.setattr(exact_disc, "MAX_CIRCLES", 7)
+    with pytest.raises(LimitError, match="at most 7 convex corners .* found 8"):
+        DiscReference(occ, 1.0, (0.0, 0.0), 0.3)
+    monkeypatch.setattr(exact_disc, "MAX_CIRCLES", 8)
+    assert DiscReference(occ, 1.0, (0.0, 0.0), 0.3).circle_count == 8
 
 
 def test_a_radius_larger_than_the_map_is_accepted_and_unreachable():

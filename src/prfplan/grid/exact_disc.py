@@ -35,7 +35,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from numba import njit
 
-from prfplan.errors import InputError, require
+from prfplan.errors import LimitError, require
 from prfplan.grid.exact_path import ExactPath, checked_map, world_point
 
 __all__ = ["CLEARANCE_RTOL", "FREE_ARC_CELLS", "MAX_CIRCLES", "DiscReference"]
@@ -321,7 +321,7 @@ class DiscReference:
         q, p = np.nonzero(single)
         a, b = p + 1, q + 1
         if len(a) > MAX_CIRCLES:
-            raise InputError(f"occupied: expected at most {MAX_CIRCLES} convex corners for the "
+            raise LimitError(f"occupied: expected at most {MAX_CIRCLES} convex corners for the "
                              f"disc reference, found {len(a)}")
         which = np.argmax(blocked[:, q, p], axis=0)
         centres = np.column_stack((a, b)).astype(float)

@@ -20,6 +20,7 @@ from prfplan.bench.suite.geometry import (
 )
 from prfplan.bench.timing import time_runs
 from prfplan.engine import dp
+from prfplan.errors import LimitError
 from prfplan.grid.exact import ExactReference
 from prfplan.grid.frames import frame_for
 from prfplan.grid.lattice import Grid
@@ -81,7 +82,7 @@ def _queries(case: Case, grid: Grid, occ: np.ndarray, radius: float = 0.0) -> li
     if case.cells > EXACT_MAX_CELLS:
         exact_note = f"skipped: {case.cells} cells > {EXACT_MAX_CELLS} (exact search too slow)"
     else:
-        exact = ExactReference(occ)  # one per map
+        exact, exact_note = _exact_reference(occ, radius)
     queries = []
     for k, q in enumerate(case.queries):
         s, g = tuple(q["start"]), tuple(q["goal"])
@@ -100,6 +101,20 @@ def _queries(case: Case, grid: Grid, occ: np.ndarray, radius: float = 0.0) -> li
                         "exact_length": ex_len, "exact_note": note,
                         "monotone_exists": _monotone_exists(grid, s, g)})
     return queries
+
+
+def _exact_reference(occ: np.ndarray, radius: float) -> tuple[ExactReference | None,
+                                                                 str | None]:
+    """The map's exact reference (one per map; for a disc of ``radius`` cells > 0 its
+    tangent graph built now), or ``None`` and why when the disc's graph refuses the map
+    (more than :data:`~prfplan.grid.exact_disc.MAX_CIRCLES` convex corners)."""
+    exact = ExactReference(occ)
+    if radius > 0:
+        try:
+            exact.disc(radius)
+        except LimitError as exc:
+            return None, f"skipped: {exc}"
+    return exact, None
 
 
 def _chosen_queries(case: Case, queries: list[dict], name: str, max_queries: int | None,
