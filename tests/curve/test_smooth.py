@@ -551,22 +551,6 @@ def test_certify_pieces_occupancy_takes_the_rows_of_piece_controls(monkeypatch):
         assert np.array_equal(pts, pts2)
 
 
-def test_inserted_is_numpys_insert():
-    """smooth._inserted gives np.insert's array (values, dtype, shape) for a row at any
-    position, of every array the repair state holds."""
-    from prfplan.curve.smooth import _inserted
-
-    rng = np.random.default_rng(9)
-    cases = [(rng.random((5, 2)), rng.random(2)), (rng.random(4), -1.0), (np.arange(3), 0),
-             (np.array([True, False]), False), (np.zeros((0, 2)), np.array([1.0, 2.0])),
-             (np.ones(3, int), 0)]
-    for a, value in cases:
-        for i in range(len(a) + 1):
-            want, got = np.insert(a, i, value, axis=0), _inserted(a, i, value)
-            assert got.dtype == want.dtype and got.shape == want.shape
-            assert np.array_equal(got, want)
-
-
 @pytest.mark.parametrize("compiled", [False, True])
 def test_max_piece_curvature_is_the_max_of_piece_curvatures(monkeypatch, compiled):
     """max_piece_curvature (compiled: one call over SmoothCurve.cubics) is the maximum of

@@ -747,21 +747,14 @@ def _repair(failed: list[int], pieces: _Pieces, st: _State, lay: _Layout,
                 _adjust_vertex(v, _inside(C, kind, idx, v, st), st, base)
     for i in sorted(inserts, reverse=True):
         _, C, side = inserts[i]
-        st.W = _inserted(st.W, i + 1, C)
-        st.V = _inserted(st.V, i + 1, C)
-        st.sigma = _inserted(st.sigma, i, side)
-        st.slack = _inserted(st.slack, i, base)
-        st.scale = _inserted(st.scale, i, 1.0)
-        st.tries = _inserted(st.tries, i, 0)
-        st.fixed = _inserted(st.fixed, i, False)
+        st.W = np.insert(st.W, i + 1, C, axis=0)
+        st.V = np.insert(st.V, i + 1, C, axis=0)
+        st.sigma = np.insert(st.sigma, i, side)
+        st.slack = np.insert(st.slack, i, base)
+        st.scale = np.insert(st.scale, i, 1.0)
+        st.tries = np.insert(st.tries, i, 0)
+        st.fixed = np.insert(st.fixed, i, False)
     return st
-
-
-def _inserted(a: np.ndarray, i: int, value) -> np.ndarray:
-    """``np.insert(a, i, value, axis=0)`` for ``0 <= i <= len(a)`` (``value`` one row of
-    ``a``, cast to its dtype as ``np.insert`` casts it), without its general set-up."""
-    row = np.asarray(value, dtype=a.dtype).reshape((1,) + a.shape[1:])
-    return np.concatenate((a[:i], row, a[i:]))
 
 
 # --------------------------------------------------------------------------- main
