@@ -819,12 +819,6 @@ def _certify_round(pieces: _Pieces, cache: dict[bytes, tuple[bool, float]],
         for c in pieces.controls:
             BezierCurve(c)
     keys = list(map(np.ndarray.tobytes, pieces.controls))
-    if certify_batch is not None and cache.keys().isdisjoint(keys) \
-            and len(set(keys)) == len(keys):  # every piece new: all of them, in order
-        found = certify_batch(PieceControls(pieces.controls, pieces.rows, pieces.off))
-        verdicts = [(bool(ok), float(clr)) for ok, clr in found]
-        cache.update(zip(keys, verdicts, strict=True))  # strict: one per piece
-        return verdicts
     if certify_batch is not None:
         todo: dict[bytes, np.ndarray] = {}
         for key, c in zip(keys, pieces.controls, strict=True):
