@@ -18,7 +18,6 @@ from prfplan.curve.bezier import (
 )
 from prfplan.curve.fused import (
     _unit_grid,
-    certify_pieces_occupancy,
     certify_rows_occupancy,
     fit_curve_occupancy,
 )
@@ -36,6 +35,15 @@ def _python_fit(control, checker, required, tolerance, **kw):
     return fit_curve(control, lambda p, d: checker.verdict(p, required, d), tolerance,
                      reject=(lambda p: checker.collides_at(p, required)) if reject else None,
                      **kw)
+
+
+def _per_piece(rows):
+    """:func:`certify_rows_occupancy`'s rows as ``[(ok, clearance, points)]`` per piece."""
+    assert rows is not None
+    oks, clearances, points, cuts = rows
+    assert cuts[0] == 0 and cuts[-1] == len(points)
+    return [(ok, clearance, points[a:b]) for ok, clearance, a, b in
+            zip(oks, clearances, cuts[:-1], cuts[1:], strict=True)]
 
 
 def _assert_same(a, b):
@@ -246,7 +254,7 @@ def _random_pieces(rng, cols, rows, cell, origin, count):
 
 @pytest.mark.parametrize("seed", range(12))
 def test_batch_certification_equals_piece_by_piece(seed):
-    """:func:`certify_pieces_occupancy` gives :func:`certify_piece`'s verdict, clearance
+    """:func:`certify_rows_occupancy` gives :func:`certify_piece`'s verdict, clearance
     and sample points, bit for bit, piece by piece and in order."""
     rng = np.random.default_rng(200 + seed)
     rows, cols = (int(v) for v in rng.integers(3, 50, size=2))
@@ -261,9 +269,9 @@ def test_batch_certification_equals_piece_by_piece(seed):
     tolerance = float(rng.choice([cell / 20, 1e-3]))
     spacing = float(rng.choice([cell / 4, np.inf]))
     pieces = _random_pieces(rng, cols, rows, cell, origin, 30)
-    got = certify_pieces_occupancy([p.control for p in pieces], checker, required,
-                                   tolerance, spacing)
-    assert got is not None and len(got) == len(pieces)
+    got = _per_piece(certify_rows_occupancy([p.control for p in pieces], checker, required,
+                                            tolerance, spacing))
+    assert len(got) == len(pieces)
     oks = []
     for piece, (ok, clearance, points) in zip(pieces, got, strict=True):
         want_ok, want_clearance, want_points = certify_piece(
@@ -274,14 +282,9 @@ def test_batch_certification_equals_piece_by_piece(seed):
         oks.append(ok)
     if seed:
         assert 0 < sum(oks) < len(oks)  # both verdicts were compared
-    assert certify_pieces_occupancy([], checker, required, tolerance, spacing) == []
-    rows = certify_rows_occupancy([p.control for p in pieces], checker, required, tolerance,
-                                  spacing)
-    assert rows is not None
-    row_oks, clearances, points, cuts = rows
-    assert row_oks == [ok for ok, _, _ in got] and cuts[0] == 0 and cuts[-1] == len(points)
-    for (_, clearance, want), a, b, c in zip(got, cuts[:-1], cuts[1:], clearances, strict=True):
-        assert np.array_equal(points[a:b], want) and c == clearance
+    empty = certify_rows_occupancy([], checker, required, tolerance, spacing)
+    assert empty is not None and empty[0] == empty[1] == [] and empty[3] == [0]
+    assert empty[2].shape == (0, 2)
 
 
 def test_batch_certification_of_long_pieces_equals_piece_by_piece():
@@ -293,8 +296,8 @@ def test_batch_certification_of_long_pieces_equals_piece_by_piece():
     pieces = [BezierCurve(np.array([[1.0, 1.0], [20.0, 55.0], [40.0, 2.0], [59.0, 58.0]])),
               BezierCurve(np.array([[0.3, 59.0], [59.5, 0.2]])),
               BezierCurve(np.cumsum(rng.random((9, 2)) * 6.0, axis=0))]
-    got = certify_pieces_occupancy([p.control for p in pieces], checker, 0.0, 1e-3, 0.01)
-    assert got is not None
+    got = _per_piece(certify_rows_occupancy([p.control for p in pieces], checker, 0.0, 1e-3,
+                                            0.01))
     for piece, (ok, clearance, points) in zip(pieces, got, strict=True):
         want = certify_piece(piece, lambda p, d: checker.verdict(p, 0.0, d), 1e-3, 0.01)
         assert len(points) > PARALLEL_SAMPLES

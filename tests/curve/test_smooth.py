@@ -524,11 +524,11 @@ def test_python_bodies_give_the_compiled_curve(slack, monkeypatch):
                                                                      b.blend_sizes)
 
 
-def test_certify_pieces_occupancy_takes_the_rows_of_piece_controls(monkeypatch):
+def test_certify_rows_occupancy_takes_the_rows_of_piece_controls(monkeypatch):
     """Given a :class:`PieceControls`, the compiled batch certification uses its rows as
     they are: the same verdicts and samples as for the plain list of the same pieces."""
     from prfplan import jit
-    from prfplan.curve.fused import certify_pieces_occupancy
+    from prfplan.curve.fused import certify_rows_occupancy
     from prfplan.curve.occupancy import OccupancyChecker
 
     monkeypatch.setattr(jit, "_compiled_in_use", True)
@@ -542,13 +542,13 @@ def test_certify_pieces_occupancy_takes_the_rows_of_piece_controls(monkeypatch):
     flat = np.concatenate(controls)
     off = np.cumsum([0] + [len(c) for c in controls])
     rows = PieceControls(controls, flat, off.astype(np.int64))
-    plain = certify_pieces_occupancy(controls, checker, 0.0, 0.01, 0.2)
-    given = certify_pieces_occupancy(rows, checker, 0.0, 0.01, 0.2)
-    assert plain is not None and given is not None and len(plain) == len(given) == len(pieces)
-    assert any(not ok for ok, _, _ in plain) and any(ok for ok, _, _ in plain)
-    for (ok, clr, pts), (ok2, clr2, pts2) in zip(plain, given, strict=True):
-        assert ok == ok2 and np.float64(clr).tobytes() == np.float64(clr2).tobytes()
-        assert np.array_equal(pts, pts2)
+    plain = certify_rows_occupancy(controls, checker, 0.0, 0.01, 0.2)
+    given = certify_rows_occupancy(rows, checker, 0.0, 0.01, 0.2)
+    assert plain is not None and given is not None and len(plain[0]) == len(pieces)
+    assert not all(plain[0]) and any(plain[0])
+    assert plain[0] == given[0] and plain[3] == given[3]
+    assert np.array(plain[1]).tobytes() == np.array(given[1]).tobytes()
+    assert np.array_equal(plain[2], given[2])
 
 
 @pytest.mark.parametrize("compiled", [False, True])

@@ -69,7 +69,7 @@ from prfplan.curve.bezier import (
 )
 from prfplan.curve.occupancy import _TOL, OccupancyChecker, _far_box, _query
 
-__all__ = ["certify_pieces_occupancy", "certify_rows_occupancy", "fit_curve_occupancy"]
+__all__ = ["certify_rows_occupancy", "fit_curve_occupancy"]
 
 # --------------------------------------------------------------------------- kernels
 
@@ -862,33 +862,19 @@ def _rejected_before(P: np.ndarray, checker: OccupancyChecker, terms: tuple) -> 
     return False
 
 
-def certify_pieces_occupancy(controls: list[np.ndarray], checker: OccupancyChecker,
-                             required: float, tolerance: float,
-                             max_spacing: float = np.inf
-                             ) -> list[tuple[bool, float, np.ndarray]] | None:
-    """:func:`prfplan.curve.bcprf.certify_piece` (no rejecter) of every piece with control
-    points ``controls[k]`` (K >= 2, 2) finite, with ``checker.verdict(.., required, ..)``,
-    in one compiled call: ``[(ok, clearance m, sample points (S, 2))]`` in order, the same
-    bits.  ``None`` before numba is set up in the process (the caller certifies piece by
-    piece then, so the numbers never depend on which ran).  When ``controls`` also holds
-    them as rows (``controls.flat`` (R, 2) float64 C-contiguous, piece ``k`` in
-    ``flat[controls.off[k]:controls.off[k + 1]]``, such as
-    :class:`prfplan.curve.smooth.PieceControls`), those are used as they are.  Trusted
-    input: ``required``, ``tolerance`` (> 0) and ``max_spacing`` finite or inf, in m."""
-    found = certify_rows_occupancy(controls, checker, required, tolerance, max_spacing)
-    if found is None:
-        return None
-    oks, clearances, points, cuts = found
-    return [(ok, clearance, points[a:b]) for ok, clearance, a, b in
-            zip(oks, clearances, cuts[:-1], cuts[1:], strict=True)]
-
-
 def certify_rows_occupancy(controls: list[np.ndarray], checker: OccupancyChecker,
                            required: float, tolerance: float, max_spacing: float = np.inf
                            ) -> tuple[list[bool], list[float], np.ndarray, list[int]] | None:
-    """:func:`certify_pieces_occupancy` as rows: ``(oks, clearances m, points (S, 2),
-    cuts)``, piece ``k``'s sample points ``points[cuts[k]:cuts[k + 1]]`` (the verdicts
-    and offsets as Python lists); ``None`` before numba is set up."""
+    """:func:`prfplan.curve.bcprf.certify_piece` (no rejecter) of every piece with control
+    points ``controls[k]`` (K >= 2, 2) finite, with ``checker.verdict(.., required, ..)``,
+    in one compiled call, the same bits, as rows: ``(oks, clearances m, points (S, 2),
+    cuts)``, piece ``k``'s sample points ``points[cuts[k]:cuts[k + 1]]`` (the verdicts and
+    offsets as Python lists).  ``None`` before numba is set up in the process (the caller
+    certifies piece by piece then, so the numbers never depend on which ran).  When
+    ``controls`` also holds them as rows (``controls.flat`` (R, 2) float64 C-contiguous,
+    piece ``k`` in ``flat[controls.off[k]:controls.off[k + 1]]``, such as
+    :class:`prfplan.curve.smooth.PieceControls`), those are used as they are.  Trusted
+    input: ``required``, ``tolerance`` (> 0) and ``max_spacing`` finite or inf, in m."""
     if not _compiled():
         return None
     if not controls:
